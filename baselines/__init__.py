@@ -1,0 +1,1 @@
+"""Controller families: hand-coded STP skills, DDPG, CMA-ES."""

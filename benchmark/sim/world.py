@@ -1,0 +1,414 @@
+"""The pymunk model of an SSL field: one controlled robot, a ball and an optional static goalie.
+
+Everything that moves is a dynamic pymunk body. The robot's low-level controller, the ball's
+carpet friction and the dribbler are force-limited pymunk constraints, so the engine enforces
+them at every 240 Hz substep in C while Python touches the bodies once per 60 Hz control step:
+
+* robot: a pivot and a gear joint to a kinematic *control body* that moves at the commanded
+  velocity; their maximum force is ``mass x acceleration limit`` (the Chipmunk "tank" pattern).
+  The robot therefore accelerates no faster than its limits, and pushes (and bounces off) walls
+  and the ball like a real body.
+* ball: a pivot joint to the static body with maximum force ``mass x deceleration`` is a
+  Coulomb friction that never reverses the ball. The deceleration follows the two-phase
+  (slide, then roll) model, integrated exactly within each control step.
+* dribbler: a pivot joint between the front face and the ball whose force is limited by the
+  dribbler strength. A turn that needs more centripetal force than that loses the ball.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import NamedTuple
+
+import numpy as np
+import pymunk
+
+from benchmark.sim.params import SimParams
+
+BALL_TYPE, ROBOT_TYPE, GOALIE_TYPE, WALL_TYPE = 1, 2, 3, 4
+
+
+class Command(NamedTuple):
+    """A radio command in the robot frame: m/s, m/s, rad/s, strength in [0, 1], m/s."""
+
+    vx_mps: float = 0.0
+    vy_mps: float = 0.0
+    omega_radps: float = 0.0
+    dribble: float = 0.0
+    kick_speed_mps: float = 0.0
+
+
+STOP = Command()
+
+
+class Measurement(NamedTuple):
+    """What vision and the state estimator report: noisy poses, estimated velocities (world)."""
+
+    robot_x: float
+    robot_y: float
+    heading: float
+    robot_vx: float
+    robot_vy: float
+    robot_omega: float
+    ball_x: float
+    ball_y: float
+    ball_vx: float
+    ball_vy: float
+
+
+def robot_vertices(radius_m: float, front_m: float, n_arc: int) -> list[tuple[float, float]]:
+    """A convex polygon: the round back of the robot, cut flat by its front face at x = front_m."""
+    half_angle = math.atan2(math.sqrt(radius_m**2 - front_m**2), front_m)
+    sweep = 2 * math.pi - 2 * half_angle
+    return [
+        (radius_m * math.cos(half_angle + sweep * i / (n_arc - 1)),
+         radius_m * math.sin(half_angle + sweep * i / (n_arc - 1)))
+        for i in range(n_arc)
+    ]
+
+
+class World:
+    """One SSL field with a controlled robot, a ball and optionally a static goalie.
+
+    Positions are metres, headings radians, velocities m/s and rad/s, all in the world frame
+    (x along the field towards the attacked goal at x = +6 m). ``command`` takes the robot frame.
+    ``step`` advances one control step of 1/60 s.
+    """
+
+    def __init__(
+        self, params: SimParams, seed: int | None = 0, rng: np.random.Generator | None = None
+    ):
+        self.params = params
+        self.rng = rng if rng is not None else np.random.default_rng(seed)
+        self._dt_s = params.timing.control_dt_s
+        self._substep_s = self._dt_s / params.timing.substeps
+        self._substeps = params.timing.substeps
+        self._build_space()
+        self.reset()
+
+    # -- construction -------------------------------------------------------------------------
+
+    def _build_space(self) -> None:
+        p = self.params
+        space = pymunk.Space()
+        space.iterations = p.timing.solver_iterations
+        self.space = space
+        self._add_walls()
+
+        robot_p = p.robot
+        moment = pymunk.moment_for_circle(robot_p.mass_kg, 0.0, robot_p.radius_m)
+        self.robot = pymunk.Body(robot_p.mass_kg, moment)
+        shape = pymunk.Poly(
+            self.robot, robot_vertices(robot_p.radius_m, robot_p.front_m, robot_p.arc_vertices)
+        )
+        shape.elasticity = robot_p.elasticity
+        shape.friction = robot_p.friction
+        shape.collision_type = ROBOT_TYPE
+        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._drive = pymunk.PivotJoint(self.control, self.robot, (0, 0), (0, 0))
+        self._drive.max_bias = 0.0
+        self._turn = pymunk.GearJoint(self.control, self.robot, 0.0, 1.0)
+        self._turn.max_bias = 0.0
+        self._turn.max_force = moment * robot_p.max_alpha_radps2
+        space.add(self.robot, shape, self.control, self._drive, self._turn)
+
+        ball_p = p.ball
+        self.ball = pymunk.Body(ball_p.mass_kg, pymunk.moment_for_circle(ball_p.mass_kg, 0, ball_p.radius_m))
+        ball_shape = pymunk.Circle(self.ball, ball_p.radius_m)
+        ball_shape.elasticity = 1.0  # pymunk multiplies elasticities: the partner's value rules
+        ball_shape.friction = ball_p.friction
+        ball_shape.collision_type = BALL_TYPE
+        self._carpet = pymunk.PivotJoint(space.static_body, self.ball, (0, 0), (0, 0))
+        self._carpet.max_bias = 0.0
+        space.add(self.ball, ball_shape, self._carpet)
+
+        self._dribbler = pymunk.PivotJoint(
+            self.robot, self.ball, (robot_p.front_m + ball_p.radius_m, 0.0), (0.0, 0.0)
+        )
+        self._dribbler.max_bias = p.dribbler.pull_in_speed_mps
+        self._held = False
+
+        self.goalie: pymunk.Body | None = None
+        self._goalie_shape: pymunk.Poly | None = None
+        space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
+
+    def _add_walls(self) -> None:
+        f = self.params.field
+        half_t = f.boundary_wall_m / 2
+        xw = f.half_length_m + f.runoff_m + half_t
+        yw = f.half_width_m + f.runoff_m + half_t
+        segments = [((-xw, -yw), (xw, -yw)), ((xw, -yw), (xw, yw)),
+                    ((xw, yw), (-xw, yw)), ((-xw, yw), (-xw, -yw))]
+        g = f.goal_wall_m / 2
+        post_y = f.goal_half_width_m + g
+        back_x = f.half_length_m + f.goal_depth_m + g
+        for s in (1.0, -1.0):
+            segments += [
+                ((s * f.half_length_m, post_y), (s * (back_x + g), post_y)),
+                ((s * f.half_length_m, -post_y), (s * (back_x + g), -post_y)),
+                ((s * back_x, -post_y - g), (s * back_x, post_y + g)),
+            ]
+        for a, b in segments:
+            wall = pymunk.Segment(self.space.static_body, a, b, half_t)
+            wall.elasticity = self.params.ball.wall_elasticity
+            wall.friction = self.params.ball.friction
+            wall.collision_type = WALL_TYPE
+            self.space.add(wall)
+
+    def _on_goalie_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        self.ball_touched_goalie = True
+
+    # -- placing things -----------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Robot at the centre facing +x, ball at rest 1 m ahead, no goalie, clock at 0."""
+        self._steps = 0
+        self._pending = STOP
+        self._applied = STOP
+        self._queue: deque[Command] = deque([STOP] * self.params.fidelity.latency_steps)
+        self.kicked = False
+        self.kick_velocity = (0.0, 0.0)
+        self.ball_touched_goalie = False
+        self.goal_crossing_y: float | None = None
+        self._drive.max_force = self.params.robot.mass_kg * self.params.robot.max_accel_mps2
+        self._hold(False)
+        self.remove_goalie()
+        self.place_robot(0.0, 0.0, 0.0)
+        self.place_ball(1.0, 0.0)
+
+    def place_robot(self, x: float, y: float, heading: float) -> None:
+        for body in (self.robot, self.control):
+            body.position = (x, y)
+            body.angle = heading
+            body.velocity = (0.0, 0.0)
+            body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(self.robot)
+        self._read_state()
+
+    def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        self._hold(False)
+        self.ball.position = (x, y)
+        self.ball.velocity = (vx, vy)
+        self.ball.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(self.ball)
+        self._launch(math.hypot(vx, vy))
+        self._read_state()
+
+    def place_ball_on_dribbler(self) -> None:
+        """Put the ball at rest against the middle of the robot's front face."""
+        x, y, heading = self.robot_pose()
+        d = self.params.robot.front_m + self.params.ball.radius_m
+        self.place_ball(x + d * math.cos(heading), y + d * math.sin(heading))
+
+    def place_goalie(self, y: float = 0.0) -> None:
+        """A static goalie of the robot's shape, centred on the +x goal line, facing the field."""
+        self.remove_goalie()
+        r = self.params.robot
+        self.goalie = pymunk.Body(body_type=pymunk.Body.STATIC)
+        self.goalie.position = (self.params.field.half_length_m, y)
+        self.goalie.angle = math.pi
+        shape = pymunk.Poly(self.goalie, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
+        shape.elasticity = r.elasticity
+        shape.friction = r.friction
+        shape.collision_type = GOALIE_TYPE
+        self._goalie_shape = shape
+        self.space.add(self.goalie, shape)
+
+    def remove_goalie(self) -> None:
+        if self.goalie is not None:
+            self.space.remove(self.goalie, self._goalie_shape)
+            self.goalie = None
+            self._goalie_shape = None
+
+    # -- commanding and stepping --------------------------------------------------------------
+
+    def command(
+        self, vx: float, vy: float, omega: float, dribble: float = 0.0, kick_speed: float = 0.0
+    ) -> None:
+        """Send a command in the robot frame (m/s, m/s, rad/s, dribbler strength 0..1, m/s).
+
+        It reaches the robot after the profile's latency and stays in force until the next
+        command; a kick fires once, at the first step it is in force with the ball on the kicker.
+        """
+        values = (vx, vy, omega, dribble, kick_speed)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"command must be finite, got {values}")
+        if not 0.0 <= dribble <= 1.0:
+            raise ValueError(f"dribble strength must lie in [0, 1], got {dribble}")
+        if kick_speed < 0.0:
+            raise ValueError(f"kick speed must be >= 0 m/s, got {kick_speed}")
+        self._pending = Command(float(vx), float(vy), float(omega), float(dribble), float(kick_speed))
+
+    def step(self) -> None:
+        """Advance one control step (1/60 s): deliver the command, then 4 physics substeps."""
+        cmd = self._deliver()
+        robot_p = self.params.robot
+        x, y, heading, vx, vy, omega, bx, by, bvx, bvy = self._state
+
+        # The firmware turns the robot-frame command into the world frame at mid-step heading.
+        mid = heading + 0.5 * omega * self._dt_s
+        c, s = math.cos(mid), math.sin(mid)
+        tvx = c * cmd.vx_mps - s * cmd.vy_mps
+        tvy = s * cmd.vx_mps + c * cmd.vy_mps
+        speed = math.hypot(tvx, tvy)
+        if speed > robot_p.max_speed_mps:
+            tvx *= robot_p.max_speed_mps / speed
+            tvy *= robot_p.max_speed_mps / speed
+            speed = robot_p.max_speed_mps
+        braking = speed * speed < vx * vx + vy * vy
+        self._drive.max_force = robot_p.mass_kg * (
+            robot_p.max_brake_mps2 if braking else robot_p.max_accel_mps2
+        )
+        self.control.velocity = (tvx, tvy)
+        self.control.angular_velocity = max(
+            -robot_p.max_omega_radps, min(robot_p.max_omega_radps, cmd.omega_radps)
+        )
+
+        on_dribbler = self._on_dribbler(x, y, heading, bx, by)
+        self.kicked = False
+        if cmd.kick_speed_mps > 0.0 and on_dribbler:
+            self._kick(cmd.kick_speed_mps, x, y, heading, vx, vy, omega, bx, by)
+            bvx, bvy = self.kick_velocity
+        else:
+            self._hold(on_dribbler and cmd.dribble > 0.0, cmd.dribble)
+
+        self._set_carpet_friction(math.hypot(bvx, bvy))
+        for _ in range(self._substeps):
+            self.space.step(self._substep_s)
+        self._steps += 1
+        self._read_state()
+        self._track_goal_line(bx, by)
+
+    def _deliver(self) -> Command:
+        """The command that reaches the robot this step, after latency and radio loss."""
+        pending = self._pending
+        if self._pending.kick_speed_mps > 0.0:
+            self._pending = self._pending._replace(kick_speed_mps=0.0)
+        if self._queue:
+            self._queue.append(pending)
+            pending = self._queue.popleft()
+        loss = self.params.fidelity.command_loss_prob
+        if loss > 0.0 and self.rng.random() < loss:
+            pending = self._applied._replace(kick_speed_mps=0.0)
+        self._applied = pending
+        return pending
+
+    def _kick(self, kick_speed, x, y, heading, vx, vy, omega, bx, by) -> None:
+        k = self.params.kicker
+        speed = min(kick_speed, k.max_speed_mps)
+        direction = heading
+        if k.speed_rel_sigma > 0.0:
+            speed *= 1.0 + k.speed_rel_sigma * self.rng.standard_normal()
+        if k.direction_sigma_rad > 0.0:
+            direction += k.direction_sigma_rad * self.rng.standard_normal()
+        # The ball leaves at the kick speed relative to the moving front face.
+        kvx = vx - omega * (by - y) + speed * math.cos(direction)
+        kvy = vy + omega * (bx - x) + speed * math.sin(direction)
+        self._hold(False)
+        self.ball.velocity = (kvx, kvy)
+        self._launch(math.hypot(kvx, kvy))
+        self.kicked = True
+        self.kick_velocity = (kvx, kvy)
+
+    def _hold(self, hold: bool, strength: float = 0.0) -> None:
+        if hold:
+            self._dribbler.max_force = (
+                strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg
+            )
+            if not self._held:
+                self.space.add(self._dribbler)
+                self._held = True
+        elif self._held:
+            self.space.remove(self._dribbler)
+            self._held = False
+
+    def _launch(self, speed_mps: float) -> None:
+        """A kick or a placement starts a new sliding phase."""
+        self._sliding = speed_mps > 0.0
+        self._roll_below_mps = self.params.ball.slide_to_roll_ratio * speed_mps
+
+    def _set_carpet_friction(self, speed_mps: float) -> None:
+        b = self.params.ball
+        decel = b.roll_decel_mps2
+        if self._sliding:
+            slide_end = speed_mps - b.slide_decel_mps2 * self._dt_s
+            if slide_end >= self._roll_below_mps:
+                decel = b.slide_decel_mps2
+            else:
+                # The switch to rolling falls inside this step: use the step's mean deceleration.
+                t_slide = max(0.0, speed_mps - self._roll_below_mps) / b.slide_decel_mps2
+                end = max(0.0, min(speed_mps, self._roll_below_mps) - decel * (self._dt_s - t_slide))
+                decel = (speed_mps - end) / self._dt_s
+                self._sliding = False
+        self._carpet.max_force = b.mass_kg * decel
+
+    # -- reading the state --------------------------------------------------------------------
+
+    def _read_state(self) -> None:
+        rp, rv, bp, bv = self.robot.position, self.robot.velocity, self.ball.position, self.ball.velocity
+        self._state = (rp.x, rp.y, self.robot.angle, rv.x, rv.y, self.robot.angular_velocity,
+                       bp.x, bp.y, bv.x, bv.y)
+
+    def _track_goal_line(self, prev_bx: float, prev_by: float) -> None:
+        bx, by = self._state[6], self._state[7]
+        line = self.params.field.half_length_m
+        if self.goal_crossing_y is None and prev_bx < line <= bx:
+            t = (line - prev_bx) / (bx - prev_bx)
+            self.goal_crossing_y = prev_by + t * (by - prev_by)
+
+    def _on_dribbler(self, x, y, heading, bx, by) -> bool:
+        dx, dy = bx - x, by - y
+        c, s = math.cos(heading), math.sin(heading)
+        fwd = c * dx + s * dy
+        side = -s * dx + c * dy
+        p = self.params
+        gap = fwd - p.robot.front_m - p.ball.radius_m
+        return (
+            fwd >= p.robot.front_m
+            and gap <= p.dribbler.contact_tolerance_m
+            and abs(side) <= p.dribbler.width_m / 2
+        )
+
+    @property
+    def time_s(self) -> float:
+        return self._steps * self._dt_s
+
+    @property
+    def steps(self) -> int:
+        return self._steps
+
+    def robot_pose(self) -> tuple[float, float, float]:
+        return self._state[0], self._state[1], self._state[2]
+
+    def robot_velocity(self) -> tuple[float, float, float]:
+        return self._state[3], self._state[4], self._state[5]
+
+    def ball_position(self) -> tuple[float, float]:
+        return self._state[6], self._state[7]
+
+    def ball_velocity(self) -> tuple[float, float]:
+        return self._state[8], self._state[9]
+
+    def ball_on_dribbler(self) -> bool:
+        """True when the ball touches the front face within the dribbler's width."""
+        s = self._state
+        return self._on_dribbler(s[0], s[1], s[2], s[6], s[7])
+
+    def state(self) -> tuple[float, ...]:
+        """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy), true values."""
+        return self._state
+
+    def observe(self) -> Measurement:
+        """A vision frame: poses with the profile's Gaussian noise; velocities as estimated."""
+        s = self._state
+        f = self.params.fidelity
+        if f.robot_position_sigma_m > 0.0 or f.ball_position_sigma_m > 0.0 or f.heading_sigma_rad > 0.0:
+            n = self.rng.standard_normal(5)
+            return Measurement(
+                s[0] + f.robot_position_sigma_m * n[0], s[1] + f.robot_position_sigma_m * n[1],
+                s[2] + f.heading_sigma_rad * n[2], s[3], s[4], s[5],
+                s[6] + f.ball_position_sigma_m * n[3], s[7] + f.ball_position_sigma_m * n[4],
+                s[8], s[9],
+            )
+        return Measurement(*s)

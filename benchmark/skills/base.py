@@ -1,0 +1,128 @@
+"""What the three skill environments share: parameters, frames, action checks, shot outcomes."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from benchmark.sim import World, make_params
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class SkillParams:
+    """Episode settings of ours (SPEC §4 leaves them to us), shared by the three skills."""
+
+    time_limit_s: float = 10.0  # SPEC §4: all three skills
+    spawn_margin_m: float = 0.3  # SPEC §4: go-to-ball robot at least this far inside the lines
+    ball_distance_min_m: float = 0.5  # SPEC §4: go-to-ball
+    ball_distance_max_m: float = 2.5  # SPEC §4: go-to-ball
+    shooter_x_m: tuple[float, float] = (0.0, 4.5)  # SPEC §4: turn-and-shoot / shoot-goalie region
+    shooter_y_m: tuple[float, float] = (-3.0, 3.0)
+    ball_stopped_mps: float = 0.01  # ours: a shot whose ball is slower than this has ended
+    goalie_clearance_m: float = 0.10  # paper §III-C: ball surface to each side of the goalie
+    kick_reward_margin_rad: float = 0.05  # paper §III-C, turn-and-shoot reward
+    kick_reward_speed_scale_mps: float = 5.0  # paper §III-C, turn-and-shoot reward
+    ball_lost_reward: float = -0.5  # paper §III-C, turn-and-shoot reward
+    contact_reward: float = 100.0  # paper §III-C, go-to-ball reward
+
+
+def wrap_angle(a: float) -> float:
+    """The angle in [-pi, pi)."""
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+def angle_between(a: float, b: float) -> float:
+    """The inferior (unsigned, <= pi) angle between two directions."""
+    return abs(wrap_angle(a - b))
+
+
+class SSLSkillEnv(gym.Env):
+    """Base of the skill environments: one ``World``, fidelity profile, time limit, rendering.
+
+    Subclasses define ``_place`` (the starting state), ``_observe`` and ``_act`` (one decision).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
+    shoots = False  # whether info carries ``crossing_y`` (m, where the ball crossed the goal line)
+
+    def __init__(self, profile: str = "default", render_mode: str | None = None,
+                 skill_params: SkillParams | None = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; only 'rgb_array' is supported")
+        self.profile = profile
+        self.sim_params = make_params(profile)
+        self.skill = skill_params or SkillParams()
+        self.render_mode = render_mode
+        self.world = World(self.sim_params, rng=self.np_random)
+        self.field = self.sim_params.field
+        self._episode_over = False
+
+    # -- gymnasium API ------------------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.world.rng = self.np_random
+        self.world.reset()
+        self._place(options or {})
+        self._episode_over = False
+        return self._observe(), self._info(False, None)
+
+    def step(self, action):
+        a = self._check_action(action)
+        reward, terminated, reason, crossing_y, success = self._act(a)
+        truncated = False
+        if reason is None and self.world.time_s >= self.skill.time_limit_s - 1e-9:
+            truncated, reason = True, "timeout"
+            reward += self._timeout_reward()
+        info = self._info(success, crossing_y)
+        if terminated or truncated:
+            info["end_reason"] = reason
+        return self._observe(), float(reward), terminated, truncated, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from benchmark.render import draw_world
+
+        return draw_world(self.world)
+
+    # -- helpers for subclasses ---------------------------------------------------------------
+
+    def _check_action(self, action) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"{self.spec.id if self.spec else type(self).__name__}: action must have shape "
+                f"{self.action_space.shape}, got {a.shape}"
+            )
+        if not np.isfinite(a).all():
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        return np.clip(a, -1.0, 1.0)
+
+    def _info(self, success: bool, crossing_y: float | None) -> dict[str, Any]:
+        info = {"success": bool(success), "time_s": self.world.time_s}
+        if self.shoots:
+            info["crossing_y"] = None if crossing_y is None else float(crossing_y)
+        return info
+
+    def _timeout_reward(self) -> float:
+        return 0.0
+
+    def _uniform(self, low: float, high: float) -> float:
+        return float(self.np_random.uniform(low, high))
+
+    def _place(self, options: dict[str, Any]) -> None:
+        raise NotImplementedError
+
+    def _observe(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _act(self, a: np.ndarray) -> tuple[float, bool, str | None, float | None, bool]:
+        """One decision: (reward, terminated, end reason or None, crossing y or None, success)."""
+        raise NotImplementedError

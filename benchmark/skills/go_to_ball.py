@@ -1,0 +1,107 @@
+"""``SSL/GoToBall-v0``: drive to a resting ball and touch it with the dribbler."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from benchmark.skills.base import SSLSkillEnv, TWO_PI
+
+_GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
+
+
+def go_to_ball_distance_reward(distance_m: float, bearing_rad: float) -> float:
+    """Paper §III-C: r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2) / 2) - 2."""
+    return _GAUSS_PEAK * math.exp(-0.5 * (distance_m * distance_m + bearing_rad * bearing_rad)) - 2.0
+
+
+class GoToBallEnv(SSLSkillEnv):
+    """Go to the ball (paper §III-C-1).
+
+    ## Description
+    An omnidirectional SSL robot starts anywhere on the field and must touch a resting ball with
+    its dribbler (the flat front face, 0.08 m wide).
+
+    ## Action Space
+    ``Box(-1, 1, (3,))``: robot-frame velocity command (vx, vy, omega) scaled by (2.5 m/s,
+    2.5 m/s, 10 rad/s); the robot's low-level controller tracks it under its speed and
+    acceleration limits. Values outside [-1, 1] are clipped.
+
+    ## Observation Space
+    ``Box(-inf, inf, (14,))``, robot frame, metres and m/s, from (noisy) vision:
+    ball position (2), robot linear velocity (2), angular velocity (1), robot-ball distance (1),
+    closest points of the top, bottom, left and right field lines (2 each).
+
+    ## Rewards
+    ``r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2)/2) - 2`` every step (d: robot-ball distance,
+    theta: bearing of the ball, true state), plus 100 when the ball touches the dribbler.
+
+    ## Starting State
+    Robot uniform on the field at least 0.3 m inside the lines, heading uniform; ball at rest at
+    a uniform distance in [0.5, 2.5] m and uniform bearing, inside the field.
+    ``options={"demo": True}`` puts the ball straight ahead (the demonstrations' start).
+
+    ## Episode End
+    Terminates when the ball touches the dribbler (success). Truncated at 10 s.
+    """
+
+    def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
+        super().__init__(profile, render_mode, **kwargs)
+        r = self.sim_params.robot
+        self._scale = (r.max_speed_mps, r.max_speed_mps, r.max_omega_radps)
+        self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (14,), np.float32)
+
+    def _place(self, options: dict[str, Any]) -> None:
+        f, k = self.field, self.skill
+        hx, hy = f.half_length_m, f.half_width_m
+        x = self._uniform(-hx + k.spawn_margin_m, hx - k.spawn_margin_m)
+        y = self._uniform(-hy + k.spawn_margin_m, hy - k.spawn_margin_m)
+        heading = self._uniform(-math.pi, math.pi)
+        self.world.place_robot(x, y, heading)
+        ball_margin = self.sim_params.ball.radius_m
+        while True:
+            d = self._uniform(k.ball_distance_min_m, k.ball_distance_max_m)
+            bearing = 0.0 if options.get("demo") else self._uniform(0.0, TWO_PI)
+            bx = x + d * math.cos(heading + bearing)
+            by = y + d * math.sin(heading + bearing)
+            if abs(bx) <= hx - ball_margin and abs(by) <= hy - ball_margin:
+                break
+            if options.get("demo"):
+                heading = self._uniform(-math.pi, math.pi)
+                self.world.place_robot(x, y, heading)
+        self.world.place_ball(bx, by)
+
+    def _observe(self) -> np.ndarray:
+        m = self.world.observe()
+        c, s = math.cos(m.heading), math.sin(m.heading)
+        hx, hy = self.field.half_length_m, self.field.half_width_m
+
+        def rel(px: float, py: float) -> tuple[float, float]:
+            dx, dy = px - m.robot_x, py - m.robot_y
+            return c * dx + s * dy, -s * dx + c * dy
+
+        bx, by = rel(m.ball_x, m.ball_y)
+        return np.array(
+            [bx, by,
+             c * m.robot_vx + s * m.robot_vy, -s * m.robot_vx + c * m.robot_vy,
+             m.robot_omega, math.hypot(bx, by),
+             *rel(m.robot_x, hy), *rel(m.robot_x, -hy), *rel(-hx, m.robot_y), *rel(hx, m.robot_y)],
+            dtype=np.float32,
+        )
+
+    def _act(self, a: np.ndarray):
+        sx, sy, sw = self._scale
+        self.world.command(a[0] * sx, a[1] * sy, a[2] * sw)
+        self.world.step()
+        x, y, heading, *_ , bx, by, _, _ = self.world.state()
+        dx, dy = bx - x, by - y
+        bearing = math.atan2(-math.sin(heading) * dx + math.cos(heading) * dy,
+                             math.cos(heading) * dx + math.sin(heading) * dy)
+        reward = go_to_ball_distance_reward(math.hypot(dx, dy), bearing)
+        if self.world.ball_on_dribbler():
+            return reward + self.skill.contact_reward, True, "success", None, True
+        return reward, False, None, None, False

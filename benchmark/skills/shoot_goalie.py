@@ -1,0 +1,86 @@
+"""``SSL/ShootGoalie-v0``: turn and score past a static goalie."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from benchmark.skills.base import wrap_angle
+from benchmark.skills.shooting import ShootingEnv
+
+
+class ShootGoalieEnv(ShootingEnv):
+    """Shoot past a static goalie (paper §III-C-3).
+
+    ## Description
+    A static goalie of the robot's shape stands in the middle of the +x goal, centred on the goal
+    line, facing the field. The attacker holds the ball with its dribbler always on at full
+    strength; it must rotate to an open angle and kick.
+
+    ## Action Space
+    ``Box(-1, 1, (2,))``: (omega, kick). omega is scaled by 10 rad/s; a kick fires when a > 0,
+    at a x 6.5 m/s.
+
+    ## Observation Space
+    ``Box(-inf, inf, (16,))``: turn-and-shoot's 10 features, then (sin, cos) of the heading's
+    angle to the goalie's centre and to its left and right edge (its silhouette's tangent
+    points seen from the robot).
+
+    ## Rewards
+    +1 on success, -1 on failure (lost ball, blocked, missed, stopped, out of time), 0 otherwise.
+
+    ## Starting State
+    Attacker at rest at x in [0, 4.5] m, y in [-3, 3] m, heading straight at the goalie, ball
+    resting on the dribbler.
+
+    ## Episode End
+    As turn-and-shoot: a kick decision is terminal and the shot is played out. Success: the ball
+    crosses the goal line inside the goal, without touching the goalie, with at least 0.10 m
+    between the ball's surface and each side of the goalie. Truncated at 10 s (reward -1).
+    """
+
+    has_goalie = True
+    goalie_y_m = 0.0
+
+    def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
+        super().__init__(profile, render_mode, **kwargs)
+        self._goalie_x = self.field.half_length_m
+        self._goalie_r = self.sim_params.robot.radius_m
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (16,), np.float32)
+
+    def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
+        return math.atan2(self.goalie_y_m - y, self._goalie_x - x)
+
+    def _observe(self) -> np.ndarray:
+        m = self.world.observe()
+        features = self._goal_features(m)
+        dx, dy = self._goalie_x - m.robot_x, self.goalie_y_m - m.robot_y
+        centre = math.atan2(dy, dx) - m.heading
+        half = math.asin(min(1.0, self._goalie_r / math.hypot(dx, dy)))
+        for angle in (centre, centre + half, centre - half):
+            angle = wrap_angle(angle)
+            features += [math.sin(angle), math.cos(angle)]
+        return np.array(features, dtype=np.float32)
+
+    def _act(self, a: np.ndarray):
+        kick = a[1] * self._max_kick if a[1] > 0.0 else 0.0
+        return self._decide(a[0] * self._max_omega, 1.0, kick)
+
+    def clears_goalie(self, crossing_y: float) -> bool:
+        """The paper's rule: at least 0.10 m between the ball and each side of the goalie."""
+        gap = abs(crossing_y - self.goalie_y_m) - self._goalie_r - self.sim_params.ball.radius_m
+        return gap >= self.skill.goalie_clearance_m
+
+    def _goal_reason(self, crossing_y: float) -> str:
+        return "success" if self.clears_goalie(crossing_y) else "too_close_to_goalie"
+
+    def _outcome(self, kicked, reason, crossing_y):
+        success = reason == "success"
+        return (1.0 if success else -1.0), True, reason, crossing_y, success
+
+    def _timeout_reward(self) -> float:
+        return -1.0

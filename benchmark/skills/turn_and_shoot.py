@@ -1,0 +1,66 @@
+"""``SSL/TurnAndShoot-v0``: turn with the ball on the dribbler and score on an empty goal."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from benchmark.skills.shooting import ShootingEnv
+
+
+class TurnAndShootEnv(ShootingEnv):
+    """Turn and shoot (paper §III-C-2).
+
+    ## Description
+    The robot holds the ball on its dribbler and may only rotate. It must control the dribbler
+    strength and the turn rate (a fast turn with a weak dribbler loses the ball), then kick the
+    ball between the posts of the goal at x = +6 m.
+
+    ## Action Space
+    ``Box(-1, 1, (3,))``: (omega, dribble, kick). omega is scaled by 10 rad/s; the dribbler
+    strength is (a + 1) / 2; a kick fires when a > 0, at a x 6.5 m/s.
+
+    ## Observation Space
+    ``Box(-inf, inf, (10,))``, robot frame: ball position (2) and velocity (2), angular velocity
+    (1), distance to the goal-line centre (1), (sin, cos) of the heading's angle to the left and
+    to the right goal post (2 + 2).
+
+    ## Rewards
+    On the kick: ``exp((alpha - beta - 0.05) |V_B| / 5) - 1`` (alpha: angle between the posts,
+    beta: larger angle between the kick direction and a post, |V_B|: ball speed after the kick).
+    -0.5 when the ball leaves the dribbler before a kick. 0 otherwise.
+
+    ## Starting State
+    Robot at rest at x in [0, 4.5] m, y in [-3, 3] m, heading uniform; ball resting on the
+    dribbler. ``options={"demo": True}`` faces the robot at the goal centre.
+
+    ## Episode End
+    A kick decision is terminal: the environment plays the shot out (through the command
+    latency) until the ball crosses the goal line, leaves the field, stops or time runs out;
+    ``time_s`` includes that flight. Success: the ball crosses the goal line between the posts.
+    Losing the ball before a kick terminates with failure. Truncated at 10 s.
+    """
+
+    def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
+        super().__init__(profile, render_mode, **kwargs)
+        self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (10,), np.float32)
+
+    def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
+        if options.get("demo"):
+            return math.atan2(-y, self.field.half_length_m - x)
+        return self._uniform(-math.pi, math.pi)
+
+    def _act(self, a: np.ndarray):
+        kick = a[2] * self._max_kick if a[2] > 0.0 else 0.0
+        return self._decide(a[0] * self._max_omega, 0.5 * (a[1] + 1.0), kick)
+
+    def _outcome(self, kicked, reason, crossing_y):
+        if kicked is None:
+            reward = self.skill.ball_lost_reward if reason == "ball_lost" else 0.0
+        else:
+            reward = self._kick_reward_value
+        return reward, True, reason, crossing_y, reason == "success"
