@@ -23,10 +23,12 @@ from typing import NamedTuple
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk import lib as cp  # direct C calls on the hot path; see _fast_handles
 
 from benchmark.sim.params import SimParams
 
 BALL_TYPE, ROBOT_TYPE, GOALIE_TYPE, WALL_TYPE = 1, 2, 3, 4
+_NOISE_BLOCK = 256
 
 
 class Command(NamedTuple):
@@ -81,10 +83,13 @@ class World:
     ):
         self.params = params
         self.rng = rng if rng is not None else np.random.default_rng(seed)
+        f = params.fidelity
+        self._noisy = max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
         self._dt_s = params.timing.control_dt_s
         self._substep_s = self._dt_s / params.timing.substeps
         self._substeps = params.timing.substeps
         self._build_space()
+        self._fast_handles()
         self.reset()
 
     # -- construction -------------------------------------------------------------------------
@@ -133,6 +138,23 @@ class World:
         self._goalie_shape: pymunk.Poly | None = None
         space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
 
+    def _fast_handles(self) -> None:
+        """Raw Chipmunk handles for the per-step work.
+
+        pymunk's Python wrappers (attribute hooks, ``Space.step``'s deferred add/remove
+        bookkeeping) cost more than the physics itself at this scene size. The control step never
+        adds or removes anything while the engine runs, so it may call Chipmunk directly; all
+        other code goes through pymunk's public API. One ``Space.step`` first runs pymunk's
+        one-off checks of newly added bodies.
+        """
+        self.space.step(1e-9)
+        self._space_ptr = self.space._space
+        self._robot_ptr = self.robot._body
+        self._ball_ptr = self.ball._body
+        self._control_ptr = self.control._body
+        self._drive_ptr = self._drive._constraint
+        self._carpet_ptr = self._carpet._constraint
+
     def _add_walls(self) -> None:
         f = self.params.field
         half_t = f.boundary_wall_m / 2
@@ -164,6 +186,8 @@ class World:
     def reset(self) -> None:
         """Robot at the centre facing +x, ball at rest 1 m ahead, no goalie, clock at 0."""
         self._steps = 0
+        self._noise: list[list[float]] = []
+        self._noise_row = 0
         self._pending = STOP
         self._applied = STOP
         self._queue: deque[Command] = deque([STOP] * self.params.fidelity.latency_steps)
@@ -231,10 +255,10 @@ class World:
         It reaches the robot after the profile's latency and stays in force until the next
         command; a kick fires once, at the first step it is in force with the ball on the kicker.
         """
-        values = (vx, vy, omega, dribble, kick_speed)
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"command must be finite, got {values}")
-        if not 0.0 <= dribble <= 1.0:
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(omega)
+                and math.isfinite(kick_speed)):
+            raise ValueError(f"command must be finite, got {(vx, vy, omega, dribble, kick_speed)}")
+        if not 0.0 <= dribble <= 1.0:  # also rejects NaN
             raise ValueError(f"dribble strength must lie in [0, 1], got {dribble}")
         if kick_speed < 0.0:
             raise ValueError(f"kick speed must be >= 0 m/s, got {kick_speed}")
@@ -257,15 +281,15 @@ class World:
             tvy *= robot_p.max_speed_mps / speed
             speed = robot_p.max_speed_mps
         braking = speed * speed < vx * vx + vy * vy
-        self._drive.max_force = robot_p.mass_kg * (
+        cp.cpConstraintSetMaxForce(self._drive_ptr, robot_p.mass_kg * (
             robot_p.max_brake_mps2 if braking else robot_p.max_accel_mps2
-        )
-        self.control.velocity = (tvx, tvy)
-        self.control.angular_velocity = max(
+        ))
+        cp.cpBodySetVelocity(self._control_ptr, (tvx, tvy))
+        cp.cpBodySetAngularVelocity(self._control_ptr, max(
             -robot_p.max_omega_radps, min(robot_p.max_omega_radps, cmd.omega_radps)
-        )
+        ))
 
-        on_dribbler = self._on_dribbler(x, y, heading, bx, by)
+        on_dribbler = self._ball_on_dribbler
         self.kicked = False
         if cmd.kick_speed_mps > 0.0 and on_dribbler:
             self._kick(cmd.kick_speed_mps, x, y, heading, vx, vy, omega, bx, by)
@@ -274,8 +298,9 @@ class World:
             self._hold(on_dribbler and cmd.dribble > 0.0, cmd.dribble)
 
         self._set_carpet_friction(math.hypot(bvx, bvy))
+        space, dt = self._space_ptr, self._substep_s
         for _ in range(self._substeps):
-            self.space.step(self._substep_s)
+            cp.cpSpaceStep(space, dt)
         self._steps += 1
         self._read_state()
         self._track_goal_line(bx, by)
@@ -341,14 +366,18 @@ class World:
                 end = max(0.0, min(speed_mps, self._roll_below_mps) - decel * (self._dt_s - t_slide))
                 decel = (speed_mps - end) / self._dt_s
                 self._sliding = False
-        self._carpet.max_force = b.mass_kg * decel
+        cp.cpConstraintSetMaxForce(self._carpet_ptr, b.mass_kg * decel)
 
     # -- reading the state --------------------------------------------------------------------
 
     def _read_state(self) -> None:
-        rp, rv, bp, bv = self.robot.position, self.robot.velocity, self.ball.position, self.ball.velocity
-        self._state = (rp.x, rp.y, self.robot.angle, rv.x, rv.y, self.robot.angular_velocity,
-                       bp.x, bp.y, bv.x, bv.y)
+        r, b = self._robot_ptr, self._ball_ptr
+        rp, rv = cp.cpBodyGetPosition(r), cp.cpBodyGetVelocity(r)
+        bp, bv = cp.cpBodyGetPosition(b), cp.cpBodyGetVelocity(b)
+        heading = cp.cpBodyGetAngle(r)
+        self._state = (rp.x, rp.y, heading, rv.x, rv.y,
+                       cp.cpBodyGetAngularVelocity(r), bp.x, bp.y, bv.x, bv.y)
+        self._ball_on_dribbler = self._on_dribbler(rp.x, rp.y, heading, bp.x, bp.y)
 
     def _track_goal_line(self, prev_bx: float, prev_by: float) -> None:
         bx, by = self._state[6], self._state[7]
@@ -392,8 +421,7 @@ class World:
 
     def ball_on_dribbler(self) -> bool:
         """True when the ball touches the front face within the dribbler's width."""
-        s = self._state
-        return self._on_dribbler(s[0], s[1], s[2], s[6], s[7])
+        return self._ball_on_dribbler
 
     def state(self) -> tuple[float, ...]:
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy), true values."""
@@ -403,12 +431,16 @@ class World:
         """A vision frame: poses with the profile's Gaussian noise; velocities as estimated."""
         s = self._state
         f = self.params.fidelity
-        if f.robot_position_sigma_m > 0.0 or f.ball_position_sigma_m > 0.0 or f.heading_sigma_rad > 0.0:
-            n = self.rng.standard_normal(5)
-            return Measurement(
-                s[0] + f.robot_position_sigma_m * n[0], s[1] + f.robot_position_sigma_m * n[1],
-                s[2] + f.heading_sigma_rad * n[2], s[3], s[4], s[5],
-                s[6] + f.ball_position_sigma_m * n[3], s[7] + f.ball_position_sigma_m * n[4],
-                s[8], s[9],
-            )
-        return Measurement(*s)
+        if not self._noisy:
+            return Measurement(*s)
+        if self._noise_row >= len(self._noise):
+            # Drawing the noise in blocks is 5x cheaper than per frame, and just as reproducible.
+            self._noise = self.rng.standard_normal((_NOISE_BLOCK, 5)).tolist()
+            self._noise_row = 0
+        n = self._noise[self._noise_row]
+        self._noise_row += 1
+        rs, hs, bs = f.robot_position_sigma_m, f.heading_sigma_rad, f.ball_position_sigma_m
+        return Measurement(
+            s[0] + rs * n[0], s[1] + rs * n[1], s[2] + hs * n[2], s[3], s[4], s[5],
+            s[6] + bs * n[3], s[7] + bs * n[4], s[8], s[9],
+        )

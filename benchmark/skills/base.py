@@ -94,16 +94,19 @@ class SSLSkillEnv(gym.Env):
 
     # -- helpers for subclasses ---------------------------------------------------------------
 
-    def _check_action(self, action) -> np.ndarray:
-        a = np.asarray(action, dtype=np.float64)
+    def _check_action(self, action) -> list[float]:
+        """The action as floats clipped to [-1, 1]; wrong shapes and non-finite values raise."""
+        a = np.asarray(action)
         if a.shape != self.action_space.shape:
             raise ValueError(
-                f"{self.spec.id if self.spec else type(self).__name__}: action must have shape "
-                f"{self.action_space.shape}, got {a.shape}"
+                f"{type(self).__name__}: action must have shape {self.action_space.shape}, "
+                f"got {a.shape}"
             )
-        if not np.isfinite(a).all():
-            raise ValueError(f"action must be finite, got {a.tolist()}")
-        return np.clip(a, -1.0, 1.0)
+        values = a.tolist()
+        for v in values:
+            if not math.isfinite(v):
+                raise ValueError(f"{type(self).__name__}: action must be finite, got {values}")
+        return [-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values]
 
     def _info(self, success: bool, crossing_y: float | None) -> dict[str, Any]:
         info = {"success": bool(success), "time_s": self.world.time_s}
@@ -123,6 +126,6 @@ class SSLSkillEnv(gym.Env):
     def _observe(self) -> np.ndarray:
         raise NotImplementedError
 
-    def _act(self, a: np.ndarray) -> tuple[float, bool, str | None, float | None, bool]:
+    def _act(self, a: list[float]) -> tuple[float, bool, str | None, float | None, bool]:
         """One decision: (reward, terminated, end reason or None, crossing y or None, success)."""
         raise NotImplementedError

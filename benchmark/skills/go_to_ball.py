@@ -79,21 +79,21 @@ class GoToBallEnv(SSLSkillEnv):
         m = self.world.observe()
         c, s = math.cos(m.heading), math.sin(m.heading)
         hx, hy = self.field.half_length_m, self.field.half_width_m
-
-        def rel(px: float, py: float) -> tuple[float, float]:
-            dx, dy = px - m.robot_x, py - m.robot_y
-            return c * dx + s * dy, -s * dx + c * dy
-
-        bx, by = rel(m.ball_x, m.ball_y)
+        dx, dy = m.ball_x - m.robot_x, m.ball_y - m.robot_y
+        # Closest points of the lines, relative to the robot: (0, +-hy - y) and (+-hx - x, 0).
+        top, bottom = hy - m.robot_y, -hy - m.robot_y
+        left, right = -hx - m.robot_x, hx - m.robot_x
+        bx, by = c * dx + s * dy, -s * dx + c * dy
         return np.array(
             [bx, by,
              c * m.robot_vx + s * m.robot_vy, -s * m.robot_vx + c * m.robot_vy,
-             m.robot_omega, math.hypot(bx, by),
-             *rel(m.robot_x, hy), *rel(m.robot_x, -hy), *rel(-hx, m.robot_y), *rel(hx, m.robot_y)],
+             m.robot_omega, math.hypot(dx, dy),
+             s * top, c * top, s * bottom, c * bottom,
+             c * left, -s * left, c * right, -s * right],
             dtype=np.float32,
         )
 
-    def _act(self, a: np.ndarray):
+    def _act(self, a: list[float]):
         sx, sy, sw = self._scale
         self.world.command(a[0] * sx, a[1] * sy, a[2] * sw)
         self.world.step()

@@ -66,7 +66,7 @@ class ShootGoalieEnv(ShootingEnv):
             features += [math.sin(angle), math.cos(angle)]
         return np.array(features, dtype=np.float32)
 
-    def _act(self, a: np.ndarray):
+    def _act(self, a: list[float]):
         kick = a[1] * self._max_kick if a[1] > 0.0 else 0.0
         return self._decide(a[0] * self._max_omega, 1.0, kick)
 

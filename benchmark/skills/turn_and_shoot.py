@@ -54,7 +54,7 @@ class TurnAndShootEnv(ShootingEnv):
             return math.atan2(-y, self.field.half_length_m - x)
         return self._uniform(-math.pi, math.pi)
 
-    def _act(self, a: np.ndarray):
+    def _act(self, a: list[float]):
         kick = a[2] * self._max_kick if a[2] > 0.0 else 0.0
         return self._decide(a[0] * self._max_omega, 0.5 * (a[1] + 1.0), kick)
 

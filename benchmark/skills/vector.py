@@ -1,0 +1,106 @@
+"""Batched stepping: many skill environments behind gymnasium's ``VectorEnv`` interface.
+
+Each sub-environment owns its world and its random generator, so environment ``i`` reset with
+seed ``s`` plays exactly the episodes a single environment reset with ``s`` plays. The batch
+skips gymnasium's per-step wrappers and info merging, which cost more than the physics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from benchmark.skills import SKILLS
+from benchmark.skills.base import SSLSkillEnv
+
+
+def skill_class(skill: str) -> type[SSLSkillEnv]:
+    """The environment class of a skill name (``go-to-ball``) or id (``SSL/GoToBall-v0``)."""
+    for name, (env_id, cls) in SKILLS.items():
+        if skill in (name, env_id):
+            return cls
+    raise ValueError(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
+
+
+class SSLVectorEnv(VectorEnv):
+    """``num_envs`` copies of one skill, stepped in lockstep, autoreset on the next step.
+
+    ``infos`` always holds arrays ``success`` (bool), ``time_s`` (float), ``crossing_y``
+    (float, NaN where no crossing) and ``end_reason`` (str, "" while an episode runs).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, skill: str, num_envs: int, profile: str = "default"):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        cls = skill_class(skill)
+        self.envs = [cls(profile=profile) for _ in range(num_envs)]
+        self.num_envs = num_envs
+        self.single_observation_space = self.envs[0].observation_space
+        self.single_action_space = self.envs[0].action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._obs = np.zeros((num_envs, *self.single_observation_space.shape), np.float32)
+        self._needs_reset = np.zeros(num_envs, dtype=bool)
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict[str, Any] | None = None):
+        if seed is None or isinstance(seed, int | np.integer):
+            seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
+        infos = self._empty_infos()
+        for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
+            self._obs[i], info = env.reset(seed=s, options=options)
+            infos["time_s"][i] = info["time_s"]
+        self._needs_reset[:] = False
+        return self._obs.copy(), infos
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
+        n = self.num_envs
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        infos = self._empty_infos()
+        success, time_s, crossing, reason = (infos["success"], infos["time_s"],
+                                             infos["crossing_y"], infos["end_reason"])
+        obs = self._obs
+        for i, env in enumerate(self.envs):
+            if self._needs_reset[i]:
+                obs[i], info = env.reset()
+            else:
+                obs[i], rewards[i], terminated[i], truncated[i], info = env.step(actions[i])
+                if terminated[i] or truncated[i]:
+                    reason[i] = info["end_reason"]
+            success[i] = info["success"]
+            time_s[i] = info["time_s"]
+            y = info.get("crossing_y")
+            crossing[i] = math.nan if y is None else y
+        self._needs_reset = terminated | truncated
+        return obs.copy(), rewards, terminated, truncated, infos
+
+    def _empty_infos(self) -> dict[str, np.ndarray]:
+        n = self.num_envs
+        return {
+            "success": np.zeros(n, dtype=bool),
+            "time_s": np.zeros(n),
+            "crossing_y": np.full(n, math.nan),
+            "end_reason": np.full(n, "", dtype=object),
+        }
+
+    def render(self):
+        return self.envs[0].render()
+
+    def close(self, **kwargs) -> None:
+        self.envs.clear()
