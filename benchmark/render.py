@@ -41,6 +41,7 @@ def draw_world(world: World, params: RenderParams = RenderParams()) -> np.ndarra
     img = Image.new("RGB", (width, height), params.field_rgb)
     d = ImageDraw.Draw(img)
     hx, hy, lw = f.half_length_m, f.half_width_m, params.line_width_px
+    d.rectangle([0, 0, width - 1, height - 1], outline=params.wall_rgb, width=3)
     d.rectangle([px(-hx, hy), px(hx, -hy)], outline=params.line_rgb, width=lw)
     d.line([px(0, hy), px(0, -hy)], fill=params.line_rgb, width=lw)
     r = 0.5 * s
@@ -48,24 +49,36 @@ def draw_world(world: World, params: RenderParams = RenderParams()) -> np.ndarra
     d.ellipse([cx - r, cy - r, cx + r, cy + r], outline=params.line_rgb, width=lw)
     for side in (1.0, -1.0):
         dx = side * (hx - f.defense_length_m)
-        d.rectangle([px(min(side * hx, dx), f.defense_width_m / 2),
-                     px(max(side * hx, dx), -f.defense_width_m / 2)],
-                    outline=params.line_rgb, width=lw)
+        d.rectangle(
+            [
+                px(min(side * hx, dx), f.defense_width_m / 2),
+                px(max(side * hx, dx), -f.defense_width_m / 2),
+            ],
+            outline=params.line_rgb,
+            width=lw,
+        )
         gy, depth = f.goal_half_width_m, side * (hx + f.goal_depth_m)
-        d.line([px(side * hx, gy), px(depth, gy), px(depth, -gy), px(side * hx, -gy)],
-               fill=params.wall_rgb, width=max(1, round(f.goal_wall_m * s)))
+        d.line(
+            [px(side * hx, gy), px(depth, gy), px(depth, -gy), px(side * hx, -gy)],
+            fill=params.wall_rgb,
+            width=max(1, round(f.goal_wall_m * s)),
+        )
 
     rp = world.params.robot
     shape = robot_vertices(rp.radius_m, rp.front_m, rp.arc_vertices)
 
     def robot(x: float, y: float, heading: float, rgb: tuple[int, int, int]) -> None:
         c, sn = math.cos(heading), math.sin(heading)
-        d.polygon([px(x + c * vx - sn * vy, y + sn * vx + c * vy) for vx, vy in shape],
-                  fill=rgb, outline=(0, 0, 0))
+        d.polygon(
+            [px(x + c * vx - sn * vy, y + sn * vx + c * vy) for vx, vy in shape],
+            fill=rgb,
+            outline=(0, 0, 0),
+        )
 
     if world.goalie is not None:
-        robot(world.goalie.position.x, world.goalie.position.y, world.goalie.angle,
-              params.goalie_rgb)
+        robot(
+            world.goalie.position.x, world.goalie.position.y, world.goalie.angle, params.goalie_rgb
+        )
     robot(*world.robot_pose(), params.robot_rgb)
     bx, by = px(*world.ball_position())
     br = max(2.0, world.params.ball.radius_m * s)
@@ -91,6 +104,14 @@ def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 30.0) 
     if not frames:
         raise ValueError("an animation needs at least one frame")
     images = [Image.fromarray(f) for f in frames]
-    _atomic_save(Path(path), lambda p: images[0].save(
-        p, format="GIF", save_all=True, append_images=images[1:],
-        duration=round(1000 / fps), loop=0))
+    _atomic_save(
+        Path(path),
+        lambda p: images[0].save(
+            p,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=round(1000 / fps),
+            loop=0,
+        ),
+    )

@@ -108,6 +108,11 @@ class TimingParams:
     control_hz: int = 60  # SSL vision ~60 Hz
     substeps: int = 4  # 240 Hz physics
     solver_iterations: int = 10  # pymunk default, written down
+    collision_slop_m: float = 0.0005  # ours: pymunk's default 0.1 assumes pixels, not metres
+    # ours: near a goal a fast ball takes finer substeps, at most this far each, so that the
+    # 0.02 m posts cannot be slipped past (discrete collisions need travel << post + ball radius)
+    goal_zone_m: float = 0.25
+    goal_zone_max_ball_travel_m: float = 0.005
 
     @property
     def control_dt_s(self) -> float:

@@ -64,8 +64,10 @@ def robot_vertices(radius_m: float, front_m: float, n_arc: int) -> list[tuple[fl
     half_angle = math.atan2(math.sqrt(radius_m**2 - front_m**2), front_m)
     sweep = 2 * math.pi - 2 * half_angle
     return [
-        (radius_m * math.cos(half_angle + sweep * i / (n_arc - 1)),
-         radius_m * math.sin(half_angle + sweep * i / (n_arc - 1)))
+        (
+            radius_m * math.cos(half_angle + sweep * i / (n_arc - 1)),
+            radius_m * math.sin(half_angle + sweep * i / (n_arc - 1)),
+        )
         for i in range(n_arc)
     ]
 
@@ -84,10 +86,15 @@ class World:
         self.params = params
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         f = params.fidelity
-        self._noisy = max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
+        self._noisy = (
+            max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
+        )
         self._dt_s = params.timing.control_dt_s
-        self._substep_s = self._dt_s / params.timing.substeps
         self._substeps = params.timing.substeps
+        t, fp = params.timing, params.field
+        self._goal_zone_x = fp.half_length_m - t.goal_zone_m
+        self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
+        self._zone_travel_m = t.goal_zone_max_ball_travel_m
         self._build_space()
         self._fast_handles()
         self.reset()
@@ -98,6 +105,7 @@ class World:
         p = self.params
         space = pymunk.Space()
         space.iterations = p.timing.solver_iterations
+        space.collision_slop = p.timing.collision_slop_m
         self.space = space
         self._add_walls()
 
@@ -119,7 +127,9 @@ class World:
         space.add(self.robot, shape, self.control, self._drive, self._turn)
 
         ball_p = p.ball
-        self.ball = pymunk.Body(ball_p.mass_kg, pymunk.moment_for_circle(ball_p.mass_kg, 0, ball_p.radius_m))
+        self.ball = pymunk.Body(
+            ball_p.mass_kg, pymunk.moment_for_circle(ball_p.mass_kg, 0, ball_p.radius_m)
+        )
         ball_shape = pymunk.Circle(self.ball, ball_p.radius_m)
         ball_shape.elasticity = 1.0  # pymunk multiplies elasticities: the partner's value rules
         ball_shape.friction = ball_p.friction
@@ -137,6 +147,7 @@ class World:
         self.goalie: pymunk.Body | None = None
         self._goalie_shape: pymunk.Poly | None = None
         space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
+        space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
 
     def _fast_handles(self) -> None:
         """Raw Chipmunk handles for the per-step work.
@@ -144,10 +155,8 @@ class World:
         pymunk's Python wrappers (attribute hooks, ``Space.step``'s deferred add/remove
         bookkeeping) cost more than the physics itself at this scene size. The control step never
         adds or removes anything while the engine runs, so it may call Chipmunk directly; all
-        other code goes through pymunk's public API. One ``Space.step`` first runs pymunk's
-        one-off checks of newly added bodies.
+        other code goes through pymunk's public API.
         """
-        self.space.step(1e-9)
         self._space_ptr = self.space._space
         self._robot_ptr = self.robot._body
         self._ball_ptr = self.ball._body
@@ -160,8 +169,12 @@ class World:
         half_t = f.boundary_wall_m / 2
         xw = f.half_length_m + f.runoff_m + half_t
         yw = f.half_width_m + f.runoff_m + half_t
-        segments = [((-xw, -yw), (xw, -yw)), ((xw, -yw), (xw, yw)),
-                    ((xw, yw), (-xw, yw)), ((-xw, yw), (-xw, -yw))]
+        segments = [
+            ((-xw, -yw), (xw, -yw)),
+            ((xw, -yw), (xw, yw)),
+            ((xw, yw), (-xw, yw)),
+            ((-xw, yw), (-xw, -yw)),
+        ]
         g = f.goal_wall_m / 2
         post_y = f.goal_half_width_m + g
         back_x = f.half_length_m + f.goal_depth_m + g
@@ -181,6 +194,12 @@ class World:
     def _on_goalie_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self.ball_touched_goalie = True
 
+    def _on_robot_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        # A fast robot can touch the ball and push it away between two control steps.
+        rp, bp = cp.cpBodyGetPosition(self._robot_ptr), cp.cpBodyGetPosition(self._ball_ptr)
+        if self._on_dribbler(rp.x, rp.y, cp.cpBodyGetAngle(self._robot_ptr), bp.x, bp.y):
+            self.dribbler_touched = True
+
     # -- placing things -----------------------------------------------------------------------
 
     def reset(self) -> None:
@@ -193,6 +212,7 @@ class World:
         self._queue: deque[Command] = deque([STOP] * self.params.fidelity.latency_steps)
         self.kicked = False
         self.kick_velocity = (0.0, 0.0)
+        self.dribbler_touched = False
         self.ball_touched_goalie = False
         self.goal_crossing_y: float | None = None
         self._drive.max_force = self.params.robot.mass_kg * self.params.robot.max_accel_mps2
@@ -255,14 +275,20 @@ class World:
         It reaches the robot after the profile's latency and stays in force until the next
         command; a kick fires once, at the first step it is in force with the ball on the kicker.
         """
-        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(omega)
-                and math.isfinite(kick_speed)):
+        if not (
+            math.isfinite(vx)
+            and math.isfinite(vy)
+            and math.isfinite(omega)
+            and math.isfinite(kick_speed)
+        ):
             raise ValueError(f"command must be finite, got {(vx, vy, omega, dribble, kick_speed)}")
         if not 0.0 <= dribble <= 1.0:  # also rejects NaN
             raise ValueError(f"dribble strength must lie in [0, 1], got {dribble}")
         if kick_speed < 0.0:
             raise ValueError(f"kick speed must be >= 0 m/s, got {kick_speed}")
-        self._pending = Command(float(vx), float(vy), float(omega), float(dribble), float(kick_speed))
+        self._pending = Command(
+            float(vx), float(vy), float(omega), float(dribble), float(kick_speed)
+        )
 
     def step(self) -> None:
         """Advance one control step (1/60 s): deliver the command, then 4 physics substeps."""
@@ -281,25 +307,32 @@ class World:
             tvy *= robot_p.max_speed_mps / speed
             speed = robot_p.max_speed_mps
         braking = speed * speed < vx * vx + vy * vy
-        cp.cpConstraintSetMaxForce(self._drive_ptr, robot_p.mass_kg * (
-            robot_p.max_brake_mps2 if braking else robot_p.max_accel_mps2
-        ))
+        cp.cpConstraintSetMaxForce(
+            self._drive_ptr,
+            robot_p.mass_kg * (robot_p.max_brake_mps2 if braking else robot_p.max_accel_mps2),
+        )
         cp.cpBodySetVelocity(self._control_ptr, (tvx, tvy))
-        cp.cpBodySetAngularVelocity(self._control_ptr, max(
-            -robot_p.max_omega_radps, min(robot_p.max_omega_radps, cmd.omega_radps)
-        ))
+        cp.cpBodySetAngularVelocity(
+            self._control_ptr,
+            max(-robot_p.max_omega_radps, min(robot_p.max_omega_radps, cmd.omega_radps)),
+        )
 
         on_dribbler = self._ball_on_dribbler
         self.kicked = False
+        self.dribbler_touched = False
         if cmd.kick_speed_mps > 0.0 and on_dribbler:
             self._kick(cmd.kick_speed_mps, x, y, heading, vx, vy, omega, bx, by)
             bvx, bvy = self.kick_velocity
         else:
             self._hold(on_dribbler and cmd.dribble > 0.0, cmd.dribble)
 
-        self._set_carpet_friction(math.hypot(bvx, bvy))
-        space, dt = self._space_ptr, self._substep_s
-        for _ in range(self._substeps):
+        ball_speed = math.hypot(bvx, bvy)
+        self._set_carpet_friction(ball_speed)
+        substeps = self._substeps
+        if abs(bx) > self._goal_zone_x and abs(by) < self._goal_zone_y:
+            substeps = max(substeps, math.ceil(ball_speed * self._dt_s / self._zone_travel_m))
+        space, dt = self._space_ptr, self._dt_s / substeps
+        for _ in range(substeps):
             cp.cpSpaceStep(space, dt)
         self._steps += 1
         self._read_state()
@@ -363,7 +396,9 @@ class World:
             else:
                 # The switch to rolling falls inside this step: use the step's mean deceleration.
                 t_slide = max(0.0, speed_mps - self._roll_below_mps) / b.slide_decel_mps2
-                end = max(0.0, min(speed_mps, self._roll_below_mps) - decel * (self._dt_s - t_slide))
+                end = max(
+                    0.0, min(speed_mps, self._roll_below_mps) - decel * (self._dt_s - t_slide)
+                )
                 decel = (speed_mps - end) / self._dt_s
                 self._sliding = False
         cp.cpConstraintSetMaxForce(self._carpet_ptr, b.mass_kg * decel)
@@ -375,8 +410,18 @@ class World:
         rp, rv = cp.cpBodyGetPosition(r), cp.cpBodyGetVelocity(r)
         bp, bv = cp.cpBodyGetPosition(b), cp.cpBodyGetVelocity(b)
         heading = cp.cpBodyGetAngle(r)
-        self._state = (rp.x, rp.y, heading, rv.x, rv.y,
-                       cp.cpBodyGetAngularVelocity(r), bp.x, bp.y, bv.x, bv.y)
+        self._state = (
+            rp.x,
+            rp.y,
+            heading,
+            rv.x,
+            rv.y,
+            cp.cpBodyGetAngularVelocity(r),
+            bp.x,
+            bp.y,
+            bv.x,
+            bv.y,
+        )
         self._ball_on_dribbler = self._on_dribbler(rp.x, rp.y, heading, bp.x, bp.y)
 
     def _track_goal_line(self, prev_bx: float, prev_by: float) -> None:
@@ -423,6 +468,10 @@ class World:
         """True when the ball touches the front face within the dribbler's width."""
         return self._ball_on_dribbler
 
+    def ball_touched_dribbler(self) -> bool:
+        """True when the ball is on the dribbler now or touched it during the last step."""
+        return self._ball_on_dribbler or self.dribbler_touched
+
     def state(self) -> tuple[float, ...]:
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy), true values."""
         return self._state
@@ -441,6 +490,14 @@ class World:
         self._noise_row += 1
         rs, hs, bs = f.robot_position_sigma_m, f.heading_sigma_rad, f.ball_position_sigma_m
         return Measurement(
-            s[0] + rs * n[0], s[1] + rs * n[1], s[2] + hs * n[2], s[3], s[4], s[5],
-            s[6] + bs * n[3], s[7] + bs * n[4], s[8], s[9],
+            s[0] + rs * n[0],
+            s[1] + rs * n[1],
+            s[2] + hs * n[2],
+            s[3],
+            s[4],
+            s[5],
+            s[6] + bs * n[3],
+            s[7] + bs * n[4],
+            s[8],
+            s[9],
         )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -51,8 +52,12 @@ class SSLSkillEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
     shoots = False  # whether info carries ``crossing_y`` (m, where the ball crossed the goal line)
 
-    def __init__(self, profile: str = "default", render_mode: str | None = None,
-                 skill_params: SkillParams | None = None):
+    def __init__(
+        self,
+        profile: str = "default",
+        render_mode: str | None = None,
+        skill_params: SkillParams | None = None,
+    ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; only 'rgb_array' is supported")
         self.profile = profile
@@ -61,7 +66,12 @@ class SSLSkillEnv(gym.Env):
         self.render_mode = render_mode
         self.world = World(self.sim_params, rng=self.np_random)
         self.field = self.sim_params.field
-        self._episode_over = False
+        self.on_world_step: Callable[[], None] | None = None  # e.g. to record every frame
+
+    def _world_step(self) -> None:
+        self.world.step()
+        if self.on_world_step is not None:
+            self.on_world_step()
 
     # -- gymnasium API ------------------------------------------------------------------------
 
@@ -70,7 +80,6 @@ class SSLSkillEnv(gym.Env):
         self.world.rng = self.np_random
         self.world.reset()
         self._place(options or {})
-        self._episode_over = False
         return self._observe(), self._info(False, None)
 
     def step(self, action):

@@ -8,14 +8,16 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from benchmark.skills.base import SSLSkillEnv, TWO_PI
+from benchmark.skills.base import TWO_PI, SSLSkillEnv
 
 _GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
 
 
 def go_to_ball_distance_reward(distance_m: float, bearing_rad: float) -> float:
     """Paper §III-C: r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2) / 2) - 2."""
-    return _GAUSS_PEAK * math.exp(-0.5 * (distance_m * distance_m + bearing_rad * bearing_rad)) - 2.0
+    return (
+        _GAUSS_PEAK * math.exp(-0.5 * (distance_m * distance_m + bearing_rad * bearing_rad)) - 2.0
+    )
 
 
 class GoToBallEnv(SSLSkillEnv):
@@ -85,23 +87,36 @@ class GoToBallEnv(SSLSkillEnv):
         left, right = -hx - m.robot_x, hx - m.robot_x
         bx, by = c * dx + s * dy, -s * dx + c * dy
         return np.array(
-            [bx, by,
-             c * m.robot_vx + s * m.robot_vy, -s * m.robot_vx + c * m.robot_vy,
-             m.robot_omega, math.hypot(dx, dy),
-             s * top, c * top, s * bottom, c * bottom,
-             c * left, -s * left, c * right, -s * right],
+            [
+                bx,
+                by,
+                c * m.robot_vx + s * m.robot_vy,
+                -s * m.robot_vx + c * m.robot_vy,
+                m.robot_omega,
+                math.hypot(dx, dy),
+                s * top,
+                c * top,
+                s * bottom,
+                c * bottom,
+                c * left,
+                -s * left,
+                c * right,
+                -s * right,
+            ],
             dtype=np.float32,
         )
 
     def _act(self, a: list[float]):
         sx, sy, sw = self._scale
         self.world.command(a[0] * sx, a[1] * sy, a[2] * sw)
-        self.world.step()
-        x, y, heading, *_ , bx, by, _, _ = self.world.state()
+        self._world_step()
+        x, y, heading, *_, bx, by, _, _ = self.world.state()
         dx, dy = bx - x, by - y
-        bearing = math.atan2(-math.sin(heading) * dx + math.cos(heading) * dy,
-                             math.cos(heading) * dx + math.sin(heading) * dy)
+        bearing = math.atan2(
+            -math.sin(heading) * dx + math.cos(heading) * dy,
+            math.cos(heading) * dx + math.sin(heading) * dy,
+        )
         reward = go_to_ball_distance_reward(math.hypot(dx, dy), bearing)
-        if self.world.ball_on_dribbler():
+        if self.world.ball_touched_dribbler():
             return reward + self.skill.contact_reward, True, "success", None, True
         return reward, False, None, None, False

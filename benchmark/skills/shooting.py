@@ -43,10 +43,16 @@ class ShootingEnv(SSLSkillEnv):
         left = wrap_angle(math.atan2(gh - m.robot_y, gx - m.robot_x) - m.heading)
         right = wrap_angle(math.atan2(-gh - m.robot_y, gx - m.robot_x) - m.heading)
         return [
-            c * dx + s * dy, -s * dx + c * dy,
-            c * m.ball_vx + s * m.ball_vy, -s * m.ball_vx + c * m.ball_vy,
-            m.robot_omega, math.hypot(gx - m.robot_x, m.robot_y),
-            math.sin(left), math.cos(left), math.sin(right), math.cos(right),
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            c * m.ball_vx + s * m.ball_vy,
+            -s * m.ball_vx + c * m.ball_vy,
+            m.robot_omega,
+            math.hypot(gx - m.robot_x, m.robot_y),
+            math.sin(left),
+            math.cos(left),
+            math.sin(right),
+            math.cos(right),
         ]
 
     def _observe(self) -> np.ndarray:
@@ -56,7 +62,7 @@ class ShootingEnv(SSLSkillEnv):
         """Send one decision; a kick ends the robot's say and plays the shot out."""
         w = self.world
         w.command(0.0, 0.0, omega_radps, dribble, kick_speed_mps)
-        w.step()
+        self._world_step()
         if kick_speed_mps > 0.0:
             return self._play_out_shot()
         if not w.ball_on_dribbler():
@@ -77,7 +83,7 @@ class ShootingEnv(SSLSkillEnv):
             if w.time_s >= k.time_limit_s - 1e-9:
                 return self._outcome(None, "timeout", None)
             w.command(0.0, 0.0, 0.0)
-            w.step()
+            self._world_step()
             wait_steps -= 1
         hx, hy = self.field.half_length_m, self.field.half_width_m
         w.command(0.0, 0.0, 0.0)
@@ -96,7 +102,7 @@ class ShootingEnv(SSLSkillEnv):
                 return self._outcome(True, "ball_stopped", None)
             if w.time_s >= k.time_limit_s - 1e-9:
                 return self._outcome(True, "timeout", None)
-            w.step()
+            self._world_step()
 
     def _goal_reason(self, crossing_y: float) -> str:
         """How a ball that crossed the goal line between the posts ends the episode."""

@@ -49,8 +49,12 @@ class SSLVectorEnv(VectorEnv):
         self._obs = np.zeros((num_envs, *self.single_observation_space.shape), np.float32)
         self._needs_reset = np.zeros(num_envs, dtype=bool)
 
-    def reset(self, *, seed: int | Sequence[int | None] | None = None,
-              options: dict[str, Any] | None = None):
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ):
         if seed is None or isinstance(seed, int | np.integer):
             seeds = [None if seed is None else int(seed) + i for i in range(self.num_envs)]
         else:
@@ -67,14 +71,20 @@ class SSLVectorEnv(VectorEnv):
     def step(self, actions):
         actions = np.asarray(actions)
         if actions.shape != self.action_space.shape:
-            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
+            raise ValueError(
+                f"actions must have shape {self.action_space.shape}, got {actions.shape}"
+            )
         n = self.num_envs
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
         infos = self._empty_infos()
-        success, time_s, crossing, reason = (infos["success"], infos["time_s"],
-                                             infos["crossing_y"], infos["end_reason"])
+        success, time_s, crossing, reason = (
+            infos["success"],
+            infos["time_s"],
+            infos["crossing_y"],
+            infos["end_reason"],
+        )
         obs = self._obs
         for i, env in enumerate(self.envs):
             if self._needs_reset[i]:

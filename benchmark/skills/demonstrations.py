@@ -1,0 +1,108 @@
+"""The paper's demonstration transitions for DDPG (paper §III-C, SPEC §4).
+
+go-to-ball: the ball straight ahead of the robot, the action "drive straight forward".
+turn-and-shoot: the robot facing the goal centre, the action "no rotation, no dribble, full kick".
+shoot-goalie has none.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from benchmark.seeds import DEMO_SEED_BASE
+from benchmark.skills.vector import skill_class
+
+DEMO_ACTIONS = {
+    "go-to-ball": (1.0, 0.0, 0.0),
+    "turn-and-shoot": (0.0, -1.0, 1.0),
+}
+DEMO_TRANSITIONS = 10_000  # paper §IV-A
+
+
+@dataclass
+class Demonstrations:
+    """Transitions as arrays of equal length, plus how the episodes behind them ended."""
+
+    obs: np.ndarray
+    action: np.ndarray
+    reward: np.ndarray
+    next_obs: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    episodes: int
+    successes: int
+
+    def __len__(self) -> int:
+        return len(self.reward)
+
+
+def generate_demonstrations(
+    skill: str,
+    n_transitions: int = DEMO_TRANSITIONS,
+    profile: str = "default",
+    seed: int = DEMO_SEED_BASE,
+) -> Demonstrations:
+    """Play the skill's demonstration policy until ``n_transitions`` transitions are recorded.
+
+    The last episode is cut off where the count is reached (its final transition is neither
+    terminated nor truncated, as in any replay buffer filled to a budget).
+    """
+    if skill not in DEMO_ACTIONS:
+        raise ValueError(
+            f"{skill!r} has no demonstrations (the paper gives them for "
+            f"{' and '.join(DEMO_ACTIONS)})"
+        )
+    if n_transitions < 1:
+        raise ValueError(f"n_transitions must be >= 1, got {n_transitions}")
+    env = skill_class(skill)(profile=profile)
+    action = np.asarray(DEMO_ACTIONS[skill], dtype=np.float32)
+    rows: list[tuple] = []
+    episodes = successes = 0
+    obs, _ = env.reset(seed=seed, options={"demo": True})
+    while len(rows) < n_transitions:
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        rows.append((obs, reward, next_obs, terminated, truncated))
+        obs = next_obs
+        if terminated or truncated:
+            episodes += 1
+            successes += bool(info["success"])
+            obs, _ = env.reset(options={"demo": True})
+    o, r, n, te, tr = zip(*rows, strict=True)
+    return Demonstrations(
+        obs=np.stack(o),
+        action=np.tile(action, (len(rows), 1)),
+        reward=np.asarray(r),
+        next_obs=np.stack(n),
+        terminated=np.asarray(te),
+        truncated=np.asarray(tr),
+        episodes=episodes,
+        successes=successes,
+    )
+
+
+def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
+    """Write the transitions as one ``.npz``, atomically (temp file, then rename)."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise ValueError(f"demonstrations are written as .npz, got {path}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
+    try:
+        np.savez_compressed(
+            tmp,
+            obs=demos.obs,
+            action=demos.action,
+            reward=demos.reward,
+            next_obs=demos.next_obs,
+            terminated=demos.terminated,
+            truncated=demos.truncated,
+            episodes=demos.episodes,
+            successes=demos.successes,
+        )
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

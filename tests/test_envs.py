@@ -1,0 +1,202 @@
+"""The three skill environments: spaces, rewards on hand-computed states, success rules, errors."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import benchmark  # noqa: F401  (registers the environments)
+from benchmark.skills import GoToBallEnv, ShootGoalieEnv, TurnAndShootEnv
+from benchmark.skills.demonstrations import generate_demonstrations
+
+IDS = {"SSL/GoToBall-v0": (14, 3), "SSL/TurnAndShoot-v0": (10, 3), "SSL/ShootGoalie-v0": (16, 2)}
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_env_checker_and_spaces(env_id):
+    env = gym.make(env_id, profile="default")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs_dim, act_dim = IDS[env_id]
+    assert env.observation_space.shape == (obs_dim,)
+    assert env.action_space.shape == (act_dim,)
+    assert env.action_space.dtype == np.float32 and env.observation_space.dtype == np.float32
+    assert (env.action_space.low == -1).all() and (env.action_space.high == 1).all()
+    obs, info = env.reset(seed=1)
+    assert obs.shape == (obs_dim,) and info["time_s"] == 0.0 and info["success"] is False
+
+
+def test_go_to_ball_reward_on_known_state():
+    env = GoToBallEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(0.0, 0.0, 0.0)
+    env.world.place_ball(1.0, 1.0)  # d = sqrt(2) m, theta = pi/4
+    _, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+    expected = 5 / math.sqrt(2 * math.pi) * math.exp(-(2.0 + (math.pi / 4) ** 2) / 2) - 2
+    assert reward == pytest.approx(expected, abs=1e-9)
+    assert not terminated and not truncated and not info["success"]
+
+
+def test_go_to_ball_contact_gives_100_and_terminates():
+    env = GoToBallEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(0.0, 0.0, 0.0)
+    env.world.place_ball(0.073 + 0.0215 + 0.002, 0.0)
+    _, reward, terminated, _, info = env.step(np.zeros(3, np.float32))
+    d = 0.073 + 0.0215 + 0.002
+    assert reward == pytest.approx(100 + 5 / math.sqrt(2 * math.pi) * math.exp(-d * d / 2) - 2)
+    assert terminated and info["success"] and info["end_reason"] == "success"
+
+
+def test_go_to_ball_observation_is_in_robot_frame():
+    env = GoToBallEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(1.0, 2.0, math.pi / 2)
+    env.world.place_ball(1.0, 3.0)
+    obs = env._observe()
+    np.testing.assert_allclose(obs[:2], [1.0, 0.0], atol=1e-6)  # straight ahead
+    assert obs[5] == pytest.approx(1.0)
+    np.testing.assert_allclose(obs[6:8], [2.5, 0.0], atol=1e-6)  # top line, 2.5 m ahead
+    np.testing.assert_allclose(obs[10:12], [0.0, 7.0], atol=1e-6)  # left line, 7 m to the left
+
+
+def test_straight_full_kick_at_goal_centre_reward_and_success():
+    env = TurnAndShootEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(3.0, 0.0, 0.0)
+    env.world.place_ball_on_dribbler()
+    _, reward, terminated, truncated, info = env.step(np.array([0.0, -1.0, 1.0], np.float32))
+    alpha = 2 * math.atan(0.6 / 3.0)
+    beta = alpha / 2
+    assert reward == pytest.approx(math.exp((alpha - beta - 0.05) * 6.5 / 5) - 1, abs=1e-6)
+    assert terminated and not truncated
+    assert info["success"] and info["end_reason"] == "success"
+    assert info["crossing_y"] == pytest.approx(0.0, abs=1e-6)
+    # The flight counts: 3 m at about 6.4 m/s is about half a second.
+    assert 0.4 < info["time_s"] < 0.7
+
+
+def test_kick_away_from_goal_is_penalised():
+    env = TurnAndShootEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(3.0, 0.0, math.pi)
+    env.world.place_ball_on_dribbler()
+    _, reward, terminated, _, info = env.step(np.array([0.0, -1.0, 1.0], np.float32))
+    assert terminated and not info["success"] and reward < -0.9
+
+
+def test_losing_the_ball_before_a_kick():
+    env = TurnAndShootEnv(profile="ideal")
+    env.reset(seed=0)
+    ended = None
+    for _ in range(60):  # full-speed turn with the dribbler off
+        _, reward, terminated, _, info = env.step(np.array([1.0, -1.0, -1.0], np.float32))
+        if terminated:
+            ended = (reward, info["end_reason"], info["success"])
+            break
+    assert ended == (-0.5, "ball_lost", False)
+
+
+@pytest.mark.parametrize(
+    ("offset", "success"), [(0.30, True), (-0.30, True), (0.15, False), (-0.15, False)]
+)
+def test_shoot_goalie_clearance_rule(offset, success):
+    env = ShootGoalieEnv(profile="ideal")
+    env.reset(seed=0)
+    assert env.clears_goalie(offset) is success
+    env.world.place_robot(4.0, offset, 0.0)
+    env.world.place_ball_on_dribbler()
+    _, reward, terminated, _, info = env.step(np.array([0.0, 1.0], np.float32))
+    assert terminated
+    assert info["crossing_y"] == pytest.approx(offset, abs=1e-6)
+    assert info["success"] is success and reward == (1.0 if success else -1.0)
+    assert info["end_reason"] == ("success" if success else "too_close_to_goalie")
+
+
+def test_shoot_goalie_blocked_shot_fails():
+    env = ShootGoalieEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(4.0, 0.0, 0.0)
+    env.world.place_ball_on_dribbler()
+    _, reward, terminated, _, info = env.step(np.array([0.0, 1.0], np.float32))
+    assert terminated and reward == -1.0 and info["end_reason"] == "blocked"
+
+
+def test_shoot_goalie_starts_facing_goalie():
+    env = ShootGoalieEnv(profile="ideal")
+    obs, _ = env.reset(seed=5)
+    np.testing.assert_allclose(obs[10:12], [0.0, 1.0], atol=1e-6)  # f(theta_c) = (sin 0, cos 0)
+    assert obs[12] > 0 > obs[14]  # left edge to the left, right edge to the right
+
+
+def test_time_limit_is_a_truncation():
+    env = GoToBallEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(-5.0, -4.0, 0.0)
+    env.world.place_ball(5.0, 4.0)
+    steps = 0
+    while True:
+        steps += 1
+        _, _, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and steps == 600
+    assert info["end_reason"] == "timeout" and info["time_s"] == pytest.approx(10.0)
+
+
+def test_same_seed_same_episode():
+    def episode(seed):
+        env = TurnAndShootEnv(profile="default")
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for i in range(40):
+            obs, r, te, tr, _ = env.step(np.array([0.3 * math.sin(i), 0.5, -1.0], np.float32))
+            out.append(np.append(obs, r))
+        return np.concatenate(out)
+
+    np.testing.assert_array_equal(episode(11), episode(11))
+    assert not np.array_equal(episode(11), episode(12))
+
+
+def test_demonstrations():
+    gtb = generate_demonstrations("go-to-ball")
+    tas = generate_demonstrations("turn-and-shoot")
+    for demos, obs_dim in ((gtb, 14), (tas, 10)):
+        assert len(demos) == 10_000
+        assert demos.obs.shape == (10_000, obs_dim) and demos.next_obs.shape == (10_000, obs_dim)
+        assert demos.action.shape == (10_000, 3)
+    assert gtb.successes > 0.5 * gtb.episodes
+    assert tas.successes > 0.5 * tas.episodes
+    assert (gtb.action == [1.0, 0.0, 0.0]).all() and (tas.action == [0.0, -1.0, 1.0]).all()
+    with pytest.raises(ValueError, match="no demonstrations"):
+        generate_demonstrations("shoot-goalie")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_bad_actions_raise(env_id):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    dim = IDS[env_id][1]
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(dim + 1, np.float32))
+    bad = np.zeros(dim, np.float32)
+    bad[0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        env.step(bad)
+
+
+def test_unknown_profile_raises():
+    with pytest.raises(ValueError, match="unknown profile"):
+        gym.make("SSL/GoToBall-v0", profile="realistic")
+
+
+def test_render_shows_field_robot_and_ball():
+    env = ShootGoalieEnv(profile="ideal", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    colours = {tuple(c) for c in frame.reshape(-1, 3)[::7]}
+    for colour in ((34, 139, 34), (30, 80, 230), (240, 210, 20)):  # field, robot, goalie
+        assert colour in colours
+    assert (frame == (255, 140, 0)).all(axis=2).any()  # the ball

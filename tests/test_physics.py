@@ -1,0 +1,289 @@
+"""The simulator's physics against SPEC §2. Each test fails if the model is wrong."""
+
+import math
+
+import numpy as np
+import pytest
+
+from benchmark.sim import World, make_params
+
+IDEAL = make_params("ideal")
+DT = IDEAL.timing.control_dt_s
+
+
+def world(profile: str = "ideal", seed: int = 0) -> World:
+    return World(make_params(profile), seed=seed)
+
+
+@pytest.mark.parametrize("heading", [0.0, 0.7, -2.0, math.pi - 0.1])
+def test_full_kick_launches_ball_at_max_speed_along_heading(heading):
+    w = world()
+    w.place_robot(0.0, 0.0, heading)
+    w.place_ball_on_dribbler()
+    assert w.ball_on_dribbler()
+    w.command(0.0, 0.0, 0.0, kick_speed=6.5)
+    w.step()
+    assert w.kicked
+    vx, vy = w.kick_velocity
+    assert math.hypot(vx, vy) == pytest.approx(6.5, abs=0.1)
+    assert abs(math.remainder(math.atan2(vy, vx) - heading, 2 * math.pi)) < 0.01
+    # After one control step of sliding friction the ball still goes at the launch speed.
+    assert math.hypot(*w.ball_velocity()) == pytest.approx(6.5, abs=0.1)
+
+
+def test_kick_without_ball_does_nothing():
+    w = world()
+    w.place_robot(0.0, 0.0, 0.0)
+    w.place_ball(2.0, 2.0)
+    w.command(0.0, 0.0, 0.0, kick_speed=6.5)
+    w.step()
+    assert not w.kicked
+    assert w.ball_velocity() == (0.0, 0.0)
+
+
+def two_phase_distance(v0, slide=2.5, roll=0.3, ratio=0.6):
+    v1 = ratio * v0
+    return (v0**2 - v1**2) / (2 * slide) + v1**2 / (2 * roll)
+
+
+def test_ball_stops_after_two_phase_distance():
+    w = world()
+    w.place_robot(-5.0, -4.0, 0.0)
+    w.place_ball(-4.0, 0.0, 2.0, 0.0)
+    for _ in range(int(15 / DT)):
+        w.step()
+    assert w.ball_velocity() == (0.0, 0.0)
+    travelled = w.ball_position()[0] + 4.0
+    assert travelled == pytest.approx(two_phase_distance(2.0), rel=0.05)
+
+
+def test_ball_decelerates_in_two_distinct_phases():
+    w = world()
+    w.place_robot(-5.0, -4.0, 0.0)
+    w.place_ball(-4.0, 0.0, 4.0, 0.0)
+    speeds = [4.0]
+    for _ in range(120):
+        w.step()
+        speeds.append(w.ball_velocity()[0])
+    decel = -np.diff(speeds) / DT
+    assert decel[5] == pytest.approx(2.5, rel=0.02)  # sliding
+    assert decel[100] == pytest.approx(0.3, rel=0.02)  # rolling, after 0.6 x launch speed
+
+
+def spin_with_ball(omega: float, strength: float, seconds: float) -> float | None:
+    """Spin in place with the ball on the dribbler; return when it was lost, or None."""
+    w = world()
+    w.place_robot(0.0, 0.0, 0.3)
+    w.place_ball_on_dribbler()
+    for _ in range(round(seconds / DT)):
+        w.command(0.0, 0.0, omega, dribble=strength)
+        w.step()
+        if not w.ball_on_dribbler():
+            return w.time_s
+    return None
+
+
+def test_full_dribbler_holds_ball_at_5_radps_for_5_s():
+    assert spin_with_ball(5.0, 1.0, 5.0) is None
+
+
+def test_full_dribbler_loses_ball_within_1_s_at_9_radps():
+    lost = spin_with_ball(9.0, 1.0, 2.0)
+    assert lost is not None and lost <= 1.0
+
+
+def test_weak_dribbler_loses_ball_at_4_radps():
+    lost = spin_with_ball(4.0, 0.2, 2.0)
+    assert lost is not None and lost <= 1.0
+
+
+def test_no_dribble_turn_loses_ball():
+    assert spin_with_ball(3.0, 0.0, 2.0) is not None
+
+
+def test_robot_accelerates_to_max_speed_in_speed_over_accel_seconds():
+    w = world()
+    w.place_robot(-5.0, 0.0, 0.4)
+    w.place_ball(5.0, 4.0)
+    w.command(2.5, 0.0, 0.0)
+    speeds, reached = [0.0], None
+    for _ in range(120):
+        w.step()
+        speeds.append(math.hypot(*w.robot_velocity()[:2]))
+        if reached is None and speeds[-1] >= 2.5 - 1e-6:
+            reached = w.time_s
+    assert reached == pytest.approx(2.5 / 3.0, abs=DT)
+    assert max(speeds) <= 2.5 + 1e-6
+    assert max(np.diff(speeds)) <= 3.0 * DT + 1e-6
+
+
+def test_robot_brakes_at_brake_limit_and_limits_omega():
+    w = world()
+    w.place_robot(-5.0, 0.0, 0.0)
+    w.place_ball(5.0, 4.0)
+    w.command(2.5, 0.0, 20.0)  # omega beyond the limit is clipped
+    omegas = []
+    for _ in range(90):
+        w.step()
+        omegas.append(w.robot_velocity()[2])
+    assert max(omegas) <= 10.0 + 1e-6
+    assert max(np.diff([0.0, *omegas])) <= 50.0 * DT + 1e-6
+    w.command(0.0, 0.0, 0.0)
+    before = math.hypot(*w.robot_velocity()[:2])
+    steps = 0
+    while math.hypot(*w.robot_velocity()[:2]) > 1e-6:
+        w.step()
+        steps += 1
+    assert steps * DT == pytest.approx(before / 6.0, abs=DT)
+
+
+# -- tunnelling ---------------------------------------------------------------------------------
+
+
+def wall_segments(params):
+    f = params.field
+    g = f.goal_wall_m / 2
+    post_y = f.goal_half_width_m + g
+    back_x = f.half_length_m + f.goal_depth_m + g
+    segs = []
+    for s in (1.0, -1.0):
+        segs += [
+            ((s * f.half_length_m, post_y), (s * (back_x + g), post_y)),
+            ((s * f.half_length_m, -post_y), (s * (back_x + g), -post_y)),
+            ((s * back_x, -post_y - g), (s * back_x, post_y + g)),
+        ]
+    return segs
+
+
+def crosses(p, q, a, b) -> bool:
+    """Whether segment p-q properly intersects segment a-b."""
+
+    def orient(u, v, w):
+        return (v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0])
+
+    return (orient(a, b, p) * orient(a, b, q) < 0) and (orient(p, q, a) * orient(p, q, b) < 0)
+
+
+def test_no_tunnelling_through_posts_walls_or_goalie():
+    rng = np.random.default_rng(7)
+    params = IDEAL
+    f = params.field
+    # A fast ball overlaps a wall for a substep or two; beyond the wall's middle it is out.
+    outer_x = f.half_length_m + f.runoff_m + f.boundary_wall_m / 2
+    outer_y = f.half_width_m + f.runoff_m + f.boundary_wall_m / 2
+    segs = wall_segments(params)
+    targets = [
+        (6.0, 0.61),
+        (6.0, -0.61),
+        (6.19, 0.3),
+        (6.19, -0.2),
+        (-6.19, 0.0),
+        (-6.0, 0.61),
+        (6.3, 2.0),
+        (-6.3, -3.0),
+        (1.0, 4.8),
+        (-2.0, -4.8),
+        (6.0, 0.0),
+    ]
+    for trial in range(100):
+        tx, ty = targets[trial % len(targets)]
+        w = World(params, seed=trial)
+        goalie = (tx, ty) == (6.0, 0.0) or trial % 4 == 0
+        if goalie:
+            w.place_goalie(0.0)
+        dist = rng.uniform(0.3, 1.5)
+        bearing = rng.uniform(-math.pi, math.pi)
+        x = float(np.clip(tx + dist * math.cos(bearing), -5.9, 5.9))
+        y = float(np.clip(ty + dist * math.sin(bearing), -4.4, 4.4))
+        heading = math.atan2(ty - y, tx - x) + rng.normal(0, 0.05)
+        w.place_robot(x, y, heading)
+        w.place_ball_on_dribbler()
+        w.command(0.0, 0.0, 0.0, kick_speed=6.5)
+        prev = w.ball_position()
+        for _ in range(120):
+            w.step()
+            w.command(0.0, 0.0, 0.0)
+            bx, by = w.ball_position()
+            assert abs(bx) < outer_x and abs(by) < outer_y, (trial, bx, by)
+            for a, b in segs:
+                assert not crosses(prev, (bx, by), a, b), (trial, prev, (bx, by), a, b)
+            if goalie:  # a fast ball may overlap the goalie for a substep, never pass it
+                assert math.hypot(bx - 6.0, by) > params.robot.radius_m * 0.8, (trial, bx, by)
+                assert not crosses(
+                    prev,
+                    (bx, by),
+                    (6.0 - params.robot.front_m, -0.05),
+                    (6.0 - params.robot.front_m, 0.05),
+                ), (trial, prev, bx, by)
+            prev = (bx, by)
+
+
+# -- determinism --------------------------------------------------------------------------------
+
+
+def trajectory(seed: int, profile: str = "default") -> list[tuple[float, ...]]:
+    w = World(make_params(profile), seed=seed)
+    w.place_robot(0.0, 0.0, 0.0)
+    w.place_ball(1.0, 0.5)
+    out = []
+    for i in range(200):
+        w.command(1.5, 0.3 * math.sin(i / 10), 2.0 * math.cos(i / 7), dribble=0.5)
+        w.step()
+        out.append(w.state() + tuple(w.observe()))
+    return out
+
+
+def test_same_seed_same_trajectory_different_seed_differs():
+    assert trajectory(3) == trajectory(3)
+    assert trajectory(3) != trajectory(4)
+    assert trajectory(3, "reality-gap") == trajectory(3, "reality-gap")
+
+
+def test_command_latency_delays_by_profile_steps():
+    for profile, latency in (("ideal", 0), ("default", 2), ("reality-gap", 4)):
+        w = world(profile)
+        w.place_robot(0.0, 0.0, 0.0)
+        w.place_ball(3.0, 3.0)
+        w.command(2.0, 0.0, 0.0)
+        still = 0
+        while w.robot_velocity()[0] == 0.0:
+            w.step()
+            still += 1
+        assert still == latency + 1, profile
+
+
+def test_bad_profile_and_bad_commands_raise():
+    with pytest.raises(ValueError, match="unknown profile 'real'"):
+        make_params("real")
+    w = world()
+    with pytest.raises(ValueError, match="finite"):
+        w.command(float("nan"), 0.0, 0.0)
+    with pytest.raises(ValueError, match="dribble"):
+        w.command(0.0, 0.0, 0.0, dribble=1.5)
+    with pytest.raises(ValueError, match="kick"):
+        w.command(0.0, 0.0, 0.0, kick_speed=-1.0)
+
+
+def test_reality_gap_perturbs_kicks_and_ball():
+    speeds, directions = [], []
+    for seed in range(30):
+        w = world("reality-gap", seed)
+        w.place_robot(0.0, 0.0, 0.0)
+        w.place_ball_on_dribbler()
+        for _ in range(5):  # through the 4-step latency (a command may also be lost)
+            w.command(0.0, 0.0, 0.0, kick_speed=6.5)
+            w.step()
+            if w.kicked:
+                vx, vy = w.kick_velocity
+                speeds.append(math.hypot(vx, vy))
+                directions.append(math.atan2(vy, vx))
+                break
+    assert len(speeds) >= 25
+    assert 0.02 < np.std(speeds) / 6.5 < 0.09  # sigma 5 %
+    assert 0.01 < np.std(directions) < 0.04  # sigma 0.02 rad
+    w = world("reality-gap")
+    w.place_robot(-5.0, -4.0, 0.0)
+    w.place_ball(-4.0, 0.0, 2.0, 0.0)
+    for _ in range(600):
+        w.step()
+    assert w.ball_position()[0] + 4.0 == pytest.approx(two_phase_distance(2.0) / 1.3, rel=0.05)

@@ -1,0 +1,63 @@
+"""Batched stepping gives the same episodes as single environments with the same seeds."""
+
+import numpy as np
+import pytest
+
+from benchmark.skills import SKILLS
+from benchmark.skills.vector import SSLVectorEnv, skill_class
+
+
+def scripted_actions(skill: str, n_envs: int, n_steps: int) -> np.ndarray:
+    rng = np.random.default_rng(42)
+    dim = 3 if skill != "shoot-goalie" else 2
+    a = rng.uniform(-1, 1, (n_steps, n_envs, dim)).astype(np.float32)
+    if skill != "go-to-ball":
+        a[..., 0] *= 0.3
+        a[..., -1] = np.where(rng.random((n_steps, n_envs)) < 0.05, 1.0, -1.0)
+    return a
+
+
+@pytest.mark.parametrize("skill", list(SKILLS))
+def test_batched_equals_single(skill):
+    n_envs, n_steps, seed = 4, 150, 100
+    actions = scripted_actions(skill, n_envs, n_steps)
+    venv = SSLVectorEnv(skill, n_envs, profile="default")
+    obs, _ = venv.reset(seed=seed)
+    batched = [obs]
+    for a in actions:
+        obs, rew, term, trunc, infos = venv.step(a)
+        batched.append(np.column_stack([obs, rew, term, trunc, infos["time_s"]]))
+
+    for i in range(n_envs):
+        env = skill_class(skill)(profile="default")
+        obs, _ = env.reset(seed=seed + i)
+        rows, done = [obs], False
+        for a in actions[:, i]:
+            if done:  # the vector env resets on the step after an episode ends
+                obs, info = env.reset()
+                rew, term, trunc = 0.0, False, False
+            else:
+                obs, rew, term, trunc, info = env.step(a)
+            done = term or trunc
+            rows.append(np.concatenate([obs, [rew, term, trunc, info["time_s"]]]))
+        np.testing.assert_array_equal(np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:]))
+        np.testing.assert_array_equal(batched[0][i], rows[0])
+
+
+def test_batched_episodes_end_and_report_reasons():
+    venv = SSLVectorEnv("turn-and-shoot", 8, profile="default")
+    venv.reset(seed=0)
+    actions = np.tile(np.array([0.0, -1.0, 1.0], np.float32), (8, 1))
+    _, rewards, terminated, _, infos = venv.step(actions)
+    assert terminated.all()
+    assert set(infos["end_reason"]) <= {"success", "missed", "out_of_field", "ball_stopped"}
+    assert np.isfinite(rewards).all()
+
+
+def test_bad_vector_input():
+    with pytest.raises(ValueError, match="unknown skill"):
+        SSLVectorEnv("dribble", 2)
+    venv = SSLVectorEnv("go-to-ball", 2)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        venv.step(np.zeros((3, 3), np.float32))
