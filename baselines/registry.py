@@ -5,11 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from baselines.base import Controller, RandomController, ScriptedController
+from baselines.handcoded import make_handcoded, make_handcoded_tuned
 from benchmark.skills import SKILLS
 
 _FACTORIES: dict[str, Callable[..., Controller]] = {
     "random": lambda skill, **_: RandomController(skill),
     "scripted": lambda skill, **_: ScriptedController(skill),
+    "handcoded": make_handcoded,
+    "handcoded-tuned": make_handcoded_tuned,
 }
 
 

@@ -4,14 +4,14 @@ front, the yellow goalie, the orange ball and both goals. PNG frames and GIF epi
 from __future__ import annotations
 
 import math
-import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
 
+from benchmark.io import write_atomic
 from benchmark.sim.world import World, robot_vertices
 
 
@@ -86,26 +86,16 @@ def draw_world(world: World, params: RenderParams = RenderParams()) -> np.ndarra
     return np.asarray(img)
 
 
-def _atomic_save(path: Path, save: Callable[[str], None]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}{path.suffix}")
-    try:
-        save(str(tmp))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 def save_png(frame: np.ndarray, path: str | Path) -> None:
-    _atomic_save(Path(path), lambda p: Image.fromarray(frame).save(p, format="PNG"))
+    write_atomic(path, lambda p: Image.fromarray(frame).save(p, format="PNG"))
 
 
 def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 30.0) -> None:
     if not frames:
         raise ValueError("an animation needs at least one frame")
     images = [Image.fromarray(f) for f in frames]
-    _atomic_save(
-        Path(path),
+    write_atomic(
+        path,
         lambda p: images[0].save(
             p,
             format="GIF",

@@ -200,3 +200,25 @@ def test_render_shows_field_robot_and_ball():
     for colour in ((34, 139, 34), (30, 80, 230), (240, 210, 20)):  # field, robot, goalie
         assert colour in colours
     assert (frame == (255, 140, 0)).all(axis=2).any()  # the ball
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_episode_does_not_depend_on_the_previous_one(env_id):
+    """Reset with a seed gives the same episode whatever the environment did before."""
+    def play(env, seed):
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for i in range(30):
+            a = np.zeros(env.action_space.shape, np.float32)
+            a[0] = 0.4 * math.sin(i)
+            if env_id != "SSL/GoToBall-v0" and i == 20:
+                a[-1] = 1.0
+            obs, *_ = env.step(a)
+            out.append(obs)
+        return np.stack(out)
+
+    fresh = gym.make(env_id).unwrapped
+    used = gym.make(env_id).unwrapped
+    play(used, 99)
+    play(used, 98)
+    np.testing.assert_array_equal(play(fresh, 5), play(used, 5))

@@ -95,8 +95,6 @@ class World:
         self._goal_zone_x = fp.half_length_m - t.goal_zone_m
         self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
         self._zone_travel_m = t.goal_zone_max_ball_travel_m
-        self._build_space()
-        self._fast_handles()
         self.reset()
 
     # -- construction -------------------------------------------------------------------------
@@ -203,7 +201,13 @@ class World:
     # -- placing things -----------------------------------------------------------------------
 
     def reset(self) -> None:
-        """Robot at the centre facing +x, ball at rest 1 m ahead, no goalie, clock at 0."""
+        """Robot at the centre facing +x, ball at rest 1 m ahead, no goalie, clock at 0.
+
+        The pymunk space is built anew: cached contacts and shape ids of an earlier episode
+        would otherwise warm-start the solver and make an episode depend on its predecessors.
+        """
+        self._build_space()
+        self._fast_handles()
         self._steps = 0
         self._noise: list[list[float]] = []
         self._noise_row = 0
@@ -216,8 +220,6 @@ class World:
         self.ball_touched_goalie = False
         self.goal_crossing_y: float | None = None
         self._drive.max_force = self.params.robot.mass_kg * self.params.robot.max_accel_mps2
-        self._hold(False)
-        self.remove_goalie()
         self.place_robot(0.0, 0.0, 0.0)
         self.place_ball(1.0, 0.0)
 

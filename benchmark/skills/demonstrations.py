@@ -7,12 +7,12 @@ shoot-goalie has none.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from benchmark.io import write_atomic
 from benchmark.seeds import DEMO_SEED_BASE
 from benchmark.skills.vector import skill_class
 
@@ -86,23 +86,9 @@ def generate_demonstrations(
 
 def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
     """Write the transitions as one ``.npz``, atomically (temp file, then rename)."""
-    path = Path(path)
-    if path.suffix != ".npz":
+    if Path(path).suffix != ".npz":
         raise ValueError(f"demonstrations are written as .npz, got {path}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
-    try:
-        np.savez_compressed(
-            tmp,
-            obs=demos.obs,
-            action=demos.action,
-            reward=demos.reward,
-            next_obs=demos.next_obs,
-            terminated=demos.terminated,
-            truncated=demos.truncated,
-            episodes=demos.episodes,
-            successes=demos.successes,
-        )
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_atomic(path, lambda tmp: np.savez_compressed(
+        tmp, obs=demos.obs, action=demos.action, reward=demos.reward, next_obs=demos.next_obs,
+        terminated=demos.terminated, truncated=demos.truncated, episodes=demos.episodes,
+        successes=demos.successes))

@@ -1,0 +1,58 @@
+"""Hand-coded shoot-goalie: aim into the larger open gap beside the goalie, then kick."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from baselines.handcoded.common import (
+    ROBOT,
+    HandcodedController,
+    angle_of,
+    as_batch,
+    finish,
+    turn_command,
+    wrap,
+)
+
+
+@dataclass(frozen=True)
+class ShootGoalieParams:
+    turn_gain: float = 6.0
+    """rad/s of turn per rad of aim error"""
+    max_turn_radps: float = 4.0
+    """turn-rate cap while holding the ball"""
+    gap_fraction: float = 0.55
+    """where to aim in the gap: 0 at the goalie's edge, 1 at the post"""
+    kick_window: float = 0.25
+    """kick when the aim error is below this fraction of the gap's half-angle"""
+    max_kick_omega_radps: float = 0.5
+    """and the measured turn rate is below this"""
+
+
+class ShootGoalieHandcoded(HandcodedController):
+    skill = "shoot-goalie"
+
+    def __init__(self, params: ShootGoalieParams = ShootGoalieParams()):
+        self.params = params
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        o, single = as_batch(obs)
+        p = self.params
+        omega = o[:, 4]
+        post_l, post_r = angle_of(o[:, 6], o[:, 7]), angle_of(o[:, 8], o[:, 9])
+        edge_l, edge_r = angle_of(o[:, 12], o[:, 13]), angle_of(o[:, 14], o[:, 15])
+        gap_l, gap_r = wrap(post_l - edge_l), wrap(edge_r - post_r)
+        use_left = gap_l >= gap_r
+        target = np.where(
+            use_left, edge_l + p.gap_fraction * gap_l, edge_r - p.gap_fraction * gap_r
+        )
+        gap = np.where(use_left, gap_l, gap_r)
+        error = target - omega * ROBOT.latency_s
+        omega_cmd = turn_command(target, omega, p.turn_gain, p.max_turn_radps, ROBOT.latency_s)
+        kick = (np.abs(error) < p.kick_window * 0.5 * gap) & (
+            np.abs(omega) < p.max_kick_omega_radps
+        )
+        actions = np.column_stack([omega_cmd / ROBOT.max_omega_radps, np.where(kick, 1.0, -1.0)])
+        return finish(actions, single)
