@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo clean
+.PHONY: install test lint format bench demo reproduce-tables tune-handcoded tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,23 @@ install: $(STAMP)
 test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests
 	$(PY) -m pytest
+	$(PY) -m benchmark check
+
+# The README's first command: every available cell (500 episodes each), then the reports.
+reproduce-tables: $(STAMP)
+	$(PY) -m benchmark reproduce-tables
+
+tune-handcoded: $(STAMP)
+	$(PY) -m benchmark tune-handcoded
+
+tables: $(STAMP)
+	$(PY) -m benchmark tables
+
+figures: $(STAMP)
+	$(PY) -m benchmark figures
+
+check: $(STAMP)
+	$(PY) -m benchmark check
 
 lint: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests
@@ -30,8 +47,8 @@ bench: $(STAMP)
 	$(PY) -m benchmark bench-sim
 
 demo: $(STAMP)
-	$(PY) -m benchmark render --skill turn-and-shoot --policy scripted --seed 0 \
-		--png results/renders/turn-and-shoot_start.png --gif results/renders/turn-and-shoot.gif
+	$(PY) -m benchmark render --skill turn-and-shoot --controller handcoded --seed 0 \
+		--png results/renders/demo_start.png --gif results/renders/demo.gif
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

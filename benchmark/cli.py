@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
@@ -61,6 +62,121 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message}\n")
 
 
+def _cell(args: argparse.Namespace):
+    from benchmark.evaluate import Cell
+
+    return Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> None:
+    import time
+
+    from benchmark.evaluate import evaluate, summary, write_records
+
+    if args.episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    cell = _cell(args)
+    start = time.perf_counter()
+    records = evaluate(cell, args.episodes, args.workers)
+    wall = time.perf_counter() - start
+    out = Path(args.out) if args.out else cell.episodes_path()
+    write_records(records, out)
+    n, k, mean_time = summary(records)
+    print(
+        f"{cell.skill}/{cell.name} on {cell.profile}: success {k}/{n} = {k / n:.3f}, "
+        f"mean time to success {mean_time:.2f} s; {n} episodes in {wall:.1f} s "
+        f"({n / wall:.0f} episodes/s, {args.workers} workers) -> {out}"
+    )
+
+
+def _cmd_tables(args: argparse.Namespace) -> None:
+    from benchmark.report import write_tables
+
+    for path in write_tables():
+        print(f"wrote {path}")
+    print(Path("results/table2_success.md").read_text())
+    print(Path("results/table3_time.md").read_text())
+
+
+def _cmd_figures(args: argparse.Namespace) -> None:
+    from benchmark.figures import fig5_goal_line, renderings
+
+    print(f"wrote {fig5_goal_line()}")
+    if not args.no_renders:
+        for path in renderings():
+            print(f"wrote {path}")
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from benchmark.check import run_check
+
+    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
+    print("\n".join(lines))
+    print("threshold check passed" if ok else "threshold check FAILED")
+    return 0 if ok else 1
+
+
+def _cmd_tune(args: argparse.Namespace) -> None:
+    from baselines.handcoded.tune import SweepConfig, candidates, sweep
+    from benchmark.evaluate import Progress
+
+    if args.episodes < 1 or args.workers < 1:
+        raise UsageError("--episodes and --workers must be >= 1")
+    config = SweepConfig(episodes=args.episodes)
+    progress = Progress(len(list(candidates(config))), "tune-handcoded")
+    choice, rows = sweep(config, args.workers, progress=progress)
+    progress.close()
+    print(
+        f"{len(rows)} candidates x {config.episodes} tuning episodes; "
+        f"chosen #{choice['candidate']}: {choice['tuning_successes']}/{config.episodes}, "
+        f"{choice['tuning_mean_time_s']} s"
+    )
+    print(choice["params"])
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    import time
+
+    from benchmark.evaluate import evaluate, summary, write_records
+    from benchmark.figures import fig5_goal_line, renderings
+    from benchmark.report import write_tables
+    from benchmark.reproduce import available_cells
+
+    start = time.perf_counter()
+    for cell, why_not in available_cells():
+        if why_not:
+            print(f"skip {cell.skill}/{cell.name}: {why_not}")
+            continue
+        records = evaluate(cell, args.episodes, args.workers)
+        write_records(records, cell.episodes_path())
+        n, k, mean_time = summary(records)
+        print(f"{cell.skill}/{cell.name}: {k}/{n} = {k / n:.3f}, {mean_time:.2f} s")
+    for path in write_tables():
+        print(f"wrote {path}")
+    print(f"wrote {fig5_goal_line()}")
+    if not args.no_renders:
+        renderings()
+        print("wrote results/renders/")
+    print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
+
+
+def _add_cell_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--skill", choices=list(SKILLS), required=True)
+    p.add_argument(
+        "--controller", required=True, help="handcoded, handcoded-tuned, random, scripted, ..."
+    )
+    p.add_argument("--profile", choices=PROFILES, default="default")
+    p.add_argument("--policy", default=None, help="policy file of a learned controller")
+    p.add_argument(
+        "--training-seed",
+        type=int,
+        default=None,
+        help="a learned family's training seed (finds its shipped policy)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m benchmark", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -85,6 +201,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame-every", type=int, default=2, help="keep every n-th control step")
     p.set_defaults(func=_cmd_render)
 
+    p = sub.add_parser("evaluate", help="run a (skill, controller) trial on the evaluation seeds")
+    _add_cell_args(p)
+    p.add_argument("--episodes", type=int, default=500)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", default=None, help="CSV path (default: results/episodes/...)")
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser("tables", help="Tables II and III from the per-episode files")
+    p.set_defaults(func=_cmd_tables)
+
+    p = sub.add_parser("figures", help="Fig. 5 and the renderings")
+    p.add_argument("--no-renders", action="store_true")
+    p.set_defaults(func=_cmd_figures)
+
+    p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
+    p.add_argument("--thresholds", default="results/thresholds.toml")
+    p.add_argument("--episodes", type=int, default=200)
+    p.add_argument("--workers", type=int, default=2)
+    p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("tune-handcoded", help="the threshold sweep of handcoded-tuned")
+    p.add_argument("--episodes", type=int, default=200, help="tuning episodes per candidate")
+    p.add_argument("--workers", type=int, default=2)
+    p.set_defaults(func=_cmd_tune)
+
+    p = sub.add_parser("reproduce-tables", help="evaluate every available cell, then report")
+    p.add_argument("--episodes", type=int, default=500)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--no-renders", action="store_true")
+    p.set_defaults(func=_cmd_reproduce)
+
     p = sub.add_parser("demos", help="generate the demonstration transitions (npz)")
     p.add_argument("--skill", choices=["go-to-ball", "turn-and-shoot"], required=True)
     p.add_argument("--transitions", type=int, default=10_000)
@@ -97,7 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        args.func(args)
+        status = args.func(args)
     except (UsageError, ValueError, FileNotFoundError, KeyError) as err:
         message = err.args[0] if isinstance(err, KeyError) and err.args else err
         print(f"error: {message}", file=sys.stderr)
@@ -105,7 +252,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

@@ -7,8 +7,6 @@ batches are memoryless), so the records are identical whatever the batch size or
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import multiprocessing as mp
 import sys
@@ -19,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.io import write_text_atomic
+from benchmark.io import csv_text, write_text_atomic
 from benchmark.seeds import eval_seeds
 from benchmark.skills.vector import skill_class
 
@@ -52,15 +50,22 @@ class Cell:
 def _make_controller(cell: Cell):
     from baselines.registry import make_controller
 
-    return make_controller(cell.controller, cell.skill, policy=cell.policy,
-                           training_seed=cell.training_seed)
+    return make_controller(
+        cell.controller, cell.skill, policy=cell.policy, training_seed=cell.training_seed
+    )
 
 
-def run_episodes(cell: Cell, episodes: Sequence[tuple[int, int]], batch: int = BATCH) -> list[dict]:
-    """Play (episode index, seed) pairs; one record per episode, in the order given."""
-    controller = _make_controller(cell)
+def run_episodes(
+    cell: Cell, episodes: Sequence[tuple[int, int]], batch: int = BATCH, controller=None
+) -> list[dict]:
+    """Play (episode index, seed) pairs; one record per episode, in the order given.
+
+    ``controller`` overrides the cell's named one (the threshold sweep passes candidates).
+    """
+    controller = controller if controller is not None else _make_controller(cell)
     env_cls = skill_class(cell.skill)
-    if not getattr(controller, "batchable", False):
+    batchable = getattr(controller, "batchable", False)
+    if not batchable:  # a controller with memory plays one episode at a time
         batch = 1
     envs = [env_cls(profile=cell.profile) for _ in range(min(batch, len(episodes)))]
     records: dict[int, dict] = {}
@@ -82,7 +87,7 @@ def run_episodes(cell: Cell, episodes: Sequence[tuple[int, int]], batch: int = B
         start(k)
     while any(s is not None for s in slots):
         active = [k for k, s in enumerate(slots) if s is not None]
-        actions = controller.act(obs[active])
+        actions = controller.act(obs[active]) if batchable else [controller.act(obs[active[0]])]
         for a, k in zip(actions, active, strict=True):
             obs[k], reward, terminated, truncated, info = envs[k].step(a)
             slot = slots[k]
@@ -91,8 +96,11 @@ def run_episodes(cell: Cell, episodes: Sequence[tuple[int, int]], batch: int = B
             if terminated or truncated:
                 y = info.get("crossing_y")
                 records[slot["episode"]] = {
-                    **slot, "success": bool(info["success"]), "time_s": info["time_s"],
-                    "crossing_y": math.nan if y is None else y, "end_reason": info["end_reason"],
+                    **slot,
+                    "success": bool(info["success"]),
+                    "time_s": info["time_s"],
+                    "crossing_y": math.nan if y is None else y,
+                    "end_reason": info["end_reason"],
                 }
                 start(k)
     return [records[i] for i, _ in episodes]
@@ -117,8 +125,7 @@ class Progress:
             frac = self.done / self.total
             rate = self.done / max(time.perf_counter() - self.start, 1e-9)
             bar = "#" * round(30 * frac)
-            sys.stderr.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} "
-                             f"{rate:.0f} ep/s")
+            sys.stderr.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {rate:.0f} ep/s")
             sys.stderr.flush()
 
     def close(self) -> None:
@@ -126,8 +133,13 @@ class Progress:
             sys.stderr.write("\n")
 
 
-def evaluate(cell: Cell, n_episodes: int, workers: int = 2, seeds: Sequence[int] | None = None,
-             label: str | None = None) -> list[dict]:
+def evaluate(
+    cell: Cell,
+    n_episodes: int,
+    workers: int = 2,
+    seeds: Sequence[int] | None = None,
+    label: str | None = None,
+) -> list[dict]:
     """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
     if n_episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {n_episodes}")
@@ -136,7 +148,7 @@ def evaluate(cell: Cell, n_episodes: int, workers: int = 2, seeds: Sequence[int]
     _make_controller(cell)  # fail on a bad controller or policy before any work
     seeds = list(seeds) if seeds is not None else eval_seeds(n_episodes)
     pairs = list(enumerate(seeds[:n_episodes]))
-    chunks = [(cell, pairs[i:i + CHUNK]) for i in range(0, len(pairs), CHUNK)]
+    chunks = [(cell, pairs[i : i + CHUNK]) for i in range(0, len(pairs), CHUNK)]
     progress = Progress(len(pairs), label or f"{cell.skill}/{cell.name}")
     records: list[dict] = []
     if workers == 1 or len(chunks) == 1:
@@ -154,14 +166,22 @@ def evaluate(cell: Cell, n_episodes: int, workers: int = 2, seeds: Sequence[int]
 
 def records_to_csv(records: list[dict]) -> str:
     """The per-episode CSV; fixed number formats, so one seed gives byte-identical files."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(COLUMNS)
-    for r in records:
-        crossing = "" if math.isnan(r["crossing_y"]) else f"{r['crossing_y']:.6f}"
-        writer.writerow([r["episode"], r["seed"], r["success"], f"{r['time_s']:.6f}", r["steps"],
-                         f"{r['return']:.6f}", crossing, r["end_reason"]])
-    return out.getvalue()
+    return csv_text(
+        COLUMNS,
+        (
+            [
+                r["episode"],
+                r["seed"],
+                r["success"],
+                f"{r['time_s']:.6f}",
+                r["steps"],
+                f"{r['return']:.6f}",
+                "" if math.isnan(r["crossing_y"]) else f"{r['crossing_y']:.6f}",
+                r["end_reason"],
+            ]
+            for r in records
+        ),
+    )
 
 
 def write_records(records: list[dict], path: Path) -> None:

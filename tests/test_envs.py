@@ -205,6 +205,7 @@ def test_render_shows_field_robot_and_ball():
 @pytest.mark.parametrize("env_id", IDS)
 def test_episode_does_not_depend_on_the_previous_one(env_id):
     """Reset with a seed gives the same episode whatever the environment did before."""
+
     def play(env, seed):
         obs, _ = env.reset(seed=seed)
         out = [obs]

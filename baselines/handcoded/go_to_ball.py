@@ -48,7 +48,10 @@ class GoToBallHandcoded(HandcodedController):
         )
         omega_cmd = turn_command(bearing, omega, p.turn_gain, p.max_turn_radps, ROBOT.latency_s)
         actions = np.column_stack(
-            [speed * bx / dist / ROBOT.max_speed_mps, speed * by / dist / ROBOT.max_speed_mps,
-             omega_cmd / ROBOT.max_omega_radps]
+            [
+                speed * bx / dist / ROBOT.max_speed_mps,
+                speed * by / dist / ROBOT.max_speed_mps,
+                omega_cmd / ROBOT.max_omega_radps,
+            ]
         )
         return finish(actions, single)

@@ -74,8 +74,9 @@ def save_params(params: TurnAndShootParams, path: str | Path, provenance: dict) 
 def load_params(path: str | Path) -> TurnAndShootParams:
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"no tuned thresholds at {path}; run: python -m benchmark "
-                                "tune-handcoded")
+        raise FileNotFoundError(
+            f"no tuned thresholds at {path}; run: python -m benchmark tune-handcoded"
+        )
     try:
         values = json.loads(path.read_text())["params"]
         known = {f.name for f in fields(TurnAndShootParams)}

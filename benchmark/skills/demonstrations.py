@@ -88,7 +88,17 @@ def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
     """Write the transitions as one ``.npz``, atomically (temp file, then rename)."""
     if Path(path).suffix != ".npz":
         raise ValueError(f"demonstrations are written as .npz, got {path}")
-    write_atomic(path, lambda tmp: np.savez_compressed(
-        tmp, obs=demos.obs, action=demos.action, reward=demos.reward, next_obs=demos.next_obs,
-        terminated=demos.terminated, truncated=demos.truncated, episodes=demos.episodes,
-        successes=demos.successes))
+    write_atomic(
+        path,
+        lambda tmp: np.savez_compressed(
+            tmp,
+            obs=demos.obs,
+            action=demos.action,
+            reward=demos.reward,
+            next_obs=demos.next_obs,
+            terminated=demos.terminated,
+            truncated=demos.truncated,
+            episodes=demos.episodes,
+            successes=demos.successes,
+        ),
+    )

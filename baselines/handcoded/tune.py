@@ -1,0 +1,105 @@
+"""The reproducible threshold sweep behind ``handcoded-tuned`` turn-and-shoot.
+
+Every combination of the grid plays the same tuning episodes (seeds ``TUNE_SEED_BASE + i``,
+never used for evaluation). The best success rate wins; ties go to the shorter mean time to
+success, then to the earlier grid entry. The whole sweep is written to
+``results/tuning/turn-and-shoot_sweep.csv`` and the choice, with its provenance, to
+``results/policies/handcoded-tuned/turn-and-shoot.json``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import multiprocessing as mp
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from baselines.handcoded import TUNED_PARAMS_PATH
+from baselines.handcoded.turn_and_shoot import FIRST_GUESS, TurnAndShootHandcoded, save_params
+from benchmark.evaluate import Cell, run_episodes, summary
+from benchmark.io import csv_text, write_text_atomic
+from benchmark.seeds import TUNE_SEED_BASE
+
+SWEEP_PATH = Path("results/tuning/turn-and-shoot_sweep.csv")
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    episodes: int = 200
+    """tuning episodes per candidate"""
+    profile: str = "default"
+    """the profile Table II is measured on"""
+    grid: dict[str, tuple[float, ...]] = field(
+        default_factory=lambda: {
+            "turn_gain": (3.0, 5.0, 8.0),
+            "max_turn_radps": (3.0, 5.0, 6.5),
+            "kick_window": (0.3, 0.6, 1.0),
+            "max_kick_omega_radps": (0.5, 2.0, math.inf),
+            "lead_s": (0.0, 1 / 30, 1 / 15),
+        }
+    )
+    """values tried for each threshold of ``TurnAndShootParams``"""
+
+
+def candidates(config: SweepConfig):
+    names = list(config.grid)
+    for values in itertools.product(*(config.grid[n] for n in names)):
+        yield replace(FIRST_GUESS, **dict(zip(names, values, strict=True)))
+
+
+def _score(args) -> tuple[int, int, float]:
+    index, params, config = args
+    cell = Cell("turn-and-shoot", "handcoded-tuned", config.profile)
+    seeds = [(i, TUNE_SEED_BASE + i) for i in range(config.episodes)]
+    records = run_episodes(cell, seeds, controller=TurnAndShootHandcoded(params))
+    n, k, mean_time = summary(records)
+    return index, k, mean_time
+
+
+def sweep(
+    config: SweepConfig = SweepConfig(),
+    workers: int = 2,
+    sweep_path: Path = SWEEP_PATH,
+    params_path: Path = TUNED_PARAMS_PATH,
+    progress=None,
+) -> tuple[dict, list]:
+    """Run the sweep, write its record and the chosen thresholds; return (choice, all rows)."""
+    cands = list(candidates(config))
+    tasks = [(i, p, config) for i, p in enumerate(cands)]
+    results = {}
+    with mp.get_context("fork").Pool(workers) as pool:
+        for index, k, mean_time in pool.imap_unordered(_score, tasks, chunksize=4):
+            results[index] = (k, mean_time)
+            if progress:
+                progress.advance(1)
+    names = list(config.grid)
+    rows = []
+    for i, p in enumerate(cands):
+        k, mean_time = results[i]
+        rows.append(
+            [
+                i,
+                *(getattr(p, n) for n in names),
+                config.episodes,
+                k,
+                f"{k / config.episodes:.4f}",
+                f"{mean_time:.4f}",
+            ]
+        )
+    best = min(range(len(cands)), key=lambda i: (-results[i][0], results[i][1], i))
+    header = ["candidate", *names, "episodes", "successes", "success_rate", "mean_time_s"]
+    write_text_atomic(sweep_path, csv_text(header, rows))
+    choice = {
+        "candidate": best,
+        "tuning_successes": results[best][0],
+        "tuning_episodes": config.episodes,
+        "tuning_mean_time_s": round(results[best][1], 4),
+        "tuning_seeds": f"{TUNE_SEED_BASE}..{TUNE_SEED_BASE + config.episodes - 1}",
+        "profile": config.profile,
+        "sweep": str(sweep_path),
+        "rule": "highest success rate, then shortest mean time to success, then grid order",
+        "command": "python -m benchmark tune-handcoded",
+    }
+    save_params(cands[best], params_path, choice)
+    return {**choice, "params": asdict(cands[best])}, rows

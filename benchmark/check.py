@@ -1,0 +1,78 @@
+"""The CI threshold check: fresh evaluations against ``results/thresholds.toml``, and the
+committed tables against the committed per-episode files."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from benchmark.evaluate import RESULTS_DIR, Cell, evaluate
+from benchmark.report import stale_tables
+from benchmark.seeds import eval_seeds
+from benchmark.skills import SKILLS
+from benchmark.stats import wilson_interval
+
+CHECK_EPISODES = 200  # ours: the first 200 evaluation episodes, a few seconds per cell
+
+
+@dataclass(frozen=True)
+class Threshold:
+    skill: str
+    controller: str
+    min_success: float
+
+
+def load_thresholds(path: Path) -> list[Threshold]:
+    """``[skill]`` tables of ``controller = minimum success rate``; bad files raise ValueError."""
+    if not path.is_file():
+        raise FileNotFoundError(f"no thresholds file at {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: corrupt thresholds file ({err})") from None
+    out = []
+    for skill, cells in data.items():
+        if skill not in SKILLS or not isinstance(cells, dict):
+            raise ValueError(f"{path}: [{skill}] is not a skill table")
+        for controller, value in cells.items():
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not 0.0 <= value <= 1.0
+            ):
+                raise ValueError(f"{path}: {skill}.{controller} must be a rate in [0, 1]")
+            out.append(Threshold(skill, controller, float(value)))
+    if not out:
+        raise ValueError(f"{path}: no thresholds listed")
+    return out
+
+
+def run_check(
+    thresholds_path: Path,
+    episodes: int = CHECK_EPISODES,
+    workers: int = 2,
+    root: Path = RESULTS_DIR,
+) -> tuple[bool, list[str]]:
+    """(all passed, report lines)."""
+    thresholds = load_thresholds(thresholds_path)
+    lines, ok = [], True
+    for t in thresholds:
+        records = evaluate(Cell(t.skill, t.controller), episodes, workers, eval_seeds(episodes))
+        k = sum(r["success"] for r in records)
+        rate = k / len(records)
+        lo, hi = wilson_interval(k, len(records))
+        passed = rate >= t.min_success
+        ok &= passed
+        verdict = "ok  " if passed else "FAIL"
+        lines.append(
+            f"{verdict} {t.skill}/{t.controller}: success {rate:.3f} "
+            f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
+            f"threshold {t.min_success:.3f}"
+        )
+    for path in stale_tables(root):
+        ok = False
+        lines.append(
+            f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables"
+        )
+    return ok, lines

@@ -1,0 +1,70 @@
+"""Fig. 5 (where shoot-goalie shots cross the goal line) from the per-episode files, and the
+Fig. 2-style renderings of one episode per skill."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from benchmark.evaluate import RESULTS_DIR  # noqa: E402
+from benchmark.io import write_atomic  # noqa: E402
+from benchmark.report import PROFILE, cell_files, read_episodes  # noqa: E402
+from benchmark.sim.params import FieldParams, RobotParams  # noqa: E402
+from benchmark.skills.base import SkillParams  # noqa: E402
+
+FIG5_CONTROLLERS = ("handcoded", "ddpg", "cmaes")
+BIN_MM = 20  # ours: histogram bin width
+
+
+def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
+    """Histogram of crossing positions (mm, -600..600) of every available shoot-goalie cell."""
+    path = path or root / "fig5_goal_line.png"
+    field, robot, skill = FieldParams(), RobotParams(), SkillParams()
+    half_mm = field.goal_half_width_m * 1000
+    series = []
+    for ctrl in FIG5_CONTROLLERS:
+        for seed, file in cell_files(root, "shoot-goalie", ctrl, PROFILE):
+            df = read_episodes(file)
+            ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float) * 1000
+            name = ctrl if seed is None else f"{ctrl} seed {seed}"
+            series.append((f"{name}: {len(ys)}/{len(df)} in goal", ys))
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    goalie_mm = robot.radius_m * 1000
+    clear_mm = goalie_mm + (skill.goalie_clearance_m + 0.0215) * 1000
+    ax.axvspan(-goalie_mm, goalie_mm, color="gold", alpha=0.6, label="goalie")
+    ax.axvspan(-clear_mm, clear_mm, color="gold", alpha=0.2, label="too close (< 100 mm)")
+    bins = np.arange(-half_mm, half_mm + BIN_MM, BIN_MM)
+    for label, ys in series:
+        ax.hist(ys, bins=bins, alpha=0.7, label=label)
+    if not series:
+        ax.text(0, 0.5, "no shoot-goalie episodes yet", ha="center", transform=ax.transData)
+    ax.set_xlim(-half_mm, half_mm)
+    ax.set_xlabel("goal line y (mm)")
+    ax.set_ylabel("episodes")
+    ax.set_title("Fig. 5: where the ball crosses the goal line (shoot-goalie, successful)")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
+    plt.close(fig)
+    return path
+
+
+def renderings(
+    root: Path = RESULTS_DIR, controller: str = "handcoded", seed: int = 0
+) -> list[Path]:
+    """A PNG of the start and a GIF of one episode per skill, under ``controller``."""
+    from benchmark.render_episode import render_episode
+    from benchmark.skills import SKILLS
+
+    written = []
+    for skill in SKILLS:
+        png = root / "renders" / f"{skill}_{controller}.png"
+        gif = root / "renders" / f"{skill}_{controller}.gif"
+        render_episode(skill, controller, PROFILE, seed, png=png, gif=gif, frame_every=2)
+        written += [png, gif]
+    return written

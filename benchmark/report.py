@@ -1,0 +1,326 @@
+"""Tables II and III, computed from the per-episode CSV files only.
+
+A cell whose controller family has no per-episode file yet says so; no number is ever filled
+in by hand. Learned families have one file per training seed: each seed gets its own row and
+an ``all seeds`` row gives the mean and the range across seeds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from benchmark.evaluate import RESULTS_DIR
+from benchmark.io import csv_text, write_text_atomic
+from benchmark.stats import mean_std, wilson_interval
+
+PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile
+FAMILIES = (("hand-coded", None), ("trained", "ddpg"), ("CMA-ES", "cmaes"))
+
+
+@dataclass(frozen=True)
+class Row:
+    label: str
+    skill: str
+    handcoded: str  # the hand-coded controller of this row
+    paper_success: dict[str, float]
+    paper_time: dict[str, tuple[float, float]] | None  # None: not in the paper's Table III
+
+
+ROWS = (
+    Row(
+        "go-to-ball",
+        "go-to-ball",
+        "handcoded",
+        {"hand-coded": 1.0, "trained": 0.999, "CMA-ES": 0.02},
+        {"hand-coded": (1.46, 0.47), "trained": (2.11, 1.19)},
+    ),
+    Row(
+        "turn-and-shoot",
+        "turn-and-shoot",
+        "handcoded",
+        {"hand-coded": 0.71, "trained": 0.878, "CMA-ES": 0.186},
+        {"hand-coded": (2.11, 0.99), "trained": (2.35, 2.01)},
+    ),
+    Row(
+        "turn-and-shoot (fine-tuned)",
+        "turn-and-shoot",
+        "handcoded-tuned",
+        {"hand-coded": 0.948, "trained": 0.878, "CMA-ES": 0.186},
+        None,
+    ),
+    Row(
+        "shoot-goalie",
+        "shoot-goalie",
+        "handcoded",
+        {"hand-coded": 0.978, "trained": 0.99, "CMA-ES": 1.0},
+        {"hand-coded": (1.59, 0.36), "trained": (1.56, 0.76)},
+    ),
+)
+TIME_FAMILIES = ("hand-coded", "trained")  # the paper's Table III
+
+
+def read_episodes(path: Path) -> pd.DataFrame:
+    df = pd.read_csv(path)
+    missing = {"success", "time_s"} - set(df.columns)
+    if missing:
+        raise ValueError(f"{path}: not a per-episode file (missing {', '.join(sorted(missing))})")
+    df["success"] = df["success"].astype(str).str.lower().map({"true": True, "false": False})
+    if df["success"].isna().any():
+        raise ValueError(f"{path}: success must be True or False")
+    return df
+
+
+def cell_files(
+    root: Path, skill: str, controller: str, profile: str = PROFILE
+) -> list[tuple[int | None, Path]]:
+    """(training seed or None, file) of a controller's per-episode records, seeds ascending."""
+    folder = root / "episodes" / profile / skill
+    plain = folder / f"{controller}.csv"
+    if plain.is_file():
+        return [(None, plain)]
+    seeded = []
+    for p in folder.glob(f"{controller}-seed*.csv"):
+        suffix = p.stem[len(controller) + len("-seed") :]
+        if suffix.isdigit():
+            seeded.append((int(suffix), p))
+    return sorted(seeded)
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def _controller_of(row: Row, family_controller: str | None) -> str:
+    return row.handcoded if family_controller is None else family_controller
+
+
+def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
+    """Success rates with 95 % Wilson intervals beside the paper's: (csv, markdown)."""
+    header = [
+        "row",
+        "skill",
+        "family",
+        "controller",
+        "training_seed",
+        "episodes",
+        "successes",
+        "success_rate",
+        "ci95_low",
+        "ci95_high",
+        "paper",
+        "status",
+    ]
+    rows, md_cells = [], {}
+    for row in ROWS:
+        for family, fam_ctrl in FAMILIES:
+            ctrl = _controller_of(row, fam_ctrl)
+            paper = row.paper_success[family]
+            files = cell_files(root, row.skill, ctrl, profile)
+            if not files:
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "",
+                        "",
+                        "",
+                        "",
+                        "",
+                        "",
+                        paper,
+                        "not available: no per-episode file",
+                    ]
+                )
+                md_cells[row.label, family] = f"not yet available (paper {paper})"
+                continue
+            rates = []
+            for seed, path in files:
+                df = read_episodes(path)
+                n, k = len(df), int(df["success"].sum())
+                lo, hi = wilson_interval(k, n)
+                rates.append(k / n)
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "" if seed is None else seed,
+                        n,
+                        k,
+                        _fmt(k / n),
+                        _fmt(lo),
+                        _fmt(hi),
+                        paper,
+                        "measured",
+                    ]
+                )
+                if seed is None:
+                    md_cells[row.label, family] = (
+                        f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] (paper {paper})"
+                    )
+            if files[0][0] is not None:
+                mean = float(np.mean(rates))
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "all seeds",
+                        "",
+                        "",
+                        _fmt(mean),
+                        _fmt(min(rates)),
+                        _fmt(max(rates)),
+                        paper,
+                        f"mean over {len(rates)} seeds; ci columns give the range",
+                    ]
+                )
+                md_cells[row.label, family] = (
+                    f"{mean:.3f} over {len(rates)} seeds ({min(rates):.3f}–{max(rates):.3f}) "
+                    f"(paper {paper})"
+                )
+    md = [
+        "# Table II: success rate (default profile)",
+        "",
+        "Our rate with its 95 % Wilson interval [low, high], the paper's value in parentheses.",
+        "",
+        "| skill | " + " | ".join(f for f, _ in FAMILIES) + " |",
+        "|---|" + "---|" * len(FAMILIES),
+    ]
+    for row in ROWS:
+        md.append(
+            f"| {row.label} | " + " | ".join(md_cells[row.label, f] for f, _ in FAMILIES) + " |"
+        )
+    return csv_text(header, rows), "\n".join(md) + "\n"
+
+
+def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
+    """Time to success, mean and sample std over successful episodes: (csv, markdown)."""
+    header = [
+        "row",
+        "skill",
+        "family",
+        "controller",
+        "training_seed",
+        "successes",
+        "time_mean_s",
+        "time_std_s",
+        "paper_mean_s",
+        "paper_std_s",
+        "status",
+    ]
+    rows, md_cells = [], {}
+    for row in ROWS:
+        for family, fam_ctrl in FAMILIES:
+            if family not in TIME_FAMILIES:
+                continue
+            ctrl = _controller_of(row, fam_ctrl)
+            pm, ps = row.paper_time[family] if row.paper_time else ("", "")
+            paper_txt = f"paper {pm} ± {ps}" if row.paper_time else "not in the paper"
+            files = cell_files(root, row.skill, ctrl, profile)
+            if not files:
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "",
+                        "",
+                        "",
+                        "",
+                        pm,
+                        ps,
+                        "not available: no per-episode file",
+                    ]
+                )
+                md_cells[row.label, family] = f"not yet available ({paper_txt})"
+                continue
+            means = []
+            for seed, path in files:
+                df = read_episodes(path)
+                times = df.loc[df["success"], "time_s"].to_numpy()
+                mean, std = mean_std(times)
+                means.append(mean)
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "" if seed is None else seed,
+                        len(times),
+                        _fmt(mean, 3),
+                        _fmt(std, 3),
+                        pm,
+                        ps,
+                        "measured",
+                    ]
+                )
+                if seed is None:
+                    md_cells[row.label, family] = f"{mean:.2f} ± {std:.2f} ({paper_txt})"
+            if files[0][0] is not None:
+                rows.append(
+                    [
+                        row.label,
+                        row.skill,
+                        family,
+                        ctrl,
+                        "all seeds",
+                        "",
+                        _fmt(float(np.nanmean(means)), 3),
+                        "",
+                        pm,
+                        ps,
+                        f"mean over {len(means)} seeds",
+                    ]
+                )
+                md_cells[row.label, family] = (
+                    f"{np.nanmean(means):.2f} over {len(means)} seeds ({paper_txt})"
+                )
+    md = [
+        "# Table III: time to success in s (default profile)",
+        "",
+        "Mean ± sample standard deviation over the successful episodes; the paper's beside.",
+        "",
+        "| skill | " + " | ".join(TIME_FAMILIES) + " |",
+        "|---|" + "---|" * len(TIME_FAMILIES),
+    ]
+    for row in ROWS:
+        md.append(
+            f"| {row.label} | " + " | ".join(md_cells[row.label, f] for f in TIME_FAMILIES) + " |"
+        )
+    return csv_text(header, rows), "\n".join(md) + "\n"
+
+
+def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
+    """Every table file's path and content."""
+    t2_csv, t2_md = table2(root)
+    t3_csv, t3_md = table3(root)
+    return {
+        root / "table2_success.csv": t2_csv,
+        root / "table2_success.md": t2_md,
+        root / "table3_time.csv": t3_csv,
+        root / "table3_time.md": t3_md,
+    }
+
+
+def write_tables(root: Path = RESULTS_DIR) -> list[Path]:
+    tables = build_tables(root)
+    for path, text in tables.items():
+        write_text_atomic(path, text)
+    return list(tables)
+
+
+def stale_tables(root: Path = RESULTS_DIR) -> list[Path]:
+    """The committed table files that differ from what the per-episode files give."""
+    return [p for p, text in build_tables(root).items() if not p.is_file() or p.read_text() != text]

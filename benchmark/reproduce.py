@@ -1,0 +1,38 @@
+"""Which cells ``make reproduce-tables`` can run: every family whose controller or shipped
+policy exists, on the default profile."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from benchmark.evaluate import Cell
+from benchmark.report import ROWS
+
+POLICY_DIR = Path("results/policies")
+LEARNED_FAMILIES = ("ddpg", "cmaes")
+
+
+def available_cells() -> list[tuple[Cell, str | None]]:
+    """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
+    from baselines.handcoded import TUNED_PARAMS_PATH
+    from baselines.registry import controller_names
+
+    cells: list[tuple[Cell, str | None]] = []
+    seen = set()
+    for row in ROWS:
+        if (row.skill, row.handcoded) in seen:
+            continue
+        seen.add((row.skill, row.handcoded))
+        cell = Cell(row.skill, row.handcoded)
+        missing = row.handcoded == "handcoded-tuned" and not TUNED_PARAMS_PATH.is_file()
+        cells.append((cell, "no tuned thresholds; run make tune-handcoded" if missing else None))
+    for family in LEARNED_FAMILIES:
+        for skill in dict.fromkeys(r.skill for r in ROWS):
+            policies = sorted((POLICY_DIR / family / skill).glob("seed*.*"))
+            if family not in controller_names() or not policies:
+                cells.append((Cell(skill, family), "no shipped policy"))
+                continue
+            for policy in policies:
+                seed = int(policy.stem.removeprefix("seed"))
+                cells.append((Cell(skill, family, training_seed=seed, policy=str(policy)), None))
+    return cells

@@ -1,0 +1,181 @@
+"""The evaluation harness, reports and threshold check."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baselines.registry import register
+from benchmark.check import load_thresholds, run_check
+from benchmark.evaluate import Cell, evaluate, records_to_csv, write_records
+from benchmark.report import build_tables, stale_tables, write_tables
+from benchmark.seeds import EVAL_SEED_BASE
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+class FirstObservationRecorder:
+    """Remembers the first observation of each episode; always stands still."""
+
+    batchable = False
+    seen: dict[str, list] = {}
+
+    def __init__(self, skill, tag):
+        self.skill, self.tag, self.fresh = skill, tag, False
+        self.seen.setdefault(tag, [])
+
+    def reset(self, seed=None):
+        self.fresh = True
+
+    def act(self, obs):
+        if self.fresh:
+            self.seen[self.tag].append(np.array(obs))
+            self.fresh = False
+        return np.zeros(3 if self.skill != "shoot-goalie" else 2, np.float32)
+
+
+register("recorder-a", lambda skill, **_: FirstObservationRecorder(skill, "a"))
+register("recorder-b", lambda skill, **_: FirstObservationRecorder(skill, "b"))
+
+
+def test_cells_are_paired_on_the_evaluation_seeds():
+    a = evaluate(Cell("go-to-ball", "recorder-a"), 6, workers=1)
+    b = evaluate(Cell("go-to-ball", "recorder-b"), 6, workers=1)
+    assert [r["seed"] for r in a] == [EVAL_SEED_BASE + i for i in range(6)]
+    assert [r["seed"] for r in a] == [r["seed"] for r in b]
+    np.testing.assert_array_equal(
+        np.stack(FirstObservationRecorder.seen["a"]), np.stack(FirstObservationRecorder.seen["b"])
+    )
+
+
+@pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot", "shoot-goalie"])
+def test_cell_twice_gives_identical_csv_whatever_the_workers(skill):
+    one = records_to_csv(evaluate(Cell(skill, "handcoded"), 60, workers=1))
+    two = records_to_csv(evaluate(Cell(skill, "handcoded"), 60, workers=2))
+    assert one == two
+    assert one.splitlines()[0] == "episode,seed,success,time_s,steps,return,crossing_y,end_reason"
+    assert len(one.splitlines()) == 61
+
+
+def test_tables_from_episode_files(tmp_path):
+    records = evaluate(Cell("shoot-goalie", "handcoded"), 40, workers=1)
+    write_records(records, Cell("shoot-goalie", "handcoded").episodes_path(tmp_path))
+    tables = build_tables(tmp_path)
+    t2 = tables[tmp_path / "table2_success.csv"].splitlines()
+    successes = sum(r["success"] for r in records)
+    row = next(line for line in t2 if line.startswith("shoot-goalie,shoot-goalie,hand-coded"))
+    assert f",40,{successes}," in row and row.endswith(",0.978,measured")
+    assert "not available" in next(line for line in t2 if ",trained," in line)
+    md = tables[tmp_path / "table2_success.md"]
+    assert "not yet available (paper 0.999)" in md
+    assert stale_tables(tmp_path)  # nothing written yet
+    write_tables(tmp_path)
+    assert stale_tables(tmp_path) == []
+
+
+def write_toml(path, text):
+    path.write_text(text)
+    return path
+
+
+def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
+    records = evaluate(Cell("go-to-ball", "random"), 20, workers=1)
+    rate = sum(r["success"] for r in records) / 20
+    write_tables(tmp_path)
+    high = write_toml(tmp_path / "high.toml", f"[go-to-ball]\nrandom = {min(1.0, rate + 0.05)}\n")
+    low = write_toml(tmp_path / "low.toml", f"[go-to-ball]\nrandom = {max(0.0, rate - 0.05)}\n")
+    ok, lines = run_check(high, episodes=20, workers=1, root=tmp_path)
+    assert not ok and lines[0].startswith("FAIL go-to-ball/random")
+    ok, lines = run_check(low, episodes=20, workers=1, root=tmp_path)
+    assert ok and lines[0].startswith("ok")
+
+
+def test_check_fails_when_a_table_disagrees_with_its_episodes(tmp_path):
+    write_tables(tmp_path)
+    thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
+    table = tmp_path / "table2_success.md"
+    table.write_text(table.read_text().replace("paper 1.0", "paper 1.1"))
+    ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
+    assert not ok and any("table2_success.md does not match" in line for line in lines)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[go-to-ball\nhandcoded = 0.9",
+        "[go-to-ball]\nhandcoded = 'x'",
+        "[dribble]\nhandcoded = 0.5",
+        "[go-to-ball]\nhandcoded = 1.5",
+        "",
+    ],
+)
+def test_corrupt_thresholds_raise(tmp_path, text):
+    with pytest.raises(ValueError):
+        load_thresholds(write_toml(tmp_path / "t.toml", text))
+
+
+def test_committed_thresholds_parse():
+    cells = load_thresholds(REPO / "results" / "thresholds.toml")
+    assert {(t.skill, t.controller) for t in cells} >= {
+        ("go-to-ball", "handcoded"),
+        ("shoot-goalie", "handcoded"),
+    }
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["evaluate", "--skill", "dribble", "--controller", "handcoded"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "nobody"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "0"],
+        [
+            "evaluate",
+            "--skill",
+            "turn-and-shoot",
+            "--controller",
+            "handcoded-tuned",
+            "--policy",
+            "missing.json",
+        ],
+        ["check", "--thresholds", "broken.toml"],
+        ["check", "--thresholds", "absent.toml"],
+    ],
+)
+def test_bad_input_one_line_nonzero_no_file(argv, tmp_path):
+    (tmp_path / "broken.toml").write_text("[go-to-ball\nhandcoded = ")
+    before = sorted(tmp_path.rglob("*"))
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert proc.returncode != 0
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_evaluate_cli_writes_csv(tmp_path):
+    out = tmp_path / "gtb.csv"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "benchmark",
+            "evaluate",
+            "--skill",
+            "go-to-ball",
+            "--controller",
+            "handcoded",
+            "--episodes",
+            "10",
+            "--out",
+            str(out),
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "episodes/s" in proc.stdout
+    assert len(out.read_text().splitlines()) == 11
