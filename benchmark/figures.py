@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from benchmark.evaluate import RESULTS_DIR  # noqa: E402
 from benchmark.io import write_atomic  # noqa: E402
 from benchmark.report import PROFILE, cell_files, read_episodes  # noqa: E402
-from benchmark.sim.params import FieldParams, RobotParams  # noqa: E402
+from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills.base import SkillParams  # noqa: E402
 
 FIG5_CONTROLLERS = ("handcoded", "ddpg", "cmaes")
@@ -35,7 +35,7 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
             series.append((f"{name}: {len(ys)}/{len(df)} in goal", ys))
     fig, ax = plt.subplots(figsize=(7, 3.5))
     goalie_mm = robot.radius_m * 1000
-    clear_mm = goalie_mm + (skill.goalie_clearance_m + 0.0215) * 1000
+    clear_mm = goalie_mm + (skill.goalie_clearance_m + BallParams().radius_m) * 1000
     ax.axvspan(-goalie_mm, goalie_mm, color="gold", alpha=0.6, label="goalie")
     ax.axvspan(-clear_mm, clear_mm, color="gold", alpha=0.2, label="too close (< 100 mm)")
     bins = np.arange(-half_mm, half_mm + BIN_MM, BIN_MM)
