@@ -96,8 +96,8 @@ def _cmd_tables(args: argparse.Namespace) -> None:
 
     for path in write_tables():
         print(f"wrote {path}")
-    print(Path("results/table2_success.md").read_text())
-    print(Path("results/table3_time.md").read_text())
+    for name in ("table2_success.md", "table3_time.md", "table_reality_gap.md"):
+        print(Path("results", name).read_text())
 
 
 def _cmd_figures(args: argparse.Namespace) -> None:
@@ -147,12 +147,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     for cell, why_not in available_cells():
         if why_not:
-            print(f"skip {cell.skill}/{cell.name}: {why_not}")
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
         records = evaluate(cell, args.episodes, args.workers)
         write_records(records, cell.episodes_path())
         n, k, mean_time = summary(records)
-        print(f"{cell.skill}/{cell.name}: {k}/{n} = {k / n:.3f}, {mean_time:.2f} s")
+        print(f"{cell.profile}/{cell.skill}/{cell.name}: {k}/{n} = {k / n:.3f}, {mean_time:.2f} s")
     for path in write_tables():
         print(f"wrote {path}")
     print(f"wrote {fig5_goal_line()}")

@@ -99,46 +99,63 @@ def _controller_of(row: Row, family_controller: str | None) -> str:
     return row.handcoded if family_controller is None else family_controller
 
 
-def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
-    """Success rates with 95 % Wilson intervals beside the paper's: (csv, markdown)."""
-    header = [
-        "row",
-        "skill",
-        "family",
-        "controller",
-        "training_seed",
-        "episodes",
-        "successes",
-        "success_rate",
-        "ci95_low",
-        "ci95_high",
-        "paper",
-        "status",
-    ]
+def _csv(header: list[str], rows: list[dict]) -> str:
+    return csv_text(header, ([r.get(h, "") for h in header] for r in rows))
+
+
+SUCCESS_HEADER = [
+    "row",
+    "skill",
+    "family",
+    "controller",
+    "training_seed",
+    "episodes",
+    "successes",
+    "success_rate",
+    "ci95_low",
+    "ci95_high",
+    "paper",
+    "status",
+]
+TIME_HEADER = [
+    "row",
+    "skill",
+    "family",
+    "controller",
+    "training_seed",
+    "successes",
+    "time_mean_s",
+    "time_std_s",
+    "paper_mean_s",
+    "paper_std_s",
+    "status",
+]
+
+
+def success_table(
+    root: Path, profile: str, paper: dict[tuple[str, str], str], title: str, note: str
+) -> tuple[str, str]:
+    """Success rates with 95 % Wilson intervals beside the paper's: (csv, markdown).
+
+    ``paper`` maps (row label, family) to the paper's value as text ("" where it has none).
+    """
     rows, md_cells = [], {}
     for row in ROWS:
         for family, fam_ctrl in FAMILIES:
             ctrl = _controller_of(row, fam_ctrl)
-            paper = row.paper_success[family]
+            ref = paper.get((row.label, family), "")
+            ref_txt = f"paper {ref}" if ref else "not in the paper"
+            base = {
+                "row": row.label,
+                "skill": row.skill,
+                "family": family,
+                "controller": ctrl,
+                "paper": ref,
+            }
             files = cell_files(root, row.skill, ctrl, profile)
             if not files:
-                rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "",
-                        "",
-                        "",
-                        "",
-                        "",
-                        "",
-                        paper,
-                        "not available: no per-episode file",
-                    ]
-                )
-                md_cells[row.label, family] = f"not yet available (paper {paper})"
+                rows.append({**base, "status": "not available: no per-episode file"})
+                md_cells[row.label, family] = f"not yet available ({ref_txt})"
                 continue
             rates = []
             for seed, path in files:
@@ -147,77 +164,86 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
                 lo, hi = wilson_interval(k, n)
                 rates.append(k / n)
                 rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "" if seed is None else seed,
-                        n,
-                        k,
-                        _fmt(k / n),
-                        _fmt(lo),
-                        _fmt(hi),
-                        paper,
-                        "measured",
-                    ]
+                    {
+                        **base,
+                        "training_seed": "" if seed is None else seed,
+                        "episodes": n,
+                        "successes": k,
+                        "success_rate": _fmt(k / n),
+                        "ci95_low": _fmt(lo),
+                        "ci95_high": _fmt(hi),
+                        "status": "measured",
+                    }
                 )
-                if seed is None:
-                    md_cells[row.label, family] = (
-                        f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] (paper {paper})"
-                    )
+                md_cells[row.label, family] = f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] ({ref_txt})"
             if files[0][0] is not None:
                 mean = float(np.mean(rates))
                 rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "all seeds",
-                        "",
-                        "",
-                        _fmt(mean),
-                        _fmt(min(rates)),
-                        _fmt(max(rates)),
-                        paper,
-                        f"mean over {len(rates)} seeds; ci columns give the range",
-                    ]
+                    {
+                        **base,
+                        "training_seed": "all seeds",
+                        "success_rate": _fmt(mean),
+                        "ci95_low": _fmt(min(rates)),
+                        "ci95_high": _fmt(max(rates)),
+                        "status": f"mean over {len(rates)} seeds; ci columns give the range",
+                    }
                 )
                 md_cells[row.label, family] = (
                     f"{mean:.3f} over {len(rates)} seeds ({min(rates):.3f}–{max(rates):.3f}) "
-                    f"(paper {paper})"
+                    f"({ref_txt})"
                 )
     md = [
-        "# Table II: success rate (default profile)",
+        f"# {title}",
         "",
-        "Our rate with its 95 % Wilson interval [low, high], the paper's value in parentheses.",
+        note,
         "",
         "| skill | " + " | ".join(f for f, _ in FAMILIES) + " |",
         "|---|" + "---|" * len(FAMILIES),
     ]
     for row in ROWS:
-        md.append(
-            f"| {row.label} | " + " | ".join(md_cells[row.label, f] for f, _ in FAMILIES) + " |"
-        )
-    return csv_text(header, rows), "\n".join(md) + "\n"
+        cells = " | ".join(md_cells[row.label, f] for f, _ in FAMILIES)
+        md.append(f"| {row.label} | {cells} |")
+    return _csv(SUCCESS_HEADER, rows), "\n".join(md) + "\n"
+
+
+def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
+    """The paper's Table II: success rate per skill and family on the default profile."""
+    paper = {(r.label, f): str(v) for r in ROWS for f, v in r.paper_success.items()}
+    return success_table(
+        root,
+        profile,
+        paper,
+        "Table II: success rate (default profile)",
+        "Our rate with its 95 % Wilson interval [low, high], the paper's value in parentheses.",
+    )
+
+
+# Paper §IV-C: the trained policies on real robots (successes, runs).
+PAPER_REAL_ROBOT = {"go-to-ball": (6, 7), "turn-and-shoot": (33, 36), "shoot-goalie": (11, 12)}
+
+
+def table_reality_gap(root: Path = RESULTS_DIR) -> tuple[str, str]:
+    """The §IV-C stand-in: every family on the reality-gap profile, beside the paper's
+    real-robot runs of its trained policies."""
+    paper = {
+        (r.label, "trained"): f"{PAPER_REAL_ROBOT[r.skill][0]}/{PAPER_REAL_ROBOT[r.skill][1]}"
+        f" = {PAPER_REAL_ROBOT[r.skill][0] / PAPER_REAL_ROBOT[r.skill][1]:.3f} on real robots"
+        for r in ROWS
+        if r.label == r.skill
+    }
+    return success_table(
+        root,
+        "reality-gap",
+        paper,
+        "Reality gap: success rate on the reality-gap profile",
+        "The stand-in for the paper's real-robot runs (§IV-C); no policy is trained or tuned on "
+        "this profile. 95 % Wilson intervals [low, high]; the paper's real-robot result of its "
+        "trained policies in parentheses.",
+    )
 
 
 def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     """Time to success, mean and sample std over successful episodes: (csv, markdown)."""
-    header = [
-        "row",
-        "skill",
-        "family",
-        "controller",
-        "training_seed",
-        "successes",
-        "time_mean_s",
-        "time_std_s",
-        "paper_mean_s",
-        "paper_std_s",
-        "status",
-    ]
     rows, md_cells = [], {}
     for row in ROWS:
         for family, fam_ctrl in FAMILIES:
@@ -226,23 +252,17 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             ctrl = _controller_of(row, fam_ctrl)
             pm, ps = row.paper_time[family] if row.paper_time else ("", "")
             paper_txt = f"paper {pm} ± {ps}" if row.paper_time else "not in the paper"
+            base = {
+                "row": row.label,
+                "skill": row.skill,
+                "family": family,
+                "controller": ctrl,
+                "paper_mean_s": pm,
+                "paper_std_s": ps,
+            }
             files = cell_files(root, row.skill, ctrl, profile)
             if not files:
-                rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "",
-                        "",
-                        "",
-                        "",
-                        pm,
-                        ps,
-                        "not available: no per-episode file",
-                    ]
-                )
+                rows.append({**base, "status": "not available: no per-episode file"})
                 md_cells[row.label, family] = f"not yet available ({paper_txt})"
                 continue
             means = []
@@ -252,37 +272,24 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
                 mean, std = mean_std(times)
                 means.append(mean)
                 rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "" if seed is None else seed,
-                        len(times),
-                        _fmt(mean, 3),
-                        _fmt(std, 3),
-                        pm,
-                        ps,
-                        "measured",
-                    ]
+                    {
+                        **base,
+                        "training_seed": "" if seed is None else seed,
+                        "successes": len(times),
+                        "time_mean_s": _fmt(mean, 3),
+                        "time_std_s": _fmt(std, 3),
+                        "status": "measured",
+                    }
                 )
-                if seed is None:
-                    md_cells[row.label, family] = f"{mean:.2f} ± {std:.2f} ({paper_txt})"
+                md_cells[row.label, family] = f"{mean:.2f} ± {std:.2f} ({paper_txt})"
             if files[0][0] is not None:
                 rows.append(
-                    [
-                        row.label,
-                        row.skill,
-                        family,
-                        ctrl,
-                        "all seeds",
-                        "",
-                        _fmt(float(np.nanmean(means)), 3),
-                        "",
-                        pm,
-                        ps,
-                        f"mean over {len(means)} seeds",
-                    ]
+                    {
+                        **base,
+                        "training_seed": "all seeds",
+                        "time_mean_s": _fmt(float(np.nanmean(means)), 3),
+                        "status": f"mean over {len(means)} seeds",
+                    }
                 )
                 md_cells[row.label, family] = (
                     f"{np.nanmean(means):.2f} over {len(means)} seeds ({paper_txt})"
@@ -296,21 +303,23 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
         "|---|" + "---|" * len(TIME_FAMILIES),
     ]
     for row in ROWS:
-        md.append(
-            f"| {row.label} | " + " | ".join(md_cells[row.label, f] for f in TIME_FAMILIES) + " |"
-        )
-    return csv_text(header, rows), "\n".join(md) + "\n"
+        cells = " | ".join(md_cells[row.label, f] for f in TIME_FAMILIES)
+        md.append(f"| {row.label} | {cells} |")
+    return _csv(TIME_HEADER, rows), "\n".join(md) + "\n"
 
 
 def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     """Every table file's path and content."""
     t2_csv, t2_md = table2(root)
     t3_csv, t3_md = table3(root)
+    rg_csv, rg_md = table_reality_gap(root)
     return {
         root / "table2_success.csv": t2_csv,
         root / "table2_success.md": t2_md,
         root / "table3_time.csv": t3_csv,
         root / "table3_time.md": t3_md,
+        root / "table_reality_gap.csv": rg_csv,
+        root / "table_reality_gap.md": rg_md,
     }
 
 

@@ -1,5 +1,5 @@
 """Which cells ``make reproduce-tables`` can run: every family whose controller or shipped
-policy exists, on the default profile."""
+policy exists, on the default profile (Tables II, III) and the reality-gap profile."""
 
 from __future__ import annotations
 
@@ -10,10 +10,19 @@ from benchmark.report import ROWS
 
 POLICY_DIR = Path("results/policies")
 LEARNED_FAMILIES = ("ddpg", "cmaes")
+PROFILES = ("default", "reality-gap")
 
 
 def available_cells() -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
+    return [
+        (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
+        for profile in PROFILES
+        for c, why in _cells()
+    ]
+
+
+def _cells() -> list[tuple[Cell, str | None]]:
     from baselines.handcoded import TUNED_PARAMS_PATH
     from baselines.registry import controller_names
 

@@ -223,3 +223,20 @@ def test_episode_does_not_depend_on_the_previous_one(env_id):
     play(used, 99)
     play(used, 98)
     np.testing.assert_array_equal(play(fresh, 5), play(used, 5))
+
+
+def test_lost_kick_command_gives_the_decision_back():
+    env = TurnAndShootEnv(profile="reality-gap")
+    for seed in range(200):
+        env.reset(seed=seed)
+        env.world.place_robot(3.0, 0.0, 0.0)
+        env.world.place_ball_on_dribbler()
+        loss = env.world.params.fidelity.command_loss_prob
+        _, reward, terminated, truncated, info = env.step(np.array([0.0, 1.0, 1.0], np.float32))
+        if not terminated:  # the kick was lost: nothing ended, the ball is still held
+            assert loss > 0 and reward == 0.0 and not truncated
+            assert env.world.ball_on_dribbler() and "end_reason" not in info
+            _, reward, terminated, _, info = env.step(np.array([0.0, 1.0, 1.0], np.float32))
+            assert terminated and info["end_reason"] != "ball_lost"
+            return
+    pytest.fail("no lost kick command in 200 reality-gap episodes (3 % loss expected)")

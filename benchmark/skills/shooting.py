@@ -78,10 +78,10 @@ class ShootingEnv(SSLSkillEnv):
                 break
             if not w.ball_on_dribbler():
                 return self._outcome(None, "ball_lost", None)
-            if wait_steps <= 0:  # the kick command was lost on the radio
-                return self._outcome(None, "no_kick", None)
-            if w.time_s >= k.time_limit_s - 1e-9:
-                return self._outcome(None, "timeout", None)
+            if wait_steps <= 0 or w.time_s >= k.time_limit_s - 1e-9:
+                # The kick command was lost on the radio (or time ran out): the ball is still
+                # on the dribbler, so the decision goes back to the agent (or the time limit).
+                return 0.0, False, None, None, False
             w.command(0.0, 0.0, 0.0)
             self._world_step()
             wait_steps -= 1
