@@ -190,8 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--skill", choices=list(SKILLS), required=True)
     p.add_argument(
         "--controller",
-        default="scripted",
-        help="random, scripted (the demonstration action), or a controller name",
+        default="handcoded",
+        help="handcoded, random, scripted (the demonstration action), or another controller",
     )
     p.add_argument("--policy", default=None, help="policy file of a learned controller")
     p.add_argument("--profile", choices=PROFILES, default="default")

@@ -16,7 +16,7 @@ import pandas as pd
 
 from benchmark.evaluate import RESULTS_DIR
 from benchmark.io import csv_text, write_text_atomic
-from benchmark.stats import mean_std, wilson_interval
+from benchmark.stats import intervals_overlap, mean_std, wilson_interval
 
 PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile
 FAMILIES = (("hand-coded", None), ("trained", "ddpg"), ("CMA-ES", "cmaes"))
@@ -206,16 +206,34 @@ def success_table(
     return _csv(SUCCESS_HEADER, rows), "\n".join(md) + "\n"
 
 
+def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Whether fine-tuning moved turn-and-shoot beyond the first guess's 95 % interval."""
+    cells = []
+    for ctrl in ("handcoded", "handcoded-tuned"):
+        files = cell_files(root, "turn-and-shoot", ctrl, profile)
+        if not files:
+            return ""
+        df = read_episodes(files[0][1])
+        cells.append(wilson_interval(int(df["success"].sum()), len(df)))
+    verdict = "overlap" if intervals_overlap(*cells) else "are apart"
+    return (
+        f"Fine-tuned vs first-guess turn-and-shoot: the 95 % intervals {verdict} "
+        f"([{cells[1][0]:.3f}, {cells[1][1]:.3f}] vs [{cells[0][0]:.3f}, {cells[0][1]:.3f}])."
+    )
+
+
 def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     """The paper's Table II: success rate per skill and family on the default profile."""
     paper = {(r.label, f): str(v) for r in ROWS for f, v in r.paper_success.items()}
-    return success_table(
+    csv_out, md = success_table(
         root,
         profile,
         paper,
         "Table II: success rate (default profile)",
         "Our rate with its 95 % Wilson interval [low, high], the paper's value in parentheses.",
     )
+    gain = tuning_gain(root, profile)
+    return csv_out, md + (f"\n{gain}\n" if gain else "")
 
 
 # Paper §IV-C: the trained policies on real robots (successes, runs).
