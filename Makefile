@@ -16,8 +16,8 @@ install: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests
-	$(PY) -m pytest
 	$(PY) -m benchmark check
+	$(PY) -m pytest
 
 # The README's first command: every available cell (500 episodes each), then the reports.
 reproduce-tables: $(STAMP)

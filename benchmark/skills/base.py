@@ -1,4 +1,4 @@
-"""What the three skill environments share: parameters, frames, action checks, shot outcomes."""
+"""What the three skill environments share: parameters, angle helpers, action checks, time limit."""
 
 from __future__ import annotations
 
