@@ -179,3 +179,16 @@ def test_evaluate_cli_writes_csv(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "episodes/s" in proc.stdout
     assert len(out.read_text().splitlines()) == 11
+
+
+COMMITTED = sorted((REPO / "results" / "episodes").glob("*/*/*.csv"))
+
+
+@pytest.mark.parametrize("path", COMMITTED, ids=[str(p.relative_to(REPO)) for p in COMMITTED])
+def test_committed_episodes_match_the_code(path, monkeypatch):
+    """The shipped per-episode files are what the current code produces (first 20 episodes)."""
+    monkeypatch.chdir(REPO)
+    profile, skill, controller = path.parts[-3], path.parts[-2], path.stem
+    fresh = records_to_csv(evaluate(Cell(skill, controller, profile), 20, workers=1))
+    committed = path.read_text().splitlines(keepends=True)[:21]
+    assert fresh == "".join(committed), f"{path} is stale: run make reproduce-tables"
