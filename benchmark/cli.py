@@ -68,45 +68,61 @@ def _cell(args: argparse.Namespace):
     return Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> None:
-    import time
-
-    from benchmark.evaluate import evaluate, summary, write_records
-
+def _check_counts(args: argparse.Namespace) -> None:
     if args.episodes < 1:
         raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    cell = _cell(args)
+
+
+def _run_cell(cell, episodes: int, workers: int, out: Path | None = None) -> str:
+    """Evaluate one cell, write its per-episode file, and say how it went."""
+    import time
+
+    from benchmark.evaluate import evaluate, summary, write_records
+
     start = time.perf_counter()
-    records = evaluate(cell, args.episodes, args.workers)
+    records = evaluate(cell, episodes, workers)
     wall = time.perf_counter() - start
-    out = Path(args.out) if args.out else cell.episodes_path()
+    out = out or cell.episodes_path()
     write_records(records, out)
     n, k, mean_time = summary(records)
-    print(
-        f"{cell.skill}/{cell.name} on {cell.profile}: success {k}/{n} = {k / n:.3f}, "
+    return (
+        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, "
         f"mean time to success {mean_time:.2f} s; {n} episodes in {wall:.1f} s "
-        f"({n / wall:.0f} episodes/s, {args.workers} workers) -> {out}"
+        f"({n / wall:.0f} episodes/s, {workers} workers) -> {out}"
     )
 
 
-def _cmd_tables(args: argparse.Namespace) -> None:
+def _write_tables() -> None:
     from benchmark.report import write_tables
 
     for path in write_tables():
         print(f"wrote {path}")
+
+
+def _write_figures(renders: bool) -> None:
+    from benchmark.figures import fig5_goal_line, renderings
+
+    print(f"wrote {fig5_goal_line()}")
+    if renders:
+        for path in renderings():
+            print(f"wrote {path}")
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> None:
+    _check_counts(args)
+    print(_run_cell(_cell(args), args.episodes, args.workers, Path(args.out) if args.out else None))
+
+
+def _cmd_tables(args: argparse.Namespace) -> None:
+    _write_tables()
     for name in ("table2_success.md", "table3_time.md", "table_reality_gap.md"):
         print(Path("results", name).read_text())
 
 
 def _cmd_figures(args: argparse.Namespace) -> None:
-    from benchmark.figures import fig5_goal_line, renderings
-
-    print(f"wrote {fig5_goal_line()}")
-    if not args.no_renders:
-        for path in renderings():
-            print(f"wrote {path}")
+    _write_figures(renders=not args.no_renders)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -122,8 +138,7 @@ def _cmd_tune(args: argparse.Namespace) -> None:
     from baselines.handcoded.tune import SweepConfig, candidates, sweep
     from benchmark.evaluate import Progress
 
-    if args.episodes < 1 or args.workers < 1:
-        raise UsageError("--episodes and --workers must be >= 1")
+    _check_counts(args)
     config = SweepConfig(episodes=args.episodes)
     progress = Progress(len(list(candidates(config))), "tune-handcoded")
     choice, rows = sweep(config, args.workers, progress=progress)
@@ -139,26 +154,17 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     import time
 
-    from benchmark.evaluate import evaluate, summary, write_records
-    from benchmark.figures import fig5_goal_line, renderings
-    from benchmark.report import write_tables
     from benchmark.reproduce import available_cells
 
+    _check_counts(args)
     start = time.perf_counter()
     for cell, why_not in available_cells():
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-            continue
-        records = evaluate(cell, args.episodes, args.workers)
-        write_records(records, cell.episodes_path())
-        n, k, mean_time = summary(records)
-        print(f"{cell.profile}/{cell.skill}/{cell.name}: {k}/{n} = {k / n:.3f}, {mean_time:.2f} s")
-    for path in write_tables():
-        print(f"wrote {path}")
-    print(f"wrote {fig5_goal_line()}")
-    if not args.no_renders:
-        renderings()
-        print("wrote results/renders/")
+        else:
+            print(_run_cell(cell, args.episodes, args.workers))
+    _write_tables()
+    _write_figures(renders=not args.no_renders)
     print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
 
 

@@ -7,7 +7,6 @@ TRAIN_SEED_BASE = 0  # training runs: [0, 1_000_000)
 EVAL_SEED_BASE = 1_000_000  # evaluation episodes
 TUNE_SEED_BASE = 2_000_000  # hand-coded threshold sweeps
 DEMO_SEED_BASE = 3_000_000  # demonstration transitions
-CHECK_SEED_BASE = EVAL_SEED_BASE  # the CI threshold check re-runs the first evaluation episodes
 
 
 def eval_seeds(n: int) -> list[int]:

@@ -41,12 +41,9 @@ def finish(actions: np.ndarray, single: bool) -> np.ndarray:
     return actions[0] if single else actions
 
 
-def turn_command(
-    error_rad: np.ndarray, omega_radps: np.ndarray, gain: float, max_radps: float, lead_s: float
-) -> np.ndarray:
-    """A proportional turn on the heading error predicted ``lead_s`` ahead, rate-limited."""
-    predicted = error_rad - omega_radps * lead_s
-    return np.clip(gain * predicted, -max_radps, max_radps)
+def turn_command(predicted_error_rad: np.ndarray, gain: float, max_radps: float) -> np.ndarray:
+    """A proportional turn on the heading error predicted for when the command lands."""
+    return np.clip(gain * predicted_error_rad, -max_radps, max_radps)
 
 
 class HandcodedController:

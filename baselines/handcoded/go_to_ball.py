@@ -46,7 +46,8 @@ class GoToBallHandcoded(HandcodedController):
         speed = np.where(
             unaligned, np.minimum(speed, np.sqrt(2 * p.approach_decel_mps2 * wait)), speed
         )
-        omega_cmd = turn_command(bearing, omega, p.turn_gain, p.max_turn_radps, ROBOT.latency_s)
+        predicted = bearing - omega * ROBOT.latency_s
+        omega_cmd = turn_command(predicted, p.turn_gain, p.max_turn_radps)
         actions = np.column_stack(
             [
                 speed * bx / dist / ROBOT.max_speed_mps,

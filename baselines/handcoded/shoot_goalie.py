@@ -50,7 +50,7 @@ class ShootGoalieHandcoded(HandcodedController):
         )
         gap = np.where(use_left, gap_l, gap_r)
         error = target - omega * ROBOT.latency_s
-        omega_cmd = turn_command(target, omega, p.turn_gain, p.max_turn_radps, ROBOT.latency_s)
+        omega_cmd = turn_command(error, p.turn_gain, p.max_turn_radps)
         kick = (np.abs(error) < p.kick_window * 0.5 * gap) & (
             np.abs(omega) < p.max_kick_omega_radps
         )

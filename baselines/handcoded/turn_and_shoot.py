@@ -55,7 +55,7 @@ class TurnAndShootHandcoded(HandcodedController):
         aim = np.arctan2(o[:, 6] + o[:, 8], o[:, 7] + o[:, 9])  # bisector of the two posts
         half_window = 0.5 * np.abs(wrap(left - right))
         error = aim - omega * p.lead_s
-        omega_cmd = turn_command(aim, omega, p.turn_gain, p.max_turn_radps, p.lead_s)
+        omega_cmd = turn_command(error, p.turn_gain, p.max_turn_radps)
         kick = (np.abs(error) < p.kick_window * half_window) & (
             np.abs(omega) < p.max_kick_omega_radps
         )

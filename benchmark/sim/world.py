@@ -161,6 +161,7 @@ class World:
         self._control_ptr = self.control._body
         self._drive_ptr = self._drive._constraint
         self._carpet_ptr = self._carpet._constraint
+        self._dribbler_ptr = self._dribbler._constraint
 
     def _add_walls(self) -> None:
         f = self.params.field
@@ -293,7 +294,8 @@ class World:
         )
 
     def step(self) -> None:
-        """Advance one control step (1/60 s): deliver the command, then 4 physics substeps."""
+        """Advance one control step (1/60 s): deliver the command, then the physics substeps
+        (4, or more for a fast ball near a goal)."""
         cmd = self._deliver()
         robot_p = self.params.robot
         x, y, heading, vx, vy, omega, bx, by, bvx, bvy = self._state
@@ -343,8 +345,8 @@ class World:
     def _deliver(self) -> Command:
         """The command that reaches the robot this step, after latency and radio loss."""
         pending = self._pending
-        if self._pending.kick_speed_mps > 0.0:
-            self._pending = self._pending._replace(kick_speed_mps=0.0)
+        if pending.kick_speed_mps > 0.0:  # a kick is sent once; the rest of the command stays
+            self._pending = pending._replace(kick_speed_mps=0.0)
         if self._queue:
             self._queue.append(pending)
             pending = self._queue.popleft()
@@ -373,8 +375,9 @@ class World:
 
     def _hold(self, hold: bool, strength: float = 0.0) -> None:
         if hold:
-            self._dribbler.max_force = (
-                strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg
+            cp.cpConstraintSetMaxForce(
+                self._dribbler_ptr,
+                strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg,
             )
             if not self._held:
                 self.space.add(self._dribbler)
