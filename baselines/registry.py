@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from baselines.base import Controller, RandomController, ScriptedController
+from baselines.cmaes import make_cmaes
 from baselines.handcoded import make_handcoded, make_handcoded_tuned
 from benchmark.skills import SKILLS
 
@@ -13,6 +14,7 @@ _FACTORIES: dict[str, Callable[..., Controller]] = {
     "scripted": lambda skill, **_: ScriptedController(skill),
     "handcoded": make_handcoded,
     "handcoded-tuned": make_handcoded_tuned,
+    "cmaes": make_cmaes,
 }
 
 

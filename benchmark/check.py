@@ -7,7 +7,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmark.evaluate import RESULTS_DIR, Cell, evaluate
+from benchmark.evaluate import Cell, evaluate
+from benchmark.paths import RESULTS_DIR, split_run_name
 from benchmark.report import stale_tables
 from benchmark.seeds import eval_seeds
 from benchmark.skills import SKILLS
@@ -21,6 +22,11 @@ class Threshold:
     skill: str
     controller: str
     min_success: float
+    training_seed: int | None = None  # a learned family's run: key ``<family>-seed<K>``
+
+    @property
+    def name(self) -> str:
+        return Cell(self.skill, self.controller, training_seed=self.training_seed).name
 
 
 def load_thresholds(path: Path) -> list[Threshold]:
@@ -42,7 +48,8 @@ def load_thresholds(path: Path) -> list[Threshold]:
                 or not 0.0 <= value <= 1.0
             ):
                 raise ValueError(f"{path}: {skill}.{controller} must be a rate in [0, 1]")
-            out.append(Threshold(skill, controller, float(value)))
+            family, training_seed = split_run_name(controller)
+            out.append(Threshold(skill, family, float(value), training_seed))
     if not out:
         raise ValueError(f"{path}: no thresholds listed")
     return out
@@ -58,7 +65,8 @@ def run_check(
     thresholds = load_thresholds(thresholds_path)
     lines, ok = [], True
     for t in thresholds:
-        records = evaluate(Cell(t.skill, t.controller), episodes, workers, eval_seeds(episodes))
+        cell = Cell(t.skill, t.controller, training_seed=t.training_seed)
+        records = evaluate(cell, episodes, workers, eval_seeds(episodes))
         k = sum(r["success"] for r in records)
         rate = k / len(records)
         lo, hi = wilson_interval(k, len(records))
@@ -66,7 +74,7 @@ def run_check(
         ok &= passed
         verdict = "ok  " if passed else "FAIL"
         lines.append(
-            f"{verdict} {t.skill}/{t.controller}: success {rate:.3f} "
+            f"{verdict} {t.skill}/{t.name}: success {rate:.3f} "
             f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
             f"threshold {t.min_success:.3f}"
         )

@@ -10,6 +10,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from benchmark.runs import RunError
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
 
@@ -102,9 +103,10 @@ def _write_tables() -> None:
 
 
 def _write_figures(renders: bool) -> None:
-    from benchmark.figures import fig5_goal_line, renderings
+    from benchmark.figures import fig5_goal_line, fig_cmaes_training, renderings
 
     print(f"wrote {fig5_goal_line()}")
+    print(f"wrote {fig_cmaes_training()}")
     if renders:
         for path in renderings():
             print(f"wrote {path}")
@@ -166,6 +168,44 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     _write_tables()
     _write_figures(renders=not args.no_renders)
     print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
+
+
+def _cmd_train(args: argparse.Namespace) -> None:
+    from baselines.cmaes.train import CmaesConfig, train
+    from benchmark.config import config_overrides
+    from benchmark.paths import run_dir
+
+    try:
+        config = CmaesConfig(**config_overrides(args, CmaesConfig)).resolved()
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    run = Path(args.out) if args.out else run_dir(args.family, config.skill, config.seed)
+    result = train(config, run, resume=args.resume, workers=args.workers)
+    val = result["validation"]
+    print(
+        f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> {run}; "
+        f"validation ({config.validation_episodes} training-seed episodes): mean policy "
+        f"{val['mean']['success_rate']:.3f}, best-so-far {val['best']['success_rate']:.3f}; "
+        f"ships the {result['chosen']}"
+    )
+    print(
+        f"ship it with: python -m benchmark ship {args.family} --skill {config.skill} "
+        f"--seed {config.seed}" + (f" --run {run}" if args.out else "")
+    )
+
+
+def _cmd_ship(args: argparse.Namespace) -> None:
+    from benchmark.paths import policy_dir, run_dir
+    from benchmark.runs import LOG, POLICY, ship
+
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
+    dest = policy_dir(args.family, args.skill, args.seed)
+    for path in ship(run, dest, [POLICY, LOG], force=args.force):
+        print(f"wrote {path}")
 
 
 def _add_cell_args(p: argparse.ArgumentParser) -> None:
@@ -238,6 +278,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-renders", action="store_true")
     p.set_defaults(func=_cmd_reproduce)
 
+    p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
+    families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
+    q = families.add_parser(
+        "cmaes",
+        help="CMA-ES linear policies (16 candidates x 1000 generations)",
+        description="CMA-ES over linear policies; flags default to the paper's settings.",
+    )
+    from baselines.cmaes.train import CmaesConfig
+    from benchmark.config import add_config_args
+
+    q.add_argument("--skill", choices=list(SKILLS), required=True, help="the skill to learn")
+    add_config_args(q, CmaesConfig, skip=("skill",))
+    q.add_argument("--resume", action="store_true", help="continue from the run's checkpoint")
+    q.add_argument("--out", default=None, help="run folder (default: runs/cmaes/SKILL/seedK)")
+    q.add_argument("--workers", type=int, default=2, help="processes (default: 2)")
+    q.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
+    p.add_argument("family", choices=["cmaes"], help="the learned family")
+    p.add_argument("--skill", choices=list(SKILLS), required=True)
+    p.add_argument("--seed", type=int, required=True, help="the run's training seed")
+    p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
+    p.add_argument("--force", action="store_true", help="replace an already shipped run")
+    p.set_defaults(func=_cmd_ship)
+
     p = sub.add_parser("demos", help="generate the demonstration transitions (npz)")
     p.add_argument("--skill", choices=["go-to-ball", "turn-and-shoot"], required=True)
     p.add_argument("--transitions", type=int, default=10_000)
@@ -251,7 +316,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         status = args.func(args)
-    except (UsageError, ValueError, FileNotFoundError, KeyError) as err:
+    except (UsageError, RunError, ValueError, FileNotFoundError, KeyError) as err:
         message = err.args[0] if isinstance(err, KeyError) and err.args else err
         print(f"error: {message}", file=sys.stderr)
         return 2

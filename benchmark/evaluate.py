@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing as mp
-import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,11 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from benchmark.io import csv_text, write_text_atomic
+from benchmark.paths import RESULTS_DIR
+from benchmark.progress import Progress
 from benchmark.seeds import eval_seeds
 from benchmark.skills.vector import skill_class
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
-RESULTS_DIR = Path("results")
 BATCH = 32  # ours: environments a memoryless controller acts on at once
 CHUNK = 25  # ours: episodes per work unit handed to a worker
 
@@ -109,28 +108,6 @@ def run_episodes(
 def _run_chunk(args: tuple[Cell, list[tuple[int, int]]]) -> list[dict]:
     cell, chunk = args
     return run_episodes(cell, chunk)
-
-
-class Progress:
-    """A one-line progress bar on stderr, shown only when stderr is a terminal."""
-
-    def __init__(self, total: int, label: str):
-        self.total, self.label, self.done = total, label, 0
-        self.start = time.perf_counter()
-        self.enabled = sys.stderr.isatty()
-
-    def advance(self, n: int) -> None:
-        self.done += n
-        if self.enabled:
-            frac = self.done / self.total
-            rate = self.done / max(time.perf_counter() - self.start, 1e-9)
-            bar = "#" * round(30 * frac)
-            sys.stderr.write(f"\r{self.label} [{bar:<30}] {self.done}/{self.total} {rate:.0f} ep/s")
-            sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
 
 
 def evaluate(

@@ -11,8 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmark.evaluate import RESULTS_DIR  # noqa: E402
 from benchmark.io import write_atomic  # noqa: E402
+from benchmark.paths import RESULTS_DIR  # noqa: E402
 from benchmark.report import PROFILE, cell_files, read_episodes  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills.base import SkillParams  # noqa: E402
@@ -50,6 +50,40 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
     ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
+    plt.close(fig)
+    return path
+
+
+def fig_cmaes_training(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
+    """CMA-ES training curves from the shipped runs' logs: the generation's mean fitness and
+    the share of its candidates' episodes that succeeded, against episodes played."""
+    import pandas as pd
+
+    from benchmark.paths import policy_dir, shipped_seeds
+    from benchmark.runs import LOG
+    from benchmark.skills import SKILLS
+
+    path = path or root / "fig_cmaes_training.png"
+    fig, axes = plt.subplots(2, len(SKILLS), figsize=(11, 5), sharex="col", squeeze=False)
+    for col, skill in enumerate(SKILLS):
+        top, bottom = axes[0, col], axes[1, col]
+        seeds = shipped_seeds("cmaes", skill, root)
+        for seed in seeds:
+            log = pd.read_csv(policy_dir("cmaes", skill, seed, root) / LOG)
+            top.plot(log["evaluations"], log["fitness_mean"], lw=0.8, label=f"seed {seed}")
+            bottom.plot(log["evaluations"], log["success_rate"], lw=0.8, label=f"seed {seed}")
+        if not seeds:
+            top.text(0.5, 0.5, "no shipped run", ha="center", transform=top.transAxes)
+        top.set_title(skill)
+        top.set_ylabel("mean fitness (return)")
+        bottom.set_ylabel("candidates' success rate")
+        bottom.set_xlabel("training episodes")
+        bottom.set_ylim(-0.02, 1.02)
+        if seeds:
+            top.legend(fontsize=7)
+    fig.suptitle("CMA-ES training (16 candidates per generation, per-generation log)")
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
     plt.close(fig)
     return path
 

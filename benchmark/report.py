@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from benchmark.evaluate import RESULTS_DIR
 from benchmark.io import csv_text, write_text_atomic
+from benchmark.paths import RESULTS_DIR
 from benchmark.stats import intervals_overlap, mean_std, wilson_interval
 
 PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile

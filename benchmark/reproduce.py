@@ -3,12 +3,10 @@ policy exists, on the default profile (Tables II, III) and the reality-gap profi
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from benchmark.evaluate import Cell
+from benchmark.paths import shipped_seeds
 from benchmark.report import ROWS
 
-POLICY_DIR = Path("results/policies")
 LEARNED_FAMILIES = ("ddpg", "cmaes")
 PROFILES = ("default", "reality-gap")
 
@@ -37,11 +35,10 @@ def _cells() -> list[tuple[Cell, str | None]]:
         cells.append((cell, "no tuned thresholds; run make tune-handcoded" if missing else None))
     for family in LEARNED_FAMILIES:
         for skill in dict.fromkeys(r.skill for r in ROWS):
-            policies = sorted((POLICY_DIR / family / skill).glob("seed*.*"))
-            if family not in controller_names() or not policies:
+            seeds = shipped_seeds(family, skill)
+            if family not in controller_names() or not seeds:
                 cells.append((Cell(skill, family), "no shipped policy"))
                 continue
-            for policy in policies:
-                seed = int(policy.stem.removeprefix("seed"))
-                cells.append((Cell(skill, family, training_seed=seed, policy=str(policy)), None))
+            for seed in seeds:
+                cells.append((Cell(skill, family, training_seed=seed), None))
     return cells

@@ -10,6 +10,7 @@ import pytest
 from baselines.registry import register
 from benchmark.check import load_thresholds, run_check
 from benchmark.evaluate import Cell, evaluate, records_to_csv, write_records
+from benchmark.paths import split_run_name
 from benchmark.report import build_tables, stale_tables, write_tables
 from benchmark.seeds import EVAL_SEED_BASE
 
@@ -188,7 +189,9 @@ COMMITTED = sorted((REPO / "results" / "episodes").glob("*/*/*.csv"))
 def test_committed_episodes_match_the_code(path, monkeypatch):
     """The shipped per-episode files are what the current code produces (first 20 episodes)."""
     monkeypatch.chdir(REPO)
-    profile, skill, controller = path.parts[-3], path.parts[-2], path.stem
-    fresh = records_to_csv(evaluate(Cell(skill, controller, profile), 20, workers=1))
+    profile, skill = path.parts[-3], path.parts[-2]
+    controller, training_seed = split_run_name(path.stem)
+    cell = Cell(skill, controller, profile, training_seed)
+    fresh = records_to_csv(evaluate(cell, 20, workers=1))
     committed = path.read_text().splitlines(keepends=True)[:21]
     assert fresh == "".join(committed), f"{path} is stale: run make reproduce-tables"

@@ -1,0 +1,129 @@
+"""The CMA-ES family's controller: a linear policy ``a = tanh(W s_hat + b)``, NumPy only.
+
+``s_hat = obs / OBS_SCALES[skill]`` is a fixed normalisation: each observation dimension is
+divided by the physical range it spans, so that every input is of order one and an initial
+step size means the same thing for every weight. No hidden layers and no extra features: this
+is the paper's linear baseline.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+# Per-dimension scales, in the observation order of each environment (see its docstring).
+_BALL_START_M = 2.5  # go-to-ball: the ball starts at most 2.5 m away (SPEC §4)
+_MAX_SPEED_MPS = 2.5  # the robot's speed limit (SPEC §2)
+_MAX_OMEGA_RADPS = 10.0  # the robot's turn-rate limit (SPEC §2)
+_HALF_WIDTH_M = 4.5  # a top or bottom line is at most 9 m away; its typical distance
+_HALF_LENGTH_M = 6.0  # a left or right line is at most 12 m away; its typical distance
+_HELD_BALL_M = 0.1  # a ball on the dribbler sits 0.0945 m ahead of the robot centre
+_HELD_BALL_MPS = 1.0  # a held ball moves at omega x 0.0945 m, below 1 m/s
+_GOAL_DISTANCE_M = 6.0  # the shooting region lies 1.5 to 7.2 m from the goal centre
+
+_SHOOTING = [_HELD_BALL_M] * 2 + [_HELD_BALL_MPS] * 2 + [_MAX_OMEGA_RADPS, _GOAL_DISTANCE_M]
+OBS_SCALES: dict[str, tuple[float, ...]] = {
+    "go-to-ball": (
+        *[_BALL_START_M] * 2,
+        *[_MAX_SPEED_MPS] * 2,
+        _MAX_OMEGA_RADPS,
+        _BALL_START_M,
+        *[_HALF_WIDTH_M] * 4,  # top and bottom lines
+        *[_HALF_LENGTH_M] * 4,  # left and right lines
+    ),
+    "turn-and-shoot": (*_SHOOTING, *[1.0] * 4),  # (sin, cos) of the post angles
+    "shoot-goalie": (*_SHOOTING, *[1.0] * 10),  # and of the goalie's centre and edges
+}
+ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
+POLICY_FORMAT = "ssl-bench linear policy v1"
+
+
+def n_params(skill: str) -> int:
+    """Length of the flat parameter vector (W row-major, then b)."""
+    return ACTION_DIMS[skill] * (len(OBS_SCALES[skill]) + 1)
+
+
+def unflatten(skill: str, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(W, b) of flat parameters ``(..., n_params)``: W ``(..., act, obs)``, b ``(..., act)``."""
+    act, obs = ACTION_DIMS[skill], len(OBS_SCALES[skill])
+    theta = np.asarray(theta, dtype=np.float64)
+    w = theta[..., : act * obs].reshape(*theta.shape[:-1], act, obs)
+    return w, theta[..., act * obs :]
+
+
+def linear_actions(w: np.ndarray, b: np.ndarray, scales: np.ndarray, obs: np.ndarray) -> np.ndarray:
+    """tanh(W s_hat + b) for a batch; ``w`` is one matrix or one per observation."""
+    s = np.asarray(obs, dtype=np.float64) / scales
+    z = np.einsum("...ij,...j->...i", w, s) + b
+    return np.tanh(z).astype(np.float32)
+
+
+class LinearPolicy:
+    """A shipped CMA-ES policy as a controller: memoryless, deterministic, batched."""
+
+    batchable = True
+
+    def __init__(self, skill: str, theta: np.ndarray, metadata: dict[str, Any] | None = None):
+        if skill not in OBS_SCALES:
+            raise ValueError(f"unknown skill {skill!r}")
+        theta = np.asarray(theta, dtype=np.float64)
+        if theta.shape != (n_params(skill),):
+            raise ValueError(f"{skill} needs {n_params(skill)} parameters, got {theta.shape}")
+        self.skill = skill
+        self.theta = theta
+        self.w, self.b = unflatten(skill, theta)
+        self.scales = np.asarray(OBS_SCALES[skill])
+        self.metadata = dict(metadata or {})
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return linear_actions(self.w, self.b, self.scales, obs)
+
+    def to_json(self) -> str:
+        return json.dumps(
+            {
+                "format": POLICY_FORMAT,
+                "skill": self.skill,
+                "obs_scales": list(self.scales),
+                "W": self.w.tolist(),
+                "b": self.b.tolist(),
+                "metadata": self.metadata,
+            },
+            indent=1,
+            allow_nan=False,
+        )
+
+
+def load_policy(path: str | Path, skill: str | None = None) -> LinearPolicy:
+    """A policy file written by ``LinearPolicy.to_json``; ValueError for anything else."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no CMA-ES policy at {path}")
+    try:
+        data = json.loads(path.read_text())
+        if data.get("format") != POLICY_FORMAT:
+            raise ValueError("not a linear policy file")
+        file_skill = data["skill"]
+        if file_skill not in OBS_SCALES:
+            raise ValueError(f"unknown skill {file_skill!r}")
+        if not np.allclose(data["obs_scales"], OBS_SCALES[file_skill], rtol=0, atol=0):
+            raise ValueError("its normalisation differs from this version's")
+        w = np.asarray(data["W"], dtype=np.float64)
+        b = np.asarray(data["b"], dtype=np.float64)
+        theta = np.concatenate([w.ravel(), b.ravel()])
+        if w.shape != (ACTION_DIMS[file_skill], len(OBS_SCALES[file_skill])):
+            raise ValueError(f"W has shape {w.shape}")
+        if not all(math.isfinite(v) for v in theta):
+            raise ValueError("non-finite parameters")
+        policy = LinearPolicy(file_skill, theta, data.get("metadata", {}))
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
+        raise ValueError(f"{path}: corrupt CMA-ES policy ({err})") from None
+    if skill is not None and file_skill != skill:
+        raise ValueError(f"{path}: a {file_skill} policy, not {skill}")
+    return policy

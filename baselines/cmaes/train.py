@@ -1,0 +1,321 @@
+"""CMA-ES over linear policies (paper §III-C, §IV-A): 16 candidates x 1000 generations.
+
+Read top to bottom: the config, how one batch of candidates plays its episodes, and the
+ask / evaluate / tell loop with its checkpoints. Every candidate of a generation plays the same
+``episodes_per_candidate`` episodes, whose seeds come from the run seed and the generation and
+lie in the training range; fitness is the mean episode return (the environments' rewards,
+unchanged). pycma draws from a ``RandomState`` of its own (``randn`` option, ``seed=nan``), so
+it neither seeds nor reads numpy's global generator, and a pickled strategy resumes exactly.
+A run is exactly ``generations`` generations: pycma's termination tests are never consulted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing as mp
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import cma
+import numpy as np
+
+from baselines.cmaes.policy import OBS_SCALES, LinearPolicy, linear_actions, n_params, unflatten
+from benchmark.io import write_text_atomic
+from benchmark.progress import Progress
+from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
+from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.sim import PROFILES
+from benchmark.skills.vector import skill_class
+
+FAMILY = "cmaes"
+SIGMA0 = {"go-to-ball": 1.0, "turn-and-shoot": 0.1, "shoot-goalie": 0.1}  # paper §IV-A
+LOG_HEADER = [
+    "generation",
+    "evaluations",
+    "fitness_best",
+    "fitness_mean",
+    "fitness_worst",
+    "success_rate",
+    "sigma",
+    "best_so_far",
+    "wall_s",
+    "sim_s",
+    "policy_s",
+    "cma_s",
+]
+
+
+@dataclass(frozen=True)
+class CmaesConfig:
+    skill: str = "go-to-ball"
+    """the skill to learn"""
+    seed: int = 0
+    """training seed: the strategy's random generator and the episode seeds derive from it"""
+    generations: int = 1000
+    """generations to run (paper §IV-A: 1000); never cut short by pycma's stopping tests"""
+    population: int = 16
+    """candidates per generation (paper §IV-A: 16)"""
+    sigma0: float | None = None
+    """initial step size; None takes the paper's per skill: 1, 0.1, 0.1"""
+    episodes_per_candidate: int = 4
+    """episodes per candidate per generation, shared by all candidates of the generation"""
+    validation_episodes: int = 200
+    """held-out training-seed episodes that decide whether the final mean or the best-so-far
+    candidate is shipped"""
+    checkpoint_every: int = 10
+    """generations between checkpoints (a kill loses at most this many)"""
+    profile: str = "default"
+    """fidelity profile trained on (Tables II/III are on default)"""
+
+    def resolved(self) -> CmaesConfig:
+        """This config with the per-skill step size filled in and every field checked."""
+        if self.skill not in SIGMA0:
+            raise ValueError(f"unknown skill {self.skill!r}; choose one of {', '.join(SIGMA0)}")
+        for name in ("generations", "population", "episodes_per_candidate", "checkpoint_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"--{name.replace('_', '-')} must be >= 1")
+        if self.population < 2:
+            raise ValueError("--population must be >= 2")
+        if self.profile not in PROFILES:
+            raise ValueError(
+                f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}"
+            )
+        if self.seed < 0:
+            raise ValueError("--seed must be >= 0")
+        if not 1 <= self.validation_episodes <= 100_000:
+            raise ValueError("--validation-episodes must be in [1, 100000]")
+        sigma0 = SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
+        if not sigma0 > 0:
+            raise ValueError("--sigma0 must be > 0")
+        return dataclasses.replace(self, sigma0=float(sigma0))
+
+
+def generation_seeds(config: CmaesConfig, generation: int) -> np.ndarray:
+    """The episode seeds every candidate of a generation plays (training range only)."""
+    rng = np.random.default_rng([config.seed, generation])
+    return rng.integers(0, TRAIN_VALIDATION_BASE, config.episodes_per_candidate)
+
+
+# -- playing episodes ----------------------------------------------------------------------
+
+_ENVS: dict[tuple[str, str], list] = {}  # per process: environments reused across generations
+
+
+def _envs(skill: str, profile: str, n: int) -> list:
+    envs = _ENVS.setdefault((skill, profile), [])
+    cls = skill_class(skill)
+    while len(envs) < n:
+        envs.append(cls(profile=profile))
+    return envs[:n]
+
+
+def play(
+    skill: str, profile: str, thetas: np.ndarray, seeds: np.ndarray
+) -> dict[str, np.ndarray | float]:
+    """Every candidate (row of ``thetas``) plays every seed, all episodes in lockstep.
+
+    Returns ``returns`` and ``success`` of shape (candidates, seeds), and the seconds spent in
+    the simulator (``sim_s``) and in the policy (``policy_s``).
+    """
+    m, e = len(thetas), len(seeds)
+    n = m * e
+    envs = _envs(skill, profile, n)
+    w, b = unflatten(skill, thetas)
+    w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
+    scales = np.asarray(OBS_SCALES[skill])
+    obs = np.stack([envs[k].reset(seed=int(seeds[k % e]))[0] for k in range(n)])
+    returns = np.zeros(n)
+    success = np.zeros(n, dtype=bool)
+    active = np.arange(n)
+    sim_s = policy_s = 0.0
+    while active.size:
+        t0 = time.perf_counter()
+        actions = linear_actions(w[active], b[active], scales, obs[active])
+        t1 = time.perf_counter()
+        still = []
+        for a, k in zip(actions, active, strict=True):
+            obs[k], reward, terminated, truncated, info = envs[k].step(a)
+            returns[k] += reward
+            if terminated or truncated:
+                success[k] = info["success"]
+            else:
+                still.append(k)
+        active = np.asarray(still, dtype=int)
+        sim_s += time.perf_counter() - t1
+        policy_s += t1 - t0
+    return {
+        "returns": returns.reshape(m, e),
+        "success": success.reshape(m, e),
+        "sim_s": sim_s,
+        "policy_s": policy_s,
+    }
+
+
+def _play_job(args: tuple) -> dict:
+    return play(*args)
+
+
+def play_all(
+    pool, workers: int, skill: str, profile: str, thetas: np.ndarray, seeds: np.ndarray
+) -> dict:
+    """``play`` split by candidates over the pool's workers (same numbers for any split)."""
+    if pool is None:
+        return play(skill, profile, thetas, seeds)
+    parts = np.array_split(np.arange(len(thetas)), workers)
+    jobs = [(skill, profile, thetas[p], seeds) for p in parts if p.size]
+    results = pool.map(_play_job, jobs)
+    return {
+        "returns": np.concatenate([r["returns"] for r in results]),
+        "success": np.concatenate([r["success"] for r in results]),
+        "sim_s": sum(r["sim_s"] for r in results),
+        "policy_s": sum(r["policy_s"] for r in results),
+    }
+
+
+# -- the strategy --------------------------------------------------------------------------
+
+
+def new_strategy(config: CmaesConfig) -> cma.CMAEvolutionStrategy:
+    off = float("inf")
+    return cma.CMAEvolutionStrategy(
+        np.zeros(n_params(config.skill)),
+        config.sigma0,
+        {
+            "popsize": config.population,
+            "seed": np.nan,  # pycma must not seed numpy's global generator ...
+            "randn": np.random.RandomState(config.seed).randn,  # ... it draws from its own
+            "maxiter": config.generations,
+            # A run is `generations` long: no stopping test may end it (nor would we ask).
+            "tolfun": 0,
+            "tolfunhist": 0,
+            "tolfunrel": 0,
+            "tolflatfitness": off,
+            "tolx": 0,
+            "tolstagnation": off,
+            "tolxstagnation": False,
+            "tolconditioncov": off,
+            "tolfacupx": off,
+            "tolupsigma": off,
+            "verbose": -9,
+            "verb_disp": 0,
+            "verb_log": 0,
+        },
+    )
+
+
+def _policy(config: CmaesConfig, theta: np.ndarray, **metadata: Any) -> LinearPolicy:
+    return LinearPolicy(
+        config.skill,
+        theta,
+        {"family": FAMILY, "skill": config.skill, "seed": config.seed, **metadata},
+    )
+
+
+def _validate(pool, workers: int, config: CmaesConfig, thetas: np.ndarray) -> dict:
+    seeds = np.asarray(train_validation_seeds(config.validation_episodes))
+    return play_all(pool, workers, config.skill, config.profile, thetas, seeds)
+
+
+def train(
+    config: CmaesConfig, run: Path, resume: bool = False, workers: int = 2, show: bool = True
+) -> dict[str, Any]:
+    """Run (or resume) a training into the folder ``run``; returns the shipped policy's summary."""
+    config = config.resolved()
+    key = asdict(config)
+    if resume:
+        state = load_checkpoint(run, FAMILY, key)
+        write_log(run, LOG_HEADER, state["rows"])  # drop rows logged after the checkpoint
+    else:
+        prepare_new_run(run)
+        state = {"es": new_strategy(config), "generation": 0, "best": None, "rows": []}
+    es, rows = state["es"], state["rows"]
+    progress = Progress(config.generations, f"cmaes {config.skill} seed {config.seed}", "gen")
+    progress.done = progress._first = state["generation"]
+    progress.enabled &= show
+    pool = mp.get_context("fork").Pool(workers) if workers > 1 else None
+    try:
+        while state["generation"] < config.generations:
+            g = state["generation"]
+            start = time.perf_counter()
+            thetas = np.asarray(es.ask())
+            cma_s = time.perf_counter() - start
+            played = play_all(
+                pool, workers, config.skill, config.profile, thetas, generation_seeds(config, g)
+            )
+            fitness = played["returns"].mean(axis=1)
+            t = time.perf_counter()
+            es.tell(list(thetas), (-fitness).tolist())  # pycma minimises
+            cma_s += time.perf_counter() - t
+            top = int(np.argmax(fitness))
+            if state["best"] is None or fitness[top] > state["best"]["fitness"]:
+                state["best"] = {
+                    "theta": thetas[top].copy(),
+                    "fitness": float(fitness[top]),
+                    "generation": g,
+                }
+            rows.append(
+                {
+                    "generation": g,
+                    "evaluations": (g + 1) * config.population * config.episodes_per_candidate,
+                    "fitness_best": f"{fitness.max():.4f}",
+                    "fitness_mean": f"{fitness.mean():.4f}",
+                    "fitness_worst": f"{fitness.min():.4f}",
+                    "success_rate": f"{played['success'].mean():.4f}",
+                    "sigma": f"{es.sigma:.6g}",
+                    "best_so_far": f"{state['best']['fitness']:.4f}",
+                    "wall_s": f"{time.perf_counter() - start:.4f}",
+                    "sim_s": f"{played['sim_s']:.4f}",
+                    "policy_s": f"{played['policy_s']:.4f}",
+                    "cma_s": f"{cma_s:.5f}",
+                }
+            )
+            state["generation"] = g + 1
+            if state["generation"] % config.checkpoint_every == 0 or g + 1 == config.generations:
+                save_checkpoint(run, FAMILY, key, state)
+                write_log(run, LOG_HEADER, rows)
+            progress.advance(
+                1, f"best {fitness.max():.2f} mean {fitness.mean():.2f} sigma {es.sigma:.3g}"
+            )
+        progress.close()
+        return _finish(pool, workers, config, run, state)
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+
+
+def _finish(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> dict[str, Any]:
+    """Decide on validation seeds whether the mean or the best-so-far ships; write both."""
+    es, best = state["es"], state["best"]
+    candidates = {"mean": np.asarray(es.mean, dtype=np.float64), "best": best["theta"]}
+    played = _validate(pool, workers, config, np.stack(list(candidates.values())))
+    validation = {
+        name: {
+            "success_rate": float(played["success"][i].mean()),
+            "mean_return": float(played["returns"][i].mean()),
+        }
+        for i, name in enumerate(candidates)
+    }
+    # Success decides (it is what the benchmark measures), then return; the mean wins a tie.
+    chosen = max(
+        candidates,
+        key=lambda n: (validation[n]["success_rate"], validation[n]["mean_return"], n == "mean"),
+    )
+    common = {
+        "generations": state["generation"],
+        "training_config": asdict(config),
+        "validation": {
+            "episodes": config.validation_episodes,
+            "seeds": f"{TRAIN_VALIDATION_BASE}+i",
+            **validation,
+        },
+    }
+    for name, theta in candidates.items():
+        extra = {"best_generation": best["generation"], "fitness": best["fitness"]}
+        policy = _policy(config, theta, source=name, **(extra if name == "best" else {}), **common)
+        write_text_atomic(run / f"policy_{name}.json", policy.to_json())
+    shipped = _policy(config, candidates[chosen], source=chosen, chosen_by="validation", **common)
+    write_text_atomic(run / POLICY, shipped.to_json())
+    return {"chosen": chosen, **validation[chosen], "validation": validation}

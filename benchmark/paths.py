@@ -1,0 +1,40 @@
+"""Every path into ``results/`` (the shipped record) and ``runs/`` (training, git-ignored).
+
+Paths are relative to the repository root, where every command is run from.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+RESULTS_DIR = Path("results")
+RUNS_DIR = Path("runs")  # training runs; shipping one into results/ is an explicit step
+
+
+def policy_dir(family: str, skill: str, training_seed: int, root: Path = RESULTS_DIR) -> Path:
+    """Where a learned family's shipped run of one skill and training seed lives."""
+    return root / "policies" / family / skill / f"seed{training_seed}"
+
+
+def shipped_seeds(family: str, skill: str, root: Path = RESULTS_DIR) -> list[int]:
+    """The training seeds of a family's shipped runs of a skill, ascending."""
+    folder = root / "policies" / family / skill
+    seeds = []
+    for p in folder.glob("seed*"):
+        suffix = p.name.removeprefix("seed")
+        if p.is_dir() and suffix.isdigit():
+            seeds.append(int(suffix))
+    return sorted(seeds)
+
+
+def run_dir(family: str, skill: str, training_seed: int, root: Path = RUNS_DIR) -> Path:
+    """The default folder of a training run."""
+    return root / family / skill / f"seed{training_seed}"
+
+
+def split_run_name(name: str) -> tuple[str, int | None]:
+    """``cmaes-seed2`` -> (``cmaes``, 2); ``handcoded`` -> (``handcoded``, None)."""
+    family, sep, seed = name.rpartition("-seed")
+    if sep and family and seed.isdigit():
+        return family, int(seed)
+    return name, None

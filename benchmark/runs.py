@@ -1,0 +1,92 @@
+"""Training-run plumbing shared by the learned families: checkpoints, logs, shipping.
+
+A run lives in a folder of its own (by default ``runs/<family>/<skill>/seed<K>/``, git-ignored):
+``checkpoint.pkl`` (everything needed to resume exactly), ``log.csv`` (one row per generation
+or episode) and the family's policy files. Shipping a finished run into
+``results/policies/<family>/<skill>/seed<K>/`` is an explicit command that never replaces a
+shipped run unless told to.
+
+Checkpoints are pickles: they hold the optimiser's full state (for CMA-ES the strategy object
+with its random generator), which no simpler format keeps exactly. Load only your own runs.
+"""
+
+from __future__ import annotations
+
+import pickle
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from benchmark.io import csv_text, write_atomic, write_text_atomic
+
+CHECKPOINT = "checkpoint.pkl"
+LOG = "log.csv"
+POLICY = "policy.json"  # the policy a run ships
+CHECKPOINT_FORMAT = 1
+
+
+class RunError(Exception):
+    """A run folder or checkpoint that cannot be used as asked (reported in one line)."""
+
+
+def save_checkpoint(run: Path, family: str, config: dict[str, Any], state: dict[str, Any]) -> None:
+    """Write the run's checkpoint atomically: a kill leaves the previous one intact."""
+    payload = {"format": CHECKPOINT_FORMAT, "family": family, "config": config, "state": state}
+    write_atomic(run / CHECKPOINT, lambda p: Path(p).write_bytes(pickle.dumps(payload, protocol=5)))
+
+
+def load_checkpoint(run: Path, family: str, config: dict[str, Any]) -> dict[str, Any]:
+    """The saved state of a run with exactly this family and config; RunError otherwise."""
+    path = run / CHECKPOINT
+    if not path.is_file():
+        raise RunError(f"no checkpoint to resume at {path}")
+    try:
+        payload = pickle.loads(path.read_bytes())
+    except Exception as err:  # a truncated or foreign file fails in many ways
+        raise RunError(f"{path}: corrupt or truncated checkpoint ({type(err).__name__})") from None
+    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+        raise RunError(f"{path}: not a checkpoint of this benchmark")
+    if payload.get("family") != family:
+        raise RunError(f"{path}: a {payload.get('family')} checkpoint, not {family}")
+    saved = payload.get("config", {})
+    diff = sorted(k for k in set(saved) | set(config) if saved.get(k) != config.get(k))
+    if diff:
+        shown = ", ".join(f"{k}={saved.get(k)!r} (asked {config.get(k)!r})" for k in diff)
+        raise RunError(f"{path}: checkpoint of another config: {shown}")
+    return payload["state"]
+
+
+def write_log(run: Path, header: Sequence[str], rows: Sequence[dict[str, Any]]) -> Path:
+    """Rewrite the run's log atomically; it always matches the last checkpoint."""
+    path = run / LOG
+    write_text_atomic(path, csv_text(list(header), ([r[h] for h in header] for r in rows)))
+    return path
+
+
+def prepare_new_run(run: Path) -> None:
+    """Refuse to start over a run folder that already holds a checkpoint or a policy."""
+    if run.exists() and not run.is_dir():
+        raise RunError(f"{run} exists and is not a folder")
+    for name in (CHECKPOINT, POLICY):
+        if (run / name).exists():
+            raise RunError(f"{run} already holds a run ({name}); pass --resume or another --out")
+    run.mkdir(parents=True, exist_ok=True)
+
+
+def ship(run: Path, dest: Path, files: Sequence[str], force: bool = False) -> list[Path]:
+    """Copy a finished run's small artefacts into ``results/``; never checkpoints."""
+    missing = [name for name in files if not (run / name).is_file()]
+    if missing:
+        raise RunError(f"{run} is not a finished run (missing {', '.join(missing)})")
+    if dest.exists() and not force:
+        raise RunError(f"{dest} already holds a shipped run; pass --force to replace it")
+    staging = dest.with_name(f".{dest.name}.shipping")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    for name in files:
+        shutil.copy2(run / name, staging / name)
+    if dest.exists():
+        shutil.rmtree(dest)
+    staging.rename(dest)
+    return [dest / name for name in files]

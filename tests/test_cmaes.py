@@ -1,0 +1,259 @@
+"""CMA-ES linear policies: reproducible and resumable training, policy files, bad input."""
+
+import json
+import subprocess
+import sys
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import baselines.cmaes.train as cmaes_train
+from baselines.cmaes.policy import OBS_SCALES, LinearPolicy, load_policy, n_params
+from baselines.cmaes.train import CmaesConfig, new_strategy, play, train
+from benchmark.runs import CHECKPOINT, LOG, POLICY, RunError
+from benchmark.seeds import TRAIN_VALIDATION_BASE
+
+# Small but real: the trainer's code paths, a few seconds in all.
+SMALL = CmaesConfig(
+    skill="shoot-goalie",
+    seed=5,
+    generations=4,
+    population=4,
+    episodes_per_candidate=2,
+    validation_episodes=4,
+    checkpoint_every=2,
+)
+
+
+def test_policy_shapes_and_normalisation():
+    for skill, scales in OBS_SCALES.items():
+        dims = {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}[skill]
+        assert len(scales) == dims and all(s > 0 for s in scales)
+    theta = np.arange(n_params("turn-and-shoot"), dtype=float) / 100
+    policy = LinearPolicy("turn-and-shoot", theta)
+    obs = np.linspace(-1, 1, 10).astype(np.float32)
+    expected = np.tanh(policy.w @ (obs / np.asarray(OBS_SCALES["turn-and-shoot"])) + policy.b)
+    np.testing.assert_allclose(policy.act(obs), expected, rtol=1e-6)
+
+
+def test_saved_policy_reloads_with_identical_actions_single_and_batched(tmp_path):
+    rng = np.random.default_rng(0)
+    policy = LinearPolicy("go-to-ball", rng.normal(size=n_params("go-to-ball")), {"seed": 1})
+    path = tmp_path / "p.json"
+    path.write_text(policy.to_json())
+    again = load_policy(path, "go-to-ball")
+    obs = rng.normal(size=(7, 14)).astype(np.float32)
+    np.testing.assert_array_equal(again.act(obs), policy.act(obs))
+    batch = policy.act(obs)
+    for i, o in enumerate(obs):
+        np.testing.assert_array_equal(again.act(o), batch[i])
+    assert json.loads(path.read_text())["metadata"] == {"seed": 1}
+
+
+def run(tmp_path: Path, name: str, config=SMALL, **kwargs) -> Path:
+    folder = tmp_path / name
+    train(config, folder, show=False, **kwargs)
+    return folder
+
+
+def test_same_seed_same_strategy_trajectory_whatever_the_workers(tmp_path):
+    a, b = run(tmp_path, "a", workers=1), run(tmp_path, "b", workers=2)
+    c = run(tmp_path, "c", replace(SMALL, seed=6), workers=1)
+    fitness_columns = [line.split(",")[:8] for line in (a / LOG).read_text().splitlines()]
+    assert fitness_columns == [line.split(",")[:8] for line in (b / LOG).read_text().splitlines()]
+    assert (a / POLICY).read_text() == (b / POLICY).read_text()
+    assert (a / "policy_mean.json").read_text() != (c / "policy_mean.json").read_text()
+
+
+def test_numpy_global_generator_untouched(tmp_path):
+    np.random.seed(123)
+    before = np.random.get_state()
+    run(tmp_path, "a", workers=1)
+    after = np.random.get_state()
+    assert before[0] == after[0] and before[2:] == after[2:]
+    np.testing.assert_array_equal(before[1], after[1])
+
+
+def test_resume_after_a_kill_equals_the_uninterrupted_run(tmp_path, monkeypatch):
+    whole = run(tmp_path, "whole", workers=1)
+    save = cmaes_train.save_checkpoint
+
+    def save_then_die(run_dir, family, config, state):
+        save(run_dir, family, config, state)
+        if state["generation"] == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(cmaes_train, "save_checkpoint", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        run(tmp_path, "killed", workers=1)
+    monkeypatch.setattr(cmaes_train, "save_checkpoint", save)
+    saved = cmaes_train.load_checkpoint(tmp_path / "killed", "cmaes", asdict(SMALL.resolved()))
+    assert saved["generation"] == 2
+    train(SMALL, tmp_path / "killed", resume=True, show=False, workers=1)
+    for name in (POLICY, "policy_best.json"):
+        assert (whole / name).read_text() == (tmp_path / "killed" / name).read_text()
+    strip = lambda p: [line.split(",")[:8] for line in (p / LOG).read_text().splitlines()]
+    assert strip(whole) == strip(tmp_path / "killed")
+
+
+def test_flat_fitness_never_stops_a_run():
+    es = new_strategy(replace(SMALL.resolved(), generations=60))
+    for _ in range(50):
+        es.tell(es.ask(), [1.0] * SMALL.population)
+    assert not es.stop()
+    assert es.countiter == 50
+
+
+def test_flat_fitness_training_runs_every_generation(tmp_path):
+    # At sigma0 = 0.1 no shoot-goalie candidate scores early on: every fitness is -1.
+    folder = run(tmp_path, "flat", replace(SMALL, generations=6), workers=1)
+    rows = (folder / LOG).read_text().splitlines()[1:]
+    assert len(rows) == 6
+    assert {row.split(",")[4] for row in rows} == {"-1.0000"}  # the worst was -1 throughout
+
+
+def test_fitness_seeds_are_shared_and_in_the_training_range():
+    seeds = {tuple(cmaes_train.generation_seeds(SMALL, g)) for g in range(3)}
+    assert len(seeds) == 3
+    assert all(0 <= s < TRAIN_VALIDATION_BASE for g in seeds for s in g)
+
+
+def test_a_short_run_improves_fitness_on_go_to_ball(tmp_path):
+    config = CmaesConfig(
+        skill="go-to-ball",
+        seed=0,
+        generations=12,
+        population=8,
+        episodes_per_candidate=2,
+        validation_episodes=2,
+    )
+    folder = run(tmp_path, "gtb", config, workers=2)
+    mean = load_policy(folder / "policy_mean.json")
+    seeds = np.arange(100, 116)
+    start = play("go-to-ball", "default", np.zeros((1, n_params("go-to-ball"))), seeds)
+    end = play("go-to-ball", "default", mean.theta[None], seeds)
+    assert end["returns"].mean() > start["returns"].mean() + 50
+
+
+def cli(tmp_path, *argv):
+    return subprocess.run(
+        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+    )
+
+
+def assert_one_line_error(proc):
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cmaes") / "run"
+    train(SMALL, folder, show=False, workers=1)
+    return folder
+
+
+TRAIN = ["train", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--generations", "4"]
+SMALL_FLAGS = [
+    "--population",
+    "4",
+    "--episodes-per-candidate",
+    "2",
+    "--validation-episodes",
+    "4",
+    "--checkpoint-every",
+    "2",
+]
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["no-checkpoint", "corrupt", "truncated", "other-config", "other-skill", "zero-generations"],
+)
+def test_bad_training_input_is_one_line_and_overwrites_nothing(case, tmp_path, finished_run):
+    folder = tmp_path / "run"
+    if case != "no-checkpoint":
+        folder.mkdir()
+        data = (finished_run / CHECKPOINT).read_bytes()
+        data = {"corrupt": b"not a pickle", "truncated": data[: len(data) // 2]}.get(case, data)
+        (folder / CHECKPOINT).write_bytes(data)
+    argv = [*TRAIN, *SMALL_FLAGS, "--resume", "--out", str(folder)]
+    if case == "other-config":
+        argv[argv.index("--population") + 1] = "6"
+    if case == "other-skill":
+        argv[argv.index("shoot-goalie")] = "turn-and-shoot"
+    if case == "zero-generations":
+        argv[argv.index("--generations") + 1] = "0"
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    assert_one_line_error(cli(tmp_path, *argv))
+    after = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    assert after == before
+
+
+def test_a_new_run_refuses_to_overwrite_a_run(tmp_path, finished_run):
+    proc = cli(tmp_path, *TRAIN, *SMALL_FLAGS, "--out", str(finished_run))
+    assert_one_line_error(proc)
+    assert "--resume" in proc.stderr
+
+
+def test_ship_copies_small_files_and_never_replaces_silently(tmp_path, finished_run):
+    argv = ["ship", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--run", str(finished_run)]
+    proc = cli(tmp_path, *argv)
+    assert proc.returncode == 0, proc.stderr
+    dest = tmp_path / "results" / "policies" / "cmaes" / "shoot-goalie" / "seed5"
+    assert sorted(p.name for p in dest.iterdir()) == [LOG, POLICY]
+    assert_one_line_error(cli(tmp_path, *argv))
+    assert cli(tmp_path, *argv, "--force").returncode == 0
+    assert_one_line_error(cli(tmp_path, "ship", "cmaes", "--skill", "go-to-ball", "--seed", "9"))
+
+
+def test_evaluate_rejects_a_policy_of_another_skill(tmp_path, finished_run):
+    out = tmp_path / "e.csv"
+    proc = cli(
+        tmp_path,
+        "evaluate",
+        "--skill",
+        "turn-and-shoot",
+        "--controller",
+        "cmaes",
+        "--policy",
+        str(finished_run / POLICY),
+        "--episodes",
+        "3",
+        "--out",
+        str(out),
+    )
+    assert_one_line_error(proc)
+    assert "shoot-goalie policy" in proc.stderr and not out.exists()
+
+
+def test_evaluate_a_policy_file(tmp_path, finished_run):
+    out = tmp_path / "e.csv"
+    proc = cli(
+        tmp_path,
+        "evaluate",
+        "--skill",
+        "shoot-goalie",
+        "--controller",
+        "cmaes",
+        "--policy",
+        str(finished_run / POLICY),
+        "--episodes",
+        "3",
+        "--out",
+        str(out),
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert len(out.read_text().splitlines()) == 4
+
+
+def test_train_rejects_a_corrupt_policy(tmp_path):
+    bad = tmp_path / "p.json"
+    bad.write_text('{"format": "ssl-bench linear policy v1", "skill": "go-to-ball"')
+    with pytest.raises(ValueError, match="corrupt"):
+        load_policy(bad)
+    with pytest.raises(RunError):
+        cmaes_train.load_checkpoint(tmp_path, "cmaes", {})
