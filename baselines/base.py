@@ -10,6 +10,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from benchmark.errors import BadInput
 from benchmark.skills.demonstrations import DEMO_ACTIONS
 
 ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
@@ -48,7 +49,7 @@ class ScriptedController:
 
     def __init__(self, skill: str):
         if skill not in DEMO_ACTIONS:
-            raise ValueError(f"no scripted policy for {skill}; use random or handcoded")
+            raise BadInput(f"no scripted policy for {skill}; use random or handcoded")
         self.skill = skill
         self._action = np.asarray(DEMO_ACTIONS[skill], dtype=np.float32)
 

@@ -13,8 +13,8 @@ import numpy as np
 from pymunk._chipmunk import lib as cp
 
 from benchmark.sim import World, make_params
-from benchmark.skills import SKILLS
-from benchmark.skills.vector import SSLVectorEnv, skill_class
+from benchmark.skills import SKILLS, skill_class
+from benchmark.skills.vector import SSLVectorEnv
 
 KICK_PROBABILITY = 0.02  # ours: shooting skills kick about every 50 steps in the benchmark
 REPEATS = 3  # each figure is the best of this many runs: the machine's noise only slows runs

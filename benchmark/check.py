@@ -7,9 +7,10 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from benchmark.errors import BadInput
 from benchmark.evaluate import Cell, evaluate
 from benchmark.paths import RESULTS_DIR, split_run_name
-from benchmark.report import stale_tables
+from benchmark.report import non_protocol_files, stale_tables
 from benchmark.seeds import eval_seeds
 from benchmark.skills import SKILLS
 from benchmark.stats import wilson_interval
@@ -32,26 +33,26 @@ class Threshold:
 def load_thresholds(path: Path) -> list[Threshold]:
     """``[skill]`` tables of ``controller = minimum success rate``; bad files raise ValueError."""
     if not path.is_file():
-        raise FileNotFoundError(f"no thresholds file at {path}")
+        raise BadInput(f"no thresholds file at {path}")
     try:
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ValueError(f"{path}: corrupt thresholds file ({err})") from None
+        raise BadInput(f"{path}: corrupt thresholds file ({err})") from None
     out = []
     for skill, cells in data.items():
         if skill not in SKILLS or not isinstance(cells, dict):
-            raise ValueError(f"{path}: [{skill}] is not a skill table")
+            raise BadInput(f"{path}: [{skill}] is not a skill table")
         for controller, value in cells.items():
             if (
                 isinstance(value, bool)
                 or not isinstance(value, int | float)
                 or not 0.0 <= value <= 1.0
             ):
-                raise ValueError(f"{path}: {skill}.{controller} must be a rate in [0, 1]")
+                raise BadInput(f"{path}: {skill}.{controller} must be a rate in [0, 1]")
             family, training_seed = split_run_name(controller)
             out.append(Threshold(skill, family, float(value), training_seed))
     if not out:
-        raise ValueError(f"{path}: no thresholds listed")
+        raise BadInput(f"{path}: no thresholds listed")
     return out
 
 
@@ -78,9 +79,16 @@ def run_check(
             f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
             f"threshold {t.min_success:.3f}"
         )
+    for path, problem in non_protocol_files(root):
+        ok = False
+        lines.append(
+            f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
+            "episodes or restore it: git checkout -- results/"
+        )
     for path in stale_tables(root):
         ok = False
         lines.append(
-            f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables"
+            f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables "
+            "(after restoring any non-protocol per-episode file)"
         )
     return ok, lines

@@ -1,22 +1,230 @@
-"""``python -m benchmark`` / ``ssl-bench``: the benchmark's command line.
+"""python -m benchmark / ssl-bench: the SSL primitive-skills benchmark's command line.
 
-Every command reports bad input as one line on stderr and exits with status 2.
+Bad input (a flag, a file, a name) is reported as one line on stderr with exit status 2 and
+writes no file; any other error is a bug and shows its traceback. Per-episode files of the
+full protocol (500 episodes on the evaluation seeds) go to results/; any other run goes to
+scratch/ and says so.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from benchmark.runs import RunError
+# The heavier modules (the harness, matplotlib, torch in a trainer) are imported by the command
+# that needs them, so that `--help` and quick commands start fast.
+from benchmark.errors import BadInput
+from benchmark.paths import RESULTS_DIR, SCRATCH_DIR
+from benchmark.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
 
+UsageError = BadInput  # the command line's own input checks
+TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
-class UsageError(Exception):
-    """Bad input from the command line: reported in one line, exit status 2."""
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def _check_writable_file(path: str | None, flag: str) -> None:
+    """A file the command will write: not a folder, and its parent not a file."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{flag} {path} is a folder; give a file name")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UsageError(f"{flag} {path}: {parent} is not a folder")
+            break
+
+
+def _check_counts(args: argparse.Namespace) -> None:
+    if args.episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+
+
+# -- evaluation --------------------------------------------------------------------------------
+
+
+def _run_cell(cell, episodes: int, workers: int, out: Path) -> str:
+    """Evaluate one cell, write its per-episode file, and say how it went."""
+    from benchmark.evaluate import evaluate, write_records
+    from benchmark.rollout import summary
+
+    start = time.perf_counter()
+    records = evaluate(cell, episodes, workers)
+    wall = time.perf_counter() - start
+    write_records(records, out)
+    n, k, mean_time = summary(records)
+    timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
+    return (
+        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
+        f"{_plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, "
+        f"{_plural(workers, 'worker')}) -> {out}"
+    )
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> None:
+    from benchmark.evaluate import Cell, make_cell_controller
+
+    _check_counts(args)
+    _check_writable_file(args.out, "--out")
+    cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
+    make_cell_controller(cell)  # a bad controller, option or policy fails before any work
+    protocol = args.episodes == PROTOCOL_EPISODES and args.policy is None
+    if args.out:
+        out = Path(args.out)
+    elif protocol:
+        out = cell.episodes_path(RESULTS_DIR)
+    else:
+        out = cell.episodes_path(SCRATCH_DIR)
+    print(_run_cell(cell, args.episodes, args.workers, out))
+    if not args.out and not protocol:
+        why = "a policy file" if args.policy else _plural(args.episodes, "episode")
+        print(
+            f"({why}: not the {PROTOCOL_EPISODES}-episode protocol of a named cell, so written "
+            f"to {SCRATCH_DIR}/, not {RESULTS_DIR}/)"
+        )
+
+
+def _write_tables(root: Path) -> None:
+    from benchmark.report import write_tables
+
+    for path in write_tables(root):
+        print(f"wrote {path}")
+
+
+def _write_figures(root: Path, renders: bool) -> None:
+    from benchmark.figures import fig5_goal_line, fig_cmaes_training, renderings
+
+    print(f"wrote {fig5_goal_line(root)}")
+    print(f"wrote {fig_cmaes_training(root)}")
+    if renders:
+        for path in renderings(root):
+            print(f"wrote {path}")
+
+
+def _cmd_tables(args: argparse.Namespace) -> None:
+    _write_tables(RESULTS_DIR)
+    for name in TABLE_FILES:
+        print(Path(RESULTS_DIR, name).read_text())
+
+
+def _cmd_figures(args: argparse.Namespace) -> None:
+    _write_figures(RESULTS_DIR, renders=not args.no_renders)
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from benchmark.check import run_check
+
+    _check_counts(args)
+    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
+    print("\n".join(lines))
+    print("threshold check passed" if ok else "threshold check FAILED")
+    return 0 if ok else 1
+
+
+def _cmd_tune(args: argparse.Namespace) -> None:
+    from baselines.handcoded.tune import SweepConfig, candidates, sweep
+    from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
+    from benchmark.progress import Progress
+
+    _check_counts(args)
+    config = SweepConfig(episodes=args.episodes)
+    protocol = args.episodes == SweepConfig().episodes
+    root = RESULTS_DIR if protocol else SCRATCH_DIR
+    sweep_path = root / SWEEP_PATH.relative_to(RESULTS_DIR)
+    params_path = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    progress = Progress(len(list(candidates(config))), "tune-handcoded", unit="candidates")
+    progress.enabled = True  # two minutes of silence otherwise
+    choice, rows = sweep(config, args.workers, sweep_path, params_path, progress=progress)
+    progress.close()
+    print(
+        f"{len(rows)} candidates x {config.episodes} tuning episodes; "
+        f"chosen #{choice['candidate']}: {choice['tuning_successes']}/{config.episodes}, "
+        f"{choice['tuning_mean_time_s']} s"
+    )
+    print(choice["params"])
+    print(f"wrote {sweep_path}\nwrote {params_path}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from benchmark.reproduce import available_cells, stale_episode_files
+
+    _check_counts(args)
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = RESULTS_DIR if protocol else SCRATCH_DIR
+    if not protocol:
+        print(f"{args.episodes} episodes is not the protocol: everything goes to {root}/")
+    start = time.perf_counter()
+    written = []
+    for cell, why_not in available_cells():
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+            continue
+        out = cell.episodes_path(root)
+        print(_run_cell(cell, args.episodes, args.workers, out))
+        written.append(out)
+    stale = stale_episode_files(root, written)
+    if stale:
+        raise UsageError(
+            f"tables not written: {', '.join(map(str, stale))} "
+            "were not rebuilt by this run (their controller or policy is gone); "
+            "delete them or restore what they came from"
+        )
+    _write_tables(root)
+    _write_figures(root, renders=not args.no_renders)
+    print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
+
+
+# -- rendering and demonstrations --------------------------------------------------------------
+
+
+def _cmd_render(args: argparse.Namespace) -> None:
+    from benchmark.render_episode import render_episode
+
+    if args.png is None and args.gif is None:
+        raise UsageError("give --png and/or --gif")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    if args.frame_every < 1:
+        raise UsageError(f"--frame-every must be >= 1, got {args.frame_every}")
+    _check_writable_file(args.png, "--png")
+    _check_writable_file(args.gif, "--gif")
+    print(
+        render_episode(
+            skill=args.skill,
+            controller=args.controller,
+            profile=args.profile,
+            seed=args.seed,
+            png=args.png,
+            gif=args.gif,
+            frame_every=args.frame_every,
+            policy=args.policy,
+            training_seed=args.training_seed,
+        )
+    )
+
+
+def _cmd_demos(args: argparse.Namespace) -> None:
+    from benchmark.skills.demonstrations import generate_demonstrations, save_demonstrations
+
+    _check_writable_file(args.out, "--out")
+    demos = generate_demonstrations(args.skill, args.transitions, args.profile)
+    save_demonstrations(demos, args.out)
+    cut = ", and one cut at the budget" if demos.cut else ""
+    print(
+        f"{_plural(len(demos), 'transition')}: {_plural(demos.episodes, 'complete episode')} "
+        f"({demos.successes} successful){cut} -> {args.out}"
+    )
 
 
 def _cmd_bench_sim(args: argparse.Namespace) -> None:
@@ -27,147 +235,7 @@ def _cmd_bench_sim(args: argparse.Namespace) -> None:
     print(run_bench(n_steps=args.steps, n_envs=args.envs))
 
 
-def _cmd_render(args: argparse.Namespace) -> None:
-    from benchmark.render_episode import render_episode
-
-    if args.png is None and args.gif is None:
-        raise UsageError("give --png and/or --gif")
-    summary = render_episode(
-        skill=args.skill,
-        controller=args.controller,
-        profile=args.profile,
-        seed=args.seed,
-        png=args.png,
-        gif=args.gif,
-        frame_every=args.frame_every,
-        policy=args.policy,
-    )
-    print(summary)
-
-
-def _cmd_demos(args: argparse.Namespace) -> None:
-    from benchmark.skills.demonstrations import generate_demonstrations, save_demonstrations
-
-    demos = generate_demonstrations(args.skill, args.transitions, args.profile)
-    save_demonstrations(demos, args.out)
-    print(
-        f"{len(demos)} transitions from {demos.episodes} episodes "
-        f"({demos.successes} successful) -> {args.out}"
-    )
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (no usage dump) and exit status 2."""
-
-    def error(self, message: str):
-        self.exit(2, f"error: {self.prog}: {message}\n")
-
-
-def _cell(args: argparse.Namespace):
-    from benchmark.evaluate import Cell
-
-    return Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
-
-
-def _check_counts(args: argparse.Namespace) -> None:
-    if args.episodes < 1:
-        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
-    if args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
-
-
-def _run_cell(cell, episodes: int, workers: int, out: Path | None = None) -> str:
-    """Evaluate one cell, write its per-episode file, and say how it went."""
-    import time
-
-    from benchmark.evaluate import evaluate, summary, write_records
-
-    start = time.perf_counter()
-    records = evaluate(cell, episodes, workers)
-    wall = time.perf_counter() - start
-    out = out or cell.episodes_path()
-    write_records(records, out)
-    n, k, mean_time = summary(records)
-    return (
-        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, "
-        f"mean time to success {mean_time:.2f} s; {n} episodes in {wall:.1f} s "
-        f"({n / wall:.0f} episodes/s, {workers} workers) -> {out}"
-    )
-
-
-def _write_tables() -> None:
-    from benchmark.report import write_tables
-
-    for path in write_tables():
-        print(f"wrote {path}")
-
-
-def _write_figures(renders: bool) -> None:
-    from benchmark.figures import fig5_goal_line, fig_cmaes_training, renderings
-
-    print(f"wrote {fig5_goal_line()}")
-    print(f"wrote {fig_cmaes_training()}")
-    if renders:
-        for path in renderings():
-            print(f"wrote {path}")
-
-
-def _cmd_evaluate(args: argparse.Namespace) -> None:
-    _check_counts(args)
-    print(_run_cell(_cell(args), args.episodes, args.workers, Path(args.out) if args.out else None))
-
-
-def _cmd_tables(args: argparse.Namespace) -> None:
-    _write_tables()
-    for name in ("table2_success.md", "table3_time.md", "table_reality_gap.md"):
-        print(Path("results", name).read_text())
-
-
-def _cmd_figures(args: argparse.Namespace) -> None:
-    _write_figures(renders=not args.no_renders)
-
-
-def _cmd_check(args: argparse.Namespace) -> int:
-    from benchmark.check import run_check
-
-    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
-    print("\n".join(lines))
-    print("threshold check passed" if ok else "threshold check FAILED")
-    return 0 if ok else 1
-
-
-def _cmd_tune(args: argparse.Namespace) -> None:
-    from baselines.handcoded.tune import SweepConfig, candidates, sweep
-    from benchmark.evaluate import Progress
-
-    _check_counts(args)
-    config = SweepConfig(episodes=args.episodes)
-    progress = Progress(len(list(candidates(config))), "tune-handcoded")
-    choice, rows = sweep(config, args.workers, progress=progress)
-    progress.close()
-    print(
-        f"{len(rows)} candidates x {config.episodes} tuning episodes; "
-        f"chosen #{choice['candidate']}: {choice['tuning_successes']}/{config.episodes}, "
-        f"{choice['tuning_mean_time_s']} s"
-    )
-    print(choice["params"])
-
-
-def _cmd_reproduce(args: argparse.Namespace) -> None:
-    import time
-
-    from benchmark.reproduce import available_cells
-
-    _check_counts(args)
-    start = time.perf_counter()
-    for cell, why_not in available_cells():
-        if why_not:
-            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-        else:
-            print(_run_cell(cell, args.episodes, args.workers))
-    _write_tables()
-    _write_figures(renders=not args.no_renders)
-    print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
+# -- training ----------------------------------------------------------------------------------
 
 
 def _cmd_train(args: argparse.Namespace) -> None:
@@ -175,10 +243,7 @@ def _cmd_train(args: argparse.Namespace) -> None:
     from benchmark.config import config_overrides
     from benchmark.paths import run_dir
 
-    try:
-        config = CmaesConfig(**config_overrides(args, CmaesConfig)).resolved()
-    except ValueError as err:
-        raise UsageError(str(err)) from None
+    config = CmaesConfig(**config_overrides(args, CmaesConfig)).resolved()
     if args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     run = Path(args.out) if args.out else run_dir(args.family, config.skill, config.seed)
@@ -190,9 +255,10 @@ def _cmd_train(args: argparse.Namespace) -> None:
         f"{val['mean']['success_rate']:.3f}, best-so-far {val['best']['success_rate']:.3f}; "
         f"ships the {result['chosen']}"
     )
+    extra = f" --run {run}" if args.out else ""
     print(
         f"ship it with: python -m benchmark ship {args.family} --skill {config.skill} "
-        f"--seed {config.seed}" + (f" --run {run}" if args.out else "")
+        f"--seed {config.seed}{extra}"
     )
 
 
@@ -208,18 +274,42 @@ def _cmd_ship(args: argparse.Namespace) -> None:
         print(f"wrote {path}")
 
 
-def _add_cell_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--skill", choices=list(SKILLS), required=True)
-    p.add_argument(
-        "--controller", required=True, help="handcoded, handcoded-tuned, random, scripted, ..."
-    )
-    p.add_argument("--profile", choices=PROFILES, default="default")
-    p.add_argument("--policy", default=None, help="policy file of a learned controller")
+# -- the parser --------------------------------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (no usage dump) and exit status 2."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):
+        self.exit(2, f"error: {self.prog}: {message}\n")
+
+
+CONTROLLER_HELP = "handcoded, handcoded-tuned (turn-and-shoot), random, scripted, cmaes"
+
+
+def _add_skill(p: argparse.ArgumentParser, choices=tuple(SKILLS)) -> None:
+    p.add_argument("--skill", choices=list(choices), required=True, help="the skill")
+
+
+def _add_profile(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--profile", choices=PROFILES, default="default", help="fidelity profile")
+
+
+def _add_workers(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, default=2, help="worker processes")
+
+
+def _add_policy_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--policy", default=None, help="policy file (handcoded-tuned, learned families)")
     p.add_argument(
         "--training-seed",
         type=int,
         default=None,
-        help="a learned family's training seed (finds its shipped policy)",
+        help="a learned family's training seed: its shipped run in results/policies/",
     )
 
 
@@ -227,88 +317,112 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m benchmark", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = sub.add_parser("bench-sim", help="environment throughput vs. the bare pymunk engine")
-    p.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
-    p.add_argument("--envs", type=int, default=64, help="environments in the batched runs")
-    p.set_defaults(func=_cmd_bench_sim)
-
-    p = sub.add_parser("render", help="a PNG of the start state and/or a GIF of an episode")
-    p.add_argument("--skill", choices=list(SKILLS), required=True)
-    p.add_argument(
-        "--controller",
-        default="handcoded",
-        help="handcoded, random, scripted (the demonstration action), or another controller",
+    p = sub.add_parser(
+        "evaluate",
+        help="run a (skill, controller) cell on the evaluation seeds",
+        description="One cell on the evaluation seeds. 500 episodes of a named cell write "
+        "results/episodes/PROFILE/SKILL/CONTROLLER.csv; other runs write to scratch/.",
     )
-    p.add_argument("--policy", default=None, help="policy file of a learned controller")
-    p.add_argument("--profile", choices=PROFILES, default="default")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--png", default=None, help="where to write the first frame")
-    p.add_argument("--gif", default=None, help="where to write the episode")
-    p.add_argument("--frame-every", type=int, default=2, help="keep every n-th control step")
-    p.set_defaults(func=_cmd_render)
-
-    p = sub.add_parser("evaluate", help="run a (skill, controller) trial on the evaluation seeds")
-    _add_cell_args(p)
-    p.add_argument("--episodes", type=int, default=500)
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--out", default=None, help="CSV path (default: results/episodes/...)")
+    _add_skill(p)
+    p.add_argument("--controller", required=True, help=CONTROLLER_HELP)
+    _add_profile(p)
+    _add_policy_args(p)
+    p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes to run")
+    _add_workers(p)
+    p.add_argument(
+        "--out", default=None, help="CSV path (default: results/episodes/... or scratch/...)"
+    )
     p.set_defaults(func=_cmd_evaluate)
 
-    p = sub.add_parser("tables", help="Tables II and III from the per-episode files")
+    p = sub.add_parser(
+        "reproduce-tables",
+        help="evaluate every available cell, then write the tables and figures",
+    )
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=PROTOCOL_EPISODES,
+        help="episodes per cell; anything but 500 writes to scratch/",
+    )
+    _add_workers(p)
+    p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "tables",
+        help="Tables II and III and the reality-gap table from the per-episode files",
+        description="Writes results/table2_success.{csv,md}, results/table3_time.{csv,md} and "
+        "results/table_reality_gap.{csv,md} from results/episodes/ only.",
+    )
     p.set_defaults(func=_cmd_tables)
 
-    p = sub.add_parser("figures", help="Fig. 5 and the renderings")
-    p.add_argument("--no-renders", action="store_true")
+    p = sub.add_parser("figures", help="Fig. 5, the CMA-ES training curves and the renderings")
+    p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
     p.set_defaults(func=_cmd_figures)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
-    p.add_argument("--thresholds", default="results/thresholds.toml")
-    p.add_argument("--episodes", type=int, default=200)
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--thresholds", default="results/thresholds.toml", help="thresholds file")
+    p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per cell")
+    _add_workers(p)
     p.set_defaults(func=_cmd_check)
 
-    p = sub.add_parser("tune-handcoded", help="the threshold sweep of handcoded-tuned")
-    p.add_argument("--episodes", type=int, default=200, help="tuning episodes per candidate")
-    p.add_argument("--workers", type=int, default=2)
+    p = sub.add_parser("tune-handcoded", help="the threshold sweep behind handcoded-tuned")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=200,
+        help="tuning episodes per candidate; anything but 200 writes to scratch/",
+    )
+    _add_workers(p)
     p.set_defaults(func=_cmd_tune)
-
-    p = sub.add_parser("reproduce-tables", help="evaluate every available cell, then report")
-    p.add_argument("--episodes", type=int, default=500)
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--no-renders", action="store_true")
-    p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
     families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
     q = families.add_parser(
         "cmaes",
         help="CMA-ES linear policies (16 candidates x 1000 generations)",
-        description="CMA-ES over linear policies; flags default to the paper's settings.",
+        description="CMA-ES over linear policies; every flag defaults to the paper's setting.",
     )
     from baselines.cmaes.train import CmaesConfig
     from benchmark.config import add_config_args
 
-    q.add_argument("--skill", choices=list(SKILLS), required=True, help="the skill to learn")
+    _add_skill(q)
     add_config_args(q, CmaesConfig, skip=("skill",))
     q.add_argument("--resume", action="store_true", help="continue from the run's checkpoint")
     q.add_argument("--out", default=None, help="run folder (default: runs/cmaes/SKILL/seedK)")
-    q.add_argument("--workers", type=int, default=2, help="processes (default: 2)")
+    _add_workers(q)
     q.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
     p.add_argument("family", choices=["cmaes"], help="the learned family")
-    p.add_argument("--skill", choices=list(SKILLS), required=True)
+    _add_skill(p)
     p.add_argument("--seed", type=int, required=True, help="the run's training seed")
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
     p.add_argument("--force", action="store_true", help="replace an already shipped run")
     p.set_defaults(func=_cmd_ship)
 
+    p = sub.add_parser("render", help="images and an animation of one episode")
+    _add_skill(p)
+    p.add_argument("--controller", default="handcoded", help=CONTROLLER_HELP)
+    _add_policy_args(p)
+    _add_profile(p)
+    p.add_argument("--seed", type=int, default=0, help="the episode's seed (>= 0)")
+    p.add_argument("--png", default=None, help="where to write the start-and-end image")
+    p.add_argument("--gif", default=None, help="where to write the animation")
+    p.add_argument("--frame-every", type=int, default=2, help="keep every n-th control step")
+    p.set_defaults(func=_cmd_render)
+
     p = sub.add_parser("demos", help="generate the demonstration transitions (npz)")
-    p.add_argument("--skill", choices=["go-to-ball", "turn-and-shoot"], required=True)
-    p.add_argument("--transitions", type=int, default=10_000)
-    p.add_argument("--profile", choices=PROFILES, default="default")
-    p.add_argument("--out", required=True)
+    _add_skill(p, choices=("go-to-ball", "turn-and-shoot"))
+    p.add_argument("--transitions", type=int, default=10_000, help="transitions to record")
+    _add_profile(p)
+    p.add_argument("--out", required=True, help="the .npz file to write")
     p.set_defaults(func=_cmd_demos)
+
+    p = sub.add_parser("bench-sim", help="environment throughput vs. the bare pymunk engine")
+    p.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
+    p.add_argument("--envs", type=int, default=64, help="environments in the batched runs")
+    p.set_defaults(func=_cmd_bench_sim)
     return parser
 
 
@@ -316,9 +430,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         status = args.func(args)
-    except (UsageError, RunError, ValueError, FileNotFoundError, KeyError) as err:
-        message = err.args[0] if isinstance(err, KeyError) and err.args else err
-        print(f"error: {message}", file=sys.stderr)
+    except BadInput as err:
+        print(f"error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -8,6 +8,9 @@ from __future__ import annotations
 from pathlib import Path
 
 RESULTS_DIR = Path("results")
+TUNED_PARAMS_PATH = RESULTS_DIR / "policies" / "handcoded-tuned" / "turn-and-shoot.json"
+SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_sweep.csv"
+SCRATCH_DIR = Path("scratch")  # short or non-protocol runs; never read by the tables
 RUNS_DIR = Path("runs")  # training runs; shipping one into results/ is an explicit step
 
 

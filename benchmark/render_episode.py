@@ -1,13 +1,25 @@
-"""Render one episode of a skill under a controller: a PNG of the start, a GIF of the play."""
+"""Render one episode of a skill under a controller: a strobe image from start to end, and an
+animation in real time, both zoomed on where the episode happened and titled with its outcome."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
+from baselines.registry import make_controller
+from benchmark.errors import BadInput
+from benchmark.render import (
+    RenderParams,
+    Scene,
+    draw_scenes,
+    gif_durations_ms,
+    save_gif,
+    save_png,
+    scene_of,
+    zoomed_view,
+)
+from benchmark.skills import skill_class
 
-from benchmark.render import save_gif, save_png
-from benchmark.skills.vector import skill_class
+STROBE_EVERY_S = 0.25  # ours: a ghost of the robot every quarter second in the strobe image
 
 
 def render_episode(
@@ -19,37 +31,48 @@ def render_episode(
     gif: str | Path | None = None,
     frame_every: int = 2,
     policy: str | None = None,
+    training_seed: int | None = None,
+    params: RenderParams | None = None,
 ) -> str:
     """Play one episode, write the requested images, and say how it ended."""
-    from baselines.registry import make_controller
-
+    params = params or RenderParams()
     if frame_every < 1:
-        raise ValueError(f"--frame-every must be >= 1, got {frame_every}")
-    ctrl = make_controller(controller, skill, policy=policy)
-    env = skill_class(skill)(profile=profile, render_mode="rgb_array")
+        raise BadInput(f"--frame-every must be >= 1, got {frame_every}")
+    if seed < 0:
+        raise BadInput(f"--seed must be >= 0, got {seed}")
+    ctrl = make_controller(controller, skill, policy=policy, training_seed=training_seed)
+    env = skill_class(skill)(profile=profile)
     obs, _ = env.reset(seed=seed)
     ctrl.reset(seed)
-    frames: list[np.ndarray] = [env.render()]
-    count = 0
-
-    def keep_frame() -> None:
-        nonlocal count
-        count += 1
-        if gif is not None and count % frame_every == 0:
-            frames.append(env.render())
-
-    env.on_world_step = keep_frame
+    dt = env.sim_params.timing.control_dt_s
+    scenes: list[Scene] = [scene_of(env.world)]
+    env.on_world_step = lambda: scenes.append(scene_of(env.world))
     while True:
         obs, reward, terminated, truncated, info = env.step(ctrl.act(obs))
         if terminated or truncated:
             break
-    frames.append(env.render())
+    outcome = "success" if info["success"] else f"failed ({info['end_reason']})"
+    name = controller if training_seed is None else f"{controller} seed {training_seed}"
+    title = f"{skill} | {name} | {profile} | seed {seed}: {outcome} at {info['time_s']:.2f} s"
+    view = zoomed_view(scenes, env.sim_params, params, goal=env.shoots)
     if png is not None:
-        save_png(frames[0], png)
+        every = max(1, round(STROBE_EVERY_S / dt))
+        save_png(
+            draw_scenes(
+                env.sim_params,
+                scenes[-1],
+                view,
+                params,
+                title=title,
+                ghosts=scenes[:-1:every],
+                trail=[s.ball for s in scenes],
+            ),
+            png,
+        )
     if gif is not None:
-        fps = env.metadata["render_fps"] / frame_every
-        save_gif(frames, gif, fps=fps)
-    return (
-        f"{skill} / {controller} / {profile} / seed {seed}: {info['end_reason']}, "
-        f"success={info['success']}, time_s={info['time_s']:.2f}"
-    )
+        kept = list(range(0, len(scenes), frame_every))
+        if kept[-1] != len(scenes) - 1:
+            kept.append(len(scenes) - 1)
+        frames = [draw_scenes(env.sim_params, scenes[i], view, params, title) for i in kept]
+        save_gif(frames, gif, gif_durations_ms([i * dt for i in kept], params.last_frame_pause_ms))
+    return f"{skill} / {name} / {profile} / seed {seed}: {outcome} at {info['time_s']:.2f} s"

@@ -7,6 +7,7 @@ an ``all seeds`` row gives the mean and the range across seeds.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,8 +15,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_text_atomic
-from benchmark.paths import RESULTS_DIR
+from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
+from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.stats import intervals_overlap, mean_std, wilson_interval
 
 PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile
@@ -27,51 +30,54 @@ class Row:
     label: str
     skill: str
     handcoded: str  # the hand-coded controller of this row
-    paper_success: dict[str, float]
-    paper_time: dict[str, tuple[float, float]] | None  # None: not in the paper's Table III
+    paper_handcoded: float | None  # the paper's hand-coded success rate of this row
+    paper_handcoded_time: tuple[float, float] | None  # None: not in the paper's Table III
 
 
 ROWS = (
-    Row(
-        "go-to-ball",
-        "go-to-ball",
-        "handcoded",
-        {"hand-coded": 1.0, "trained": 0.999, "CMA-ES": 0.02},
-        {"hand-coded": (1.46, 0.47), "trained": (2.11, 1.19)},
-    ),
-    Row(
-        "turn-and-shoot",
-        "turn-and-shoot",
-        "handcoded",
-        {"hand-coded": 0.71, "trained": 0.878, "CMA-ES": 0.186},
-        {"hand-coded": (2.11, 0.99), "trained": (2.35, 2.01)},
-    ),
-    Row(
-        "turn-and-shoot (fine-tuned)",
-        "turn-and-shoot",
-        "handcoded-tuned",
-        {"hand-coded": 0.948, "trained": 0.878, "CMA-ES": 0.186},
-        None,
-    ),
-    Row(
-        "shoot-goalie",
-        "shoot-goalie",
-        "handcoded",
-        {"hand-coded": 0.978, "trained": 0.99, "CMA-ES": 1.0},
-        {"hand-coded": (1.59, 0.36), "trained": (1.56, 0.76)},
-    ),
+    Row("go-to-ball", "go-to-ball", "handcoded", 1.0, (1.46, 0.47)),
+    Row("turn-and-shoot", "turn-and-shoot", "handcoded", 0.71, (2.11, 0.99)),
+    Row("turn-and-shoot (fine-tuned)", "turn-and-shoot", "handcoded-tuned", 0.948, None),
+    Row("shoot-goalie", "shoot-goalie", "handcoded", 0.978, (1.59, 0.36)),
 )
+# The learned families' values belong to the (skill, family): the fine-tuned row shows the same
+# learned policies as the turn-and-shoot row, as the paper's Table II repeats 0.878 and 0.186.
+PAPER_LEARNED_SUCCESS = {
+    ("go-to-ball", "trained"): 0.999,
+    ("go-to-ball", "CMA-ES"): 0.02,
+    ("turn-and-shoot", "trained"): 0.878,
+    ("turn-and-shoot", "CMA-ES"): 0.186,
+    ("shoot-goalie", "trained"): 0.99,
+    ("shoot-goalie", "CMA-ES"): 1.0,
+}
+PAPER_LEARNED_TIME = {
+    ("go-to-ball", "trained"): (2.11, 1.19),
+    ("turn-and-shoot", "trained"): (2.35, 2.01),
+    ("shoot-goalie", "trained"): (1.56, 0.76),
+}
 TIME_FAMILIES = ("hand-coded", "trained")  # the paper's Table III
+
+
+def paper_success(row: Row, family: str) -> float | None:
+    if family == "hand-coded":
+        return row.paper_handcoded
+    return PAPER_LEARNED_SUCCESS.get((row.skill, family))
+
+
+def paper_time(row: Row, family: str) -> tuple[float, float] | None:
+    if family == "hand-coded":
+        return row.paper_handcoded_time
+    return PAPER_LEARNED_TIME.get((row.skill, family))
 
 
 def read_episodes(path: Path) -> pd.DataFrame:
     df = pd.read_csv(path)
     missing = {"success", "time_s"} - set(df.columns)
     if missing:
-        raise ValueError(f"{path}: not a per-episode file (missing {', '.join(sorted(missing))})")
+        raise BadInput(f"{path}: not a per-episode file (missing {', '.join(sorted(missing))})")
     df["success"] = df["success"].astype(str).str.lower().map({"true": True, "false": False})
     if df["success"].isna().any():
-        raise ValueError(f"{path}: success must be True or False")
+        raise BadInput(f"{path}: success must be True or False")
     return df
 
 
@@ -103,6 +109,15 @@ def _csv(header: list[str], rows: list[dict]) -> str:
     return csv_text(header, ([r.get(h, "") for h in header] for r in rows))
 
 
+def protocol_problem(df: pd.DataFrame) -> str | None:
+    """Why a per-episode file is not a run of the evaluation protocol (SPEC §6), or None."""
+    if len(df) != PROTOCOL_EPISODES:
+        return f"{len(df)} episodes, not the protocol's {PROTOCOL_EPISODES}"
+    if "seed" not in df or df["seed"].tolist() != eval_seeds(PROTOCOL_EPISODES):
+        return "not on the evaluation seeds"
+    return None
+
+
 SUCCESS_HEADER = [
     "row",
     "skill",
@@ -114,6 +129,8 @@ SUCCESS_HEADER = [
     "success_rate",
     "ci95_low",
     "ci95_high",
+    "seeds_min",
+    "seeds_max",
     "paper",
     "status",
 ]
@@ -132,14 +149,24 @@ TIME_HEADER = [
 ]
 
 
+def _status(problem: str | None) -> str:
+    return "measured" if problem is None else f"NOT THE PROTOCOL: {problem}"
+
+
+def _mark(problem: str | None) -> str:
+    return "" if problem is None else f" **not the protocol: {problem}**"
+
+
 def success_table(
-    root: Path, profile: str, paper: dict[tuple[str, str], str], title: str, note: str
+    root: Path, profile: str, paper: dict[tuple[str, str], str], title: str, notes: list[str]
 ) -> tuple[str, str]:
     """Success rates with 95 % Wilson intervals beside the paper's: (csv, markdown).
 
-    ``paper`` maps (row label, family) to the paper's value as text ("" where it has none).
+    ``paper`` maps (row label, family) to the paper's value as text (absent where it has none).
+    A learned family's cell gives the mean over its training seeds and their range; each seed's
+    rate and interval follow in a table of their own.
     """
-    rows, md_cells = [], {}
+    rows, md_cells, per_seed = [], {}, []
     for row in ROWS:
         for family, fam_ctrl in FAMILIES:
             ctrl = _controller_of(row, fam_ctrl)
@@ -157,12 +184,14 @@ def success_table(
                 rows.append({**base, "status": "not available: no per-episode file"})
                 md_cells[row.label, family] = f"not yet available ({ref_txt})"
                 continue
-            rates = []
+            rates, sizes = [], []
             for seed, path in files:
                 df = read_episodes(path)
+                problem = protocol_problem(df)
                 n, k = len(df), int(df["success"].sum())
                 lo, hi = wilson_interval(k, n)
                 rates.append(k / n)
+                sizes.append(n)
                 rows.append(
                     {
                         **base,
@@ -172,30 +201,33 @@ def success_table(
                         "success_rate": _fmt(k / n),
                         "ci95_low": _fmt(lo),
                         "ci95_high": _fmt(hi),
-                        "status": "measured",
+                        "status": _status(problem),
                     }
                 )
-                md_cells[row.label, family] = f"{k / n:.3f} [{lo:.3f}, {hi:.3f}] ({ref_txt})"
+                text = f"{k / n:.3f} [{lo:.3f}, {hi:.3f}], n = {n}{_mark(problem)}"
+                if seed is None:
+                    md_cells[row.label, family] = f"{text} ({ref_txt})"
+                elif row.label == row.skill:  # the fine-tuned row repeats the same runs
+                    per_seed.append(f"| {row.skill} | {family} | {seed} | {text} |")
             if files[0][0] is not None:
                 mean = float(np.mean(rates))
                 rows.append(
                     {
                         **base,
                         "training_seed": "all seeds",
+                        "episodes": sum(sizes),
                         "success_rate": _fmt(mean),
-                        "ci95_low": _fmt(min(rates)),
-                        "ci95_high": _fmt(max(rates)),
-                        "status": f"mean over {len(rates)} seeds; ci columns give the range",
+                        "seeds_min": _fmt(min(rates)),
+                        "seeds_max": _fmt(max(rates)),
+                        "status": f"mean over {len(rates)} training seeds",
                     }
                 )
                 md_cells[row.label, family] = (
-                    f"{mean:.3f} over {len(rates)} seeds ({min(rates):.3f}–{max(rates):.3f}) "
-                    f"({ref_txt})"
+                    f"{mean:.3f} over {len(rates)} seeds (range {min(rates):.3f}–"
+                    f"{max(rates):.3f}; n = {min(sizes)} each) ({ref_txt})"
                 )
     md = [
         f"# {title}",
-        "",
-        note,
         "",
         "| skill | " + " | ".join(f for f, _ in FAMILIES) + " |",
         "|---|" + "---|" * len(FAMILIES),
@@ -203,17 +235,33 @@ def success_table(
     for row in ROWS:
         cells = " | ".join(md_cells[row.label, f] for f, _ in FAMILIES)
         md.append(f"| {row.label} | {cells} |")
-    return _csv(SUCCESS_HEADER, rows), "\n".join(md) + "\n"
+    if per_seed:
+        md += [
+            "",
+            "Per training seed (95 % Wilson intervals):",
+            "",
+            "| skill | family | training seed | success rate |",
+            "|---|---|---|---|",
+            *per_seed,
+        ]
+    md += ["", *(f"{note}\n" for note in notes if note)]
+    return _csv(SUCCESS_HEADER, rows), "\n".join(md).rstrip() + "\n"
+
+
+def _protocol_cell(root: Path, skill: str, controller: str, profile: str) -> pd.DataFrame | None:
+    files = cell_files(root, skill, controller, profile)
+    if len(files) != 1 or files[0][0] is not None:
+        return None
+    return read_episodes(files[0][1])
 
 
 def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     """Whether fine-tuning moved turn-and-shoot beyond the first guess's 95 % interval."""
     cells = []
     for ctrl in ("handcoded", "handcoded-tuned"):
-        files = cell_files(root, "turn-and-shoot", ctrl, profile)
-        if not files:
+        df = _protocol_cell(root, "turn-and-shoot", ctrl, profile)
+        if df is None:
             return ""
-        df = read_episodes(files[0][1])
         cells.append(wilson_interval(int(df["success"].sum()), len(df)))
     verdict = "overlap" if intervals_overlap(*cells) else "are apart"
     return (
@@ -222,41 +270,101 @@ def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
+def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Why our first-guess turn-and-shoot is far above the paper's 0.71."""
+    df = _protocol_cell(root, "turn-and-shoot", "handcoded", profile)
+    if df is None:
+        return ""
+    return (
+        f"Our first-guess turn-and-shoot scores {df['success'].mean():.3f} where the paper's "
+        "scores 0.71: its proportional turn slows below 0.5 rad/s inside the post window, so "
+        "the 33 ms latency and kicking while turning cost less than the window's half-angle, "
+        "and its 5 rad/s cap stays under the ~7.3 rad/s a full-strength dribbler holds. The "
+        "paper does not publish its hand-coded skill; we did not weaken ours to match."
+    )
+
+
 def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     """The paper's Table II: success rate per skill and family on the default profile."""
-    paper = {(r.label, f): str(v) for r in ROWS for f, v in r.paper_success.items()}
-    csv_out, md = success_table(
+    paper = {
+        (r.label, f): str(v)
+        for r in ROWS
+        for f, _ in FAMILIES
+        if (v := paper_success(r, f)) is not None
+    }
+    return success_table(
         root,
         profile,
         paper,
         "Table II: success rate (default profile)",
-        "Our rate with its 95 % Wilson interval [low, high], the paper's value in parentheses.",
+        [
+            "Our rate with its 95 % Wilson interval [low, high] over n evaluation episodes, the "
+            "paper's value in parentheses. The fine-tuned row's learned columns repeat the "
+            "turn-and-shoot runs, as the paper's table does.",
+            tuning_gain(root, profile),
+            first_guess_note(root, profile),
+        ],
     )
-    gain = tuning_gain(root, profile)
-    return csv_out, md + (f"\n{gain}\n" if gain else "")
 
 
 # Paper §IV-C: the trained policies on real robots (successes, runs).
 PAPER_REAL_ROBOT = {"go-to-ball": (6, 7), "turn-and-shoot": (33, 36), "shoot-goalie": (11, 12)}
 
 
+def reality_gap_note(root: Path = RESULTS_DIR) -> str:
+    """Why the fine-tuned turn-and-shoot collapses on the reality-gap profile."""
+    df = _protocol_cell(root, "turn-and-shoot", "handcoded-tuned", "reality-gap")
+    params = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    if df is None or not params.is_file():
+        return ""
+    cap = json.loads(params.read_text())["params"]["max_turn_radps"]
+    lost = int((df["end_reason"] == "ball_lost").sum())
+    return (
+        f"The fine-tuned turn-and-shoot scores {df['success'].mean():.3f} here, {lost} of "
+        f"{len(df)} episodes losing the ball: among the many sweep candidates that scored "
+        f"every tuning episode, the shortest-time tie-break chose a {cap} rad/s turn cap, and "
+        "the reality-gap dribbler (4 m/s²) holds the ball only up to about 6.5 rad/s "
+        "(ω² × 0.0945 m ≤ 4 m/s²). Tuning on `default` overfits it."
+    )
+
+
 def table_reality_gap(root: Path = RESULTS_DIR) -> tuple[str, str]:
     """The §IV-C stand-in: every family on the reality-gap profile, beside the paper's
     real-robot runs of its trained policies."""
-    paper = {
-        (r.label, "trained"): f"{PAPER_REAL_ROBOT[r.skill][0]}/{PAPER_REAL_ROBOT[r.skill][1]}"
-        f" = {PAPER_REAL_ROBOT[r.skill][0] / PAPER_REAL_ROBOT[r.skill][1]:.3f} on real robots"
-        for r in ROWS
-        if r.label == r.skill
-    }
+    paper = {}
+    for r in ROWS:
+        k, n = PAPER_REAL_ROBOT[r.skill]
+        paper[r.label, "trained"] = f"{k}/{n} = {k / n:.3f} on real robots"
     return success_table(
         root,
         "reality-gap",
         paper,
         "Reality gap: success rate on the reality-gap profile",
-        "The stand-in for the paper's real-robot runs (§IV-C); no policy is trained or tuned on "
-        "this profile. 95 % Wilson intervals [low, high]; the paper's real-robot result of its "
-        "trained policies in parentheses.",
+        [
+            "The stand-in for the paper's real-robot runs (§IV-C); no policy is trained or "
+            "tuned on this profile. 95 % Wilson intervals [low, high] over n episodes; the "
+            "paper's real-robot result of its trained policies in parentheses.",
+            reality_gap_note(root),
+        ],
+    )
+
+
+def times_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """How our hand-coded times compare with the paper's, and the likely reason."""
+    ratios = []
+    for row in ROWS:
+        df = _protocol_cell(root, row.skill, row.handcoded, profile)
+        if df is None or row.paper_handcoded_time is None:
+            continue
+        ratios.append(df.loc[df["success"], "time_s"].mean() / row.paper_handcoded_time[0])
+    if not ratios:
+        return ""
+    lo, hi = (1 - max(ratios)) * 100, (1 - min(ratios)) * 100
+    return (
+        f"Our hand-coded times are {lo:.0f}–{hi:.0f} % shorter than the paper's. The paper "
+        "gives neither its robot's speed and acceleration limits nor its skills' gains; ours "
+        "drive at SPEC §2's limits (2.5 m/s, 3 m/s², 10 rad/s) and kick at the full 6.5 m/s, "
+        "and a shot's time includes its flight."
     )
 
 
@@ -268,8 +376,9 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             if family not in TIME_FAMILIES:
                 continue
             ctrl = _controller_of(row, fam_ctrl)
-            pm, ps = row.paper_time[family] if row.paper_time else ("", "")
-            paper_txt = f"paper {pm} ± {ps}" if row.paper_time else "not in the paper"
+            ref = paper_time(row, family)
+            pm, ps = ref if ref else ("", "")
+            paper_txt = f"paper {pm} ± {ps}" if ref else "not in the paper"
             base = {
                 "row": row.label,
                 "skill": row.skill,
@@ -286,6 +395,7 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             means = []
             for seed, path in files:
                 df = read_episodes(path)
+                problem = protocol_problem(df)
                 times = df.loc[df["success"], "time_s"].to_numpy()
                 mean, std = mean_std(times)
                 means.append(mean)
@@ -296,26 +406,25 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
                         "successes": len(times),
                         "time_mean_s": _fmt(mean, 3),
                         "time_std_s": _fmt(std, 3),
-                        "status": "measured",
+                        "status": _status(problem),
                     }
                 )
-                md_cells[row.label, family] = f"{mean:.2f} ± {std:.2f} ({paper_txt})"
+                shown = "no success" if not len(times) else f"{mean:.2f} ± {std:.2f}"
+                md_cells[row.label, family] = f"{shown}{_mark(problem)} ({paper_txt})"
             if files[0][0] is not None:
+                pooled = float(np.nanmean(means)) if not np.isnan(means).all() else math.nan
                 rows.append(
                     {
                         **base,
                         "training_seed": "all seeds",
-                        "time_mean_s": _fmt(float(np.nanmean(means)), 3),
-                        "status": f"mean over {len(means)} seeds",
+                        "time_mean_s": _fmt(pooled, 3),
+                        "status": f"mean over {len(means)} training seeds",
                     }
                 )
-                md_cells[row.label, family] = (
-                    f"{np.nanmean(means):.2f} over {len(means)} seeds ({paper_txt})"
-                )
+                shown = "no success" if math.isnan(pooled) else f"{pooled:.2f}"
+                md_cells[row.label, family] = f"{shown} over {len(means)} seeds ({paper_txt})"
     md = [
         "# Table III: time to success in s (default profile)",
-        "",
-        "Mean ± sample standard deviation over the successful episodes; the paper's beside.",
         "",
         "| skill | " + " | ".join(TIME_FAMILIES) + " |",
         "|---|" + "---|" * len(TIME_FAMILIES),
@@ -323,7 +432,13 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     for row in ROWS:
         cells = " | ".join(md_cells[row.label, f] for f in TIME_FAMILIES)
         md.append(f"| {row.label} | {cells} |")
-    return _csv(TIME_HEADER, rows), "\n".join(md) + "\n"
+    notes = [
+        "Mean ± sample standard deviation over the successful episodes of the 500, the "
+        "paper's beside. The fine-tuned row's trained column repeats the turn-and-shoot runs.",
+        times_note(root, profile),
+    ]
+    md += ["", *(f"{n}\n" for n in notes if n)]
+    return _csv(TIME_HEADER, rows), "\n".join(md).rstrip() + "\n"
 
 
 def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
@@ -351,3 +466,13 @@ def write_tables(root: Path = RESULTS_DIR) -> list[Path]:
 def stale_tables(root: Path = RESULTS_DIR) -> list[Path]:
     """The committed table files that differ from what the per-episode files give."""
     return [p for p, text in build_tables(root).items() if not p.is_file() or p.read_text() != text]
+
+
+def non_protocol_files(root: Path = RESULTS_DIR) -> list[tuple[Path, str]]:
+    """Per-episode files under ``root`` that are not a run of the evaluation protocol."""
+    out = []
+    for path in sorted((root / "episodes").glob("*/*/*.csv")):
+        problem = protocol_problem(read_episodes(path))
+        if problem:
+            out.append((path, problem))
+    return out

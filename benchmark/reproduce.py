@@ -3,8 +3,11 @@ policy exists, on the default profile (Tables II, III) and the reality-gap profi
 
 from __future__ import annotations
 
+from pathlib import Path
+
+from baselines.registry import controller_names
 from benchmark.evaluate import Cell
-from benchmark.paths import shipped_seeds
+from benchmark.paths import TUNED_PARAMS_PATH, shipped_seeds, split_run_name
 from benchmark.report import ROWS
 
 LEARNED_FAMILIES = ("ddpg", "cmaes")
@@ -21,9 +24,6 @@ def available_cells() -> list[tuple[Cell, str | None]]:
 
 
 def _cells() -> list[tuple[Cell, str | None]]:
-    from baselines.handcoded import TUNED_PARAMS_PATH
-    from baselines.registry import controller_names
-
     cells: list[tuple[Cell, str | None]] = []
     seen = set()
     for row in ROWS:
@@ -42,3 +42,15 @@ def _cells() -> list[tuple[Cell, str | None]]:
             for seed in seeds:
                 cells.append((Cell(skill, family, training_seed=seed), None))
     return cells
+
+
+def stale_episode_files(root: Path, written: list[Path]) -> list[Path]:
+    """Per-episode files the tables would read that this run did not write."""
+    fresh = {p.resolve() for p in written}
+    read = {row.handcoded for row in ROWS} | set(LEARNED_FAMILIES)
+    return [
+        p
+        for profile in PROFILES
+        for p in sorted((root / "episodes" / profile).glob("*/*.csv"))
+        if p.resolve() not in fresh and split_run_name(p.stem)[0] in read
+    ]

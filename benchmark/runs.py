@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_atomic, write_text_atomic
 
 CHECKPOINT = "checkpoint.pkl"
@@ -26,7 +27,7 @@ POLICY = "policy.json"  # the policy a run ships
 CHECKPOINT_FORMAT = 1
 
 
-class RunError(Exception):
+class RunError(BadInput):
     """A run folder or checkpoint that cannot be used as asked (reported in one line)."""
 
 

@@ -1,40 +1,42 @@
-"""The command line: renderings are written, bad input is one line and exit status 2."""
+"""The command line: renderings, wording, bad input (one line, exit 2, nothing written), help."""
 
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from PIL import Image
 
-from benchmark.cli import main
+from benchmark.cli import build_parser, main
+from benchmark.render import RenderParams, gif_durations_ms
 
 
-def test_render_writes_png_and_gif(tmp_path):
+def test_render_writes_a_titled_zoomed_png_and_a_real_time_gif(tmp_path, capsys):
     png, gif = tmp_path / "start.png", tmp_path / "episode.gif"
-    assert (
-        main(
-            [
-                "render",
-                "--skill",
-                "turn-and-shoot",
-                "--controller",
-                "scripted",
-                "--profile",
-                "ideal",
-                "--seed",
-                "3",
-                "--png",
-                str(png),
-                "--gif",
-                str(gif),
-            ]
-        )
-        == 0
-    )
-    assert Image.open(png).size == (756, 576)
+    argv = ["render", "--skill", "go-to-ball", "--profile", "ideal", "--seed", "3"]
+    assert main([*argv, "--png", str(png), "--gif", str(gif)]) == 0
+    summary = capsys.readouterr().out
+    assert "success at" in summary and "success=True" not in summary
+    p = RenderParams()
+    width, height = Image.open(png).size
+    assert p.zoom_min_width_px <= width <= p.zoom_max_width_px
+    time_s = float(summary.split(" at ")[1].split(" s")[0])
     with Image.open(gif) as anim:
         assert anim.n_frames > 5
+        durations = []
+        for i in range(anim.n_frames):
+            anim.seek(i)
+            durations.append(anim.info["duration"])
+    assert durations[-1] == p.last_frame_pause_ms
+    assert sum(durations[:-1]) == pytest.approx(time_s * 1000, abs=20)
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_gif_durations_keep_real_time():
+    times = [i * 2 / 60 for i in range(31)]  # every 2nd step of a 1 s episode
+    durations = gif_durations_ms(times, 1500)
+    assert sum(durations[:-1]) == 1000 and set(durations[:-1]) <= {30, 40}
+    assert durations[-1] == 1500
 
 
 @pytest.mark.parametrize(
@@ -44,26 +46,74 @@ def test_render_writes_png_and_gif(tmp_path):
         ["render", "--skill", "shoot-goalie", "--controller", "scripted", "--png", "x.png"],
         ["render", "--skill", "go-to-ball", "--profile", "realistic", "--png", "x.png"],
         ["render", "--skill", "go-to-ball"],
+        ["render", "--skill", "go-to-ball", "--seed", "-1", "--png", "x.png"],
+        ["render", "--skill", "go-to-ball", "--gif", "."],
+        ["render", "--skill", "go-to-ball", "--png", "x.png", "--policy", "p.json"],
         ["demos", "--skill", "go-to-ball", "--transitions", "0", "--out", "d.npz"],
+        ["demos", "--skill", "go-to-ball", "--out", "."],
         ["bench-sim", "--steps", "0"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--out", "."],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--policy", "c.json"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--training-seed", "3"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "cmaes"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "cmaes", "--training-seed", "99"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--workers", "0"],
+        ["check", "--episodes", "0"],
+        ["reproduce-tables", "--workers", "0"],
+        ["tune-handcoded", "--episodes", "0"],
+        ["ship", "cmaes", "--skill", "go-to-ball", "--seed", "-1"],
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
+    (tmp_path / "c.json").write_text("{corrupt")
+    before = sorted(tmp_path.rglob("*"))
     proc = subprocess.run(
         [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
     )
-    assert proc.returncode == 2
+    assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
     assert "Traceback" not in proc.stderr
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(tmp_path.rglob("*")) == before
 
 
-def test_demos_written_atomically(tmp_path):
+def test_a_bug_keeps_its_traceback(monkeypatch, tmp_path):
+    """Only bad input becomes a one-line error; an unexpected ValueError is not hidden."""
+    import benchmark.render_episode as render_episode
+
+    def broken(**_):
+        raise ValueError("a bug deep inside")
+
+    monkeypatch.setattr(render_episode, "render_episode", broken)
+    with pytest.raises(ValueError, match="a bug deep inside"):
+        main(["render", "--skill", "go-to-ball", "--png", str(tmp_path / "x.png")])
+
+
+def test_demos_written_atomically_and_worded(tmp_path, capsys):
     out = tmp_path / "demos.npz"
-    assert main(["demos", "--skill", "go-to-ball", "--transitions", "300", "--out", str(out)]) == 0
-    import numpy as np
-
+    assert main(["demos", "--skill", "go-to-ball", "--transitions", "50", "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert said.startswith("50 transitions: 0 complete episodes (0 successful), and one cut")
     with np.load(out) as data:
-        assert data["obs"].shape == (300, 14)
+        assert data["obs"].shape == (50, 14)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["demos.npz"]
+
+
+def _options(parser):
+    for action in parser._actions:
+        if action.choices and isinstance(action.choices, dict):  # subcommands
+            for sub in action.choices.values():
+                yield from _options(sub)
+        elif action.option_strings and action.dest != "help":
+            yield parser.prog, action
+
+
+def test_every_option_has_help_and_shows_its_default():
+    for prog, action in _options(build_parser()):
+        assert action.help, f"{prog} {action.option_strings} has no help"
+    text = build_parser().format_help()
+    assert "``" not in text
+    tables = build_parser()._subparsers._group_actions[0].choices["tables"].format_help()
+    assert "reality_gap" in tables
+    evaluate = build_parser()._subparsers._group_actions[0].choices["evaluate"].format_help()
+    assert "(default: 500)" in evaluate

@@ -9,7 +9,11 @@ from gymnasium.utils.env_checker import check_env
 
 import benchmark  # noqa: F401  (registers the environments)
 from benchmark.skills import GoToBallEnv, ShootGoalieEnv, TurnAndShootEnv
-from benchmark.skills.demonstrations import generate_demonstrations
+from benchmark.skills.demonstrations import (
+    generate_demonstrations,
+    load_demonstrations,
+    save_demonstrations,
+)
 
 IDS = {"SSL/GoToBall-v0": (14, 3), "SSL/TurnAndShoot-v0": (10, 3), "SSL/ShootGoalie-v0": (16, 2)}
 
@@ -159,18 +163,88 @@ def test_same_seed_same_episode():
     assert not np.array_equal(episode(11), episode(12))
 
 
-def test_demonstrations():
-    gtb = generate_demonstrations("go-to-ball")
-    tas = generate_demonstrations("turn-and-shoot")
+def test_demonstrations_chain_and_end_as_the_paper_says(tmp_path):
+    gtb = generate_demonstrations("go-to-ball", 1500)
+    tas = generate_demonstrations("turn-and-shoot", 300)
     for demos, obs_dim in ((gtb, 14), (tas, 10)):
-        assert len(demos) == 10_000
-        assert demos.obs.shape == (10_000, obs_dim) and demos.next_obs.shape == (10_000, obs_dim)
-        assert demos.action.shape == (10_000, 3)
-    assert gtb.successes > 0.5 * gtb.episodes
-    assert tas.successes > 0.5 * tas.episodes
+        assert len(demos) == len(demos.obs) == len(demos.next_obs) == len(demos.action)
+        assert demos.obs.shape[1] == obs_dim
+        ends = demos.terminated | demos.truncated
+        # Within an episode each transition starts where the previous one ended.
+        inside = ~ends[:-1]
+        np.testing.assert_array_equal(demos.next_obs[:-1][inside], demos.obs[1:][inside])
+        assert demos.episodes == int(ends.sum())
+        assert demos.cut == (not ends[-1])
+        # Every complete demonstration succeeds: the ball straight ahead, the goal centre.
+        assert demos.successes == demos.episodes > 0
     assert (gtb.action == [1.0, 0.0, 0.0]).all() and (tas.action == [0.0, -1.0, 1.0]).all()
+    assert tas.terminated.all() and tas.episodes == 300  # one kick is one episode
+    path = tmp_path / "gtb.npz"
+    save_demonstrations(gtb, path)
+    again = load_demonstrations(path)
+    for field in ("obs", "action", "reward", "next_obs", "terminated", "truncated"):
+        np.testing.assert_array_equal(getattr(again, field), getattr(gtb, field))
+    assert (again.episodes, again.successes, again.cut) == (gtb.episodes, gtb.successes, gtb.cut)
     with pytest.raises(ValueError, match="no demonstrations"):
         generate_demonstrations("shoot-goalie")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_stepping_after_the_end_raises(env_id):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    while True:
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            break
+    assert info["is_success"] == info["success"]
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(env.action_space.sample())
+    env.reset(seed=1)
+    env.step(env.action_space.sample())
+
+
+def test_a_shot_still_rolling_at_the_time_limit_is_a_truncation():
+    env = TurnAndShootEnv(profile="ideal")
+    env.reset(seed=0)
+    env.world.place_robot(-5.5, 0.0, 0.0)  # 11.5 m from the goal: a soft kick cannot get there
+    env.world.place_ball_on_dribbler()
+    hold = np.array([0.0, 1.0, -1.0], np.float32)
+    while env.world.time_s < 9.5:
+        env.step(hold)
+    _, _, terminated, truncated, info = env.step(np.array([0.0, 1.0, 0.6], np.float32))
+    assert truncated and not terminated
+    assert info["end_reason"] == "timeout" and not info["success"] and not info["is_success"]
+
+
+def test_make_vec_vector_entry_point_is_ssl_vector_env():
+    from benchmark.skills.vector import SSLVectorEnv
+
+    made = gym.make_vec("SSL/ShootGoalie-v0", 3, vectorization_mode="vector_entry_point")
+    assert isinstance(made, SSLVectorEnv)
+    direct = SSLVectorEnv("shoot-goalie", 3)
+    a, _ = made.reset(seed=7)
+    b, _ = direct.reset(seed=7)
+    np.testing.assert_array_equal(a, b)
+    actions = np.tile(np.array([0.5, 1.0], np.float32), (3, 1))
+    for _ in range(3):
+        np.testing.assert_array_equal(made.step(actions)[0], direct.step(actions)[0])
+
+
+def test_a_spawned_process_makes_the_module_qualified_id():
+    """Gymnasium 1.x has no plugin discovery: ``benchmark:<id>`` imports the package first."""
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(1) as pool:
+        shape = pool.apply(_make_in_child, ("benchmark:SSL/GoToBall-v0",))
+    assert shape == (14,)
+
+
+def _make_in_child(env_id):
+    import gymnasium
+
+    env = gymnasium.make(env_id)
+    return env.reset(seed=0)[0].shape
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -214,8 +288,10 @@ def test_episode_does_not_depend_on_the_previous_one(env_id):
             a[0] = 0.4 * math.sin(i)
             if env_id != "SSL/GoToBall-v0" and i == 20:
                 a[-1] = 1.0
-            obs, *_ = env.step(a)
+            obs, _, terminated, truncated, _ = env.step(a)
             out.append(obs)
+            if terminated or truncated:
+                break
         return np.stack(out)
 
     fresh = gym.make(env_id).unwrapped

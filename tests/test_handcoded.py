@@ -12,7 +12,9 @@ from baselines.handcoded import (
     load_params,
 )
 from baselines.handcoded.tune import SweepConfig, sweep
+from baselines.handcoded.turn_and_shoot import FIRST_GUESS, save_params
 from baselines.registry import make_controller
+from benchmark.errors import BadInput
 from benchmark.skills.vector import SSLVectorEnv
 
 
@@ -63,7 +65,20 @@ def test_bad_tuned_file(tmp_path):
     bad.write_text("{not json")
     with pytest.raises(ValueError, match="not a tuned-thresholds file"):
         load_params(bad)
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(BadInput, match="no tuned thresholds"):
         load_params(tmp_path / "missing.json")
+    bogus = tmp_path / "bogus.json"
+    bogus.write_text('{"params": {"bogus": 1}}')
+    with pytest.raises(BadInput, match="unknown"):
+        load_params(bogus)
+
+
+def test_tuned_file_is_standard_json(tmp_path):
+    path = tmp_path / "t.json"
+    save_params(FIRST_GUESS, path, {"rule": "test"})  # FIRST_GUESS holds an infinite threshold
+    text = path.read_text()
+    assert "Infinity" not in text and "NaN" not in text
+    json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON {c}"))
+    assert load_params(path) == FIRST_GUESS
     with pytest.raises(ValueError, match="turn-and-shoot only"):
         make_controller("handcoded-tuned", "go-to-ball")

@@ -67,7 +67,9 @@ def test_tables_from_episode_files(tmp_path):
     t2 = tables[tmp_path / "table2_success.csv"].splitlines()
     successes = sum(r["success"] for r in records)
     row = next(line for line in t2 if line.startswith("shoot-goalie,shoot-goalie,hand-coded"))
-    assert f",40,{successes}," in row and row.endswith(",0.978,measured")
+    assert f",40,{successes}," in row
+    assert row.endswith(',0.978,"NOT THE PROTOCOL: 40 episodes, not the protocol\'s 500"')
+    assert "**not the protocol: 40 episodes" in tables[tmp_path / "table2_success.md"]
     assert "not available" in next(line for line in t2 if ",trained," in line)
     md = tables[tmp_path / "table2_success.md"]
     assert "not yet available (paper 0.999)" in md
@@ -195,3 +197,45 @@ def test_committed_episodes_match_the_code(path, monkeypatch):
     fresh = records_to_csv(evaluate(cell, 20, workers=1))
     committed = path.read_text().splitlines(keepends=True)[:21]
     assert fresh == "".join(committed), f"{path} is stale: run make reproduce-tables"
+
+
+def test_a_short_evaluate_never_touches_the_committed_file(tmp_path):
+    committed = REPO / "results" / "episodes" / "default" / "go-to-ball" / "handcoded.csv"
+    mine = tmp_path / "results" / "episodes" / "default" / "go-to-ball" / "handcoded.csv"
+    mine.parent.mkdir(parents=True)
+    mine.write_bytes(committed.read_bytes())
+    argv = ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "10"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert mine.read_bytes() == committed.read_bytes()
+    scratch = tmp_path / "scratch" / "episodes" / "default" / "go-to-ball" / "handcoded.csv"
+    assert len(scratch.read_text().splitlines()) == 11
+    assert "scratch/" in proc.stdout and "not the 500-episode protocol" in proc.stdout
+
+
+def test_check_fails_on_a_committed_file_that_is_not_the_protocol(tmp_path):
+    records = evaluate(Cell("go-to-ball", "handcoded"), 10, workers=1)
+    write_records(records, Cell("go-to-ball", "handcoded").episodes_path(tmp_path))
+    write_tables(tmp_path)  # even with tables that agree with it
+    thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
+    ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
+    assert not ok
+    assert any("is not a run of the protocol (10 episodes" in line for line in lines)
+
+
+def test_reproduce_reports_per_episode_files_it_did_not_rebuild(tmp_path):
+    from benchmark.reproduce import stale_episode_files
+
+    folder = tmp_path / "episodes" / "default" / "turn-and-shoot"
+    folder.mkdir(parents=True)
+    for name in ("handcoded.csv", "handcoded-tuned.csv", "cmaes-seed1.csv", "random.csv"):
+        (folder / name).write_text("episode\n")
+    stale = stale_episode_files(tmp_path, [folder / "handcoded.csv"])
+    assert [p.name for p in stale] == ["cmaes-seed1.csv", "handcoded-tuned.csv"]
+
+
+def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
+    cells = load_thresholds(write_toml(tmp_path / "t.toml", "[go-to-ball]\ncmaes-seed2 = 0.5\n"))
+    assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from benchmark.skills import SKILLS
-from benchmark.skills.vector import SSLVectorEnv, skill_class
+from benchmark.skills import SKILLS, skill_class
+from benchmark.skills.vector import SSLVectorEnv
 
 
 def scripted_actions(skill: str, n_envs: int, n_steps: int) -> np.ndarray:

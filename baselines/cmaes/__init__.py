@@ -4,6 +4,7 @@ trainer (``train``)."""
 from __future__ import annotations
 
 from baselines.cmaes.policy import LinearPolicy, load_policy
+from benchmark.errors import BadInput
 from benchmark.paths import policy_dir
 from benchmark.runs import POLICY
 
@@ -12,7 +13,7 @@ def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None 
     """A shipped policy by training seed, or a policy file."""
     if policy is None:
         if training_seed is None:
-            raise ValueError("cmaes needs --training-seed K (a shipped run) or --policy FILE")
+            raise BadInput("cmaes needs --training-seed K (a shipped run) or --policy FILE")
         policy = str(policy_dir("cmaes", skill, training_seed) / POLICY)
     return load_policy(policy, skill)
 

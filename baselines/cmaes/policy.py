@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.errors import BadInput
+
 # Per-dimension scales, in the observation order of each environment (see its docstring).
 _BALL_START_M = 2.5  # go-to-ball: the ball starts at most 2.5 m away (SPEC §4)
 _MAX_SPEED_MPS = 2.5  # the robot's speed limit (SPEC §2)
@@ -104,7 +106,7 @@ def load_policy(path: str | Path, skill: str | None = None) -> LinearPolicy:
     """A policy file written by ``LinearPolicy.to_json``; ValueError for anything else."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"no CMA-ES policy at {path}")
+        raise BadInput(f"no CMA-ES policy at {path}")
     try:
         data = json.loads(path.read_text())
         if data.get("format") != POLICY_FORMAT:
@@ -123,7 +125,7 @@ def load_policy(path: str | Path, skill: str | None = None) -> LinearPolicy:
             raise ValueError("non-finite parameters")
         policy = LinearPolicy(file_skill, theta, data.get("metadata", {}))
     except (ValueError, KeyError, TypeError, AttributeError) as err:
-        raise ValueError(f"{path}: corrupt CMA-ES policy ({err})") from None
+        raise BadInput(f"{path}: corrupt CMA-ES policy ({err})") from None
     if skill is not None and file_skill != skill:
-        raise ValueError(f"{path}: a {file_skill} policy, not {skill}")
+        raise BadInput(f"{path}: a {file_skill} policy, not {skill}")
     return policy

@@ -22,12 +22,13 @@ import cma
 import numpy as np
 
 from baselines.cmaes.policy import OBS_SCALES, LinearPolicy, linear_actions, n_params, unflatten
+from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
 from benchmark.progress import Progress
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.sim import PROFILES
-from benchmark.skills.vector import skill_class
+from benchmark.skills import skill_class
 
 FAMILY = "cmaes"
 SIGMA0 = {"go-to-ball": 1.0, "turn-and-shoot": 0.1, "shoot-goalie": 0.1}  # paper §IV-A
@@ -72,23 +73,21 @@ class CmaesConfig:
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""
         if self.skill not in SIGMA0:
-            raise ValueError(f"unknown skill {self.skill!r}; choose one of {', '.join(SIGMA0)}")
+            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SIGMA0)}")
         for name in ("generations", "population", "episodes_per_candidate", "checkpoint_every"):
             if getattr(self, name) < 1:
-                raise ValueError(f"--{name.replace('_', '-')} must be >= 1")
+                raise BadInput(f"--{name.replace('_', '-')} must be >= 1")
         if self.population < 2:
-            raise ValueError("--population must be >= 2")
+            raise BadInput("--population must be >= 2")
         if self.profile not in PROFILES:
-            raise ValueError(
-                f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}"
-            )
+            raise BadInput(f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}")
         if self.seed < 0:
-            raise ValueError("--seed must be >= 0")
+            raise BadInput("--seed must be >= 0")
         if not 1 <= self.validation_episodes <= 100_000:
-            raise ValueError("--validation-episodes must be in [1, 100000]")
+            raise BadInput("--validation-episodes must be in [1, 100000]")
         sigma0 = SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
         if not sigma0 > 0:
-            raise ValueError("--sigma0 must be > 0")
+            raise BadInput("--sigma0 must be > 0")
         return dataclasses.replace(self, sigma0=float(sigma0))
 
 

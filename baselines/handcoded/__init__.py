@@ -1,7 +1,5 @@
 """Hand-coded STP skills, as a strong SSL team would write them. They read observations only."""
 
-from pathlib import Path
-
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
 from baselines.handcoded.shoot_goalie import ShootGoalieHandcoded, ShootGoalieParams
 from baselines.handcoded.turn_and_shoot import (
@@ -10,8 +8,8 @@ from baselines.handcoded.turn_and_shoot import (
     TurnAndShootParams,
     load_params,
 )
-
-TUNED_PARAMS_PATH = Path("results/policies/handcoded-tuned/turn-and-shoot.json")
+from benchmark.errors import BadInput
+from benchmark.paths import TUNED_PARAMS_PATH
 
 
 def make_handcoded(skill: str, **_):
@@ -25,7 +23,7 @@ def make_handcoded(skill: str, **_):
 def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
     """The fine-tuned variant exists for turn-and-shoot only (paper Table II)."""
     if skill != "turn-and-shoot":
-        raise ValueError(f"handcoded-tuned exists for turn-and-shoot only, not {skill}")
+        raise BadInput(f"handcoded-tuned exists for turn-and-shoot only, not {skill}")
     return TurnAndShootHandcoded(load_params(policy or TUNED_PARAMS_PATH))
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.handcoded.common import ROBOT, HandcodedController, as_batch, finish, turn_command
+from benchmark.skills.observations import GoToBallObs as Obs
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,8 @@ class GoToBallHandcoded(HandcodedController):
     def act(self, obs: np.ndarray) -> np.ndarray:
         o, single = as_batch(obs)
         p = self.params
-        bx, by, omega, dist = o[:, 0], o[:, 1], o[:, 4], np.maximum(o[:, 5], 1e-6)
+        bx, by, omega = o[:, Obs.BALL_X], o[:, Obs.BALL_Y], o[:, Obs.OMEGA]
+        dist = np.maximum(o[:, Obs.BALL_DISTANCE], 1e-6)
         bearing = np.arctan2(by, bx)
         gap = np.maximum(dist - ROBOT.reach_m, 0.0)
         speed = np.minimum(

@@ -15,6 +15,7 @@ from baselines.handcoded.common import (
     turn_command,
     wrap,
 )
+from benchmark.skills.observations import ShootGoalieObs as Obs
 
 
 @dataclass(frozen=True)
@@ -40,9 +41,11 @@ class ShootGoalieHandcoded(HandcodedController):
     def act(self, obs: np.ndarray) -> np.ndarray:
         o, single = as_batch(obs)
         p = self.params
-        omega = o[:, 4]
-        post_l, post_r = angle_of(o[:, 6], o[:, 7]), angle_of(o[:, 8], o[:, 9])
-        edge_l, edge_r = angle_of(o[:, 12], o[:, 13]), angle_of(o[:, 14], o[:, 15])
+        omega = o[:, Obs.OMEGA]
+        post_l = angle_of(o[:, Obs.LEFT_POST_SIN], o[:, Obs.LEFT_POST_COS])
+        post_r = angle_of(o[:, Obs.RIGHT_POST_SIN], o[:, Obs.RIGHT_POST_COS])
+        edge_l = angle_of(o[:, Obs.GOALIE_LEFT_EDGE_SIN], o[:, Obs.GOALIE_LEFT_EDGE_COS])
+        edge_r = angle_of(o[:, Obs.GOALIE_RIGHT_EDGE_SIN], o[:, Obs.GOALIE_RIGHT_EDGE_COS])
         gap_l, gap_r = wrap(post_l - edge_l), wrap(edge_r - post_r)
         use_left = gap_l >= gap_r
         target = np.where(

@@ -15,13 +15,11 @@ import multiprocessing as mp
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-from baselines.handcoded import TUNED_PARAMS_PATH
 from baselines.handcoded.turn_and_shoot import FIRST_GUESS, TurnAndShootHandcoded, save_params
-from benchmark.evaluate import Cell, run_episodes, summary
 from benchmark.io import csv_text, write_text_atomic
+from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
+from benchmark.rollout import run_episodes, summary
 from benchmark.seeds import TUNE_SEED_BASE
-
-SWEEP_PATH = Path("results/tuning/turn-and-shoot_sweep.csv")
 
 
 @dataclass(frozen=True)
@@ -50,9 +48,8 @@ def candidates(config: SweepConfig):
 
 def _score(args) -> tuple[int, int, float]:
     index, params, config = args
-    cell = Cell("turn-and-shoot", "handcoded-tuned", config.profile)
     seeds = [(i, TUNE_SEED_BASE + i) for i in range(config.episodes)]
-    records = run_episodes(cell, seeds, controller=TurnAndShootHandcoded(params))
+    records = run_episodes("turn-and-shoot", config.profile, TurnAndShootHandcoded(params), seeds)
     n, k, mean_time = summary(records)
     return index, k, mean_time
 

@@ -22,6 +22,9 @@ from baselines.handcoded.common import (
     turn_command,
     wrap,
 )
+from benchmark.errors import BadInput
+from benchmark.io import write_text_atomic
+from benchmark.skills.observations import TurnAndShootObs as Obs
 
 
 @dataclass(frozen=True)
@@ -50,9 +53,11 @@ class TurnAndShootHandcoded(HandcodedController):
     def act(self, obs: np.ndarray) -> np.ndarray:
         o, single = as_batch(obs)
         p = self.params
-        omega = o[:, 4]
-        left, right = angle_of(o[:, 6], o[:, 7]), angle_of(o[:, 8], o[:, 9])
-        aim = np.arctan2(o[:, 6] + o[:, 8], o[:, 7] + o[:, 9])  # bisector of the two posts
+        omega = o[:, Obs.OMEGA]
+        sin_l, cos_l = o[:, Obs.LEFT_POST_SIN], o[:, Obs.LEFT_POST_COS]
+        sin_r, cos_r = o[:, Obs.RIGHT_POST_SIN], o[:, Obs.RIGHT_POST_COS]
+        left, right = angle_of(sin_l, cos_l), angle_of(sin_r, cos_r)
+        aim = np.arctan2(sin_l + sin_r, cos_l + cos_r)  # bisector of the two posts
         half_window = 0.5 * np.abs(wrap(left - right))
         error = aim - omega * p.lead_s
         omega_cmd = turn_command(error, p.turn_gain, p.max_turn_radps)
@@ -65,21 +70,32 @@ class TurnAndShootHandcoded(HandcodedController):
         return finish(actions, single)
 
 
-def save_params(params: TurnAndShootParams, path: str | Path, provenance: dict) -> None:
-    from benchmark.io import write_text_atomic
+def _json_number(v: float) -> float | str:
+    """JSON has no infinity: "inf" (a string every JSON reader accepts) stands for it."""
+    return v if math.isfinite(v) else ("inf" if v > 0 else "-inf")
 
-    write_text_atomic(path, json.dumps({"params": asdict(params), **provenance}, indent=2) + "\n")
+
+def save_params(params: TurnAndShootParams, path: str | Path, provenance: dict) -> None:
+    values = {k: _json_number(v) for k, v in asdict(params).items()}
+    text = json.dumps({"params": values, **provenance}, indent=2, allow_nan=False)
+    write_text_atomic(path, text + "\n")
 
 
 def load_params(path: str | Path) -> TurnAndShootParams:
+    """Tuned thresholds; a missing, corrupt or unknown field is an error, not a default."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(
-            f"no tuned thresholds at {path}; run: python -m benchmark tune-handcoded"
-        )
+        raise BadInput(f"no tuned thresholds at {path}; run: python -m benchmark tune-handcoded")
+    known = [f.name for f in fields(TurnAndShootParams)]
     try:
         values = json.loads(path.read_text())["params"]
-        known = {f.name for f in fields(TurnAndShootParams)}
-        return TurnAndShootParams(**{k: float(v) for k, v in values.items() if k in known})
+        unknown = sorted(set(values) - set(known))
+        missing = sorted(set(known) - set(values))
+        if unknown or missing:
+            raise ValueError(f"unknown {unknown}, missing {missing}")
+        parsed = {k: float(values[k]) for k in known}  # float("inf") reads "inf"
+        if any(math.isnan(v) for v in parsed.values()):
+            raise ValueError("NaN threshold")
+        return TurnAndShootParams(**parsed)
     except (ValueError, KeyError, TypeError) as err:
-        raise ValueError(f"{path}: not a tuned-thresholds file ({err})") from None
+        raise BadInput(f"{path}: not a tuned-thresholds file ({err})") from None

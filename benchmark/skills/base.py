@@ -9,7 +9,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
 
+from benchmark.render import draw_world
 from benchmark.sim import World, make_params
 
 TWO_PI = 2.0 * math.pi
@@ -67,6 +69,7 @@ class SSLSkillEnv(gym.Env):
         self.world = World(self.sim_params, rng=self.np_random)
         self.field = self.sim_params.field
         self.on_world_step: Callable[[], None] | None = None  # e.g. to record every frame
+        self._episode_over = True  # until the first reset
 
     def _world_step(self) -> None:
         self.world.step()
@@ -80,25 +83,33 @@ class SSLSkillEnv(gym.Env):
         self.world.rng = self.np_random
         self.world.reset()
         self._place(options or {})
+        self._episode_over = False
         return self._observe(), self._info(False, None)
 
     def step(self, action):
+        if self._episode_over:
+            raise ResetNeeded(
+                f"{type(self).__name__}: the episode has ended (terminated or truncated); "
+                "call reset() before step()"
+            )
         a = self._check_action(action)
         reward, terminated, reason, crossing_y, success = self._act(a)
         truncated = False
-        if reason is None and self.world.time_s >= self.skill.time_limit_s - 1e-9:
+        if reason == "timeout":  # the limit struck while a shot was still on its way
+            terminated, truncated = False, True
+        elif reason is None and self.world.time_s >= self.skill.time_limit_s - 1e-9:
             truncated, reason = True, "timeout"
             reward += self._timeout_reward()
         info = self._info(success, crossing_y)
         if terminated or truncated:
             info["end_reason"] = reason
+            info["is_success"] = bool(success)  # the key Stable-Baselines3 reads
+            self._episode_over = True
         return self._observe(), float(reward), terminated, truncated, info
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from benchmark.render import draw_world
-
         return draw_world(self.world)
 
     # -- helpers for subclasses ---------------------------------------------------------------

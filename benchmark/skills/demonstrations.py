@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmark.errors import BadInput
 from benchmark.io import write_atomic
 from benchmark.seeds import DEMO_SEED_BASE
-from benchmark.skills.vector import skill_class
+from benchmark.skills import skill_class
 
 DEMO_ACTIONS = {
     "go-to-ball": (1.0, 0.0, 0.0),
@@ -34,10 +35,17 @@ class Demonstrations:
     terminated: np.ndarray
     truncated: np.ndarray
     episodes: int
+    """complete episodes (the last one, cut at the budget, is not counted)"""
     successes: int
+    """successful complete episodes"""
 
     def __len__(self) -> int:
         return len(self.reward)
+
+    @property
+    def cut(self) -> bool:
+        """Whether the last transition ends a cut-off episode rather than a complete one."""
+        return bool(len(self)) and not (self.terminated[-1] or self.truncated[-1])
 
 
 def generate_demonstrations(
@@ -52,12 +60,12 @@ def generate_demonstrations(
     terminated nor truncated, as in any replay buffer filled to a budget).
     """
     if skill not in DEMO_ACTIONS:
-        raise ValueError(
+        raise BadInput(
             f"{skill!r} has no demonstrations (the paper gives them for "
             f"{' and '.join(DEMO_ACTIONS)})"
         )
     if n_transitions < 1:
-        raise ValueError(f"n_transitions must be >= 1, got {n_transitions}")
+        raise BadInput(f"n_transitions must be >= 1, got {n_transitions}")
     env = skill_class(skill)(profile=profile)
     action = np.asarray(DEMO_ACTIONS[skill], dtype=np.float32)
     rows: list[tuple] = []
@@ -87,7 +95,7 @@ def generate_demonstrations(
 def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
     """Write the transitions as one ``.npz``, atomically (temp file, then rename)."""
     if Path(path).suffix != ".npz":
-        raise ValueError(f"demonstrations are written as .npz, got {path}")
+        raise BadInput(f"demonstrations are written as .npz, got {path}")
     write_atomic(
         path,
         lambda tmp: np.savez_compressed(
@@ -102,3 +110,18 @@ def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
             successes=demos.successes,
         ),
     )
+
+
+def load_demonstrations(path: str | Path) -> Demonstrations:
+    """The transitions written by ``save_demonstrations``."""
+    with np.load(path) as data:
+        return Demonstrations(
+            obs=data["obs"],
+            action=data["action"],
+            reward=data["reward"],
+            next_obs=data["next_obs"],
+            terminated=data["terminated"],
+            truncated=data["truncated"],
+            episodes=int(data["episodes"]),
+            successes=int(data["successes"]),
+        )

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
+from benchmark.skills.observations import GoToBallObs
 
 _GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
 
@@ -33,9 +34,21 @@ class GoToBallEnv(SSLSkillEnv):
     acceleration limits. Values outside [-1, 1] are clipped.
 
     ## Observation Space
-    ``Box(-inf, inf, (14,))``, robot frame, metres and m/s, from (noisy) vision:
-    ball position (2), robot linear velocity (2), angular velocity (1), robot-ball distance (1),
-    closest points of the top, bottom, left and right field lines (2 each).
+    ``Box(-inf, inf, (14,))``, in the robot frame (x ahead, y to the left), from the profile's
+    noisy vision; indices are named in ``benchmark.skills.observations.GoToBallObs``.
+
+    | Num | Observation                                   | Min   | Max  | Unit  |
+    |-----|-----------------------------------------------|-------|------|-------|
+    | 0   | ball x                                        | -15   | 15   | m     |
+    | 1   | ball y                                        | -15   | 15   | m     |
+    | 2   | robot velocity x                              | -2.5  | 2.5  | m/s   |
+    | 3   | robot velocity y                              | -2.5  | 2.5  | m/s   |
+    | 4   | robot angular velocity                        | -10   | 10   | rad/s |
+    | 5   | robot-ball distance (centre to centre)        | 0     | 15   | m     |
+    | 6-7 | closest point of the top line (+y), x and y   | -9    | 9    | m     |
+    | 8-9 | closest point of the bottom line (-y)         | -9    | 9    | m     |
+    | 10-11 | closest point of the left line (-x)         | -12   | 12   | m     |
+    | 12-13 | closest point of the right line (+x)        | -12   | 12   | m     |
 
     ## Rewards
     ``r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2)/2) - 2`` every step (d: robot-ball distance,
@@ -47,7 +60,20 @@ class GoToBallEnv(SSLSkillEnv):
     ``options={"demo": True}`` puts the ball straight ahead (the demonstrations' start).
 
     ## Episode End
-    Terminates when the ball touches the dribbler (success). Truncated at 10 s.
+    Terminates when the ball touches the dribbler (success). Truncated at 10 s. ``info`` holds
+    ``success`` and ``time_s`` at every step, and ``end_reason`` (``success``, ``timeout``) and
+    ``is_success`` (for Stable-Baselines3) at the last. Stepping after the end raises
+    ``gymnasium.error.ResetNeeded``.
+
+    ## Arguments
+    ``gymnasium.make("SSL/GoToBall-v0", profile="default", render_mode=None)``:
+    ``profile`` is the fidelity profile (``ideal``, ``default``, ``reality-gap``; SPEC §3),
+    ``render_mode`` ``None`` or ``"rgb_array"`` (the whole field), ``skill_params`` a
+    ``SkillParams`` (time limit, spawn region). ``gymnasium.make_vec(id, n,
+    vectorization_mode="vector_entry_point")`` gives an ``SSLVectorEnv``.
+
+    ## Version History
+    * v0: the paper's go-to-ball (§III-C-1); the initial version.
     """
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
@@ -55,7 +81,7 @@ class GoToBallEnv(SSLSkillEnv):
         r = self.sim_params.robot
         self._scale = (r.max_speed_mps, r.max_speed_mps, r.max_omega_radps)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (14,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (len(GoToBallObs),), np.float32)
 
     def _place(self, options: dict[str, Any]) -> None:
         f, k = self.field, self.skill

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.skills.base import wrap_angle
+from benchmark.skills.observations import ShootGoalieObs
 from benchmark.skills.shooting import ShootingEnv
 
 
@@ -25,9 +26,28 @@ class ShootGoalieEnv(ShootingEnv):
     at a x 6.5 m/s.
 
     ## Observation Space
-    ``Box(-inf, inf, (16,))``: turn-and-shoot's 10 features, then (sin, cos) of the heading's
-    angle to the goalie's centre and to its left and right edge (its silhouette's tangent
-    points seen from the robot).
+    ``Box(-inf, inf, (16,))``, robot frame, from the profile's noisy vision; indices are named
+    in ``benchmark.skills.observations.ShootGoalieObs``. The edges are the tangent points of
+    the goalie's silhouette seen from the robot.
+
+    | Num | Observation                                          | Min   | Max  | Unit  |
+    |-----|------------------------------------------------------|-------|------|-------|
+    | 0   | ball x (0.0945 on the dribbler)                      | -15   | 15   | m     |
+    | 1   | ball y                                               | -15   | 15   | m     |
+    | 2   | ball velocity x                                      | -6.5  | 6.5  | m/s   |
+    | 3   | ball velocity y                                      | -6.5  | 6.5  | m/s   |
+    | 4   | robot angular velocity                               | -10   | 10   | rad/s |
+    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 15   | m     |
+    | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
+    | 7   | cos of the left post's angle                         | -1    | 1    |       |
+    | 8   | sin of the right post's angle                        | -1    | 1    |       |
+    | 9   | cos of the right post's angle                        | -1    | 1    |       |
+    | 10  | sin of the goalie centre's angle from the heading    | -1    | 1    |       |
+    | 11  | cos of the goalie centre's angle                     | -1    | 1    |       |
+    | 12  | sin of the goalie's left edge angle                  | -1    | 1    |       |
+    | 13  | cos of the goalie's left edge angle                  | -1    | 1    |       |
+    | 14  | sin of the goalie's right edge angle                 | -1    | 1    |       |
+    | 15  | cos of the goalie's right edge angle                 | -1    | 1    |       |
 
     ## Rewards
     +1 on success, -1 on failure (lost ball, blocked, missed, stopped, out of time), 0 otherwise.
@@ -39,7 +59,17 @@ class ShootGoalieEnv(ShootingEnv):
     ## Episode End
     As turn-and-shoot: a kick decision is terminal and the shot is played out. Success: the ball
     crosses the goal line inside the goal, without touching the goalie, with at least 0.10 m
-    between the ball's surface and each side of the goalie. Truncated at 10 s (reward -1).
+    between the ball's surface and each side of the goalie. Truncated at 10 s (reward -1),
+    also when a kicked ball is still rolling then. ``end_reason`` adds ``blocked`` and
+    ``too_close_to_goalie`` to turn-and-shoot's; ``is_success`` mirrors ``success`` at the last
+    step. Stepping after the end raises ``gymnasium.error.ResetNeeded``.
+
+    ## Arguments
+    ``gymnasium.make("SSL/ShootGoalie-v0", profile="default", render_mode=None)``: as
+    ``SSL/GoToBall-v0``.
+
+    ## Version History
+    * v0: the paper's shoot-goalie (§III-C-3); the initial version.
     """
 
     has_goalie = True
@@ -50,7 +80,7 @@ class ShootGoalieEnv(ShootingEnv):
         self._goalie_x = self.field.half_length_m
         self._goalie_r = self.sim_params.robot.radius_m
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (16,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (len(ShootGoalieObs),), np.float32)
 
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
         return math.atan2(self.goalie_y_m - y, self._goalie_x - x)

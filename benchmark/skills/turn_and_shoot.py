@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from benchmark.skills.observations import TurnAndShootObs
 from benchmark.skills.shooting import ShootingEnv
 
 
@@ -24,9 +25,21 @@ class TurnAndShootEnv(ShootingEnv):
     strength is (a + 1) / 2; a kick fires when a > 0, at a x 6.5 m/s.
 
     ## Observation Space
-    ``Box(-inf, inf, (10,))``, robot frame: ball position (2) and velocity (2), angular velocity
-    (1), distance to the goal-line centre (1), (sin, cos) of the heading's angle to the left and
-    to the right goal post (2 + 2).
+    ``Box(-inf, inf, (10,))``, robot frame, from the profile's noisy vision; indices are named
+    in ``benchmark.skills.observations.TurnAndShootObs``.
+
+    | Num | Observation                                          | Min   | Max  | Unit  |
+    |-----|------------------------------------------------------|-------|------|-------|
+    | 0   | ball x (0.0945 on the dribbler)                      | -15   | 15   | m     |
+    | 1   | ball y                                               | -15   | 15   | m     |
+    | 2   | ball velocity x                                      | -6.5  | 6.5  | m/s   |
+    | 3   | ball velocity y                                      | -6.5  | 6.5  | m/s   |
+    | 4   | robot angular velocity                               | -10   | 10   | rad/s |
+    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 15   | m     |
+    | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
+    | 7   | cos of the left post's angle                         | -1    | 1    |       |
+    | 8   | sin of the right post's angle                        | -1    | 1    |       |
+    | 9   | cos of the right post's angle                        | -1    | 1    |       |
 
     ## Rewards
     On the kick: ``exp((alpha - beta - 0.05) |V_B| / 5) - 1`` (alpha: angle between the posts,
@@ -41,13 +54,24 @@ class TurnAndShootEnv(ShootingEnv):
     A kick decision is terminal: the environment plays the shot out (through the command
     latency) until the ball crosses the goal line, leaves the field, stops or time runs out;
     ``time_s`` includes that flight. Success: the ball crosses the goal line between the posts.
-    Losing the ball before a kick terminates with failure. Truncated at 10 s.
+    Losing the ball before a kick terminates with failure. Truncated at 10 s, also when a
+    kicked ball is still rolling then (``end_reason`` ``timeout``, the kick reward kept).
+    ``end_reason`` is one of ``success``, ``missed``, ``out_of_field``, ``ball_stopped``,
+    ``ball_lost``, ``timeout``; ``is_success`` mirrors ``success`` at the last step. Stepping
+    after the end raises ``gymnasium.error.ResetNeeded``.
+
+    ## Arguments
+    ``gymnasium.make("SSL/TurnAndShoot-v0", profile="default", render_mode=None)``: as
+    ``SSL/GoToBall-v0``.
+
+    ## Version History
+    * v0: the paper's turn-and-shoot (§III-C-2); the initial version.
     """
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (10,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (len(TurnAndShootObs),), np.float32)
 
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
         if options.get("demo"):

@@ -8,23 +8,14 @@ skips gymnasium's per-step wrappers and info merging, which cost more than the p
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from benchmark.skills import SKILLS
-from benchmark.skills.base import SSLSkillEnv
-
-
-def skill_class(skill: str) -> type[SSLSkillEnv]:
-    """The environment class of a skill name (``go-to-ball``) or id (``SSL/GoToBall-v0``)."""
-    for name, (env_id, cls) in SKILLS.items():
-        if skill in (name, env_id):
-            return cls
-    raise ValueError(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
+from benchmark.skills import skill_class
 
 
 class SSLVectorEnv(VectorEnv):
@@ -114,3 +105,14 @@ class SSLVectorEnv(VectorEnv):
 
     def close(self, **kwargs) -> None:
         self.envs.clear()
+
+
+def vector_entry_point(skill: str) -> Callable[..., SSLVectorEnv]:
+    """The ``vector_entry_point`` of a skill's id: ``make_vec(id, n, "vector_entry_point")``."""
+
+    def make(num_envs: int, profile: str = "default", **kwargs: Any) -> SSLVectorEnv:
+        if kwargs:
+            raise TypeError(f"SSLVectorEnv takes profile only, not {', '.join(kwargs)}")
+        return SSLVectorEnv(skill, num_envs, profile)
+
+    return make

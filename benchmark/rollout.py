@@ -1,0 +1,79 @@
+"""Playing episodes of a skill under a controller: the loop the harness, the hand-coded
+threshold sweep and the trainers share. It knows skills and the controller protocol only.
+
+An episode depends on its seed only (each reset builds a fresh world; controllers that act on
+batches are memoryless), so the records are identical whatever the batch size.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from benchmark.skills import skill_class
+
+BATCH = 32  # ours: environments a memoryless controller acts on at once
+
+
+def run_episodes(
+    skill: str,
+    profile: str,
+    controller,
+    episodes: Sequence[tuple[int, int]],
+    batch: int = BATCH,
+) -> list[dict]:
+    """Play (episode index, seed) pairs; one record per episode, in the order given.
+
+    A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``.
+    A controller without ``batchable = True`` has memory: it plays one episode at a time and
+    is reset with each episode's seed.
+    """
+    env_cls = skill_class(skill)
+    batchable = getattr(controller, "batchable", False)
+    if not batchable:
+        batch = 1
+    envs = [env_cls(profile=profile) for _ in range(min(batch, len(episodes)))]
+    records: dict[int, dict] = {}
+    pending = list(reversed(episodes))
+    slots: list[dict | None] = [None] * len(envs)
+    obs = np.zeros((len(envs), *envs[0].observation_space.shape), np.float32)
+
+    def start(k: int) -> None:
+        if not pending:
+            slots[k] = None
+            return
+        index, seed = pending.pop()
+        obs[k], _ = envs[k].reset(seed=seed)
+        if batch == 1:
+            controller.reset(seed)
+        slots[k] = {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
+
+    for k in range(len(envs)):
+        start(k)
+    while any(s is not None for s in slots):
+        active = [k for k, s in enumerate(slots) if s is not None]
+        actions = controller.act(obs[active]) if batchable else [controller.act(obs[active[0]])]
+        for a, k in zip(actions, active, strict=True):
+            obs[k], reward, terminated, truncated, info = envs[k].step(a)
+            slot = slots[k]
+            slot["steps"] += 1
+            slot["return"] += reward
+            if terminated or truncated:
+                y = info.get("crossing_y")
+                records[slot["episode"]] = {
+                    **slot,
+                    "success": bool(info["success"]),
+                    "time_s": info["time_s"],
+                    "crossing_y": math.nan if y is None else y,
+                    "end_reason": info["end_reason"],
+                }
+                start(k)
+    return [records[i] for i, _ in episodes]
+
+
+def summary(records: list[dict]) -> tuple[int, int, float]:
+    """(episodes, successes, mean time of the successful ones; NaN if none)."""
+    ok = [r["time_s"] for r in records if r["success"]]
+    return len(records), len(ok), (float(np.mean(ok)) if ok else math.nan)
