@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo reproduce-tables tune-handcoded tables figures check clean
+.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train-cmaes ship-cmaes tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,8 +14,10 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# Lint, formatting, the threshold check, then the tests (so pytest's summary closes the log).
 test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests
+	$(PY) -m ruff format --check benchmark baselines tests
 	$(PY) -m benchmark check
 	$(PY) -m pytest
 
@@ -25,6 +27,24 @@ reproduce-tables: $(STAMP)
 
 tune-handcoded: $(STAMP)
 	$(PY) -m benchmark tune-handcoded
+
+CMAES_SEEDS := 1 2 3
+SKILLS := go-to-ball turn-and-shoot shoot-goalie
+
+# Train every CMA-ES run into runs/ (resuming an interrupted one); shipping is its own step.
+train-cmaes: $(STAMP)
+	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
+		run=runs/cmaes/$$skill/seed$$seed; \
+		if [ -f $$run/policy.json ]; then echo "$$run: finished"; continue; fi; \
+		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
+		$(PY) -m benchmark train cmaes --skill $$skill --seed $$seed $$resume || exit 1; \
+	done; done
+
+# Copy the finished runs into results/policies/cmaes/ (refuses to replace a shipped run).
+ship-cmaes: $(STAMP)
+	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
+		$(PY) -m benchmark ship cmaes --skill $$skill --seed $$seed || exit 1; \
+	done; done
 
 tables: $(STAMP)
 	$(PY) -m benchmark tables

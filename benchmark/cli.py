@@ -143,8 +143,8 @@ def _cmd_tune(args: argparse.Namespace) -> None:
     root = RESULTS_DIR if protocol else SCRATCH_DIR
     sweep_path = root / SWEEP_PATH.relative_to(RESULTS_DIR)
     params_path = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
-    progress = Progress(len(list(candidates(config))), "tune-handcoded", unit="candidates")
-    progress.enabled = True  # two minutes of silence otherwise
+    total = len(list(candidates(config)))
+    progress = Progress(total, "tune-handcoded", unit="candidates", piped_lines=True)
     choice, rows = sweep(config, args.workers, sweep_path, params_path, progress=progress)
     progress.close()
     print(

@@ -230,8 +230,13 @@ def train(
         prepare_new_run(run)
         state = {"es": new_strategy(config), "generation": 0, "best": None, "rows": []}
     es, rows = state["es"], state["rows"]
-    progress = Progress(config.generations, f"cmaes {config.skill} seed {config.seed}", "gen")
-    progress.done = progress._first = state["generation"]
+    progress = Progress(
+        config.generations,
+        f"cmaes {config.skill} seed {config.seed}",
+        "gen",
+        done=state["generation"],
+        piped_lines=show,
+    )
     progress.enabled &= show
     pool = mp.get_context("fork").Pool(workers) if workers > 1 else None
     try:
