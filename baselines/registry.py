@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from baselines.base import Controller, RandomController, ScriptedController
 from baselines.cmaes import make_cmaes
+from baselines.ddpg import make_ddpg
 from baselines.handcoded import make_handcoded, make_handcoded_tuned
 from benchmark.errors import BadInput
 from benchmark.skills import SKILLS
@@ -31,6 +32,7 @@ _ENTRIES: dict[str, Entry] = {
     "handcoded": Entry(make_handcoded),
     "handcoded-tuned": Entry(make_handcoded_tuned, takes_policy=True),
     "cmaes": Entry(make_cmaes, takes_policy=True, learned=True),
+    "ddpg": Entry(make_ddpg, takes_policy=True, learned=True),
 }
 
 

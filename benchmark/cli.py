@@ -239,22 +239,36 @@ def _cmd_bench_sim(args: argparse.Namespace) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> None:
-    from baselines.cmaes.train import CmaesConfig, train
     from benchmark.config import config_overrides
     from benchmark.paths import run_dir
 
-    config = CmaesConfig(**config_overrides(args, CmaesConfig)).resolved()
-    if args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.family == "cmaes":
+        from baselines.cmaes.train import CmaesConfig as Config
+    else:
+        from baselines.ddpg.config import DdpgConfig as Config
+    config = Config(**config_overrides(args, Config)).resolved()  # bad flags fail fast
+    if args.family == "cmaes":
+        from baselines.cmaes.train import train
+    else:
+        from baselines.ddpg.train import train  # imports torch
     run = Path(args.out) if args.out else run_dir(args.family, config.skill, config.seed)
-    result = train(config, run, resume=args.resume, workers=args.workers)
-    val = result["validation"]
-    print(
-        f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> {run}; "
-        f"validation ({config.validation_episodes} training-seed episodes): mean policy "
-        f"{val['mean']['success_rate']:.3f}, best-so-far {val['best']['success_rate']:.3f}; "
-        f"ships the {result['chosen']}"
-    )
+    if args.family == "cmaes":
+        if args.workers < 1:
+            raise UsageError(f"--workers must be >= 1, got {args.workers}")
+        result = train(config, run, resume=args.resume, workers=args.workers)
+        val = result["validation"]
+        print(
+            f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> "
+            f"{run}; validation ({config.validation_episodes} training-seed episodes): mean "
+            f"policy {val['mean']['success_rate']:.3f}, best-so-far "
+            f"{val['best']['success_rate']:.3f}; ships the {result['chosen']}"
+        )
+    else:
+        result = train(config, run, resume=args.resume)
+        print(
+            f"ddpg {config.skill} seed {config.seed}: {result['steps']} steps, "
+            f"{result['episodes']} episodes -> {run}"
+        )
     extra = f" --run {run}" if args.out else ""
     print(
         f"ship it with: python -m benchmark ship {args.family} --skill {config.skill} "
@@ -270,8 +284,18 @@ def _cmd_ship(args: argparse.Namespace) -> None:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
     dest = policy_dir(args.family, args.skill, args.seed)
-    for path in ship(run, dest, [POLICY, LOG], force=args.force):
+    files = [POLICY, LOG] if args.family == "cmaes" else ["actor.npz", "config.json", LOG]
+    folders = [] if args.family == "cmaes" else ["snapshots"]
+    for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")
+
+
+def _cmd_table1(args: argparse.Namespace) -> None:
+    from benchmark.report import write_table1
+
+    for path in write_table1(RESULTS_DIR):
+        print(f"wrote {path}")
+    print(Path(RESULTS_DIR, "table1_hyperparameters.md").read_text())
 
 
 # -- the parser --------------------------------------------------------------------------------
@@ -378,28 +402,44 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
     families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
-    q = families.add_parser(
-        "cmaes",
-        help="CMA-ES linear policies (16 candidates x 1000 generations)",
-        description="CMA-ES over linear policies; every flag defaults to the paper's setting.",
-    )
     from baselines.cmaes.train import CmaesConfig
+    from baselines.ddpg.config import DdpgConfig
     from benchmark.config import add_config_args
 
-    _add_skill(q)
-    add_config_args(q, CmaesConfig, skip=("skill",))
-    q.add_argument("--resume", action="store_true", help="continue from the run's checkpoint")
-    q.add_argument("--out", default=None, help="run folder (default: runs/cmaes/SKILL/seedK)")
-    _add_workers(q)
-    q.set_defaults(func=_cmd_train)
+    for family, config_cls, about in (
+        ("cmaes", CmaesConfig, "CMA-ES linear policies (16 candidates x 1000 generations)"),
+        ("ddpg", DdpgConfig, "DDPG from demonstrations (paper Table I)"),
+    ):
+        q = families.add_parser(
+            family,
+            help=about,
+            description=f"{about}; every flag defaults to the paper's setting or ours.",
+        )
+        _add_skill(q)
+        add_config_args(q, config_cls, skip=("skill",))
+        q.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+        q.add_argument(
+            "--out", default=None, help=f"run folder (default: runs/{family}/SKILL/seedK)"
+        )
+        if family == "cmaes":
+            _add_workers(q)
+        q.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
-    p.add_argument("family", choices=["cmaes"], help="the learned family")
+    p.add_argument("family", choices=["cmaes", "ddpg"], help="the learned family")
     _add_skill(p)
     p.add_argument("--seed", type=int, required=True, help="the run's training seed")
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
     p.add_argument("--force", action="store_true", help="replace an already shipped run")
     p.set_defaults(func=_cmd_ship)
+
+    p = sub.add_parser(
+        "table1",
+        help="the DDPG hyperparameters as the paper's Table I",
+        description="Prints the per-skill DDPG configs and writes "
+        "results/table1_hyperparameters.{csv,md}.",
+    )
+    p.set_defaults(func=_cmd_table1)
 
     p = sub.add_parser("render", help="images and an animation of one episode")
     _add_skill(p)

@@ -34,7 +34,9 @@ def add_config_args(parser: argparse.ArgumentParser, cls: type, skip: tuple[str,
     for f in dataclasses.fields(cls):
         if f.name in skip:
             continue
-        kind = {"int": int, "float": float, "str": str, "float | None": float}[str(hints[f.name])]
+        kind = {"int": int, "float": float, "str": str, "float | None": float, "int | None": int}[
+            str(hints[f.name])
+        ]
         default = f.default
         shown = "per skill" if default is None else default
         parser.add_argument(

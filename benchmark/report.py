@@ -7,6 +7,7 @@ an ``all seeds`` row gives the mean and the range across seeds.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -15,10 +16,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from baselines.ddpg.config import DdpgConfig
+from benchmark.config import field_docs
 from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_text_atomic
 from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.skills import SKILLS
 from benchmark.stats import intervals_overlap, mean_std, wilson_interval
 
 PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile
@@ -476,3 +480,65 @@ def non_protocol_files(root: Path = RESULTS_DIR) -> list[tuple[Path, str]]:
         if problem:
             out.append((path, problem))
     return out
+
+
+# -- Table I ---------------------------------------------------------------------------------
+
+PAPER_TABLE1 = {
+    "critic_lr": "1e-3",
+    "actor_lr": "1e-4",
+    "buffer_size": {
+        "go-to-ball": "1,000,000",
+        "turn-and-shoot": "450,000",
+        "shoot-goalie": "100,000",
+    },
+    "ou_theta": "0.15",
+    "ou_mu": "0",
+    "ou_sigma": {"go-to-ball": "0.3", "turn-and-shoot": "0.1", "shoot-goalie": "0.1"},
+    "demonstrations": {"go-to-ball": "10,000", "turn-and-shoot": "10,000", "shoot-goalie": "0"},
+}
+
+
+def table1() -> tuple[str, str]:
+    """The DDPG configs per skill beside the paper's Table I: (csv, markdown)."""
+    configs = {skill: DdpgConfig(skill=skill).resolved() for skill in SKILLS}
+    docs = field_docs(DdpgConfig)
+    rows, md = (
+        [],
+        [
+            "# Table I: DDPG hyperparameters",
+            "",
+            "Our per-skill training configs (`baselines/ddpg/config.py`); the paper's Table I "
+            "value where it gives one, else the value is ours (its reason in the last column).",
+            "",
+            "| hyperparameter | " + " | ".join(SKILLS) + " | paper | meaning |",
+            "|---|" + "---|" * (len(SKILLS) + 2),
+        ],
+    )
+    for f in dataclasses.fields(DdpgConfig):
+        if f.name in ("skill", "seed", "profile"):
+            continue
+        values = [getattr(configs[s], f.name) for s in SKILLS]
+        paper = PAPER_TABLE1.get(f.name, "")
+        if isinstance(paper, dict):
+            paper = " / ".join(paper[s] for s in SKILLS)
+        rows.append(
+            {
+                "hyperparameter": f.name,
+                **dict(zip(SKILLS, values, strict=True)),
+                "paper": paper,
+                "meaning": docs.get(f.name, ""),
+            }
+        )
+        shown = " | ".join(f"{v:,}" if isinstance(v, int) else f"{v:g}" for v in values)
+        md.append(f"| {f.name} | {shown} | {paper or 'not given'} | {docs.get(f.name, '')} |")
+    header = ["hyperparameter", *SKILLS, "paper", "meaning"]
+    return _csv(header, rows), "\n".join(md) + "\n"
+
+
+def write_table1(root: Path = RESULTS_DIR) -> list[Path]:
+    csv_out, md = table1()
+    paths = [root / "table1_hyperparameters.csv", root / "table1_hyperparameters.md"]
+    for path, text in zip(paths, (csv_out, md), strict=True):
+        write_text_atomic(path, text)
+    return paths

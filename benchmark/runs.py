@@ -69,15 +69,22 @@ def prepare_new_run(run: Path) -> None:
     """Refuse to start over a run folder that already holds a checkpoint or a policy."""
     if run.exists() and not run.is_dir():
         raise RunError(f"{run} exists and is not a folder")
-    for name in (CHECKPOINT, POLICY):
+    for name in (CHECKPOINT, POLICY, "actor.npz"):
         if (run / name).exists():
             raise RunError(f"{run} already holds a run ({name}); pass --resume or another --out")
     run.mkdir(parents=True, exist_ok=True)
 
 
-def ship(run: Path, dest: Path, files: Sequence[str], force: bool = False) -> list[Path]:
+def ship(
+    run: Path,
+    dest: Path,
+    files: Sequence[str],
+    folders: Sequence[str] = (),
+    force: bool = False,
+) -> list[Path]:
     """Copy a finished run's small artefacts into ``results/``; never checkpoints."""
     missing = [name for name in files if not (run / name).is_file()]
+    missing += [name for name in folders if not (run / name).is_dir()]
     if missing:
         raise RunError(f"{run} is not a finished run (missing {', '.join(missing)})")
     if dest.exists() and not force:
@@ -87,7 +94,9 @@ def ship(run: Path, dest: Path, files: Sequence[str], force: bool = False) -> li
     staging.mkdir(parents=True)
     for name in files:
         shutil.copy2(run / name, staging / name)
+    for name in folders:
+        shutil.copytree(run / name, staging / name)
     if dest.exists():
         shutil.rmtree(dest)
     staging.rename(dest)
-    return [dest / name for name in files]
+    return [dest / name for name in (*files, *folders)]

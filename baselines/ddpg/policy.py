@@ -1,0 +1,86 @@
+"""The DDPG family's controller: the trained actor as a NumPy forward pass (no torch).
+
+The actor (paper §IV-A): two hidden layers of 300 and 400 units, each a linear layer, ReLU,
+then layer normalisation; a tanh output. Its weights ship as ``actor.npz``; evaluation is
+deterministic (no exploration noise) and batched.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from benchmark.errors import BadInput
+
+LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
+ACTOR_KEYS = (
+    "fc1.weight",
+    "fc1.bias",
+    "ln1.weight",
+    "ln1.bias",
+    "fc2.weight",
+    "fc2.bias",
+    "ln2.weight",
+    "ln2.bias",
+    "out.weight",
+    "out.bias",
+)
+OBS_DIMS = {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}
+ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
+
+
+def _layer_norm(x: np.ndarray, weight: np.ndarray, bias: np.ndarray) -> np.ndarray:
+    mean = x.mean(axis=-1, keepdims=True)
+    var = x.var(axis=-1, keepdims=True)
+    return (x - mean) / np.sqrt(var + LAYER_NORM_EPS) * weight + bias
+
+
+class ActorPolicy:
+    """A shipped DDPG actor: memoryless, deterministic, batched."""
+
+    batchable = True
+
+    def __init__(self, skill: str, weights: dict[str, np.ndarray]):
+        missing = [k for k in ACTOR_KEYS if k not in weights]
+        if missing:
+            raise ValueError(f"actor weights lack {', '.join(missing)}")
+        self.skill = skill
+        self.w = {k: np.asarray(weights[k], dtype=np.float32) for k in ACTOR_KEYS}
+        if self.w["fc1.weight"].shape[1] != OBS_DIMS[skill]:
+            raise ValueError(
+                f"the actor reads {self.w['fc1.weight'].shape[1]} inputs, not "
+                f"{skill}'s {OBS_DIMS[skill]}"
+            )
+        if self.w["out.weight"].shape[0] != ACTION_DIMS[skill]:
+            raise ValueError(f"the actor has {self.w['out.weight'].shape[0]} outputs")
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        w = self.w
+        x = np.asarray(obs, dtype=np.float32)
+        x = np.maximum(x @ w["fc1.weight"].T + w["fc1.bias"], 0.0)
+        x = _layer_norm(x, w["ln1.weight"], w["ln1.bias"])
+        x = np.maximum(x @ w["fc2.weight"].T + w["fc2.bias"], 0.0)
+        x = _layer_norm(x, w["ln2.weight"], w["ln2.bias"])
+        return np.tanh(x @ w["out.weight"].T + w["out.bias"]).astype(np.float32)
+
+
+def load_actor(path: str | Path, skill: str) -> ActorPolicy:
+    """An ``actor.npz`` written by the trainer; BadInput for anything else."""
+    path = Path(path)
+    if not path.is_file():
+        raise BadInput(f"no DDPG actor at {path}")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            weights = {k: data[k] for k in data.files}
+            trained_for = str(data["skill"]) if "skill" in data.files else None
+        if trained_for is not None and trained_for != skill:
+            raise BadInput(f"{path}: a {trained_for} actor, not {skill}")
+        return ActorPolicy(skill, weights)
+    except BadInput:
+        raise
+    except (ValueError, KeyError, OSError, EOFError) as err:
+        raise BadInput(f"{path}: corrupt DDPG actor ({err})") from None

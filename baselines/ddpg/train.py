@@ -1,0 +1,332 @@
+"""DDPG from demonstrations (paper §III-B, §IV-A, Table I), read top to bottom.
+
+The config and the paper's per-skill values; the networks; Ornstein-Uhlenbeck noise; a replay
+buffer whose demonstration part is never overwritten; the loop: act with noise, store, update
+once per step, snapshot the actor every ``snapshot_every`` steps, checkpoint at the first
+episode end after every ``checkpoint_every`` steps. A checkpoint holds everything (networks,
+targets, optimisers, noise and generator states, the buffer, the counters, the log), and it is
+taken between episodes, so a resumed run continues exactly where an uninterrupted one would.
+
+Targets bootstrap through time-limit truncations (only ``terminated`` ends the return), and
+each episode's first observation comes from ``reset``, never from a previous episode's step.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from baselines.ddpg import ACTOR_FILE
+from baselines.ddpg.config import DdpgConfig
+from benchmark.io import write_atomic, write_text_atomic
+from benchmark.progress import Progress
+from benchmark.runs import load_checkpoint, prepare_new_run, save_checkpoint, write_log
+from benchmark.seeds import TRAIN_VALIDATION_BASE
+from benchmark.skills import skill_class
+from benchmark.skills.demonstrations import generate_demonstrations
+
+FAMILY = "ddpg"
+SNAPSHOTS = "snapshots"
+LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
+# -- networks --------------------------------------------------------------------------------
+
+
+def _final_layer(n_in: int, n_out: int) -> nn.Linear:
+    layer = nn.Linear(n_in, n_out)
+    nn.init.uniform_(layer.weight, -3e-3, 3e-3)  # DDPG paper: final layers in +-3e-3
+    nn.init.uniform_(layer.bias, -3e-3, 3e-3)
+    return layer
+
+
+class Actor(nn.Module):
+    """obs -> 300 (ReLU, LayerNorm) -> 400 (ReLU, LayerNorm) -> tanh(action)."""
+
+    def __init__(self, obs_dim: int, act_dim: int):
+        super().__init__()
+        self.fc1, self.ln1 = nn.Linear(obs_dim, 300), nn.LayerNorm(300)
+        self.fc2, self.ln2 = nn.Linear(300, 400), nn.LayerNorm(400)
+        self.out = _final_layer(400, act_dim)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        x = self.ln1(torch.relu(self.fc1(obs)))
+        x = self.ln2(torch.relu(self.fc2(x)))
+        return torch.tanh(self.out(x))
+
+
+class Critic(nn.Module):
+    """obs -> 300 (ReLU, LayerNorm); the action joins here -> 400 (ReLU, LayerNorm) -> Q."""
+
+    def __init__(self, obs_dim: int, act_dim: int):
+        super().__init__()
+        self.fc1, self.ln1 = nn.Linear(obs_dim, 300), nn.LayerNorm(300)
+        self.fc2, self.ln2 = nn.Linear(300 + act_dim, 400), nn.LayerNorm(400)
+        self.out = _final_layer(400, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        x = self.ln1(torch.relu(self.fc1(obs)))
+        x = self.ln2(torch.relu(self.fc2(torch.cat([x, action], dim=-1))))
+        return self.out(x).squeeze(-1)
+
+
+# -- exploration noise -----------------------------------------------------------------------
+
+
+class OUNoise:
+    """x <- x + theta (mu - x) dt + sigma sqrt(dt) N(0, 1), per action dimension.
+
+    ``reset`` (every episode) draws x from the stationary distribution of this discretisation,
+    variance sigma^2 dt / (1 - (1 - theta dt)^2), so that an episode of one step (a shot) is
+    explored as much as a long one.
+    """
+
+    def __init__(self, dim: int, theta: float, mu: float, sigma: float, dt: float, rng):
+        self.dim, self.theta, self.mu, self.sigma, self.dt, self.rng = (
+            dim,
+            theta,
+            mu,
+            sigma,
+            dt,
+            rng,
+        )
+        self.x = np.full(dim, mu)
+
+    @property
+    def stationary_std(self) -> float:
+        a = 1.0 - self.theta * self.dt
+        return self.sigma * np.sqrt(self.dt / (1.0 - a * a))
+
+    def reset(self) -> None:
+        self.x = self.mu + self.stationary_std * self.rng.standard_normal(self.dim)
+
+    def __call__(self) -> np.ndarray:
+        self.x = (
+            self.x
+            + self.theta * (self.mu - self.x) * self.dt
+            + self.sigma * np.sqrt(self.dt) * self.rng.standard_normal(self.dim)
+        )
+        return self.x
+
+
+# -- replay buffer ---------------------------------------------------------------------------
+
+
+class ReplayBuffer:
+    """Transitions in preallocated arrays; the first ``n_demo`` slots hold the demonstrations
+    and are never overwritten: the agent's transitions cycle through the rest."""
+
+    FIELDS = ("obs", "action", "reward", "next_obs", "terminated")
+
+    def __init__(self, size: int, obs_dim: int, act_dim: int):
+        self.size, self.n_demo, self.count, self.cursor = size, 0, 0, 0
+        self.obs = np.zeros((size, obs_dim), np.float32)
+        self.action = np.zeros((size, act_dim), np.float32)
+        self.reward = np.zeros(size, np.float32)
+        self.next_obs = np.zeros((size, obs_dim), np.float32)
+        self.terminated = np.zeros(size, np.float32)
+
+    def add_demonstrations(self, demos) -> None:
+        n = len(demos)
+        for name in self.FIELDS:
+            getattr(self, name)[:n] = getattr(demos, name)
+        self.n_demo = self.count = self.cursor = n
+
+    def add(self, obs, action, reward, next_obs, terminated) -> None:
+        i = self.cursor
+        self.obs[i], self.action[i], self.reward[i] = obs, action, reward
+        self.next_obs[i], self.terminated[i] = next_obs, terminated
+        self.cursor = i + 1 if i + 1 < self.size else self.n_demo
+        self.count = min(self.count + 1, self.size)
+
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
+        idx = rng.integers(0, self.count, n)
+        return tuple(getattr(self, name)[idx] for name in self.FIELDS)
+
+    def state(self) -> dict[str, Any]:
+        filled = {name: getattr(self, name)[: self.count].copy() for name in self.FIELDS}
+        return {"n_demo": self.n_demo, "count": self.count, "cursor": self.cursor, **filled}
+
+    def load(self, state: dict[str, Any]) -> None:
+        self.n_demo, self.count, self.cursor = state["n_demo"], state["count"], state["cursor"]
+        for name in self.FIELDS:
+            getattr(self, name)[: self.count] = state[name]
+
+
+# -- the learner -----------------------------------------------------------------------------
+
+
+def td_target(reward, terminated, next_q, gamma: float):
+    """r + gamma (1 - terminated) Q'(s', mu'(s')): a time-limit truncation is not terminal, so
+    its target still bootstraps (only ``terminated`` is stored in the buffer)."""
+    return reward + gamma * (1.0 - terminated) * next_q
+
+
+class Learner:
+    """Actor, critic, their targets and optimisers, and one DDPG update."""
+
+    def __init__(self, config: DdpgConfig, obs_dim: int, act_dim: int):
+        torch.manual_seed(config.seed)
+        self.actor, self.critic = Actor(obs_dim, act_dim), Critic(obs_dim, act_dim)
+        self.actor_target, self.critic_target = Actor(obs_dim, act_dim), Critic(obs_dim, act_dim)
+        self.actor_target.load_state_dict(self.actor.state_dict())
+        self.critic_target.load_state_dict(self.critic.state_dict())
+        for p in (*self.actor_target.parameters(), *self.critic_target.parameters()):
+            p.requires_grad_(False)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), config.actor_lr, fused=True)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), config.critic_lr, fused=True)
+        self.gamma, self.tau = config.gamma, config.tau
+        self._online = [*self.actor.parameters(), *self.critic.parameters()]
+        self._target = [*self.actor_target.parameters(), *self.critic_target.parameters()]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.actor(torch.from_numpy(obs[None])).numpy()[0]
+
+    def update(self, batch: tuple[np.ndarray, ...]) -> None:
+        obs, action, reward, next_obs, terminated = (torch.from_numpy(b) for b in batch)
+        with torch.no_grad():
+            next_q = self.critic_target(next_obs, self.actor_target(next_obs))
+            target = td_target(reward, terminated, next_q, self.gamma)
+        critic_loss = nn.functional.mse_loss(self.critic(obs, action), target)
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+        actor_loss = -self.critic(obs, self.actor(obs)).mean()
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_opt.step()
+        with torch.no_grad():
+            torch._foreach_lerp_(self._target, self._online, self.tau)
+
+    def state(self) -> dict[str, Any]:
+        return {
+            name: getattr(self, name).state_dict()
+            for name in (
+                "actor",
+                "critic",
+                "actor_target",
+                "critic_target",
+                "actor_opt",
+                "critic_opt",
+            )
+        }
+
+    def load(self, state: dict[str, Any]) -> None:
+        for name, value in state.items():
+            getattr(self, name).load_state_dict(value)
+
+    def actor_arrays(self) -> dict[str, np.ndarray]:
+        return {k: v.detach().numpy().copy() for k, v in self.actor.state_dict().items()}
+
+
+def save_actor(path: Path, learner: Learner, skill: str, step: int) -> None:
+    arrays = learner.actor_arrays()
+    write_atomic(
+        path,
+        lambda p: np.savez(p, skill=np.array(skill), step=np.array(step), **arrays),
+    )
+
+
+# -- the loop --------------------------------------------------------------------------------
+
+
+def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True) -> dict[str, Any]:
+    """Run (or resume) a training into the folder ``run``."""
+    torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
+    config = config.resolved()
+    key = asdict(config)
+    env = skill_class(config.skill)(profile=config.profile)
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    learner = Learner(config, obs_dim, act_dim)
+    buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim)
+    rng = np.random.default_rng([config.seed, 1])
+    noise = OUNoise(act_dim, config.ou_theta, config.ou_mu, config.ou_sigma, config.ou_dt, rng)
+    counters = {"step": 0, "episode": 0}
+    rows: list[dict[str, Any]] = []
+    if resume:
+        state = load_checkpoint(run, FAMILY, key)
+        learner.load(state["learner"])
+        buffer.load(state["buffer"])
+        rng.bit_generator.state = state["rng"]
+        counters, rows = state["counters"], state["rows"]
+        write_log(run, LOG_HEADER, rows)
+    else:
+        prepare_new_run(run)
+        write_text_atomic(run / "config.json", json.dumps(key, indent=1) + "\n")
+        if config.demonstrations:
+            buffer.add_demonstrations(
+                generate_demonstrations(config.skill, config.demonstrations, config.profile)
+            )
+    (run / SNAPSHOTS).mkdir(exist_ok=True)
+
+    def episode_seed() -> int:
+        return int(rng.integers(0, TRAIN_VALIDATION_BASE))
+
+    progress = Progress(
+        config.total_steps,
+        f"ddpg {config.skill} seed {config.seed}",
+        "step",
+        done=counters["step"],
+        piped_lines=show,
+    )
+    progress.enabled &= show
+    start = time.perf_counter()
+    obs, _ = env.reset(seed=episode_seed())
+    noise.reset()
+    ep_return, ep_len, next_checkpoint = 0.0, 0, counters["step"] + config.checkpoint_every
+    while counters["step"] < config.total_steps:
+        action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        buffer.add(obs, action, reward, next_obs, float(terminated))
+        counters["step"] += 1
+        ep_return, ep_len = ep_return + reward, ep_len + 1
+        if counters["step"] > config.learning_starts:
+            learner.update(buffer.sample(rng, config.batch_size))
+        step = counters["step"]
+        if step % config.snapshot_every == 0 or step == config.total_steps:
+            save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config.skill, step)
+        if terminated or truncated:
+            counters["episode"] += 1
+            rows.append(
+                {
+                    "episode": counters["episode"],
+                    "step": step,
+                    "return": f"{ep_return:.4f}",
+                    "success": bool(info["success"]),
+                    "length": ep_len,
+                    "end_reason": info["end_reason"],
+                    "wall_s": f"{time.perf_counter() - start:.1f}",
+                }
+            )
+            ep_return, ep_len = 0.0, 0
+            if step >= next_checkpoint or step >= config.total_steps:
+                # Between episodes: a resumed run starts the next episode exactly as this one.
+                state = {
+                    "learner": learner.state(),
+                    "buffer": buffer.state(),
+                    "rng": rng.bit_generator.state,
+                    "counters": dict(counters),
+                    "rows": rows,
+                }
+                save_checkpoint(run, FAMILY, key, state)
+                write_log(run, LOG_HEADER, rows)
+                next_checkpoint = step + config.checkpoint_every
+            obs, _ = env.reset(seed=episode_seed())
+            noise.reset()
+            recent = [r["success"] for r in rows[-100:]]
+            progress.advance(
+                0, f"episodes {counters['episode']} success {np.mean(recent):.2f} (last 100)"
+            )
+        else:
+            obs = next_obs
+        progress.advance(1)
+    progress.close()
+    save_actor(run / ACTOR_FILE, learner, config.skill, counters["step"])
+    write_log(run, LOG_HEADER, rows)
+    return {"steps": counters["step"], "episodes": counters["episode"]}
