@@ -235,6 +235,14 @@ def _cmd_bench_sim(args: argparse.Namespace) -> None:
     print(run_bench(n_steps=args.steps, n_envs=args.envs))
 
 
+def _cmd_bench_train(args: argparse.Namespace) -> None:
+    if args.steps < 100:
+        raise UsageError(f"--steps must be >= 100, got {args.steps}")
+    from benchmark.bench_train import run_bench_train
+
+    print(run_bench_train(args.steps))
+
+
 # -- training ----------------------------------------------------------------------------------
 
 
@@ -287,6 +295,15 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     files = [POLICY, LOG] if args.family == "cmaes" else ["actor.npz", "config.json", LOG]
     folders = [] if args.family == "cmaes" else ["snapshots"]
     for path in ship(run, dest, files, folders, force=args.force):
+        print(f"wrote {path}")
+
+
+def _cmd_curves(args: argparse.Namespace) -> None:
+    from benchmark.curves import write_curves
+
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    for path in write_curves(RESULTS_DIR, args.workers):
         print(f"wrote {path}")
 
 
@@ -434,6 +451,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_ship)
 
     p = sub.add_parser(
+        "curves",
+        help="Fig. 4: every shipped DDPG snapshot on 100 evaluation episodes",
+        description="Writes results/fig4_training_curves.{csv,png}.",
+    )
+    _add_workers(p)
+    p.set_defaults(func=_cmd_curves)
+
+    p = sub.add_parser(
         "table1",
         help="the DDPG hyperparameters as the paper's Table I",
         description="Prints the per-skill DDPG configs and writes "
@@ -463,6 +488,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
     p.add_argument("--envs", type=int, default=64, help="environments in the batched runs")
     p.set_defaults(func=_cmd_bench_sim)
+
+    p = sub.add_parser(
+        "bench-train", help="DDPG training env-steps/s, ours vs Stable-Baselines3, one thread"
+    )
+    p.add_argument("--steps", type=int, default=2000, help="training steps per measurement")
+    p.set_defaults(func=_cmd_bench_train)
     return parser
 
 

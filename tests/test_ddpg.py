@@ -176,3 +176,32 @@ def test_evaluation_workers_never_import_torch():
     code = "import sys, baselines.registry, benchmark.evaluate; print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_table1_matches_the_paper():
+    from benchmark.report import table1
+
+    csv_text, md = table1()
+    rows = {line.split(",")[0]: line.split(",") for line in csv_text.splitlines()[1:]}
+    assert rows["critic_lr"][1:4] == ["0.001"] * 3 and rows["actor_lr"][1:4] == ["0.0001"] * 3
+    assert rows["buffer_size"][1:4] == ["1000000", "450000", "100000"]
+    assert rows["ou_sigma"][1:4] == ["0.3", "0.1", "0.1"]
+    assert rows["ou_theta"][1:4] == ["0.15"] * 3 and rows["ou_mu"][1:4] == ["0.0"] * 3
+    assert rows["demonstrations"][1:4] == ["10000", "10000", "0"]
+    assert "| buffer_size | 1,000,000 | 450,000 | 100,000 |" in md
+
+
+def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path):
+    from benchmark.curves import CURVE_EPISODES, write_curves
+    from benchmark.runs import LOG, ship
+
+    run = tmp_path / "run"
+    train(SMALL, run, show=False)
+    dest = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed3"
+    ship(run, dest, ["actor.npz", "config.json", LOG], ["snapshots"])
+    csv_path, png_path = write_curves(tmp_path / "results", workers=1)
+    lines = csv_path.read_text().splitlines()
+    assert lines[0] == "skill,training_seed,step,episodes,successes,success_rate"
+    assert [line.split(",")[2] for line in lines[1:]] == ["200", "400"]
+    assert all(line.split(",")[3] == str(CURVE_EPISODES) for line in lines[1:])
+    assert png_path.stat().st_size > 1000

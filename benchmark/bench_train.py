@@ -1,0 +1,104 @@
+"""``bench-train``: DDPG training throughput (environment plus one update per step) on
+go-to-ball, ours against Stable-Baselines3's DDPG in the same run, both on one thread.
+
+SB3 (the optional ``compare`` extra) gets the same environment, hidden layers (300, 400), batch
+(64), learning rates, OU noise and update schedule (one gradient step per environment step from
+the first step). Its networks lack our layer normalisation, which only makes its updates cheaper.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from baselines.ddpg.config import DdpgConfig
+from baselines.ddpg.train import Learner, ReplayBuffer, train
+from benchmark.errors import BadInput
+
+SKILL = "go-to-ball"
+
+
+def ours_steps_per_s(steps: int) -> float:
+    config = DdpgConfig(
+        skill=SKILL,
+        total_steps=steps,
+        demonstrations=0,
+        learning_starts=0,
+        buffer_size=max(steps, 1000),
+        snapshot_every=10 * steps,
+        checkpoint_every=10 * steps,
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        train(config, Path(tmp) / "run", show=False)
+        return steps / (time.perf_counter() - start)
+
+
+def ours_update_ms(updates: int = 300) -> float:
+    config = DdpgConfig(skill=SKILL).resolved()
+    learner = Learner(config, 14, 3)
+    buffer = ReplayBuffer(5000, 14, 3)
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        buffer.add(rng.normal(size=14), rng.uniform(-1, 1, 3), 0.0, rng.normal(size=14), 0.0)
+    for _ in range(20):
+        learner.update(buffer.sample(rng, 64))
+    start = time.perf_counter()
+    for _ in range(updates):
+        learner.update(buffer.sample(rng, 64))
+    return (time.perf_counter() - start) / updates * 1000
+
+
+def sb3_steps_per_s(steps: int) -> float:
+    try:
+        from stable_baselines3 import DDPG
+        from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+    except ImportError:
+        raise BadInput(
+            "bench-train compares with Stable-Baselines3: pip install -e '.[compare]'"
+        ) from None
+    import gymnasium as gym
+
+    config = DdpgConfig(skill=SKILL).resolved()
+    env = gym.make("benchmark:SSL/GoToBall-v0")
+    noise = OrnsteinUhlenbeckActionNoise(
+        mean=np.zeros(3), sigma=config.ou_sigma * np.ones(3), theta=config.ou_theta, dt=1.0
+    )
+    model = DDPG(
+        "MlpPolicy",
+        env,
+        learning_rate=config.actor_lr,  # SB3 has one rate for both; the critic's is ours only
+        buffer_size=max(steps, 1000),
+        learning_starts=0,
+        batch_size=config.batch_size,
+        tau=config.tau,
+        gamma=config.gamma,
+        train_freq=1,
+        gradient_steps=1,
+        action_noise=noise,
+        policy_kwargs={"net_arch": [300, 400]},
+        device="cpu",
+        seed=0,
+    )
+    start = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    return steps / (time.perf_counter() - start)
+
+
+def run_bench_train(steps: int = 2000) -> str:
+    torch.set_num_threads(1)
+    ours = ours_steps_per_s(steps)
+    update_ms = ours_update_ms()
+    sb3 = sb3_steps_per_s(steps)
+    return "\n".join(
+        [
+            f"DDPG training on {SKILL}, one thread, {steps} steps each, one update per step:",
+            f"  ours: {ours:8.1f} env-steps/s  (one update alone: {update_ms:.2f} ms)",
+            f"  SB3:  {sb3:8.1f} env-steps/s",
+            f"  ratio ours / SB3: {ours / sb3:.2f}x",
+        ]
+    )
