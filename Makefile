@@ -4,7 +4,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train-cmaes ship-cmaes tables figures check clean
+.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train-cmaes ship-cmaes \
+	train-ddpg ship-ddpg curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +46,28 @@ ship-cmaes: $(STAMP)
 	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
 		$(PY) -m benchmark ship cmaes --skill $$skill --seed $$seed || exit 1; \
 	done; done
+
+DDPG_SEEDS := 1 2 3
+
+# DDPG runs one thread each: two side by side use the two cores best.
+train-ddpg: $(STAMP)
+	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
+		run=runs/ddpg/$$skill/seed$$seed; \
+		if [ -f $$run/actor.npz ]; then echo "$$run: finished"; continue; fi; \
+		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
+		$(PY) -m benchmark train ddpg --skill $$skill --seed $$seed $$resume || exit 1; \
+	done; done
+
+ship-ddpg: $(STAMP)
+	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
+		$(PY) -m benchmark ship ddpg --skill $$skill --seed $$seed || exit 1; \
+	done; done
+
+curves: $(STAMP)
+	$(PY) -m benchmark curves
+
+table1: $(STAMP)
+	$(PY) -m benchmark table1
 
 tables: $(STAMP)
 	$(PY) -m benchmark tables

@@ -25,8 +25,8 @@ class DdpgConfig:
     """the skill to learn"""
     seed: int = 0
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
-    total_steps: int = 100_000
-    """environment steps to train for"""
+    total_steps: int = 150_000
+    """environment steps to train for (ours: what 9 runs on two cores allow in about 1.5 h)"""
     critic_lr: float = 1e-3
     """critic Adam learning rate (paper Table I)"""
     actor_lr: float = 1e-4
@@ -36,7 +36,7 @@ class DdpgConfig:
     tau: float = 0.001
     """soft target update rate (DDPG paper; ours)"""
     batch_size: int = 64
-    """minibatch size (DDPG paper; ours)"""
+    """minibatch size, one update per environment step (DDPG paper; ours)"""
     buffer_size: int | None = None
     """replay memory, demonstrations included; None takes Table I's per skill"""
     ou_theta: float = 0.15
@@ -51,11 +51,12 @@ class DdpgConfig:
     """demonstration transitions put in the buffer first; None takes the paper's 10,000 for
     go-to-ball and turn-and-shoot, none for shoot-goalie"""
     learning_starts: int = 1_000
-    """agent steps before the first update"""
-    snapshot_every: int = 10_000
-    """steps between actor snapshots (Fig. 4's curves)"""
+    """agent steps before the first update (ours: a varied first batch of agent transitions)"""
+    snapshot_every: int = 15_000
+    """steps between actor snapshots (Fig. 4's curves: 10 points a run)"""
     checkpoint_every: int = 10_000
-    """steps between checkpoints (each taken at the next episode end)"""
+    """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
+    minute)"""
     profile: str = "default"
     """fidelity profile trained on"""
 
