@@ -62,10 +62,20 @@ def test_gif_durations_keep_real_time():
         ["reproduce-tables", "--workers", "0"],
         ["tune-handcoded", "--episodes", "0"],
         ["ship", "cmaes", "--skill", "go-to-ball", "--seed", "-1"],
+        [
+            "evaluate",
+            "--skill",
+            "turn-and-shoot",
+            "--controller",
+            "handcoded-tuned",
+            "--policy",
+            "bogus.json",
+        ],
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
     (tmp_path / "c.json").write_text("{corrupt")
+    (tmp_path / "bogus.json").write_text('{"params": {"bogus": 1}}')
     before = sorted(tmp_path.rglob("*"))
     proc = subprocess.run(
         [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
