@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from benchmark.errors import BadInput
+
 RESULTS_DIR = Path("results")
 TUNED_PARAMS_PATH = RESULTS_DIR / "policies" / "handcoded-tuned" / "turn-and-shoot.json"
 SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_sweep.csv"
@@ -41,3 +43,14 @@ def split_run_name(name: str) -> tuple[str, int | None]:
     if sep and family and seed.isdigit():
         return family, int(seed)
     return name, None
+
+
+def learned_policy_file(
+    family: str, skill: str, filename: str, policy: str | None, training_seed: int | None
+) -> Path:
+    """A learned family's policy: the given file, or the shipped run of a training seed."""
+    if policy is not None:
+        return Path(policy)
+    if training_seed is None:
+        raise BadInput(f"{family} needs --training-seed K (a shipped run) or --policy FILE")
+    return policy_dir(family, skill, training_seed) / filename

@@ -4,19 +4,14 @@ trainer (``train``, the only part that imports torch)."""
 from __future__ import annotations
 
 from baselines.ddpg.policy import ActorPolicy, load_actor
-from benchmark.errors import BadInput
-from benchmark.paths import policy_dir
+from benchmark.paths import learned_policy_file
 
 ACTOR_FILE = "actor.npz"
 
 
 def make_ddpg(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
     """A shipped actor by training seed, or an actor file."""
-    if policy is None:
-        if training_seed is None:
-            raise BadInput("ddpg needs --training-seed K (a shipped run) or --policy FILE")
-        policy = str(policy_dir("ddpg", skill, training_seed) / ACTOR_FILE)
-    return load_actor(policy, skill)
+    return load_actor(learned_policy_file("ddpg", skill, ACTOR_FILE, policy, training_seed), skill)
 
 
 __all__ = ["ActorPolicy", "load_actor", "make_ddpg"]
