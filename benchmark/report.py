@@ -288,6 +288,45 @@ def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
+def cmaes_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Where our CMA-ES differs from the paper's (0.02, 0.186, 1.0), from the episode files."""
+    parts = []
+    for skill, why in (
+        (
+            "go-to-ball",
+            "a linear map of the robot-frame ball position already steers at the ball and "
+            "turns the dribbler to it; a seed that stays low has settled in a local optimum",
+        ),
+        (
+            "turn-and-shoot",
+            "holding the ball until the time limit returns 0, more than nearly every kick "
+            "(the kick reward is negative unless the shot is aimed inside the posts), so the "
+            "search settles on never kicking",
+        ),
+        (
+            "shoot-goalie",
+            "every failure returns -1, so from x0 = 0 with sigma 0.1 the landscape is flat "
+            "until a candidate happens to turn off the goalie and kick hard; a seed that "
+            "never finds it drifts",
+        ),
+    ):
+        files = cell_files(root, skill, "cmaes", profile)
+        if not files or files[0][0] is None:
+            continue
+        rates, reasons = [], []
+        for seed, path in files:
+            df = read_episodes(path)
+            rates.append(f"seed {seed} {df['success'].mean():.3f}")
+            reasons.append(f"seed {seed} mostly {df['end_reason'].mode().iloc[0]}")
+        parts.append(f"{skill}: {', '.join(rates)} ({'; '.join(reasons)}): {why}.")
+    if not parts:
+        return ""
+    return (
+        "CMA-ES against the paper's 0.02 / 0.186 / 1.0, same states, actions and rewards as "
+        "DDPG, not tuned toward the paper: " + " ".join(parts)
+    )
+
+
 def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     """The paper's Table II: success rate per skill and family on the default profile."""
     paper = {
@@ -307,6 +346,7 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             "turn-and-shoot runs, as the paper's table does.",
             tuning_gain(root, profile),
             first_guess_note(root, profile),
+            cmaes_note(root, profile),
         ],
     )
 
