@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from threadpoolctl import threadpool_limits
+
 from baselines.base import Controller
 from baselines.registry import make_controller
 from benchmark.errors import BadInput
@@ -54,7 +56,10 @@ def make_cell_controller(cell: Cell) -> Controller:
 
 def _run_chunk(args: tuple[Cell, list[tuple[int, int]]]) -> list[dict]:
     cell, chunk = args
-    return run_episodes(cell.skill, cell.profile, make_cell_controller(cell), chunk)
+    # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
+    # matrix products) only fights them for the cores, 5x slower when they are busy.
+    with threadpool_limits(1, user_api="blas"):
+        return run_episodes(cell.skill, cell.profile, make_cell_controller(cell), chunk)
 
 
 def evaluate(
