@@ -327,6 +327,31 @@ def cmaes_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
+def ddpg_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Where our DDPG stands against the paper's 0.999 / 0.878 / 0.99, from the episode files."""
+    parts = []
+    for skill in SKILLS:
+        files = cell_files(root, skill, "ddpg", profile)
+        if not files or files[0][0] is None:
+            continue
+        runs = []
+        for seed, path in files:
+            df = read_episodes(path)
+            runs.append(
+                f"seed {seed} {df['success'].mean():.3f} (mostly {df['end_reason'].mode().iloc[0]})"
+            )
+        parts.append(f"{skill}: {', '.join(runs)}.")
+    if not parts:
+        return ""
+    steps = sorted({DdpgConfig(skill=s).resolved().total_steps for s in SKILLS})
+    return (
+        f"DDPG after {', '.join(f'{n:,}' for n in steps)} training steps per run, against the "
+        "paper's 0.999 / 0.878 / 0.99: " + " ".join(parts) + " The shooting skills' actors "
+        "learned to hold the ball until the time limit, which the paper's rewards value above "
+        "a badly aimed kick; the targets are not reached."
+    )
+
+
 def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
     """The paper's Table II: success rate per skill and family on the default profile."""
     paper = {
@@ -346,6 +371,7 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             "turn-and-shoot runs, as the paper's table does.",
             tuning_gain(root, profile),
             first_guess_note(root, profile),
+            ddpg_note(root, profile),
             cmaes_note(root, profile),
         ],
     )
@@ -465,8 +491,14 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
                         "status": f"mean over {len(means)} training seeds",
                     }
                 )
-                shown = "no success" if math.isnan(pooled) else f"{pooled:.2f}"
-                md_cells[row.label, family] = f"{shown} over {len(means)} seeds ({paper_txt})"
+                with_success = int(np.sum(~np.isnan(means)))
+                if math.isnan(pooled):
+                    shown = f"no success over {len(means)} seeds"
+                elif with_success < len(means):
+                    shown = f"{pooled:.2f} ({with_success} of {len(means)} seeds succeeded)"
+                else:
+                    shown = f"{pooled:.2f} over {len(means)} seeds"
+                md_cells[row.label, family] = f"{shown} ({paper_txt})"
     md = [
         "# Table III: time to success in s (default profile)",
         "",

@@ -205,3 +205,20 @@ def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path):
     assert [line.split(",")[2] for line in lines[1:]] == ["200", "400"]
     assert all(line.split(",")[3] == str(CURVE_EPISODES) for line in lines[1:])
     assert png_path.stat().st_size > 1000
+
+
+def test_an_actors_answer_for_a_row_does_not_depend_on_the_rest_of_the_batch():
+    from baselines.ddpg.policy import ActorPolicy
+
+    torch.manual_seed(0)
+    actor = Actor(14, 3)
+    policy = ActorPolicy("go-to-ball", {k: v.numpy() for k, v in actor.state_dict().items()})
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(70, 14)).astype(np.float32)
+    full = policy.act(x)
+    for n, start in ((1, 0), (5, 3), (17, 10), (31, 0), (33, 2), (64, 6)):
+        np.testing.assert_array_equal(policy.act(x[start : start + n]), full[start : start + n])
+    perm = rng.permutation(70)
+    np.testing.assert_array_equal(policy.act(x[perm]), full[perm])
+    for i in range(70):
+        np.testing.assert_array_equal(policy.act(x[i]), full[i])

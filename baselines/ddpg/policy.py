@@ -14,6 +14,7 @@ import numpy as np
 from benchmark.errors import BadInput
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
+ROWS = 32  # the fixed block the actor is evaluated in (the harness batch)
 ACTOR_KEYS = (
     "fc1.weight",
     "fc1.bias",
@@ -59,8 +60,23 @@ class ActorPolicy:
         pass
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        w = self.w
+        """Actions for one observation or a batch; each row's answer is bit-identical whatever
+        else is in the batch, so an episode depends on its seed alone."""
         x = np.asarray(obs, dtype=np.float32)
+        single = x.ndim == 1
+        rows = x[None] if single else x
+        out = np.empty((len(rows), self.w["out.weight"].shape[0]), np.float32)
+        # BLAS picks its kernels by the matrix shape, and a row's rounding follows the kernel:
+        # a fixed block of ROWS rows (zero-padded) keeps one kernel for every batch size.
+        for start in range(0, len(rows), ROWS):
+            block = np.zeros((ROWS, rows.shape[1]), np.float32)
+            part = rows[start : start + ROWS]
+            block[: len(part)] = part
+            out[start : start + len(part)] = self._forward(block)[: len(part)]
+        return out[0] if single else out
+
+    def _forward(self, x: np.ndarray) -> np.ndarray:
+        w = self.w
         x = np.maximum(x @ w["fc1.weight"].T + w["fc1.bias"], 0.0)
         x = _layer_norm(x, w["ln1.weight"], w["ln1.bias"])
         x = np.maximum(x @ w["fc2.weight"].T + w["fc2.bias"], 0.0)
