@@ -32,18 +32,21 @@ tune-handcoded: $(STAMP)
 CMAES_SEEDS := 1 2 3
 SKILLS := go-to-ball turn-and-shoot shoot-goalie
 
-# Train every CMA-ES run into runs/ (resuming an interrupted one); shipping is its own step.
+# Train every CMA-ES run not yet shipped into runs/ (resuming an interrupted one); shipping
+# is its own step.
 train-cmaes: $(STAMP)
 	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
 		run=runs/cmaes/$$skill/seed$$seed; \
+		if [ -d results/policies/cmaes/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
 		if [ -f $$run/policy.json ]; then echo "$$run: finished"; continue; fi; \
 		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
 		$(PY) -m benchmark train cmaes --skill $$skill --seed $$seed $$resume || exit 1; \
 	done; done
 
-# Copy the finished runs into results/policies/cmaes/ (refuses to replace a shipped run).
+# Copy the finished runs into results/policies/cmaes/ (a shipped run is left as it is).
 ship-cmaes: $(STAMP)
 	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
+		if [ -d results/policies/cmaes/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
 		$(PY) -m benchmark ship cmaes --skill $$skill --seed $$seed || exit 1; \
 	done; done
 
@@ -53,6 +56,7 @@ DDPG_SEEDS := 1 2 3
 train-ddpg: $(STAMP)
 	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
 		run=runs/ddpg/$$skill/seed$$seed; \
+		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
 		if [ -f $$run/actor.npz ]; then echo "$$run: finished"; continue; fi; \
 		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
 		$(PY) -m benchmark train ddpg --skill $$skill --seed $$seed $$resume || exit 1; \
@@ -60,6 +64,7 @@ train-ddpg: $(STAMP)
 
 ship-ddpg: $(STAMP)
 	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
+		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
 		$(PY) -m benchmark ship ddpg --skill $$skill --seed $$seed || exit 1; \
 	done; done
 
