@@ -286,13 +286,13 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import LOG, POLICY, ship
+    from benchmark.runs import ACTOR, CONFIG, LOG, POLICY, ship
 
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
     dest = policy_dir(args.family, args.skill, args.seed)
-    files = [POLICY, LOG] if args.family == "cmaes" else ["actor.npz", "config.json", LOG]
+    files = [POLICY, LOG] if args.family == "cmaes" else [ACTOR, CONFIG, LOG]
     folders = [] if args.family == "cmaes" else ["snapshots"]
     for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")

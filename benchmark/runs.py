@@ -23,7 +23,9 @@ from benchmark.io import csv_text, write_atomic, write_text_atomic
 
 CHECKPOINT = "checkpoint.pkl"
 LOG = "log.csv"
-POLICY = "policy.json"  # the policy a run ships
+POLICY = "policy.json"  # the policy a CMA-ES run ships
+ACTOR = "actor.npz"  # the actor a DDPG run ships
+CONFIG = "config.json"  # a DDPG run's config, shipped beside its actor
 CHECKPOINT_FORMAT = 1
 
 
@@ -69,7 +71,7 @@ def prepare_new_run(run: Path) -> None:
     """Refuse to start over a run folder that already holds a checkpoint or a policy."""
     if run.exists() and not run.is_dir():
         raise RunError(f"{run} exists and is not a folder")
-    for name in (CHECKPOINT, POLICY, "actor.npz"):
+    for name in (CHECKPOINT, POLICY, ACTOR):
         if (run / name).exists():
             raise RunError(f"{run} already holds a run ({name}); pass --resume or another --out")
     run.mkdir(parents=True, exist_ok=True)

@@ -5,13 +5,12 @@ from __future__ import annotations
 
 from baselines.ddpg.policy import ActorPolicy, load_actor
 from benchmark.paths import learned_policy_file
-
-ACTOR_FILE = "actor.npz"
+from benchmark.runs import ACTOR
 
 
 def make_ddpg(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
     """A shipped actor by training seed, or an actor file."""
-    return load_actor(learned_policy_file("ddpg", skill, ACTOR_FILE, policy, training_seed), skill)
+    return load_actor(learned_policy_file("ddpg", skill, ACTOR, policy, training_seed), skill)
 
 
 __all__ = ["ActorPolicy", "load_actor", "make_ddpg"]

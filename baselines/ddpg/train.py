@@ -23,11 +23,17 @@ import numpy as np
 import torch
 from torch import nn
 
-from baselines.ddpg import ACTOR_FILE
 from baselines.ddpg.config import DdpgConfig
 from benchmark.io import write_atomic, write_text_atomic
 from benchmark.progress import Progress
-from benchmark.runs import load_checkpoint, prepare_new_run, save_checkpoint, write_log
+from benchmark.runs import (
+    ACTOR,
+    CONFIG,
+    load_checkpoint,
+    prepare_new_run,
+    save_checkpoint,
+    write_log,
+)
 from benchmark.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_class
 from benchmark.skills.demonstrations import generate_demonstrations
@@ -262,7 +268,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         write_log(run, LOG_HEADER, rows)
     else:
         prepare_new_run(run)
-        write_text_atomic(run / "config.json", json.dumps(key, indent=1) + "\n")
+        write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
         if config.demonstrations:
             buffer.add_demonstrations(
                 generate_demonstrations(config.skill, config.demonstrations, config.profile)
@@ -331,6 +337,6 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
             obs = next_obs
         progress.advance(1)
     progress.close()
-    save_actor(run / ACTOR_FILE, learner, config.skill, counters["step"])
+    save_actor(run / ACTOR, learner, config.skill, counters["step"])
     write_log(run, LOG_HEADER, rows)
     return {"steps": counters["step"], "episodes": counters["episode"]}
