@@ -52,15 +52,16 @@ ship-cmaes: $(STAMP)
 
 DDPG_SEEDS := 1 2 3
 
-# DDPG runs one thread each: two side by side use the two cores best.
+# DDPG runs one thread each: two side by side (xargs -P 2) use the two cores best.
 train-ddpg: $(STAMP)
 	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
 		run=runs/ddpg/$$skill/seed$$seed; \
-		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
-		if [ -f $$run/actor.npz ]; then echo "$$run: finished"; continue; fi; \
-		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
-		$(PY) -m benchmark train ddpg --skill $$skill --seed $$seed $$resume || exit 1; \
-	done; done
+		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped" >&2; continue; fi; \
+		if [ -f $$run/actor.npz ]; then echo "$$run: finished" >&2; continue; fi; \
+		echo "$$skill $$seed"; \
+	done; done | xargs -P 2 -L 1 sh -c '\
+		run=runs/ddpg/$$0/seed$$1; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
+		$(PY) -m benchmark train ddpg --skill $$0 --seed $$1 $$resume'
 
 ship-ddpg: $(STAMP)
 	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \

@@ -26,11 +26,13 @@ def ours_steps_per_s(steps: int) -> float:
     config = DdpgConfig(
         skill=SKILL,
         total_steps=steps,
-        demonstrations=0,
-        learning_starts=0,
-        buffer_size=max(steps, 1000),
+        demonstrations=1_000,  # updates from the first step on, as SB3's below (an episode
+        learning_starts=0,  # enters our buffer when it ends)
+        random_steps=0,
+        buffer_size=max(steps, 1000) + 1_000,
         snapshot_every=10 * steps,
         checkpoint_every=10 * steps,
+        validation_episodes=1,  # choosing among snapshots is not training
     )
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
@@ -43,8 +45,14 @@ def ours_update_ms(updates: int = 300) -> float:
     learner = Learner(config, 14, 3)
     buffer = ReplayBuffer(5000, 14, 3)
     rng = np.random.default_rng(0)
-    for _ in range(2000):
-        buffer.add(rng.normal(size=14), rng.uniform(-1, 1, 3), 0.0, rng.normal(size=14), 0.0)
+    n = 2000
+    buffer.add(
+        rng.normal(size=(n, 14)),
+        rng.uniform(-1, 1, (n, 3)),
+        np.zeros(n),
+        rng.normal(size=(n, 14)),
+        np.full(n, 0.99),
+    )
     for _ in range(20):
         learner.update(buffer.sample(rng, 64))
     start = time.perf_counter()
@@ -91,6 +99,9 @@ def sb3_steps_per_s(steps: int) -> float:
 
 def run_bench_train(steps: int = 2000) -> str:
     torch.set_num_threads(1)
+    # The first optimiser imports torch._dynamo (about 1.4 s): pay it before either timing.
+    # SB3's clock starts after its model is built; ours includes building the learner.
+    torch.optim.Adam([torch.zeros(1, requires_grad=True)])
     ours = ours_steps_per_s(steps)
     update_ms = ours_update_ms()
     sb3 = sb3_steps_per_s(steps)

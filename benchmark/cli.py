@@ -275,7 +275,8 @@ def _cmd_train(args: argparse.Namespace) -> None:
         result = train(config, run, resume=args.resume)
         print(
             f"ddpg {config.skill} seed {config.seed}: {result['steps']} steps, "
-            f"{result['episodes']} episodes -> {run}"
+            f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
+            f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
         )
     extra = f" --run {run}" if args.out else ""
     print(
@@ -286,13 +287,13 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import ACTOR, CONFIG, LOG, POLICY, ship
+    from benchmark.runs import ACTOR, CONFIG, LOG, POLICY, VALIDATION, ship
 
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
     dest = policy_dir(args.family, args.skill, args.seed)
-    files = [POLICY, LOG] if args.family == "cmaes" else [ACTOR, CONFIG, LOG]
+    files = [POLICY, LOG] if args.family == "cmaes" else [ACTOR, CONFIG, LOG, VALIDATION]
     folders = [] if args.family == "cmaes" else ["snapshots"]
     for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")

@@ -37,13 +37,12 @@ def add_config_args(parser: argparse.ArgumentParser, cls: type, skip: tuple[str,
         kind = {"int": int, "float": float, "str": str, "float | None": float, "int | None": int}[
             str(hints[f.name])
         ]
-        default = f.default
-        shown = "per skill" if default is None else default
+        shown = "per skill" if f.default is None else f.default
         parser.add_argument(
             "--" + f.name.replace("_", "-"),
             type=kind,
-            default=None,
-            help=f"{docs.get(f.name, '')} (default: {shown})",
+            default=argparse.SUPPRESS,  # absent unless given: the dataclass holds the default
+            help=f"{docs.get(f.name, '')} (default: {shown})".replace("%", "%%"),
         )
 
 

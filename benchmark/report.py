@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -327,28 +328,39 @@ def cmaes_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
+# The DDPG issue's targets: the paper's 0.999 / 0.878 / 0.99 within noise, on every seed.
+DDPG_TARGETS = {"go-to-ball": 0.99, "turn-and-shoot": 0.85, "shoot-goalie": 0.97}
+
+
 def ddpg_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     """Where our DDPG stands against the paper's 0.999 / 0.878 / 0.99, from the episode files."""
-    parts = []
+    parts, met, missed = [], [], []
     for skill in SKILLS:
         files = cell_files(root, skill, "ddpg", profile)
         if not files or files[0][0] is None:
             continue
-        runs = []
+        runs, rates = [], []
         for seed, path in files:
             df = read_episodes(path)
-            runs.append(
-                f"seed {seed} {df['success'].mean():.3f} (mostly {df['end_reason'].mode().iloc[0]})"
-            )
+            rates.append(df["success"].mean())
+            failures = df.loc[~df["success"].astype(bool), "end_reason"]
+            why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
+            runs.append(f"seed {seed} {rates[-1]:.3f}{why}")
         parts.append(f"{skill}: {', '.join(runs)}.")
+        (met if min(rates) >= DDPG_TARGETS[skill] else missed).append(
+            f"{skill} (>= {DDPG_TARGETS[skill]})"
+        )
     if not parts:
         return ""
-    steps = sorted({DdpgConfig(skill=s).resolved().total_steps for s in SKILLS})
+    steps = [f"{DdpgConfig(skill=s).resolved().total_steps:,}" for s in SKILLS]
+    verdict = []
+    if met:
+        verdict.append(f"every seed reaches its target for {', '.join(met)}")
+    if missed:
+        verdict.append(f"not every seed does for {', '.join(missed)}")
     return (
-        f"DDPG after {', '.join(f'{n:,}' for n in steps)} training steps per run, against the "
-        "paper's 0.999 / 0.878 / 0.99: " + " ".join(parts) + " The shooting skills' actors "
-        "learned to hold the ball until the time limit, which the paper's rewards value above "
-        "a badly aimed kick; the targets are not reached."
+        f"DDPG after {' / '.join(steps)} training steps per run, against the paper's "
+        "0.999 / 0.878 / 0.99: " + " ".join(parts) + " " + "; ".join(verdict).capitalize() + "."
     )
 
 
@@ -571,6 +583,12 @@ PAPER_TABLE1 = {
 }
 
 
+def _table1_value(value: Any) -> str:
+    if value is None:
+        return "uniform"  # demo_fraction: no fixed share
+    return f"{value:,}" if isinstance(value, int) else f"{value:g}"
+
+
 def table1() -> tuple[str, str]:
     """The DDPG configs per skill beside the paper's Table I: (csv, markdown)."""
     configs = {skill: DdpgConfig(skill=skill).resolved() for skill in SKILLS}
@@ -602,7 +620,7 @@ def table1() -> tuple[str, str]:
                 "meaning": docs.get(f.name, ""),
             }
         )
-        shown = " | ".join(f"{v:,}" if isinstance(v, int) else f"{v:g}" for v in values)
+        shown = " | ".join(_table1_value(v) for v in values)
         md.append(f"| {f.name} | {shown} | {paper or 'not given'} | {docs.get(f.name, '')} |")
     header = ["hyperparameter", *SKILLS, "paper", "meaning"]
     return _csv(header, rows), "\n".join(md) + "\n"

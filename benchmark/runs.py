@@ -26,6 +26,7 @@ LOG = "log.csv"
 POLICY = "policy.json"  # the policy a CMA-ES run ships
 ACTOR = "actor.npz"  # the actor a DDPG run ships
 CONFIG = "config.json"  # a DDPG run's config, shipped beside its actor
+VALIDATION = "validation.json"  # how a DDPG run chose its actor among its snapshots
 CHECKPOINT_FORMAT = 1
 
 

@@ -1,6 +1,7 @@
 """DDPG: networks as the paper describes them, the noise, the buffer, reproducible and
 resumable training, the NumPy controller, bad input."""
 
+import json
 import subprocess
 import sys
 from dataclasses import asdict, replace
@@ -12,9 +13,19 @@ import torch
 import baselines.ddpg.train as ddpg_train
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
-from baselines.ddpg.train import Actor, Critic, OUNoise, ReplayBuffer, td_target, train
+from baselines.ddpg.train import (
+    Actor,
+    Critic,
+    OUNoise,
+    ReplayBuffer,
+    demonstration_transitions,
+    n_step_transitions,
+    td_target,
+    train,
+)
 from benchmark.errors import BadInput
 from benchmark.runs import CHECKPOINT, RunError, load_checkpoint
+from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills.demonstrations import generate_demonstrations
 
 SMALL = DdpgConfig(
@@ -26,6 +37,7 @@ SMALL = DdpgConfig(
     learning_starts=50,
     snapshot_every=200,
     checkpoint_every=200,
+    validation_episodes=20,
 )
 
 
@@ -33,7 +45,10 @@ def test_networks_are_the_papers():
     actor, critic = Actor(10, 3), Critic(10, 3)
     assert [m.out_features for m in (actor.fc1, actor.fc2, actor.out)] == [300, 400, 3]
     assert critic.fc1.in_features == 10  # the action is not in the first layer ...
-    assert critic.fc2.in_features == 300 + 3  # ... it joins before the second
+    # ... it joins before the second, whose two blocks make one 303-input layer
+    assert (critic.fc2_obs.in_features, critic.fc2_act.in_features) == (300, 3)
+    assert critic.fc2_obs.out_features == critic.fc2_act.out_features == 400
+    assert critic.fc2_act.weight.abs().max() <= 1 / np.sqrt(303)
     assert critic.out.out_features == 1
     for layer in (actor.out, critic.out):
         assert layer.weight.abs().max() <= 3e-3 and layer.bias.abs().max() <= 3e-3
@@ -56,19 +71,67 @@ def test_ou_noise_has_the_stationary_variance_of_its_discretisation():
 def test_demonstrations_survive_a_full_wrap_of_the_buffer():
     demos = generate_demonstrations("turn-and-shoot", 30)
     buffer = ReplayBuffer(50, 10, 3)
-    buffer.add_demonstrations(demos)
-    for i in range(200):  # the agent part (20 slots) wraps ten times
-        buffer.add(np.full(10, i), np.zeros(3), float(i), np.zeros(10), 0.0)
+    buffer.add_demonstrations(*demonstration_transitions(demos, 1, 0.99))
+    for i in range(20):  # the agent part (20 slots) wraps ten times
+        buffer.add(
+            np.full((10, 10), i),
+            np.zeros((10, 3)),
+            np.arange(10.0) + 10 * i,
+            np.zeros((10, 10)),
+            np.ones(10),
+        )
     np.testing.assert_array_equal(buffer.obs[:30], demos.obs)
     np.testing.assert_array_equal(buffer.reward[:30], demos.reward.astype(np.float32))
     assert buffer.count == 50 and sorted(buffer.reward[30:]) == list(range(180, 200))
 
 
+def test_demo_fraction_fixes_the_share_of_demonstrations_in_a_batch():
+    buffer = ReplayBuffer(1_000, 1, 1, demo_fraction=0.25)
+    buffer.add_demonstrations(
+        np.zeros((10, 1)), np.zeros((10, 1)), np.ones(10), np.zeros((10, 1)), np.zeros(10)
+    )
+    rng = np.random.default_rng(0)
+    assert buffer.sample(rng, 64)[2].sum() == 64  # no agent transitions yet: demos only
+    buffer.add(
+        np.zeros((900, 1)), np.zeros((900, 1)), np.zeros(900), np.zeros((900, 1)), np.zeros(900)
+    )
+    assert all(buffer.sample(rng, 64)[2].sum() == 16 for _ in range(20))
+    buffer.demo_fraction = None  # uniform: about 1 % demonstrations
+    assert sum(buffer.sample(rng, 64)[2].sum() for _ in range(100)) < 200
+
+
+def test_n_step_returns_sum_discounted_rewards_and_stop_at_a_terminal():
+    reward = np.array([1.0, 2.0, 3.0, 4.0])
+    after = np.arange(4.0)[:, None]  # next_obs of step i is [i]
+    returns, next_obs, discount = n_step_transitions(reward, after, True, 3, 0.5)
+    np.testing.assert_allclose(returns, [1 + 1 + 0.75, 2 + 1.5 + 1, 3 + 2, 4])
+    np.testing.assert_array_equal(next_obs[:, 0], [2, 3, 3, 3])
+    np.testing.assert_allclose(discount, [0.125, 0, 0, 0])  # the last three reach the terminal
+    returns, next_obs, discount = n_step_transitions(reward, after, False, 3, 0.5)
+    np.testing.assert_allclose(discount, [0.125, 0.125, 0.25, 0.5])  # a truncation bootstraps
+    one = n_step_transitions(reward, after, False, 1, 0.5)
+    np.testing.assert_allclose(one[0], reward) and np.testing.assert_allclose(one[2], 0.5)
+
+
+def test_demonstrations_become_n_step_transitions_episode_by_episode():
+    demos = generate_demonstrations("go-to-ball", 500)
+    obs, action, returns, after, discount = demonstration_transitions(demos, 5, 0.99)
+    ends = np.flatnonzero(demos.terminated)
+    assert len(ends) >= 2 and (discount[ends] == 0).all()  # no return runs past a terminal
+    np.testing.assert_allclose(returns[ends], demos.reward[ends], rtol=1e-6)
+    i = ends[0] + 1  # an episode's first step sums five of its own rewards
+    np.testing.assert_allclose(
+        returns[i], sum(0.99**k * demos.reward[i + k] for k in range(5)), rtol=1e-5
+    )
+    np.testing.assert_array_equal(after[i], demos.next_obs[i + 4])
+    assert discount[-1] == pytest.approx(0.99)  # the cut-off last episode bootstraps
+
+
 def test_truncation_is_not_a_terminal_in_the_target(tmp_path):
-    assert td_target(1.0, 1.0, 5.0, 0.99) == 1.0
-    assert td_target(1.0, 0.0, 5.0, 0.99) == pytest.approx(1.0 + 0.99 * 5.0)
+    assert td_target(1.0, 0.0, 5.0) == 1.0
+    assert td_target(1.0, 0.99, 5.0) == pytest.approx(1.0 + 0.99 * 5.0)
     # A go-to-ball episode standing far from the ball is truncated at 600 steps; the buffer
-    # stores its last transition as not terminal.
+    # stores every transition of it as bootstrapping, the last ones over the steps left.
     config = DdpgConfig(
         skill="go-to-ball",
         total_steps=650,
@@ -77,16 +140,19 @@ def test_truncation_is_not_a_terminal_in_the_target(tmp_path):
         learning_starts=650,
         checkpoint_every=500,
         snapshot_every=650,
+        validation_episodes=2,
     )
     train(config, tmp_path / "run", show=False)
     state = load_checkpoint(tmp_path / "run", "ddpg", asdict(config.resolved()))
     first = state["rows"][0]
     assert first["end_reason"] == "timeout" and first["length"] == 600
-    assert state["buffer"]["terminated"][:600].sum() == 0
+    steps_left = np.minimum(10, 600 - np.arange(600))  # n = 10; fewer at the episode's end
+    np.testing.assert_allclose(state["buffer"]["discount"][:600], 0.99**steps_left, rtol=1e-6)
 
 
 def weights(run):
-    actor = load_actor(run / "actor.npz", SMALL.skill)
+    """The final weights (the last snapshot; the shipped actor is chosen among them)."""
+    actor = load_actor(run / "snapshots" / "step00000400.npz", SMALL.skill)
     return {k: v.copy() for k, v in actor.w.items()}
 
 
@@ -101,6 +167,25 @@ def test_same_seed_same_weights_and_another_seed_differs(tmp_path):
         "step00000200.npz",
         "step00000400.npz",
     ]
+
+
+def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(tmp_path, monkeypatch):
+    played = []
+
+    def fake_episodes(skill, profile, controller, episodes):
+        played.append([seed for _, seed in episodes])
+        wins = {200: 3, 400: 1}[len(played) * 200]  # the first snapshot is the better one
+        return [{"success": i < wins} for i in range(len(episodes))]
+
+    monkeypatch.setattr(ddpg_train, "run_episodes", fake_episodes)
+    train(SMALL, tmp_path / "run", show=False)
+    validation = json.loads((tmp_path / "run" / "validation.json").read_text())
+    assert validation["successes"] == {"step00000200.npz": 3, "step00000400.npz": 1}
+    assert validation["chosen"] == "step00000200.npz"
+    shipped = (tmp_path / "run" / "actor.npz").read_bytes()
+    assert shipped == (tmp_path / "run" / "snapshots" / "step00000200.npz").read_bytes()
+    assert played[0] == played[1] == list(train_validation_seeds(SMALL.validation_episodes))
+    assert min(played[0]) >= TRAIN_VALIDATION_BASE  # never an evaluation or training seed
 
 
 def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch):
@@ -222,3 +307,43 @@ def test_an_actors_answer_for_a_row_does_not_depend_on_the_rest_of_the_batch():
     np.testing.assert_array_equal(policy.act(x[perm]), full[perm])
     for i in range(70):
         np.testing.assert_array_equal(policy.act(x[i]), full[i])
+
+
+def test_one_update_takes_both_gradients_before_either_network_moves():
+    torch.manual_seed(0)
+    config = DdpgConfig(skill="turn-and-shoot", seed=5)
+    learner = ddpg_train.Learner(config, 10, 3)
+    rng = np.random.default_rng(0)
+    obs, next_obs = (rng.standard_normal((64, 10)).astype(np.float32) for _ in range(2))
+    action = rng.uniform(-1, 1, (64, 3)).astype(np.float32)
+    reward, discount = rng.standard_normal(64).astype(np.float32), np.full(64, 0.99, np.float32)
+    # The reference: the textbook losses on copies of the networks as they were.
+    actor, critic = Actor(10, 3), Critic(10, 3)
+    actor.load_state_dict(learner.actor.state_dict())
+    critic.load_state_dict(learner.critic.state_dict())
+    o, a = torch.from_numpy(obs), torch.from_numpy(action)
+    with torch.no_grad():
+        target = torch.from_numpy(reward) + torch.from_numpy(discount) * learner.critic_target(
+            torch.from_numpy(next_obs), learner.actor_target(torch.from_numpy(next_obs))
+        )
+    torch.nn.functional.mse_loss(critic(o, a), target).backward()
+    expected_critic = [p.grad.clone() for p in critic.parameters()]
+    critic.zero_grad()
+    (-critic(o, actor(o)).mean()).backward()
+    expected_actor = [p.grad.clone() for p in actor.parameters()]
+    steps = []
+    for opt in (learner.critic_opt, learner.actor_opt):
+        opt.step = lambda opt=opt: steps.append(
+            [p.grad.clone() for p in opt.param_groups[0]["params"]]
+        )
+    learner.update((obs, action, reward, next_obs, discount))
+    for got, want in zip(steps, (expected_critic, expected_actor), strict=True):
+        for g, w in zip(got, want, strict=True):
+            torch.testing.assert_close(g, w, rtol=1e-4, atol=1e-6)
+    # The second layer's two blocks are one linear map of (features, action).
+    x = torch.randn(4, 300)
+    joint = torch.cat([critic.fc2_obs.weight, critic.fc2_act.weight], dim=1)
+    torch.testing.assert_close(
+        critic.fc2_obs(x) + critic.fc2_act(a[:4]),
+        torch.nn.functional.linear(torch.cat([x, a[:4]], 1), joint, critic.fc2_obs.bias),
+    )

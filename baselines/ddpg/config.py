@@ -17,6 +17,28 @@ PAPER = {
     "turn-and-shoot": {"buffer_size": 450_000, "ou_sigma": 0.1, "demonstrations": 10_000},
     "shoot-goalie": {"buffer_size": 100_000, "ou_sigma": 0.1, "demonstrations": 0},
 }
+# Ours per skill, where the paper is silent (the reasons are in the field docstrings and the
+# README's modelling choices).
+OURS = {
+    "go-to-ball": {
+        "total_steps": 200_000,
+        "n_step": 1,
+        "demo_fraction": None,
+        "random_steps": 0,
+    },
+    "turn-and-shoot": {
+        "total_steps": 300_000,
+        "n_step": 10,
+        "demo_fraction": 0.5,
+        "random_steps": 0,
+    },
+    "shoot-goalie": {
+        "total_steps": 150_000,
+        "n_step": 10,
+        "demo_fraction": 0.0,
+        "random_steps": 5_000,
+    },
+}
 
 
 @dataclass(frozen=True)
@@ -25,8 +47,9 @@ class DdpgConfig:
     """the skill to learn"""
     seed: int = 0
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
-    total_steps: int = 150_000
-    """environment steps to train for (ours: what 9 runs on two cores allow in about 1.5 h)"""
+    total_steps: int | None = None
+    """environment steps to train for; None takes ours per skill (what 9 runs on two cores
+    allow in about an hour, go-to-ball's longer: its curve still climbs at 150,000)"""
     critic_lr: float = 1e-3
     """critic Adam learning rate (paper Table I)"""
     actor_lr: float = 1e-4
@@ -50,10 +73,29 @@ class DdpgConfig:
     demonstrations: int | None = None
     """demonstration transitions put in the buffer first; None takes the paper's 10,000 for
     go-to-ball and turn-and-shoot, none for shoot-goalie"""
-    learning_starts: int = 1_000
-    """agent steps before the first update (ours: a varied first batch of agent transitions)"""
-    snapshot_every: int = 15_000
-    """steps between actor snapshots (Fig. 4's curves: 10 points a run)"""
+    random_steps: int | None = None
+    """first steps acted uniformly at random instead of by the noisy actor; None takes ours per
+    skill (as TD3 and Stable-Baselines3 start: the critic sees the whole action range, strong
+    kicks included, which OU noise around an untrained actor's output of 0 never reaches)"""
+    learning_starts: int | None = None
+    """steps before the first update; None takes the end of ``random_steps``, or 1,000 (ours:
+    a varied first batch of transitions)"""
+    n_step: int | None = None
+    """steps summed in each return before bootstrapping; None takes ours per skill (DDPG from
+    demonstrations, Vecerik et al. 2017: the contact or kick reaches the steps that set it up
+    ten times sooner than with one-step targets and tau = 0.001)"""
+    demo_fraction: float | None = None
+    """share of each batch drawn from the demonstrations (the rest from the agent's own
+    transitions); None takes ours per skill, where go-to-ball's None samples the whole buffer
+    uniformly (DDPG from demonstrations keeps them in play by prioritised replay; uniform
+    sampling dilutes 10,000 of them below 7 % by 150,000 steps)"""
+    snapshot_every: int = 10_000
+    """steps between actor snapshots (Fig. 4's points, and the candidates for the shipped actor)"""
+    validation_episodes: int = 200
+    """training-side validation episodes (seeds from 900,000 on, never evaluation seeds) each
+    snapshot plays at the end of a run; the one that succeeds most (the later of equals) is the
+    run's actor (ours, as the CMA-ES runs choose: the curves swing by tens of points between
+    snapshots, and the last one is as likely to sit in a dip as any)"""
     checkpoint_every: int = 10_000
     """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
     minute)"""
@@ -66,23 +108,36 @@ class DdpgConfig:
             raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(PAPER)}")
         if self.profile not in PROFILES:
             raise BadInput(f"unknown profile {self.profile!r}")
-        positive = ("total_steps", "batch_size", "snapshot_every", "checkpoint_every")
+        paper, ours = PAPER[self.skill], OURS[self.skill]
+        filled = dataclasses.replace(
+            self,
+            **{
+                name: value if getattr(self, name) is None else getattr(self, name)
+                for name, value in {**paper, **ours}.items()
+            },
+        )
+        if filled.learning_starts is None:
+            filled = dataclasses.replace(filled, learning_starts=filled.random_steps or 1_000)
+        return filled._checked()
+
+    def _checked(self) -> DdpgConfig:
+        positive = (
+            "total_steps",
+            "batch_size",
+            "snapshot_every",
+            "checkpoint_every",
+            "n_step",
+            "validation_episodes",
+        )
         for name in positive:
             if getattr(self, name) < 1:
                 raise BadInput(f"--{name.replace('_', '-')} must be >= 1")
-        if self.seed < 0 or self.learning_starts < 0:
-            raise BadInput("--seed and --learning-starts must be >= 0")
-        paper = PAPER[self.skill]
-        filled = dataclasses.replace(
-            self,
-            buffer_size=paper["buffer_size"] if self.buffer_size is None else self.buffer_size,
-            ou_sigma=paper["ou_sigma"] if self.ou_sigma is None else self.ou_sigma,
-            demonstrations=(
-                paper["demonstrations"] if self.demonstrations is None else self.demonstrations
-            ),
-        )
-        if filled.demonstrations and self.skill == "shoot-goalie":
+        if self.demo_fraction is not None and not 0 <= self.demo_fraction <= 1:
+            raise BadInput("--demo-fraction must be in [0, 1]")
+        if min(self.seed, self.learning_starts, self.random_steps) < 0:
+            raise BadInput("--seed, --learning-starts and --random-steps must be >= 0")
+        if self.demonstrations and self.skill == "shoot-goalie":
             raise BadInput("shoot-goalie has no demonstrations (paper §III-C)")
-        if not 0 <= filled.demonstrations < filled.buffer_size:
+        if not 0 <= self.demonstrations < self.buffer_size:
             raise BadInput("--demonstrations must be >= 0 and below --buffer-size")
-        return filled
+        return self

@@ -24,17 +24,20 @@ import torch
 from torch import nn
 
 from baselines.ddpg.config import DdpgConfig
+from baselines.ddpg.policy import load_actor
 from benchmark.io import write_atomic, write_text_atomic
 from benchmark.progress import Progress
+from benchmark.rollout import run_episodes
 from benchmark.runs import (
     ACTOR,
     CONFIG,
+    VALIDATION,
     load_checkpoint,
     prepare_new_run,
     save_checkpoint,
     write_log,
 )
-from benchmark.seeds import TRAIN_VALIDATION_BASE
+from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_class
 from benchmark.skills.demonstrations import generate_demonstrations
 
@@ -67,18 +70,33 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """obs -> 300 (ReLU, LayerNorm); the action joins here -> 400 (ReLU, LayerNorm) -> Q."""
+    """obs -> 300 (ReLU, LayerNorm); the action joins here -> 400 (ReLU, LayerNorm) -> Q.
+
+    The second layer, one linear map of (features, action), is kept as its two blocks (the
+    same function and initialisation), so that the actor's pass can reuse the observation
+    block and differentiate through the action block alone.
+    """
 
     def __init__(self, obs_dim: int, act_dim: int):
         super().__init__()
         self.fc1, self.ln1 = nn.Linear(obs_dim, 300), nn.LayerNorm(300)
-        self.fc2, self.ln2 = nn.Linear(300 + act_dim, 400), nn.LayerNorm(400)
+        self.fc2_obs, self.fc2_act = nn.Linear(300, 400), nn.Linear(act_dim, 400, bias=False)
+        bound = 1.0 / np.sqrt(300 + act_dim)  # nn.Linear's default for the joint 303 inputs
+        for param in (self.fc2_obs.weight, self.fc2_obs.bias, self.fc2_act.weight):
+            nn.init.uniform_(param, -bound, bound)
+        self.ln2 = nn.LayerNorm(400)
         self.out = _final_layer(400, 1)
 
-    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        x = self.ln1(torch.relu(self.fc1(obs)))
-        x = self.ln2(torch.relu(self.fc2(torch.cat([x, action], dim=-1))))
+    def observation_part(self, obs: torch.Tensor) -> torch.Tensor:
+        """The second layer's input from the observation, before the action is added."""
+        return self.fc2_obs(self.ln1(torch.relu(self.fc1(obs))))
+
+    def head(self, obs_part: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        x = self.ln2(torch.relu(obs_part + self.fc2_act(action)))
         return self.out(x).squeeze(-1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.head(self.observation_part(obs), action)
 
 
 # -- exploration noise -----------------------------------------------------------------------
@@ -123,35 +141,74 @@ class OUNoise:
 # -- replay buffer ---------------------------------------------------------------------------
 
 
+def n_step_transitions(
+    reward: np.ndarray, next_obs: np.ndarray, terminated: bool, n: int, gamma: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One episode's n-step returns, as DDPG from demonstrations (Vecerik et al. 2017) uses.
+
+    For step i: R = sum_{k<m} gamma^k r_{i+k}, the observation m steps on (m = n, or fewer at
+    the episode's end), and the discount gamma^m that multiplies its value in the target, 0 when
+    the episode terminated there. A time-limit truncation or a cut-off episode keeps gamma^m:
+    only ``terminated`` ends a return.
+    """
+    length = len(reward)
+    returns = np.zeros(length, np.float64)
+    for k in range(min(n, length)):
+        returns[: length - k] += gamma**k * reward[k:]
+    last = np.minimum(np.arange(length) + n, length)  # one past the last step summed
+    discount = gamma ** (last - np.arange(length)).astype(np.float64)
+    if terminated:
+        discount[last == length] = 0.0
+    return returns.astype(np.float32), next_obs[last - 1], discount.astype(np.float32)
+
+
 class ReplayBuffer:
     """Transitions in preallocated arrays; the first ``n_demo`` slots hold the demonstrations
-    and are never overwritten: the agent's transitions cycle through the rest."""
+    and are never overwritten: the agent's transitions cycle through the rest.
 
-    FIELDS = ("obs", "action", "reward", "next_obs", "terminated")
+    A transition is (obs, action, n-step return, the observation n steps on, the discount of its
+    value). ``sample`` draws ``demo_fraction`` of a batch from the demonstrations and the rest
+    from the agent's part, or uniformly over both when ``demo_fraction`` is None.
+    """
 
-    def __init__(self, size: int, obs_dim: int, act_dim: int):
+    FIELDS = ("obs", "action", "reward", "next_obs", "discount")
+
+    def __init__(self, size: int, obs_dim: int, act_dim: int, demo_fraction: float | None = None):
         self.size, self.n_demo, self.count, self.cursor = size, 0, 0, 0
+        self.demo_fraction = demo_fraction
         self.obs = np.zeros((size, obs_dim), np.float32)
         self.action = np.zeros((size, act_dim), np.float32)
         self.reward = np.zeros(size, np.float32)
         self.next_obs = np.zeros((size, obs_dim), np.float32)
-        self.terminated = np.zeros(size, np.float32)
+        self.discount = np.zeros(size, np.float32)
 
-    def add_demonstrations(self, demos) -> None:
-        n = len(demos)
-        for name in self.FIELDS:
-            getattr(self, name)[:n] = getattr(demos, name)
+    def add_demonstrations(self, obs, action, reward, next_obs, discount) -> None:
+        n = len(reward)
+        for name, value in zip(self.FIELDS, (obs, action, reward, next_obs, discount), strict=True):
+            getattr(self, name)[:n] = value
         self.n_demo = self.count = self.cursor = n
 
-    def add(self, obs, action, reward, next_obs, terminated) -> None:
-        i = self.cursor
-        self.obs[i], self.action[i], self.reward[i] = obs, action, reward
-        self.next_obs[i], self.terminated[i] = next_obs, terminated
-        self.cursor = i + 1 if i + 1 < self.size else self.n_demo
-        self.count = min(self.count + 1, self.size)
+    def add(self, obs, action, reward, next_obs, discount) -> None:
+        """Append transitions (arrays with a leading batch axis), wrapping past the demos."""
+        for j in range(len(reward)):
+            i = self.cursor
+            self.obs[i], self.action[i], self.reward[i] = obs[j], action[j], reward[j]
+            self.next_obs[i], self.discount[i] = next_obs[j], discount[j]
+            self.cursor = i + 1 if i + 1 < self.size else self.n_demo
+            self.count = min(self.count + 1, self.size)
 
     def sample(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
-        idx = rng.integers(0, self.count, n)
+        agent = self.count - self.n_demo
+        if self.demo_fraction is None or not self.n_demo or not agent:
+            idx = rng.integers(0, self.count, n)
+        else:
+            n_demo = round(self.demo_fraction * n)
+            idx = np.concatenate(
+                [
+                    rng.integers(0, self.n_demo, n_demo),
+                    rng.integers(self.n_demo, self.count, n - n_demo),
+                ]
+            )
         return tuple(getattr(self, name)[idx] for name in self.FIELDS)
 
     def state(self) -> dict[str, Any]:
@@ -164,13 +221,32 @@ class ReplayBuffer:
             getattr(self, name)[: self.count] = state[name]
 
 
+def demonstration_transitions(demos, n: int, gamma: float) -> tuple[np.ndarray, ...]:
+    """The demonstrations as n-step transitions, episode by episode (the cut-off last one
+    bootstraps like a truncation)."""
+    ends = np.flatnonzero(demos.terminated | demos.truncated) + 1
+    if not len(ends) or ends[-1] != len(demos):
+        ends = np.append(ends, len(demos))
+    parts = []
+    for start, stop in zip(np.concatenate([[0], ends[:-1]]), ends, strict=True):
+        returns, after, discount = n_step_transitions(
+            demos.reward[start:stop],
+            demos.next_obs[start:stop],
+            bool(demos.terminated[stop - 1]),
+            n,
+            gamma,
+        )
+        parts.append((demos.obs[start:stop], demos.action[start:stop], returns, after, discount))
+    return tuple(np.concatenate(column) for column in zip(*parts, strict=True))
+
+
 # -- the learner -----------------------------------------------------------------------------
 
 
-def td_target(reward, terminated, next_q, gamma: float):
-    """r + gamma (1 - terminated) Q'(s', mu'(s')): a time-limit truncation is not terminal, so
-    its target still bootstraps (only ``terminated`` is stored in the buffer)."""
-    return reward + gamma * (1.0 - terminated) * next_q
+def td_target(reward, discount, next_q):
+    """R + discount Q'(s', mu'(s')), the discount being gamma^n, or 0 where the episode
+    terminated (a time-limit truncation still bootstraps; see ``n_step_transitions``)."""
+    return reward + discount * next_q
 
 
 class Learner:
@@ -186,8 +262,9 @@ class Learner:
             p.requires_grad_(False)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), config.actor_lr, fused=True)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), config.critic_lr, fused=True)
-        self.gamma, self.tau = config.gamma, config.tau
+        self.tau = config.tau
         self._actor_params = list(self.actor.parameters())
+        self._critic_params = list(self.critic.parameters())
         self._online = [*self.actor.parameters(), *self.critic.parameters()]
         self._target = [*self.actor_target.parameters(), *self.critic_target.parameters()]
 
@@ -196,20 +273,25 @@ class Learner:
             return self.actor(torch.from_numpy(obs[None])).numpy()[0]
 
     def update(self, batch: tuple[np.ndarray, ...]) -> None:
-        obs, action, reward, next_obs, terminated = (torch.from_numpy(b) for b in batch)
+        """One step of both networks, each gradient taken before either moves (as OpenAI
+        Baselines' DDPG does): the actor's pass reuses the critic's observation part and
+        differentiates through its action block only, a fifth of the matrix work."""
+        obs, action, reward, next_obs, discount = (torch.from_numpy(b) for b in batch)
         with torch.no_grad():
             next_q = self.critic_target(next_obs, self.actor_target(next_obs))
-            target = td_target(reward, terminated, next_q, self.gamma)
-        critic_loss = nn.functional.mse_loss(self.critic(obs, action), target)
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
+            target = td_target(reward, discount, next_q)
+        obs_part = self.critic.observation_part(obs)
+        critic_loss = nn.functional.mse_loss(self.critic.head(obs_part, action), target)
+        actor_loss = -self.critic.head(obs_part.detach(), self.actor(obs)).mean()
+        critic_grads = torch.autograd.grad(critic_loss, self._critic_params)
+        actor_grads = torch.autograd.grad(actor_loss, self._actor_params)
+        for params, grads in (
+            (self._critic_params, critic_grads),
+            (self._actor_params, actor_grads),
+        ):
+            for p, g in zip(params, grads, strict=True):
+                p.grad = g
         self.critic_opt.step()
-        # The actor's gradient only: the critic's weight gradients would be thrown away
-        # (about 12 % of an update; the weights are bit-identical either way).
-        actor_loss = -self.critic(obs, self.actor(obs)).mean()
-        grads = torch.autograd.grad(actor_loss, self._actor_params)
-        for p, g in zip(self._actor_params, grads, strict=True):
-            p.grad = g
         self.actor_opt.step()
         with torch.no_grad():
             torch._foreach_lerp_(self._target, self._online, self.tau)
@@ -243,6 +325,26 @@ def save_actor(path: Path, learner: Learner, skill: str, step: int) -> None:
     )
 
 
+def choose_actor(run: Path, config: DdpgConfig, show: bool = True) -> dict[str, Any]:
+    """Play every snapshot of the run on the validation episodes; the one with the most
+    successes (the later of equals) becomes the run's actor. Written to ``validation.json``."""
+    episodes = list(enumerate(train_validation_seeds(config.validation_episodes)))
+    successes = {}
+    for path in sorted((run / SNAPSHOTS).glob("step*.npz")):
+        records = run_episodes(
+            config.skill, config.profile, load_actor(path, config.skill), episodes
+        )
+        successes[path.name] = sum(bool(r["success"]) for r in records)
+        if show:
+            print(f"validation: {path.name} {successes[path.name]}/{len(episodes)}", flush=True)
+    chosen = max(successes, key=lambda name: (successes[name], name))
+    data = (run / SNAPSHOTS / chosen).read_bytes()
+    write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
+    result = {"episodes": len(episodes), "successes": successes, "chosen": chosen}
+    write_text_atomic(run / VALIDATION, json.dumps(result, indent=1) + "\n")
+    return result
+
+
 # -- the loop --------------------------------------------------------------------------------
 
 
@@ -254,7 +356,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     env = skill_class(config.skill)(profile=config.profile)
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     learner = Learner(config, obs_dim, act_dim)
-    buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim)
+    buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim, config.demo_fraction)
     rng = np.random.default_rng([config.seed, 1])
     noise = OUNoise(act_dim, config.ou_theta, config.ou_mu, config.ou_sigma, config.ou_dt, rng)
     counters = {"step": 0, "episode": 0}
@@ -270,8 +372,9 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         prepare_new_run(run)
         write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
         if config.demonstrations:
+            demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
             buffer.add_demonstrations(
-                generate_demonstrations(config.skill, config.demonstrations, config.profile)
+                *demonstration_transitions(demos, config.n_step, config.gamma)
             )
     (run / SNAPSHOTS).mkdir(exist_ok=True)
 
@@ -289,19 +392,32 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     start = time.perf_counter()
     obs, _ = env.reset(seed=episode_seed())
     noise.reset()
-    ep_return, ep_len, next_checkpoint = 0.0, 0, counters["step"] + config.checkpoint_every
+    episode: list[tuple] = []
+    ep_return, next_checkpoint = 0.0, counters["step"] + config.checkpoint_every
     while counters["step"] < config.total_steps:
-        action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
+        if counters["step"] < config.random_steps:
+            action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
+        else:
+            action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
         next_obs, reward, terminated, truncated, info = env.step(action)
-        buffer.add(obs, action, reward, next_obs, float(terminated))
+        episode.append((obs, action, reward, next_obs))
         counters["step"] += 1
-        ep_return, ep_len = ep_return + reward, ep_len + 1
-        if counters["step"] > config.learning_starts:
+        ep_return += reward
+        if counters["step"] > config.learning_starts and buffer.count:
             learner.update(buffer.sample(rng, config.batch_size))
         step = counters["step"]
         if step % config.snapshot_every == 0 or step == config.total_steps:
             save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config.skill, step)
         if terminated or truncated:
+            # An episode enters the buffer whole: its n-step returns need all its rewards.
+            ep_obs, ep_action, ep_reward, ep_next = (
+                np.array(c) for c in zip(*episode, strict=True)
+            )
+            buffer.add(
+                ep_obs,
+                ep_action,
+                *n_step_transitions(ep_reward, ep_next, terminated, config.n_step, config.gamma),
+            )
             counters["episode"] += 1
             rows.append(
                 {
@@ -309,12 +425,12 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
                     "step": step,
                     "return": f"{ep_return:.4f}",
                     "success": bool(info["success"]),
-                    "length": ep_len,
+                    "length": len(episode),
                     "end_reason": info["end_reason"],
                     "wall_s": f"{time.perf_counter() - start:.1f}",
                 }
             )
-            ep_return, ep_len = 0.0, 0
+            episode, ep_return = [], 0.0
             if step >= next_checkpoint or step >= config.total_steps:
                 # Between episodes: a resumed run starts the next episode exactly as this one.
                 state = {
@@ -337,6 +453,6 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
             obs = next_obs
         progress.advance(1)
     progress.close()
-    save_actor(run / ACTOR, learner, config.skill, counters["step"])
     write_log(run, LOG_HEADER, rows)
-    return {"steps": counters["step"], "episodes": counters["episode"]}
+    chosen = choose_actor(run, config, show)["chosen"]
+    return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
