@@ -27,7 +27,7 @@ OURS = {
         "random_steps": 0,
     },
     "turn-and-shoot": {
-        "total_steps": 300_000,
+        "total_steps": 100_000,
         "n_step": 10,
         "demo_fraction": 0.5,
         "random_steps": 0,
@@ -49,7 +49,8 @@ class DdpgConfig:
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
     total_steps: int | None = None
     """environment steps to train for; None takes ours per skill (what 9 runs on two cores
-    allow in about an hour, go-to-ball's longer: its curve still climbs at 150,000)"""
+    allow in about an hour: go-to-ball's curve still climbs at 150,000; turn-and-shoot peaks
+    near 30,000 and holds the ball to the time limit from about 70,000 on)"""
     critic_lr: float = 1e-3
     """critic Adam learning rate (paper Table I)"""
     actor_lr: float = 1e-4
