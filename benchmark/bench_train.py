@@ -97,19 +97,29 @@ def sb3_steps_per_s(steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def run_bench_train(steps: int = 2000) -> str:
+def run_bench_train(steps: int = 2000, repeats: int = 3) -> str:
+    """Each side's best of ``repeats`` runs, interleaved so that a slow spell of the machine
+    hits both (as ``bench-sim``'s best of 3)."""
     torch.set_num_threads(1)
     # The first optimiser imports torch._dynamo (about 1.4 s): pay it before either timing.
     # SB3's clock starts after its model is built; ours includes building the learner.
     torch.optim.Adam([torch.zeros(1, requires_grad=True)])
-    ours = ours_steps_per_s(steps)
+    ours, sb3 = [], []
+    for _ in range(repeats):
+        ours.append(ours_steps_per_s(steps))
+        sb3.append(sb3_steps_per_s(steps))
     update_ms = ours_update_ms()
-    sb3 = sb3_steps_per_s(steps)
     return "\n".join(
         [
-            f"DDPG training on {SKILL}, one thread, {steps} steps each, one update per step:",
-            f"  ours: {ours:8.1f} env-steps/s  (one update alone: {update_ms:.2f} ms)",
-            f"  SB3:  {sb3:8.1f} env-steps/s",
-            f"  ratio ours / SB3: {ours / sb3:.2f}x",
+            f"DDPG training on {SKILL}, one thread, {steps} steps per run, one update per step, "
+            f"best of {repeats} runs:",
+            f"  ours: {max(ours):8.1f} env-steps/s  (runs: {_runs(ours)}; one update alone: "
+            f"{update_ms:.2f} ms)",
+            f"  SB3:  {max(sb3):8.1f} env-steps/s  (runs: {_runs(sb3)})",
+            f"  ratio ours / SB3: {max(ours) / max(sb3):.2f}x",
         ]
     )
+
+
+def _runs(values: list[float]) -> str:
+    return ", ".join(f"{v:.1f}" for v in values)

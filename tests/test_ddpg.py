@@ -11,6 +11,7 @@ import pytest
 import torch
 
 import baselines.ddpg.train as ddpg_train
+from baselines.base import RandomController
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.train import (
@@ -24,6 +25,7 @@ from baselines.ddpg.train import (
     train,
 )
 from benchmark.errors import BadInput
+from benchmark.rollout import run_episodes
 from benchmark.runs import CHECKPOINT, RunError, load_checkpoint
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills.demonstrations import generate_demonstrations
@@ -347,3 +349,33 @@ def test_one_update_takes_both_gradients_before_either_network_moves():
         critic.fc2_obs(x) + critic.fc2_act(a[:4]),
         torch.nn.functional.linear(torch.cat([x, a[:4]], 1), joint, critic.fc2_obs.bias),
     )
+
+
+def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_path):
+    # 15,000 steps with faster learning rates than the paper's (measured: 16 and 28 of 100 for
+    # training seeds 1 and 2; the random controller 0) in about a minute.
+    steps = 15_000
+    config = DdpgConfig(
+        skill="go-to-ball",
+        seed=1,
+        total_steps=steps,
+        actor_lr=1e-3,
+        tau=0.01,
+        n_step=10,
+        demo_fraction=0.5,
+        demonstrations=2_000,
+        buffer_size=20_000,
+        random_steps=0,
+        learning_starts=500,
+        snapshot_every=steps,
+        checkpoint_every=steps,
+        validation_episodes=1,
+    )
+    train(config, tmp_path / "run", show=False)
+    episodes = list(enumerate(train_validation_seeds(100)))
+    learned = run_episodes(
+        "go-to-ball", "default", load_actor(tmp_path / "run" / "actor.npz", "go-to-ball"), episodes
+    )
+    random = run_episodes("go-to-ball", "default", RandomController("go-to-ball"), episodes)
+    wins, random_wins = (sum(bool(r["success"]) for r in records) for records in (learned, random))
+    assert wins >= random_wins + 8, (wins, random_wins)

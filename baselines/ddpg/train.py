@@ -1,13 +1,17 @@
 """DDPG from demonstrations (paper §III-B, §IV-A, Table I), read top to bottom.
 
-The config and the paper's per-skill values; the networks; Ornstein-Uhlenbeck noise; a replay
-buffer whose demonstration part is never overwritten; the loop: act with noise, store, update
-once per step, snapshot the actor every ``snapshot_every`` steps, checkpoint at the first
-episode end after every ``checkpoint_every`` steps. A checkpoint holds everything (networks,
-targets, optimisers, noise and generator states, the buffer, the counters, the log), and it is
-taken between episodes, so a resumed run continues exactly where an uninterrupted one would.
+The networks; Ornstein-Uhlenbeck noise; n-step returns; a replay buffer whose demonstration
+part is never overwritten and may fill a fixed share of every batch; one update (both
+gradients taken before either network steps); the loop: act (uniformly at random for the first
+``random_steps``, then the actor plus noise), update once per step, store each episode when it
+ends, snapshot the actor every ``snapshot_every`` steps, checkpoint at the first episode end
+after every ``checkpoint_every`` steps; at the end, the snapshot that succeeds most on
+training-side validation episodes becomes the run's actor. A checkpoint holds everything
+(networks, targets, optimisers, noise and generator states, the buffer, the counters, the log),
+and it is taken between episodes, so a resumed run continues exactly where an uninterrupted one
+would.
 
-Targets bootstrap through time-limit truncations (only ``terminated`` ends the return), and
+Targets bootstrap through time-limit truncations (only ``terminated`` zeroes a discount), and
 each episode's first observation comes from ``reset``, never from a previous episode's step.
 """
 
