@@ -139,6 +139,7 @@ def test_truncation_is_not_a_terminal_in_the_target(tmp_path):
         total_steps=650,
         buffer_size=1_000,
         demonstrations=0,
+        n_step=10,
         learning_starts=650,
         checkpoint_every=500,
         snapshot_every=650,
@@ -352,8 +353,9 @@ def test_one_update_takes_both_gradients_before_either_network_moves():
 
 
 def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_path):
-    # 15,000 steps with faster learning rates than the paper's (measured: 16 and 28 of 100 for
-    # training seeds 1 and 2; the random controller 0) in about a minute.
+    # 15,000 steps with faster learning rates than the paper's, in about a minute. Measured on
+    # these 100 episodes: 23 successes, the random controller 0 (on another 100: 16 and 28 for
+    # training seeds 1 and 2). The margin of 8 leaves room for another machine's arithmetic.
     steps = 15_000
     config = DdpgConfig(
         skill="go-to-ball",
