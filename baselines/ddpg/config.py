@@ -83,8 +83,8 @@ class DdpgConfig:
     a varied first batch of transitions)"""
     n_step: int | None = None
     """steps summed in each return before bootstrapping; None takes ours per skill (DDPG from
-    demonstrations, Vecerik et al. 2017: the contact or kick reaches the steps that set it up
-    ten times sooner than with one-step targets and tau = 0.001)"""
+    demonstrations, Vecerik et al. 2017: a kick's reward reaches the turn that set it up ten
+    times sooner than with one-step targets and tau = 0.001; go-to-ball learned slower with 10)"""
     demo_fraction: float | None = None
     """share of each batch drawn from the demonstrations (the rest from the agent's own
     transitions); None takes ours per skill, where go-to-ball's None samples the whole buffer
