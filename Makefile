@@ -59,7 +59,7 @@ train-ddpg: $(STAMP)
 		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped" >&2; continue; fi; \
 		if [ -f $$run/actor.npz ]; then echo "$$run: finished" >&2; continue; fi; \
 		echo "$$skill $$seed"; \
-	done; done | xargs -P 2 -L 1 sh -c '\
+	done; done | xargs -r -P 2 -L 1 sh -c '\
 		run=runs/ddpg/$$0/seed$$1; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
 		$(PY) -m benchmark train ddpg --skill $$0 --seed $$1 $$resume'
 
