@@ -25,18 +25,21 @@ OURS = {
         "n_step": 1,
         "demo_fraction": None,
         "random_steps": 0,
+        "learning_starts": 1_000,
     },
     "turn-and-shoot": {
         "total_steps": 100_000,
         "n_step": 10,
         "demo_fraction": 0.5,
         "random_steps": 0,
+        "learning_starts": 1_000,
     },
     "shoot-goalie": {
         "total_steps": 150_000,
         "n_step": 10,
         "demo_fraction": 0.0,
         "random_steps": 5_000,
+        "learning_starts": 5_000,
     },
 }
 
@@ -79,8 +82,8 @@ class DdpgConfig:
     skill (as TD3 and Stable-Baselines3 start: the critic sees the whole action range, strong
     kicks included, which OU noise around an untrained actor's output of 0 never reaches)"""
     learning_starts: int | None = None
-    """steps before the first update; None takes the end of ``random_steps``, or 1,000 (ours:
-    a varied first batch of transitions)"""
+    """steps before the first update; None takes ours per skill: the end of the random steps,
+    or 1,000 (a varied first batch of transitions)"""
     n_step: int | None = None
     """steps summed in each return before bootstrapping; None takes ours per skill (DDPG from
     demonstrations, Vecerik et al. 2017: a kick's reward reaches the turn that set it up ten
@@ -117,8 +120,6 @@ class DdpgConfig:
                 for name, value in {**paper, **ours}.items()
             },
         )
-        if filled.learning_starts is None:
-            filled = dataclasses.replace(filled, learning_starts=filled.random_steps or 1_000)
         return filled._checked()
 
     def _checked(self) -> DdpgConfig:
