@@ -13,6 +13,7 @@ from baselines.base import Controller, RandomController, ScriptedController
 from baselines.cmaes import make_cmaes
 from baselines.ddpg import make_ddpg
 from baselines.handcoded import make_handcoded, make_handcoded_tuned
+from baselines.td3 import make_td3
 from benchmark.errors import BadInput
 from benchmark.skills import SKILLS
 
@@ -33,6 +34,7 @@ _ENTRIES: dict[str, Entry] = {
     "handcoded-tuned": Entry(make_handcoded_tuned, takes_policy=True),
     "cmaes": Entry(make_cmaes, takes_policy=True, learned=True),
     "ddpg": Entry(make_ddpg, takes_policy=True, learned=True),
+    "td3": Entry(make_td3, takes_policy=True, learned=True),
 }
 
 

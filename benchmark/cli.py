@@ -252,6 +252,8 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
     if args.family == "cmaes":
         from baselines.cmaes.train import CmaesConfig as Config
+    elif args.family == "td3":
+        from baselines.td3.config import Td3Config as Config
     else:
         from baselines.ddpg.config import DdpgConfig as Config
     config = Config(**config_overrides(args, Config)).resolved()  # bad flags fail fast
@@ -274,7 +276,7 @@ def _cmd_train(args: argparse.Namespace) -> None:
     else:
         result = train(config, run, resume=args.resume)
         print(
-            f"ddpg {config.skill} seed {config.seed}: {result['steps']} steps, "
+            f"{args.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
             f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
             f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
         )
@@ -287,13 +289,16 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import ACTOR, CONFIG, LOG, POLICY, VALIDATION, ship
+    from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, LOG, POLICY, VALIDATION, ship
 
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
     dest = policy_dir(args.family, args.skill, args.seed)
-    files = [POLICY, LOG] if args.family == "cmaes" else [ACTOR, CONFIG, LOG, VALIDATION]
+    if args.family == "cmaes":
+        files = [POLICY, LOG]
+    else:
+        files = [ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS]
     folders = [] if args.family == "cmaes" else ["snapshots"]
     for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")
@@ -422,11 +427,13 @@ def build_parser() -> argparse.ArgumentParser:
     families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
     from baselines.cmaes.train import CmaesConfig
     from baselines.ddpg.config import DdpgConfig
+    from baselines.td3.config import Td3Config
     from benchmark.config import add_config_args
 
     for family, config_cls, about in (
         ("cmaes", CmaesConfig, "CMA-ES linear policies (16 candidates x 1000 generations)"),
         ("ddpg", DdpgConfig, "DDPG from demonstrations (paper Table I)"),
+        ("td3", Td3Config, "TD3 from demonstrations (ours, not in the paper)"),
     ):
         q = families.add_parser(
             family,
@@ -444,7 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
         q.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
-    p.add_argument("family", choices=["cmaes", "ddpg"], help="the learned family")
+    p.add_argument("family", choices=["cmaes", "ddpg", "td3"], help="the learned family")
     _add_skill(p)
     p.add_argument("--seed", type=int, required=True, help="the run's training seed")
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")

@@ -11,7 +11,16 @@ from typing import Any
 
 
 def field_docs(cls: type) -> dict[str, str]:
-    """The docstring written under each field of a dataclass, by field name."""
+    """The docstring written under each field of a dataclass, by field name; a subclass's
+    docstring for a field it redefines replaces its base class's."""
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if dataclasses.is_dataclass(klass):
+            docs.update(_own_field_docs(klass))
+    return docs
+
+
+def _own_field_docs(cls: type) -> dict[str, str]:
     tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     body = tree.body[0].body
     docs = {}
@@ -34,9 +43,14 @@ def add_config_args(parser: argparse.ArgumentParser, cls: type, skip: tuple[str,
     for f in dataclasses.fields(cls):
         if f.name in skip:
             continue
-        kind = {"int": int, "float": float, "str": str, "float | None": float, "int | None": int}[
-            str(hints[f.name])
-        ]
+        kind = {
+            "int": int,
+            "float": float,
+            "str": str,
+            "float | None": float,
+            "int | None": int,
+            "str | None": str,
+        }[str(hints[f.name])]
         shown = "per skill" if f.default is None else f.default
         parser.add_argument(
             "--" + f.name.replace("_", "-"),

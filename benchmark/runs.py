@@ -27,6 +27,7 @@ POLICY = "policy.json"  # the policy a CMA-ES run ships
 ACTOR = "actor.npz"  # the actor a DDPG run ships
 CONFIG = "config.json"  # a DDPG run's config, shipped beside its actor
 VALIDATION = "validation.json"  # how a DDPG run chose its actor among its snapshots
+DIAGNOSTICS = "diagnostics.csv"  # a DDPG or TD3 run's critic diagnostics
 CHECKPOINT_FORMAT = 1
 
 

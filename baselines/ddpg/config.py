@@ -7,9 +7,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 from benchmark.errors import BadInput
 from benchmark.sim import PROFILES
+from benchmark.skills import skill_class
+
+KICKS = ("continuous", "full")
+SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
 
 # Table I of the paper; demonstrations from §III-C / §IV-A.
 PAPER = {
@@ -46,6 +51,18 @@ OURS = {
 
 @dataclass(frozen=True)
 class DdpgConfig:
+    """DDPG as the paper trains it; every field below is also a ``train ddpg`` flag.
+
+    The fields from ``critics`` on are the actor-critic options this trainer shares with TD3
+    (``baselines/td3``): DDPG is TD3 with one critic, no target smoothing and no delay, as
+    Stable-Baselines3 defines it. Their defaults here are the paper's DDPG.
+    """
+
+    family: ClassVar[str] = "ddpg"
+    per_skill: ClassVar[dict[str, dict[str, Any]]] = {
+        skill: {**PAPER[skill], **OURS[skill]} for skill in PAPER
+    }
+
     skill: str = "go-to-ball"
     """the skill to learn"""
     seed: int = 0
@@ -105,19 +122,42 @@ class DdpgConfig:
     minute)"""
     profile: str = "default"
     """fidelity profile trained on"""
+    kick: str = "continuous"
+    """how the actor's kick output becomes the action sent (shooting skills): continuous sends
+    it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a
+    full-speed kick (learner-side; the environment accepts either). The buffer keeps the
+    actor's own output either way"""
+    critics: int = 1
+    """critics trained side by side; the target takes their minimum (1: DDPG; 2: TD3's clipped
+    double-Q, Fujimoto et al. 2018)"""
+    target_noise: float = 0.0
+    """std of the Gaussian noise on the target actor's action (0: DDPG; 0.2: TD3's target
+    policy smoothing)"""
+    target_noise_clip: float = 0.5
+    """the target noise is clipped to +-this (TD3: 0.5; unused when target_noise is 0)"""
+    policy_delay: int = 1
+    """critic updates per actor and target update (1: DDPG; TD3's paper uses 2)"""
+    shot_in_flight: str = "bootstrap"
+    """the target of a step that kicked and was then cut by the time limit while the ball still
+    rolled: bootstrap (as any truncation; what the shipped DDPG runs did) or terminal (the
+    kick's reward is already the whole outcome: the robot has no decision left)"""
+    diagnostics_every: int = 2_000
+    """steps between critic diagnostics (diagnostics.csv: critic loss, Q at the actor's action,
+    Q with the kick off and at full speed, on fixed probe states); they never touch training"""
 
     def resolved(self) -> DdpgConfig:
         """This config with the per-skill values filled in and every field checked."""
-        if self.skill not in PAPER:
-            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(PAPER)}")
+        if self.skill not in self.per_skill:
+            raise BadInput(
+                f"unknown skill {self.skill!r}; choose one of {', '.join(self.per_skill)}"
+            )
         if self.profile not in PROFILES:
             raise BadInput(f"unknown profile {self.profile!r}")
-        paper, ours = PAPER[self.skill], OURS[self.skill]
         filled = dataclasses.replace(
             self,
             **{
                 name: value if getattr(self, name) is None else getattr(self, name)
-                for name, value in {**paper, **ours}.items()
+                for name, value in self.per_skill[self.skill].items()
             },
         )
         return filled._checked()
@@ -130,6 +170,9 @@ class DdpgConfig:
             "checkpoint_every",
             "n_step",
             "validation_episodes",
+            "critics",
+            "policy_delay",
+            "diagnostics_every",
         )
         for name in positive:
             if getattr(self, name) < 1:
@@ -138,6 +181,14 @@ class DdpgConfig:
             raise BadInput("--demo-fraction must be in [0, 1]")
         if min(self.seed, self.learning_starts, self.random_steps) < 0:
             raise BadInput("--seed, --learning-starts and --random-steps must be >= 0")
+        if self.kick not in KICKS:
+            raise BadInput(f"--kick must be one of {', '.join(KICKS)}, got {self.kick!r}")
+        if self.kick == "full" and skill_class(self.skill).kick_index is None:
+            raise BadInput(f"--kick full: {self.skill} has no kick")
+        if self.shot_in_flight not in SHOTS_IN_FLIGHT:
+            raise BadInput(f"--shot-in-flight must be one of {', '.join(SHOTS_IN_FLIGHT)}")
+        if self.target_noise < 0 or self.target_noise_clip < 0:
+            raise BadInput("--target-noise and --target-noise-clip must be >= 0")
         if self.demonstrations and self.skill == "shoot-goalie":
             raise BadInput("shoot-goalie has no demonstrations (paper §III-C)")
         if not 0 <= self.demonstrations < self.buffer_size:

@@ -1,4 +1,4 @@
-"""The DDPG family's controller: the trained actor as a NumPy forward pass (no torch).
+"""The DDPG and TD3 families' controller: the trained actor as a NumPy forward pass (no torch).
 
 The actor (paper §IV-A): two hidden layers of 300 and 400 units, each a linear layer, ReLU,
 then layer normalisation; a tanh output. Its weights ship as ``actor.npz``; evaluation is
@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmark.errors import BadInput
+from benchmark.skills import skill_class
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
 ROWS = 32  # the fixed block the actor is evaluated in (the harness batch)
@@ -31,6 +32,17 @@ OBS_DIMS = {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}
 ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
 
 
+def sent_action(action: np.ndarray, kick_index: int | None, kick: str) -> np.ndarray:
+    """The action a controller sends for the actor's output: as it is, or with ``kick`` "full"
+    any kick output > 0 raised to +1 (a full-speed kick); one action or a batch."""
+    if kick != "full" or kick_index is None:
+        return action
+    out = np.array(action, dtype=np.float32, copy=True)
+    fired = out[..., kick_index] > 0.0
+    out[..., kick_index] = np.where(fired, np.float32(1.0), out[..., kick_index])
+    return out
+
+
 def _layer_norm(x: np.ndarray, weight: np.ndarray, bias: np.ndarray) -> np.ndarray:
     mean = x.mean(axis=-1, keepdims=True)
     var = x.var(axis=-1, keepdims=True)
@@ -42,11 +54,12 @@ class ActorPolicy:
 
     batchable = True
 
-    def __init__(self, skill: str, weights: dict[str, np.ndarray]):
+    def __init__(self, skill: str, weights: dict[str, np.ndarray], kick: str = "continuous"):
         missing = [k for k in ACTOR_KEYS if k not in weights]
         if missing:
             raise ValueError(f"actor weights lack {', '.join(missing)}")
-        self.skill = skill
+        self.skill, self.kick = skill, kick
+        self._kick_index = skill_class(skill).kick_index
         self.w = {k: np.asarray(weights[k], dtype=np.float32) for k in ACTOR_KEYS}
         if self.w["fc1.weight"].shape[1] != OBS_DIMS[skill]:
             raise ValueError(
@@ -73,6 +86,7 @@ class ActorPolicy:
             part = rows[start : start + ROWS]
             block[: len(part)] = part
             out[start : start + len(part)] = self._forward(block)[: len(part)]
+        out = sent_action(out, self._kick_index, self.kick)
         return out[0] if single else out
 
     def _forward(self, x: np.ndarray) -> np.ndarray:
@@ -93,9 +107,11 @@ def load_actor(path: str | Path, skill: str) -> ActorPolicy:
         with np.load(path, allow_pickle=False) as data:
             weights = {k: data[k] for k in data.files}
             trained_for = str(data["skill"]) if "skill" in data.files else None
+            # Actors written before the kick option existed kicked as they output.
+            kick = str(data["kick"]) if "kick" in data.files else "continuous"
         if trained_for is not None and trained_for != skill:
             raise BadInput(f"{path}: a {trained_for} actor, not {skill}")
-        return ActorPolicy(skill, weights)
+        return ActorPolicy(skill, weights, kick)
     except BadInput:
         raise
     except (ValueError, KeyError, OSError, EOFError) as err:

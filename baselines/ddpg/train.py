@@ -28,13 +28,14 @@ import torch
 from torch import nn
 
 from baselines.ddpg.config import DdpgConfig
-from baselines.ddpg.policy import load_actor
-from benchmark.io import write_atomic, write_text_atomic
+from baselines.ddpg.policy import load_actor, sent_action
+from benchmark.io import csv_text, write_atomic, write_text_atomic
 from benchmark.progress import Progress
 from benchmark.rollout import run_episodes
 from benchmark.runs import (
     ACTOR,
     CONFIG,
+    DIAGNOSTICS,
     VALIDATION,
     load_checkpoint,
     prepare_new_run,
@@ -43,11 +44,11 @@ from benchmark.runs import (
 )
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_class
-from benchmark.skills.demonstrations import generate_demonstrations
+from benchmark.skills.demonstrations import DEMO_ACTIONS, generate_demonstrations
 
-FAMILY = "ddpg"
 SNAPSHOTS = "snapshots"
 LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
+PROBE_STATES = 256  # fixed states the critic diagnostics are read on
 # -- networks --------------------------------------------------------------------------------
 
 
@@ -254,79 +255,130 @@ def td_target(reward, discount, next_q):
 
 
 class Learner:
-    """Actor, critic, their targets and optimisers, and one DDPG update."""
+    """Actor, critic(s), their targets and optimisers, and one update.
+
+    DDPG is the case of one critic, no target smoothing and no delay (Stable-Baselines3 defines
+    it so); ``critics = 2``, ``target_noise > 0`` and ``policy_delay > 1`` give TD3 (Fujimoto et
+    al. 2018): the target takes the minimum of the target critics at the target actor's action
+    plus clipped Gaussian noise, and the actor (and the targets) step every ``policy_delay``-th
+    update, guided by the first critic.
+    """
 
     def __init__(self, config: DdpgConfig, obs_dim: int, act_dim: int):
         torch.manual_seed(config.seed)
+        # The construction order keeps a one-critic learner's initial weights as they were.
         self.actor, self.critic = Actor(obs_dim, act_dim), Critic(obs_dim, act_dim)
         self.actor_target, self.critic_target = Actor(obs_dim, act_dim), Critic(obs_dim, act_dim)
+        self.critics, self.critic_targets = [self.critic], [self.critic_target]
+        for _ in range(config.critics - 1):
+            self.critics.append(Critic(obs_dim, act_dim))
+            self.critic_targets.append(Critic(obs_dim, act_dim))
         self.actor_target.load_state_dict(self.actor.state_dict())
-        self.critic_target.load_state_dict(self.critic.state_dict())
-        for p in (*self.actor_target.parameters(), *self.critic_target.parameters()):
-            p.requires_grad_(False)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), config.actor_lr, fused=True)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), config.critic_lr, fused=True)
-        self.tau = config.tau
+        for critic, target in zip(self.critics, self.critic_targets, strict=True):
+            target.load_state_dict(critic.state_dict())
+        for target in (self.actor_target, *self.critic_targets):
+            for p in target.parameters():
+                p.requires_grad_(False)
         self._actor_params = list(self.actor.parameters())
-        self._critic_params = list(self.critic.parameters())
-        self._online = [*self.actor.parameters(), *self.critic.parameters()]
-        self._target = [*self.actor_target.parameters(), *self.critic_target.parameters()]
+        self._critic_params = [p for c in self.critics for p in c.parameters()]
+        self.actor_opt = torch.optim.Adam(self._actor_params, config.actor_lr, fused=True)
+        self.critic_opt = torch.optim.Adam(self._critic_params, config.critic_lr, fused=True)
+        self.tau = config.tau
+        self.target_noise, self.target_noise_clip = config.target_noise, config.target_noise_clip
+        self.policy_delay, self.updates = config.policy_delay, 0
+        self.noise_generator = torch.Generator().manual_seed(config.seed)
+        self._online = [*self.actor.parameters(), *self._critic_params]
+        self._target = [
+            *self.actor_target.parameters(),
+            *(p for c in self.critic_targets for p in c.parameters()),
+        ]
+        self.critic_loss_sum, self.critic_loss_count = 0.0, 0
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
             return self.actor(torch.from_numpy(obs[None])).numpy()[0]
 
+    def target_q(self, next_obs: torch.Tensor) -> torch.Tensor:
+        """min over the target critics of Q'(s', mu'(s') + clipped noise); no noise for DDPG."""
+        next_action = self.actor_target(next_obs)
+        if self.target_noise > 0:
+            noise = torch.randn(next_action.shape, generator=self.noise_generator)
+            noise = (noise * self.target_noise).clamp(-self.target_noise_clip, self.target_noise_clip)
+            next_action = (next_action + noise).clamp(-1.0, 1.0)
+        values = [target(next_obs, next_action) for target in self.critic_targets]
+        return values[0] if len(values) == 1 else torch.stack(values).amin(0)
+
     def update(self, batch: tuple[np.ndarray, ...]) -> None:
-        """One step of both networks, each gradient taken before either moves (as OpenAI
-        Baselines' DDPG does): the actor's pass reuses the critic's observation part and
-        differentiates through its action block only, a fifth of the matrix work."""
+        """One step of the critics and (every ``policy_delay``-th update) of the actor and the
+        targets, each gradient taken before either network moves (as OpenAI Baselines' DDPG
+        does): the actor's pass reuses the first critic's observation part and differentiates
+        through its action block only, a fifth of the matrix work."""
         obs, action, reward, next_obs, discount = (torch.from_numpy(b) for b in batch)
         with torch.no_grad():
-            next_q = self.critic_target(next_obs, self.actor_target(next_obs))
-            target = td_target(reward, discount, next_q)
+            target = td_target(reward, discount, self.target_q(next_obs))
         obs_part = self.critic.observation_part(obs)
         critic_loss = nn.functional.mse_loss(self.critic.head(obs_part, action), target)
-        actor_loss = -self.critic.head(obs_part.detach(), self.actor(obs)).mean()
+        for critic in self.critics[1:]:
+            critic_loss = critic_loss + nn.functional.mse_loss(critic(obs, action), target)
+        self.updates += 1
+        actor_step = self.updates % self.policy_delay == 0
         critic_grads = torch.autograd.grad(critic_loss, self._critic_params)
-        actor_grads = torch.autograd.grad(actor_loss, self._actor_params)
-        for params, grads in (
-            (self._critic_params, critic_grads),
-            (self._actor_params, actor_grads),
-        ):
+        steps = [(self._critic_params, critic_grads, self.critic_opt)]
+        if actor_step:
+            actor_loss = -self.critic.head(obs_part.detach(), self.actor(obs)).mean()
+            actor_grads = torch.autograd.grad(actor_loss, self._actor_params)
+            steps.append((self._actor_params, actor_grads, self.actor_opt))
+        for params, grads, _ in steps:
             for p, g in zip(params, grads, strict=True):
                 p.grad = g
-        self.critic_opt.step()
-        self.actor_opt.step()
+        for _, _, opt in steps:
+            opt.step()
+        if actor_step:
+            with torch.no_grad():
+                torch._foreach_lerp_(self._target, self._online, self.tau)
+        self.critic_loss_sum += float(critic_loss.detach()) / len(self.critics)
+        self.critic_loss_count += 1
+
+    def q(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
+        """The first critic's Q(s, a) for a batch (diagnostics only)."""
         with torch.no_grad():
-            torch._foreach_lerp_(self._target, self._online, self.tau)
+            return self.critic(torch.from_numpy(obs), torch.from_numpy(action)).numpy()
+
+    def take_critic_loss(self) -> float:
+        """The mean critic loss (per critic) since the last call; NaN before any update."""
+        mean = self.critic_loss_sum / self.critic_loss_count if self.critic_loss_count else np.nan
+        self.critic_loss_sum, self.critic_loss_count = 0.0, 0
+        return float(mean)
 
     def state(self) -> dict[str, Any]:
-        return {
+        state = {
             name: getattr(self, name).state_dict()
-            for name in (
-                "actor",
-                "critic",
-                "actor_target",
-                "critic_target",
-                "actor_opt",
-                "critic_opt",
-            )
+            for name in ("actor", "actor_target", "actor_opt", "critic_opt")
         }
+        state["critics"] = [c.state_dict() for c in self.critics]
+        state["critic_targets"] = [c.state_dict() for c in self.critic_targets]
+        state["noise_generator"] = self.noise_generator.get_state()
+        state["counters"] = (self.updates, self.critic_loss_sum, self.critic_loss_count)
+        return state
 
     def load(self, state: dict[str, Any]) -> None:
-        for name, value in state.items():
-            getattr(self, name).load_state_dict(value)
+        for name in ("actor", "actor_target", "actor_opt", "critic_opt"):
+            getattr(self, name).load_state_dict(state[name])
+        for nets, saved in ((self.critics, "critics"), (self.critic_targets, "critic_targets")):
+            for net, value in zip(nets, state[saved], strict=True):
+                net.load_state_dict(value)
+        self.noise_generator.set_state(state["noise_generator"])
+        self.updates, self.critic_loss_sum, self.critic_loss_count = state["counters"]
 
     def actor_arrays(self) -> dict[str, np.ndarray]:
         return {k: v.detach().numpy().copy() for k, v in self.actor.state_dict().items()}
 
 
-def save_actor(path: Path, learner: Learner, skill: str, step: int) -> None:
+def save_actor(path: Path, learner: Learner, config: DdpgConfig, step: int) -> None:
+    """The actor's weights with what a controller needs to act as in training (skill, kick)."""
     arrays = learner.actor_arrays()
-    write_atomic(
-        path,
-        lambda p: np.savez(p, skill=np.array(skill), step=np.array(step), **arrays),
-    )
+    meta = {"skill": np.array(config.skill), "kick": np.array(config.kick)}
+    write_atomic(path, lambda p: np.savez(p, step=np.array(step), **meta, **arrays))
 
 
 def choose_actor(run: Path, config: DdpgConfig, show: bool = True) -> dict[str, Any]:
@@ -349,6 +401,64 @@ def choose_actor(run: Path, config: DdpgConfig, show: bool = True) -> dict[str, 
     return result
 
 
+# -- critic diagnostics ----------------------------------------------------------------------
+
+DIAGNOSTICS_HEADER = [
+    "step",
+    "probe",
+    "critic_loss",
+    "q_actor",
+    "q_kick_off",
+    "q_full_kick",
+    "full_kick_preferred",
+    "actor_kick",
+]
+
+
+def probe_states(skill: str, profile: str) -> dict[str, np.ndarray]:
+    """The diagnostics' fixed states: the starts of the first validation episodes (``start``)
+    and, where the skill has demonstrations, the demonstrations' start on the same seeds
+    (``aimed``: turn-and-shoot facing the goal, go-to-ball with the ball straight ahead)."""
+    env = skill_class(skill)(profile=profile)
+    seeds = train_validation_seeds(PROBE_STATES)
+    probes = {"start": np.array([env.reset(seed=s)[0] for s in seeds])}
+    if skill in DEMO_ACTIONS:
+        probes["aimed"] = np.array([env.reset(seed=s, options={"demo": True})[0] for s in seeds])
+    return probes
+
+
+def critic_diagnostics(
+    learner: Learner, probes: dict[str, np.ndarray], kick_index: int | None, step: int
+) -> list[dict[str, Any]]:
+    """One row per probe set: the mean critic loss since the last row, the mean Q at the actor's
+    action, and for a skill that kicks the mean Q with the actor's kick replaced by "off" (-1)
+    and by a full kick (+1), the share of states where the full kick scores higher, and the
+    actor's mean kick output (weak kicks, 0 < a << 1, stop short of the goal)."""
+    loss = learner.take_critic_loss()
+    rows = []
+    for name, obs in probes.items():
+        with torch.no_grad():
+            action = learner.actor(torch.from_numpy(obs)).numpy()
+        row = {"step": step, "probe": name, "critic_loss": f"{loss:.6g}"}
+        row["q_actor"] = f"{learner.q(obs, action).mean():.6g}"
+        row.update(q_kick_off="", q_full_kick="", full_kick_preferred="", actor_kick="")
+        if kick_index is not None:
+            off, full = action.copy(), action.copy()
+            off[:, kick_index], full[:, kick_index] = -1.0, 1.0
+            q_off, q_full = learner.q(obs, off), learner.q(obs, full)
+            row["q_kick_off"] = f"{q_off.mean():.6g}"
+            row["q_full_kick"] = f"{q_full.mean():.6g}"
+            row["full_kick_preferred"] = f"{np.mean(q_full > q_off):.4f}"
+            row["actor_kick"] = f"{action[:, kick_index].mean():.4f}"
+        rows.append(row)
+    return rows
+
+
+def write_diagnostics(run: Path, rows: list[dict[str, Any]]) -> None:
+    text = csv_text(DIAGNOSTICS_HEADER, ([r[h] for h in DIAGNOSTICS_HEADER] for r in rows))
+    write_text_atomic(run / DIAGNOSTICS, text)
+
+
 # -- the loop --------------------------------------------------------------------------------
 
 
@@ -359,19 +469,25 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     key = asdict(config)
     env = skill_class(config.skill)(profile=config.profile)
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    kick_index = type(env).kick_index
+    family = config.family
+    probes = probe_states(config.skill, config.profile)
     learner = Learner(config, obs_dim, act_dim)
     buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim, config.demo_fraction)
     rng = np.random.default_rng([config.seed, 1])
     noise = OUNoise(act_dim, config.ou_theta, config.ou_mu, config.ou_sigma, config.ou_dt, rng)
     counters = {"step": 0, "episode": 0}
     rows: list[dict[str, Any]] = []
+    diagnostics: list[dict[str, Any]] = []
     if resume:
-        state = load_checkpoint(run, FAMILY, key)
+        state = load_checkpoint(run, family, key)
         learner.load(state["learner"])
         buffer.load(state["buffer"])
         rng.bit_generator.state = state["rng"]
         counters, rows = state["counters"], state["rows"]
+        diagnostics = state["diagnostics"]
         write_log(run, LOG_HEADER, rows)
+        write_diagnostics(run, diagnostics)
     else:
         prepare_new_run(run)
         write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
@@ -387,7 +503,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
 
     progress = Progress(
         config.total_steps,
-        f"ddpg {config.skill} seed {config.seed}",
+        f"{family} {config.skill} seed {config.seed}",
         "step",
         done=counters["step"],
         piped_lines=show,
@@ -403,7 +519,9 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
             action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
         else:
             action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
-        next_obs, reward, terminated, truncated, info = env.step(action)
+        next_obs, reward, terminated, truncated, info = env.step(
+            sent_action(action, kick_index, config.kick)
+        )
         episode.append((obs, action, reward, next_obs))
         counters["step"] += 1
         ep_return += reward
@@ -411,8 +529,13 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
             learner.update(buffer.sample(rng, config.batch_size))
         step = counters["step"]
         if step % config.snapshot_every == 0 or step == config.total_steps:
-            save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config.skill, step)
+            save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config, step)
+        if step % config.diagnostics_every == 0:
+            diagnostics += critic_diagnostics(learner, probes, kick_index, step)
         if terminated or truncated:
+            # A kick cut by the time limit while the ball rolls has no decision left after it.
+            shot_cut = truncated and kick_index is not None and action[kick_index] > 0
+            ends = terminated or (shot_cut and config.shot_in_flight == "terminal")
             # An episode enters the buffer whole: its n-step returns need all its rewards.
             ep_obs, ep_action, ep_reward, ep_next = (
                 np.array(c) for c in zip(*episode, strict=True)
@@ -420,7 +543,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
             buffer.add(
                 ep_obs,
                 ep_action,
-                *n_step_transitions(ep_reward, ep_next, terminated, config.n_step, config.gamma),
+                *n_step_transitions(ep_reward, ep_next, ends, config.n_step, config.gamma),
             )
             counters["episode"] += 1
             rows.append(
@@ -443,9 +566,11 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
                     "rng": rng.bit_generator.state,
                     "counters": dict(counters),
                     "rows": rows,
+                    "diagnostics": diagnostics,
                 }
-                save_checkpoint(run, FAMILY, key, state)
+                save_checkpoint(run, family, key, state)
                 write_log(run, LOG_HEADER, rows)
+                write_diagnostics(run, diagnostics)
                 next_checkpoint = step + config.checkpoint_every
             obs, _ = env.reset(seed=episode_seed())
             noise.reset()
@@ -458,5 +583,6 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         progress.advance(1)
     progress.close()
     write_log(run, LOG_HEADER, rows)
+    write_diagnostics(run, diagnostics)
     chosen = choose_actor(run, config, show)["chosen"]
     return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}

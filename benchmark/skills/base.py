@@ -53,6 +53,7 @@ class SSLSkillEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
     shoots = False  # whether info carries ``crossing_y`` (m, where the ball crossed the goal line)
+    kick_index: int | None = None  # the action component that fires the kicker (a > 0), if any
 
     def __init__(
         self,

@@ -73,6 +73,7 @@ class ShootGoalieEnv(ShootingEnv):
     """
 
     has_goalie = True
+    kick_index = 1
     goalie_y_m = 0.0
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):

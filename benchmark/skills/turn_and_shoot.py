@@ -68,6 +68,8 @@ class TurnAndShootEnv(ShootingEnv):
     * v0: the paper's turn-and-shoot (§III-C-2); the initial version.
     """
 
+    kick_index = 2
+
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
