@@ -5,7 +5,8 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: install test lint format bench demo reproduce-tables tune-handcoded train-cmaes ship-cmaes \
-	train-ddpg ship-ddpg curves table1 tables figures check clean
+	train-ddpg ship-ddpg train-td3 ship-td3 train-ablation ship-ablation ablation curves table1 \
+	tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -68,6 +69,53 @@ ship-ddpg: $(STAMP)
 		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
 		$(PY) -m benchmark ship ddpg --skill $$skill --seed $$seed || exit 1; \
 	done; done
+
+TD3_SEEDS := 1 2 3
+
+# TD3 (ours, not in the paper), as train-ddpg: one thread per run, two side by side.
+train-td3: $(STAMP)
+	@for seed in $(TD3_SEEDS); do for skill in $(SKILLS); do \
+		run=runs/td3/$$skill/seed$$seed; \
+		if [ -d results/policies/td3/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped" >&2; continue; fi; \
+		if [ -f $$run/actor.npz ]; then echo "$$run: finished" >&2; continue; fi; \
+		echo "$$skill $$seed"; \
+	done; done | xargs -r -P 2 -L 1 sh -c '\
+		run=runs/td3/$$0/seed$$1; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
+		$(PY) -m benchmark train td3 --skill $$0 --seed $$1 $$resume'
+
+ship-td3: $(STAMP)
+	@for seed in $(TD3_SEEDS); do for skill in $(SKILLS); do \
+		if [ -d results/policies/td3/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
+		$(PY) -m benchmark ship td3 --skill $$skill --seed $$seed || exit 1; \
+	done; done
+
+# The turn-and-shoot ablation's runs besides the shipped TD3 ones (td3 with full kicks):
+# ddpg x {continuous, full} and td3 with continuous kicks, 60,000 steps each.
+ABLATION_RUNS := ddpg:continuous ddpg:full td3:continuous
+ABLATION_STEPS := 60000
+
+train-ablation: $(STAMP)
+	@for seed in $(TD3_SEEDS); do for variant in $(ABLATION_RUNS); do \
+		family=$${variant%%:*}; kick=$${variant##*:}; \
+		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped" >&2; continue; fi; \
+		if [ -f runs/ablation/turn-and-shoot/$$family-$$kick/seed$$seed/actor.npz ]; then echo "$$variant seed $$seed: finished" >&2; continue; fi; \
+		echo "$$family $$kick $$seed"; \
+	done; done | xargs -r -P 2 -L 1 sh -c '\
+		run=runs/ablation/turn-and-shoot/$$0-$$1/seed$$2; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
+		$(PY) -m benchmark train $$0 --skill turn-and-shoot --seed $$2 --kick $$1 \
+			--total-steps $(ABLATION_STEPS) --out $$run $$resume'
+
+ship-ablation: $(STAMP)
+	@for seed in $(TD3_SEEDS); do for variant in $(ABLATION_RUNS); do \
+		family=$${variant%%:*}; kick=$${variant##*:}; \
+		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped"; continue; fi; \
+		$(PY) -m benchmark ship $$family --ablation --skill turn-and-shoot --seed $$seed \
+			--run runs/ablation/turn-and-shoot/$$family-$$kick/seed$$seed || exit 1; \
+	done; done
+
+# Every shipped ablation run on the 500 evaluation episodes, then its table.
+ablation: $(STAMP)
+	$(PY) -m benchmark ablation
 
 curves: $(STAMP)
 	$(PY) -m benchmark curves

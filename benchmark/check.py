@@ -7,6 +7,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from benchmark.ablation import stale_ablation_tables
 from benchmark.errors import BadInput
 from benchmark.evaluate import Cell, evaluate
 from benchmark.paths import RESULTS_DIR, split_run_name
@@ -84,6 +85,12 @@ def run_check(
         lines.append(
             f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
             "episodes or restore it: git checkout -- results/"
+        )
+    for path in stale_ablation_tables(root):
+        ok = False
+        lines.append(
+            f"FAIL {path} does not match the shipped ablation runs; run: python -m benchmark "
+            "ablation"
         )
     for path in stale_tables(root):
         ok = False

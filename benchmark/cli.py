@@ -9,6 +9,7 @@ scratch/ and says so.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -300,8 +301,42 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     else:
         files = [ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS]
     folders = [] if args.family == "cmaes" else ["snapshots"]
+    if args.ablation:
+        from benchmark.ablation import ABLATION_DIR, SKILL, VARIANTS, variant_name
+
+        config = run / CONFIG
+        kick = json.loads(config.read_text()).get("kick") if config.is_file() else None
+        if args.skill != SKILL or (args.family, kick) not in VARIANTS:
+            raise UsageError(f"--ablation: the ablation holds {SKILL} ddpg/td3 runs only")
+        # The validation counts are the ablation's curve; its snapshots stay out of git.
+        dest = RESULTS_DIR / ABLATION_DIR / variant_name(args.family, kick) / f"seed{args.seed}"
+        folders = []
     for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")
+
+
+def _cmd_ablation(args: argparse.Namespace) -> None:
+    from benchmark.ablation import (
+        evaluate_ablation,
+        shipped_runs,
+        write_ablation_episodes,
+        write_ablation_tables,
+    )
+
+    _check_counts(args)
+    if not shipped_runs(RESULTS_DIR):
+        raise UsageError("no ablation run is shipped (make train-ablation ship-ablation)")
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = RESULTS_DIR if protocol else SCRATCH_DIR
+    results = evaluate_ablation(RESULTS_DIR, args.episodes, args.workers)
+    if not protocol:
+        results = [(root / path.relative_to(RESULTS_DIR), records) for path, records in results]
+        print(f"{args.episodes} episodes is not the protocol: episode files go to {root}/")
+    for path in write_ablation_episodes(results):
+        print(f"wrote {path}")
+    if protocol:
+        for path in write_ablation_tables(RESULTS_DIR):
+            print(f"wrote {path}")
 
 
 def _cmd_curves(args: argparse.Namespace) -> None:
@@ -318,7 +353,8 @@ def _cmd_table1(args: argparse.Namespace) -> None:
 
     for path in write_table1(RESULTS_DIR):
         print(f"wrote {path}")
-    print(Path(RESULTS_DIR, "table1_hyperparameters.md").read_text())
+        if path.suffix == ".md":
+            print(path.read_text())
 
 
 # -- the parser --------------------------------------------------------------------------------
@@ -456,7 +492,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, required=True, help="the run's training seed")
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
     p.add_argument("--force", action="store_true", help="replace an already shipped run")
+    p.add_argument(
+        "--ablation",
+        action="store_true",
+        help="ship into results/ablation/ (a turn-and-shoot ablation run; no snapshots)",
+    )
     p.set_defaults(func=_cmd_ship)
+
+    p = sub.add_parser(
+        "ablation",
+        help="the turn-and-shoot ablation: every shipped ablation run on the evaluation seeds",
+        description="Writes results/ablation/turn-and-shoot/episodes/*.csv and "
+        "results/ablation_turn_and_shoot.{csv,md}.",
+    )
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=PROTOCOL_EPISODES,
+        help="episodes per run; anything but 500 writes to scratch/ and no table",
+    )
+    _add_workers(p)
+    p.set_defaults(func=_cmd_ablation)
 
     p = sub.add_parser(
         "curves",

@@ -1,6 +1,7 @@
-"""Fig. 4: every committed actor snapshot of every shipped DDPG run, tested on 100 evaluation
-episodes as the paper does, and plotted as success against training steps (3 runs per skill,
-their mean and range). The curve only shows the training; no policy is chosen from it."""
+"""Fig. 4: every committed actor snapshot of every shipped DDPG run (the paper's figure) and TD3
+run (ours), tested on 100 evaluation episodes as the paper does, and plotted as success against
+training steps (3 runs per skill, their mean and range), one row of panels per family. The curve
+only shows the training; no policy is chosen from it."""
 
 from __future__ import annotations
 
@@ -19,35 +20,50 @@ from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
 CURVE_EPISODES = 100  # paper §IV-A: each saved policy is tested on 100 episodes
-HEADER = ["skill", "training_seed", "step", "episodes", "successes", "success_rate"]
+HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
+FAMILIES = {"ddpg": "DDPG (the paper's)", "td3": "TD3 (ours, not in the paper)"}
 
 
 def snapshot_rates(root: Path = RESULTS_DIR, workers: int = 2) -> list[dict]:
     rows = []
-    for skill in SKILLS:
-        for seed in shipped_seeds("ddpg", skill, root):
-            for snap in sorted((policy_dir("ddpg", skill, seed, root) / "snapshots").glob("*.npz")):
-                cell = Cell(skill, "ddpg", policy=str(snap))
-                records = evaluate(cell, CURVE_EPISODES, workers, label=f"{skill} {snap.stem}")
-                k = sum(r["success"] for r in records)
-                rows.append(
-                    {
-                        "skill": skill,
-                        "training_seed": seed,
-                        "step": int(snap.stem.removeprefix("step")),
-                        "episodes": len(records),
-                        "successes": k,
-                        "success_rate": f"{k / len(records):.4f}",
-                    }
-                )
+    for family in FAMILIES:
+        for skill in SKILLS:
+            rows += _family_rates(root, family, skill, workers)
+    return rows
+
+
+def _family_rates(root: Path, family: str, skill: str, workers: int) -> list[dict]:
+    rows = []
+    for seed in shipped_seeds(family, skill, root):
+        for snap in sorted((policy_dir(family, skill, seed, root) / "snapshots").glob("*.npz")):
+            cell = Cell(skill, family, policy=str(snap))
+            label = f"{family} {skill} seed {seed} {snap.stem}"
+            records = evaluate(cell, CURVE_EPISODES, workers, label=label)
+            k = sum(r["success"] for r in records)
+            rows.append(
+                {
+                    "family": family,
+                    "skill": skill,
+                    "training_seed": seed,
+                    "step": int(snap.stem.removeprefix("step")),
+                    "episodes": len(records),
+                    "successes": k,
+                    "success_rate": f"{k / len(records):.4f}",
+                }
+            )
     return rows
 
 
 def plot_curves(rows: list[dict], path: Path) -> None:
     df = pd.DataFrame(rows, columns=HEADER)
-    fig, axes = plt.subplots(1, len(SKILLS), figsize=(12, 3.4), squeeze=False)
-    for ax, skill in zip(axes[0], SKILLS, strict=True):
-        part = df[df["skill"] == skill].astype({"success_rate": float})
+    fig, axes = plt.subplots(len(FAMILIES), len(SKILLS), figsize=(12, 3.2 * len(FAMILIES)))
+    panels = [
+        (f, s, ax)
+        for f, line in zip(FAMILIES, axes, strict=True)
+        for s, ax in zip(SKILLS, line, strict=True)
+    ]
+    for family, skill, ax in panels:
+        part = df[(df["family"] == family) & (df["skill"] == skill)].astype({"success_rate": float})
         if part.empty:
             ax.text(0.5, 0.5, "no shipped run", ha="center", transform=ax.transAxes)
         for seed, run in part.groupby("training_seed"):
@@ -58,11 +74,12 @@ def plot_curves(rows: list[dict], path: Path) -> None:
             ax.fill_between(steps, by_step.min(), by_step.max(), alpha=0.2, label="range")
             ax.plot(steps, by_step.mean(), color="k", lw=1.6, label="mean")
             ax.legend(fontsize=7)
-        ax.set_title(skill)
+        ax.set_title(f"{FAMILIES[family]}: {skill}", fontsize=9)
         ax.set_xlabel("training steps")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(3, 3))
         ax.set_ylabel(f"success over {CURVE_EPISODES} episodes")
         ax.set_ylim(-0.02, 1.02)
-    fig.suptitle("Fig. 4: DDPG training curves (every snapshot on 100 evaluation episodes)")
+    fig.suptitle("Fig. 4: training curves (every snapshot on 100 evaluation episodes)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
     plt.close(fig)

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from baselines.ddpg.config import DdpgConfig
+from baselines.td3.config import Td3Config
 from benchmark.config import field_docs
 from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_text_atomic
@@ -27,7 +28,13 @@ from benchmark.skills import SKILLS
 from benchmark.stats import intervals_overlap, mean_std, wilson_interval
 
 PROFILE = "default"  # SPEC §6: Tables II and III are on the default profile
-FAMILIES = (("hand-coded", None), ("trained", "ddpg"), ("CMA-ES", "cmaes"))
+TD3_LABEL = "TD3 (not in the paper)"
+FAMILIES = (
+    ("hand-coded", None),
+    ("trained", "ddpg"),
+    ("CMA-ES", "cmaes"),
+    (TD3_LABEL, "td3"),
+)
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,7 @@ PAPER_LEARNED_TIME = {
     ("turn-and-shoot", "trained"): (2.35, 2.01),
     ("shoot-goalie", "trained"): (1.56, 0.76),
 }
-TIME_FAMILIES = ("hand-coded", "trained")  # the paper's Table III
+TIME_FAMILIES = ("hand-coded", "trained", TD3_LABEL)  # the paper's Table III, and ours
 
 
 def paper_success(row: Row, family: str) -> float | None:
@@ -328,15 +335,22 @@ def cmaes_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
-# The DDPG issue's targets: the paper's 0.999 / 0.878 / 0.99 within noise, on every seed.
-DDPG_TARGETS = {"go-to-ball": 0.99, "turn-and-shoot": 0.85, "shoot-goalie": 0.97}
+# The targets each learned family was trained for (its issue's), on every training seed:
+# DDPG the paper's 0.999 / 0.878 / 0.99 within noise; TD3 past the paper on turn-and-shoot.
+LEARNED_TARGETS = {
+    "ddpg": {"go-to-ball": 0.99, "turn-and-shoot": 0.85, "shoot-goalie": 0.97},
+    "td3": {"go-to-ball": 0.99, "turn-and-shoot": 0.90, "shoot-goalie": 0.97},
+}
 
 
-def ddpg_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
-    """Where our DDPG stands against the paper's 0.999 / 0.878 / 0.99, from the episode files."""
+def learned_note(
+    family: str, label: str, config_cls: type, root: Path = RESULTS_DIR, profile: str = PROFILE
+) -> str:
+    """Where a learned family's runs stand against their targets, from the episode files."""
+    targets = LEARNED_TARGETS[family]
     parts, met, missed = [], [], []
     for skill in SKILLS:
-        files = cell_files(root, skill, "ddpg", profile)
+        files = cell_files(root, skill, family, profile)
         if not files or files[0][0] is None:
             continue
         runs, rates = [], []
@@ -347,20 +361,37 @@ def ddpg_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
             why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
             runs.append(f"seed {seed} {rates[-1]:.3f}{why}")
         parts.append(f"{skill}: {', '.join(runs)}.")
-        (met if min(rates) >= DDPG_TARGETS[skill] else missed).append(
-            f"{skill} (>= {DDPG_TARGETS[skill]})"
-        )
+        (met if min(rates) >= targets[skill] else missed).append(f"{skill} (>= {targets[skill]})")
     if not parts:
         return ""
-    steps = [f"{DdpgConfig(skill=s).resolved().total_steps:,}" for s in SKILLS]
+    steps = [f"{config_cls(skill=s).resolved().total_steps:,}" for s in SKILLS]
     verdict = []
     if met:
         verdict.append(f"every seed reaches its target for {', '.join(met)}")
     if missed:
         verdict.append(f"not every seed does for {', '.join(missed)}")
     return (
-        f"DDPG after {' / '.join(steps)} training steps per run, against the paper's "
-        "0.999 / 0.878 / 0.99: " + " ".join(parts) + " " + "; ".join(verdict).capitalize() + "."
+        f"{label} after {' / '.join(steps)} training steps per run: "
+        + " ".join(parts)
+        + " "
+        + "; ".join(verdict).capitalize()
+        + "."
+    )
+
+
+def ddpg_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    label = "DDPG (the paper's: 0.999 / 0.878 / 0.99)"
+    return learned_note("ddpg", label, DdpgConfig, root, profile)
+
+
+def td3_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    return learned_note(
+        "td3",
+        "TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "
+        "ablation_turn_and_shoot.md)",
+        Td3Config,
+        root,
+        profile,
     )
 
 
@@ -385,6 +416,7 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             first_guess_note(root, profile),
             ddpg_note(root, profile),
             cmaes_note(root, profile),
+            td3_note(root, profile),
         ],
     )
 
@@ -522,7 +554,7 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
         md.append(f"| {row.label} | {cells} |")
     notes = [
         "Mean ± sample standard deviation over the successful episodes of the 500, the "
-        "paper's beside. The fine-tuned row's trained column repeats the turn-and-shoot runs.",
+        "paper's beside. The fine-tuned row's learned columns repeat the turn-and-shoot runs.",
         times_note(root, profile),
     ]
     md += ["", *(f"{n}\n" for n in notes if n)]
@@ -586,26 +618,43 @@ PAPER_TABLE1 = {
 def _table1_value(value: Any) -> str:
     if value is None:
         return "uniform"  # demo_fraction: no fixed share
+    if isinstance(value, str):
+        return value
     return f"{value:,}" if isinstance(value, int) else f"{value:g}"
 
 
-def table1() -> tuple[str, str]:
-    """The DDPG configs per skill beside the paper's Table I: (csv, markdown)."""
-    configs = {skill: DdpgConfig(skill=skill).resolved() for skill in SKILLS}
-    docs = field_docs(DdpgConfig)
+TABLE1 = {
+    "table1_hyperparameters": (
+        DdpgConfig,
+        "Table I: DDPG hyperparameters",
+        "Our per-skill DDPG training configs (`baselines/ddpg/config.py`); the paper's Table I "
+        "value where it gives one, else the value is ours (its reason in the last column).",
+    ),
+    "table1_td3_hyperparameters": (
+        Td3Config,
+        "Table I for TD3 (ours, not in the paper)",
+        "Our per-skill TD3 training configs (`baselines/td3/config.py`): DDPG's trainer and "
+        "Table I values, with TD3's options on (the reason for each in the last column).",
+    ),
+}
+
+
+def table1(config_cls: type = DdpgConfig, title: str = "", about: str = "") -> tuple[str, str]:
+    """A family's configs per skill beside the paper's Table I: (csv, markdown)."""
+    configs = {skill: config_cls(skill=skill).resolved() for skill in SKILLS}
+    docs = field_docs(config_cls)
     rows, md = (
         [],
         [
-            "# Table I: DDPG hyperparameters",
+            f"# {title or TABLE1['table1_hyperparameters'][1]}",
             "",
-            "Our per-skill training configs (`baselines/ddpg/config.py`); the paper's Table I "
-            "value where it gives one, else the value is ours (its reason in the last column).",
+            about or TABLE1["table1_hyperparameters"][2],
             "",
             "| hyperparameter | " + " | ".join(SKILLS) + " | paper | meaning |",
             "|---|" + "---|" * (len(SKILLS) + 2),
         ],
     )
-    for f in dataclasses.fields(DdpgConfig):
+    for f in dataclasses.fields(config_cls):
         if f.name in ("skill", "seed", "profile"):
             continue
         values = [getattr(configs[s], f.name) for s in SKILLS]
@@ -627,8 +676,10 @@ def table1() -> tuple[str, str]:
 
 
 def write_table1(root: Path = RESULTS_DIR) -> list[Path]:
-    csv_out, md = table1()
-    paths = [root / "table1_hyperparameters.csv", root / "table1_hyperparameters.md"]
-    for path, text in zip(paths, (csv_out, md), strict=True):
-        write_text_atomic(path, text)
+    paths = []
+    for stem, (config_cls, title, about) in TABLE1.items():
+        csv_out, md = table1(config_cls, title, about)
+        for path, text in ((root / f"{stem}.csv", csv_out), (root / f"{stem}.md", md)):
+            write_text_atomic(path, text)
+            paths.append(path)
     return paths

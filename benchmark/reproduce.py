@@ -10,7 +10,7 @@ from benchmark.evaluate import Cell
 from benchmark.paths import TUNED_PARAMS_PATH, shipped_seeds, split_run_name
 from benchmark.report import ROWS
 
-LEARNED_FAMILIES = ("ddpg", "cmaes")
+LEARNED_FAMILIES = ("ddpg", "cmaes", "td3")
 PROFILES = ("default", "reality-gap")
 
 

@@ -289,9 +289,9 @@ def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path):
     ship(run, dest, ["actor.npz", "config.json", LOG], ["snapshots"])
     csv_path, png_path = write_curves(tmp_path / "results", workers=1)
     lines = csv_path.read_text().splitlines()
-    assert lines[0] == "skill,training_seed,step,episodes,successes,success_rate"
-    assert [line.split(",")[2] for line in lines[1:]] == ["200", "400"]
-    assert all(line.split(",")[3] == str(CURVE_EPISODES) for line in lines[1:])
+    assert lines[0] == "family,skill,training_seed,step,episodes,successes,success_rate"
+    assert [line.split(",")[3] for line in lines[1:]] == ["200", "400"]
+    assert all(line.split(",")[4] == str(CURVE_EPISODES) for line in lines[1:])
     assert png_path.stat().st_size > 1000
 
 

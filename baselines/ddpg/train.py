@@ -245,6 +245,20 @@ def demonstration_transitions(demos, n: int, gamma: float) -> tuple[np.ndarray, 
     return tuple(np.concatenate(column) for column in zip(*parts, strict=True))
 
 
+def return_ends(
+    terminated: bool,
+    truncated: bool,
+    action: np.ndarray,
+    kick_index: int | None,
+    shot_in_flight: str,
+) -> bool:
+    """Whether an episode's last step zeroes the value after it: a termination, or with
+    ``shot_in_flight`` "terminal" a time-limit cut on the step that kicked (the ball still rolling;
+    the robot has no decision left, and the kick's reward is the shot's whole outcome)."""
+    kicked = kick_index is not None and action[kick_index] > 0
+    return terminated or (truncated and kicked and shot_in_flight == "terminal")
+
+
 # -- the learner -----------------------------------------------------------------------------
 
 
@@ -303,7 +317,8 @@ class Learner:
         next_action = self.actor_target(next_obs)
         if self.target_noise > 0:
             noise = torch.randn(next_action.shape, generator=self.noise_generator)
-            noise = (noise * self.target_noise).clamp(-self.target_noise_clip, self.target_noise_clip)
+            clip = self.target_noise_clip
+            noise = (noise * self.target_noise).clamp(-clip, clip)
             next_action = (next_action + noise).clamp(-1.0, 1.0)
         values = [target(next_obs, next_action) for target in self.critic_targets]
         return values[0] if len(values) == 1 else torch.stack(values).amin(0)
@@ -533,9 +548,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         if step % config.diagnostics_every == 0:
             diagnostics += critic_diagnostics(learner, probes, kick_index, step)
         if terminated or truncated:
-            # A kick cut by the time limit while the ball rolls has no decision left after it.
-            shot_cut = truncated and kick_index is not None and action[kick_index] > 0
-            ends = terminated or (shot_cut and config.shot_in_flight == "terminal")
+            ends = return_ends(terminated, truncated, action, kick_index, config.shot_in_flight)
             # An episode enters the buffer whole: its n-step returns need all its rewards.
             ep_obs, ep_action, ep_reward, ep_next = (
                 np.array(c) for c in zip(*episode, strict=True)

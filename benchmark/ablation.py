@@ -1,0 +1,293 @@
+"""The turn-and-shoot ablation: {ddpg, td3} x {continuous, full} kicks x training seeds 1-3, at
+one declared budget.
+
+Each run's shipped actor is the snapshot its own trainer chose on the training-side validation
+episodes; here it plays the 500 evaluation episodes (``evaluate_ablation``), and the table
+(``ablation_tables``) is computed from those per-episode files, each run's ``validation.json``
+(its validation curve), ``config.json`` (its budget) and ``diagnostics.csv`` (the critic).
+
+The runs live in ``results/ablation/turn-and-shoot/<family>-<kick>/seed<K>/``, except a variant
+that is a family's shipped configuration at this budget (TD3 with full kicks), whose runs are
+the family's shipped runs in ``results/policies/``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from benchmark.evaluate import Cell, evaluate, write_records
+from benchmark.io import csv_text, write_text_atomic
+from benchmark.paths import RESULTS_DIR, policy_dir
+from benchmark.report import protocol_problem, read_episodes
+from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError
+from benchmark.seeds import PROTOCOL_EPISODES
+from benchmark.stats import wilson_interval
+
+SKILL = "turn-and-shoot"
+BUDGET_STEPS = 60_000  # every run of the ablation trains this many steps
+SEEDS = (1, 2, 3)
+VARIANTS = (("ddpg", "continuous"), ("ddpg", "full"), ("td3", "continuous"), ("td3", "full"))
+ABLATION_DIR = Path("ablation") / SKILL  # under results/
+HEADER = [
+    "family",
+    "kick",
+    "training_seed",
+    "run",
+    "total_steps",
+    "chosen_snapshot",
+    "validation_successes",
+    "validation_episodes",
+    "episodes",
+    "successes",
+    "success_rate",
+    "ci95_low",
+    "ci95_high",
+    "time_mean_s",
+    "failures_mostly",
+    "final_actor_kick_aimed",
+    "final_full_kick_preferred_aimed",
+    "status",
+]
+
+
+def variant_name(family: str, kick: str) -> str:
+    return f"{family}-{kick}"
+
+
+def ablation_run_dir(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+    """Where a variant's shipped run of one seed lives (see the module docstring)."""
+    own = root / ABLATION_DIR / variant_name(family, kick) / f"seed{seed}"
+    if own.is_dir():
+        return own
+    shipped = policy_dir(family, SKILL, seed, root)
+    config = shipped / CONFIG
+    if config.is_file() and json.loads(config.read_text()).get("kick") == kick:
+        return shipped
+    return own
+
+
+def episodes_path(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+    return root / ABLATION_DIR / "episodes" / f"{variant_name(family, kick)}-seed{seed}.csv"
+
+
+def shipped_runs(root: Path = RESULTS_DIR) -> list[tuple[str, str, int, Path]]:
+    """(family, kick, seed, run folder) of every ablation run that is shipped."""
+    runs = []
+    for family, kick in VARIANTS:
+        for seed in SEEDS:
+            run = ablation_run_dir(family, kick, seed, root)
+            if (run / ACTOR).is_file():
+                runs.append((family, kick, seed, run))
+    return runs
+
+
+def evaluate_ablation(
+    root: Path = RESULTS_DIR, episodes: int = PROTOCOL_EPISODES, workers: int = 2
+) -> list[tuple[Path, list[dict]]]:
+    """Every shipped ablation run's actor on the evaluation episodes: (episodes file, records)."""
+    out = []
+    for family, kick, seed, run in shipped_runs(root):
+        cell = Cell(SKILL, family, policy=str(run / ACTOR))
+        label = f"ablation {variant_name(family, kick)} seed {seed}"
+        records = evaluate(cell, episodes, workers, label=label)
+        out.append((episodes_path(family, kick, seed, root), records))
+    return out
+
+
+def write_ablation_episodes(results: list[tuple[Path, list[dict]]]) -> list[Path]:
+    for path, records in results:
+        write_records(records, path)
+    return [path for path, _ in results]
+
+
+def _final_aimed(run: Path) -> tuple[str, str]:
+    """The actor's mean kick output and the share of states where the critic prefers a full
+    kick to none, on the aimed probe states at the run's last diagnostics row."""
+    path = run / DIAGNOSTICS
+    if not path.is_file():
+        return "", ""
+    df = pd.read_csv(path)
+    aimed = df[df["probe"] == "aimed"]
+    if aimed.empty:
+        return "", ""
+    last = aimed.iloc[-1]
+    return f"{last['actor_kick']:.3f}", f"{last['full_kick_preferred']:.3f}"
+
+
+def _run_row(family: str, kick: str, seed: int, run: Path, root: Path) -> dict:
+    config = json.loads((run / CONFIG).read_text())
+    validation = json.loads((run / VALIDATION).read_text())
+    if config.get("kick") != kick or config.get("skill") != SKILL:
+        raise RunError(f"{run}: a {config.get('kick')}-kick {config.get('skill')} run, not {kick}")
+    chosen = validation["chosen"]
+    row = {
+        "family": family,
+        "kick": kick,
+        "training_seed": seed,
+        "run": run.relative_to(root.parent) if run.is_relative_to(root.parent) else run,
+        "total_steps": config["total_steps"],
+        "chosen_snapshot": chosen,
+        "validation_successes": validation["successes"][chosen],
+        "validation_episodes": validation["episodes"],
+    }
+    row["final_actor_kick_aimed"], row["final_full_kick_preferred_aimed"] = _final_aimed(run)
+    problems = []
+    if config["total_steps"] != BUDGET_STEPS:
+        problems.append(f"{config['total_steps']} steps, not the ablation's {BUDGET_STEPS}")
+    path = episodes_path(family, kick, seed, root)
+    if not path.is_file():
+        problems.append("not evaluated: run make ablation")
+    else:
+        df = read_episodes(path)
+        if problem := protocol_problem(df):
+            problems.append(problem)
+        n, k = len(df), int(df["success"].sum())
+        lo, hi = wilson_interval(k, n)
+        times = df.loc[df["success"], "time_s"]
+        failures = df.loc[~df["success"], "end_reason"]
+        row.update(
+            episodes=n,
+            successes=k,
+            success_rate=f"{k / n:.4f}",
+            ci95_low=f"{lo:.4f}",
+            ci95_high=f"{hi:.4f}",
+            time_mean_s=f"{times.mean():.3f}" if len(times) else "",
+            failures_mostly=failures.mode().iloc[0] if len(failures) else "",
+        )
+    row["status"] = "; ".join(problems) if problems else "measured"
+    return row
+
+
+def chosen_kick(rows: list[dict], family: str = "td3") -> tuple[str | None, dict[str, int]]:
+    """The kick a family ships, from validation counts only: the kick whose runs' chosen
+    snapshots succeed most often on the validation episodes, summed over seeds; None while a
+    kick has fewer seeds than the other."""
+    totals, seeds = {}, {}
+    for r in rows:
+        if r["family"] == family:
+            totals[r["kick"]] = totals.get(r["kick"], 0) + int(r["validation_successes"])
+            seeds[r["kick"]] = seeds.get(r["kick"], 0) + 1
+    if len(totals) < 2 or len(set(seeds.values())) != 1:
+        return None, totals
+    return max(totals, key=totals.get), totals
+
+
+def _curves_md(runs: list[tuple[str, str, int, Path]]) -> list[str]:
+    steps = sorted(
+        {
+            name
+            for *_, run in runs
+            for name in json.loads((run / VALIDATION).read_text())["successes"]
+        }
+    )
+    heads = [str(int(s.removeprefix("step").removesuffix(".npz"))) for s in steps]
+    md = [
+        "| variant | seed | " + " | ".join(f"{int(h):,}" for h in heads) + " | chosen |",
+        "|---|---|" + "---|" * (len(heads) + 1),
+    ]
+    for family, kick, seed, run in runs:
+        validation = json.loads((run / VALIDATION).read_text())
+        cells = [str(validation["successes"].get(s, "")) for s in steps]
+        chosen = int(validation["chosen"].removeprefix("step").removesuffix(".npz"))
+        md.append(
+            f"| {variant_name(family, kick)} | {seed} | " + " | ".join(cells) + f" | {chosen:,} |"
+        )
+    return md
+
+
+def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
+    """(csv, markdown) of the ablation, from the shipped runs and their per-episode files."""
+    runs = shipped_runs(root)
+    rows = [_run_row(family, kick, seed, run, root) for family, kick, seed, run in runs]
+    md = [
+        "# Ablation: turn-and-shoot, {DDPG, TD3} x {continuous, full} kicks",
+        "",
+        f"Every run trains {BUDGET_STEPS:,} steps (`default` profile) and ships the snapshot "
+        "that succeeded most on the 200 training-side validation episodes (never evaluation "
+        f"seeds); that actor then plays the {PROTOCOL_EPISODES} evaluation episodes. "
+        "`continuous` sends the actor's kick output as it is (a kick of a x 6.5 m/s when "
+        "a > 0), `full` any a > 0 as a full-speed kick. DDPG is the paper's algorithm (one "
+        "critic); TD3 adds clipped double-Q and target policy smoothing "
+        "(`results/table1_td3_hyperparameters.md`). 95 % Wilson intervals.",
+        "",
+        "| variant | seed | success [95 % CI] | validation (chosen) | time to success s | "
+        "failures mostly | actor kick (aimed) | full kick preferred (aimed) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        success = (
+            f"{float(r['success_rate']):.3f} [{float(r['ci95_low']):.3f}, "
+            f"{float(r['ci95_high']):.3f}]"
+            if "success_rate" in r
+            else "not evaluated"
+        )
+        mark = "" if r["status"] == "measured" else f" **{r['status']}**"
+        md.append(
+            f"| {variant_name(r['family'], r['kick'])} | {r['training_seed']} | {success}{mark} | "
+            f"{r['validation_successes']}/{r['validation_episodes']} | "
+            f"{r.get('time_mean_s', '')} | {r.get('failures_mostly', '')} | "
+            f"{r['final_actor_kick_aimed']} | {r['final_full_kick_preferred_aimed']} |"
+        )
+    md += ["", "Per variant, over its seeds:", ""]
+    md += ["| variant | seeds | mean success | range | validation successes (sum) |"]
+    md += ["|---|---|---|---|---|"]
+    for family, kick in VARIANTS:
+        part = [r for r in rows if (r["family"], r["kick"]) == (family, kick)]
+        rates = [float(r["success_rate"]) for r in part if "success_rate" in r]
+        if not part:
+            md.append(f"| {variant_name(family, kick)} | 0 | not trained | | |")
+            continue
+        mean = f"{np.mean(rates):.3f}" if rates else ""
+        span = f"{min(rates):.3f}–{max(rates):.3f}" if rates else ""
+        val = sum(int(r["validation_successes"]) for r in part)
+        md.append(
+            f"| {variant_name(family, kick)} | {len(part)} | {mean} | {span} | "
+            f"{val}/{len(part) * int(part[0]['validation_episodes'])} |"
+        )
+    kick, totals = chosen_kick(rows)
+    if kick is not None:
+        shown = ", ".join(f"{k} {v}" for k, v in sorted(totals.items()))
+        md += [
+            "",
+            f"TD3's shipped kick, chosen on validation counts only (chosen snapshots' "
+            f"successes summed over seeds: {shown}): **{kick}**.",
+        ]
+    md += [
+        "",
+        "The last two columns are the critic diagnostics (`diagnostics.csv` of each run) at "
+        "the end of training, on 256 fixed aimed states (robot facing the goal, as the "
+        "demonstrations start): the actor's mean kick output, and the share of those states "
+        "where the first critic scores a full kick above no kick.",
+        "",
+        "Validation curves (successes of 200 training-side validation episodes per snapshot):",
+        "",
+        *_curves_md(runs),
+    ]
+    csv_rows = ([r.get(h, "") for h in HEADER] for r in rows)
+    return csv_text(HEADER, csv_rows), "\n".join(md) + "\n"
+
+
+def ablation_files(root: Path = RESULTS_DIR) -> dict[Path, str]:
+    csv_out, md = ablation_tables(root)
+    stem = root / f"ablation_{SKILL.replace('-', '_')}"
+    return {stem.with_suffix(".csv"): csv_out, stem.with_suffix(".md"): md}
+
+
+def write_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
+    files = ablation_files(root)
+    for path, text in files.items():
+        write_text_atomic(path, text)
+    return list(files)
+
+
+def stale_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
+    """Committed ablation tables that differ from what the shipped runs and files give."""
+    if not shipped_runs(root):
+        return []
+    return [
+        p for p, text in ablation_files(root).items() if not p.is_file() or p.read_text() != text
+    ]

@@ -1,0 +1,298 @@
+"""TD3 (ours): DDPG's trainer with twin critics, target smoothing and an actor delay; the kick
+option; the shot-in-flight rule; critic diagnostics; the turn-and-shoot ablation's table."""
+
+import csv
+import dataclasses
+import io
+import json
+import subprocess
+import sys
+from dataclasses import asdict, replace
+
+import numpy as np
+import pytest
+import torch
+
+import baselines.ddpg.train as trainer
+from baselines.ddpg import load_actor
+from baselines.ddpg.config import DdpgConfig
+from baselines.ddpg.policy import ActorPolicy, sent_action
+from baselines.ddpg.train import Critic, Learner, return_ends, train
+from baselines.registry import make_controller
+from baselines.td3.config import Td3Config
+from benchmark.config import field_docs
+from benchmark.errors import BadInput
+from benchmark.evaluate import records_to_csv
+from benchmark.runs import load_checkpoint
+from benchmark.seeds import eval_seeds
+
+SMALL_TD3 = Td3Config(
+    skill="turn-and-shoot",
+    seed=3,
+    total_steps=400,
+    buffer_size=2_000,
+    demonstrations=200,
+    learning_starts=50,
+    snapshot_every=200,
+    checkpoint_every=200,
+    validation_episodes=20,
+    diagnostics_every=100,
+    policy_delay=2,
+)
+
+
+def batch(seed=0, obs_dim=10, act_dim=3, n=64):
+    rng = np.random.default_rng(seed)
+    obs, next_obs = (rng.standard_normal((n, obs_dim)).astype(np.float32) for _ in range(2))
+    action = rng.uniform(-1, 1, (n, act_dim)).astype(np.float32)
+    reward = rng.standard_normal(n).astype(np.float32)
+    return obs, action, reward, next_obs, np.full(n, 0.99, np.float32)
+
+
+def weights(run, step=400):
+    actor = load_actor(run / "snapshots" / f"step{step:08d}.npz", "turn-and-shoot")
+    return {k: v.copy() for k, v in actor.w.items()}
+
+
+def test_ddpg_is_td3_with_one_critic_no_smoothing_and_no_delay():
+    ddpg, td3 = DdpgConfig(skill="turn-and-shoot").resolved(), Td3Config(skill="turn-and-shoot")
+    td3 = td3.resolved()
+    assert (ddpg.critics, ddpg.target_noise, ddpg.policy_delay) == (1, 0.0, 1)
+    assert (td3.critics, td3.target_noise, td3.target_noise_clip) == (2, 0.2, 0.5)
+    assert (ddpg.kick, ddpg.shot_in_flight) == ("continuous", "bootstrap")  # the shipped runs'
+    shared = {f.name for f in dataclasses.fields(DdpgConfig)}
+    assert shared == {f.name for f in dataclasses.fields(Td3Config)}
+    assert len(Learner(ddpg, 10, 3).critics) == 1 and len(Learner(td3, 10, 3).critics) == 2
+
+
+def test_every_td3_field_has_a_docstring_and_the_kick_is_per_skill():
+    docs = field_docs(Td3Config)
+    assert all(docs.get(f.name) for f in dataclasses.fields(Td3Config))
+    assert "TD3" in docs["critics"] and docs["critics"] != field_docs(DdpgConfig)["critics"]
+    kicks = {s: Td3Config(skill=s).resolved().kick for s in ("go-to-ball", "shoot-goalie")}
+    assert kicks == {"go-to-ball": "continuous", "shoot-goalie": "full"}
+
+
+def test_the_td3_update_takes_the_textbook_clipped_double_q_losses():
+    config = Td3Config(skill="turn-and-shoot", seed=5, critic_lr=1e-3)
+    learner = Learner(config, 10, 3)
+    obs, action, reward, next_obs, discount = batch()
+    o, a, s2 = torch.from_numpy(obs), torch.from_numpy(action), torch.from_numpy(next_obs)
+    generator = torch.Generator().manual_seed(0)
+    generator.set_state(learner.noise_generator.get_state())
+    critics = [Critic(10, 3) for _ in range(2)]
+    for copy, critic in zip(critics, learner.critics, strict=True):
+        copy.load_state_dict(critic.state_dict())
+    with torch.no_grad():
+        noise = (torch.randn((64, 3), generator=generator) * 0.2).clamp(-0.5, 0.5)
+        next_a = (learner.actor_target(s2) + noise).clamp(-1, 1)
+        q1, q2 = (t(s2, next_a) for t in learner.critic_targets)
+        target = torch.from_numpy(reward) + torch.from_numpy(discount) * torch.minimum(q1, q2)
+    loss = sum(torch.nn.functional.mse_loss(c(o, a), target) for c in critics)
+    loss.backward()
+    expected = [p.grad.clone() for c in critics for p in c.parameters()]
+    got = []
+    learner.critic_opt.step = lambda: got.extend(
+        p.grad.clone() for p in learner.critic_opt.param_groups[0]["params"]
+    )
+    learner.update((obs, action, reward, next_obs, discount))
+    assert len(got) == len(expected)
+    for g, w in zip(got, expected, strict=True):
+        torch.testing.assert_close(g, w, rtol=1e-4, atol=1e-6)
+
+
+def test_a_policy_delay_of_two_moves_the_actor_and_the_targets_every_other_update():
+    learner = Learner(replace(SMALL_TD3, policy_delay=2).resolved(), 10, 3)
+
+    def snapshot():
+        return [
+            p.detach().clone()
+            for net in (learner.actor, learner.actor_target, learner.critic_target)
+            for p in net.parameters()
+        ]
+
+    before = snapshot()
+    critic_before = [p.detach().clone() for p in learner.critic.parameters()]
+    learner.update(batch(1))
+    assert all(torch.equal(x, y) for x, y in zip(before, snapshot(), strict=True))
+    assert not all(
+        torch.equal(x, y) for x, y in zip(critic_before, learner.critic.parameters(), strict=True)
+    )
+    learner.update(batch(2))
+    assert not any(torch.equal(x, y) for x, y in zip(before, snapshot(), strict=True))
+
+
+def test_full_kicks_send_any_positive_kick_at_full_speed():
+    raw = np.array([[0.3, -0.2, 0.05], [0.1, 0.9, -0.4], [0.0, 0.0, 0.0]], np.float32)
+    full = sent_action(raw, 2, "full")
+    np.testing.assert_array_equal(full[:, 2], np.float32([1.0, -0.4, 0.0]))  # 0 does not fire
+    np.testing.assert_array_equal(full[:, :2], raw[:, :2])
+    np.testing.assert_array_equal(sent_action(raw, 2, "continuous"), raw)
+    np.testing.assert_array_equal(sent_action(raw, None, "full"), raw)
+    np.testing.assert_array_equal(sent_action(raw[0], 2, "full"), full[0])
+
+
+def test_the_shipped_actor_kicks_as_its_run_trained(tmp_path):
+    run = tmp_path / "run"
+    train(replace(SMALL_TD3, total_steps=200), run, show=False)
+    policy = load_actor(run / "actor.npz", "turn-and-shoot")
+    assert policy.kick == "full"
+    continuous = ActorPolicy("turn-and-shoot", policy.w)
+    obs = np.random.default_rng(0).normal(size=(40, 10)).astype(np.float32)
+    raw = continuous.act(obs)
+    np.testing.assert_array_equal(policy.act(obs), sent_action(raw, 2, "full"))
+    # An actor written before the option existed (no "kick" entry) kicks as it outputs.
+    with np.load(run / "actor.npz") as data:
+        old = {k: data[k] for k in data.files if k != "kick"}
+    np.savez(tmp_path / "old.npz", **old)
+    assert load_actor(tmp_path / "old.npz", "turn-and-shoot").kick == "continuous"
+    assert make_controller("td3", "turn-and-shoot", policy=str(run / "actor.npz")).kick == "full"
+
+
+def test_a_kick_cut_by_the_time_limit_ends_the_return_only_when_declared():
+    kick, hold = np.array([0.0, 0.0, 0.4]), np.array([0.0, 0.0, -0.4])
+    assert return_ends(False, True, kick, 2, "terminal")
+    assert not return_ends(False, True, kick, 2, "bootstrap")  # the shipped DDPG runs' rule
+    assert not return_ends(False, True, hold, 2, "terminal")  # the robot still holds the ball
+    assert not return_ends(False, True, kick, None, "terminal")  # go-to-ball has no kick
+    assert return_ends(True, False, hold, 2, "bootstrap")
+
+
+def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(tmp_path, monkeypatch):
+    train(SMALL_TD3, tmp_path / "a", show=False)
+    train(SMALL_TD3, tmp_path / "b", show=False)
+    a, b = weights(tmp_path / "a"), weights(tmp_path / "b")
+    assert all((a[k] == b[k]).all() for k in a)
+    save = trainer.save_checkpoint
+
+    def save_then_die(run, family, config, state):
+        save(run, family, config, state)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(trainer, "save_checkpoint", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train(SMALL_TD3, tmp_path / "killed", show=False)
+    monkeypatch.setattr(trainer, "save_checkpoint", save)
+    state = load_checkpoint(tmp_path / "killed", "td3", asdict(SMALL_TD3.resolved()))
+    assert 200 <= state["counters"]["step"] < 400
+    train(SMALL_TD3, tmp_path / "killed", resume=True, show=False)
+    resumed = weights(tmp_path / "killed")
+    assert all((a[k] == resumed[k]).all() for k in a)
+    diagnostics = (tmp_path / "a" / "diagnostics.csv").read_text()
+    assert (tmp_path / "killed" / "diagnostics.csv").read_text() == diagnostics
+
+
+def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path):
+    train(SMALL_TD3, tmp_path / "a", show=False)
+    train(replace(SMALL_TD3, diagnostics_every=10_000), tmp_path / "b", show=False)
+    a, b = weights(tmp_path / "a"), weights(tmp_path / "b")
+    assert all((a[k] == b[k]).all() for k in a)
+    lines = (tmp_path / "a" / "diagnostics.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    assert [(r["step"], r["probe"]) for r in rows[:2]] == [("100", "start"), ("100", "aimed")]
+    assert len(rows) == 2 * 4  # steps 100..400, start and aimed states
+    for r in rows:
+        assert float(r["q_full_kick"]) == pytest.approx(float(r["q_full_kick"]))  # a number
+        assert 0.0 <= float(r["full_kick_preferred"]) <= 1.0
+        assert -1.0 <= float(r["actor_kick"]) <= 1.0
+
+
+def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
+    with pytest.raises(BadInput, match="has no kick"):
+        DdpgConfig(skill="go-to-ball", kick="full").resolved()
+    for argv in (
+        ["train", "td3", "--skill", "turn-and-shoot", "--kick", "soft"],
+        ["train", "td3", "--skill", "go-to-ball", "--kick", "full"],
+        ["train", "td3", "--skill", "shoot-goalie", "--critics", "0"],
+    ):
+        proc = subprocess.run(
+            [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+        )
+        assert proc.returncode == 2, proc.stderr
+        assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error:")
+        assert list(tmp_path.iterdir()) == []
+
+
+def test_ship_to_the_ablation_takes_ablation_runs_only(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmark", "ship", "td3", "--ablation"]
+        + ["--skill", "go-to-ball", "--seed", "1"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 2 and proc.stderr.startswith("error:")
+    assert list(tmp_path.iterdir()) == []
+
+
+# -- the ablation's table ----------------------------------------------------------------------
+
+
+def fake_run(folder, family, kick, validation, steps=60_000, aimed_kick=0.4):
+    folder.mkdir(parents=True)
+    (folder / "actor.npz").write_bytes(b"")
+    config = {"skill": "turn-and-shoot", "kick": kick, "total_steps": steps, "family": family}
+    (folder / "config.json").write_text(json.dumps(config))
+    chosen = max(validation, key=lambda k: (validation[k], k))
+    (folder / "validation.json").write_text(
+        json.dumps({"episodes": 200, "successes": validation, "chosen": chosen})
+    )
+    (folder / "diagnostics.csv").write_text(
+        "step,probe,critic_loss,q_actor,q_kick_off,q_full_kick,full_kick_preferred,actor_kick\n"
+        f"2000,aimed,0.01,0.1,0.0,0.1,0.7500,{aimed_kick}\n"
+    )
+
+
+def fake_episodes(path, successes, n=500):
+    records = [
+        {
+            "episode": i,
+            "seed": seed,
+            "success": i < successes,
+            "time_s": 1.0 + (i % 3),
+            "steps": 10,
+            "return": 0.1,
+            "crossing_y": float("nan"),
+            "end_reason": "success" if i < successes else "ball_stopped",
+        }
+        for i, seed in enumerate(eval_seeds(n))
+    ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(records_to_csv(records))
+
+
+def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validation(tmp_path):
+    from benchmark.ablation import ablation_tables, chosen_kick, episodes_path
+
+    root = tmp_path / "results"
+    counts = {("td3", "full"): (150, 400), ("td3", "continuous"): (160, 100)}
+    for (family, kick), (val, eval_wins) in counts.items():
+        for seed in (1, 2, 3):
+            folder = root / "ablation" / "turn-and-shoot" / f"{family}-{kick}" / f"seed{seed}"
+            if kick == "full":  # TD3 with full kicks: the family's shipped runs
+                folder = root / "policies" / "td3" / "turn-and-shoot" / f"seed{seed}"
+            fake_run(folder, family, kick, {"step00010000.npz": val - 20, "step00020000.npz": val})
+            fake_episodes(episodes_path(family, kick, seed, root), eval_wins)
+    # The choice reads validation only: continuous wins it although full wins evaluation.
+    csv_text, md = ablation_tables(root)
+    rows = list(csv.DictReader(io.StringIO(csv_text)))
+    assert len(rows) == 6
+    assert chosen_kick(rows) == ("continuous", {"continuous": 480, "full": 450})
+    assert "**continuous**" in md
+    full = [r for r in rows if r["kick"] == "full"]
+    assert all(r["success_rate"] == "0.8000" and r["status"] == "measured" for r in full)
+    assert all("policies/td3" in r["run"] for r in full)
+    assert "| td3-full | 3 | 0.800 | 0.800–0.800 | 450/600 |" in md
+
+
+def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
+    from benchmark.ablation import ablation_tables
+
+    root = tmp_path / "results"
+    folder = root / "ablation" / "turn-and-shoot" / "ddpg-full" / "seed1"
+    fake_run(folder, "ddpg", "full", {"step00010000.npz": 5}, steps=20_000)
+    csv_text, md = ablation_tables(root)
+    status = next(csv.DictReader(io.StringIO(csv_text)))["status"]
+    assert "20000 steps, not the ablation's 60000" in status and "not evaluated" in status
+    assert "**20000 steps" in md
