@@ -164,8 +164,8 @@ def _run_row(family: str, kick: str, seed: int, run: Path, root: Path) -> dict:
 
 def chosen_kick(rows: list[dict], family: str = "td3") -> tuple[str | None, dict[str, int]]:
     """The kick a family ships, from validation counts only: the kick whose runs' chosen
-    snapshots succeed most often on the validation episodes, summed over seeds; None while a
-    kick has fewer seeds than the other."""
+    snapshots succeed most often on the validation episodes, summed over seeds (on a tie the
+    paper's continuous kick); None while a kick has fewer seeds than the other."""
     totals, seeds = {}, {}
     for r in rows:
         if r["family"] == family:
@@ -173,7 +173,7 @@ def chosen_kick(rows: list[dict], family: str = "td3") -> tuple[str | None, dict
             seeds[r["kick"]] = seeds.get(r["kick"], 0) + 1
     if len(totals) < 2 or len(set(seeds.values())) != 1:
         return None, totals
-    return max(totals, key=totals.get), totals
+    return max(totals, key=lambda kick: (totals[kick], kick == "continuous")), totals
 
 
 def _curves_md(runs: list[tuple[str, str, int, Path]]) -> list[str]:

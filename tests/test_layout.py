@@ -16,6 +16,7 @@ HARNESS_AND_UP = {
     "benchmark.render_episode",
     "benchmark.bench",
     "benchmark.cli",
+    "benchmark.ablation",
 }
 
 

@@ -296,3 +296,21 @@ def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
     status = next(csv.DictReader(io.StringIO(csv_text)))["status"]
     assert "20000 steps, not the ablation's 60000" in status and "not evaluated" in status
     assert "**20000 steps" in md
+
+
+def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
+    from baselines.ddpg.train import Actor
+    from benchmark.skills.observations import OBS_SCALES
+
+    run = tmp_path / "run"
+    train(replace(SMALL_TD3, total_steps=200, obs_scale="physical"), run, show=False)
+    policy = load_actor(run / "actor.npz", "turn-and-shoot")
+    np.testing.assert_array_equal(policy.obs_scale, np.float32(OBS_SCALES["turn-and-shoot"]))
+    actor = Actor(10, 3)
+    actor.load_state_dict({k: torch.from_numpy(v) for k, v in policy.w.items()})
+    obs = np.random.default_rng(1).normal(size=(8, 10)).astype(np.float32)
+    with torch.no_grad():
+        raw = actor(torch.from_numpy(obs / policy.obs_scale)).numpy()
+    np.testing.assert_allclose(policy.act(obs), sent_action(raw, 2, "full"), atol=1e-5)
+    with pytest.raises(BadInput, match="obs-scale"):
+        replace(SMALL_TD3, obs_scale="unit").resolved()

@@ -14,6 +14,7 @@ from benchmark.sim import PROFILES
 from benchmark.skills import skill_class
 
 KICKS = ("continuous", "full")
+OBS_SCALINGS = ("raw", "physical")
 SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
 
 # Table I of the paper; demonstrations from §III-C / §IV-A.
@@ -127,6 +128,12 @@ class DdpgConfig:
     it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a
     full-speed kick (learner-side; the environment accepts either). The buffer keeps the
     actor's own output either way"""
+    obs_scale: str = "raw"
+    """what the networks read: raw (the observation as the environment gives it, as the paper's
+    DDPG) or physical (each dimension divided by the physical range it spans,
+    ``benchmark.skills.observations.OBS_SCALES``, as the CMA-ES policies read it: raw, the turn
+    rate (up to 10 rad/s) and the goal distance (up to 7 m) outweigh the held ball (0.09 m) and
+    the post angles' sines and cosines (up to 1))"""
     critics: int = 1
     """critics trained side by side; the target takes their minimum (1: DDPG; 2: TD3's clipped
     double-Q, Fujimoto et al. 2018)"""
@@ -185,6 +192,8 @@ class DdpgConfig:
             raise BadInput(f"--kick must be one of {', '.join(KICKS)}, got {self.kick!r}")
         if self.kick == "full" and skill_class(self.skill).kick_index is None:
             raise BadInput(f"--kick full: {self.skill} has no kick")
+        if self.obs_scale not in OBS_SCALINGS:
+            raise BadInput(f"--obs-scale must be one of {', '.join(OBS_SCALINGS)}")
         if self.shot_in_flight not in SHOTS_IN_FLIGHT:
             raise BadInput(f"--shot-in-flight must be one of {', '.join(SHOTS_IN_FLIGHT)}")
         if self.target_noise < 0 or self.target_noise_clip < 0:

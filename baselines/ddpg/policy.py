@@ -54,11 +54,18 @@ class ActorPolicy:
 
     batchable = True
 
-    def __init__(self, skill: str, weights: dict[str, np.ndarray], kick: str = "continuous"):
+    def __init__(
+        self,
+        skill: str,
+        weights: dict[str, np.ndarray],
+        kick: str = "continuous",
+        obs_scale: np.ndarray | None = None,
+    ):
         missing = [k for k in ACTOR_KEYS if k not in weights]
         if missing:
             raise ValueError(f"actor weights lack {', '.join(missing)}")
         self.skill, self.kick = skill, kick
+        self.obs_scale = None if obs_scale is None else np.asarray(obs_scale, np.float32)
         self._kick_index = skill_class(skill).kick_index
         self.w = {k: np.asarray(weights[k], dtype=np.float32) for k in ACTOR_KEYS}
         if self.w["fc1.weight"].shape[1] != OBS_DIMS[skill]:
@@ -76,6 +83,8 @@ class ActorPolicy:
         """Actions for one observation or a batch; each row's answer is bit-identical whatever
         else is in the batch, so an episode depends on its seed alone."""
         x = np.asarray(obs, dtype=np.float32)
+        if self.obs_scale is not None:  # the inputs as the actor was trained on them
+            x = (x / self.obs_scale).astype(np.float32)
         single = x.ndim == 1
         rows = x[None] if single else x
         out = np.empty((len(rows), self.w["out.weight"].shape[0]), np.float32)
@@ -109,9 +118,10 @@ def load_actor(path: str | Path, skill: str) -> ActorPolicy:
             trained_for = str(data["skill"]) if "skill" in data.files else None
             # Actors written before the kick option existed kicked as they output.
             kick = str(data["kick"]) if "kick" in data.files else "continuous"
+            obs_scale = data["obs_scale"] if "obs_scale" in data.files else None
         if trained_for is not None and trained_for != skill:
             raise BadInput(f"{path}: a {trained_for} actor, not {skill}")
-        return ActorPolicy(skill, weights, kick)
+        return ActorPolicy(skill, weights, kick, obs_scale)
     except BadInput:
         raise
     except (ValueError, KeyError, OSError, EOFError) as err:

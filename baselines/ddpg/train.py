@@ -17,6 +17,7 @@ each episode's first observation comes from ``reset``, never from a previous epi
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from dataclasses import asdict
@@ -45,6 +46,7 @@ from benchmark.runs import (
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_class
 from benchmark.skills.demonstrations import DEMO_ACTIONS, generate_demonstrations
+from benchmark.skills.observations import OBS_SCALES
 
 SNAPSHOTS = "snapshots"
 LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
@@ -389,10 +391,20 @@ class Learner:
         return {k: v.detach().numpy().copy() for k, v in self.actor.state_dict().items()}
 
 
+def input_scale(config: DdpgConfig) -> np.ndarray | None:
+    """What the networks divide each observation by (None: they read it raw)."""
+    if config.obs_scale == "raw":
+        return None
+    return np.asarray(OBS_SCALES[config.skill], np.float32)
+
+
 def save_actor(path: Path, learner: Learner, config: DdpgConfig, step: int) -> None:
-    """The actor's weights with what a controller needs to act as in training (skill, kick)."""
+    """The actor's weights with what a controller needs to act as in training (skill, kick,
+    the input scale)."""
     arrays = learner.actor_arrays()
     meta = {"skill": np.array(config.skill), "kick": np.array(config.kick)}
+    if (scale := input_scale(config)) is not None:
+        meta["obs_scale"] = scale
     write_atomic(path, lambda p: np.savez(p, step=np.array(step), **meta, **arrays))
 
 
@@ -486,7 +498,13 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     kick_index = type(env).kick_index
     family = config.family
-    probes = probe_states(config.skill, config.profile)
+    scale = input_scale(config)
+
+    def seen(obs: np.ndarray) -> np.ndarray:
+        """The observation as the networks read it."""
+        return obs if scale is None else (obs / scale).astype(np.float32)
+
+    probes = {name: seen(obs) for name, obs in probe_states(config.skill, config.profile).items()}
     learner = Learner(config, obs_dim, act_dim)
     buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim, config.demo_fraction)
     rng = np.random.default_rng([config.seed, 1])
@@ -508,6 +526,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
         if config.demonstrations:
             demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
+            demos = dataclasses.replace(demos, obs=seen(demos.obs), next_obs=seen(demos.next_obs))
             buffer.add_demonstrations(
                 *demonstration_transitions(demos, config.n_step, config.gamma)
             )
@@ -525,7 +544,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     )
     progress.enabled &= show
     start = time.perf_counter()
-    obs, _ = env.reset(seed=episode_seed())
+    obs = seen(env.reset(seed=episode_seed())[0])
     noise.reset()
     episode: list[tuple] = []
     ep_return, next_checkpoint = 0.0, counters["step"] + config.checkpoint_every
@@ -537,6 +556,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         next_obs, reward, terminated, truncated, info = env.step(
             sent_action(action, kick_index, config.kick)
         )
+        next_obs = seen(next_obs)
         episode.append((obs, action, reward, next_obs))
         counters["step"] += 1
         ep_return += reward
@@ -585,7 +605,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
                 write_log(run, LOG_HEADER, rows)
                 write_diagnostics(run, diagnostics)
                 next_checkpoint = step + config.checkpoint_every
-            obs, _ = env.reset(seed=episode_seed())
+            obs = seen(env.reset(seed=episode_seed())[0])
             noise.reset()
             recent = [r["success"] for r in rows[-100:]]
             progress.advance(

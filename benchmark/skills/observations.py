@@ -1,5 +1,6 @@
 """Named observation indices of the three skills, shared by the environments (which build the
-vectors in this order) and by the controllers that read them."""
+vectors in this order) and by the controllers that read them, and each dimension's physical
+scale."""
 
 from __future__ import annotations
 
@@ -59,3 +60,30 @@ class ShootGoalieObs(IntEnum):
     GOALIE_LEFT_EDGE_COS = 13
     GOALIE_RIGHT_EDGE_SIN = 14
     GOALIE_RIGHT_EDGE_COS = 15
+
+
+# The physical range each observation spans, in the observation order of each environment (see
+# its docstring): dividing by it makes every input of order one (CMA-ES's normalisation, and
+# TD3's with obs_scale = physical).
+_BALL_START_M = 2.5  # go-to-ball: the ball starts at most 2.5 m away (SPEC §4)
+_MAX_SPEED_MPS = 2.5  # the robot's speed limit (SPEC §2)
+_MAX_OMEGA_RADPS = 10.0  # the robot's turn-rate limit (SPEC §2)
+_HALF_WIDTH_M = 4.5  # a top or bottom line is at most 9 m away; its typical distance
+_HALF_LENGTH_M = 6.0  # a left or right line is at most 12 m away; its typical distance
+_HELD_BALL_M = 0.1  # a ball on the dribbler sits 0.0945 m ahead of the robot centre
+_HELD_BALL_MPS = 1.0  # a held ball moves at omega x 0.0945 m, below 1 m/s
+_GOAL_DISTANCE_M = 6.0  # the shooting region lies 1.5 to 7.2 m from the goal centre
+
+_SHOOTING = [_HELD_BALL_M] * 2 + [_HELD_BALL_MPS] * 2 + [_MAX_OMEGA_RADPS, _GOAL_DISTANCE_M]
+OBS_SCALES: dict[str, tuple[float, ...]] = {
+    "go-to-ball": (
+        *[_BALL_START_M] * 2,
+        *[_MAX_SPEED_MPS] * 2,
+        _MAX_OMEGA_RADPS,
+        _BALL_START_M,
+        *[_HALF_WIDTH_M] * 4,  # top and bottom lines
+        *[_HALF_LENGTH_M] * 4,  # left and right lines
+    ),
+    "turn-and-shoot": (*_SHOOTING, *[1.0] * 4),  # (sin, cos) of the post angles
+    "shoot-goalie": (*_SHOOTING, *[1.0] * 10),  # and of the goalie's centre and edges
+}
