@@ -314,3 +314,28 @@ def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
     np.testing.assert_allclose(policy.act(obs), sent_action(raw, 2, "full"), atol=1e-5)
     with pytest.raises(BadInput, match="obs-scale"):
         replace(SMALL_TD3, obs_scale="unit").resolved()
+
+
+def test_handcoded_demonstrations_are_the_handcoded_skills_own_transitions():
+    from baselines.handcoded import make_handcoded
+    from benchmark.skills import skill_class
+    from benchmark.skills.demonstrations import record_controller
+
+    demos = record_controller("turn-and-shoot", make_handcoded("turn-and-shoot"), 300, seed=5)
+    assert len(demos) == 300 and demos.episodes >= 1 and demos.successes == demos.episodes
+    # The first episode, replayed: seed 5, the controller's own actions, the same rewards.
+    env, controller = skill_class("turn-and-shoot")(), make_handcoded("turn-and-shoot")
+    controller.reset(5)
+    obs, _ = env.reset(seed=5)
+    for i in range(len(demos)):
+        np.testing.assert_array_equal(obs, demos.obs[i])
+        action = controller.act(obs)
+        np.testing.assert_array_equal(np.float32(action), demos.action[i])
+        obs, reward, terminated, truncated, _ = env.step(action)
+        assert reward == demos.reward[i]
+        if terminated or truncated:
+            break
+    config = replace(SMALL_TD3, skill="shoot-goalie", demo_source="handcoded", demonstrations=50)
+    assert config.resolved().demonstrations == 50  # the paper's rule is for its own demos
+    with pytest.raises(BadInput, match="no demonstrations"):
+        replace(config, demo_source="paper").resolved()

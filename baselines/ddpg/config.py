@@ -15,6 +15,7 @@ from benchmark.skills import skill_class
 
 KICKS = ("continuous", "full")
 OBS_SCALINGS = ("raw", "physical")
+DEMO_SOURCES = ("paper", "handcoded")
 SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
 
 # Table I of the paper; demonstrations from §III-C / §IV-A.
@@ -128,6 +129,10 @@ class DdpgConfig:
     it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a
     full-speed kick (learner-side; the environment accepts either). The buffer keeps the
     actor's own output either way"""
+    demo_source: str = "paper"
+    """what the demonstrations are: paper (§III-C: the robot starts facing the goal, or the
+    ball straight ahead, and plays the fixed demonstration action) or handcoded (ours: the
+    hand-coded skill's transitions from ordinary starting states, turns included)"""
     obs_scale: str = "raw"
     """what the networks read: raw (the observation as the environment gives it, as the paper's
     DDPG) or physical (each dimension divided by the physical range it spans,
@@ -198,7 +203,9 @@ class DdpgConfig:
             raise BadInput(f"--shot-in-flight must be one of {', '.join(SHOTS_IN_FLIGHT)}")
         if self.target_noise < 0 or self.target_noise_clip < 0:
             raise BadInput("--target-noise and --target-noise-clip must be >= 0")
-        if self.demonstrations and self.skill == "shoot-goalie":
+        if self.demo_source not in DEMO_SOURCES:
+            raise BadInput(f"--demo-source must be one of {', '.join(DEMO_SOURCES)}")
+        if self.demonstrations and self.skill == "shoot-goalie" and self.demo_source == "paper":
             raise BadInput("shoot-goalie has no demonstrations (paper §III-C)")
         if not 0 <= self.demonstrations < self.buffer_size:
             raise BadInput("--demonstrations must be >= 0 and below --buffer-size")

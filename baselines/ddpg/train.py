@@ -30,6 +30,7 @@ from torch import nn
 
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.policy import load_actor, sent_action
+from baselines.handcoded import make_handcoded
 from benchmark.io import csv_text, write_atomic, write_text_atomic
 from benchmark.progress import Progress
 from benchmark.rollout import run_episodes
@@ -45,7 +46,11 @@ from benchmark.runs import (
 )
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_class
-from benchmark.skills.demonstrations import DEMO_ACTIONS, generate_demonstrations
+from benchmark.skills.demonstrations import (
+    DEMO_ACTIONS,
+    generate_demonstrations,
+    record_controller,
+)
 from benchmark.skills.observations import OBS_SCALES
 
 SNAPSHOTS = "snapshots"
@@ -525,7 +530,15 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         prepare_new_run(run)
         write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
         if config.demonstrations:
-            demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
+            if config.demo_source == "paper":
+                demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
+            else:
+                demos = record_controller(
+                    config.skill,
+                    make_handcoded(config.skill),
+                    config.demonstrations,
+                    config.profile,
+                )
             demos = dataclasses.replace(demos, obs=seen(demos.obs), next_obs=seen(demos.next_obs))
             buffer.add_demonstrations(
                 *demonstration_transitions(demos, config.n_step, config.gamma)

@@ -92,6 +92,50 @@ def generate_demonstrations(
     )
 
 
+def record_controller(
+    skill: str,
+    controller,
+    n_transitions: int,
+    profile: str = "default",
+    seed: int = DEMO_SEED_BASE,
+) -> Demonstrations:
+    """Transitions of a controller (any object with ``reset(seed)`` and ``act(obs)``) playing
+    the skill from its ordinary starting states, episode ``i`` on seed ``seed + i``, until
+    ``n_transitions`` are recorded; the last episode is cut off as in
+    ``generate_demonstrations``."""
+    if n_transitions < 1:
+        raise BadInput(f"n_transitions must be >= 1, got {n_transitions}")
+    env = skill_class(skill)(profile=profile)
+    rows: list[tuple] = []
+    episodes = successes = 0
+
+    def start() -> np.ndarray:
+        controller.reset(seed + episodes)
+        return env.reset(seed=seed + episodes)[0]
+
+    obs = start()
+    while len(rows) < n_transitions:
+        action = np.asarray(controller.act(obs), dtype=np.float32)
+        next_obs, reward, terminated, truncated, info = env.step(action)
+        rows.append((obs, action, reward, next_obs, terminated, truncated))
+        obs = next_obs
+        if terminated or truncated:
+            episodes += 1
+            successes += bool(info["success"])
+            obs = start()
+    o, a, r, n, te, tr = zip(*rows, strict=True)
+    return Demonstrations(
+        obs=np.stack(o),
+        action=np.stack(a),
+        reward=np.asarray(r),
+        next_obs=np.stack(n),
+        terminated=np.asarray(te),
+        truncated=np.asarray(tr),
+        episodes=episodes,
+        successes=successes,
+    )
+
+
 def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
     """Write the transitions as one ``.npz``, atomically (temp file, then rename)."""
     if Path(path).suffix != ".npz":
