@@ -223,7 +223,7 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
             f"{float(r['success_rate']):.3f} [{float(r['ci95_low']):.3f}, "
             f"{float(r['ci95_high']):.3f}]"
             if "success_rate" in r
-            else "not evaluated"
+            else "—"
         )
         mark = "" if r["status"] == "measured" else f" **{r['status']}**"
         md.append(
