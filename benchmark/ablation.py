@@ -16,16 +16,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
+import matplotlib
 
-from benchmark.evaluate import Cell, evaluate, write_records
-from benchmark.io import csv_text, write_text_atomic
-from benchmark.paths import RESULTS_DIR, policy_dir
-from benchmark.report import protocol_problem, read_episodes
-from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError
-from benchmark.seeds import PROTOCOL_EPISODES
-from benchmark.stats import wilson_interval
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from benchmark.evaluate import Cell, evaluate, write_records  # noqa: E402
+from benchmark.io import csv_text, write_atomic, write_text_atomic  # noqa: E402
+from benchmark.paths import RESULTS_DIR, policy_dir  # noqa: E402
+from benchmark.report import protocol_problem, read_episodes  # noqa: E402
+from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
+from benchmark.seeds import PROTOCOL_EPISODES  # noqa: E402
+from benchmark.stats import wilson_interval  # noqa: E402
 
 SKILL = "turn-and-shoot"
 BUDGET_STEPS = 60_000  # every run of the ablation trains this many steps
@@ -277,11 +281,45 @@ def ablation_files(root: Path = RESULTS_DIR) -> dict[Path, str]:
     return {stem.with_suffix(".csv"): csv_out, stem.with_suffix(".md"): md}
 
 
+def plot_validation_curves(root: Path, path: Path) -> None:
+    """Each ablation run's validation curve, one panel per variant (the chosen snapshot
+    ringed)."""
+    runs = shipped_runs(root)
+    fig, axes = plt.subplots(1, len(VARIANTS), figsize=(13, 3.2), sharey=True)
+    for ax, (family, kick) in zip(axes, VARIANTS, strict=True):
+        for fam, kk, seed, run in runs:
+            if (fam, kk) != (family, kick):
+                continue
+            validation = json.loads((run / VALIDATION).read_text())
+            steps = [
+                int(n.removeprefix("step").removesuffix(".npz")) for n in validation["successes"]
+            ]
+            counts = np.array(list(validation["successes"].values())) / validation["episodes"]
+            (line,) = ax.plot(steps, counts, marker=".", lw=1, label=f"seed {seed}")
+            chosen = list(validation["successes"]).index(validation["chosen"])
+            ax.plot(steps[chosen], counts[chosen], "o", mfc="none", ms=9, color=line.get_color())
+        ax.set_title(variant_name(family, kick), fontsize=9)
+        ax.set_xlabel("training steps")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(3, 3))
+        ax.set_ylim(-0.02, 1.02)
+        if ax.lines:
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "not shipped", ha="center", transform=ax.transAxes)
+    axes[0].set_ylabel("validation success (200 episodes)")
+    fig.suptitle("Turn-and-shoot ablation: validation curves (ringed: the shipped snapshot)")
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
+    plt.close(fig)
+
+
 def write_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
     files = ablation_files(root)
     for path, text in files.items():
         write_text_atomic(path, text)
-    return list(files)
+    png = root / f"ablation_{SKILL.replace('-', '_')}.png"
+    plot_validation_curves(root, png)
+    return [*files, png]
 
 
 def stale_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
