@@ -371,7 +371,7 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message}\n")
 
 
-CONTROLLER_HELP = "handcoded, handcoded-tuned (turn-and-shoot), random, scripted, cmaes"
+CONTROLLER_HELP = "handcoded, handcoded-tuned (turn-and-shoot), random, scripted, cmaes, ddpg, td3"
 
 
 def _add_skill(p: argparse.ArgumentParser, choices=tuple(SKILLS)) -> None:
