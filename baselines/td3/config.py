@@ -18,7 +18,7 @@ from baselines.ddpg.config import OURS, PAPER, DdpgConfig
 TD3_OURS = {
     "go-to-ball": {**OURS["go-to-ball"], "total_steps": 150_000, "kick": "continuous"},
     "turn-and-shoot": {**OURS["turn-and-shoot"], "total_steps": 60_000, "kick": "full"},
-    "shoot-goalie": {**OURS["shoot-goalie"], "total_steps": 150_000, "kick": "full"},
+    "shoot-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
 }
 
 
@@ -33,9 +33,10 @@ class Td3Config(DdpgConfig):
 
     total_steps: int | None = None
     """environment steps to train for; None takes ours per skill: 60,000 for turn-and-shoot (the
-    diagnosis runs still climbed at 40,000), 150,000 for go-to-ball and shoot-goalie (DDPG's
-    shoot-goalie budget): what the 9 TD3 runs and the 12 ablation runs allow in about 100
-    minutes of two cores (measured: 150-220 steps/s per one-thread run, two side by side)"""
+    diagnosis runs still climbed at 40,000), 150,000 for go-to-ball (DDPG's curve still climbs
+    there) and 100,000 for shoot-goalie (DDPG's curve is flat from about 70,000): what the 9
+    TD3 runs and the 12 ablation runs allow in about two hours of two cores (measured: 125-200
+    steps/s per one-thread run, two side by side)"""
     kick: str | None = None
     """continuous or full (any kick output > 0 sent as a full-speed kick); None takes ours per
     skill: full for the two shooting skills, chosen on the ablation's validation counts (never
