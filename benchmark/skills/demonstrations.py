@@ -73,16 +73,21 @@ def generate_demonstrations(
     obs, _ = env.reset(seed=seed, options={"demo": True})
     while len(rows) < n_transitions:
         next_obs, reward, terminated, truncated, info = env.step(action)
-        rows.append((obs, reward, next_obs, terminated, truncated))
+        rows.append((obs, action, reward, next_obs, terminated, truncated))
         obs = next_obs
         if terminated or truncated:
             episodes += 1
             successes += bool(info["success"])
             obs, _ = env.reset(options={"demo": True})
-    o, r, n, te, tr = zip(*rows, strict=True)
+    return _from_rows(rows, episodes, successes)
+
+
+def _from_rows(rows: list[tuple], episodes: int, successes: int) -> Demonstrations:
+    """Recorded (obs, action, reward, next_obs, terminated, truncated) rows as arrays."""
+    o, a, r, n, te, tr = zip(*rows, strict=True)
     return Demonstrations(
         obs=np.stack(o),
-        action=np.tile(action, (len(rows), 1)),
+        action=np.stack(a),
         reward=np.asarray(r),
         next_obs=np.stack(n),
         terminated=np.asarray(te),
@@ -123,17 +128,7 @@ def record_controller(
             episodes += 1
             successes += bool(info["success"])
             obs = start()
-    o, a, r, n, te, tr = zip(*rows, strict=True)
-    return Demonstrations(
-        obs=np.stack(o),
-        action=np.stack(a),
-        reward=np.asarray(r),
-        next_obs=np.stack(n),
-        terminated=np.asarray(te),
-        truncated=np.asarray(tr),
-        episodes=episodes,
-        successes=successes,
-    )
+    return _from_rows(rows, episodes, successes)
 
 
 def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:
