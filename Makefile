@@ -4,9 +4,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train-cmaes ship-cmaes \
-	train-ddpg ship-ddpg train-td3 ship-td3 train-ablation ship-ablation ablation curves table1 \
-	tables figures check clean
+.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train train-ablation \
+	ship-ablation ablation curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,64 +29,20 @@ reproduce-tables: $(STAMP)
 tune-handcoded: $(STAMP)
 	$(PY) -m benchmark tune-handcoded
 
-CMAES_SEEDS := 1 2 3
-SKILLS := go-to-ball turn-and-shoot shoot-goalie
+# Every registered learned family (python -m benchmark families --learned): train-FAMILY
+# trains or resumes each of its protocol runs (skills x seeds 1-3) not yet shipped, as many side
+# by side as the cores allow; ship-FAMILY copies the finished ones into results/policies/.
+LEARNED := $(shell $(PY) -m benchmark families --learned 2>/dev/null || echo cmaes ddpg td3)
 
-# Train every CMA-ES run not yet shipped into runs/ (resuming an interrupted one); shipping
-# is its own step.
-train-cmaes: $(STAMP)
-	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
-		run=runs/cmaes/$$skill/seed$$seed; \
-		if [ -d results/policies/cmaes/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
-		if [ -f $$run/policy.json ]; then echo "$$run: finished"; continue; fi; \
-		resume=""; if [ -f $$run/checkpoint.pkl ]; then resume=--resume; fi; \
-		$(PY) -m benchmark train cmaes --skill $$skill --seed $$seed $$resume || exit 1; \
-	done; done
+train: $(addprefix train-,$(LEARNED))
 
-# Copy the finished runs into results/policies/cmaes/ (a shipped run is left as it is).
-ship-cmaes: $(STAMP)
-	@for seed in $(CMAES_SEEDS); do for skill in $(SKILLS); do \
-		if [ -d results/policies/cmaes/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
-		$(PY) -m benchmark ship cmaes --skill $$skill --seed $$seed || exit 1; \
-	done; done
+$(addprefix train-,$(LEARNED)): train-%: $(STAMP)
+	$(PY) -m benchmark train-protocol $*
 
-DDPG_SEEDS := 1 2 3
+$(addprefix ship-,$(LEARNED)): ship-%: $(STAMP)
+	$(PY) -m benchmark ship-protocol $*
 
-# DDPG runs one thread each: two side by side (xargs -P 2) use the two cores best.
-train-ddpg: $(STAMP)
-	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
-		run=runs/ddpg/$$skill/seed$$seed; \
-		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped" >&2; continue; fi; \
-		if [ -f $$run/actor.npz ]; then echo "$$run: finished" >&2; continue; fi; \
-		echo "$$skill $$seed"; \
-	done; done | xargs -r -P 2 -L 1 sh -c '\
-		run=runs/ddpg/$$0/seed$$1; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
-		$(PY) -m benchmark train ddpg --skill $$0 --seed $$1 $$resume'
-
-ship-ddpg: $(STAMP)
-	@for seed in $(DDPG_SEEDS); do for skill in $(SKILLS); do \
-		if [ -d results/policies/ddpg/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
-		$(PY) -m benchmark ship ddpg --skill $$skill --seed $$seed || exit 1; \
-	done; done
-
-TD3_SEEDS := 1 2 3
-
-# TD3 (ours, not in the paper), as train-ddpg: one thread per run, two side by side.
-train-td3: $(STAMP)
-	@for seed in $(TD3_SEEDS); do for skill in $(SKILLS); do \
-		run=runs/td3/$$skill/seed$$seed; \
-		if [ -d results/policies/td3/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped" >&2; continue; fi; \
-		if [ -f $$run/actor.npz ]; then echo "$$run: finished" >&2; continue; fi; \
-		echo "$$skill $$seed"; \
-	done; done | xargs -r -P 2 -L 1 sh -c '\
-		run=runs/td3/$$0/seed$$1; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
-		$(PY) -m benchmark train td3 --skill $$0 --seed $$1 $$resume'
-
-ship-td3: $(STAMP)
-	@for seed in $(TD3_SEEDS); do for skill in $(SKILLS); do \
-		if [ -d results/policies/td3/$$skill/seed$$seed ]; then echo "$$skill seed $$seed: shipped"; continue; fi; \
-		$(PY) -m benchmark ship td3 --skill $$skill --seed $$seed || exit 1; \
-	done; done
+ABLATION_SEEDS := 1 2 3
 
 # The turn-and-shoot ablation's runs besides the shipped TD3 ones (td3 with full kicks):
 # ddpg x {continuous, full} and td3 with continuous kicks, 60,000 steps each.
@@ -95,7 +50,7 @@ ABLATION_RUNS := ddpg:continuous ddpg:full td3:continuous
 ABLATION_STEPS := 60000
 
 train-ablation: $(STAMP)
-	@for seed in $(TD3_SEEDS); do for variant in $(ABLATION_RUNS); do \
+	@for seed in $(ABLATION_SEEDS); do for variant in $(ABLATION_RUNS); do \
 		family=$${variant%%:*}; kick=$${variant##*:}; \
 		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped" >&2; continue; fi; \
 		if [ -f runs/ablation/turn-and-shoot/$$family-$$kick/seed$$seed/actor.npz ]; then echo "$$variant seed $$seed: finished" >&2; continue; fi; \
@@ -106,7 +61,7 @@ train-ablation: $(STAMP)
 			--total-steps $(ABLATION_STEPS) --out $$run $$resume'
 
 ship-ablation: $(STAMP)
-	@for seed in $(TD3_SEEDS); do for variant in $(ABLATION_RUNS); do \
+	@for seed in $(ABLATION_SEEDS); do for variant in $(ABLATION_RUNS); do \
 		family=$${variant%%:*}; kick=$${variant##*:}; \
 		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped"; continue; fi; \
 		$(PY) -m benchmark ship $$family --ablation --skill turn-and-shoot --seed $$seed \

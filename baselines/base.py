@@ -1,7 +1,15 @@
-"""The one interface every controller family implements, and the two trivial controllers.
+"""The one interface every controller implements (built in or outside), its check, and the two
+trivial controllers.
 
-Controllers see observations only (never the simulator) and emit actions in [-1, 1].
-``act`` takes one observation ``(obs_dim,)`` or a batch ``(n, obs_dim)`` and answers in kind.
+Controllers see observations only (never the simulator) and emit actions in [-1, 1] (the
+environments clip anything outside). The protocol:
+
+- ``reset(seed)`` is called before every episode with that episode's seed;
+- ``act(obs)`` answers one observation ``(obs_dim,)`` with one action ``(action_dim,)``;
+- ``batchable`` (optional, default False) declares the controller memoryless: the harness may
+  then call ``act`` on a batch ``(n, obs_dim)`` of unrelated episodes, answered ``(n,
+  action_dim)``, and skips ``reset``. A controller with memory (a recurrent policy, a state
+  machine) leaves it False and plays one episode at a time.
 """
 
 from __future__ import annotations
@@ -11,15 +19,11 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from benchmark.errors import BadInput
-from benchmark.skills.demonstrations import DEMO_ACTIONS
-
-ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
+from benchmark.skills import skill_spec
 
 
 @runtime_checkable
 class Controller(Protocol):
-    skill: str
-
     def reset(self, seed: int | None = None) -> None:
         """Called before every episode, with that episode's seed."""
 
@@ -32,7 +36,7 @@ class RandomController:
 
     def __init__(self, skill: str):
         self.skill = skill
-        self._dim = ACTION_DIMS[skill]
+        self._dim = skill_spec(skill).action_dim
         self._rng = np.random.default_rng(0)
 
     def reset(self, seed: int | None = None) -> None:
@@ -48,10 +52,11 @@ class ScriptedController:
     """The demonstration action, always (drive straight on; or full kick without turning)."""
 
     def __init__(self, skill: str):
-        if skill not in DEMO_ACTIONS:
+        demo_action = skill_spec(skill).demo_action
+        if demo_action is None:
             raise BadInput(f"no scripted policy for {skill}; use random or handcoded")
         self.skill = skill
-        self._action = np.asarray(DEMO_ACTIONS[skill], dtype=np.float32)
+        self._action = np.asarray(demo_action, dtype=np.float32)
 
     def reset(self, seed: int | None = None) -> None:
         pass
@@ -59,3 +64,29 @@ class ScriptedController:
     def act(self, obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs)
         return np.broadcast_to(self._action, (*obs.shape[:-1], len(self._action))).copy()
+
+
+def check_controller(controller: object, skill: str, name: str = "the controller") -> None:
+    """BadInput unless ``controller`` follows the protocol for ``skill``: ``reset`` and ``act``
+    callable, ``batchable`` a bool if given, and the answers' shapes right on a probe input."""
+    for method in ("reset", "act"):
+        if not callable(getattr(controller, method, None)):
+            raise BadInput(f"{name} has no {method}() method (see baselines.base.Controller)")
+    batchable = getattr(controller, "batchable", False)
+    if not isinstance(batchable, bool):
+        raise BadInput(f"{name}: batchable must be True or False, got {batchable!r}")
+    spec = skill_spec(skill)
+    probe = np.zeros((2, spec.obs_dim), np.float32)
+    controller.reset(0)
+    one = np.asarray(controller.act(probe[0]))
+    if one.shape != (spec.action_dim,):
+        raise BadInput(
+            f"{name}: act(obs) must answer shape ({spec.action_dim},) for {skill}, got {one.shape}"
+        )
+    if batchable:
+        many = np.asarray(controller.act(probe))
+        if many.shape != (2, spec.action_dim):
+            raise BadInput(
+                f"{name} declares batchable, but act on a batch of 2 answered {many.shape}, not "
+                f"(2, {spec.action_dim})"
+            )

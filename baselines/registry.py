@@ -1,55 +1,93 @@
-"""Controller names as the command line knows them, resolved to controller objects.
+"""The registered controller families, and controllers from outside the benchmark.
 
-Each entry says which options it takes: a policy file, a training seed (a shipped run of a
-learned family). An option a controller does not take is an error, never silently ignored.
+``make_controller(name, skill)`` resolves, in order: a registered family (``register``), a
+``package.module:factory`` reference, or an installed package's entry point in the group
+``ssl_benchmark.controllers``. An outside factory is a callable taking the skill name and
+returning a controller (``baselines.base.Controller``). An option a controller does not take is
+an error, never silently ignored.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import importlib
+from importlib.metadata import entry_points
 
-from baselines.base import Controller, RandomController, ScriptedController
-from baselines.cmaes import make_cmaes
-from baselines.ddpg import make_ddpg
-from baselines.handcoded import make_handcoded, make_handcoded_tuned
-from baselines.td3 import make_td3
+from baselines import cmaes, ddpg, handcoded, td3
+from baselines.base import Controller, RandomController, ScriptedController, check_controller
+from baselines.family import Family
 from benchmark.errors import BadInput
 from benchmark.skills import SKILLS
 
+ENTRY_POINT_GROUP = "ssl_benchmark.controllers"
 
-@dataclass(frozen=True)
-class Entry:
-    factory: Callable[..., Controller]
-    takes_policy: bool = False
-    """accepts ``policy=FILE``"""
-    learned: bool = False
-    """a learned family: its runs are named by training seed"""
+_FAMILIES: dict[str, Family] = {}
 
 
-_ENTRIES: dict[str, Entry] = {
-    "random": Entry(lambda skill, **_: RandomController(skill)),
-    "scripted": Entry(lambda skill, **_: ScriptedController(skill)),
-    "handcoded": Entry(make_handcoded),
-    "handcoded-tuned": Entry(make_handcoded_tuned, takes_policy=True),
-    "cmaes": Entry(make_cmaes, takes_policy=True, learned=True),
-    "ddpg": Entry(make_ddpg, takes_policy=True, learned=True),
-    "td3": Entry(make_td3, takes_policy=True, learned=True),
-}
+def register(family: Family) -> None:
+    """Make a family known to the command line, the harness, the tables and the check."""
+    if family.name in _FAMILIES and _FAMILIES[family.name] != family:
+        raise ValueError(f"family {family.name!r} is already registered")
+    if ":" in family.name or "-seed" in family.name:
+        raise ValueError(f"family name {family.name!r} may hold neither ':' nor '-seed'")
+    _FAMILIES[family.name] = family
+
+
+def unregister(name: str) -> None:
+    """Forget a registered family (a test's toy family)."""
+    del _FAMILIES[name]
+
+
+def families() -> list[Family]:
+    """Every registered family, in registration order (the tables' column order)."""
+    return list(_FAMILIES.values())
+
+
+def learned_families() -> list[Family]:
+    return [f for f in _FAMILIES.values() if f.learned]
+
+
+def family(name: str) -> Family:
+    if name not in _FAMILIES:
+        raise BadInput(f"unknown family {name!r}; choose one of {', '.join(_FAMILIES)}")
+    return _FAMILIES[name]
 
 
 def controller_names() -> list[str]:
-    return list(_ENTRIES)
+    return list(_FAMILIES)
 
 
 def is_learned(name: str) -> bool:
-    return name in _ENTRIES and _ENTRIES[name].learned
+    return name in _FAMILIES and _FAMILIES[name].learned
 
 
-def register(
-    name: str, factory: Callable[..., Controller], takes_policy: bool = False, learned: bool = False
-) -> None:
-    _ENTRIES[name] = Entry(factory, takes_policy, learned)
+def outside_names() -> list[str]:
+    """The controllers installed packages offer through the entry-point group."""
+    return sorted(ep.name for ep in entry_points(group=ENTRY_POINT_GROUP))
+
+
+def is_outside(name: str) -> bool:
+    """Whether ``name`` is an outside controller (``module:factory`` or an entry point)."""
+    return name not in _FAMILIES and (":" in name or name in outside_names())
+
+
+def _outside_factory(name: str):
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            factory = importlib.import_module(module)
+            for part in attr.split("."):
+                factory = getattr(factory, part)
+        except (ImportError, AttributeError) as err:
+            raise BadInput(f"--controller {name}: cannot import it ({err})") from None
+        return factory
+    found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
+    if not found:
+        known = [*_FAMILIES, *outside_names()]
+        raise BadInput(
+            f"unknown controller {name!r}; choose one of {', '.join(known)}, or give "
+            "package.module:factory"
+        )
+    return found[0].load()
 
 
 def make_controller(
@@ -58,13 +96,42 @@ def make_controller(
     """A controller by name for a skill; learned families take a policy file or training seed."""
     if skill not in SKILLS:
         raise BadInput(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
-    if name not in _ENTRIES:
-        raise BadInput(f"unknown controller {name!r}; choose one of {', '.join(_ENTRIES)}")
-    entry = _ENTRIES[name]
+    if training_seed is not None and training_seed < 0:
+        raise BadInput(f"--training-seed must be >= 0, got {training_seed}")
+    if name not in _FAMILIES:
+        factory = _outside_factory(name)
+        if policy is not None or training_seed is not None:
+            raise BadInput(f"--policy and --training-seed do not apply to {name}")
+        if not callable(factory):
+            raise BadInput(f"--controller {name}: {factory!r} is not callable")
+        controller = factory(skill)
+        check_controller(controller, skill, name)
+        return controller
+    entry = _FAMILIES[name]
+    if not entry.has_skill(skill):
+        raise BadInput(f"{name} has no controller for {skill}; it has {', '.join(entry.skills)}")
     if policy is not None and not entry.takes_policy:
         raise BadInput(f"--policy does not apply to {name}: it reads no policy file")
     if training_seed is not None and not entry.learned:
         raise BadInput(f"--training-seed does not apply to {name}: it is not a learned family")
-    if training_seed is not None and training_seed < 0:
-        raise BadInput(f"--training-seed must be >= 0, got {training_seed}")
-    return entry.factory(skill, policy=policy, training_seed=training_seed)
+    return entry.make(skill, policy=policy, training_seed=training_seed)
+
+
+for _family in (
+    *handcoded.FAMILIES,
+    ddpg.FAMILY,
+    cmaes.FAMILY,
+    td3.FAMILY,
+    Family(
+        "random",
+        lambda skill, **_: RandomController(skill),
+        about="uniform random actions: the floor",
+        protocol=True,
+    ),
+    Family(
+        "scripted",
+        lambda skill, **_: ScriptedController(skill),
+        about="the paper's demonstration action, always (skills with demonstrations)",
+    ),
+):
+    register(_family)

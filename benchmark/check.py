@@ -9,12 +9,13 @@ from pathlib import Path
 
 from benchmark.ablation import stale_ablation_tables
 from benchmark.errors import BadInput
-from benchmark.evaluate import Cell, evaluate
+from benchmark.harness import Cell, evaluate
 from benchmark.paths import RESULTS_DIR, split_run_name
-from benchmark.report import non_protocol_files, stale_tables
+from benchmark.report import stale_tables
 from benchmark.seeds import eval_seeds
 from benchmark.skills import SKILLS
 from benchmark.stats import wilson_interval
+from benchmark.store import non_protocol_files
 
 CHECK_EPISODES = 200  # ours: the first 200 evaluation episodes, a few seconds per cell
 

@@ -45,6 +45,15 @@ def _check_writable_file(path: str | None, flag: str) -> None:
             break
 
 
+def _check_writable_folder(path: Path, flag: str) -> None:
+    """A folder the command will create or fill: not a file, and no file above it."""
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise UsageError(f"{flag} {path}: {p} is not a folder")
+            break
+
+
 def _check_counts(args: argparse.Namespace) -> None:
     if args.episodes < 1:
         raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
@@ -57,7 +66,7 @@ def _check_counts(args: argparse.Namespace) -> None:
 
 def _run_cell(cell, episodes: int, workers: int, out: Path) -> str:
     """Evaluate one cell, write its per-episode file, and say how it went."""
-    from benchmark.evaluate import evaluate, write_records
+    from benchmark.harness import evaluate, write_records
     from benchmark.rollout import summary
 
     start = time.perf_counter()
@@ -74,7 +83,7 @@ def _run_cell(cell, episodes: int, workers: int, out: Path) -> str:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
-    from benchmark.evaluate import Cell, make_cell_controller
+    from benchmark.harness import Cell, make_cell_controller
 
     _check_counts(args)
     _check_writable_file(args.out, "--out")
@@ -104,10 +113,11 @@ def _write_tables(root: Path) -> None:
 
 
 def _write_figures(root: Path, renders: bool) -> None:
-    from benchmark.figures import fig5_goal_line, fig_cmaes_training, renderings
+    from benchmark.figures import fig5_goal_line, renderings, training_figures
 
     print(f"wrote {fig5_goal_line(root)}")
-    print(f"wrote {fig_cmaes_training(root)}")
+    for path in training_figures(root):
+        print(f"wrote {path}")
     if renders:
         for path in renderings(root):
             print(f"wrote {path}")
@@ -167,7 +177,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
         print(f"{args.episodes} episodes is not the protocol: everything goes to {root}/")
     start = time.perf_counter()
     written = []
-    for cell, why_not in available_cells():
+    for cell, why_not in available_cells(RESULTS_DIR):
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
@@ -248,71 +258,68 @@ def _cmd_bench_train(args: argparse.Namespace) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> None:
+    from baselines.registry import family
     from benchmark.config import config_overrides
     from benchmark.paths import run_dir
 
-    if args.family == "cmaes":
-        from baselines.cmaes.train import CmaesConfig as Config
-    elif args.family == "td3":
-        from baselines.td3.config import Td3Config as Config
-    else:
-        from baselines.ddpg.config import DdpgConfig as Config
-    config = Config(**config_overrides(args, Config)).resolved()  # bad flags fail fast
-    if args.family == "cmaes":
-        from baselines.cmaes.train import train
-    else:
-        from baselines.ddpg.train import train  # imports torch
-    run = Path(args.out) if args.out else run_dir(args.family, config.skill, config.seed)
-    if args.family == "cmaes":
-        if args.workers < 1:
-            raise UsageError(f"--workers must be >= 1, got {args.workers}")
-        result = train(config, run, resume=args.resume, workers=args.workers)
-        val = result["validation"]
-        print(
-            f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> "
-            f"{run}; validation ({config.validation_episodes} training-seed episodes): mean "
-            f"policy {val['mean']['success_rate']:.3f}, best-so-far "
-            f"{val['best']['success_rate']:.3f}; ships the {result['chosen']}"
-        )
-    else:
-        result = train(config, run, resume=args.resume)
-        print(
-            f"{args.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
-            f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
-            f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
-        )
+    fam = family(args.family)
+    config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
+    run = Path(args.out) if args.out else run_dir(fam.name, config.skill, config.seed)
+    _check_writable_folder(run, "--out")
+    workers = getattr(args, "workers", 1)
+    if workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {workers}")
+    print(fam.train(config, run, resume=args.resume, workers=workers))
     extra = f" --run {run}" if args.out else ""
     print(
-        f"ship it with: python -m benchmark ship {args.family} --skill {config.skill} "
+        f"ship it with: python -m benchmark ship {fam.name} --skill {config.skill} "
         f"--seed {config.seed}{extra}"
     )
 
 
 def _cmd_ship(args: argparse.Namespace) -> None:
+    from baselines.registry import family
     from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, LOG, POLICY, VALIDATION, ship
+    from benchmark.runs import CONFIG, ship
 
+    fam = family(args.family)
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
-    run = Path(args.run) if args.run else run_dir(args.family, args.skill, args.seed)
-    dest = policy_dir(args.family, args.skill, args.seed)
-    if args.family == "cmaes":
-        files = [POLICY, LOG]
-    else:
-        files = [ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS]
-    folders = [] if args.family == "cmaes" else ["snapshots"]
+    run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed)
+    dest = policy_dir(fam.name, args.skill, args.seed)
+    files, folders = list(fam.shipped_files), list(fam.shipped_folders)
     if args.ablation:
         from benchmark.ablation import ABLATION_DIR, SKILL, VARIANTS, variant_name
 
         config = run / CONFIG
         kick = json.loads(config.read_text()).get("kick") if config.is_file() else None
-        if args.skill != SKILL or (args.family, kick) not in VARIANTS:
+        if args.skill != SKILL or (fam.name, kick) not in VARIANTS:
             raise UsageError(f"--ablation: the ablation holds {SKILL} ddpg/td3 runs only")
         # The validation counts are the ablation's curve; its snapshots stay out of git.
-        dest = RESULTS_DIR / ABLATION_DIR / variant_name(args.family, kick) / f"seed{args.seed}"
+        dest = RESULTS_DIR / ABLATION_DIR / variant_name(fam.name, kick) / f"seed{args.seed}"
         folders = []
     for path in ship(run, dest, files, folders, force=args.force):
         print(f"wrote {path}")
+
+
+def _cmd_train_protocol(args: argparse.Namespace) -> int:
+    from benchmark.protocol import train_protocol
+
+    return train_protocol(args.family, ship=args.ship)
+
+
+def _cmd_ship_protocol(args: argparse.Namespace) -> int:
+    from benchmark.protocol import ship_protocol
+
+    return ship_protocol(args.family)
+
+
+def _cmd_families(args: argparse.Namespace) -> None:
+    from baselines.registry import families
+
+    for fam in families():
+        if not args.learned or fam.learned:
+            print(fam.name)
 
 
 def _cmd_ablation(args: argparse.Namespace) -> None:
@@ -371,7 +378,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message}\n")
 
 
-CONTROLLER_HELP = "handcoded, handcoded-tuned (turn-and-shoot), random, scripted, cmaes, ddpg, td3"
+CONTROLLER_HELP = (
+    "a registered family (python -m benchmark families), an installed entry point "
+    "(group ssl_benchmark.controllers), or package.module:factory"
+)
 
 
 def _add_skill(p: argparse.ArgumentParser, choices=tuple(SKILLS)) -> None:
@@ -460,34 +470,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_tune)
 
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
-    families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
-    from baselines.cmaes.train import CmaesConfig
-    from baselines.ddpg.config import DdpgConfig
-    from baselines.td3.config import Td3Config
+    sub_families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
+    from baselines.registry import learned_families
     from benchmark.config import add_config_args
 
-    for family, config_cls, about in (
-        ("cmaes", CmaesConfig, "CMA-ES linear policies (16 candidates x 1000 generations)"),
-        ("ddpg", DdpgConfig, "DDPG from demonstrations (paper Table I)"),
-        ("td3", Td3Config, "TD3 from demonstrations (ours, not in the paper)"),
-    ):
-        q = families.add_parser(
-            family,
-            help=about,
-            description=f"{about}; every flag defaults to the paper's setting or ours.",
+    for fam in learned_families():
+        q = sub_families.add_parser(
+            fam.name,
+            help=fam.about,
+            description=f"{fam.about}; every flag defaults to the paper's setting or ours.",
         )
         _add_skill(q)
-        add_config_args(q, config_cls, skip=("skill",))
+        add_config_args(q, fam.config, skip=("skill",))
         q.add_argument("--resume", action="store_true", help="continue from the checkpoint")
         q.add_argument(
-            "--out", default=None, help=f"run folder (default: runs/{family}/SKILL/seedK)"
+            "--out", default=None, help=f"run folder (default: runs/{fam.name}/SKILL/seedK)"
         )
-        if family == "cmaes":
-            _add_workers(q)
+        if fam.cores_per_run > 1:
+            q.add_argument(
+                "--workers", type=int, default=fam.cores_per_run, help="worker processes"
+            )
         q.set_defaults(func=_cmd_train)
 
+    learned = [f.name for f in learned_families()]
     p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
-    p.add_argument("family", choices=["cmaes", "ddpg", "td3"], help="the learned family")
+    p.add_argument("family", choices=learned, help="the learned family")
     _add_skill(p)
     p.add_argument("--seed", type=int, required=True, help="the run's training seed")
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
@@ -498,6 +505,26 @@ def build_parser() -> argparse.ArgumentParser:
         help="ship into results/ablation/ (a turn-and-shoot ablation run; no snapshots)",
     )
     p.set_defaults(func=_cmd_ship)
+
+    p = sub.add_parser(
+        "train-protocol",
+        help="train every protocol run of a family not yet shipped (skills x seeds 1-3)",
+        description="Trains, or resumes, each run of the family that is neither shipped nor "
+        "finished, as many at once as the cores allow; --ship ships each finished run.",
+    )
+    p.add_argument("family", choices=learned, help="the learned family")
+    p.add_argument("--ship", action="store_true", help="ship the finished runs")
+    p.set_defaults(func=_cmd_train_protocol)
+
+    p = sub.add_parser(
+        "ship-protocol", help="ship every finished protocol run of a family not yet shipped"
+    )
+    p.add_argument("family", choices=learned, help="the learned family")
+    p.set_defaults(func=_cmd_ship_protocol)
+
+    p = sub.add_parser("families", help="the registered controller families, one per line")
+    p.add_argument("--learned", action="store_true", help="the learned families only")
+    p.set_defaults(func=_cmd_families)
 
     p = sub.add_parser(
         "ablation",

@@ -1,7 +1,8 @@
-"""Fig. 4: every committed actor snapshot of every shipped DDPG run (the paper's figure) and TD3
-run (ours), tested on 100 evaluation episodes as the paper does, and plotted as success against
-training steps (3 runs per skill, their mean and range), one row of panels per family. The curve
-only shows the training; no policy is chosen from it."""
+"""Fig. 4: every committed actor snapshot of every shipped run of each family with a
+``curve_label`` (DDPG, the paper's figure; TD3, ours), tested on 100 evaluation episodes as the
+paper does, and plotted as success against training steps (3 runs per skill, their mean and
+range), one row of panels per family. The curve only shows the training; no policy is chosen
+from it."""
 
 from __future__ import annotations
 
@@ -14,19 +15,24 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from benchmark.evaluate import Cell, evaluate  # noqa: E402
+from baselines.registry import families  # noqa: E402
+from benchmark.harness import Cell, evaluate  # noqa: E402
 from benchmark.io import csv_text, write_atomic, write_text_atomic  # noqa: E402
+from benchmark.paper import CURVE_EPISODES  # noqa: E402
 from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
-CURVE_EPISODES = 100  # paper §IV-A: each saved policy is tested on 100 episodes
 HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
-FAMILIES = {"ddpg": "DDPG (the paper's)", "td3": "TD3 (ours, not in the paper)"}
+
+
+def curve_families() -> dict[str, str]:
+    """Family name -> its Fig. 4 label, for every registered family with one."""
+    return {f.name: f.curve_label for f in families() if f.curve_label}
 
 
 def snapshot_rates(root: Path = RESULTS_DIR, workers: int = 2) -> list[dict]:
     rows = []
-    for family in FAMILIES:
+    for family in curve_families():
         for skill in SKILLS:
             rows += _family_rates(root, family, skill, workers)
     return rows
@@ -56,10 +62,13 @@ def _family_rates(root: Path, family: str, skill: str, workers: int) -> list[dic
 
 def plot_curves(rows: list[dict], path: Path) -> None:
     df = pd.DataFrame(rows, columns=HEADER)
-    fig, axes = plt.subplots(len(FAMILIES), len(SKILLS), figsize=(12, 3.2 * len(FAMILIES)))
+    labels = curve_families()
+    fig, axes = plt.subplots(
+        len(labels), len(SKILLS), figsize=(12, 3.2 * len(labels)), squeeze=False
+    )
     panels = [
         (f, s, ax)
-        for f, line in zip(FAMILIES, axes, strict=True)
+        for f, line in zip(labels, axes, strict=True)
         for s, ax in zip(SKILLS, line, strict=True)
     ]
     for family, skill, ax in panels:
@@ -74,7 +83,7 @@ def plot_curves(rows: list[dict], path: Path) -> None:
             ax.fill_between(steps, by_step.min(), by_step.max(), alpha=0.2, label="range")
             ax.plot(steps, by_step.mean(), color="k", lw=1.6, label="mean")
             ax.legend(fontsize=7)
-        ax.set_title(f"{FAMILIES[family]}: {skill}", fontsize=9)
+        ax.set_title(f"{labels[family]}: {skill}", fontsize=9)
         ax.set_xlabel("training steps")
         ax.ticklabel_format(axis="x", style="sci", scilimits=(3, 3))
         ax.set_ylabel(f"success over {CURVE_EPISODES} episodes")

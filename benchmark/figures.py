@@ -12,16 +12,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from baselines.registry import controller_names, families  # noqa: E402
 from benchmark.io import write_atomic  # noqa: E402
+from benchmark.notes import PROFILE  # noqa: E402
 from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.render_episode import render_episode  # noqa: E402
-from benchmark.report import PROFILE, cell_files, read_episodes  # noqa: E402
 from benchmark.runs import LOG  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.skills.base import SkillParams  # noqa: E402
+from benchmark.store import cell_files, controllers_with_files, read_episodes  # noqa: E402
 
-FIG5_CONTROLLERS = ("handcoded", "ddpg", "cmaes")
 BIN_MM = 20  # ours: histogram bin width
 
 
@@ -34,18 +35,41 @@ def fig5_bins(half_mm: float, edge_mm: float, width_mm: float = BIN_MM) -> np.nd
 
 
 def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
-    """Histogram of crossing positions (mm, -600..600) of every available shoot-goalie cell."""
+    """Histograms of crossing positions (mm, -600..600) of every controller with shoot-goalie
+    files: a panel per controller, its training seeds as outlines side by side."""
     path = path or root / "fig5_goal_line.png"
     field, robot, skill = FieldParams(), RobotParams(), SkillParams()
     half_mm = field.goal_half_width_m * 1000
-    series = []
-    for ctrl in FIG5_CONTROLLERS:
+    panels = []
+    known = controller_names()
+    order = sorted(
+        controllers_with_files(root, PROFILE),
+        key=lambda c: (known.index(c) if c in known else len(known), c),
+    )
+    for ctrl in order:
+        series = []
         for seed, file in cell_files(root, "shoot-goalie", ctrl, PROFILE):
             df = read_episodes(file)
             ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float) * 1000
-            name = ctrl if seed is None else f"{ctrl} seed {seed}"
+            name = ctrl if seed is None else f"seed {seed}"
             series.append((f"{name}: {len(ys)}/{len(df)} scored", ys))
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+        if series:
+            panels.append((ctrl, series))
+    fig, axes = plt.subplots(
+        max(1, len(panels)), 1, figsize=(7, 1.9 * max(1, len(panels)) + 0.8), sharex=True
+    )
+    axes = np.atleast_1d(axes)
+    for ax, (ctrl, series) in zip(axes, panels or [("", [])], strict=True):
+        _goal_line_panel(ax, ctrl, series, half_mm, robot, skill, field)
+    axes[-1].set_xlabel("goal line y (mm); bins of 20 mm, edges on the 100 mm clearance line")
+    fig.suptitle("Fig. 5: where the ball crosses the goal line (shoot-goalie, successful shots)")
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
+    plt.close(fig)
+    return path
+
+
+def _goal_line_panel(ax, ctrl, series, half_mm, robot, skill, field) -> None:
     goalie_mm = robot.radius_m * 1000
     clear_mm = goalie_mm + (skill.goalie_clearance_m + BallParams().radius_m) * 1000
     ax.axvspan(-goalie_mm, goalie_mm, color="gold", alpha=0.6, label="goalie")
@@ -62,30 +86,35 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
     ax.plot([], [], color="0.2", lw=6, label="goal posts")
     bins = fig5_bins(half_mm, clear_mm)
     for label, ys in series:
-        ax.hist(ys, bins=bins, alpha=0.7, label=label)
+        # Seeds as outlines: filled translucent bars would blend into colours of their own.
+        ax.hist(ys, bins=bins, histtype="step" if len(series) > 1 else "bar", lw=1.2, label=label)
     if not series:
         ax.text(0, 0.5, "no shoot-goalie episodes yet", ha="center", transform=ax.transData)
     ax.set_xlim(-half_mm - 2 * post_mm, half_mm + 2 * post_mm)
-    ax.set_xlabel("goal line y (mm); bins of 20 mm, edges on the 100 mm clearance line")
-    ax.set_ylabel("successful shots per bin")
-    ax.set_title("Fig. 5: where the ball crosses the goal line (shoot-goalie, successful shots)")
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, frameon=False)
-    fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
-    plt.close(fig)
-    return path
+    ax.set_ylabel("shots per bin", fontsize=8)
+    ax.set_title(ctrl, fontsize=9, loc="left")
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
 
 
-def fig_cmaes_training(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
-    """CMA-ES training curves from the shipped runs' logs: the generation's mean fitness and
-    the share of its candidates' episodes that succeeded, against episodes played."""
-    path = path or root / "fig_cmaes_training.png"
+def training_figures(root: Path = RESULTS_DIR) -> list[Path]:
+    """Each family's training figure (``Family.training_figure``) from its shipped runs' logs:
+    the generation's mean fitness and the share of its candidates' episodes that succeeded,
+    against episodes played."""
+    return [
+        _training_figure(root, fam.name, title, root / f"{stem}.png")
+        for fam in families()
+        if fam.training_figure
+        for stem, title in [fam.training_figure]
+    ]
+
+
+def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
     fig, axes = plt.subplots(2, len(SKILLS), figsize=(11, 5), sharex="col", squeeze=False)
     for col, skill in enumerate(SKILLS):
         top, bottom = axes[0, col], axes[1, col]
-        seeds = shipped_seeds("cmaes", skill, root)
+        seeds = shipped_seeds(family, skill, root)
         for seed in seeds:
-            log = pd.read_csv(policy_dir("cmaes", skill, seed, root) / LOG)
+            log = pd.read_csv(policy_dir(family, skill, seed, root) / LOG)
             top.plot(log["evaluations"], log["fitness_mean"], lw=0.8, label=f"seed {seed}")
             bottom.plot(log["evaluations"], log["success_rate"], lw=0.8, label=f"seed {seed}")
         if not seeds:
@@ -97,7 +126,7 @@ def fig_cmaes_training(root: Path = RESULTS_DIR, path: Path | None = None) -> Pa
         bottom.set_ylim(-0.02, 1.02)
         if seeds:
             top.legend(fontsize=7)
-    fig.suptitle("CMA-ES training (16 candidates per generation, per-generation log)")
+    fig.suptitle(title)
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
     plt.close(fig)

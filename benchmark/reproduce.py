@@ -1,56 +1,71 @@
-"""Which cells ``make reproduce-tables`` can run: every family whose controller or shipped
-policy exists, on the default profile (Tables II, III) and the reality-gap profile."""
+"""Which cells ``make reproduce-tables`` can run: every row's hand-coded controller, every
+registered protocol controller (the random floor) and every shipped run of a learned family,
+plus any outside controller whose per-episode file is already in results/ and that still
+resolves; on the default profile (Tables II, III) and the reality-gap profile."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from baselines.registry import controller_names
-from benchmark.evaluate import Cell
-from benchmark.paths import TUNED_PARAMS_PATH, shipped_seeds, split_run_name
-from benchmark.report import ROWS
+from baselines.registry import families, is_outside, make_controller
+from benchmark.errors import BadInput
+from benchmark.harness import Cell
+from benchmark.paths import shipped_seeds
+from benchmark.skills import SKILLS
+from benchmark.store import cell_files, controllers_with_files
+from benchmark.tables import table_rows
 
-LEARNED_FAMILIES = ("ddpg", "cmaes", "td3")
 PROFILES = ("default", "reality-gap")
 
 
-def available_cells() -> list[tuple[Cell, str | None]]:
+def available_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
     return [
         (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
         for profile in PROFILES
-        for c, why in _cells()
+        for c, why in _cells(root)
     ]
 
 
-def _cells() -> list[tuple[Cell, str | None]]:
-    cells: list[tuple[Cell, str | None]] = []
-    seen = set()
-    for row in ROWS:
-        if (row.skill, row.handcoded) in seen:
+def _runnable(cell: Cell) -> str | None:
+    try:
+        make_controller(cell.controller, cell.skill)
+    except BadInput as err:
+        return str(err)
+    return None
+
+
+def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
+    plain = dict.fromkeys((r.skill, r.handcoded) for r in table_rows())
+    for fam in families():
+        if fam.protocol:
+            plain.update(dict.fromkeys((s, fam.name) for s in SKILLS if fam.has_skill(s)))
+    if root is not None:  # an outside controller's cells: where it has a file already
+        for c in sorted({c for p in PROFILES for c in controllers_with_files(root, p)}):
+            if is_outside(c):
+                plain.update(
+                    dict.fromkeys(
+                        (s, c) for s in SKILLS if any(cell_files(root, s, c, p) for p in PROFILES)
+                    )
+                )
+    cells = [(Cell(s, c), _runnable(Cell(s, c))) for s, c in plain]
+    for fam in families():
+        if not fam.learned:
             continue
-        seen.add((row.skill, row.handcoded))
-        cell = Cell(row.skill, row.handcoded)
-        missing = row.handcoded == "handcoded-tuned" and not TUNED_PARAMS_PATH.is_file()
-        cells.append((cell, "no tuned thresholds; run make tune-handcoded" if missing else None))
-    for family in LEARNED_FAMILIES:
-        for skill in dict.fromkeys(r.skill for r in ROWS):
-            seeds = shipped_seeds(family, skill)
-            if family not in controller_names() or not seeds:
-                cells.append((Cell(skill, family), "no shipped policy"))
-                continue
-            for seed in seeds:
-                cells.append((Cell(skill, family, training_seed=seed), None))
+        for skill in SKILLS:
+            seeds = shipped_seeds(fam.name, skill)
+            if not seeds:
+                cells.append((Cell(skill, fam.name), "no shipped policy"))
+            cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]
     return cells
 
 
 def stale_episode_files(root: Path, written: list[Path]) -> list[Path]:
     """Per-episode files the tables would read that this run did not write."""
     fresh = {p.resolve() for p in written}
-    read = {row.handcoded for row in ROWS} | set(LEARNED_FAMILIES)
     return [
         p
         for profile in PROFILES
         for p in sorted((root / "episodes" / profile).glob("*/*.csv"))
-        if p.resolve() not in fresh and split_run_name(p.stem)[0] in read
+        if p.resolve() not in fresh
     ]

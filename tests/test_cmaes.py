@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import baselines.cmaes.train as cmaes_train
-from baselines.cmaes.policy import OBS_SCALES, LinearPolicy, load_policy, n_params
+from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
 from baselines.cmaes.train import CmaesConfig, new_strategy, play, train
 from benchmark.runs import CHECKPOINT, LOG, POLICY, RunError
 from benchmark.seeds import TRAIN_VALIDATION_BASE
+from benchmark.skills import skill_spec
 
 # Small but real: the trainer's code paths, a few seconds in all.
 SMALL = CmaesConfig(
@@ -28,13 +29,14 @@ SMALL = CmaesConfig(
 
 
 def test_policy_shapes_and_normalisation():
-    for skill, scales in OBS_SCALES.items():
-        dims = {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}[skill]
+    for skill, dims in {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}.items():
+        scales = skill_spec(skill).obs_scales
         assert len(scales) == dims and all(s > 0 for s in scales)
     theta = np.arange(n_params("turn-and-shoot"), dtype=float) / 100
     policy = LinearPolicy("turn-and-shoot", theta)
     obs = np.linspace(-1, 1, 10).astype(np.float32)
-    expected = np.tanh(policy.w @ (obs / np.asarray(OBS_SCALES["turn-and-shoot"])) + policy.b)
+    scales = np.asarray(skill_spec("turn-and-shoot").obs_scales)
+    expected = np.tanh(policy.w @ (obs / scales) + policy.b)
     np.testing.assert_allclose(policy.act(obs), expected, rtol=1e-6)
 
 

@@ -261,15 +261,17 @@ def test_cli_rejects_zero_steps_and_an_unknown_skill(tmp_path):
 
 
 def test_evaluation_workers_never_import_torch():
-    code = "import sys, baselines.registry, benchmark.evaluate; print('torch' in sys.modules)"
+    code = "import sys, baselines.registry, benchmark.harness; print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "False", out.stderr
 
 
 def test_table1_matches_the_paper():
+    from baselines.ddpg import FAMILY
     from benchmark.report import table1
 
-    csv_text, md = table1()
+    _, title, about = FAMILY.table1
+    csv_text, md = table1(FAMILY.config, title, about)
     rows = {line.split(",")[0]: line.split(",") for line in csv_text.splitlines()[1:]}
     assert rows["critic_lr"][1:4] == ["0.001"] * 3 and rows["actor_lr"][1:4] == ["0.0001"] * 3
     assert rows["buffer_size"][1:4] == ["1000000", "450000", "100000"]

@@ -80,5 +80,5 @@ def test_tuned_file_is_standard_json(tmp_path):
     assert "Infinity" not in text and "NaN" not in text
     json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON {c}"))
     assert load_params(path) == FIRST_GUESS
-    with pytest.raises(ValueError, match="turn-and-shoot only"):
+    with pytest.raises(ValueError, match="handcoded-tuned has no controller for go-to-ball"):
         make_controller("handcoded-tuned", "go-to-ball")

@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.family import Family
 from baselines.registry import register
 from benchmark.check import load_thresholds, run_check
-from benchmark.evaluate import Cell, evaluate, records_to_csv, write_records
+from benchmark.harness import Cell, evaluate, records_to_csv, write_records
 from benchmark.paths import split_run_name
 from benchmark.report import build_tables, stale_tables, write_tables
 from benchmark.seeds import EVAL_SEED_BASE
@@ -37,8 +38,8 @@ class FirstObservationRecorder:
         return np.zeros(3 if self.skill != "shoot-goalie" else 2, np.float32)
 
 
-register("recorder-a", lambda skill, **_: FirstObservationRecorder(skill, "a"))
-register("recorder-b", lambda skill, **_: FirstObservationRecorder(skill, "b"))
+register(Family("recorder-a", lambda skill, **_: FirstObservationRecorder(skill, "a")))
+register(Family("recorder-b", lambda skill, **_: FirstObservationRecorder(skill, "b")))
 
 
 def test_cells_are_paired_on_the_evaluation_seeds():
@@ -232,7 +233,7 @@ def test_reproduce_reports_per_episode_files_it_did_not_rebuild(tmp_path):
     folder.mkdir(parents=True)
     for name in ("handcoded.csv", "handcoded-tuned.csv", "cmaes-seed1.csv", "random.csv"):
         (folder / name).write_text("episode\n")
-    stale = stale_episode_files(tmp_path, [folder / "handcoded.csv"])
+    stale = stale_episode_files(tmp_path, [folder / "handcoded.csv", folder / "random.csv"])
     assert [p.name for p in stale] == ["cmaes-seed1.csv", "handcoded-tuned.csv"]
 
 

@@ -22,7 +22,7 @@ from baselines.registry import make_controller
 from baselines.td3.config import Td3Config
 from benchmark.config import field_docs
 from benchmark.errors import BadInput
-from benchmark.evaluate import records_to_csv
+from benchmark.harness import records_to_csv
 from benchmark.runs import load_checkpoint
 from benchmark.seeds import eval_seeds
 
@@ -312,12 +312,13 @@ def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
 
 def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
     from baselines.ddpg.train import Actor
-    from benchmark.skills.observations import OBS_SCALES
+    from benchmark.skills import skill_spec
 
     run = tmp_path / "run"
     train(replace(SMALL_TD3, total_steps=200, obs_scale="physical"), run, show=False)
     policy = load_actor(run / "actor.npz", "turn-and-shoot")
-    np.testing.assert_array_equal(policy.obs_scale, np.float32(OBS_SCALES["turn-and-shoot"]))
+    scales = np.float32(skill_spec("turn-and-shoot").obs_scales)
+    np.testing.assert_array_equal(policy.obs_scale, scales)
     actor = Actor(10, 3)
     actor.load_state_dict({k: torch.from_numpy(v) for k, v in policy.w.items()})
     obs = np.random.default_rng(1).normal(size=(8, 10)).astype(np.float32)

@@ -4,8 +4,11 @@ trainer (``train``)."""
 from __future__ import annotations
 
 from baselines.cmaes.policy import LinearPolicy, load_policy
+from baselines.cmaes.train import CmaesConfig
+from baselines.family import Family
+from benchmark.paper import CMAES
 from benchmark.paths import learned_policy_file
-from benchmark.runs import POLICY
+from benchmark.runs import LOG, POLICY
 
 
 def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
@@ -13,4 +16,33 @@ def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None 
     return load_policy(learned_policy_file("cmaes", skill, POLICY, policy, training_seed), skill)
 
 
-__all__ = ["LinearPolicy", "load_policy", "make_cmaes"]
+FAMILY = Family(
+    name="cmaes",
+    make=make_cmaes,
+    about="CMA-ES linear policies (16 candidates x 1000 generations)",
+    learned=True,
+    takes_policy=True,
+    config=CmaesConfig,
+    trainer="baselines.cmaes.train:train_run",
+    cores_per_run=2,
+    shipped_files=(POLICY, LOG),
+    column="CMA-ES",
+    paper_column=CMAES,
+    note_label="CMA-ES",
+    training_figure=(
+        "fig_cmaes_training",
+        "CMA-ES training (16 candidates per generation, per-generation log)",
+    ),
+    explanations={
+        "go-to-ball": "a linear map of the robot-frame ball position already steers at the ball "
+        "and turns the dribbler to it; a seed that stays low has settled in a local optimum",
+        "turn-and-shoot": "holding the ball until the time limit returns 0, more than nearly "
+        "every kick (the kick reward is negative unless the shot is aimed inside the posts), so "
+        "the search settles on never kicking",
+        "shoot-goalie": "every failure returns -1, so from x0 = 0 with sigma 0.1 the landscape "
+        "is flat until a candidate happens to turn off the goalie and kick hard; a seed that "
+        "never finds it drifts",
+    },
+)
+
+__all__ = ["FAMILY", "LinearPolicy", "load_policy", "make_cmaes"]

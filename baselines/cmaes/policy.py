@@ -1,6 +1,6 @@
 """The CMA-ES family's controller: a linear policy ``a = tanh(W s_hat + b)``, NumPy only.
 
-``s_hat = obs / OBS_SCALES[skill]`` (``benchmark.skills.observations``) is a fixed
+``s_hat = obs / obs_scales`` (the skill's ``SkillSpec.obs_scales``) is a fixed
 normalisation: each observation dimension is divided by the physical range it spans, so that
 every input is of order one and an initial
 step size means the same thing for every weight. No hidden layers and no extra features: this
@@ -17,20 +17,20 @@ from typing import Any
 import numpy as np
 
 from benchmark.errors import BadInput
-from benchmark.skills.observations import OBS_SCALES
+from benchmark.skills import SKILLS, skill_spec
 
-ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
 POLICY_FORMAT = "ssl-bench linear policy v1"
 
 
 def n_params(skill: str) -> int:
     """Length of the flat parameter vector (W row-major, then b)."""
-    return ACTION_DIMS[skill] * (len(OBS_SCALES[skill]) + 1)
+    spec = skill_spec(skill)
+    return spec.action_dim * (spec.obs_dim + 1)
 
 
 def unflatten(skill: str, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(W, b) of flat parameters ``(..., n_params)``: W ``(..., act, obs)``, b ``(..., act)``."""
-    act, obs = ACTION_DIMS[skill], len(OBS_SCALES[skill])
+    act, obs = skill_spec(skill).action_dim, skill_spec(skill).obs_dim
     theta = np.asarray(theta, dtype=np.float64)
     w = theta[..., : act * obs].reshape(*theta.shape[:-1], act, obs)
     return w, theta[..., act * obs :]
@@ -49,7 +49,7 @@ class LinearPolicy:
     batchable = True
 
     def __init__(self, skill: str, theta: np.ndarray, metadata: dict[str, Any] | None = None):
-        if skill not in OBS_SCALES:
+        if skill not in SKILLS:
             raise ValueError(f"unknown skill {skill!r}")
         theta = np.asarray(theta, dtype=np.float64)
         if theta.shape != (n_params(skill),):
@@ -57,7 +57,7 @@ class LinearPolicy:
         self.skill = skill
         self.theta = theta
         self.w, self.b = unflatten(skill, theta)
-        self.scales = np.asarray(OBS_SCALES[skill])
+        self.scales = np.asarray(skill_spec(skill).obs_scales)
         self.metadata = dict(metadata or {})
 
     def reset(self, seed: int | None = None) -> None:
@@ -91,14 +91,15 @@ def load_policy(path: str | Path, skill: str | None = None) -> LinearPolicy:
         if data.get("format") != POLICY_FORMAT:
             raise ValueError("not a linear policy file")
         file_skill = data["skill"]
-        if file_skill not in OBS_SCALES:
+        if file_skill not in SKILLS:
             raise ValueError(f"unknown skill {file_skill!r}")
-        if not np.allclose(data["obs_scales"], OBS_SCALES[file_skill], rtol=0, atol=0):
+        spec = SKILLS[file_skill]
+        if not np.allclose(data["obs_scales"], spec.obs_scales, rtol=0, atol=0):
             raise ValueError("its normalisation differs from this version's")
         w = np.asarray(data["W"], dtype=np.float64)
         b = np.asarray(data["b"], dtype=np.float64)
         theta = np.concatenate([w.ravel(), b.ravel()])
-        if w.shape != (ACTION_DIMS[file_skill], len(OBS_SCALES[file_skill])):
+        if w.shape != (spec.action_dim, spec.obs_dim):
             raise ValueError(f"W has shape {w.shape}")
         if not all(math.isfinite(v) for v in theta):
             raise ValueError("non-finite parameters")

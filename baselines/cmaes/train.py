@@ -21,17 +21,17 @@ from typing import Any
 import cma
 import numpy as np
 
-from baselines.cmaes.policy import OBS_SCALES, LinearPolicy, linear_actions, n_params, unflatten
+from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unflatten
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
+from benchmark.paper import CMAES_SIGMA0
 from benchmark.progress import Progress
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.sim import PROFILES
-from benchmark.skills import skill_class
+from benchmark.skills import SKILLS, skill_class, skill_spec
 
 FAMILY = "cmaes"
-SIGMA0 = {"go-to-ball": 1.0, "turn-and-shoot": 0.1, "shoot-goalie": 0.1}  # paper §IV-A
 LOG_HEADER = [
     "generation",
     "evaluations",
@@ -72,8 +72,10 @@ class CmaesConfig:
 
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""
-        if self.skill not in SIGMA0:
-            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SIGMA0)}")
+        if self.skill not in SKILLS:
+            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SKILLS)}")
+        if self.sigma0 is None and self.skill not in CMAES_SIGMA0:
+            raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
         for name in ("generations", "population", "episodes_per_candidate", "checkpoint_every"):
             if getattr(self, name) < 1:
                 raise BadInput(f"--{name.replace('_', '-')} must be >= 1")
@@ -85,7 +87,7 @@ class CmaesConfig:
             raise BadInput("--seed must be >= 0")
         if not 1 <= self.validation_episodes <= 100_000:
             raise BadInput("--validation-episodes must be in [1, 100000]")
-        sigma0 = SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
+        sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
         if not sigma0 > 0:
             raise BadInput("--sigma0 must be > 0")
         return dataclasses.replace(self, sigma0=float(sigma0))
@@ -123,7 +125,7 @@ def play(
     envs = _envs(skill, profile, n)
     w, b = unflatten(skill, thetas)
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
-    scales = np.asarray(OBS_SCALES[skill])
+    scales = np.asarray(skill_spec(skill).obs_scales)
     obs = np.stack([envs[k].reset(seed=int(seeds[k % e]))[0] for k in range(n)])
     returns = np.zeros(n)
     success = np.zeros(n, dtype=bool)
@@ -323,3 +325,18 @@ def _finish(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> 
     shipped = _policy(config, candidates[chosen], source=chosen, chosen_by="validation", **common)
     write_text_atomic(run / POLICY, shipped.to_json())
     return {"chosen": chosen, **validation[chosen], "validation": validation}
+
+
+def train_run(config: CmaesConfig, run: Path, resume: bool = False, workers: int = 2) -> str:
+    """The family's trainer (``baselines.family.Family.trainer``): one run, its summary line."""
+    if workers < 1:
+        raise BadInput(f"--workers must be >= 1, got {workers}")
+    config = config.resolved()
+    result = train(config, run, resume=resume, workers=workers)
+    val = result["validation"]
+    return (
+        f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> "
+        f"{run}; validation ({config.validation_episodes} training-seed episodes): mean "
+        f"policy {val['mean']['success_rate']:.3f}, best-so-far "
+        f"{val['best']['success_rate']:.3f}; ships the {result['chosen']}"
+    )

@@ -3,9 +3,14 @@ trainer (``train``, the only part that imports torch)."""
 
 from __future__ import annotations
 
+from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.policy import ActorPolicy, load_actor
+from baselines.family import Family
+from benchmark.paper import TRAINED
 from benchmark.paths import learned_policy_file
-from benchmark.runs import ACTOR
+from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, LOG, VALIDATION
+
+SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS)
 
 
 def make_ddpg(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
@@ -13,4 +18,29 @@ def make_ddpg(skill: str, policy: str | None = None, training_seed: int | None =
     return load_actor(learned_policy_file("ddpg", skill, ACTOR, policy, training_seed), skill)
 
 
-__all__ = ["ActorPolicy", "load_actor", "make_ddpg"]
+FAMILY = Family(
+    name="ddpg",
+    make=make_ddpg,
+    about="DDPG from demonstrations (paper Table I)",
+    learned=True,
+    takes_policy=True,
+    config=DdpgConfig,
+    trainer="baselines.ddpg.train:train_run",
+    shipped_files=SHIPPED_FILES,
+    shipped_folders=("snapshots",),
+    column="trained",
+    time_column=True,
+    paper_column=TRAINED,
+    note_label="DDPG (the paper's: {paper})",
+    # The paper's 0.999 / 0.878 / 0.99 within noise, on every training seed (its issue's).
+    targets={"go-to-ball": 0.99, "turn-and-shoot": 0.85, "shoot-goalie": 0.97},
+    table1=(
+        "table1_hyperparameters",
+        "Table I: DDPG hyperparameters",
+        "Our per-skill DDPG training configs (`baselines/ddpg/config.py`); the paper's Table I "
+        "value where it gives one, else the value is ours (its reason in the last column).",
+    ),
+    curve_label="DDPG (the paper's)",
+)
+
+__all__ = ["FAMILY", "SHIPPED_FILES", "ActorPolicy", "DdpgConfig", "load_actor", "make_ddpg"]

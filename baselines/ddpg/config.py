@@ -10,19 +10,20 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from benchmark.errors import BadInput
+from benchmark.paper import table1_number
 from benchmark.sim import PROFILES
-from benchmark.skills import skill_class
+from benchmark.skills import skill_class, skill_spec
 
 KICKS = ("continuous", "full")
 OBS_SCALINGS = ("raw", "physical")
 DEMO_SOURCES = ("paper", "handcoded")
 SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
+PER_SKILL_TABLE1 = ("buffer_size", "ou_sigma", "demonstrations")
 
-# Table I of the paper; demonstrations from §III-C / §IV-A.
+# Table I of the paper (``benchmark.paper``); demonstrations from §III-C / §IV-A.
 PAPER = {
-    "go-to-ball": {"buffer_size": 1_000_000, "ou_sigma": 0.3, "demonstrations": 10_000},
-    "turn-and-shoot": {"buffer_size": 450_000, "ou_sigma": 0.1, "demonstrations": 10_000},
-    "shoot-goalie": {"buffer_size": 100_000, "ou_sigma": 0.1, "demonstrations": 0},
+    skill: {name: table1_number(name, skill) for name in PER_SKILL_TABLE1}
+    for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie")
 }
 # Ours per skill, where the paper is silent (the reasons are in the field docstrings and the
 # README's modelling choices).
@@ -205,8 +206,9 @@ class DdpgConfig:
             raise BadInput("--target-noise and --target-noise-clip must be >= 0")
         if self.demo_source not in DEMO_SOURCES:
             raise BadInput(f"--demo-source must be one of {', '.join(DEMO_SOURCES)}")
-        if self.demonstrations and self.skill == "shoot-goalie" and self.demo_source == "paper":
-            raise BadInput("shoot-goalie has no demonstrations (paper §III-C)")
+        no_demo = skill_spec(self.skill).demo_action is None
+        if self.demonstrations and no_demo and self.demo_source == "paper":
+            raise BadInput(f"{self.skill} has no demonstrations (paper §III-C)")
         if not 0 <= self.demonstrations < self.buffer_size:
             raise BadInput("--demonstrations must be >= 0 and below --buffer-size")
         return self

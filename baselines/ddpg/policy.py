@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmark.errors import BadInput
-from benchmark.skills import skill_class
+from benchmark.skills import skill_spec
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
 ROWS = 32  # the fixed block the actor is evaluated in (the harness batch)
@@ -28,8 +28,6 @@ ACTOR_KEYS = (
     "out.weight",
     "out.bias",
 )
-OBS_DIMS = {"go-to-ball": 14, "turn-and-shoot": 10, "shoot-goalie": 16}
-ACTION_DIMS = {"go-to-ball": 3, "turn-and-shoot": 3, "shoot-goalie": 2}
 
 
 def sent_action(action: np.ndarray, kick_index: int | None, kick: str) -> np.ndarray:
@@ -66,14 +64,15 @@ class ActorPolicy:
             raise ValueError(f"actor weights lack {', '.join(missing)}")
         self.skill, self.kick = skill, kick
         self.obs_scale = None if obs_scale is None else np.asarray(obs_scale, np.float32)
-        self._kick_index = skill_class(skill).kick_index
+        spec = skill_spec(skill)
+        self._kick_index = spec.kick_index
         self.w = {k: np.asarray(weights[k], dtype=np.float32) for k in ACTOR_KEYS}
-        if self.w["fc1.weight"].shape[1] != OBS_DIMS[skill]:
+        if self.w["fc1.weight"].shape[1] != spec.obs_dim:
             raise ValueError(
                 f"the actor reads {self.w['fc1.weight'].shape[1]} inputs, not "
-                f"{skill}'s {OBS_DIMS[skill]}"
+                f"{skill}'s {spec.obs_dim}"
             )
-        if self.w["out.weight"].shape[0] != ACTION_DIMS[skill]:
+        if self.w["out.weight"].shape[0] != spec.action_dim:
             raise ValueError(f"the actor has {self.w['out.weight'].shape[0]} outputs")
 
     def reset(self, seed: int | None = None) -> None:

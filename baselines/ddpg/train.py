@@ -45,13 +45,11 @@ from benchmark.runs import (
     write_log,
 )
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
-from benchmark.skills import skill_class
+from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.demonstrations import (
-    DEMO_ACTIONS,
     generate_demonstrations,
     record_controller,
 )
-from benchmark.skills.observations import OBS_SCALES
 
 SNAPSHOTS = "snapshots"
 LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
@@ -400,7 +398,7 @@ def input_scale(config: DdpgConfig) -> np.ndarray | None:
     """What the networks divide each observation by (None: they read it raw)."""
     if config.obs_scale == "raw":
         return None
-    return np.asarray(OBS_SCALES[config.skill], np.float32)
+    return np.asarray(skill_spec(config.skill).obs_scales, np.float32)
 
 
 def save_actor(path: Path, learner: Learner, config: DdpgConfig, step: int) -> None:
@@ -454,7 +452,7 @@ def probe_states(skill: str, profile: str) -> dict[str, np.ndarray]:
     env = skill_class(skill)(profile=profile)
     seeds = train_validation_seeds(PROBE_STATES)
     probes = {"start": np.array([env.reset(seed=s)[0] for s in seeds])}
-    if skill in DEMO_ACTIONS:
+    if skill_spec(skill).demo_action is not None:
         probes["aimed"] = np.array([env.reset(seed=s, options={"demo": True})[0] for s in seeds])
     return probes
 
@@ -632,3 +630,15 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     write_diagnostics(run, diagnostics)
     chosen = choose_actor(run, config, show)["chosen"]
     return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
+
+
+def train_run(config: DdpgConfig, run: Path, resume: bool = False, workers: int = 1) -> str:
+    """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
+    thread (``workers`` is unused), its summary line."""
+    config = config.resolved()
+    result = train(config, run, resume=resume)
+    return (
+        f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
+        f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
+        f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
+    )

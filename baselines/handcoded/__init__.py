@@ -1,5 +1,6 @@
 """Hand-coded STP skills, as a strong SSL team would write them. They read observations only."""
 
+from baselines.family import Family
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
 from baselines.handcoded.shoot_goalie import ShootGoalieHandcoded, ShootGoalieParams
 from baselines.handcoded.turn_and_shoot import (
@@ -9,15 +10,20 @@ from baselines.handcoded.turn_and_shoot import (
     load_params,
 )
 from benchmark.errors import BadInput
+from benchmark.paper import HANDCODED
 from benchmark.paths import TUNED_PARAMS_PATH
+
+_FIRST_GUESSES = {
+    "go-to-ball": GoToBallHandcoded,
+    "turn-and-shoot": lambda: TurnAndShootHandcoded(FIRST_GUESS),
+    "shoot-goalie": ShootGoalieHandcoded,
+}
 
 
 def make_handcoded(skill: str, **_):
-    if skill == "go-to-ball":
-        return GoToBallHandcoded()
-    if skill == "turn-and-shoot":
-        return TurnAndShootHandcoded(FIRST_GUESS)
-    return ShootGoalieHandcoded()
+    if skill not in _FIRST_GUESSES:
+        raise BadInput(f"no hand-coded skill for {skill}; it has {', '.join(_FIRST_GUESSES)}")
+    return _FIRST_GUESSES[skill]()
 
 
 def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
@@ -27,7 +33,29 @@ def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
     return TurnAndShootHandcoded(load_params(policy or TUNED_PARAMS_PATH))
 
 
+FAMILIES = (
+    Family(
+        name="handcoded",
+        make=make_handcoded,
+        about="hand-coded STP skills (first guess)",
+        skills=tuple(_FIRST_GUESSES),
+        column="hand-coded",
+        time_column=True,
+        row_controller=True,
+        paper_column=HANDCODED,
+        protocol=True,
+    ),
+    Family(
+        name="handcoded-tuned",
+        make=make_handcoded_tuned,
+        about="the fine-tuned hand-coded turn-and-shoot (paper Table II)",
+        takes_policy=True,
+        skills=("turn-and-shoot",),
+    ),
+)
+
 __all__ = [
+    "FAMILIES",
     "GoToBallHandcoded",
     "GoToBallParams",
     "ShootGoalieHandcoded",

@@ -4,9 +4,14 @@ family's NumPy actor."""
 
 from __future__ import annotations
 
+from baselines.ddpg import SHIPPED_FILES
 from baselines.ddpg.policy import load_actor
+from baselines.family import Family
+from baselines.td3.config import Td3Config
 from benchmark.paths import learned_policy_file
 from benchmark.runs import ACTOR
+
+LABEL = "TD3 (not in the paper)"
 
 
 def make_td3(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
@@ -14,4 +19,29 @@ def make_td3(skill: str, policy: str | None = None, training_seed: int | None = 
     return load_actor(learned_policy_file("td3", skill, ACTOR, policy, training_seed), skill)
 
 
-__all__ = ["make_td3"]
+FAMILY = Family(
+    name="td3",
+    make=make_td3,
+    about="TD3 from demonstrations (ours, not in the paper)",
+    learned=True,
+    takes_policy=True,
+    config=Td3Config,
+    trainer="baselines.ddpg.train:train_run",
+    shipped_files=SHIPPED_FILES,
+    shipped_folders=("snapshots",),
+    column=LABEL,
+    time_column=True,
+    note_label="TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "
+    "ablation_turn_and_shoot.md)",
+    # Past the paper on turn-and-shoot, on every training seed (its issue's).
+    targets={"go-to-ball": 0.99, "turn-and-shoot": 0.90, "shoot-goalie": 0.97},
+    table1=(
+        "table1_td3_hyperparameters",
+        "Table I for TD3 (ours, not in the paper)",
+        "Our per-skill TD3 training configs (`baselines/td3/config.py`): DDPG's trainer and "
+        "Table I values, with TD3's options on (the reason for each in the last column).",
+    ),
+    curve_label="TD3 (ours, not in the paper)",
+)
+
+__all__ = ["FAMILY", "LABEL", "make_td3"]

@@ -1,25 +1,39 @@
-"""The paper's three skills as Gymnasium environments, their demonstrations and batched stepping."""
+"""The paper's three skills as Gymnasium environments, their specs, demonstrations and batched
+stepping. ``register_skill`` is the one line a new skill needs."""
 
-from benchmark.errors import BadInput
+import gymnasium
+
+from benchmark.skills import go_to_ball, shoot_goalie, turn_and_shoot
 from benchmark.skills.base import SkillParams, SSLSkillEnv
 from benchmark.skills.go_to_ball import GoToBallEnv, go_to_ball_distance_reward
+from benchmark.skills.registry import SKILLS, skill_class, skill_spec
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
+from benchmark.skills.spec import SkillSpec
 from benchmark.skills.turn_and_shoot import TurnAndShootEnv
-
-SKILLS = {
-    "go-to-ball": ("SSL/GoToBall-v0", GoToBallEnv),
-    "turn-and-shoot": ("SSL/TurnAndShoot-v0", TurnAndShootEnv),
-    "shoot-goalie": ("SSL/ShootGoalie-v0", ShootGoalieEnv),
-}
+from benchmark.skills.vector import vector_entry_point
 
 
-def skill_class(skill: str) -> type[SSLSkillEnv]:
-    """The environment class of a skill name (``go-to-ball``) or id (``SSL/GoToBall-v0``)."""
-    for name, (env_id, cls) in SKILLS.items():
-        if skill in (name, env_id):
-            return cls
-    raise BadInput(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
+def register_skill(spec: SkillSpec) -> None:
+    """Make a skill known to the harness, the trainers and the tables, and to Gymnasium."""
+    if spec.name in SKILLS and SKILLS[spec.name] != spec:
+        raise ValueError(f"skill {spec.name!r} is already registered")
+    SKILLS[spec.name] = spec
+    if spec.env_id not in gymnasium.registry:
+        gymnasium.register(
+            id=spec.env_id,
+            entry_point=f"{spec.env.__module__}:{spec.env.__name__}",
+            vector_entry_point=vector_entry_point(spec.name),
+        )
 
+
+def unregister_skill(name: str) -> None:
+    """Forget a registered skill (a test's toy skill)."""
+    spec = SKILLS.pop(name)
+    gymnasium.registry.pop(spec.env_id, None)
+
+
+for _module in (go_to_ball, turn_and_shoot, shoot_goalie):
+    register_skill(_module.SPEC)
 
 __all__ = [
     "SKILLS",
@@ -27,7 +41,11 @@ __all__ = [
     "SSLSkillEnv",
     "ShootGoalieEnv",
     "SkillParams",
+    "SkillSpec",
     "TurnAndShootEnv",
     "go_to_ball_distance_reward",
+    "register_skill",
     "skill_class",
+    "skill_spec",
+    "unregister_skill",
 ]

@@ -15,12 +15,8 @@ import numpy as np
 from benchmark.errors import BadInput
 from benchmark.io import write_atomic
 from benchmark.seeds import DEMO_SEED_BASE
-from benchmark.skills import skill_class
+from benchmark.skills.registry import SKILLS, skill_class, skill_spec
 
-DEMO_ACTIONS = {
-    "go-to-ball": (1.0, 0.0, 0.0),
-    "turn-and-shoot": (0.0, -1.0, 1.0),
-}
 DEMO_TRANSITIONS = 10_000  # paper §IV-A
 
 
@@ -59,15 +55,16 @@ def generate_demonstrations(
     The last episode is cut off where the count is reached (its final transition is neither
     terminated nor truncated, as in any replay buffer filled to a budget).
     """
-    if skill not in DEMO_ACTIONS:
+    demo_action = skill_spec(skill).demo_action
+    if demo_action is None:
+        having = [s.name for s in SKILLS.values() if s.demo_action is not None]
         raise BadInput(
-            f"{skill!r} has no demonstrations (the paper gives them for "
-            f"{' and '.join(DEMO_ACTIONS)})"
+            f"{skill!r} has no demonstrations (the paper gives them for {' and '.join(having)})"
         )
     if n_transitions < 1:
         raise BadInput(f"n_transitions must be >= 1, got {n_transitions}")
     env = skill_class(skill)(profile=profile)
-    action = np.asarray(DEMO_ACTIONS[skill], dtype=np.float32)
+    action = np.asarray(demo_action, dtype=np.float32)
     rows: list[tuple] = []
     episodes = successes = 0
     obs, _ = env.reset(seed=seed, options={"demo": True})

@@ -8,8 +8,10 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from benchmark import paper
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
-from benchmark.skills.observations import GoToBallObs
+from benchmark.skills.observations import GO_TO_BALL_SCALES, GoToBallObs
+from benchmark.skills.spec import SkillSpec
 
 _GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
 
@@ -146,3 +148,16 @@ class GoToBallEnv(SSLSkillEnv):
         if self.world.ball_touched_dribbler():
             return reward + self.skill.contact_reward, True, "success", None, True
         return reward, False, None, None, False
+
+
+SPEC = SkillSpec(
+    name="go-to-ball",
+    env_id="SSL/GoToBall-v0",
+    env=GoToBallEnv,
+    observation=GoToBallObs,
+    actions=("vx", "vy", "omega"),
+    obs_scales=GO_TO_BALL_SCALES,
+    demo_action=(1.0, 0.0, 0.0),  # paper §III-C: the demonstration action
+    paper_rows=paper.SKILLS["go-to-ball"].rows,
+    real_robot=paper.SKILLS["go-to-ball"].real_robot,
+)

@@ -1,6 +1,6 @@
 """Named observation indices of the three skills, shared by the environments (which build the
 vectors in this order) and by the controllers that read them, and each dimension's physical
-scale."""
+scale (a skill's ``SkillSpec`` holds both)."""
 
 from __future__ import annotations
 
@@ -75,15 +75,13 @@ _HELD_BALL_MPS = 1.0  # a held ball moves at omega x 0.0945 m, below 1 m/s
 _GOAL_DISTANCE_M = 6.0  # the shooting region lies 1.5 to 7.2 m from the goal centre
 
 _SHOOTING = [_HELD_BALL_M] * 2 + [_HELD_BALL_MPS] * 2 + [_MAX_OMEGA_RADPS, _GOAL_DISTANCE_M]
-OBS_SCALES: dict[str, tuple[float, ...]] = {
-    "go-to-ball": (
-        *[_BALL_START_M] * 2,
-        *[_MAX_SPEED_MPS] * 2,
-        _MAX_OMEGA_RADPS,
-        _BALL_START_M,
-        *[_HALF_WIDTH_M] * 4,  # top and bottom lines
-        *[_HALF_LENGTH_M] * 4,  # left and right lines
-    ),
-    "turn-and-shoot": (*_SHOOTING, *[1.0] * 4),  # (sin, cos) of the post angles
-    "shoot-goalie": (*_SHOOTING, *[1.0] * 10),  # and of the goalie's centre and edges
-}
+GO_TO_BALL_SCALES = (
+    *[_BALL_START_M] * 2,
+    *[_MAX_SPEED_MPS] * 2,
+    _MAX_OMEGA_RADPS,
+    _BALL_START_M,
+    *[_HALF_WIDTH_M] * 4,  # top and bottom lines
+    *[_HALF_LENGTH_M] * 4,  # left and right lines
+)
+TURN_AND_SHOOT_SCALES = (*_SHOOTING, *[1.0] * 4)  # (sin, cos) of the post angles
+SHOOT_GOALIE_SCALES = (*_SHOOTING, *[1.0] * 10)  # and of the goalie's centre and edges

@@ -8,9 +8,11 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from benchmark import paper
 from benchmark.skills.base import wrap_angle
-from benchmark.skills.observations import ShootGoalieObs
+from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs
 from benchmark.skills.shooting import ShootingEnv
+from benchmark.skills.spec import SkillSpec
 
 
 class ShootGoalieEnv(ShootingEnv):
@@ -115,3 +117,16 @@ class ShootGoalieEnv(ShootingEnv):
 
     def _timeout_reward(self) -> float:
         return -1.0
+
+
+SPEC = SkillSpec(
+    name="shoot-goalie",
+    env_id="SSL/ShootGoalie-v0",
+    env=ShootGoalieEnv,
+    observation=ShootGoalieObs,
+    actions=("omega", "kick"),
+    obs_scales=SHOOT_GOALIE_SCALES,
+    demo_action=None,  # paper §III-C: none
+    paper_rows=paper.SKILLS["shoot-goalie"].rows,
+    real_robot=paper.SKILLS["shoot-goalie"].real_robot,
+)

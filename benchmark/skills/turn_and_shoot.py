@@ -8,8 +8,10 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from benchmark.skills.observations import TurnAndShootObs
+from benchmark import paper
+from benchmark.skills.observations import TURN_AND_SHOOT_SCALES, TurnAndShootObs
 from benchmark.skills.shooting import ShootingEnv
+from benchmark.skills.spec import SkillSpec
 
 
 class TurnAndShootEnv(ShootingEnv):
@@ -90,3 +92,16 @@ class TurnAndShootEnv(ShootingEnv):
         else:
             reward = self._kick_reward_value
         return reward, True, reason, crossing_y, reason == "success"
+
+
+SPEC = SkillSpec(
+    name="turn-and-shoot",
+    env_id="SSL/TurnAndShoot-v0",
+    env=TurnAndShootEnv,
+    observation=TurnAndShootObs,
+    actions=("omega", "dribble", "kick"),
+    obs_scales=TURN_AND_SHOOT_SCALES,
+    demo_action=(0.0, -1.0, 1.0),  # paper §III-C: the demonstration action
+    paper_rows=paper.SKILLS["turn-and-shoot"].rows,
+    real_robot=paper.SKILLS["turn-and-shoot"].real_robot,
+)

@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from benchmark.skills import skill_class
+from benchmark.skills.registry import skill_class
 
 
 class SSLVectorEnv(VectorEnv):

@@ -1,0 +1,86 @@
+"""``Family``: what the benchmark knows of a controller family, declared by the family itself.
+
+The registry (``baselines.registry``) holds the registered families; the command line, the
+harness, ``reproduce-tables``, the reports, the curves, the check and the Makefile read them
+from there, so a family reaches all of them with one ``register`` call and no edit elsewhere.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from baselines.base import Controller
+
+
+@dataclass(frozen=True)
+class Family:
+    """A controller family: how to build its controller and, if it learns, train and ship it."""
+
+    name: str
+    """the command line's name (``ddpg``); a learned run's cell is ``<name>-seed<K>``"""
+    make: Callable[..., Controller]
+    """``make(skill, policy=None, training_seed=None)``: the controller for a skill"""
+    about: str = ""
+    """one line for ``--help``"""
+    learned: bool = False
+    """its runs are trained, shipped to ``results/policies/<name>/`` and named by training seed"""
+    takes_policy: bool = False
+    """the controller accepts ``policy=FILE``"""
+    skills: tuple[str, ...] | None = None
+    """the skills it has a controller for (None: every registered skill)"""
+    config: type | None = None
+    """a learned family's config dataclass (fields ``skill`` and ``seed``, ``resolved()``);
+    every field is a ``train <name>`` flag"""
+    trainer: str | None = None
+    """``module:function`` of its trainer, ``function(config, run, resume, workers) -> str``
+    (the line the command prints); imported only when training, so that torch loads late"""
+    cores_per_run: int = 1
+    """processes one training run keeps busy (``train-protocol`` runs cores / this at once)"""
+    shipped_files: tuple[str, ...] = ()
+    """the files a finished run folder holds and ``ship`` copies"""
+    shipped_folders: tuple[str, ...] = ()
+    """the folders ``ship`` copies (DDPG's actor ``snapshots``: Fig. 4)"""
+    column: str | None = None
+    """its column heading in Tables II and the reality-gap table (None: listed among the other
+    controllers below the paper's grid)"""
+    time_column: bool = False
+    """whether Table III has a column for it"""
+    row_controller: bool = False
+    """its column shows each row's own controller (the hand-coded column: the paper's
+    fine-tuned row is a second hand-coded controller)"""
+    paper_column: str | None = None
+    """the paper's name of the family it reproduces (``benchmark.paper``: ``trained``...)"""
+    protocol: bool = False
+    """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
+    note_label: str = ""
+    """how the Table II note names it (learned families)"""
+    targets: Mapping[str, float] = field(default_factory=dict)
+    """the success its runs aimed for per skill, on every training seed (its issue's)"""
+    explanations: Mapping[str, str] = field(default_factory=dict)
+    """why its runs land where they do per skill (the Table II note)"""
+    table1: tuple[str, str, str] | None = None
+    """(file stem, title, about) of its hyperparameter table from ``config`` beside the paper's
+    Table I"""
+    curve_label: str | None = None
+    """its Fig. 4 row's label (a family that ships actor snapshots)"""
+    training_figure: tuple[str, str] | None = None
+    """(file stem, title) of a figure of its shipped runs' ``log.csv``, whose columns
+    ``evaluations``, ``fitness_mean`` and ``success_rate`` are plotted (CMA-ES's generations)"""
+
+    def run_name(self, training_seed: int | None) -> str:
+        """The cell name of one of its runs: ``ddpg-seed2``; a non-learned family's name."""
+        return self.name if training_seed is None else f"{self.name}-seed{training_seed}"
+
+    def has_skill(self, skill: str) -> bool:
+        return self.skills is None or skill in self.skills
+
+    def train(self, config: Any, run: Path, resume: bool = False, workers: int = 1) -> str:
+        """Train one run into ``run`` (resuming its checkpoint if asked); its summary line."""
+        if self.trainer is None:
+            raise TypeError(f"{self.name} is not a learned family")
+        module, _, function = self.trainer.partition(":")
+        return getattr(importlib.import_module(module), function)(config, run, resume, workers)

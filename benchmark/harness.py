@@ -1,0 +1,217 @@
+"""The trial harness: episodes of one (skill, controller) cell on the evaluation seeds.
+
+Episode ``i`` of every cell is reset with seed ``EVAL_SEED_BASE + i``, so cells are paired.
+An episode depends on its seed only (each reset builds a fresh world; controllers that act on
+batches are memoryless), so the records are identical whatever the batch size or worker count.
+
+Two entry points: ``evaluate(cell, ...)`` for a named cell (a registered family, a
+``module:factory`` or an entry point), and ``evaluate_controller(controller, skill, ...)`` (also
+``from benchmark import evaluate``) for any controller object or name.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from threadpoolctl import threadpool_limits
+
+from baselines.base import Controller, check_controller
+from baselines.registry import make_controller
+from benchmark.errors import BadInput
+from benchmark.io import csv_text, write_text_atomic
+from benchmark.paths import RESULTS_DIR
+from benchmark.progress import Progress
+from benchmark.rollout import run_episodes, summary
+from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.sim import PROFILES
+from benchmark.skills import skill_spec
+from benchmark.stats import wilson_interval
+
+COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
+CHUNK = 25  # ours: episodes per work unit handed to a worker
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (skill, controller) trial; learned families add their training seed."""
+
+    skill: str
+    controller: str
+    profile: str = "default"
+    training_seed: int | None = None
+    policy: str | None = None
+
+    @property
+    def name(self) -> str:
+        if self.training_seed is None:
+            return self.controller
+        return f"{self.controller}-seed{self.training_seed}"
+
+    def episodes_path(self, root: Path = RESULTS_DIR) -> Path:
+        return root / "episodes" / self.profile / self.skill / f"{self.name}.csv"
+
+
+def make_cell_controller(cell: Cell) -> Controller:
+    return make_controller(
+        cell.controller, cell.skill, policy=cell.policy, training_seed=cell.training_seed
+    )
+
+
+# The controller a forked worker plays: set before the pool forks, so that any controller
+# object (a closure, a Stable-Baselines3 model) reaches the workers without being pickled.
+_CONTROLLER: tuple[str, str, Controller] | None = None
+
+
+def _run_chunk(chunk: list[tuple[int, int]]) -> list[dict]:
+    skill, profile, controller = _CONTROLLER
+    # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
+    # matrix products) only fights them for the cores, 5x slower when they are busy.
+    with threadpool_limits(1, user_api="blas"):
+        return run_episodes(skill, profile, controller, chunk)
+
+
+def play(
+    controller: Controller,
+    skill: str,
+    profile: str,
+    n_episodes: int,
+    workers: int = 2,
+    seeds: Sequence[int] | None = None,
+    label: str | None = None,
+) -> list[dict]:
+    """The records of ``n_episodes`` of a controller on the evaluation seeds (or the given
+    ones), played by ``workers`` forked processes; sorted by episode."""
+    global _CONTROLLER
+    if n_episodes < 1:
+        raise BadInput(f"--episodes must be >= 1, got {n_episodes}")
+    if workers < 1:
+        raise BadInput(f"--workers must be >= 1, got {workers}")
+    seeds = list(seeds) if seeds is not None else eval_seeds(n_episodes)
+    pairs = list(enumerate(seeds[:n_episodes]))
+    chunks = [pairs[i : i + CHUNK] for i in range(0, len(pairs), CHUNK)]
+    progress = Progress(len(pairs), label or skill)
+    records: list[dict] = []
+    _CONTROLLER = (skill, profile, controller)
+    try:
+        if workers == 1 or len(chunks) == 1:
+            for chunk in chunks:
+                records += _run_chunk(chunk)
+                progress.advance(len(chunk))
+        else:
+            with mp.get_context("fork").Pool(workers) as pool:
+                for part in pool.imap_unordered(_run_chunk, chunks):
+                    records += part
+                    progress.advance(len(part))
+    finally:
+        _CONTROLLER = None
+    progress.close()
+    return sorted(records, key=lambda r: r["episode"])
+
+
+def evaluate(
+    cell: Cell,
+    n_episodes: int,
+    workers: int = 2,
+    seeds: Sequence[int] | None = None,
+    label: str | None = None,
+) -> list[dict]:
+    """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
+    if n_episodes < 1:
+        raise BadInput(f"--episodes must be >= 1, got {n_episodes}")
+    if workers < 1:
+        raise BadInput(f"--workers must be >= 1, got {workers}")
+    controller = make_cell_controller(cell)  # a bad controller or policy fails before any work
+    return play(
+        controller,
+        cell.skill,
+        cell.profile,
+        n_episodes,
+        workers,
+        seeds,
+        label or f"{cell.skill}/{cell.name}",
+    )
+
+
+@dataclass(frozen=True)
+class Summary:
+    """A cell's success rate with its 95 % Wilson interval, and its mean time to success."""
+
+    episodes: int
+    successes: int
+    success_rate: float
+    ci95: tuple[float, float]
+    mean_time_s: float
+    """mean time of the successful episodes (NaN if none)"""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """What ``evaluate_controller`` returns: the per-episode records (the columns of a
+    ``results/episodes`` file) and their summary."""
+
+    skill: str
+    profile: str
+    records: list[dict] = field(repr=False)
+    summary: Summary
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the records as a per-episode file (the tables' input)."""
+        write_records(self.records, Path(path))
+
+
+def evaluate_controller(
+    controller: Controller | str,
+    skill: str,
+    episodes: int = PROTOCOL_EPISODES,
+    profile: str = "default",
+    workers: int = 2,
+    seeds: Sequence[int] | None = None,
+) -> Evaluation:
+    """Evaluate any controller on a skill: an object following ``baselines.base.Controller``,
+    or a name (a registered family, ``package.module:factory``, an entry point).
+
+    ``episodes`` on the evaluation seeds (the protocol's 500 by default), ``workers`` forked
+    processes. ``from benchmark import evaluate`` is this function.
+    """
+    if isinstance(controller, str):
+        controller = make_controller(controller, skill)
+    else:
+        skill_spec(skill)  # an unknown skill fails here, in one line
+        check_controller(controller, skill, type(controller).__name__)
+    if profile not in PROFILES:
+        raise BadInput(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+    records = play(controller, skill, profile, episodes, workers, seeds)
+    return Evaluation(skill, profile, records, summarise(records))
+
+
+def summarise(records: list[dict]) -> Summary:
+    n, k, mean_time = summary(records)
+    return Summary(n, k, k / n, wilson_interval(k, n), mean_time)
+
+
+def records_to_csv(records: list[dict]) -> str:
+    """The per-episode CSV; fixed number formats, so one seed gives byte-identical files."""
+    return csv_text(
+        COLUMNS,
+        (
+            [
+                r["episode"],
+                r["seed"],
+                r["success"],
+                f"{r['time_s']:.6f}",
+                r["steps"],
+                f"{r['return']:.6f}",
+                "" if math.isnan(r["crossing_y"]) else f"{r['crossing_y']:.6f}",
+                r["end_reason"],
+            ]
+            for r in records
+        ),
+    )
+
+
+def write_records(records: list[dict], path: Path) -> None:
+    write_text_atomic(path, records_to_csv(records))

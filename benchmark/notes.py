@@ -1,0 +1,180 @@
+"""The tables' notes, each computed from the data it describes: the per-episode files, the
+paper's published values (``benchmark.paper``), the simulator's parameters, the registered
+families and the shipped tuning. No number in a note is typed here."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from baselines.family import Family
+from baselines.registry import families, make_controller
+from benchmark.paper import SKILLS as PAPER_SKILLS
+from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
+from benchmark.sim import make_params
+from benchmark.skills import SKILLS
+from benchmark.stats import intervals_overlap, wilson_interval
+from benchmark.store import cell_files, protocol_cell, read_episodes
+
+PROFILE = "default"
+
+
+def _paper_values(fam: Family) -> str:
+    """The paper's success of a family on its skills, as ``0.999 / 0.878 / 0.99``."""
+    values = [
+        PAPER_SKILLS[s].rows[0].success.get(fam.paper_column) for s in SKILLS if s in PAPER_SKILLS
+    ]
+    return " / ".join(str(v) for v in values if v is not None)
+
+
+def held_turn_limit_radps(profile: str) -> tuple[float, float, float]:
+    """(turn rate, dribbler acceleration, ball offset) up to which the dribbler holds a ball
+    while the robot turns on the spot: omega^2 x offset <= the dribbler's acceleration."""
+    p = make_params(profile)
+    offset = p.robot.front_m + p.ball.radius_m
+    accel = p.dribbler.max_accel_mps2
+    return math.sqrt(accel / offset), accel, offset
+
+
+def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Whether fine-tuning moved turn-and-shoot beyond the first guess's 95 % interval."""
+    cells = []
+    for ctrl in ("handcoded", "handcoded-tuned"):
+        df = protocol_cell(root, "turn-and-shoot", ctrl, profile)
+        if df is None:
+            return ""
+        cells.append(wilson_interval(int(df["success"].sum()), len(df)))
+    verdict = "overlap" if intervals_overlap(*cells) else "are apart"
+    return (
+        f"Fine-tuned vs first-guess turn-and-shoot: the 95 % intervals {verdict} "
+        f"([{cells[1][0]:.3f}, {cells[1][1]:.3f}] vs [{cells[0][0]:.3f}, {cells[0][1]:.3f}])."
+    )
+
+
+def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Why our first-guess turn-and-shoot is far above the paper's."""
+    df = protocol_cell(root, "turn-and-shoot", "handcoded", profile)
+    if df is None:
+        return ""
+    paper_rate = PAPER_SKILLS["turn-and-shoot"].rows[0].success["hand-coded"]
+    cap = make_controller("handcoded", "turn-and-shoot").params.max_turn_radps
+    params = make_params(profile)
+    latency_ms = params.fidelity.latency_steps * params.timing.control_dt_s * 1000
+    hold, _, _ = held_turn_limit_radps(profile)
+    return (
+        f"Our first-guess turn-and-shoot scores {df['success'].mean():.3f} where the paper's "
+        f"scores {paper_rate:g}: its proportional turn slows below 0.5 rad/s inside the post "
+        f"window, so the {latency_ms:.0f} ms latency and kicking while turning cost less than "
+        f"the window's half-angle, and its {cap:g} rad/s cap stays under the ~{hold:.1f} rad/s "
+        "a full-strength dribbler holds. The paper does not publish its hand-coded skill; we "
+        "did not weaken ours to match."
+    )
+
+
+def explained_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """A family's runs per skill, their usual failure and the family's own explanation."""
+    parts = []
+    for skill, why in fam.explanations.items():
+        files = cell_files(root, skill, fam.name, profile)
+        if not files or files[0][0] is None:
+            continue
+        rates, reasons = [], []
+        for seed, path in files:
+            df = read_episodes(path)
+            rates.append(f"seed {seed} {df['success'].mean():.3f}")
+            reasons.append(f"seed {seed} mostly {df['end_reason'].mode().iloc[0]}")
+        parts.append(f"{skill}: {', '.join(rates)} ({'; '.join(reasons)}): {why}.")
+    if not parts:
+        return ""
+    return (
+        f"{fam.note_label} against the paper's {_paper_values(fam)}, same states, actions and "
+        "rewards as DDPG, not tuned toward the paper: " + " ".join(parts)
+    )
+
+
+def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """Where a learned family's runs stand against their targets, from the episode files."""
+    parts, met, missed = [], [], []
+    for skill in SKILLS:
+        files = cell_files(root, skill, fam.name, profile)
+        if not files or files[0][0] is None or skill not in fam.targets:
+            continue
+        runs, rates = [], []
+        for seed, path in files:
+            df = read_episodes(path)
+            rates.append(df["success"].mean())
+            failures = df.loc[~df["success"].astype(bool), "end_reason"]
+            why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
+            runs.append(f"seed {seed} {rates[-1]:.3f}{why}")
+        parts.append(f"{skill}: {', '.join(runs)}.")
+        target = fam.targets[skill]
+        (met if min(rates) >= target else missed).append(f"{skill} (>= {target})")
+    if not parts:
+        return ""
+    steps = [f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in fam.targets]
+    verdict = []
+    if met:
+        verdict.append(f"every seed reaches its target for {', '.join(met)}")
+    if missed:
+        verdict.append(f"not every seed does for {', '.join(missed)}")
+    label = fam.note_label.format(paper=_paper_values(fam))
+    return (
+        f"{label} after {' / '.join(steps)} training steps per run: "
+        + " ".join(parts)
+        + " "
+        + "; ".join(verdict).capitalize()
+        + "."
+    )
+
+
+def family_notes(root: Path = RESULTS_DIR, profile: str = PROFILE) -> list[str]:
+    """Every learned family's note: its targets, then its explanations (registration order
+    with DDPG's first, as the paper reports it)."""
+    notes = [targets_note(f, root, profile) for f in families() if f.targets and f.paper_column]
+    notes += [explained_note(f, root, profile) for f in families() if f.explanations]
+    notes += [
+        targets_note(f, root, profile) for f in families() if f.targets and not f.paper_column
+    ]
+    return notes
+
+
+def reality_gap_note(root: Path = RESULTS_DIR) -> str:
+    """Why the fine-tuned turn-and-shoot collapses on the reality-gap profile."""
+    df = protocol_cell(root, "turn-and-shoot", "handcoded-tuned", "reality-gap")
+    params = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    if df is None or not params.is_file():
+        return ""
+    cap = json.loads(params.read_text())["params"]["max_turn_radps"]
+    lost = int((df["end_reason"] == "ball_lost").sum())
+    hold, accel, offset = held_turn_limit_radps("reality-gap")
+    return (
+        f"The fine-tuned turn-and-shoot scores {df['success'].mean():.3f} here, {lost} of "
+        f"{len(df)} episodes losing the ball: among the many sweep candidates that scored "
+        f"every tuning episode, the shortest-time tie-break chose a {cap} rad/s turn cap, and "
+        f"the reality-gap dribbler ({accel:g} m/s²) holds the ball only up to about {hold:.1f} "
+        f"rad/s (ω² × {offset:g} m ≤ {accel:g} m/s²). Tuning on `default` overfits it."
+    )
+
+
+def times_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+    """How our hand-coded times compare with the paper's, and the likely reason."""
+    ratios = []
+    for spec in SKILLS.values():
+        for row in spec.paper_rows:
+            paper_time = row.time_s.get("hand-coded")
+            df = protocol_cell(root, spec.name, row.handcoded, profile)
+            if df is None or paper_time is None:
+                continue
+            ratios.append(df.loc[df["success"], "time_s"].mean() / paper_time[0])
+    if not ratios:
+        return ""
+    lo, hi = (1 - max(ratios)) * 100, (1 - min(ratios)) * 100
+    p = make_params(profile)
+    return (
+        f"Our hand-coded times are {lo:.0f}–{hi:.0f} % shorter than the paper's. The paper "
+        "gives neither its robot's speed and acceleration limits nor its skills' gains; ours "
+        f"drive at SPEC §2's limits ({p.robot.max_speed_mps:g} m/s, "
+        f"{p.robot.max_accel_mps2:g} m/s², {p.robot.max_omega_radps:g} rad/s) and kick at the "
+        f"full {p.kicker.max_speed_mps:g} m/s, and a shot's time includes its flight."
+    )

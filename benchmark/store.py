@@ -1,0 +1,77 @@
+"""The results store: where each cell's per-episode file lives under a results root, reading
+and validating those files, and which controllers have files.
+
+Cells are named ``<controller>`` or, for a learned family's run, ``<family>-seed<K>``; a file
+is ``<root>/episodes/<profile>/<skill>/<cell>.csv``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from benchmark.errors import BadInput
+from benchmark.paths import split_run_name
+from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+
+
+def read_episodes(path: Path) -> pd.DataFrame:
+    """A per-episode file; BadInput if it lacks the columns the tables read."""
+    df = pd.read_csv(path)
+    missing = {"success", "time_s"} - set(df.columns)
+    if missing:
+        raise BadInput(f"{path}: not a per-episode file (missing {', '.join(sorted(missing))})")
+    df["success"] = df["success"].astype(str).str.lower().map({"true": True, "false": False})
+    if df["success"].isna().any():
+        raise BadInput(f"{path}: success must be True or False")
+    return df
+
+
+def cell_files(
+    root: Path, skill: str, controller: str, profile: str = "default"
+) -> list[tuple[int | None, Path]]:
+    """(training seed or None, file) of a controller's per-episode records, seeds ascending."""
+    folder = root / "episodes" / profile / skill
+    plain = folder / f"{controller}.csv"
+    if plain.is_file():
+        return [(None, plain)]
+    seeded = []
+    for p in folder.glob(f"{controller}-seed*.csv"):
+        suffix = p.stem[len(controller) + len("-seed") :]
+        if suffix.isdigit():
+            seeded.append((int(suffix), p))
+    return sorted(seeded)
+
+
+def protocol_cell(root: Path, skill: str, controller: str, profile: str) -> pd.DataFrame | None:
+    """The one per-episode file of a non-learned controller, or None."""
+    files = cell_files(root, skill, controller, profile)
+    if len(files) != 1 or files[0][0] is not None:
+        return None
+    return read_episodes(files[0][1])
+
+
+def controllers_with_files(root: Path, profile: str) -> list[str]:
+    """Every controller (a learned run counts as its family) with a per-episode file, sorted."""
+    names = {split_run_name(p.stem)[0] for p in (root / "episodes" / profile).glob("*/*.csv")}
+    return sorted(names)
+
+
+def protocol_problem(df: pd.DataFrame) -> str | None:
+    """Why a per-episode file is not a run of the evaluation protocol (design §6), or None."""
+    if len(df) != PROTOCOL_EPISODES:
+        return f"{len(df)} episodes, not the protocol's {PROTOCOL_EPISODES}"
+    if "seed" not in df or df["seed"].tolist() != eval_seeds(PROTOCOL_EPISODES):
+        return "not on the evaluation seeds"
+    return None
+
+
+def non_protocol_files(root: Path) -> list[tuple[Path, str]]:
+    """Per-episode files under ``root`` that are not a run of the evaluation protocol."""
+    out = []
+    for path in sorted((root / "episodes").glob("*/*/*.csv")):
+        problem = protocol_problem(read_episodes(path))
+        if problem:
+            out.append((path, problem))
+    return out

@@ -1,0 +1,307 @@
+"""The one table builder behind Tables II and III and the reality-gap table.
+
+A table is the paper's grid (a row per skill, or hand-coded variant, from each ``SkillSpec``; a
+column per registered family with a ``column``) and, below it, every other controller with
+per-episode files (the ``random`` floor, outside controllers) as a row of its own. What a cell
+shows is a ``Measure``: the success rate with its interval, or the time to success. A learned
+family's cell pools its training seeds; every file not of the protocol is marked in its cell.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from baselines.family import Family
+from baselines.registry import families
+from benchmark.io import csv_text
+from benchmark.paper import PaperRow
+from benchmark.skills import SKILLS
+from benchmark.stats import mean_std, wilson_interval
+from benchmark.store import cell_files, controllers_with_files, protocol_problem, read_episodes
+
+NOT_AVAILABLE = "not available: no per-episode file"
+
+
+@dataclass(frozen=True)
+class Row:
+    """A row of the paper's grid: a skill, or a hand-coded variant of it."""
+
+    label: str
+    skill: str
+    paper: PaperRow
+
+    @property
+    def handcoded(self) -> str:
+        return self.paper.handcoded
+
+
+@dataclass(frozen=True)
+class Column:
+    heading: str
+    family: Family
+
+    def controller(self, row: Row) -> str:
+        return row.handcoded if self.family.row_controller else self.family.name
+
+
+def table_rows() -> list[Row]:
+    """Every registered skill's rows, in registration order."""
+    return [Row(p.label, spec.name, p) for spec in SKILLS.values() for p in spec.rows]
+
+
+def table_columns(time: bool = False) -> list[Column]:
+    """The registered families with a column (``time``: those with a Table III column)."""
+    return [Column(f.column, f) for f in families() if f.column and (f.time_column or not time)]
+
+
+def fmt(x: float | None, digits: int = 4) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def _mark(problem: str | None) -> str:
+    return "" if problem is None else f" **not the protocol: {problem}**"
+
+
+def _status(problem: str | None) -> str:
+    return "measured" if problem is None else f"NOT THE PROTOCOL: {problem}"
+
+
+@dataclass(frozen=True)
+class Measure:
+    """What a table's cells show, as functions of the per-episode files."""
+
+    header: list[str]
+    paper: Callable[[Row, Column], tuple[dict[str, Any], str]]
+    """(csv fields, text such as "paper 0.99") of the paper's value for a cell"""
+    of_file: Callable[[pd.DataFrame], tuple[dict[str, Any], str, Any]]
+    """(csv fields, text, value to pool) of one per-episode file"""
+    pooled: Callable[[list[Any]], tuple[dict[str, Any], str]]
+    """(csv fields, text) over a learned family's training seeds"""
+    per_seed: bool
+    """whether each training seed's text also goes into a table of its own"""
+
+
+def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
+    """Success rates with 95 % Wilson intervals; ``paper_value`` is the paper's, as text."""
+
+    def paper(row: Row, col: Column) -> tuple[dict[str, Any], str]:
+        ref = paper_value(row, col)
+        return {"paper": ref}, f"paper {ref}" if ref else "not in the paper"
+
+    def of_file(df: pd.DataFrame) -> tuple[dict[str, Any], str, Any]:
+        n, k = len(df), int(df["success"].sum())
+        lo, hi = wilson_interval(k, n)
+        fields = {
+            "episodes": n,
+            "successes": k,
+            "success_rate": fmt(k / n),
+            "ci95_low": fmt(lo),
+            "ci95_high": fmt(hi),
+        }
+        return fields, f"{k / n:.3f} [{lo:.3f}, {hi:.3f}], n = {n}", (k / n, n)
+
+    def pooled(values: list[Any]) -> tuple[dict[str, Any], str]:
+        rates, sizes = [r for r, _ in values], [n for _, n in values]
+        mean = float(np.mean(rates))
+        fields = {
+            "episodes": sum(sizes),
+            "success_rate": fmt(mean),
+            "seeds_min": fmt(min(rates)),
+            "seeds_max": fmt(max(rates)),
+        }
+        text = (
+            f"{mean:.3f} over {len(rates)} seeds (range {min(rates):.3f}–"
+            f"{max(rates):.3f}; n = {min(sizes)} each)"
+        )
+        return fields, text
+
+    return Measure(SUCCESS_HEADER, paper, of_file, pooled, per_seed=True)
+
+
+def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]) -> Measure:
+    """Mean ± sample std of the time to success; ``paper_time`` is the paper's (mean, std)."""
+
+    def paper(row: Row, col: Column) -> tuple[dict[str, Any], str]:
+        ref = paper_time(row, col)
+        pm, ps = ref if ref else ("", "")
+        return {"paper_mean_s": pm, "paper_std_s": ps}, (
+            f"paper {pm} ± {ps}" if ref else "not in the paper"
+        )
+
+    def of_file(df: pd.DataFrame) -> tuple[dict[str, Any], str, Any]:
+        times = df.loc[df["success"], "time_s"].to_numpy()
+        mean, std = mean_std(times)
+        fields = {"successes": len(times), "time_mean_s": fmt(mean, 3), "time_std_s": fmt(std, 3)}
+        return fields, "no success" if not len(times) else f"{mean:.2f} ± {std:.2f}", mean
+
+    def pooled(means: list[float]) -> tuple[dict[str, Any], str]:
+        value = float(np.nanmean(means)) if not np.isnan(means).all() else math.nan
+        with_success = int(np.sum(~np.isnan(means)))
+        if math.isnan(value):
+            text = f"no success over {len(means)} seeds"
+        elif with_success < len(means):
+            text = f"{value:.2f} ({with_success} of {len(means)} seeds succeeded)"
+        else:
+            text = f"{value:.2f} over {len(means)} seeds"
+        return {"time_mean_s": fmt(value, 3)}, text
+
+    return Measure(TIME_HEADER, paper, of_file, pooled, per_seed=False)
+
+
+SUCCESS_HEADER = [
+    "row",
+    "skill",
+    "family",
+    "controller",
+    "training_seed",
+    "episodes",
+    "successes",
+    "success_rate",
+    "ci95_low",
+    "ci95_high",
+    "seeds_min",
+    "seeds_max",
+    "paper",
+    "status",
+]
+TIME_HEADER = [
+    "row",
+    "skill",
+    "family",
+    "controller",
+    "training_seed",
+    "successes",
+    "time_mean_s",
+    "time_std_s",
+    "paper_mean_s",
+    "paper_std_s",
+    "status",
+]
+
+
+def _cell(
+    root: Path,
+    profile: str,
+    measure: Measure,
+    base: dict[str, Any],
+    skill: str,
+    controller: str,
+    ref_text: str,
+) -> tuple[list[dict[str, Any]], str, list[tuple[int, str]]]:
+    """(csv rows, markdown text, (seed, text) per training seed) of one cell."""
+    files = cell_files(root, skill, controller, profile)
+    if not files:
+        return [{**base, "status": NOT_AVAILABLE}], f"not yet available ({ref_text})", []
+    rows, values, seeds = [], [], []
+    text = ""
+    for seed, path in files:
+        df = read_episodes(path)
+        problem = protocol_problem(df)
+        fields, text, value = measure.of_file(df)
+        values.append(value)
+        rows.append(
+            {
+                **base,
+                **fields,
+                "training_seed": "" if seed is None else seed,
+                "status": _status(problem),
+            }
+        )
+        text = f"{text}{_mark(problem)}"
+        if seed is not None:
+            seeds.append((seed, text))
+    if files[0][0] is None:
+        return rows, f"{text} ({ref_text})", seeds
+    fields, pooled_text = measure.pooled(values)
+    rows.append(
+        {
+            **base,
+            **fields,
+            "training_seed": "all seeds",
+            "status": f"mean over {len(values)} training seeds",
+        }
+    )
+    return rows, f"{pooled_text} ({ref_text})", seeds
+
+
+def other_controllers(root: Path, profile: str) -> list[str]:
+    """Controllers with per-episode files that are neither a column nor a row's hand-coded
+    controller: the random floor, outside controllers, families without a column."""
+    shown = {c.family.name for c in table_columns()} | {r.handcoded for r in table_rows()}
+    return [c for c in controllers_with_files(root, profile) if c not in shown]
+
+
+def build_table(
+    root: Path,
+    profile: str,
+    measure: Measure,
+    columns: list[Column],
+    title: str,
+    notes: list[str],
+) -> tuple[str, str]:
+    """(csv, markdown) of one table."""
+    rows = table_rows()
+    csv_rows, md_cells, per_seed = [], {}, []
+    for row in rows:
+        for col in columns:
+            ctrl = col.controller(row)
+            paper_fields, ref_text = measure.paper(row, col)
+            base = {
+                "row": row.label,
+                "skill": row.skill,
+                "family": col.heading,
+                "controller": ctrl,
+                **paper_fields,
+            }
+            out, md_cells[row.label, col.heading], seeds = _cell(
+                root, profile, measure, base, row.skill, ctrl, ref_text
+            )
+            csv_rows += out
+            if measure.per_seed and row.label == row.skill:
+                per_seed += [f"| {row.skill} | {col.heading} | {s} | {t} |" for s, t in seeds]
+    md = [
+        f"# {title}",
+        "",
+        "| skill | " + " | ".join(c.heading for c in columns) + " |",
+        "|---|" + "---|" * len(columns),
+    ]
+    for row in rows:
+        cells = " | ".join(md_cells[row.label, c.heading] for c in columns)
+        md.append(f"| {row.label} | {cells} |")
+    if per_seed:
+        md += [
+            "",
+            "Per training seed (95 % Wilson intervals):",
+            "",
+            "| skill | family | training seed | success rate |",
+            "|---|---|---|---|",
+            *per_seed,
+        ]
+    others = other_controllers(root, profile)
+    if others:
+        md += [
+            "",
+            "Other controllers (not in the paper; the random one is the floor):",
+            "",
+            "| controller | " + " | ".join(SKILLS) + " |",
+            "|---|" + "---|" * len(SKILLS),
+        ]
+        for ctrl in others:
+            texts = []
+            for skill in SKILLS:
+                base = {"row": skill, "skill": skill, "family": "other", "controller": ctrl}
+                out, text, _ = _cell(root, profile, measure, base, skill, ctrl, "not in the paper")
+                csv_rows += out
+                texts.append(text.removesuffix(" (not in the paper)"))
+            md.append(f"| {ctrl} | " + " | ".join(texts) + " |")
+    md += ["", *(f"{note}\n" for note in notes if note)]
+    header = measure.header
+    csv_out = csv_text(header, ([r.get(h, "") for h in header] for r in csv_rows))
+    return csv_out, "\n".join(md).rstrip() + "\n"
