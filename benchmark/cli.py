@@ -18,7 +18,7 @@ from pathlib import Path
 # The heavier modules (the harness, matplotlib, torch in a trainer) are imported by the command
 # that needs them, so that `--help` and quick commands start fast.
 from benchmark.errors import BadInput
-from benchmark.paths import RESULTS_DIR, SCRATCH_DIR
+from benchmark.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
 from benchmark.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
@@ -454,7 +454,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_figures)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
-    p.add_argument("--thresholds", default="results/thresholds.toml", help="thresholds file")
+    p.add_argument("--thresholds", default=str(THRESHOLDS_PATH), help="thresholds file")
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per cell")
     _add_workers(p)
     p.set_defaults(func=_cmd_check)

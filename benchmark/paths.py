@@ -1,19 +1,37 @@
-"""Every path into ``results/`` (the shipped record) and ``runs/`` (training, git-ignored).
+"""Every path into ``results/`` (the shipped record), ``runs/`` (training, git-ignored) and
+``scratch/`` (short or non-protocol runs), all under one root.
 
-Paths are relative to the repository root, where every command is run from.
+The root is ``$SSL_BENCH_ROOT`` if set, else the repository this package was installed from
+(an editable install, ``pip install -e .``), else the current folder (a non-editable install
+has no repository): so ``ssl-bench evaluate`` run from any folder reads the shipped policies
+and writes where the README says.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from benchmark.errors import BadInput
 
-RESULTS_DIR = Path("results")
+
+def repository_root() -> Path:
+    """The folder ``results/``, ``runs/`` and ``scratch/`` live in."""
+    if os.environ.get("SSL_BENCH_ROOT"):
+        return Path(os.environ["SSL_BENCH_ROOT"]).resolve()
+    here = Path(__file__).resolve().parents[1]
+    if (here / "pyproject.toml").is_file() and (here / "benchmark").is_dir():
+        return here
+    return Path.cwd()
+
+
+ROOT = repository_root()
+RESULTS_DIR = ROOT / "results"
 TUNED_PARAMS_PATH = RESULTS_DIR / "policies" / "handcoded-tuned" / "turn-and-shoot.json"
 SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_sweep.csv"
-SCRATCH_DIR = Path("scratch")  # short or non-protocol runs; never read by the tables
-RUNS_DIR = Path("runs")  # training runs; shipping one into results/ is an explicit step
+SCRATCH_DIR = ROOT / "scratch"  # short or non-protocol runs; never read by the tables
+RUNS_DIR = ROOT / "runs"  # training runs; shipping one into results/ is an explicit step
+THRESHOLDS_PATH = RESULTS_DIR / "thresholds.toml"
 
 
 def policy_dir(family: str, skill: str, training_seed: int, root: Path = RESULTS_DIR) -> Path:

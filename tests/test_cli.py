@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import rooted
 from PIL import Image
 
 from benchmark.cli import build_parser, main
@@ -78,7 +79,11 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
     (tmp_path / "bogus.json").write_text('{"params": {"bogus": 1}}')
     before = sorted(tmp_path.rglob("*"))
     proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+        [sys.executable, "-m", "benchmark", *argv],
+        cwd=tmp_path,
+        env=rooted(tmp_path),
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import rooted
 
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
@@ -141,7 +142,11 @@ def test_a_short_run_improves_fitness_on_go_to_ball(tmp_path):
 
 def cli(tmp_path, *argv):
     return subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+        [sys.executable, "-m", "benchmark", *argv],
+        cwd=tmp_path,
+        env=rooted(tmp_path),
+        capture_output=True,
+        text=True,
     )
 
 

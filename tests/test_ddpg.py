@@ -9,6 +9,7 @@ from dataclasses import asdict, replace
 import numpy as np
 import pytest
 import torch
+from conftest import rooted
 
 import baselines.ddpg.train as ddpg_train
 from baselines.base import RandomController
@@ -252,6 +253,7 @@ def test_cli_rejects_zero_steps_and_an_unknown_skill(tmp_path):
         proc = subprocess.run(
             [sys.executable, "-m", "benchmark", *argv],
             cwd=tmp_path,
+            env=rooted(tmp_path),
             capture_output=True,
             text=True,
         )

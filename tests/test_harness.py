@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import rooted
 
 from baselines.family import Family
 from baselines.registry import register
@@ -151,7 +152,11 @@ def test_bad_input_one_line_nonzero_no_file(argv, tmp_path):
     (tmp_path / "broken.toml").write_text("[go-to-ball\nhandcoded = ")
     before = sorted(tmp_path.rglob("*"))
     proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+        [sys.executable, "-m", "benchmark", *argv],
+        cwd=tmp_path,
+        env=rooted(tmp_path),
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode != 0
     lines = proc.stderr.strip().splitlines()
@@ -177,6 +182,7 @@ def test_evaluate_cli_writes_csv(tmp_path):
             str(out),
         ],
         cwd=tmp_path,
+        env=rooted(tmp_path),
         capture_output=True,
         text=True,
     )
@@ -207,7 +213,11 @@ def test_a_short_evaluate_never_touches_the_committed_file(tmp_path):
     mine.write_bytes(committed.read_bytes())
     argv = ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "10"]
     proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+        [sys.executable, "-m", "benchmark", *argv],
+        cwd=tmp_path,
+        env=rooted(tmp_path),
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 0, proc.stderr
     assert mine.read_bytes() == committed.read_bytes()

@@ -12,6 +12,7 @@ from dataclasses import asdict, replace
 import numpy as np
 import pytest
 import torch
+from conftest import rooted
 
 import baselines.ddpg.train as trainer
 from baselines.ddpg import load_actor
@@ -207,7 +208,11 @@ def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
         ["train", "td3", "--skill", "shoot-goalie", "--critics", "0"],
     ):
         proc = subprocess.run(
-            [sys.executable, "-m", "benchmark", *argv], cwd=tmp_path, capture_output=True, text=True
+            [sys.executable, "-m", "benchmark", *argv],
+            cwd=tmp_path,
+            env=rooted(tmp_path),
+            capture_output=True,
+            text=True,
         )
         assert proc.returncode == 2, proc.stderr
         assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error:")
@@ -219,6 +224,7 @@ def test_ship_to_the_ablation_takes_ablation_runs_only(tmp_path):
         [sys.executable, "-m", "benchmark", "ship", "td3", "--ablation"]
         + ["--skill", "go-to-ball", "--seed", "1"],
         cwd=tmp_path,
+        env=rooted(tmp_path),
         capture_output=True,
         text=True,
     )

@@ -22,6 +22,7 @@ import cma
 import numpy as np
 
 from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unflatten
+from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
 from benchmark.paper import CMAES_SIGMA0
@@ -52,44 +53,32 @@ LOG_HEADER = [
 class CmaesConfig:
     skill: str = "go-to-ball"
     """the skill to learn"""
-    seed: int = 0
+    seed: int = bounded(0, ge=0)
     """training seed: the strategy's random generator and the episode seeds derive from it"""
-    generations: int = 1000
+    generations: int = bounded(1000, ge=1)
     """generations to run (paper §IV-A: 1000); never cut short by pycma's stopping tests"""
-    population: int = 16
+    population: int = bounded(16, ge=2)
     """candidates per generation (paper §IV-A: 16)"""
-    sigma0: float | None = None
+    sigma0: float | None = bounded(None, gt=0)
     """initial step size; None takes the paper's per skill: 1, 0.1, 0.1"""
-    episodes_per_candidate: int = 4
+    episodes_per_candidate: int = bounded(4, ge=1)
     """episodes per candidate per generation, shared by all candidates of the generation"""
-    validation_episodes: int = 200
+    validation_episodes: int = bounded(200, ge=1, le=100_000)
     """held-out training-seed episodes that decide whether the final mean or the best-so-far
     candidate is shipped"""
-    checkpoint_every: int = 10
+    checkpoint_every: int = bounded(10, ge=1)
     """generations between checkpoints (a kill loses at most this many)"""
-    profile: str = "default"
+    profile: str = bounded("default", choices=PROFILES)
     """fidelity profile trained on (Tables II/III are on default)"""
 
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""
+        check_ranges(self)
         if self.skill not in SKILLS:
             raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SKILLS)}")
         if self.sigma0 is None and self.skill not in CMAES_SIGMA0:
             raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
-        for name in ("generations", "population", "episodes_per_candidate", "checkpoint_every"):
-            if getattr(self, name) < 1:
-                raise BadInput(f"--{name.replace('_', '-')} must be >= 1")
-        if self.population < 2:
-            raise BadInput("--population must be >= 2")
-        if self.profile not in PROFILES:
-            raise BadInput(f"unknown profile {self.profile!r}; choose one of {', '.join(PROFILES)}")
-        if self.seed < 0:
-            raise BadInput("--seed must be >= 0")
-        if not 1 <= self.validation_episodes <= 100_000:
-            raise BadInput("--validation-episodes must be in [1, 100000]")
         sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
-        if not sigma0 > 0:
-            raise BadInput("--sigma0 must be > 0")
         return dataclasses.replace(self, sigma0=float(sigma0))
 
 

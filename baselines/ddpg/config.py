@@ -9,6 +9,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
 from benchmark.paper import table1_number
 from benchmark.sim import PROFILES
@@ -68,93 +69,93 @@ class DdpgConfig:
 
     skill: str = "go-to-ball"
     """the skill to learn"""
-    seed: int = 0
+    seed: int = bounded(0, ge=0)
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
-    total_steps: int | None = None
+    total_steps: int | None = bounded(None, ge=1)
     """environment steps to train for; None takes ours per skill (what 9 runs on two cores
     allow in about an hour: go-to-ball's curve still climbs at 150,000; turn-and-shoot peaks
     near 30,000 and holds the ball to the time limit from about 70,000 on)"""
-    critic_lr: float = 1e-3
+    critic_lr: float = bounded(1e-3, gt=0)
     """critic Adam learning rate (paper Table I)"""
-    actor_lr: float = 1e-4
+    actor_lr: float = bounded(1e-4, gt=0)
     """actor Adam learning rate (paper Table I)"""
-    gamma: float = 0.99
+    gamma: float = bounded(0.99, ge=0, le=1)
     """discount (DDPG paper; ours)"""
-    tau: float = 0.001
+    tau: float = bounded(0.001, gt=0, le=1)
     """soft target update rate (DDPG paper; ours)"""
-    batch_size: int = 64
+    batch_size: int = bounded(64, ge=1)
     """minibatch size, one update per environment step (DDPG paper; ours)"""
-    buffer_size: int | None = None
+    buffer_size: int | None = bounded(None, ge=1)
     """replay memory, demonstrations included; None takes Table I's per skill"""
-    ou_theta: float = 0.15
+    ou_theta: float = bounded(0.15, ge=0)
     """Ornstein-Uhlenbeck mean reversion (paper Table I)"""
-    ou_mu: float = 0.0
+    ou_mu: float = bounded(0.0)
     """Ornstein-Uhlenbeck mean (paper Table I)"""
-    ou_sigma: float | None = None
+    ou_sigma: float | None = bounded(None, ge=0)
     """Ornstein-Uhlenbeck scale; None takes Table I's per skill: 0.3, 0.1, 0.1"""
-    ou_dt: float = 1.0
+    ou_dt: float = bounded(1.0, gt=0)
     """Ornstein-Uhlenbeck time step per environment step (ours: one step, the process's unit)"""
-    demonstrations: int | None = None
+    demonstrations: int | None = bounded(None, ge=0)
     """demonstration transitions put in the buffer first; None takes the paper's 10,000 for
     go-to-ball and turn-and-shoot, none for shoot-goalie"""
-    random_steps: int | None = None
+    random_steps: int | None = bounded(None, ge=0)
     """first steps acted uniformly at random instead of by the noisy actor; None takes ours per
     skill (as TD3 and Stable-Baselines3 start: the critic sees the whole action range, strong
     kicks included, which OU noise around an untrained actor's output of 0 never reaches)"""
-    learning_starts: int | None = None
+    learning_starts: int | None = bounded(None, ge=0)
     """steps before the first update; None takes ours per skill: the end of the random steps,
     or 1,000 (a varied first batch of transitions)"""
-    n_step: int | None = None
+    n_step: int | None = bounded(None, ge=1)
     """steps summed in each return before bootstrapping; None takes ours per skill (DDPG from
     demonstrations, Vecerik et al. 2017: a kick's reward reaches the turn that set it up ten
     times sooner than with one-step targets and tau = 0.001; go-to-ball learned slower with 10)"""
-    demo_fraction: float | None = None
+    demo_fraction: float | None = bounded(None, ge=0, le=1)
     """share of each batch drawn from the demonstrations (the rest from the agent's own
     transitions); None takes ours per skill, where go-to-ball's None samples the whole buffer
     uniformly (DDPG from demonstrations keeps them in play by prioritised replay; uniform
     sampling dilutes 10,000 of them below 7 % by 150,000 steps)"""
-    snapshot_every: int = 10_000
+    snapshot_every: int = bounded(10_000, ge=1)
     """steps between actor snapshots (Fig. 4's points, and the candidates for the shipped actor)"""
-    validation_episodes: int = 200
+    validation_episodes: int = bounded(200, ge=1)
     """training-side validation episodes (seeds from 900,000 on, never evaluation seeds) each
     snapshot plays at the end of a run; the one that succeeds most (the later of equals) is the
     run's actor (ours, as the CMA-ES runs choose: the curves swing by tens of points between
     snapshots, and the last one is as likely to sit in a dip as any)"""
-    checkpoint_every: int = 10_000
+    checkpoint_every: int = bounded(10_000, ge=1)
     """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
     minute)"""
-    profile: str = "default"
+    profile: str = bounded("default", choices=PROFILES)
     """fidelity profile trained on"""
-    kick: str = "continuous"
+    kick: str = bounded("continuous", choices=KICKS)
     """how the actor's kick output becomes the action sent (shooting skills): continuous sends
     it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a
     full-speed kick (learner-side; the environment accepts either). The buffer keeps the
     actor's own output either way"""
-    demo_source: str = "paper"
+    demo_source: str = bounded("paper", choices=DEMO_SOURCES)
     """what the demonstrations are: paper (§III-C: the robot starts facing the goal, or the
     ball straight ahead, and plays the fixed demonstration action) or handcoded (ours: the
     hand-coded skill's transitions from ordinary starting states, turns included)"""
-    obs_scale: str = "raw"
+    obs_scale: str = bounded("raw", choices=OBS_SCALINGS)
     """what the networks read: raw (the observation as the environment gives it, as the paper's
     DDPG) or physical (each dimension divided by the physical range it spans,
     ``benchmark.skills.observations.OBS_SCALES``, as the CMA-ES policies read it: raw, the turn
     rate (up to 10 rad/s) and the goal distance (up to 7 m) outweigh the held ball (0.09 m) and
     the post angles' sines and cosines (up to 1))"""
-    critics: int = 1
+    critics: int = bounded(1, ge=1)
     """critics trained side by side; the target takes their minimum (1: DDPG; 2: TD3's clipped
     double-Q, Fujimoto et al. 2018)"""
-    target_noise: float = 0.0
+    target_noise: float = bounded(0.0, ge=0)
     """std of the Gaussian noise on the target actor's action (0: DDPG; 0.2: TD3's target
     policy smoothing)"""
-    target_noise_clip: float = 0.5
+    target_noise_clip: float = bounded(0.5, ge=0)
     """the target noise is clipped to +-this (TD3: 0.5; unused when target_noise is 0)"""
-    policy_delay: int = 1
+    policy_delay: int = bounded(1, ge=1)
     """critic updates per actor and target update (1: DDPG; TD3's paper uses 2)"""
-    shot_in_flight: str = "bootstrap"
+    shot_in_flight: str = bounded("bootstrap", choices=SHOTS_IN_FLIGHT)
     """the target of a step that kicked and was then cut by the time limit while the ball still
     rolled: bootstrap (as any truncation; what the shipped DDPG runs did) or terminal (the
     kick's reward is already the whole outcome: the robot has no decision left)"""
-    diagnostics_every: int = 2_000
+    diagnostics_every: int = bounded(2_000, ge=1)
     """steps between critic diagnostics (diagnostics.csv: critic loss, Q at the actor's action,
     Q with the kick off and at full speed, on fixed probe states); they never touch training"""
 
@@ -164,8 +165,6 @@ class DdpgConfig:
             raise BadInput(
                 f"unknown skill {self.skill!r}; choose one of {', '.join(self.per_skill)}"
             )
-        if self.profile not in PROFILES:
-            raise BadInput(f"unknown profile {self.profile!r}")
         filled = dataclasses.replace(
             self,
             **{
@@ -176,36 +175,10 @@ class DdpgConfig:
         return filled._checked()
 
     def _checked(self) -> DdpgConfig:
-        positive = (
-            "total_steps",
-            "batch_size",
-            "snapshot_every",
-            "checkpoint_every",
-            "n_step",
-            "validation_episodes",
-            "critics",
-            "policy_delay",
-            "diagnostics_every",
-        )
-        for name in positive:
-            if getattr(self, name) < 1:
-                raise BadInput(f"--{name.replace('_', '-')} must be >= 1")
-        if self.demo_fraction is not None and not 0 <= self.demo_fraction <= 1:
-            raise BadInput("--demo-fraction must be in [0, 1]")
-        if min(self.seed, self.learning_starts, self.random_steps) < 0:
-            raise BadInput("--seed, --learning-starts and --random-steps must be >= 0")
-        if self.kick not in KICKS:
-            raise BadInput(f"--kick must be one of {', '.join(KICKS)}, got {self.kick!r}")
+        """The declared ranges, then the checks across fields."""
+        check_ranges(self)
         if self.kick == "full" and skill_class(self.skill).kick_index is None:
             raise BadInput(f"--kick full: {self.skill} has no kick")
-        if self.obs_scale not in OBS_SCALINGS:
-            raise BadInput(f"--obs-scale must be one of {', '.join(OBS_SCALINGS)}")
-        if self.shot_in_flight not in SHOTS_IN_FLIGHT:
-            raise BadInput(f"--shot-in-flight must be one of {', '.join(SHOTS_IN_FLIGHT)}")
-        if self.target_noise < 0 or self.target_noise_clip < 0:
-            raise BadInput("--target-noise and --target-noise-clip must be >= 0")
-        if self.demo_source not in DEMO_SOURCES:
-            raise BadInput(f"--demo-source must be one of {', '.join(DEMO_SOURCES)}")
         no_demo = skill_spec(self.skill).demo_action is None
         if self.demonstrations and no_demo and self.demo_source == "paper":
             raise BadInput(f"{self.skill} has no demonstrations (paper §III-C)")
