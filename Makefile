@@ -20,7 +20,7 @@ test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests
 	$(PY) -m ruff format --check benchmark baselines tests
 	$(PY) -m benchmark check
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2
 
 # The README's first command: every available cell (500 episodes each), then the reports.
 reproduce-tables: $(STAMP)

@@ -12,7 +12,7 @@ from conftest import rooted
 
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
-from baselines.cmaes.train import CmaesConfig, new_strategy, play, train
+from baselines.cmaes.train import CmaesConfig, play, train
 from benchmark.runs import CHECKPOINT, LOG, POLICY, RunError
 from benchmark.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
@@ -99,14 +99,6 @@ def test_resume_after_a_kill_equals_the_uninterrupted_run(tmp_path, monkeypatch)
         assert (whole / name).read_text() == (tmp_path / "killed" / name).read_text()
     strip = lambda p: [line.split(",")[:8] for line in (p / LOG).read_text().splitlines()]
     assert strip(whole) == strip(tmp_path / "killed")
-
-
-def test_flat_fitness_never_stops_a_run():
-    es = new_strategy(replace(SMALL.resolved(), generations=60))
-    for _ in range(50):
-        es.tell(es.ask(), [1.0] * SMALL.population)
-    assert not es.stop()
-    assert es.countiter == 50
 
 
 def test_flat_fitness_training_runs_every_generation(tmp_path):
@@ -257,7 +249,7 @@ def test_evaluate_a_policy_file(tmp_path, finished_run):
     assert len(out.read_text().splitlines()) == 4
 
 
-def test_train_rejects_a_corrupt_policy(tmp_path):
+def test_a_corrupt_policy_or_a_missing_checkpoint_is_a_clear_error(tmp_path):
     bad = tmp_path / "p.json"
     bad.write_text('{"format": "ssl-bench linear policy v1", "skill": "go-to-ball"')
     with pytest.raises(ValueError, match="corrupt"):

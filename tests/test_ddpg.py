@@ -2,9 +2,11 @@
 resumable training, the NumPy controller, bad input."""
 
 import json
+import shutil
 import subprocess
 import sys
 from dataclasses import asdict, replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -42,6 +44,19 @@ SMALL = DdpgConfig(
     checkpoint_every=200,
     validation_episodes=20,
 )
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory) -> Path:
+    """One finished SMALL run, shared by the tests that only read it (or copy it first)."""
+    run = tmp_path_factory.mktemp("ddpg") / "run"
+    train(SMALL, run, show=False)
+    return run
+
+
+def copy_of(run: Path, where: Path) -> Path:
+    shutil.copytree(run, where)
+    return where
 
 
 def test_networks_are_the_papers():
@@ -113,7 +128,8 @@ def test_n_step_returns_sum_discounted_rewards_and_stop_at_a_terminal():
     returns, next_obs, discount = n_step_transitions(reward, after, False, 3, 0.5)
     np.testing.assert_allclose(discount, [0.125, 0.125, 0.25, 0.5])  # a truncation bootstraps
     one = n_step_transitions(reward, after, False, 1, 0.5)
-    np.testing.assert_allclose(one[0], reward) and np.testing.assert_allclose(one[2], 0.5)
+    np.testing.assert_allclose(one[0], reward)
+    np.testing.assert_allclose(one[2], 0.5)
 
 
 def test_demonstrations_become_n_step_transitions_episode_by_episode():
@@ -160,14 +176,13 @@ def weights(run):
     return {k: v.copy() for k, v in actor.w.items()}
 
 
-def test_same_seed_same_weights_and_another_seed_differs(tmp_path):
-    train(SMALL, tmp_path / "a", show=False)
+def test_same_seed_same_weights_and_another_seed_differs(tmp_path, small_run):
     train(SMALL, tmp_path / "b", show=False)
     train(replace(SMALL, seed=4), tmp_path / "c", show=False)
-    a, b, c = weights(tmp_path / "a"), weights(tmp_path / "b"), weights(tmp_path / "c")
+    a, b, c = weights(small_run), weights(tmp_path / "b"), weights(tmp_path / "c")
     assert all((a[k] == b[k]).all() for k in a)
     assert not all((a[k] == c[k]).all() for k in a)
-    assert sorted(p.name for p in (tmp_path / "a" / "snapshots").iterdir()) == [
+    assert sorted(p.name for p in (small_run / "snapshots").iterdir()) == [
         "step00000200.npz",
         "step00000400.npz",
     ]
@@ -192,8 +207,7 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(tmp_p
     assert min(played[0]) >= TRAIN_VALIDATION_BASE  # never an evaluation or training seed
 
 
-def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch):
-    train(SMALL, tmp_path / "whole", show=False)
+def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch, small_run):
     save = ddpg_train.save_checkpoint
 
     def save_then_die(run, family, config, state):
@@ -207,13 +221,12 @@ def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch):
     state = load_checkpoint(tmp_path / "killed", "ddpg", asdict(SMALL.resolved()))
     assert 200 <= state["counters"]["step"] < 400
     train(SMALL, tmp_path / "killed", resume=True, show=False)
-    whole, resumed = weights(tmp_path / "whole"), weights(tmp_path / "killed")
+    whole, resumed = weights(small_run), weights(tmp_path / "killed")
     assert all((whole[k] == resumed[k]).all() for k in whole)
 
 
-def test_the_numpy_controller_equals_the_torch_actor(tmp_path):
-    train(SMALL, tmp_path / "a", show=False)
-    policy = load_actor(tmp_path / "a" / "actor.npz", "turn-and-shoot")
+def test_the_numpy_controller_equals_the_torch_actor(small_run):
+    policy = load_actor(small_run / "actor.npz", "turn-and-shoot")
     actor = Actor(10, 3)
     actor.load_state_dict({k: torch.from_numpy(v) for k, v in policy.w.items()})
     obs = np.random.default_rng(0).normal(size=(9, 10)).astype(np.float32)
@@ -222,13 +235,12 @@ def test_the_numpy_controller_equals_the_torch_actor(tmp_path):
     np.testing.assert_allclose(policy.act(obs), expected, atol=1e-5)
     np.testing.assert_array_equal(policy.act(obs[0]), policy.act(obs)[0])
     with pytest.raises(BadInput, match="not go-to-ball"):
-        load_actor(tmp_path / "a" / "actor.npz", "go-to-ball")
+        load_actor(small_run / "actor.npz", "go-to-ball")
 
 
 @pytest.mark.parametrize("case", ["corrupt", "truncated", "other-config", "no-checkpoint"])
-def test_a_bad_checkpoint_is_an_error_and_stays_as_it_was(case, tmp_path):
-    run = tmp_path / "run"
-    train(SMALL, run, show=False)
+def test_a_bad_checkpoint_is_an_error_and_stays_as_it_was(case, tmp_path, small_run):
+    run = copy_of(small_run, tmp_path / "run")
     path = run / CHECKPOINT
     data = path.read_bytes()
     if case == "corrupt":
@@ -283,12 +295,11 @@ def test_table1_matches_the_paper():
     assert "| buffer_size | 1,000,000 | 450,000 | 100,000 |" in md
 
 
-def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path):
+def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path, small_run):
     from benchmark.curves import CURVE_EPISODES, write_curves
     from benchmark.runs import LOG, ship
 
-    run = tmp_path / "run"
-    train(SMALL, run, show=False)
+    run = small_run
     dest = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed3"
     ship(run, dest, ["actor.npz", "config.json", LOG], ["snapshots"])
     csv_path, png_path = write_curves(tmp_path / "results", workers=1)

@@ -86,13 +86,16 @@ def write_toml(path, text):
 
 
 def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
-    records = evaluate(Cell("go-to-ball", "random"), 20, workers=1)
+    # A shipped run that fails some of its first 20 episodes: both thresholds can bite.
+    records = evaluate(Cell("go-to-ball", "ddpg", training_seed=1), 20, workers=1)
     rate = sum(r["success"] for r in records) / 20
+    above, below = rate + 0.05, rate - 0.05
+    assert 0.0 < below < rate < above <= 1.0
     write_tables(tmp_path)
-    high = write_toml(tmp_path / "high.toml", f"[go-to-ball]\nrandom = {min(1.0, rate + 0.05)}\n")
-    low = write_toml(tmp_path / "low.toml", f"[go-to-ball]\nrandom = {max(0.0, rate - 0.05)}\n")
+    high = write_toml(tmp_path / "high.toml", f"[go-to-ball]\nddpg-seed1 = {above}\n")
+    low = write_toml(tmp_path / "low.toml", f"[go-to-ball]\nddpg-seed1 = {below}\n")
     ok, lines = run_check(high, episodes=20, workers=1, root=tmp_path)
-    assert not ok and lines[0].startswith("FAIL go-to-ball/random")
+    assert not ok and lines[0].startswith("FAIL go-to-ball/ddpg-seed1")
     ok, lines = run_check(low, episodes=20, workers=1, root=tmp_path)
     assert ok and lines[0].startswith("ok")
 

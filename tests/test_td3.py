@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 from dataclasses import asdict, replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -159,10 +160,19 @@ def test_a_kick_cut_by_the_time_limit_ends_the_return_only_when_declared():
     assert return_ends(True, False, hold, 2, "bootstrap")
 
 
-def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(tmp_path, monkeypatch):
-    train(SMALL_TD3, tmp_path / "a", show=False)
+@pytest.fixture(scope="module")
+def small_td3_run(tmp_path_factory) -> Path:
+    """One finished SMALL_TD3 run, shared by the tests that only read it."""
+    run = tmp_path_factory.mktemp("td3") / "run"
+    train(SMALL_TD3, run, show=False)
+    return run
+
+
+def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
+    tmp_path, monkeypatch, small_td3_run
+):
     train(SMALL_TD3, tmp_path / "b", show=False)
-    a, b = weights(tmp_path / "a"), weights(tmp_path / "b")
+    a, b = weights(small_td3_run), weights(tmp_path / "b")
     assert all((a[k] == b[k]).all() for k in a)
     save = trainer.save_checkpoint
 
@@ -179,16 +189,15 @@ def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(tmp_path, monk
     train(SMALL_TD3, tmp_path / "killed", resume=True, show=False)
     resumed = weights(tmp_path / "killed")
     assert all((a[k] == resumed[k]).all() for k in a)
-    diagnostics = (tmp_path / "a" / "diagnostics.csv").read_text()
+    diagnostics = (small_td3_run / "diagnostics.csv").read_text()
     assert (tmp_path / "killed" / "diagnostics.csv").read_text() == diagnostics
 
 
-def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path):
-    train(SMALL_TD3, tmp_path / "a", show=False)
+def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path, small_td3_run):
     train(replace(SMALL_TD3, diagnostics_every=10_000), tmp_path / "b", show=False)
-    a, b = weights(tmp_path / "a"), weights(tmp_path / "b")
+    a, b = weights(small_td3_run), weights(tmp_path / "b")
     assert all((a[k] == b[k]).all() for k in a)
-    lines = (tmp_path / "a" / "diagnostics.csv").read_text().splitlines()
+    lines = (small_td3_run / "diagnostics.csv").read_text().splitlines()
     header = lines[0].split(",")
     rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
     assert [(r["step"], r["probe"]) for r in rows[:2]] == [("100", "start"), ("100", "aimed")]

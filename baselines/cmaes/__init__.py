@@ -3,8 +3,8 @@ trainer (``train``)."""
 
 from __future__ import annotations
 
+from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
-from baselines.cmaes.train import CmaesConfig
 from baselines.family import Family
 from benchmark.paper import CMAES
 from benchmark.paths import learned_policy_file

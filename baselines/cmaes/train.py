@@ -11,26 +11,23 @@ A run is exactly ``generations`` generations: pycma's termination tests are neve
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing as mp
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import cma
 import numpy as np
 
+from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unflatten
-from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
-from benchmark.paper import CMAES_SIGMA0
 from benchmark.progress import Progress
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
-from benchmark.sim import PROFILES
-from benchmark.skills import SKILLS, skill_class, skill_spec
+from benchmark.skills import skill_class, skill_spec
 
 FAMILY = "cmaes"
 LOG_HEADER = [
@@ -47,39 +44,6 @@ LOG_HEADER = [
     "policy_s",
     "cma_s",
 ]
-
-
-@dataclass(frozen=True)
-class CmaesConfig:
-    skill: str = "go-to-ball"
-    """the skill to learn"""
-    seed: int = bounded(0, ge=0)
-    """training seed: the strategy's random generator and the episode seeds derive from it"""
-    generations: int = bounded(1000, ge=1)
-    """generations to run (paper §IV-A: 1000); never cut short by pycma's stopping tests"""
-    population: int = bounded(16, ge=2)
-    """candidates per generation (paper §IV-A: 16)"""
-    sigma0: float | None = bounded(None, gt=0)
-    """initial step size; None takes the paper's per skill: 1, 0.1, 0.1"""
-    episodes_per_candidate: int = bounded(4, ge=1)
-    """episodes per candidate per generation, shared by all candidates of the generation"""
-    validation_episodes: int = bounded(200, ge=1, le=100_000)
-    """held-out training-seed episodes that decide whether the final mean or the best-so-far
-    candidate is shipped"""
-    checkpoint_every: int = bounded(10, ge=1)
-    """generations between checkpoints (a kill loses at most this many)"""
-    profile: str = bounded("default", choices=PROFILES)
-    """fidelity profile trained on (Tables II/III are on default)"""
-
-    def resolved(self) -> CmaesConfig:
-        """This config with the per-skill step size filled in and every field checked."""
-        check_ranges(self)
-        if self.skill not in SKILLS:
-            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SKILLS)}")
-        if self.sigma0 is None and self.skill not in CMAES_SIGMA0:
-            raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
-        sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
-        return dataclasses.replace(self, sigma0=float(sigma0))
 
 
 def generation_seeds(config: CmaesConfig, generation: int) -> np.ndarray:

@@ -1,0 +1,46 @@
+"""The CMA-ES trainer's config (paper §IV-A), apart from the trainer so that the command line
+lists its flags without importing pycma."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from benchmark.config import bounded, check_ranges
+from benchmark.errors import BadInput
+from benchmark.paper import CMAES_SIGMA0
+from benchmark.sim import PROFILES
+from benchmark.skills import SKILLS
+
+
+@dataclass(frozen=True)
+class CmaesConfig:
+    skill: str = "go-to-ball"
+    """the skill to learn"""
+    seed: int = bounded(0, ge=0)
+    """training seed: the strategy's random generator and the episode seeds derive from it"""
+    generations: int = bounded(1000, ge=1)
+    """generations to run (paper §IV-A: 1000); never cut short by pycma's stopping tests"""
+    population: int = bounded(16, ge=2)
+    """candidates per generation (paper §IV-A: 16)"""
+    sigma0: float | None = bounded(None, gt=0)
+    """initial step size; None takes the paper's per skill: 1, 0.1, 0.1"""
+    episodes_per_candidate: int = bounded(4, ge=1)
+    """episodes per candidate per generation, shared by all candidates of the generation"""
+    validation_episodes: int = bounded(200, ge=1, le=100_000)
+    """held-out training-seed episodes that decide whether the final mean or the best-so-far
+    candidate is shipped"""
+    checkpoint_every: int = bounded(10, ge=1)
+    """generations between checkpoints (a kill loses at most this many)"""
+    profile: str = bounded("default", choices=PROFILES)
+    """fidelity profile trained on (Tables II/III are on default)"""
+
+    def resolved(self) -> CmaesConfig:
+        """This config with the per-skill step size filled in and every field checked."""
+        check_ranges(self)
+        if self.skill not in SKILLS:
+            raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SKILLS)}")
+        if self.sigma0 is None and self.skill not in CMAES_SIGMA0:
+            raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
+        sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
+        return dataclasses.replace(self, sigma0=float(sigma0))
