@@ -5,12 +5,17 @@
 ``ssl_benchmark.controllers``. An outside factory is a callable taking the skill name and
 returning a controller (``baselines.base.Controller``). An option a controller does not take is
 an error, never silently ignored.
+
+An installed package can add whole families (trained, shipped and tabled like the built-in
+ones) through the entry-point group ``ssl_benchmark.families``, each entry a ``Family``.
 """
 
 from __future__ import annotations
 
 import importlib
+import sys
 from importlib.metadata import entry_points
+from pathlib import Path
 
 from baselines import cmaes, ddpg, handcoded, td3
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
@@ -19,6 +24,7 @@ from benchmark.errors import BadInput
 from benchmark.skills import SKILLS
 
 ENTRY_POINT_GROUP = "ssl_benchmark.controllers"
+FAMILY_ENTRY_POINTS = "ssl_benchmark.families"
 
 _FAMILIES: dict[str, Family] = {}
 
@@ -73,6 +79,8 @@ def is_outside(name: str) -> bool:
 def _outside_factory(name: str):
     if ":" in name:
         module, _, attr = name.partition(":")
+        if str(Path.cwd()) not in sys.path and "" not in sys.path:
+            sys.path.append(str(Path.cwd()))  # as ``python -m`` does, for the ssl-bench script
         try:
             factory = importlib.import_module(module)
             for part in attr.split("."):
@@ -135,3 +143,5 @@ for _family in (
     ),
 ):
     register(_family)
+for _entry in entry_points(group=FAMILY_ENTRY_POINTS):
+    register(_entry.load())

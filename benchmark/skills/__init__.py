@@ -1,5 +1,8 @@
 """The paper's three skills as Gymnasium environments, their specs, demonstrations and batched
-stepping. ``register_skill`` is the one line a new skill needs."""
+stepping. ``register_skill`` is the one line a new skill needs; an installed package can also
+offer skills through the entry-point group ``ssl_benchmark.skills`` (each a ``SkillSpec``)."""
+
+from importlib.metadata import entry_points
 
 import gymnasium
 
@@ -32,8 +35,12 @@ def unregister_skill(name: str) -> None:
     gymnasium.registry.pop(spec.env_id, None)
 
 
+SKILL_ENTRY_POINTS = "ssl_benchmark.skills"
+
 for _module in (go_to_ball, turn_and_shoot, shoot_goalie):
     register_skill(_module.SPEC)
+for _entry in entry_points(group=SKILL_ENTRY_POINTS):
+    register_skill(_entry.load())
 
 __all__ = [
     "SKILLS",
