@@ -17,8 +17,8 @@ install: $(STAMP)
 
 # Lint, formatting, the threshold check, then the tests (so pytest's summary closes the log).
 test: $(STAMP)
-	$(PY) -m ruff check benchmark baselines tests
-	$(PY) -m ruff format --check benchmark baselines tests
+	$(PY) -m ruff check benchmark baselines tests examples
+	$(PY) -m ruff format --check benchmark baselines tests examples
 	$(PY) -m benchmark check
 	$(PY) -m pytest -n 2
 
@@ -88,11 +88,11 @@ check: $(STAMP)
 	$(PY) -m benchmark check
 
 lint: $(STAMP)
-	$(PY) -m ruff check benchmark baselines tests
-	$(PY) -m ruff format --check benchmark baselines tests
+	$(PY) -m ruff check benchmark baselines tests examples
+	$(PY) -m ruff format --check benchmark baselines tests examples
 
 format: $(STAMP)
-	$(PY) -m ruff format benchmark baselines tests
+	$(PY) -m ruff format benchmark baselines tests examples
 	$(PY) -m ruff check --fix benchmark baselines tests
 
 bench: $(STAMP)

@@ -174,7 +174,7 @@ def times_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     return (
         f"Our hand-coded times are {lo:.0f}–{hi:.0f} % shorter than the paper's. The paper "
         "gives neither its robot's speed and acceleration limits nor its skills' gains; ours "
-        f"drive at SPEC §2's limits ({p.robot.max_speed_mps:g} m/s, "
+        f"drive at design §2's limits ({p.robot.max_speed_mps:g} m/s, "
         f"{p.robot.max_accel_mps2:g} m/s², {p.robot.max_omega_radps:g} rad/s) and kick at the "
         f"full {p.kicker.max_speed_mps:g} m/s, and a shot's time includes its flight."
     )

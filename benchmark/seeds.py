@@ -7,7 +7,7 @@ TRAIN_SEED_BASE = 0  # training runs: [0, 1_000_000), split below
 EVAL_SEED_BASE = 1_000_000  # evaluation episodes
 TUNE_SEED_BASE = 2_000_000  # hand-coded threshold sweeps
 DEMO_SEED_BASE = 3_000_000  # demonstration transitions
-PROTOCOL_EPISODES = 500  # SPEC §6: episodes per evaluated cell
+PROTOCOL_EPISODES = 500  # design §6: episodes per evaluated cell
 
 
 def eval_seeds(n: int) -> list[int]:

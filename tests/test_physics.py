@@ -1,4 +1,4 @@
-"""The simulator's physics against SPEC §2. Each test fails if the model is wrong."""
+"""The simulator's physics against design §2. Each test fails if the model is wrong."""
 
 import math
 

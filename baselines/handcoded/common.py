@@ -1,6 +1,6 @@
 """What every hand-coded skill knows: its robot's specification and how to read observations.
 
-These are the robot's published numbers (SPEC §2), as a team writing STP skills knows them;
+These are the robot's published numbers (design §2), as a team writing STP skills knows them;
 the controllers never look into the simulator.
 """
 

@@ -1,4 +1,4 @@
-"""Physical parameters of the simulator and the three fidelity profiles (SPEC §2–§3).
+"""Physical parameters of the simulator and the three fidelity profiles (design §2–§3).
 
 Every number the simulator uses lives here, with its source. ``make_params(profile)`` builds the
 complete parameter set of a named profile; the simulator never reads a literal of its own.
@@ -131,7 +131,7 @@ class SimParams:
     timing: TimingParams = dc_field(default_factory=TimingParams)
 
 
-# ER-Force simulator's "Realistic" preset (SPEC §3).
+# ER-Force simulator's "Realistic" preset (design §3).
 _DEFAULT_FIDELITY = FidelityParams(
     robot_position_sigma_m=0.0013,
     ball_position_sigma_m=0.0014,
@@ -139,7 +139,7 @@ _DEFAULT_FIDELITY = FidelityParams(
     latency_steps=2,
 )
 
-# SPEC §3: the stand-in for the paper's real-robot runs; never trained on.
+# design §3: the stand-in for the paper's real-robot runs; never trained on.
 REALITY_GAP_NOISE_FACTOR = 2.0
 REALITY_GAP_LATENCY_STEPS = 4
 REALITY_GAP_BALL_DECEL_FACTOR = 1.3

@@ -19,13 +19,13 @@ TWO_PI = 2.0 * math.pi
 
 @dataclass(frozen=True)
 class SkillParams:
-    """Episode settings of ours (SPEC §4 leaves them to us), shared by the three skills."""
+    """Episode settings of ours (design §4 leaves them to us), shared by the three skills."""
 
-    time_limit_s: float = 10.0  # SPEC §4: all three skills
-    spawn_margin_m: float = 0.3  # SPEC §4: go-to-ball robot at least this far inside the lines
-    ball_distance_min_m: float = 0.5  # SPEC §4: go-to-ball
-    ball_distance_max_m: float = 2.5  # SPEC §4: go-to-ball
-    shooter_x_m: tuple[float, float] = (0.0, 4.5)  # SPEC §4: turn-and-shoot / shoot-goalie region
+    time_limit_s: float = 10.0  # design §4: all three skills
+    spawn_margin_m: float = 0.3  # design §4: go-to-ball robot at least this far inside the lines
+    ball_distance_min_m: float = 0.5  # design §4: go-to-ball
+    ball_distance_max_m: float = 2.5  # design §4: go-to-ball
+    shooter_x_m: tuple[float, float] = (0.0, 4.5)  # design §4: turn-and-shoot / shoot-goalie region
     shooter_y_m: tuple[float, float] = (-3.0, 3.0)
     ball_stopped_mps: float = 0.01  # ours: a shot whose ball is slower than this has ended
     goalie_clearance_m: float = 0.10  # paper §III-C: ball surface to each side of the goalie

@@ -1,4 +1,4 @@
-"""The paper's demonstration transitions for DDPG (paper §III-C, SPEC §4).
+"""The paper's demonstration transitions for DDPG (paper §III-C, design §4).
 
 go-to-ball: the ball straight ahead of the robot, the action "drive straight forward".
 turn-and-shoot: the robot facing the goal centre, the action "no rotation, no dribble, full kick".

@@ -69,7 +69,7 @@ class GoToBallEnv(SSLSkillEnv):
 
     ## Arguments
     ``gymnasium.make("SSL/GoToBall-v0", profile="default", render_mode=None)``:
-    ``profile`` is the fidelity profile (``ideal``, ``default``, ``reality-gap``; SPEC §3),
+    ``profile`` is the fidelity profile (``ideal``, ``default``, ``reality-gap``; design §3),
     ``render_mode`` ``None`` or ``"rgb_array"`` (the whole field), ``skill_params`` a
     ``SkillParams`` (time limit, spawn region). ``gymnasium.make_vec(id, n,
     vectorization_mode="vector_entry_point")`` gives an ``SSLVectorEnv``.

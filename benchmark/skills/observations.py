@@ -65,9 +65,9 @@ class ShootGoalieObs(IntEnum):
 # The physical range each observation spans, in the observation order of each environment (see
 # its docstring): dividing by it makes every input of order one (CMA-ES's normalisation, and
 # TD3's with obs_scale = physical).
-_BALL_START_M = 2.5  # go-to-ball: the ball starts at most 2.5 m away (SPEC §4)
-_MAX_SPEED_MPS = 2.5  # the robot's speed limit (SPEC §2)
-_MAX_OMEGA_RADPS = 10.0  # the robot's turn-rate limit (SPEC §2)
+_BALL_START_M = 2.5  # go-to-ball: the ball starts at most 2.5 m away (design §4)
+_MAX_SPEED_MPS = 2.5  # the robot's speed limit (design §2)
+_MAX_OMEGA_RADPS = 10.0  # the robot's turn-rate limit (design §2)
 _HALF_WIDTH_M = 4.5  # a top or bottom line is at most 9 m away; its typical distance
 _HALF_LENGTH_M = 6.0  # a left or right line is at most 12 m away; its typical distance
 _HELD_BALL_M = 0.1  # a ball on the dribbler sits 0.0945 m ahead of the robot centre
