@@ -51,7 +51,10 @@ def make(skill: str) -> SB3Controller:
 
 def train(skill: str, steps: int, seed: int = 0) -> Path:
     env = gymnasium.make(skill_spec(skill).env_id)
-    model = PPO("MlpPolicy", env, n_steps=1024, batch_size=256, seed=seed, device="cpu")
+    rollout = min(1024, steps)
+    model = PPO(
+        "MlpPolicy", env, n_steps=rollout, batch_size=min(256, rollout), seed=seed, device="cpu"
+    )
     model.learn(total_timesteps=steps)
     path = model_path(skill)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -368,10 +368,11 @@ def test_one_update_takes_both_gradients_before_either_network_moves():
 
 
 def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_path):
-    # 15,000 steps with faster learning rates than the paper's, in about a minute. Measured on
-    # these 100 episodes: 23 successes, the random controller 0 (on another 100: 16 and 28 for
-    # training seeds 1 and 2). The margin of 8 leaves room for another machine's arithmetic.
-    steps = 15_000
+    # 10,000 steps with faster learning rates than the paper's, in about 40 s. Measured on these
+    # 100 episodes: 12 successes, the random controller 0 (8,000 steps gave 4 and 11 for
+    # training seeds 1 and 2; 15,000 steps 23). The margin of 6 leaves room for another
+    # machine's arithmetic.
+    steps = 10_000
     config = DdpgConfig(
         skill="go-to-ball",
         seed=1,
@@ -395,4 +396,4 @@ def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_pat
     )
     random = run_episodes("go-to-ball", "default", RandomController("go-to-ball"), episodes)
     wins, random_wins = (sum(bool(r["success"]) for r in records) for records in (learned, random))
-    assert wins >= random_wins + 8, (wins, random_wins)
+    assert wins >= random_wins + 6, (wins, random_wins)

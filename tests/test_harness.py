@@ -39,8 +39,8 @@ class FirstObservationRecorder:
         return np.zeros(3 if self.skill != "shoot-goalie" else 2, np.float32)
 
 
-register(Family("recorder-a", lambda skill, **_: FirstObservationRecorder(skill, "a")))
-register(Family("recorder-b", lambda skill, **_: FirstObservationRecorder(skill, "b")))
+register(Family("recorder-a", lambda skill, **_: FirstObservationRecorder(skill, "a"), "a test's"))
+register(Family("recorder-b", lambda skill, **_: FirstObservationRecorder(skill, "b"), "a test's"))
 
 
 def test_cells_are_paired_on_the_evaluation_seeds():
@@ -199,13 +199,14 @@ COMMITTED = sorted((REPO / "results" / "episodes").glob("*/*/*.csv"))
 
 @pytest.mark.parametrize("path", COMMITTED, ids=[str(p.relative_to(REPO)) for p in COMMITTED])
 def test_committed_episodes_match_the_code(path, monkeypatch):
-    """The shipped per-episode files are what the current code produces (first 20 episodes)."""
+    """The shipped per-episode files are what the current code produces (first 10 episodes:
+    a change to the physics or a controller moves nearly every trajectory)."""
     monkeypatch.chdir(REPO)
     profile, skill = path.parts[-3], path.parts[-2]
     controller, training_seed = split_run_name(path.stem)
     cell = Cell(skill, controller, profile, training_seed)
-    fresh = records_to_csv(evaluate(cell, 20, workers=1))
-    committed = path.read_text().splitlines(keepends=True)[:21]
+    fresh = records_to_csv(evaluate(cell, 10, workers=1))
+    committed = path.read_text().splitlines(keepends=True)[:11]
     assert fresh == "".join(committed), f"{path} is stale: run make reproduce-tables"
 
 

@@ -90,15 +90,15 @@ def test_a_bool_flag_and_a_bad_one(tmp_path, installed):
 def test_an_entry_point_controller_evaluates_and_lands_among_the_other_controllers(
     tmp_path, installed
 ):
-    argv = ["evaluate", "--skill", "go-to-ball", "--controller", "mypkg-ctl"]
+    argv = ["evaluate", "--skill", "toy-reach", "--controller", "mypkg-ctl"]
     proc = bench(tmp_path, installed, *argv)
     assert proc.returncode == 0, proc.stderr
-    assert (
-        tmp_path / "results" / "episodes" / "default" / "go-to-ball" / "mypkg-ctl.csv"
-    ).is_file()
+    assert (tmp_path / "results" / "episodes" / "default" / "toy-reach" / "mypkg-ctl.csv").is_file()
     assert bench(tmp_path, installed, "tables").returncode == 0
     table = (tmp_path / "results" / "table2_success.md").read_text()
-    assert "Other controllers" in table and "| mypkg-ctl | 0.000 [0.000, 0.008], n = 500 |" in table
+    row = next(line for line in table.splitlines() if line.startswith("| mypkg-ctl |"))
+    assert "Other controllers" in table and row.count("not yet available") == 3
+    assert row.endswith(", n = 500 |")  # its toy-reach cell
 
 
 def test_a_module_factory_controller_evaluates_from_the_command_line(tmp_path):
@@ -177,7 +177,7 @@ def test_the_stable_baselines3_example_evaluates_through_the_command_line(tmp_pa
     env = {**rooted(tmp_path), "SB3_MODEL": str(tmp_path / "model.zip")}
     example = REPO / "examples" / "sb3_controller.py"
     trained = subprocess.run(
-        [sys.executable, str(example), "--steps", "1024"], env=env, capture_output=True, text=True
+        [sys.executable, str(example), "--steps", "256"], env=env, capture_output=True, text=True
     )
     assert trained.returncode == 0, trained.stderr
     argv = ["evaluate", "--skill", "go-to-ball", "--controller", "examples.sb3_controller:make"]
