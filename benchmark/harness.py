@@ -120,10 +120,6 @@ def evaluate(
     label: str | None = None,
 ) -> list[dict]:
     """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
-    if n_episodes < 1:
-        raise BadInput(f"--episodes must be >= 1, got {n_episodes}")
-    if workers < 1:
-        raise BadInput(f"--workers must be >= 1, got {workers}")
     controller = make_cell_controller(cell)  # a bad controller or policy fails before any work
     return play(
         controller,

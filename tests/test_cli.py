@@ -132,3 +132,42 @@ def test_every_option_has_help_and_shows_its_default():
     assert "reality_gap" in tables
     evaluate = build_parser()._subparsers._group_actions[0].choices["evaluate"].format_help()
     assert "(default: 500)" in evaluate
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--critic-lr", "-1"],
+        ["--gamma", "1.5"],
+        ["--gamma", "nan"],
+        ["--tau", "-1"],
+        ["--ou-sigma", "-0.3"],
+        ["--ou-theta", "-5"],
+        ["--ou-dt", "0"],
+        ["--kick", "sideways"],
+        ["--batch-size", "two"],
+    ],
+)
+def test_a_config_flag_outside_its_declared_range_is_a_usage_error(flags, capsys, tmp_path):
+    run = tmp_path / "run"
+    with pytest.raises(SystemExit) as stop:  # argparse stops before any command runs
+        main(["train", "ddpg", "--skill", "go-to-ball", "--out", str(run), *flags])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"argument {flags[0]}: must be" in err
+    assert not run.exists()
+
+
+def test_train_out_under_a_file_is_a_one_line_error(capsys, tmp_path):
+    (tmp_path / "file").write_text("")
+    code = main(["train", "ddpg", "--skill", "go-to-ball", "--out", str(tmp_path / "file" / "r")])
+    assert code == 2 and "is not a folder" in capsys.readouterr().err
+
+
+def test_every_command_has_help(capsys):
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    for name, sub in commands.items():
+        assert sub.format_help(), name
+    for fam in commands["train"]._subparsers._group_actions[0].choices.values():
+        assert "valid:" in fam.format_help()

@@ -6,7 +6,7 @@ from __future__ import annotations
 from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
 from baselines.family import Family
-from benchmark.paper import CMAES
+from benchmark.paper import CMAES, CMAES_SIGMA0
 from benchmark.paths import learned_policy_file
 from benchmark.runs import LOG, POLICY
 
@@ -39,9 +39,9 @@ FAMILY = Family(
         "turn-and-shoot": "holding the ball until the time limit returns 0, more than nearly "
         "every kick (the kick reward is negative unless the shot is aimed inside the posts), so "
         "the search settles on never kicking",
-        "shoot-goalie": "every failure returns -1, so from x0 = 0 with sigma 0.1 the landscape "
-        "is flat until a candidate happens to turn off the goalie and kick hard; a seed that "
-        "never finds it drifts",
+        "shoot-goalie": "every failure returns -1, so from x0 = 0 with sigma "
+        f"{CMAES_SIGMA0['shoot-goalie']:g} the landscape is flat until a candidate happens to "
+        "turn off the goalie and kick hard; a seed that never finds it drifts",
     },
 )
 
