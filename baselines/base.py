@@ -24,6 +24,10 @@ from benchmark.skills import skill_spec
 
 @runtime_checkable
 class Controller(Protocol):
+    """What the harness calls. A class may also set ``batchable = True`` (memoryless: ``act``
+    on a batch of unrelated episodes, no ``reset``); without it, it plays one episode at a time.
+    ``check_controller`` checks all three before any episode is played."""
+
     def reset(self, seed: int | None = None) -> None:
         """Called before every episode, with that episode's seed."""
 

@@ -138,7 +138,7 @@ class DdpgConfig:
     obs_scale: str = bounded("raw", choices=OBS_SCALINGS)
     """what the networks read: raw (the observation as the environment gives it, as the paper's
     DDPG) or physical (each dimension divided by the physical range it spans,
-    ``benchmark.skills.observations.OBS_SCALES``, as the CMA-ES policies read it: raw, the turn
+    the skill's ``SkillSpec.obs_scales``, as the CMA-ES policies read it: raw, the turn
     rate (up to 10 rad/s) and the goal distance (up to 7 m) outweigh the held ball (0.09 m) and
     the post angles' sines and cosines (up to 1))"""
     critics: int = bounded(1, ge=1)
