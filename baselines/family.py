@@ -17,6 +17,23 @@ from baselines.base import Controller
 
 
 @dataclass(frozen=True)
+class RunRecord:
+    """What a finished run folder says of itself (``Family.describe_run``): ``ship`` checks it
+    against what it is asked to ship."""
+
+    family: str | None
+    """the family that trained it (None: the run does not say)"""
+    skill: str
+    seed: int
+    config: dict[str, Any]
+    """the run's resolved config, as it recorded it"""
+    done: int
+    """steps or generations it completed"""
+    unit: str
+    """what ``done`` counts (``steps``, ``generations``)"""
+
+
+@dataclass(frozen=True)
 class Family:
     """A controller family: how to build its controller and, if it learns, train and ship it."""
 
@@ -43,7 +60,13 @@ class Family:
     shipped_files: tuple[str, ...] = ()
     """the files a finished run folder holds and ``ship`` copies"""
     shipped_folders: tuple[str, ...] = ()
-    """the folders ``ship`` copies (DDPG's actor ``snapshots``: Fig. 4)"""
+    """the folders ``ship`` copies"""
+    policy_file: str | None = None
+    """the shipped file its controller loads (``make(skill, policy=run / policy_file)``)"""
+    describe_run: Callable[[Path], RunRecord] | None = None
+    """reads a finished run folder's own record of itself (BadInput if it cannot)"""
+    budget_field: str | None = None
+    """the config field that sets a run's length (``total_steps``, ``generations``)"""
     column: str | None = None
     """its column heading in Tables II and the reality-gap table (None: listed among the other
     controllers below the paper's grid)"""

@@ -11,6 +11,7 @@ from benchmark.ablation import stale_ablation_tables
 from benchmark.errors import BadInput
 from benchmark.harness import Cell, evaluate
 from benchmark.paths import RESULTS_DIR, split_run_name
+from benchmark.provenance import policy_hash_problems
 from benchmark.report import stale_tables
 from benchmark.seeds import eval_seeds
 from benchmark.skills import SKILLS
@@ -87,6 +88,9 @@ def run_check(
             f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
             "episodes or restore it: git checkout -- results/"
         )
+    for problem in policy_hash_problems(root):
+        ok = False
+        lines.append(f"FAIL {problem} (a shipped policy changed since reproduce-tables)")
     for path in stale_ablation_tables(root):
         ok = False
         lines.append(

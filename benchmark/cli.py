@@ -168,9 +168,11 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from benchmark.provenance import git_state, write_metadata
     from benchmark.reproduce import available_cells, stale_episode_files
 
     _check_counts(args)
+    git = git_state()  # before this run rewrites anything
     protocol = args.episodes == PROTOCOL_EPISODES
     root = RESULTS_DIR if protocol else SCRATCH_DIR
     if not protocol:
@@ -193,7 +195,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
         )
     _write_tables(root)
     _write_figures(root, renders=not args.no_renders)
-    print(f"reproduce-tables took {time.perf_counter() - start:.1f} s")
+    wall = time.perf_counter() - start
+    print(f"wrote {write_metadata(root, {'reproduce-tables': wall}, git)}")
+    print(f"reproduce-tables took {wall:.1f} s")
 
 
 # -- rendering and demonstrations --------------------------------------------------------------
@@ -280,14 +284,15 @@ def _cmd_train(args: argparse.Namespace) -> None:
 def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import CONFIG, ship
+    from benchmark.runs import CONFIG
+    from benchmark.shipping import ship_run
 
     fam = family(args.family)
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed)
     dest = policy_dir(fam.name, args.skill, args.seed)
-    files, folders = list(fam.shipped_files), list(fam.shipped_folders)
+    allow_short = args.allow_short
     if args.ablation:
         from benchmark.ablation import ABLATION_DIR, SKILL, VARIANTS, variant_name
 
@@ -295,10 +300,10 @@ def _cmd_ship(args: argparse.Namespace) -> None:
         kick = json.loads(config.read_text()).get("kick") if config.is_file() else None
         if args.skill != SKILL or (fam.name, kick) not in VARIANTS:
             raise UsageError(f"--ablation: the ablation holds {SKILL} ddpg/td3 runs only")
-        # The validation counts are the ablation's curve; its snapshots stay out of git.
         dest = RESULTS_DIR / ABLATION_DIR / variant_name(fam.name, kick) / f"seed{args.seed}"
-        folders = []
-    for path in ship(run, dest, files, folders, force=args.force):
+        allow_short = True  # the ablation's budget is its own, not the protocol's
+    written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
+    for path in written:
         print(f"wrote {path}")
 
 
@@ -349,9 +354,7 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
 def _cmd_curves(args: argparse.Namespace) -> None:
     from benchmark.curves import write_curves
 
-    if args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    for path in write_curves(RESULTS_DIR, args.workers):
+    for path in write_curves(RESULTS_DIR):
         print(f"wrote {path}")
 
 
@@ -500,6 +503,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
     p.add_argument("--force", action="store_true", help="replace an already shipped run")
     p.add_argument(
+        "--allow-short",
+        action="store_true",
+        help="ship a run whose config is not the protocol's (every table marks its cells)",
+    )
+    p.add_argument(
         "--ablation",
         action="store_true",
         help="ship into results/ablation/ (a turn-and-shoot ablation run; no snapshots)",
@@ -543,10 +551,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "curves",
-        help="Fig. 4: every shipped DDPG snapshot on 100 evaluation episodes",
-        description="Writes results/fig4_training_curves.{csv,png}.",
+        help="Fig. 4 from the shipped runs' curves (each snapshot on 100 evaluation episodes)",
+        description="Writes results/fig4_training_curves.{csv,png} from each shipped DDPG and "
+        "TD3 run's curve.csv (measured when the run finished).",
     )
-    _add_workers(p)
     p.set_defaults(func=_cmd_curves)
 
     p = sub.add_parser(

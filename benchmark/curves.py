@@ -1,8 +1,9 @@
-"""Fig. 4: every committed actor snapshot of every shipped run of each family with a
-``curve_label`` (DDPG, the paper's figure; TD3, ours), tested on 100 evaluation episodes as the
-paper does, and plotted as success against training steps (3 runs per skill, their mean and
-range), one row of panels per family. The curve only shows the training; no policy is chosen
-from it."""
+"""Fig. 4: the training curve of every shipped run of each family with a ``curve_label`` (DDPG,
+the paper's figure; TD3, ours): each actor snapshot tested on 100 evaluation episodes as the
+paper does, plotted as success against training steps (3 runs per skill, their mean and range),
+one row of panels per family. A run measures its curve when it finishes and ships it as
+``curve.csv``, so that its snapshots (about 4 MB a run) stay out of git; this module only
+gathers and plots them. The curve only shows the training; no policy is chosen from it."""
 
 from __future__ import annotations
 
@@ -16,10 +17,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from baselines.registry import families  # noqa: E402
-from benchmark.harness import Cell, evaluate  # noqa: E402
 from benchmark.io import csv_text, write_atomic, write_text_atomic  # noqa: E402
 from benchmark.paper import CURVE_EPISODES  # noqa: E402
 from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
+from benchmark.runs import CURVE  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
 HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
@@ -30,33 +31,17 @@ def curve_families() -> dict[str, str]:
     return {f.name: f.curve_label for f in families() if f.curve_label}
 
 
-def snapshot_rates(root: Path = RESULTS_DIR, workers: int = 2) -> list[dict]:
+def shipped_curves(root: Path = RESULTS_DIR) -> list[dict]:
+    """Every shipped run's curve rows, by family, skill and training seed."""
     rows = []
     for family in curve_families():
         for skill in SKILLS:
-            rows += _family_rates(root, family, skill, workers)
-    return rows
-
-
-def _family_rates(root: Path, family: str, skill: str, workers: int) -> list[dict]:
-    rows = []
-    for seed in shipped_seeds(family, skill, root):
-        for snap in sorted((policy_dir(family, skill, seed, root) / "snapshots").glob("*.npz")):
-            cell = Cell(skill, family, policy=str(snap))
-            label = f"{family} {skill} seed {seed} {snap.stem}"
-            records = evaluate(cell, CURVE_EPISODES, workers, label=label)
-            k = sum(r["success"] for r in records)
-            rows.append(
-                {
-                    "family": family,
-                    "skill": skill,
-                    "training_seed": seed,
-                    "step": int(snap.stem.removeprefix("step")),
-                    "episodes": len(records),
-                    "successes": k,
-                    "success_rate": f"{k / len(records):.4f}",
-                }
-            )
+            for seed in shipped_seeds(family, skill, root):
+                path = policy_dir(family, skill, seed, root) / CURVE
+                if not path.is_file():
+                    continue
+                for r in pd.read_csv(path, dtype={"success_rate": str}).to_dict("records"):
+                    rows.append({"family": family, "skill": skill, "training_seed": seed, **r})
     return rows
 
 
@@ -94,8 +79,8 @@ def plot_curves(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_curves(root: Path = RESULTS_DIR, workers: int = 2) -> list[Path]:
-    rows = snapshot_rates(root, workers)
+def write_curves(root: Path = RESULTS_DIR) -> list[Path]:
+    rows = shipped_curves(root)
     csv_path, png_path = root / "fig4_training_curves.csv", root / "fig4_training_curves.png"
     write_text_atomic(csv_path, csv_text(HEADER, ([r[h] for h in HEADER] for r in rows)))
     plot_curves(rows, png_path)

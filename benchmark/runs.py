@@ -28,6 +28,8 @@ ACTOR = "actor.npz"  # the actor a DDPG run ships
 CONFIG = "config.json"  # a DDPG run's config, shipped beside its actor
 VALIDATION = "validation.json"  # how a DDPG run chose its actor among its snapshots
 DIAGNOSTICS = "diagnostics.csv"  # a DDPG or TD3 run's critic diagnostics
+CURVE = "curve.csv"  # a DDPG or TD3 run's Fig. 4 curve: each snapshot on 100 evaluation episodes
+SHIPPED = "shipped.json"  # what ship verified and recorded of a shipped run
 CHECKPOINT_FORMAT = 1
 
 

@@ -7,12 +7,14 @@ is ``<root>/episodes/<profile>/<skill>/<cell>.csv``.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
 
 from benchmark.errors import BadInput
 from benchmark.paths import split_run_name
+from benchmark.runs import SHIPPED
 from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 
 
@@ -75,3 +77,16 @@ def non_protocol_files(root: Path) -> list[tuple[Path, str]]:
         if problem:
             out.append((path, problem))
     return out
+
+
+def shipped_problem(run: Path) -> str | None:
+    """Why a shipped run (``results/policies/<family>/<skill>/seed<K>``) is not the protocol's,
+    from the ``shipped.json`` ship wrote beside it, or None."""
+    path = run / SHIPPED
+    if not path.is_file():
+        return None
+    record = json.loads(path.read_text())
+    if record.get("protocol", True):
+        return None
+    shown = ", ".join(f"{k} {v['run']}" for k, v in record.get("differs", {}).items())
+    return f"its run is not the protocol's ({shown}; shipped with --allow-short)"

@@ -22,9 +22,16 @@ from baselines.family import Family
 from baselines.registry import families
 from benchmark.io import csv_text
 from benchmark.paper import PaperRow
+from benchmark.paths import policy_dir
 from benchmark.skills import SKILLS
 from benchmark.stats import mean_std, wilson_interval
-from benchmark.store import cell_files, controllers_with_files, protocol_problem, read_episodes
+from benchmark.store import (
+    cell_files,
+    controllers_with_files,
+    protocol_problem,
+    read_episodes,
+    shipped_problem,
+)
 
 NOT_AVAILABLE = "not available: no per-episode file"
 
@@ -204,6 +211,8 @@ def _cell(
     for seed, path in files:
         df = read_episodes(path)
         problem = protocol_problem(df)
+        if problem is None and seed is not None:
+            problem = shipped_problem(policy_dir(controller, skill, seed, root))
         fields, text, value = measure.of_file(df)
         values.append(value)
         rows.append(

@@ -1,6 +1,8 @@
 """CMA-ES linear policies: reproducible and resumable training, policy files, bad input."""
 
+import hashlib
 import json
+import shutil
 import subprocess
 import sys
 from dataclasses import asdict, replace
@@ -200,13 +202,67 @@ def test_a_new_run_refuses_to_overwrite_a_run(tmp_path, finished_run):
 
 def test_ship_copies_small_files_and_never_replaces_silently(tmp_path, finished_run):
     argv = ["ship", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--run", str(finished_run)]
+    argv += ["--allow-short"]  # SMALL is not the protocol's config
     proc = cli(tmp_path, *argv)
     assert proc.returncode == 0, proc.stderr
     dest = tmp_path / "results" / "policies" / "cmaes" / "shoot-goalie" / "seed5"
-    assert sorted(p.name for p in dest.iterdir()) == [LOG, POLICY]
+    assert sorted(p.name for p in dest.iterdir()) == [LOG, POLICY, "shipped.json"]
+    record = json.loads((dest / "shipped.json").read_text())
+    assert record["protocol"] is False and record["differs"]["generations"]["protocol"] == 1000
+    assert record["sha256"][POLICY] == hashlib.sha256((dest / POLICY).read_bytes()).hexdigest()
     assert_one_line_error(cli(tmp_path, *argv))
     assert cli(tmp_path, *argv, "--force").returncode == 0
     assert_one_line_error(cli(tmp_path, "ship", "cmaes", "--skill", "go-to-ball", "--seed", "9"))
+
+
+def copy_run(finished_run, where):
+    shutil.copytree(finished_run, where)
+    return where
+
+
+def test_ship_refuses_a_run_of_another_skill_seed_a_corrupt_policy_and_a_short_run(
+    tmp_path, finished_run
+):
+    ship = ["ship", "cmaes", "--run", str(finished_run)]
+    other_skill = cli(tmp_path, *ship, "--skill", "go-to-ball", "--seed", "5", "--allow-short")
+    assert_one_line_error(other_skill)
+    assert "is shoot-goalie seed 5, not go-to-ball seed 5" in other_skill.stderr
+    other_seed = cli(tmp_path, *ship, "--skill", "shoot-goalie", "--seed", "7", "--allow-short")
+    assert "not shoot-goalie seed 7" in other_seed.stderr
+    short = cli(tmp_path, *ship, "--skill", "shoot-goalie", "--seed", "5")
+    assert_one_line_error(short)
+    assert "not the protocol's run (generations 4 (protocol 1000)" in short.stderr
+    corrupt = copy_run(finished_run, tmp_path / "corrupt")
+    policy = json.loads((corrupt / POLICY).read_text())
+    (corrupt / POLICY).write_text(json.dumps({"format": "x", "metadata": policy["metadata"]}))
+    proc = cli(
+        tmp_path,
+        "ship",
+        "cmaes",
+        "--run",
+        str(corrupt),
+        "--skill",
+        "shoot-goalie",
+        "--seed",
+        "5",
+        "--allow-short",
+    )
+    assert_one_line_error(proc)
+    assert "its policy does not load" in proc.stderr
+    assert not (tmp_path / "results" / "policies").exists()  # nothing was copied
+
+
+def test_a_short_shipped_run_is_marked_in_every_table(tmp_path, finished_run):
+    argv = ["ship", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--run", str(finished_run)]
+    assert cli(tmp_path, *argv, "--allow-short").returncode == 0
+    evaluate = ["evaluate", "--skill", "shoot-goalie", "--controller", "cmaes"]
+    assert cli(tmp_path, *evaluate, "--training-seed", "5").returncode == 0
+    assert cli(tmp_path, "tables").returncode == 0
+    table = (tmp_path / "results" / "table2_success.md").read_text()
+    row = next(
+        line for line in table.splitlines() if line.startswith("| shoot-goalie | CMA-ES | 5")
+    )
+    assert "**not the protocol: its run is not the protocol's (" in row and "generations 4" in row
 
 
 def test_evaluate_rejects_a_policy_of_another_skill(tmp_path, finished_run):

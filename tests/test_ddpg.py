@@ -30,7 +30,7 @@ from baselines.ddpg.train import (
 from benchmark.errors import BadInput
 from benchmark.rollout import run_episodes
 from benchmark.runs import CHECKPOINT, RunError, load_checkpoint
-from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills.demonstrations import generate_demonstrations
 
 SMALL = DdpgConfig(
@@ -43,6 +43,7 @@ SMALL = DdpgConfig(
     snapshot_every=200,
     checkpoint_every=200,
     validation_episodes=20,
+    curve_episodes=10,
 )
 
 
@@ -161,6 +162,7 @@ def test_truncation_is_not_a_terminal_in_the_target(tmp_path):
         checkpoint_every=500,
         snapshot_every=650,
         validation_episodes=2,
+        curve_episodes=0,
     )
     train(config, tmp_path / "run", show=False)
     state = load_checkpoint(tmp_path / "run", "ddpg", asdict(config.resolved()))
@@ -192,6 +194,8 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(tmp_p
     played = []
 
     def fake_episodes(skill, profile, controller, episodes):
+        if episodes[0][1] >= EVAL_SEED_BASE:  # the curve, measured after the choice
+            return [{"success": False} for _ in episodes]
         played.append([seed for _, seed in episodes])
         wins = {200: 3, 400: 1}[len(played) * 200]  # the first snapshot is the better one
         return [{"success": i < wins} for i in range(len(episodes))]
@@ -295,18 +299,23 @@ def test_table1_matches_the_paper():
     assert "| buffer_size | 1,000,000 | 450,000 | 100,000 |" in md
 
 
-def test_curves_test_every_snapshot_of_every_shipped_run(tmp_path, small_run):
-    from benchmark.curves import CURVE_EPISODES, write_curves
-    from benchmark.runs import LOG, ship
+def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, small_run):
+    from baselines.ddpg import SHIPPED_FILES
+    from benchmark.curves import write_curves
+    from benchmark.runs import ship
 
-    run = small_run
+    curve = (small_run / "curve.csv").read_text().splitlines()
+    assert curve[0] == "step,episodes,successes,success_rate"
+    assert [line.split(",")[:2] for line in curve[1:]] == [
+        ["200", "10"],
+        ["400", "10"],
+    ]
     dest = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed3"
-    ship(run, dest, ["actor.npz", "config.json", LOG], ["snapshots"])
-    csv_path, png_path = write_curves(tmp_path / "results", workers=1)
+    ship(small_run, dest, SHIPPED_FILES)
+    csv_path, png_path = write_curves(tmp_path / "results")
     lines = csv_path.read_text().splitlines()
     assert lines[0] == "family,skill,training_seed,step,episodes,successes,success_rate"
-    assert [line.split(",")[3] for line in lines[1:]] == ["200", "400"]
-    assert all(line.split(",")[4] == str(CURVE_EPISODES) for line in lines[1:])
+    assert [line.split(",")[3:] for line in lines[1:]] == [line.split(",") for line in curve[1:]]
     assert png_path.stat().st_size > 1000
 
 
@@ -388,6 +397,7 @@ def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_pat
         snapshot_every=steps,
         checkpoint_every=steps,
         validation_episodes=1,
+        curve_episodes=0,
     )
     train(config, tmp_path / "run", show=False)
     episodes = list(enumerate(train_validation_seeds(100)))

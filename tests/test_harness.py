@@ -254,3 +254,20 @@ def test_reproduce_reports_per_episode_files_it_did_not_rebuild(tmp_path):
 def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     cells = load_thresholds(write_toml(tmp_path / "t.toml", "[go-to-ball]\ncmaes-seed2 = 0.5\n"))
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
+
+
+def test_the_shipped_policies_fit_the_repository_budget():
+    """Every shipped policy file of every family together <= 15 MB (snapshots do not ship:
+    each run's Fig. 4 curve ships as curve.csv)."""
+    from baselines.registry import learned_families
+
+    policies = [
+        path
+        for fam in learned_families()
+        for path in (REPO / "results" / "policies" / fam.name).rglob(fam.policy_file)
+    ]
+    tuned = REPO / "results" / "policies" / "handcoded-tuned"
+    policies += list(tuned.rglob("*.json"))
+    assert len(policies) >= 27
+    assert sum(p.stat().st_size for p in policies) <= 15_000_000
+    assert not list((REPO / "results" / "policies").rglob("snapshots"))

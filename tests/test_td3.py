@@ -40,6 +40,7 @@ SMALL_TD3 = Td3Config(
     validation_episodes=20,
     diagnostics_every=100,
     policy_delay=2,
+    curve_episodes=0,
 )
 
 

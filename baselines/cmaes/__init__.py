@@ -3,9 +3,14 @@ trainer (``train``)."""
 
 from __future__ import annotations
 
+import csv
+import json
+from pathlib import Path
+
 from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
-from baselines.family import Family
+from baselines.family import Family, RunRecord
+from benchmark.errors import BadInput
 from benchmark.paper import CMAES, CMAES_SIGMA0
 from benchmark.paths import learned_policy_file
 from benchmark.runs import LOG, POLICY
@@ -14,6 +19,21 @@ from benchmark.runs import LOG, POLICY
 def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
     """A shipped policy by training seed, or a policy file."""
     return load_policy(learned_policy_file("cmaes", skill, POLICY, policy, training_seed), skill)
+
+
+def describe_run(run: Path) -> RunRecord:
+    """A CMA-ES run's record of itself: its policy's metadata (family, skill, seed, the training
+    config) and the generations its log holds."""
+    try:
+        meta = json.loads((run / POLICY).read_text())["metadata"]
+        with open(run / LOG, newline="") as f:
+            generations = sum(1 for _ in csv.DictReader(f))
+        config = meta["training_config"]
+        return RunRecord(
+            meta["family"], config["skill"], config["seed"], config, generations, "generations"
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise BadInput(f"{run}: not a finished CMA-ES run ({type(err).__name__}: {err})") from None
 
 
 FAMILY = Family(
@@ -26,6 +46,9 @@ FAMILY = Family(
     trainer="baselines.cmaes.train:train_run",
     cores_per_run=2,
     shipped_files=(POLICY, LOG),
+    policy_file=POLICY,
+    describe_run=describe_run,
+    budget_field="generations",
     column="CMA-ES",
     paper_column=CMAES,
     note_label="CMA-ES",

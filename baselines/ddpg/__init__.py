@@ -3,14 +3,36 @@ trainer (``train``, the only part that imports torch)."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.policy import ActorPolicy, load_actor
-from baselines.family import Family
+from baselines.family import Family, RunRecord
+from benchmark.errors import BadInput
 from benchmark.paper import TRAINED
 from benchmark.paths import learned_policy_file
-from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, LOG, VALIDATION
+from benchmark.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
 
-SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS)
+SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
+
+
+def describe_run(run: Path) -> RunRecord:
+    """A DDPG or TD3 run's record of itself: ``config.json`` (its resolved config and family)
+    and ``validation.json`` (the snapshots it trained to, chosen among at the end)."""
+    try:
+        config = json.loads((run / CONFIG).read_text())
+        validation = json.loads((run / VALIDATION).read_text())
+        steps = max(
+            int(name.removeprefix("step").split(".")[0]) for name in validation["successes"]
+        )
+        return RunRecord(
+            config.get("family"), config["skill"], config["seed"], config, steps, "steps"
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise BadInput(
+            f"{run}: not a finished DDPG/TD3 run ({type(err).__name__}: {err})"
+        ) from None
 
 
 def make_ddpg(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
@@ -27,7 +49,9 @@ FAMILY = Family(
     config=DdpgConfig,
     trainer="baselines.ddpg.train:train_run",
     shipped_files=SHIPPED_FILES,
-    shipped_folders=("snapshots",),
+    policy_file=ACTOR,
+    describe_run=describe_run,
+    budget_field="total_steps",
     column="trained",
     time_column=True,
     paper_column=TRAINED,
@@ -43,4 +67,12 @@ FAMILY = Family(
     curve_label="DDPG (the paper's)",
 )
 
-__all__ = ["FAMILY", "SHIPPED_FILES", "ActorPolicy", "DdpgConfig", "load_actor", "make_ddpg"]
+__all__ = [
+    "FAMILY",
+    "SHIPPED_FILES",
+    "ActorPolicy",
+    "DdpgConfig",
+    "describe_run",
+    "load_actor",
+    "make_ddpg",
+]

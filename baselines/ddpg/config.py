@@ -11,7 +11,7 @@ from typing import Any, ClassVar
 
 from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
-from benchmark.paper import table1_number
+from benchmark.paper import CURVE_EPISODES, table1_number
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 
@@ -121,6 +121,9 @@ class DdpgConfig:
     snapshot plays at the end of a run; the one that succeeds most (the later of equals) is the
     run's actor (ours, as the CMA-ES runs choose: the curves swing by tens of points between
     snapshots, and the last one is as likely to sit in a dip as any)"""
+    curve_episodes: int = bounded(CURVE_EPISODES, ge=0)
+    """evaluation episodes each snapshot plays when the run ends, for its Fig. 4 curve
+    (``curve.csv``; paper §IV-A: 100); 0 measures no curve. Never used to choose the actor"""
     checkpoint_every: int = bounded(10_000, ge=1)
     """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
     minute)"""

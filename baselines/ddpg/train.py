@@ -37,6 +37,7 @@ from benchmark.rollout import run_episodes
 from benchmark.runs import (
     ACTOR,
     CONFIG,
+    CURVE,
     DIAGNOSTICS,
     VALIDATION,
     load_checkpoint,
@@ -44,7 +45,7 @@ from benchmark.runs import (
     save_checkpoint,
     write_log,
 )
-from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.seeds import TRAIN_VALIDATION_BASE, eval_seeds, train_validation_seeds
 from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.demonstrations import (
     generate_demonstrations,
@@ -526,7 +527,7 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
         write_diagnostics(run, diagnostics)
     else:
         prepare_new_run(run)
-        write_text_atomic(run / CONFIG, json.dumps(key, indent=1) + "\n")
+        write_text_atomic(run / CONFIG, json.dumps({**key, "family": family}, indent=1) + "\n")
         if config.demonstrations:
             if config.demo_source == "paper":
                 demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
@@ -629,7 +630,31 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     write_log(run, LOG_HEADER, rows)
     write_diagnostics(run, diagnostics)
     chosen = choose_actor(run, config, show)["chosen"]
+    write_curve(run, config, show)
     return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
+
+
+CURVE_HEADER = ["step", "episodes", "successes", "success_rate"]
+
+
+def write_curve(run: Path, config: DdpgConfig, show: bool = True) -> Path:
+    """Fig. 4's points of this run, measured as the run ends so that its snapshots need not
+    ship: every snapshot on the first 100 evaluation episodes (paper §IV-A). The curve only
+    shows the training; the actor was chosen on validation seeds before it is measured."""
+    episodes = list(enumerate(eval_seeds(config.curve_episodes)))
+    snapshots = sorted((run / SNAPSHOTS).glob("step*.npz")) if episodes else []
+    rows = []
+    for path in snapshots:
+        records = run_episodes(
+            config.skill, config.profile, load_actor(path, config.skill), episodes
+        )
+        k = sum(bool(r["success"]) for r in records)
+        step = int(path.stem.removeprefix("step"))
+        rows.append([step, len(records), k, f"{k / len(records):.4f}"])
+        if show:
+            print(f"curve: {path.name} {k}/{len(records)} evaluation episodes", flush=True)
+    write_text_atomic(run / CURVE, csv_text(CURVE_HEADER, rows))
+    return run / CURVE
 
 
 def train_run(config: DdpgConfig, run: Path, resume: bool = False, workers: int = 1) -> str:

@@ -4,7 +4,7 @@ family's NumPy actor."""
 
 from __future__ import annotations
 
-from baselines.ddpg import SHIPPED_FILES
+from baselines.ddpg import SHIPPED_FILES, describe_run
 from baselines.ddpg.policy import load_actor
 from baselines.family import Family
 from baselines.td3.config import Td3Config
@@ -28,7 +28,9 @@ FAMILY = Family(
     config=Td3Config,
     trainer="baselines.ddpg.train:train_run",
     shipped_files=SHIPPED_FILES,
-    shipped_folders=("snapshots",),
+    policy_file=ACTOR,
+    describe_run=describe_run,
+    budget_field="total_steps",
     column=LABEL,
     time_column=True,
     note_label="TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "

@@ -1,0 +1,164 @@
+"""``results/metadata.json``: what produced the numbers in ``results/``. Written by
+``reproduce-tables``: the git commit (and whether the tree had uncommitted changes), Python and
+the packages that shape the numbers, the machine, the date, each command's wall time, the seed
+ranges and episode counts, and for every shipped policy its path, sha256 and how it was
+trained. The check fails when a shipped policy no longer matches its recorded hash."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import subprocess
+import sys
+from datetime import UTC, datetime
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from baselines.registry import learned_families
+from benchmark.errors import BadInput
+from benchmark.io import write_text_atomic
+from benchmark.paths import ROOT, TUNED_PARAMS_PATH, policy_dir, shipped_seeds
+from benchmark.runs import LOG
+from benchmark.seeds import (
+    DEMO_SEED_BASE,
+    EVAL_SEED_BASE,
+    PROTOCOL_EPISODES,
+    TRAIN_VALIDATION_BASE,
+    TUNE_SEED_BASE,
+)
+from benchmark.skills import SKILLS
+
+METADATA = "metadata.json"
+PACKAGES = ("numpy", "pymunk", "gymnasium", "torch", "cma", "pandas", "matplotlib")
+
+
+def git_state(repo: Path = ROOT) -> dict[str, Any]:
+    """The commit checked out and whether the tree differs from it (None outside git)."""
+
+    def git(*args: str) -> str | None:
+        try:
+            out = subprocess.run(["git", *args], cwd=repo, capture_output=True, text=True)
+        except OSError:
+            return None
+        return out.stdout.strip() if out.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain") if commit else None
+    return {"commit": commit, "dirty": None if status is None else bool(status)}
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _version(name: str) -> str | None:
+    try:
+        return version(name)
+    except PackageNotFoundError:
+        return None
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _wall_s(folder: Path) -> float | None:
+    log = folder / LOG
+    if not log.is_file():
+        return None
+    df = pd.read_csv(log)
+    return float(df["wall_s"].iloc[-1]) if "wall_s" in df and len(df) else None
+
+
+def shipped_policies(results: Path) -> list[dict[str, Any]]:
+    """Every shipped policy file: its path under the results root, sha256 and training record."""
+    out = []
+    for fam in learned_families():
+        for skill in SKILLS:
+            for seed in shipped_seeds(fam.name, skill, results):
+                folder = policy_dir(fam.name, skill, seed, results)
+                entry: dict[str, Any] = {
+                    "family": fam.name,
+                    "skill": skill,
+                    "training_seed": seed,
+                    "path": str((folder / fam.policy_file).relative_to(results)),
+                    "sha256": sha256(folder / fam.policy_file),
+                    "training_wall_s": _wall_s(folder),
+                }
+                if fam.describe_run is not None:
+                    said = fam.describe_run(folder)
+                    text = json.dumps(said.config, sort_keys=True).encode()
+                    entry["config_sha256"] = hashlib.sha256(text).hexdigest()[:12]
+                    entry[said.unit] = said.done
+                out.append(entry)
+    tuned = results / TUNED_PARAMS_PATH.relative_to(TUNED_PARAMS_PATH.parents[2])
+    if tuned.is_file():
+        out.append(
+            {
+                "family": "handcoded-tuned",
+                "skill": "turn-and-shoot",
+                "path": str(tuned.relative_to(results)),
+                "sha256": sha256(tuned),
+            }
+        )
+    return out
+
+
+def metadata(results: Path, commands: dict[str, float], git: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "git": git,
+        "python": sys.version.split()[0],
+        "packages": {name: _version(name) for name in PACKAGES},
+        "machine": {
+            "cpu": _cpu_model(),
+            "cores": os.cpu_count(),
+            "platform": platform.platform(),
+        },
+        "date": datetime.now(UTC).isoformat(timespec="seconds"),
+        "commands_wall_s": {name: round(s, 1) for name, s in commands.items()},
+        "protocol": {
+            "episodes_per_cell": PROTOCOL_EPISODES,
+            "evaluation_seeds": f"{EVAL_SEED_BASE}+i, i < {PROTOCOL_EPISODES}",
+            "training_validation_seeds_from": TRAIN_VALIDATION_BASE,
+            "tuning_seeds_from": TUNE_SEED_BASE,
+            "demonstration_seeds_from": DEMO_SEED_BASE,
+        },
+        "policies": shipped_policies(results),
+    }
+
+
+def write_metadata(results: Path, commands: dict[str, float], git: dict[str, Any]) -> Path:
+    path = results / METADATA
+    text = json.dumps(metadata(results, commands, git), indent=1) + "\n"
+    write_text_atomic(path, text)
+    return path
+
+
+def policy_hash_problems(results: Path) -> list[str]:
+    """Each shipped policy that does not match ``metadata.json`` (or the file's absence)."""
+    path = results / METADATA
+    shipped = shipped_policies(results)
+    if not path.is_file():
+        return [f"no {path}; run: make reproduce-tables"] if shipped else []
+    try:
+        recorded = {p["path"]: p["sha256"] for p in json.loads(path.read_text())["policies"]}
+    except (ValueError, KeyError, TypeError) as err:
+        raise BadInput(f"{path}: corrupt metadata ({err})") from None
+    problems = []
+    for p in shipped:
+        if p["path"] not in recorded:
+            problems.append(f"{p['path']} is shipped but not recorded in {path.name}")
+        elif recorded[p["path"]] != p["sha256"]:
+            problems.append(f"{p['path']} does not match its sha256 in {path.name}")
+    return problems

@@ -1,0 +1,89 @@
+"""Shipping a finished run into ``results/policies/``, verified: the run's own record must name
+the family, skill and seed it is shipped as, its policy must load through the family's
+controller, and it must have run the protocol's config to the end, or be shipped with
+``allow_short`` and marked. What was verified is written beside the copy (``shipped.json``:
+the run's config, how far it ran, whether it is the protocol, the sha256 of every file)."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+from baselines.family import Family
+from benchmark.errors import BadInput
+from benchmark.io import write_text_atomic
+from benchmark.runs import SHIPPED, RunError, ship
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def protocol_differences(fam: Family, skill: str, seed: int, config: dict[str, Any]) -> dict:
+    """The recorded config's fields that differ from the protocol's config of this skill and
+    seed: {field: (recorded, protocol)}. A field the run did not record (written before it
+    existed) counts as the default it had then."""
+    protocol = dataclasses.asdict(fam.config(skill=skill, seed=seed).resolved())
+    return {
+        name: (value, protocol[name])
+        for name, value in config.items()
+        if name in protocol and value != protocol[name]
+    }
+
+
+def verify_run(
+    fam: Family, run: Path, skill: str, seed: int, allow_short: bool = False
+) -> dict[str, Any]:
+    """The record ``shipped.json`` will hold; RunError (one line) for a run that cannot ship."""
+    missing = [n for n in fam.shipped_files if not (run / n).is_file()]
+    missing += [n for n in fam.shipped_folders if not (run / n).is_dir()]
+    if missing:
+        raise RunError(f"{run} is not a finished run (missing {', '.join(missing)})")
+    record = {"family": fam.name, "skill": skill, "training_seed": seed, "protocol": True}
+    if fam.describe_run is not None:
+        said = fam.describe_run(run)
+        if said.family is not None and said.family != fam.name:
+            raise RunError(f"{run} is a {said.family} run, not {fam.name}")
+        if said.skill != skill or said.seed != seed:
+            raise RunError(f"{run} is {said.skill} seed {said.seed}, not {skill} seed {seed}")
+        budget = said.config.get(fam.budget_field) if fam.budget_field else None
+        if budget is not None and said.done < budget:
+            raise RunError(f"{run} stopped at {said.done} of its {budget} {said.unit}")
+        differs = protocol_differences(fam, skill, seed, said.config)
+        if differs and not allow_short:
+            shown = ", ".join(f"{k} {a} (protocol {b})" for k, (a, b) in differs.items())
+            raise RunError(f"{run} is not the protocol's run ({shown}); pass --allow-short")
+        record.update(
+            protocol=not differs,
+            differs={k: {"run": a, "protocol": b} for k, (a, b) in differs.items()},
+            config=said.config,
+            done=said.done,
+            unit=said.unit,
+        )
+    if fam.policy_file is not None:
+        try:
+            fam.make(skill, policy=str(run / fam.policy_file))
+        except BadInput as err:
+            raise RunError(f"{run}: its policy does not load ({err})") from None
+    record["sha256"] = {name: sha256(run / name) for name in fam.shipped_files}
+    return record
+
+
+def ship_run(
+    fam: Family,
+    run: Path,
+    dest: Path,
+    skill: str,
+    seed: int,
+    force: bool = False,
+    allow_short: bool = False,
+) -> list[Path]:
+    """Verify, copy, and record: the shipped folder's files and its ``shipped.json``."""
+    record = verify_run(fam, run, skill, seed, allow_short)
+    written = ship(run, dest, fam.shipped_files, fam.shipped_folders, force=force)
+    path = dest / SHIPPED
+    write_text_atomic(path, json.dumps(record, indent=1, sort_keys=True) + "\n")
+    return [*written, path]
