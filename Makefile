@@ -4,13 +4,13 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train train-ablation \
+.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
 	ship-ablation ablation curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -e '.[dev,ray]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -29,18 +29,23 @@ reproduce-tables: $(STAMP)
 tune-handcoded: $(STAMP)
 	$(PY) -m benchmark tune-handcoded
 
-# Every registered learned family (python -m benchmark families --learned): train-FAMILY
-# trains or resumes each of its protocol runs (skills x seeds 1-3) not yet shipped, as many side
-# by side as the cores allow; ship-FAMILY copies the finished ones into results/policies/.
+# The protocol as one sweep: every registered learned family (python -m benchmark families
+# --learned) x its skills x seeds 1-3, each run resumed if interrupted and skipped if finished,
+# as many side by side as the cores allow. train-FAMILY is one family's share; ship and
+# ship-FAMILY copy the finished runs into results/policies/, verified.
 LEARNED := $(shell $(PY) -m benchmark families --learned 2>/dev/null || echo cmaes ddpg td3)
 
-train: $(addprefix train-,$(LEARNED))
+train: $(STAMP)
+	$(PY) -m benchmark sweep
+
+ship: $(STAMP)
+	$(PY) -m benchmark sweep --ship-only
 
 $(addprefix train-,$(LEARNED)): train-%: $(STAMP)
-	$(PY) -m benchmark train-protocol $*
+	$(PY) -m benchmark sweep --family $*
 
 $(addprefix ship-,$(LEARNED)): ship-%: $(STAMP)
-	$(PY) -m benchmark ship-protocol $*
+	$(PY) -m benchmark sweep --family $* --ship-only
 
 ABLATION_SEEDS := 1 2 3
 

@@ -307,16 +307,28 @@ def _cmd_ship(args: argparse.Namespace) -> None:
         print(f"wrote {path}")
 
 
-def _cmd_train_protocol(args: argparse.Namespace) -> int:
-    from benchmark.protocol import train_protocol
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from benchmark.paths import ROOT
+    from benchmark.sweep import Plan, load_plan, ship_finished, sweep
 
-    return train_protocol(args.family, ship=args.ship)
-
-
-def _cmd_ship_protocol(args: argparse.Namespace) -> int:
-    from benchmark.protocol import ship_protocol
-
-    return ship_protocol(args.family)
+    plan = load_plan(Path(args.plan)) if args.plan else Plan()
+    if args.family:
+        if args.plan:
+            raise UsageError("give --plan or --family, not both")
+        plan = Plan(name=f"protocol-{args.family}", families=(args.family,))
+    if args.slots is not None and args.slots < 1:
+        raise UsageError(f"--slots must be >= 1, got {args.slots}")
+    failed = []
+    if not args.ship_only:
+        start = time.perf_counter()
+        results = sweep(plan, ROOT, args.backend, args.address, args.slots)
+        failed = [f"{run.label} ({r['error']})" for run, r in results if r["status"] == "failed"]
+        print(f"sweep {plan.name} took {time.perf_counter() - start:.0f} s")
+    if args.ship or args.ship_only:
+        failed += ship_finished(plan, ROOT)
+    for line in failed:
+        print(f"error: {line}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def _cmd_families(args: argparse.Namespace) -> None:
@@ -515,20 +527,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_ship)
 
     p = sub.add_parser(
-        "train-protocol",
-        help="train every protocol run of a family not yet shipped (skills x seeds 1-3)",
-        description="Trains, or resumes, each run of the family that is neither shipped nor "
-        "finished, as many at once as the cores allow; --ship ships each finished run.",
+        "sweep",
+        help="train a plan of runs (default: the protocol) on a local pool or a Ray cluster",
+        description="Trains every run of the plan not yet finished (resuming interrupted ones) "
+        "into runs/; default plan: every registered learned family x its skills x seeds 1-3. "
+        "Nothing is shipped unless --ship.",
     )
-    p.add_argument("family", choices=learned, help="the learned family")
-    p.add_argument("--ship", action="store_true", help="ship the finished runs")
-    p.set_defaults(func=_cmd_train_protocol)
-
-    p = sub.add_parser(
-        "ship-protocol", help="ship every finished protocol run of a family not yet shipped"
-    )
-    p.add_argument("family", choices=learned, help="the learned family")
-    p.set_defaults(func=_cmd_ship_protocol)
+    p.add_argument("--plan", default=None, help="a plan file (TOML); default: the protocol")
+    p.add_argument("--family", default=None, help="the protocol of one family only")
+    p.add_argument("--backend", choices=["local", "ray"], default="local", help="where runs go")
+    p.add_argument("--address", default=None, help="a Ray cluster's address (--backend ray)")
+    p.add_argument("--slots", type=int, default=None, help="runs at once (local; default: cores)")
+    p.add_argument("--ship", action="store_true", help="then ship the finished protocol runs")
+    p.add_argument("--ship-only", action="store_true", help="ship the finished runs, train none")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("families", help="the registered controller families, one per line")
     p.add_argument("--learned", action="store_true", help="the learned families only")

@@ -1,0 +1,124 @@
+"""The sweep: plans, run folders named by their config, skip and resume, a kill that resumes to
+byte-identical policies, and the same plan on a local Ray."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import rooted
+
+from benchmark.errors import BadInput
+from benchmark.sweep import Plan, load_plan, plan_runs, sweep
+
+TINY = {
+    "total_steps": 400,
+    "buffer_size": 2000,
+    "demonstrations": 200,
+    "learning_starts": 50,
+    "snapshot_every": 200,
+    "checkpoint_every": 200,
+    "validation_episodes": 4,
+    "curve_episodes": 0,
+}
+TINY_PLAN = Plan(
+    name="tiny",
+    families=("ddpg",),
+    skills=("turn-and-shoot",),
+    seeds=(1, 2),
+    overrides={"ddpg": TINY},
+)
+
+
+def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(tmp_path):
+    path = tmp_path / "plan.toml"
+    path.write_text(
+        'name = "more"\nfamilies = ["td3"]\nskills = ["turn-and-shoot"]\nseeds = [4]\n'
+        "[overrides.td3]\ntotal_steps = 50000\n"
+    )
+    (run,) = plan_runs(load_plan(path))
+    assert re.fullmatch(r"runs/td3/turn-and-shoot/seed4-[0-9a-f]{8}", run.folder)
+    path.write_text('families = ["td3"]\nseeds = [4]\n[overrides.td3]\ncritics = 2\n')
+    assert plan_runs(load_plan(path))[0].folder == "runs/td3/go-to-ball/seed4"  # TD3's default
+    protocol = plan_runs(Plan())
+    assert len(protocol) == 27 and protocol[0].folder == "runs/ddpg/go-to-ball/seed1"
+    for text, why in (
+        (
+            'families = ["ddpg"]\nskills = ["shoot-goalie"]\n[overrides.ddpg]\ndemonstrations = 10',
+            "no demonstrations",
+        ),
+        ("seeds = [-1]", "seeds must be"),
+        ('families = ["handcoded"]', "not a learned family"),
+        ('families = ["ddpg"]\n[overrides.ddpg]\ngamma = 2.0', "--gamma must be"),
+        ('families = ["ddpg"]\n[overrides.ddpg]\nwings = 2', "no config field wings"),
+        ("colour = 1", "unknown plan keys"),
+    ):
+        path.write_text(text)
+        with pytest.raises(BadInput, match=why):
+            plan_runs(load_plan(path))
+
+
+def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):
+    lines = []
+    results = sweep(TINY_PLAN, tmp_path, out=lines.append)
+    assert [r["status"] for _, r in results] == ["trained", "trained"]
+    for run, _ in results:
+        assert (tmp_path / run.folder / "actor.npz").is_file()
+        assert (tmp_path / run.folder / "sweep.json").is_file()
+    assert sum(line.startswith("start ") for line in lines) == 2
+    again = sweep(TINY_PLAN, tmp_path, out=lines.append)
+    assert [r["status"] for _, r in again] == ["finished", "finished"]
+
+
+def test_a_killed_sweep_resumes_to_the_same_policy(tmp_path):
+    plan = tmp_path / "plan.toml"
+    slow = {**TINY, "total_steps": 800, "snapshot_every": 400}
+    body = "".join(f"{k} = {v}\n" for k, v in slow.items())
+    plan.write_text(
+        'families = ["ddpg"]\nskills = ["turn-and-shoot"]\nseeds = [1]\n[overrides.ddpg]\n' + body
+    )
+    argv = [sys.executable, "-m", "benchmark", "sweep", "--plan", str(plan)]
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    for root in (whole, killed):
+        root.mkdir()
+    assert subprocess.run(argv, env=rooted(whole), capture_output=True).returncode == 0
+    (run,) = plan_runs(load_plan(plan))
+    proc = subprocess.Popen(argv, env=rooted(killed), start_new_session=True)
+    checkpoint = killed / run.folder / "checkpoint.pkl"
+    deadline = time.monotonic() + 120
+    while not checkpoint.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert checkpoint.exists() and not (killed / run.folder / "actor.npz").exists()
+    resumed = subprocess.run(argv, env=rooted(killed), capture_output=True, text=True)
+    assert resumed.returncode == 0 and "resumed" in resumed.stdout
+    same = (whole / run.folder / "actor.npz").read_bytes()
+    assert (killed / run.folder / "actor.npz").read_bytes() == same
+
+
+def test_a_failing_run_is_named_and_the_others_go_on(tmp_path):
+    first, _ = plan_runs(TINY_PLAN)
+    (tmp_path / first.folder).mkdir(parents=True)
+    (tmp_path / first.folder / "checkpoint.pkl").write_bytes(b"garbage")  # resumes, and fails
+    results = [r for _, r in sweep(TINY_PLAN, tmp_path, out=lambda _: None)]
+    assert results[0]["status"] == "failed" and "corrupt or truncated" in results[0]["error"]
+    assert results[1]["status"] == "trained"
+    argv = [sys.executable, "-m", "benchmark", "sweep", "--family", "ddpg", "--slots", "0"]
+    proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stderr.startswith("error:")
+
+
+def test_the_same_plan_runs_on_a_local_ray(tmp_path):
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, _node_ip_address="127.0.0.1")
+    try:
+        results = sweep(TINY_PLAN, tmp_path, backend="ray", out=lambda _: None)
+    finally:
+        ray.shutdown()
+    assert [r["status"] for _, r in results] == ["trained", "trained"]
+    for run, _ in results:  # written under the root given, not a Ray worker's working folder
+        assert (tmp_path / run.folder / "actor.npz").is_file()
