@@ -78,7 +78,11 @@ def _wall_s(folder: Path) -> float | None:
     if not log.is_file():
         return None
     df = pd.read_csv(log)
-    return float(df["wall_s"].iloc[-1]) if "wall_s" in df and len(df) else None
+    if "wall_s" not in df or not len(df):
+        return None
+    # DDPG and TD3 log the run's elapsed time, CMA-ES each generation's own.
+    wall = df["wall_s"]
+    return round(float(wall.iloc[-1] if wall.is_monotonic_increasing else wall.sum()), 1)
 
 
 def shipped_policies(results: Path) -> list[dict[str, Any]]:

@@ -55,6 +55,7 @@ from benchmark.skills.demonstrations import (
 SNAPSHOTS = "snapshots"
 LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
 PROBE_STATES = 256  # fixed states the critic diagnostics are read on
+EARLY_CHECKPOINT_STEPS = 2_000  # ours: a run's first checkpoint, at most this many steps in
 # -- networks --------------------------------------------------------------------------------
 
 
@@ -559,7 +560,9 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     obs = seen(env.reset(seed=episode_seed())[0])
     noise.reset()
     episode: list[tuple] = []
-    ep_return, next_checkpoint = 0.0, counters["step"] + config.checkpoint_every
+    # The first checkpoint comes early, so that a run killed in its first minutes resumes.
+    first = min(config.checkpoint_every, EARLY_CHECKPOINT_STEPS)
+    ep_return, next_checkpoint = 0.0, counters["step"] + first
     while counters["step"] < config.total_steps:
         if counters["step"] < config.random_steps:
             action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
