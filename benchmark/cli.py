@@ -258,6 +258,14 @@ def _cmd_bench_train(args: argparse.Namespace) -> None:
     print(run_bench_train(args.steps))
 
 
+def _cmd_bench_sweep(args: argparse.Namespace) -> None:
+    if args.runs < 1 or args.steps < 100:
+        raise UsageError("--runs must be >= 1 and --steps >= 100")
+    from benchmark.bench_sweep import run_bench_sweep
+
+    print(run_bench_sweep(args.runs, args.steps))
+
+
 # -- training ----------------------------------------------------------------------------------
 
 
@@ -605,6 +613,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--steps", type=int, default=2000, help="training steps per measurement")
     p.set_defaults(func=_cmd_bench_train)
+
+    p = sub.add_parser(
+        "bench-sweep", help="the sweep's local pool vs one run at a time, on short DDPG runs"
+    )
+    p.add_argument("--runs", type=int, default=4, help="runs in the plan")
+    p.add_argument("--steps", type=int, default=3000, help="training steps per run")
+    p.set_defaults(func=_cmd_bench_sweep)
     return parser
 
 

@@ -1,5 +1,6 @@
 """The evaluation harness, reports and threshold check."""
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -271,3 +272,22 @@ def test_the_shipped_policies_fit_the_repository_budget():
     assert len(policies) >= 27
     assert sum(p.stat().st_size for p in policies) <= 15_000_000
     assert not list((REPO / "results" / "policies").rglob("snapshots"))
+
+
+def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_path):
+    from benchmark.provenance import write_metadata
+
+    shipped = tmp_path / "policies" / "cmaes" / "go-to-ball" / "seed1"
+    shutil.copytree(REPO / "results" / "policies" / "cmaes" / "go-to-ball" / "seed1", shipped)
+    write_tables(tmp_path)
+    thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
+    ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
+    assert not ok and any("no " in line and "metadata.json" in line for line in lines)
+    write_metadata(tmp_path, {}, {"commit": None, "dirty": None})
+    ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
+    assert ok, lines
+    policy = shipped / "policy.json"
+    policy.write_text(policy.read_text().replace('"seed": 1', '"seed": 1 '))
+    ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
+    assert not ok
+    assert any("policy.json does not match its sha256 in metadata.json" in line for line in lines)
