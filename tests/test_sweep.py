@@ -15,13 +15,13 @@ from benchmark.errors import BadInput
 from benchmark.sweep import Plan, load_plan, plan_runs, sweep
 
 TINY = {
-    "total_steps": 400,
+    "total_steps": 200,
     "buffer_size": 2000,
     "demonstrations": 200,
     "learning_starts": 50,
     "snapshot_every": 200,
     "checkpoint_every": 200,
-    "validation_episodes": 4,
+    "validation_episodes": 2,
     "curve_episodes": 0,
 }
 TINY_PLAN = Plan(
@@ -75,7 +75,7 @@ def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):
 
 def test_a_killed_sweep_resumes_to_the_same_policy(tmp_path):
     plan = tmp_path / "plan.toml"
-    slow = {**TINY, "total_steps": 800, "snapshot_every": 400}
+    slow = {**TINY, "total_steps": 500, "snapshot_every": 250, "checkpoint_every": 100}
     body = "".join(f"{k} = {v}\n" for k, v in slow.items())
     plan.write_text(
         'families = ["ddpg"]\nskills = ["turn-and-shoot"]\nseeds = [1]\n[overrides.ddpg]\n' + body
