@@ -25,7 +25,7 @@ def bench_plan(runs: int, steps: int) -> Plan:
         "demonstrations": min(2_000, steps),
     }
     seeds = tuple(range(1, runs + 1))
-    return Plan("bench", ("ddpg",), ("turn-and-shoot",), seeds, {"ddpg": overrides})
+    return Plan("bench", ("ddpg",), ("turn-and-shoot",), seeds, {"ddpg": overrides}, tuning=False)
 
 
 def run_bench_sweep(runs: int = 4, steps: int = 3_000) -> str:

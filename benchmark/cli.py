@@ -154,6 +154,12 @@ def _cmd_tune(args: argparse.Namespace) -> None:
     root = RESULTS_DIR if protocol else SCRATCH_DIR
     sweep_path = root / SWEEP_PATH.relative_to(RESULTS_DIR)
     params_path = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    if args.out:  # a sweep's run folder: shipped into results/ as its own step
+        _check_writable_folder(Path(args.out), "--out")
+        sweep_path, params_path = (
+            Path(args.out) / SWEEP_PATH.name,
+            Path(args.out) / TUNED_PARAMS_PATH.name,
+        )
     total = len(list(candidates(config)))
     progress = Progress(total, "tune-handcoded", unit="candidates", piped_lines=True)
     choice, rows = sweep(config, args.workers, sweep_path, params_path, progress=progress)
@@ -323,7 +329,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.family:
         if args.plan:
             raise UsageError("give --plan or --family, not both")
-        plan = Plan(name=f"protocol-{args.family}", families=(args.family,))
+        plan = Plan(name=f"protocol-{args.family}", families=(args.family,), tuning=False)
     if args.slots is not None and args.slots < 1:
         raise UsageError(f"--slots must be >= 1, got {args.slots}")
     failed = []
@@ -490,6 +496,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="tuning episodes per candidate; anything but 200 writes to scratch/",
     )
     _add_workers(p)
+    p.add_argument("--out", default=None, help="write both files into this folder instead")
     p.set_defaults(func=_cmd_tune)
 
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")

@@ -37,10 +37,10 @@ from pathlib import Path
 from typing import Any
 
 from baselines.family import Family
-from baselines.registry import family, learned_families
+from baselines.registry import family, learned_families, make_controller
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
-from benchmark.paths import ROOT, policy_dir
+from benchmark.paths import RESULTS_DIR, ROOT, SWEEP_PATH, TUNED_PARAMS_PATH, policy_dir
 from benchmark.runs import CHECKPOINT
 from benchmark.shipping import ship_run
 from benchmark.skills import SKILLS
@@ -60,6 +60,8 @@ class Plan:
     seeds: tuple[int, ...] = PROTOCOL_SEEDS
     overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
     """config fields per family, as the family's ``train`` flags take them"""
+    tuning: bool = True
+    """also run the hand-coded threshold sweep (``tune-handcoded``) into runs/"""
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ def load_plan(path: Path) -> Plan:
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise BadInput(f"{path}: corrupt plan ({err})") from None
-    unknown = set(data) - {"name", "families", "skills", "seeds", "overrides"}
+    unknown = set(data) - {"name", "families", "skills", "seeds", "overrides", "tuning"}
     if unknown:
         raise BadInput(f"{path}: unknown plan keys {', '.join(sorted(unknown))}")
     seeds = data.get("seeds", list(PROTOCOL_SEEDS))
@@ -96,6 +98,7 @@ def load_plan(path: Path) -> Plan:
         skills=tuple(data.get("skills", ())),
         seeds=tuple(seeds),
         overrides={k: dict(v) for k, v in data.get("overrides", {}).items()},
+        tuning=bool(data.get("tuning", False)),
     )
 
 
@@ -226,6 +229,8 @@ def sweep(
     todo = [r for r in runs if not finished(family(r.family), root / r.folder)]
     done = len(runs) - len(todo)
     out(f"sweep {plan.name}: {len(runs)} runs, {done} finished, {len(todo)} to go")
+    if plan.tuning:
+        out(f"hand-coded tuning: {tune(root)}")
     results: dict[int, dict] = {}
     lock = threading.Lock()
 
@@ -250,10 +255,44 @@ def sweep(
     return [(r, by_folder.get(r.folder, {"status": "finished"})) for r in runs]
 
 
+TUNING_FOLDER = "runs/handcoded-tuned"
+
+
+def tune(root: Path) -> str:
+    """The hand-coded threshold sweep into ``runs/handcoded-tuned/`` (both its cores), unless
+    it has run or its result is shipped."""
+    folder = root / TUNING_FOLDER
+    if (root / "results" / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)).is_file():
+        return "shipped"
+    if (folder / TUNED_PARAMS_PATH.name).is_file():
+        return "finished"
+    cmd = [sys.executable, "-m", "benchmark", "tune-handcoded", "--out", str(folder)]
+    proc = subprocess.run(cmd, env={**os.environ, "SSL_BENCH_ROOT": str(root)}, cwd=root)
+    return "tuned" if proc.returncode == 0 else f"failed (exit status {proc.returncode})"
+
+
+def ship_tuning(root: Path, out=print) -> list[str]:
+    """Ship a finished tuning (its thresholds must load as the fine-tuned controller)."""
+    folder = root / TUNING_FOLDER
+    params = root / "results" / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    record = root / "results" / SWEEP_PATH.relative_to(RESULTS_DIR)
+    if params.is_file() or not (folder / TUNED_PARAMS_PATH.name).is_file():
+        return []
+    try:
+        make_controller("handcoded-tuned", "turn-and-shoot", policy=str(folder / params.name))
+    except BadInput as err:
+        return [f"hand-coded tuning: {err}"]
+    for source, dest in ((folder / SWEEP_PATH.name, record), (folder / params.name, params)):
+        text = source.read_text()
+        write_text_atomic(dest, text)
+        out(f"wrote {dest}")
+    return []
+
+
 def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
     """Ship every finished protocol run of the plan not yet shipped (verified; a run the plan
     changed is never shipped from here). The runs that could not ship, with why."""
-    refused = []
+    refused = ship_tuning(root, out) if plan.tuning else []
     for run in plan_runs(plan):
         fam = family(run.family)
         dest = policy_dir(fam.name, run.skill, run.seed, root / "results")

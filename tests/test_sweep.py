@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from conftest import rooted
@@ -30,6 +31,7 @@ TINY_PLAN = Plan(
     skills=("turn-and-shoot",),
     seeds=(1, 2),
     overrides={"ddpg": TINY},
+    tuning=False,
 )
 
 
@@ -122,3 +124,25 @@ def test_the_same_plan_runs_on_a_local_ray(tmp_path):
     assert [r["status"] for _, r in results] == ["trained", "trained"]
     for run, _ in results:  # written under the root given, not a Ray worker's working folder
         assert (tmp_path / run.folder / "actor.npz").is_file()
+
+
+def test_the_hand_coded_tuning_ships_from_its_run_folder(tmp_path):
+    from benchmark.sweep import TUNING_FOLDER, ship_tuning, tune
+
+    repo = Path(__file__).resolve().parents[1] / "results"
+    folder = tmp_path / TUNING_FOLDER
+    folder.mkdir(parents=True)
+    for source in (
+        repo / "tuning" / "turn-and-shoot_sweep.csv",
+        repo / "policies" / "handcoded-tuned" / "turn-and-shoot.json",
+    ):
+        (folder / source.name).write_bytes(source.read_bytes())
+    assert tune(tmp_path) == "finished"  # not run again
+    assert ship_tuning(tmp_path, out=lambda _: None) == []
+    shipped = tmp_path / "results" / "policies" / "handcoded-tuned" / "turn-and-shoot.json"
+    assert shipped.read_bytes() == (folder / shipped.name).read_bytes()
+    assert tune(tmp_path) == "shipped"
+    (folder / shipped.name).write_text('{"params": {"bogus": 1}}')
+    shipped.unlink()
+    (refused,) = ship_tuning(tmp_path, out=lambda _: None)
+    assert refused.startswith("hand-coded tuning:") and not shipped.exists()
