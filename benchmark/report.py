@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from baselines.registry import families
+from benchmark.claims import claims_table
+from benchmark.comparisons import comparisons_tables
 from benchmark.config import field_docs
 from benchmark.io import csv_text, write_text_atomic
 from benchmark.notes import (
@@ -65,8 +67,13 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
         "Table II: success rate (default profile)",
         [
             "Our rate with its 95 % Wilson interval [low, high] over n evaluation episodes, the "
-            "paper's value in parentheses. The fine-tuned row's learned columns repeat the "
-            "turn-and-shoot runs, as the paper's table does.",
+            "paper's value in parentheses. A learned family's entry is its mean over training "
+            "seeds with a 95 % stratified bootstrap interval over seeds and episodes (Agarwal "
+            "et al., NeurIPS 2021), then the seeds' range; with 3 seeds that interval is wide "
+            "(it resamples three runs), and more seeds are one sweep plan away. Paired tests "
+            "between controllers: `comparisons.md`; the paper's claims: `claims.md`. The "
+            "fine-tuned row's learned columns repeat the turn-and-shoot runs, as the paper's "
+            "table does.",
             tuning_gain(root, profile),
             first_guess_note(root, profile),
             *family_notes(root, profile),
@@ -101,8 +108,9 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
         table_columns(time=True),
         "Table III: time to success in s (default profile)",
         [
-            "Mean ± sample standard deviation over the successful episodes of the 500, the "
-            "paper's beside. The fine-tuned row's learned columns repeat the turn-and-shoot runs.",
+            "Mean ± sample standard deviation over the successful episodes of the 500 (a "
+            "learned family: over every seed's successful episodes), the paper's beside. The "
+            "fine-tuned row's learned columns repeat the turn-and-shoot runs.",
             times_note(root, profile),
         ],
     )
@@ -113,7 +121,11 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     t2_csv, t2_md = table2(root)
     t3_csv, t3_md = table3(root)
     rg_csv, rg_md = table_reality_gap(root)
+    cmp_csv, cmp_md = comparisons_tables(root, list(SKILLS))
     return {
+        root / "comparisons.csv": cmp_csv,
+        root / "comparisons.md": cmp_md,
+        root / "claims.md": claims_table(root),
         root / "table2_success.csv": t2_csv,
         root / "table2_success.md": t2_md,
         root / "table3_time.csv": t3_csv,

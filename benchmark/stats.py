@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.stats import binomtest, bootstrap
 
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 
@@ -36,3 +37,85 @@ def mean_std(values: np.ndarray) -> tuple[float, float]:
         return math.nan, math.nan
     std = float(values.std(ddof=1)) if values.size > 1 else math.nan
     return float(values.mean()), std
+
+
+# -- paired comparisons and across-seed intervals (thin wrappers over SciPy) -------------------
+
+BOOTSTRAP_RESAMPLES = (
+    1_000  # ours: a 95 % percentile interval to about ±0.005 here, at 1 s per 80 pairs
+)
+BOOTSTRAP_SEED = 0  # ours: every interval reproducible from the data alone
+
+
+def mcnemar_exact(only_a: int, only_b: int) -> float:
+    """Exact two-sided McNemar p-value from the discordant pairs (a succeeded where b failed,
+    and the other way round): a binomial test of ``only_a`` in ``only_a + only_b`` at 1/2."""
+    if only_a < 0 or only_b < 0:
+        raise ValueError("discordant counts must be >= 0")
+    if only_a + only_b == 0:
+        return 1.0
+    return float(binomtest(only_a, only_a + only_b, 0.5).pvalue)
+
+
+def paired_mean_interval(
+    differences: np.ndarray, confidence: float = 0.95, seed: int = BOOTSTRAP_SEED
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of paired differences (one per episode);
+    (nan, nan) with fewer than two differences, the point itself when they are all equal."""
+    d = np.asarray(differences, dtype=float)
+    if d.size < 2:
+        return math.nan, math.nan
+    if np.all(d == d[0]):
+        return float(d[0]), float(d[0])
+    res = bootstrap(
+        (d,),
+        np.mean,
+        confidence_level=confidence,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        method="percentile",
+        vectorized=True,
+        random_state=np.random.default_rng(seed),
+    )
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def stratified_bootstrap_mean(
+    runs: list[np.ndarray], confidence: float = 0.95, seed: int = BOOTSTRAP_SEED
+) -> tuple[float, float]:
+    """Interval of a family's mean score over its training runs (Agarwal et al., "Deep RL at
+    the edge of the statistical precipice", NeurIPS 2021): each resample draws the runs with
+    replacement and, within each drawn run, its episodes with replacement; the statistic is the
+    mean over runs of each run's mean (a run drawn twice counts its one resample twice).
+    Percentile interval; ``runs`` holds each run's per-episode
+    scores (e.g. 0/1 successes)."""
+    if not runs:
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    scores = [np.asarray(r, dtype=float) for r in runs]
+    k = len(scores)
+    picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
+    run_means = np.empty((BOOTSTRAP_RESAMPLES, k))
+    for j, run in enumerate(scores):  # every run's resampled means, drawn once
+        draws = run[rng.integers(0, run.size, (BOOTSTRAP_RESAMPLES, run.size))].mean(axis=1)
+        run_means[:, j] = draws
+    stats = np.take_along_axis(run_means, picked, axis=1).mean(axis=1)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(stats, [alpha, 1 - alpha])
+    return float(low), float(high)
+
+
+def stratified_mean_of_means(
+    groups: list[np.ndarray], confidence: float = 0.95, seed: int = BOOTSTRAP_SEED
+) -> tuple[float, float]:
+    """Interval of the mean of the groups' means with the groups fixed (strata, e.g. skills)
+    and each group's values resampled with replacement: percentile bootstrap."""
+    values = [np.asarray(g, dtype=float) for g in groups]
+    if not values or any(v.size < 2 for v in values):
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    means = np.mean(
+        [rng.choice(v, (BOOTSTRAP_RESAMPLES, v.size)).mean(axis=1) for v in values], axis=0
+    )
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(means, [alpha, 1 - alpha])
+    return float(low), float(high)

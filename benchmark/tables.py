@@ -24,7 +24,7 @@ from benchmark.io import csv_text
 from benchmark.paper import PaperRow
 from benchmark.paths import policy_dir
 from benchmark.skills import SKILLS
-from benchmark.stats import mean_std, wilson_interval
+from benchmark.stats import mean_std, stratified_bootstrap_mean, wilson_interval
 from benchmark.store import (
     cell_files,
     controllers_with_files,
@@ -112,19 +112,23 @@ def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
             "ci95_low": fmt(lo),
             "ci95_high": fmt(hi),
         }
-        return fields, f"{k / n:.3f} [{lo:.3f}, {hi:.3f}], n = {n}", (k / n, n)
+        success = df["success"].to_numpy(float)
+        return fields, f"{k / n:.3f} [{lo:.3f}, {hi:.3f}], n = {n}", success
 
-    def pooled(values: list[Any]) -> tuple[dict[str, Any], str]:
-        rates, sizes = [r for r, _ in values], [n for _, n in values]
+    def pooled(runs: list[Any]) -> tuple[dict[str, Any], str]:
+        rates, sizes = [float(r.mean()) for r in runs], [r.size for r in runs]
         mean = float(np.mean(rates))
+        lo, hi = stratified_bootstrap_mean(runs)
         fields = {
             "episodes": sum(sizes),
             "success_rate": fmt(mean),
+            "ci95_low": fmt(lo),
+            "ci95_high": fmt(hi),
             "seeds_min": fmt(min(rates)),
             "seeds_max": fmt(max(rates)),
         }
         text = (
-            f"{mean:.3f} over {len(rates)} seeds (range {min(rates):.3f}–"
+            f"{mean:.3f} [{lo:.3f}, {hi:.3f}] over {len(rates)} seeds (range {min(rates):.3f}–"
             f"{max(rates):.3f}; n = {min(sizes)} each)"
         )
         return fields, text
@@ -146,18 +150,21 @@ def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]
         times = df.loc[df["success"], "time_s"].to_numpy()
         mean, std = mean_std(times)
         fields = {"successes": len(times), "time_mean_s": fmt(mean, 3), "time_std_s": fmt(std, 3)}
-        return fields, "no success" if not len(times) else f"{mean:.2f} ± {std:.2f}", mean
+        return fields, "no success" if not len(times) else f"{mean:.2f} ± {std:.2f}", times
 
-    def pooled(means: list[float]) -> tuple[dict[str, Any], str]:
-        value = float(np.nanmean(means)) if not np.isnan(means).all() else math.nan
-        with_success = int(np.sum(~np.isnan(means)))
-        if math.isnan(value):
-            text = f"no success over {len(means)} seeds"
-        elif with_success < len(means):
-            text = f"{value:.2f} ({with_success} of {len(means)} seeds succeeded)"
+    def pooled(runs: list[np.ndarray]) -> tuple[dict[str, Any], str]:
+        """Mean ± std over every successful episode of every seed."""
+        times = np.concatenate(runs)
+        mean, std = mean_std(times)
+        with_success = sum(1 for t in runs if len(t))
+        fields = {"successes": len(times), "time_mean_s": fmt(mean, 3), "time_std_s": fmt(std, 3)}
+        if not len(times):
+            text = f"no success over {len(runs)} seeds"
         else:
-            text = f"{value:.2f} over {len(means)} seeds"
-        return {"time_mean_s": fmt(value, 3)}, text
+            text = f"{mean:.2f} ± {std:.2f} over {len(runs)} seeds' successes"
+            if with_success < len(runs):
+                text += f" ({with_success} of {len(runs)} seeds succeeded)"
+        return fields, text
 
     return Measure(TIME_HEADER, paper, of_file, pooled, per_seed=False)
 
@@ -234,7 +241,7 @@ def _cell(
             **base,
             **fields,
             "training_seed": "all seeds",
-            "status": f"mean over {len(values)} training seeds",
+            "status": f"over {len(values)} training seeds",
         }
     )
     return rows, f"{pooled_text} ({ref_text})", seeds

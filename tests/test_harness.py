@@ -291,3 +291,25 @@ def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_pa
     ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
     assert not ok
     assert any("policy.json does not match its sha256 in metadata.json" in line for line in lines)
+
+
+def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
+    from benchmark.claims import FAILS, HOLDS, UNSURE, tuning_improves
+
+    folder = tmp_path / "episodes" / "default" / "turn-and-shoot"
+    records = evaluate(Cell("turn-and-shoot", "handcoded"), 500, workers=2)
+    solved = [dict(r, success=True) for r in records]
+    failing = [dict(r, success=i >= 40) for i, r in enumerate(records)]  # 40 failures
+    for tuned, first, verdict, counts in (
+        (solved, failing, HOLDS, "40 / 0 discordant"),
+        (failing, solved, FAILS, "0 / 40 discordant"),
+    ):
+        write_records(tuned, folder / "handcoded-tuned.csv")
+        write_records(first, folder / "handcoded.csv")
+        row = tuning_improves(tmp_path)
+        assert row["verdict"] == verdict and counts in row["measured"]
+    write_records(solved, folder / "handcoded.csv")
+    write_records(
+        [dict(r, success=r["episode"] != 7) for r in records], folder / "handcoded-tuned.csv"
+    )
+    assert tuning_improves(tmp_path)["verdict"] == UNSURE  # 1 discordant episode

@@ -33,3 +33,42 @@ def test_overlap_and_mean_std():
     mean, std = mean_std(np.array([1.0, 2.0, 3.0, 4.0]))
     assert mean == 2.5 and std == pytest.approx(1.2909944, abs=1e-6)
     assert all(math.isnan(x) for x in mean_std(np.array([])))
+
+
+def test_exact_mcnemar_on_known_tables():
+    from benchmark.stats import mcnemar_exact
+
+    # 2 * P(X <= 3), X ~ Bin(30, 1/2) = 2 * (1 + 30 + 435 + 4060) / 2**30
+    assert mcnemar_exact(27, 3) == pytest.approx(2 * 4526 / 2**30, rel=1e-12)
+    assert mcnemar_exact(3, 5) == pytest.approx(186 / 256, rel=1e-12)  # 2 * (1+8+28+56) / 2**8
+    assert mcnemar_exact(4, 4) == 1.0 and mcnemar_exact(0, 0) == 1.0
+    with pytest.raises(ValueError):
+        mcnemar_exact(-1, 2)
+
+
+def test_paired_mean_interval_is_reproducible_and_narrows_with_more_pairs():
+    from benchmark.stats import paired_mean_interval
+
+    rng = np.random.default_rng(3)
+    small = rng.choice([-1, 0, 0, 1, 1], 100)
+    large = rng.choice([-1, 0, 0, 1, 1], 2000)
+    lo, hi = paired_mean_interval(small)
+    assert (lo, hi) == paired_mean_interval(small)
+    assert lo < small.mean() < hi
+    lo2, hi2 = paired_mean_interval(large)
+    assert hi2 - lo2 < hi - lo
+    assert paired_mean_interval(np.ones(7)) == (1.0, 1.0)
+    assert all(np.isnan(paired_mean_interval(np.ones(1))))
+
+
+def test_stratified_bootstraps_on_known_runs():
+    from benchmark.stats import stratified_bootstrap_mean, stratified_mean_of_means
+
+    assert stratified_bootstrap_mean([np.ones(50), np.ones(80)]) == (1.0, 1.0)
+    runs = [np.zeros(500), np.full(500, 0.5), np.ones(500)]
+    lo, hi = stratified_bootstrap_mean(runs)
+    assert lo < 0.5 < hi and hi - lo > 0.3  # three runs that disagree: a wide interval
+    assert stratified_bootstrap_mean(runs) == (lo, hi)  # the same seed, the same interval
+    one = [np.ones(500)] * 3
+    assert stratified_bootstrap_mean(one) == (1.0, 1.0)
+    assert stratified_mean_of_means([np.full(10, 2.0), np.full(20, 4.0)]) == (3.0, 3.0)

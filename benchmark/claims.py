@@ -1,0 +1,189 @@
+"""Which of the paper's conclusions our measurements support: one row per claim, with our
+figures, the test behind the verdict and the verdict (holds / does not hold / cannot
+separate), all computed from the per-episode files and ``benchmark.paper``.
+
+The paper's claims (abstract and §IV): the learned skills succeed at least as often as the
+hand-coded ones; fine-tuning improves the hand-coded turn-and-shoot; CMA-ES fails go-to-ball and
+turn-and-shoot but solves shoot-goalie; the learned skills are slower, by 0.29 s on average;
+the policies trained in simulation transfer to real robots (6/7, 33/36, 11/12).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from benchmark.comparisons import Side, compare, sides
+from benchmark.paper import CMAES, HANDCODED, TRAINED
+from benchmark.paper import SKILLS as PAPER
+from benchmark.stats import stratified_bootstrap_mean, stratified_mean_of_means, wilson_interval
+
+HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
+SIGNIFICANCE = 0.05  # ours: the level of every test below
+
+
+def _side(root: Path, skill: str, profile: str, name: str) -> Side | None:
+    return next((s for s in sides(root, skill, profile) if s.name == name), None)
+
+
+def _family(root: Path, skill: str, profile: str, family: str) -> Side | None:
+    """A family's runs pooled, or its one run."""
+    pooled = _side(root, skill, profile, f"{family} (pooled)")
+    if pooled is not None:
+        return pooled
+    runs = [s for s in sides(root, skill, profile) if s.name.startswith(f"{family}-seed")]
+    return runs[0] if len(runs) == 1 else None
+
+
+def _ci(low: float, high: float, digits: int = 3) -> str:
+    return f"[{low:+.{digits}f}, {high:+.{digits}f}]"
+
+
+def _family_rate(side: Side) -> tuple[float, float, float]:
+    runs = [r["success"].to_numpy(float) for r in side.runs]
+    low, high = stratified_bootstrap_mean(runs)
+    return float(np.mean([r.mean() for r in runs])), low, high
+
+
+def learned_at_least_handcoded(root: Path) -> dict | None:
+    parts, negative, positive = [], False, False
+    for skill, paper in PAPER.items():
+        row = paper.rows[0]
+        a, b = _family(root, skill, "default", "ddpg"), _side(root, skill, "default", row.handcoded)
+        if a is None or b is None:
+            return None
+        c = compare(a, b)
+        significant = c["mcnemar_p"] < SIGNIFICANCE
+        negative |= significant and c["difference"] < 0
+        positive |= significant and c["difference"] > 0
+        parts.append(
+            f"{skill}: {c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, "
+            f"p = {c['mcnemar_p']:.2g} (paper {row.success[TRAINED]} vs {row.success[HANDCODED]})"
+        )
+    verdict = FAILS if negative else HOLDS
+    return {
+        "claim": "DDPG succeeds at least as often as the hand-coded skills, on every skill",
+        "measured": "; ".join(parts),
+        "test": "DDPG (3 seeds pooled) minus hand-coded, paired over the 500 episodes; exact "
+        f"McNemar; does not hold if any skill is significantly worse (p < {SIGNIFICANCE})",
+        "verdict": verdict,
+    }
+
+
+def tuning_improves(root: Path) -> dict | None:
+    a = _side(root, "turn-and-shoot", "default", "handcoded-tuned")
+    b = _side(root, "turn-and-shoot", "default", "handcoded")
+    if a is None or b is None:
+        return None
+    c = compare(a, b)
+    rows = PAPER["turn-and-shoot"].rows
+    better = HOLDS if c["difference"] > 0 else FAILS
+    verdict = UNSURE if c["mcnemar_p"] >= SIGNIFICANCE else better
+    return {
+        "claim": "fine-tuning improves the hand-coded turn-and-shoot",
+        "measured": f"{c['a_rate']:.3f} vs {c['b_rate']:.3f}: {c['difference']:+.3f} "
+        f"{_ci(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / {c['only_b']} discordant, "
+        f"p = {c['mcnemar_p']:.2g} (paper {rows[1].success[HANDCODED]} vs "
+        f"{rows[0].success[HANDCODED]})",
+        "test": f"fine-tuned minus first guess, paired; exact McNemar at p < {SIGNIFICANCE}",
+        "verdict": verdict,
+    }
+
+
+def cmaes_pattern(root: Path) -> dict | None:
+    expected = {"go-to-ball": "fails", "turn-and-shoot": "fails", "shoot-goalie": "solves"}
+    parts, verdicts = [], []
+    for skill, want in expected.items():
+        side = _family(root, skill, "default", "cmaes")
+        if side is None:
+            return None
+        rate, low, high = _family_rate(side)
+        if want == "fails":
+            verdicts.append(HOLDS if high < 0.5 else FAILS if low >= 0.5 else UNSURE)
+        else:
+            verdicts.append(HOLDS if low >= 0.9 else FAILS if high < 0.9 else UNSURE)
+        paper = PAPER[skill].rows[0].success[CMAES]
+        parts.append(f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] (paper {paper})")
+    verdict = FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS
+    return {
+        "claim": "CMA-ES fails go-to-ball and turn-and-shoot but solves shoot-goalie",
+        "measured": "; ".join(parts),
+        "test": "CMA-ES mean over its training seeds, 95 % stratified bootstrap over seeds and "
+        "episodes (Agarwal et al. 2021); fails = interval below 0.5, solves = interval "
+        "above 0.9",
+        "verdict": verdict,
+    }
+
+
+def learned_slower(root: Path) -> dict | None:
+    groups, parts, paper_gaps = [], [], []
+    for skill, paper in PAPER.items():
+        row = paper.rows[0]
+        a, b = _family(root, skill, "default", "ddpg"), _side(root, skill, "default", row.handcoded)
+        if a is None or b is None:
+            return None
+        diffs = []
+        for x in a.runs:
+            for y in b.runs:
+                both = x["success"].to_numpy(bool) & y["success"].to_numpy(bool)
+                diffs.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
+        d = np.concatenate(diffs)
+        groups.append(d)
+        parts.append(f"{skill} {d.mean():+.2f} s")
+        paper_gaps.append(row.time_s[TRAINED][0] - row.time_s[HANDCODED][0])
+    mean = float(np.mean([g.mean() for g in groups]))
+    low, high = stratified_mean_of_means(groups)
+    verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
+    return {
+        "claim": f"the learned skills are slower, by {np.mean(paper_gaps):.2f} s on average",
+        "measured": f"DDPG minus hand-coded over the episodes both solved: {', '.join(parts)}; "
+        f"mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}]",
+        "test": "the mean of the three skills' paired time differences, 95 % bootstrap "
+        "resampling episodes within each skill; holds if the interval is above 0",
+        "verdict": verdict,
+    }
+
+
+def transfer(root: Path) -> dict | None:
+    parts, verdicts = [], []
+    for skill, paper in PAPER.items():
+        side = _family(root, skill, "reality-gap", "ddpg")
+        if side is None or paper.real_robot is None:
+            return None
+        rate, low, high = _family_rate(side)
+        k, n = paper.real_robot
+        r_low, r_high = wilson_interval(k, n)
+        verdicts.append(FAILS if high < r_low else HOLDS if low <= r_high else UNSURE)
+        parts.append(
+            f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] vs real robots {k}/{n} "
+            f"[{r_low:.2f}, {r_high:.2f}]"
+        )
+    counts = ", ".join(f"{p.real_robot[0]}/{p.real_robot[1]}" for p in PAPER.values())
+    return {
+        "claim": f"the policies trained in simulation transfer (real robots {counts})",
+        "measured": "DDPG on the reality-gap profile: " + "; ".join(parts),
+        "test": "our stand-in for the robots, stratified bootstrap over seeds and episodes, "
+        "against the paper's counts with 95 % Wilson intervals; does not hold where ours lies "
+        "entirely below theirs",
+        "verdict": FAILS if FAILS in verdicts else HOLDS,
+    }
+
+
+CLAIMS = (learned_at_least_handcoded, tuning_improves, cmaes_pattern, learned_slower, transfer)
+
+
+def claims_table(root: Path) -> str:
+    rows = [row for claim in CLAIMS if (row := claim(root)) is not None]
+    md = [
+        "# Which of the paper's claims hold",
+        "",
+        "Each conclusion of the paper, our measured figures (95 % intervals in brackets), the "
+        "test, and the verdict, computed from `results/episodes/` (`python -m benchmark "
+        "tables`). A claim whose cells are missing is left out.",
+        "",
+        "| claim | measured | test | verdict |",
+        "|---|---|---|---|",
+        *(f"| {r['claim']} | {r['measured']} | {r['test']} | **{r['verdict']}** |" for r in rows),
+    ]
+    return "\n".join(md) + "\n"

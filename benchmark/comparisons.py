@@ -1,0 +1,196 @@
+"""Paired comparisons between controllers, from the per-episode files only.
+
+Every cell plays the same evaluation seeds, so two cells are paired episode by episode. For
+each skill and profile and each pair of controllers — every learned run, and each learned
+family pooled over its training seeds — this gives the success difference with a bootstrap
+interval over the paired episodes and an exact McNemar p-value from the discordant episodes,
+and the time difference over the episodes both solved with its bootstrap interval.
+
+A pooled family pairs each of its runs with each run of the other side on the same episodes
+and stacks those pairs: its McNemar count then treats a seed's episode as independent of the
+same seed's episode under another training seed, which it is not quite (say so beside it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from baselines.registry import is_learned
+from benchmark.io import csv_text
+from benchmark.paths import split_run_name
+from benchmark.stats import mcnemar_exact, paired_mean_interval
+from benchmark.store import protocol_problem, read_episodes
+from benchmark.tables import fmt
+
+PROFILES = ("default", "reality-gap")
+HEADER = [
+    "profile",
+    "skill",
+    "a",
+    "b",
+    "pairs",
+    "a_rate",
+    "b_rate",
+    "difference",
+    "ci95_low",
+    "ci95_high",
+    "only_a",
+    "only_b",
+    "mcnemar_p",
+    "both_solved",
+    "time_difference_s",
+    "time_ci95_low",
+    "time_ci95_high",
+]
+
+
+@dataclass(frozen=True)
+class Side:
+    """A controller as compared: one run, or a learned family's runs pooled."""
+
+    name: str
+    runs: tuple[pd.DataFrame, ...]
+    pooled: bool = False
+
+
+def sides(root: Path, skill: str, profile: str) -> list[Side]:
+    """Every controller with protocol files for the skill: each run, then each learned
+    family's runs pooled (where it has more than one)."""
+    folder = root / "episodes" / profile / skill
+    single, by_family = [], {}
+    for path in sorted(folder.glob("*.csv")):
+        df = read_episodes(path)
+        if protocol_problem(df):
+            continue
+        single.append(Side(path.stem, (df,)))
+        family, seed = split_run_name(path.stem)
+        if seed is not None and is_learned(family):
+            by_family.setdefault(family, []).append(df)
+    pooled = [
+        Side(f"{family} (pooled)", tuple(runs), pooled=True)
+        for family, runs in by_family.items()
+        if len(runs) > 1
+    ]
+    return single + pooled
+
+
+def compare(a: Side, b: Side) -> dict:
+    """The paired figures of ``a`` against ``b`` (positive: ``a`` better or slower)."""
+    diffs, times, only_a, only_b = [], [], 0, 0
+    for x in a.runs:
+        for y in b.runs:
+            sa, sb = x["success"].to_numpy(bool), y["success"].to_numpy(bool)
+            diffs.append(sa.astype(int) - sb.astype(int))
+            only_a += int(np.sum(sa & ~sb))
+            only_b += int(np.sum(~sa & sb))
+            both = sa & sb
+            times.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
+    d, t = np.concatenate(diffs), np.concatenate(times)
+    low, high = paired_mean_interval(d)
+    t_low, t_high = paired_mean_interval(t)
+    rate = lambda side: float(np.mean([r["success"].mean() for r in side.runs]))  # noqa: E731
+    return {
+        "a": a.name,
+        "b": b.name,
+        "pairs": d.size,
+        "a_rate": rate(a),
+        "b_rate": rate(b),
+        "difference": float(d.mean()),
+        "ci95_low": low,
+        "ci95_high": high,
+        "only_a": only_a,
+        "only_b": only_b,
+        "mcnemar_p": mcnemar_exact(only_a, only_b),
+        "both_solved": t.size,
+        "time_difference_s": float(t.mean()) if t.size else math.nan,
+        "time_ci95_low": t_low,
+        "time_ci95_high": t_high,
+    }
+
+
+def _related(a: Side, b: Side) -> bool:
+    """A family's pooled side against one of its own runs says nothing new."""
+    fa, fb = a.name.removesuffix(" (pooled)"), b.name.removesuffix(" (pooled)")
+    return (a.pooled and split_run_name(b.name)[0] == fa) or (
+        b.pooled and split_run_name(a.name)[0] == fb
+    )
+
+
+def comparisons(root: Path, skills: list[str]) -> list[dict]:
+    rows = []
+    for profile in PROFILES:
+        for skill in skills:
+            found = sides(root, skill, profile)
+            for i, a in enumerate(found):
+                for b in found[i + 1 :]:
+                    if not _related(a, b):
+                        rows.append({"profile": profile, "skill": skill, **compare(a, b)})
+    return rows
+
+
+def _p(p: float) -> str:
+    return f"{p:.2g}" if p < 0.001 else f"{p:.3f}"
+
+
+def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
+    """(csv of every pair, markdown of the pairs between non-seed sides)."""
+    rows = comparisons(root, skills)
+    digits = {"mcnemar_p": 6, "pairs": 0, "only_a": 0, "only_b": 0, "both_solved": 0}
+
+    def cell(r: dict, h: str) -> str:
+        v = r[h]
+        if isinstance(v, str) or h in ("pairs", "only_a", "only_b", "both_solved"):
+            return str(v)
+        return fmt(v, digits.get(h, 4))
+
+    csv_out = csv_text(HEADER, ([cell(r, h) for h in HEADER] for r in rows))
+    md = [
+        "# Paired comparisons",
+        "",
+        "Every pair of controllers on the same evaluation episodes (`comparisons.csv` holds "
+        "every pair, each learned run included; below, the pairs between non-seed sides). "
+        "Difference = success rate of A minus B, with a 95 % percentile bootstrap interval over "
+        "the paired episodes; McNemar = exact two-sided p from the episodes only one side "
+        "solved; Δt = mean time of A minus B over the episodes both solved (s), bootstrap "
+        "interval. A pooled family pairs each of its runs with each run of the other side and "
+        "stacks the pairs (its n counts them; its p treats them as independent, which "
+        "overstates the evidence a little).",
+    ]
+    for profile in PROFILES:
+        for skill in skills:
+            shown = [
+                r
+                for r in rows
+                if r["profile"] == profile
+                and r["skill"] == skill
+                and split_run_name(r["a"])[1] is None
+                and split_run_name(r["b"])[1] is None
+            ]
+            if not shown:
+                continue
+            md += [
+                "",
+                f"## {skill} ({profile})",
+                "",
+                "| A | B | A rate | B rate | difference [95 %] | only A / only B | McNemar p "
+                "| Δt s [95 %] (n) |",
+                "|---|---|---|---|---|---|---|---|",
+            ]
+            for r in shown:
+                dt = (
+                    "—"
+                    if not r["both_solved"]
+                    else f"{r['time_difference_s']:+.2f} [{r['time_ci95_low']:+.2f}, "
+                    f"{r['time_ci95_high']:+.2f}] ({r['both_solved']})"
+                )
+                md.append(
+                    f"| {r['a']} | {r['b']} | {r['a_rate']:.3f} | {r['b_rate']:.3f} | "
+                    f"{r['difference']:+.3f} [{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | "
+                    f"{r['only_a']} / {r['only_b']} | {_p(r['mcnemar_p'])} | {dt} |"
+                )
+    return csv_out, "\n".join(md) + "\n"
