@@ -14,7 +14,7 @@ from benchmark.paper import SKILLS as PAPER_SKILLS
 from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
-from benchmark.stats import intervals_overlap, wilson_interval
+from benchmark.stats import mcnemar_exact
 from benchmark.store import cell_files, protocol_cell, read_episodes
 
 PROFILE = "default"
@@ -38,17 +38,20 @@ def held_turn_limit_radps(profile: str) -> tuple[float, float, float]:
 
 
 def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
-    """Whether fine-tuning moved turn-and-shoot beyond the first guess's 95 % interval."""
-    cells = []
-    for ctrl in ("handcoded", "handcoded-tuned"):
-        df = protocol_cell(root, "turn-and-shoot", ctrl, profile)
-        if df is None:
-            return ""
-        cells.append(wilson_interval(int(df["success"].sum()), len(df)))
-    verdict = "overlap" if intervals_overlap(*cells) else "are apart"
+    """Whether fine-tuning moved turn-and-shoot, by the paired test (``claims.md`` has more)."""
+    cells = [
+        protocol_cell(root, "turn-and-shoot", c, profile) for c in ("handcoded-tuned", "handcoded")
+    ]
+    if any(df is None for df in cells):
+        return ""
+    tuned, first = (df["success"].to_numpy(bool) for df in cells)
+    only_tuned, only_first = int((tuned & ~first).sum()), int((~tuned & first).sum())
+    p = mcnemar_exact(only_tuned, only_first)
+    verdict = "cannot be told apart" if p >= 0.05 else "differ"
     return (
-        f"Fine-tuned vs first-guess turn-and-shoot: the 95 % intervals {verdict} "
-        f"([{cells[1][0]:.3f}, {cells[1][1]:.3f}] vs [{cells[0][0]:.3f}, {cells[0][1]:.3f}])."
+        f"Fine-tuned vs first-guess turn-and-shoot, paired over the {len(tuned)} episodes: "
+        f"{only_tuned} episodes only the tuned one solved, {only_first} only the first guess; "
+        f"exact McNemar p = {p:.2g}: they {verdict}."
     )
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmark.stats import intervals_overlap, mean_std, wilson_interval
+from benchmark.stats import mean_std, wilson_interval
 
 
 def test_wilson_known_values():
@@ -27,9 +27,7 @@ def test_wilson_narrows_with_n():
     assert a[0] < 0.9 < a[1] and b[0] < 0.9 < b[1]
 
 
-def test_overlap_and_mean_std():
-    assert intervals_overlap((0.1, 0.3), (0.25, 0.5))
-    assert not intervals_overlap((0.1, 0.2), (0.25, 0.5))
+def test_mean_std():
     mean, std = mean_std(np.array([1.0, 2.0, 3.0, 4.0]))
     assert mean == 2.5 and std == pytest.approx(1.2909944, abs=1e-6)
     assert all(math.isnan(x) for x in mean_std(np.array([])))
