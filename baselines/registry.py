@@ -130,6 +130,7 @@ for _family in (
     ddpg.FAMILY,
     cmaes.FAMILY,
     td3.FAMILY,
+    td3.DR_FAMILY,
     Family(
         "random",
         lambda skill, **_: RandomController(skill),

@@ -377,6 +377,27 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
             print(f"wrote {path}")
 
 
+def _cmd_perturbations(args: argparse.Namespace) -> None:
+    from benchmark.reproduce import perturbation_cells
+    from benchmark.transfer import perturbation_figure
+
+    _check_counts(args)
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = RESULTS_DIR if protocol else SCRATCH_DIR
+    if not protocol:
+        print(f"{args.episodes} episodes is not the protocol: everything goes to {root}/")
+    start = time.perf_counter()
+    for cell, why_not in perturbation_cells(RESULTS_DIR):
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+            continue
+        print(_run_cell(cell, args.episodes, args.workers, cell.episodes_path(root)))
+    if protocol:
+        _write_tables(root)
+        print(f"wrote {perturbation_figure(root, root / 'fig_perturbations.png')}")
+    print(f"perturbations took {time.perf_counter() - start:.1f} s")
+
+
 def _cmd_curves(args: argparse.Namespace) -> None:
     from benchmark.curves import write_curves
 
@@ -575,6 +596,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_workers(p)
     p.set_defaults(func=_cmd_ablation)
+
+    p = sub.add_parser(
+        "perturbations",
+        help="every cell with one reality-gap perturbation at a time (what breaks each one)",
+        description="Evaluates every available cell on gap-vision, gap-latency, gap-ball, "
+        "gap-accel, gap-dribbler, gap-kick and gap-loss (each `default` with one reality-gap "
+        "change), then writes results/perturbations.{csv,md} and fig_perturbations.png.",
+    )
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=PROTOCOL_EPISODES,
+        help="episodes per cell; anything but 500 writes to scratch/ and no table",
+    )
+    _add_workers(p)
+    p.set_defaults(func=_cmd_perturbations)
 
     p = sub.add_parser(
         "curves",

@@ -79,17 +79,23 @@ def sides(root: Path, skill: str, profile: str) -> list[Side]:
     return single + pooled
 
 
-def compare(a: Side, b: Side) -> dict:
-    """The paired figures of ``a`` against ``b`` (positive: ``a`` better or slower)."""
+def compare(a: Side, b: Side, matched: bool = False) -> dict:
+    """The paired figures of ``a`` against ``b`` (positive: ``a`` better or slower).
+    ``matched``: the two sides hold the same runs (one controller on two profiles), paired run
+    with run rather than every run with every run."""
     diffs, times, only_a, only_b = [], [], 0, 0
-    for x in a.runs:
-        for y in b.runs:
-            sa, sb = x["success"].to_numpy(bool), y["success"].to_numpy(bool)
-            diffs.append(sa.astype(int) - sb.astype(int))
-            only_a += int(np.sum(sa & ~sb))
-            only_b += int(np.sum(~sa & sb))
-            both = sa & sb
-            times.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
+    pairs = (
+        list(zip(a.runs, b.runs, strict=True))
+        if matched
+        else [(x, y) for x in a.runs for y in b.runs]
+    )
+    for x, y in pairs:
+        sa, sb = x["success"].to_numpy(bool), y["success"].to_numpy(bool)
+        diffs.append(sa.astype(int) - sb.astype(int))
+        only_a += int(np.sum(sa & ~sb))
+        only_b += int(np.sum(~sa & sb))
+        both = sa & sb
+        times.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
     d, t = np.concatenate(diffs), np.concatenate(times)
     low, high = paired_mean_interval(d)
     t_low, t_high = paired_mean_interval(t)

@@ -36,6 +36,7 @@ from benchmark.tables import (
     table_columns,
     time_measure,
 )
+from benchmark.transfer import perturbation_tables, transfer_tables
 
 __all__ = ["PROFILE", "build_tables", "stale_tables", "table1", "write_table1", "write_tables"]
 
@@ -122,7 +123,15 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     t3_csv, t3_md = table3(root)
     rg_csv, rg_md = table_reality_gap(root)
     cmp_csv, cmp_md = comparisons_tables(root, list(SKILLS))
+    tr_csv, tr_md = transfer_tables(root)
+    perturbed = perturbation_tables(root)
+    extra = {}
+    if perturbed is not None:
+        extra = {root / "perturbations.csv": perturbed[0], root / "perturbations.md": perturbed[1]}
     return {
+        **extra,
+        root / "transfer.csv": tr_csv,
+        root / "transfer.md": tr_md,
         root / "comparisons.csv": cmp_csv,
         root / "comparisons.md": cmp_md,
         root / "claims.md": claims_table(root),

@@ -11,6 +11,7 @@ from baselines.registry import families, is_outside, make_controller
 from benchmark.errors import BadInput
 from benchmark.harness import Cell
 from benchmark.paths import shipped_seeds
+from benchmark.sim.params import PERTURBATION_PROFILES
 from benchmark.skills import SKILLS
 from benchmark.store import cell_files, controllers_with_files
 from benchmark.tables import table_rows
@@ -23,6 +24,15 @@ def available_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
     return [
         (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
         for profile in PROFILES
+        for c, why in _cells(root)
+    ]
+
+
+def perturbation_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
+    """The same cells on each single-perturbation profile (what breaks each controller)."""
+    return [
+        (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
+        for profile in PERTURBATION_PROFILES
         for c, why in _cells(root)
     ]
 

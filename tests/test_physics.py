@@ -287,3 +287,97 @@ def test_reality_gap_perturbs_kicks_and_ball():
     for _ in range(600):
         w.step()
     assert w.ball_position()[0] + 4.0 == pytest.approx(two_phase_distance(2.0) / 1.3, rel=0.05)
+
+
+def _leaves(params, prefix=""):
+    """Every (dotted field, value) of a SimParams, nested dataclasses flattened."""
+    import dataclasses
+
+    out = {}
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        if dataclasses.is_dataclass(value):
+            out.update(_leaves(value, f"{prefix}{f.name}."))
+        elif f.name != "profile":
+            out[f"{prefix}{f.name}"] = value
+    return out
+
+
+def test_each_perturbation_changes_default_in_its_own_fields_and_all_make_the_reality_gap():
+    from benchmark.sim.params import PERTURBATION_PROFILES
+
+    default = _leaves(make_params("default"))
+    changed = {}
+    for profile in PERTURBATION_PROFILES:
+        fields = {k for k, v in _leaves(make_params(profile)).items() if v != default[k]}
+        assert fields, profile
+        assert not fields & set(changed), (profile, fields & set(changed))  # one owner each
+        changed.update(dict.fromkeys(fields, profile))
+    gap = _leaves(make_params("reality-gap"))
+    assert {k for k, v in gap.items() if v != default[k]} == set(changed)
+    assert set(changed.values()) == set(PERTURBATION_PROFILES)
+    assert {changed["fidelity.latency_steps"], changed["dribbler.max_accel_mps2"]} == {
+        "gap-latency",
+        "gap-dribbler",
+    }
+
+
+def test_randomised_worlds_are_reproducible_in_range_and_leave_the_reality_gap_off_centre():
+    import dataclasses
+
+    from benchmark.sim.randomisation import Randomisation, episode_rng
+
+    dr = Randomisation()
+    a, b = dr.draw(episode_rng(1, 42)), dr.draw(episode_rng(1, 42))
+    assert a == b and dr.draw(episode_rng(2, 42)) != a  # the training seed matters
+    default, gap = make_params("default"), make_params("reality-gap")
+    drawn = [dr.draw(episode_rng(1, s)) for s in range(200)]
+    checks = {  # range: (value in a draw, the reality gap's value)
+        "vision_noise_factor": (
+            lambda p: p.fidelity.ball_position_sigma_m / default.fidelity.ball_position_sigma_m,
+            gap.fidelity.ball_position_sigma_m / default.fidelity.ball_position_sigma_m,
+        ),
+        "latency_steps": (lambda p: p.fidelity.latency_steps, gap.fidelity.latency_steps),
+        "ball_decel_factor": (
+            lambda p: p.ball.slide_decel_mps2 / default.ball.slide_decel_mps2,
+            gap.ball.slide_decel_mps2 / default.ball.slide_decel_mps2,
+        ),
+        "robot_accel_factor": (
+            lambda p: p.robot.max_accel_mps2 / default.robot.max_accel_mps2,
+            gap.robot.max_accel_mps2 / default.robot.max_accel_mps2,
+        ),
+        "dribbler_mps2": (lambda p: p.dribbler.max_accel_mps2, gap.dribbler.max_accel_mps2),
+        "kick_speed_sigma": (lambda p: p.kicker.speed_rel_sigma, gap.kicker.speed_rel_sigma),
+        "kick_direction_sigma_rad": (
+            lambda p: p.kicker.direction_sigma_rad,
+            gap.kicker.direction_sigma_rad,
+        ),
+        "command_loss": (lambda p: p.fidelity.command_loss_prob, gap.fidelity.command_loss_prob),
+    }
+    assert set(checks) | {"robot_mass_factor", "ball_mass_factor"} == {
+        f.name for f in dataclasses.fields(dr)
+    }
+    for name, (value, gap_value) in checks.items():
+        low, high = getattr(dr, name)
+        values = [value(p) for p in drawn]
+        assert low - 1e-9 <= min(values) and max(values) <= high + 1e-9, name
+        assert low <= gap_value <= high, name  # the gap is among the worlds trained on ...
+        centre, half = (low + high) / 2, (high - low) / 2
+        assert abs(gap_value - centre) > 0.1 * half, name  # ... but not their centre
+
+
+def test_a_randomised_env_draws_per_episode_and_an_unrandomised_one_never_does():
+    from benchmark.sim.randomisation import Randomisation
+    from benchmark.skills import TurnAndShootEnv
+
+    plain, robust, again = TurnAndShootEnv(), TurnAndShootEnv(), TurnAndShootEnv()
+    robust.randomise(Randomisation(), training_seed=3)
+    again.randomise(Randomisation(), training_seed=3)
+    robust.reset(seed=11)
+    again.reset(seed=11)
+    plain.reset(seed=11)
+    assert robust.sim_params == again.sim_params != plain.sim_params
+    assert plain.sim_params == make_params("default")
+    first = robust.sim_params
+    robust.reset(seed=12)
+    assert robust.sim_params != first

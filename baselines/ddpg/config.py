@@ -158,6 +158,10 @@ class DdpgConfig:
     """the target of a step that kicked and was then cut by the time limit while the ball still
     rolled: bootstrap (as any truncation; what the shipped DDPG runs did) or terminal (the
     kick's reward is already the whole outcome: the robot has no decision left)"""
+    randomise: bool = bounded(False, choices=(True, False))
+    """train over randomised worlds (domain randomisation: each training episode draws its
+    physics and sensing from ``benchmark.sim.randomisation.Randomisation``; validation,
+    diagnostics and evaluation stay on the profile); off for the paper's DDPG"""
     diagnostics_every: int = bounded(2_000, ge=1)
     """steps between critic diagnostics (diagnostics.csv: critic loss, Q at the actor's action,
     Q with the kick off and at full speed, on fixed probe states); they never touch training"""

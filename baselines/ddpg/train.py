@@ -46,6 +46,7 @@ from benchmark.runs import (
     write_log,
 )
 from benchmark.seeds import TRAIN_VALIDATION_BASE, eval_seeds, train_validation_seeds
+from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.demonstrations import (
     generate_demonstrations,
@@ -500,6 +501,8 @@ def train(config: DdpgConfig, run: Path, resume: bool = False, show: bool = True
     config = config.resolved()
     key = asdict(config)
     env = skill_class(config.skill)(profile=config.profile)
+    if config.randomise:
+        env.randomise(Randomisation(), config.seed)
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     kick_index = type(env).kick_index
     family = config.family

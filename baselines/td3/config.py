@@ -57,3 +57,15 @@ class Td3Config(DdpgConfig):
     """a kick cut by the time limit with the ball still rolling ends the return (ours: the
     kick's reward is already the shot's whole outcome; bootstrapping there would value a state
     with no decision left)"""
+
+
+@dataclass(frozen=True)
+class Td3DrConfig(Td3Config):
+    """TD3 over randomised worlds (``td3-dr``, ours): TD3's config with domain randomisation
+    on; every field is also a ``train td3-dr`` flag."""
+
+    family: ClassVar[str] = "td3-dr"
+
+    randomise: bool = bounded(True, choices=(True, False))
+    """train over randomised worlds (``benchmark.sim.randomisation.Randomisation``): the robust
+    variant's one change from TD3"""

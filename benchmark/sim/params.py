@@ -11,7 +11,18 @@ import math
 from dataclasses import dataclass
 from dataclasses import field as dc_field
 
-PROFILES = ("ideal", "default", "reality-gap")
+PROFILES = (
+    "ideal",
+    "default",
+    "reality-gap",
+    "gap-vision",
+    "gap-latency",
+    "gap-ball",
+    "gap-accel",
+    "gap-dribbler",
+    "gap-kick",
+    "gap-loss",
+)
 
 
 @dataclass(frozen=True)
@@ -150,42 +161,62 @@ REALITY_GAP_KICK_DIRECTION_SIGMA_RAD = 0.02
 REALITY_GAP_COMMAND_LOSS = 0.03
 
 
+def _scaled(params: SimParams, part: str, names: tuple[str, ...], factor: float) -> SimParams:
+    group = getattr(params, part)
+    changes = {n: getattr(group, n) * factor for n in names}
+    return dataclasses.replace(params, **{part: dataclasses.replace(group, **changes)})
+
+
+def _set(params: SimParams, part: str, **values) -> SimParams:
+    return dataclasses.replace(
+        params, **{part: dataclasses.replace(getattr(params, part), **values)}
+    )
+
+
+# The reality gap, one perturbation at a time (design §3): each changes `default` in the named
+# fields only, and all of them together are `reality-gap`.
+PERTURBATIONS = {
+    "gap-vision": lambda p: _scaled(
+        p,
+        "fidelity",
+        ("robot_position_sigma_m", "ball_position_sigma_m", "heading_sigma_rad"),
+        REALITY_GAP_NOISE_FACTOR,
+    ),
+    "gap-latency": lambda p: _set(p, "fidelity", latency_steps=REALITY_GAP_LATENCY_STEPS),
+    "gap-ball": lambda p: _scaled(
+        p, "ball", ("slide_decel_mps2", "roll_decel_mps2"), REALITY_GAP_BALL_DECEL_FACTOR
+    ),
+    "gap-accel": lambda p: _scaled(
+        p,
+        "robot",
+        ("max_accel_mps2", "max_brake_mps2", "max_alpha_radps2"),
+        REALITY_GAP_ROBOT_ACCEL_FACTOR,
+    ),
+    "gap-dribbler": lambda p: _set(p, "dribbler", max_accel_mps2=REALITY_GAP_DRIBBLER_MPS2),
+    "gap-kick": lambda p: _set(
+        p,
+        "kicker",
+        speed_rel_sigma=REALITY_GAP_KICK_SPEED_SIGMA,
+        direction_sigma_rad=REALITY_GAP_KICK_DIRECTION_SIGMA_RAD,
+    ),
+    "gap-loss": lambda p: _set(p, "fidelity", command_loss_prob=REALITY_GAP_COMMAND_LOSS),
+}
+PERTURBATION_PROFILES = tuple(PERTURBATIONS)
+
+
 def make_params(profile: str = "default") -> SimParams:
-    """The parameter set of a fidelity profile: ``ideal``, ``default`` or ``reality-gap``."""
+    """The parameter set of a fidelity profile: ``ideal``, ``default``, ``reality-gap``, or one
+    reality-gap perturbation on ``default`` (``gap-vision``, ``gap-latency``, ...)."""
     if profile == "ideal":
         return SimParams(profile="ideal")
+    default = SimParams(profile="default", fidelity=_DEFAULT_FIDELITY)
     if profile == "default":
-        return SimParams(profile="default", fidelity=_DEFAULT_FIDELITY)
+        return default
     if profile == "reality-gap":
-        base = SimParams()
-        noise = REALITY_GAP_NOISE_FACTOR
-        accel = REALITY_GAP_ROBOT_ACCEL_FACTOR
-        decel = REALITY_GAP_BALL_DECEL_FACTOR
-        return SimParams(
-            profile="reality-gap",
-            robot=dataclasses.replace(
-                base.robot,
-                max_accel_mps2=base.robot.max_accel_mps2 * accel,
-                max_brake_mps2=base.robot.max_brake_mps2 * accel,
-                max_alpha_radps2=base.robot.max_alpha_radps2 * accel,
-            ),
-            ball=dataclasses.replace(
-                base.ball,
-                slide_decel_mps2=base.ball.slide_decel_mps2 * decel,
-                roll_decel_mps2=base.ball.roll_decel_mps2 * decel,
-            ),
-            dribbler=dataclasses.replace(base.dribbler, max_accel_mps2=REALITY_GAP_DRIBBLER_MPS2),
-            kicker=dataclasses.replace(
-                base.kicker,
-                speed_rel_sigma=REALITY_GAP_KICK_SPEED_SIGMA,
-                direction_sigma_rad=REALITY_GAP_KICK_DIRECTION_SIGMA_RAD,
-            ),
-            fidelity=FidelityParams(
-                robot_position_sigma_m=_DEFAULT_FIDELITY.robot_position_sigma_m * noise,
-                ball_position_sigma_m=_DEFAULT_FIDELITY.ball_position_sigma_m * noise,
-                heading_sigma_rad=_DEFAULT_FIDELITY.heading_sigma_rad * noise,
-                latency_steps=REALITY_GAP_LATENCY_STEPS,
-                command_loss_prob=REALITY_GAP_COMMAND_LOSS,
-            ),
-        )
+        params = dataclasses.replace(default, profile="reality-gap")
+        for perturb in PERTURBATIONS.values():
+            params = perturb(params)
+        return params
+    if profile in PERTURBATIONS:
+        return PERTURBATIONS[profile](dataclasses.replace(default, profile=profile))
     raise ValueError(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")

@@ -13,6 +13,7 @@ from gymnasium.error import ResetNeeded
 
 from benchmark.render import draw_world
 from benchmark.sim import World, make_params
+from benchmark.sim.randomisation import Randomisation, episode_rng
 
 TWO_PI = 2.0 * math.pi
 
@@ -71,6 +72,13 @@ class SSLSkillEnv(gym.Env):
         self.field = self.sim_params.field
         self.on_world_step: Callable[[], None] | None = None  # e.g. to record every frame
         self._episode_over = True  # until the first reset
+        self._randomisation: tuple[Randomisation, int] | None = None
+
+    def randomise(self, randomisation: Randomisation, training_seed: int) -> None:
+        """Train over randomised worlds: every reset with a seed draws this episode's physical
+        and sensing parameters (from the training seed and the episode seed). Only trainers
+        call this; evaluation never randomises."""
+        self._randomisation = (randomisation, training_seed)
 
     def _world_step(self) -> None:
         self.world.step()
@@ -81,6 +89,10 @@ class SSLSkillEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        if self._randomisation is not None and seed is not None:
+            randomisation, training_seed = self._randomisation
+            self.sim_params = randomisation.draw(episode_rng(training_seed, seed))
+            self.world = World(self.sim_params, rng=self.np_random)
         self.world.rng = self.np_random
         self.world.reset()
         self._place(options or {})

@@ -1,0 +1,206 @@
+"""Transfer to an unseen world: every controller on ``default`` beside ``reality-gap`` (the drop
+with a paired interval: the same 500 seeds on both), and what breaks each one: the same
+controllers with one reality-gap perturbation switched on at a time (``gap-vision``,
+``gap-latency``, ``gap-ball``, ``gap-accel``, ``gap-dribbler``, ``gap-kick``, ``gap-loss``).
+
+A controller here is a non-learned cell or a learned family's runs pooled, each run paired with
+itself on the other profile. Computed from the per-episode files only.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from benchmark.comparisons import Side, compare, sides  # noqa: E402
+from benchmark.io import csv_text, write_atomic  # noqa: E402
+from benchmark.paths import split_run_name  # noqa: E402
+from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
+from benchmark.skills import SKILLS  # noqa: E402
+from benchmark.stats import wilson_interval  # noqa: E402
+from benchmark.tables import fmt  # noqa: E402
+
+HEADER = [
+    "skill",
+    "controller",
+    "profile",
+    "default_rate",
+    "rate",
+    "drop",
+    "ci95_low",
+    "ci95_high",
+    "mcnemar_p",
+    "default_time_s",
+    "time_s",
+]
+
+
+def controllers(root: Path, skill: str, profile: str) -> dict[str, Side]:
+    """Non-learned cells and learned families pooled (a family with one run: that run)."""
+    found = sides(root, skill, profile)
+    pooled = {s.name.removesuffix(" (pooled)") for s in found if s.pooled}
+    out = {}
+    for s in found:
+        family, seed = split_run_name(s.name)
+        if s.pooled:
+            out[family] = s
+        elif seed is None or family not in pooled:
+            out[s.name if seed is None else family] = s
+    return out
+
+
+def _mean_time(side: Side) -> float:
+    times = np.concatenate([r.loc[r["success"], "time_s"].to_numpy() for r in side.runs])
+    return float(times.mean()) if times.size else float("nan")
+
+
+def drops(root: Path, profiles: tuple[str, ...]) -> list[dict]:
+    """Each controller's drop from ``default`` to each profile it has files for."""
+    rows = []
+    for skill in SKILLS:
+        base = controllers(root, skill, "default")
+        for profile in profiles:
+            other = controllers(root, skill, profile)
+            for name, side in base.items():
+                if name not in other or len(other[name].runs) != len(side.runs):
+                    continue
+                c = compare(side, other[name], matched=True)
+                rows.append(
+                    {
+                        "skill": skill,
+                        "controller": name,
+                        "profile": profile,
+                        "default_rate": c["a_rate"],
+                        "rate": c["b_rate"],
+                        "drop": c["difference"],
+                        "ci95_low": c["ci95_low"],
+                        "ci95_high": c["ci95_high"],
+                        "mcnemar_p": c["mcnemar_p"],
+                        "default_time_s": _mean_time(side),
+                        "time_s": _mean_time(other[name]),
+                    }
+                )
+    return rows
+
+
+def _time(t: float) -> str:
+    return "—" if np.isnan(t) else f"{t:.2f}"
+
+
+def _csv(rows: list[dict]) -> str:
+    def cell(r: dict, h: str) -> str:
+        v = r[h]
+        return v if isinstance(v, str) else fmt(v, 6 if h == "mcnemar_p" else 4)
+
+    return csv_text(HEADER, ([cell(r, h) for h in HEADER] for r in rows))
+
+
+def transfer_tables(root: Path) -> tuple[str, str]:
+    """(csv, markdown): default beside reality-gap for every controller, and the paper's
+    real-robot counts with their Wilson intervals."""
+    rows = drops(root, ("reality-gap",))
+    md = [
+        "# Transfer: default beside reality-gap",
+        "",
+        "Each controller on the same 500 evaluation seeds on both profiles; drop = default "
+        "minus reality-gap success, 95 % bootstrap interval over the paired episodes (a "
+        "learned family: its runs pooled, each paired with itself), exact McNemar p; mean time "
+        "to success on each profile. Nothing is trained or tuned on `reality-gap`.",
+        "",
+        "| skill | controller | default | reality-gap | drop [95 %] | McNemar p | time s "
+        "default → reality-gap |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        md.append(
+            f"| {r['skill']} | {r['controller']} | {r['default_rate']:.3f} | {r['rate']:.3f} | "
+            f"{r['drop']:+.3f} [{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | "
+            f"{r['mcnemar_p']:.2g} | {_time(r['default_time_s'])} → {_time(r['time_s'])} |"
+        )
+    md += [
+        "",
+        "The paper's trained policies on real robots (§IV-C), with 95 % Wilson intervals:",
+        "",
+        "| skill | real robots | 95 % |",
+        "|---|---|---|",
+    ]
+    for spec in SKILLS.values():
+        if spec.real_robot:
+            k, n = spec.real_robot
+            lo, hi = wilson_interval(k, n)
+            md.append(f"| {spec.name} | {k}/{n} = {k / n:.3f} | [{lo:.2f}, {hi:.2f}] |")
+    return _csv(rows), "\n".join(md) + "\n"
+
+
+def perturbation_tables(root: Path) -> tuple[str, str] | None:
+    """(csv, markdown) of the drop per perturbation per controller; None before any file."""
+    rows = drops(root, PERTURBATION_PROFILES)
+    if not rows:
+        return None
+    md = [
+        "# What breaks each controller: one reality-gap perturbation at a time",
+        "",
+        "Success drop from `default` (positive: worse) with each perturbation alone, 95 % "
+        "paired bootstrap interval; the largest drop of each row in bold.",
+    ]
+    for skill in SKILLS:
+        part = [r for r in rows if r["skill"] == skill]
+        if not part:
+            continue
+        names = list(dict.fromkeys(r["controller"] for r in part))
+        md += [
+            "",
+            f"## {skill}",
+            "",
+            "| controller | default | " + " | ".join(PERTURBATION_PROFILES) + " |",
+            "|---|---|" + "---|" * len(PERTURBATION_PROFILES),
+        ]
+        for name in names:
+            by = {r["profile"]: r for r in part if r["controller"] == name}
+            worst = max(by.values(), key=lambda r: r["drop"])["profile"]
+            cells = []
+            for profile in PERTURBATION_PROFILES:
+                r = by.get(profile)
+                text = (
+                    "—"
+                    if r is None
+                    else f"{r['drop']:+.3f} [{r['ci95_low']:+.2f}, {r['ci95_high']:+.2f}]"
+                )
+                cells.append(f"**{text}**" if profile == worst and r and r["drop"] > 0 else text)
+            default = next(iter(by.values()))["default_rate"]
+            md.append(f"| {name} | {default:.3f} | " + " | ".join(cells) + " |")
+    return _csv(rows), "\n".join(md) + "\n"
+
+
+def perturbation_figure(root: Path, path: Path) -> Path | None:
+    rows = drops(root, PERTURBATION_PROFILES)
+    if not rows:
+        return None
+    fig, axes = plt.subplots(1, len(SKILLS), figsize=(4.2 * len(SKILLS), 4.2), squeeze=False)
+    for ax, skill in zip(axes[0], SKILLS, strict=True):
+        part = [r for r in rows if r["skill"] == skill]
+        names = list(dict.fromkeys(r["controller"] for r in part))
+        grid = np.full((len(names), len(PERTURBATION_PROFILES)), np.nan)
+        for r in part:
+            grid[names.index(r["controller"]), PERTURBATION_PROFILES.index(r["profile"])] = r[
+                "drop"
+            ]
+        image = ax.imshow(grid, cmap="Reds", vmin=0, vmax=1, aspect="auto")
+        ax.set_xticks(
+            range(len(PERTURBATION_PROFILES)), PERTURBATION_PROFILES, rotation=60, fontsize=7
+        )
+        ax.set_yticks(range(len(names)), names, fontsize=7)
+        for (i, j), v in np.ndenumerate(grid):
+            if not np.isnan(v):
+                ax.text(j, i, f"{v:+.2f}", ha="center", va="center", fontsize=6)
+        ax.set_title(skill, fontsize=9)
+    fig.colorbar(image, ax=axes[0].tolist(), shrink=0.8, label="success drop from default")
+    fig.suptitle("What breaks each controller: one reality-gap perturbation at a time")
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110, bbox_inches="tight"))
+    plt.close(fig)
+    return path
