@@ -129,6 +129,7 @@ for _family in (
     *handcoded.FAMILIES,
     ddpg.FAMILY,
     cmaes.FAMILY,
+    cmaes.DR_FAMILY,
     td3.FAMILY,
     td3.DR_FAMILY,
     Family(

@@ -145,11 +145,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _cmd_tune(args: argparse.Namespace) -> None:
     from baselines.handcoded.tune import SweepConfig, candidates, sweep
-    from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
+    from benchmark.paths import ROBUST_PARAMS_PATH, ROBUST_SWEEP_PATH, SWEEP_PATH, TUNED_PARAMS_PATH
     from benchmark.progress import Progress
 
     _check_counts(args)
-    config = SweepConfig(episodes=args.episodes)
+    config = SweepConfig(episodes=args.episodes, randomise=args.robust)
+    if args.robust:
+        SWEEP_PATH, TUNED_PARAMS_PATH = ROBUST_SWEEP_PATH, ROBUST_PARAMS_PATH  # noqa: N806
     protocol = args.episodes == SweepConfig().episodes
     root = RESULTS_DIR if protocol else SCRATCH_DIR
     sweep_path = root / SWEEP_PATH.relative_to(RESULTS_DIR)
@@ -518,6 +520,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_workers(p)
     p.add_argument("--out", default=None, help="write both files into this folder instead")
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="score over randomised worlds: handcoded-robust (results/policies/handcoded-robust/)",
+    )
     p.set_defaults(func=_cmd_tune)
 
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")

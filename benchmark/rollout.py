@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
@@ -23,6 +24,7 @@ def run_episodes(
     controller,
     episodes: Sequence[tuple[int, int]],
     batch: int = BATCH,
+    randomise_seed: int | None = None,
 ) -> list[dict]:
     """Play (episode index, seed) pairs; one record per episode, in the order given.
 
@@ -35,6 +37,9 @@ def run_episodes(
     if not batchable:
         batch = 1
     envs = [env_cls(profile=profile) for _ in range(min(batch, len(episodes)))]
+    if randomise_seed is not None:  # a tuning or training over randomised worlds, never the harness
+        for env in envs:
+            env.randomise(Randomisation(), randomise_seed)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)

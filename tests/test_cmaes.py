@@ -312,3 +312,17 @@ def test_a_corrupt_policy_or_a_missing_checkpoint_is_a_clear_error(tmp_path):
         load_policy(bad)
     with pytest.raises(RunError):
         cmaes_train.load_checkpoint(tmp_path, "cmaes", {})
+
+
+def test_a_randomised_run_is_reproducible_and_trains_on_other_worlds(tmp_path):
+    plain = replace(SMALL, skill="go-to-ball", generations=2)  # a reward that is not flat
+    robust = replace(plain, randomise=True)
+    for config, name in ((robust, "a"), (robust, "b"), (plain, "plain")):
+        train(config, tmp_path / name, show=False, workers=1)
+    fitness = (
+        lambda name: [  # noqa: E731
+            line.split(",")[3] for line in (tmp_path / name / LOG).read_text().splitlines()[1:]
+        ]
+    )
+    assert fitness("a") == fitness("b")  # the same training seed: the same worlds
+    assert fitness("a") != fitness("plain")

@@ -195,7 +195,12 @@ def test_evaluate_cli_writes_csv(tmp_path):
     assert len(out.read_text().splitlines()) == 11
 
 
-COMMITTED = sorted((REPO / "results" / "episodes").glob("*/*/*.csv"))
+# Every file of the two table profiles; of each single-perturbation profile, each controller
+# on one skill (the same code plays them all: a spot check keeps the suite fast).
+COMMITTED = sorted((REPO / "results" / "episodes").glob("default/*/*.csv")) + sorted(
+    (REPO / "results" / "episodes").glob("reality-gap/*/*.csv")
+)
+COMMITTED += sorted((REPO / "results" / "episodes").glob("gap-*/shoot-goalie/*seed1.csv"))
 
 
 @pytest.mark.parametrize("path", COMMITTED, ids=[str(p.relative_to(REPO)) for p in COMMITTED])

@@ -46,7 +46,7 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
     path.write_text('families = ["td3"]\nseeds = [4]\n[overrides.td3]\ncritics = 2\n')
     assert plan_runs(load_plan(path))[0].folder == "runs/td3/go-to-ball/seed4"  # TD3's default
     protocol = plan_runs(Plan())
-    assert len(protocol) == 9 * 4 and protocol[0].folder == "runs/ddpg/go-to-ball/seed1"
+    assert len(protocol) == 9 * 5 and protocol[0].folder == "runs/ddpg/go-to-ball/seed1"
     for text, why in (
         (
             'families = ["ddpg"]\nskills = ["shoot-goalie"]\n[overrides.ddpg]\ndemonstrations = 10',

@@ -7,7 +7,7 @@ import csv
 import json
 from pathlib import Path
 
-from baselines.cmaes.config import CmaesConfig
+from baselines.cmaes.config import CmaesConfig, CmaesDrConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
 from baselines.family import Family, RunRecord
 from benchmark.errors import BadInput
@@ -68,4 +68,27 @@ FAMILY = Family(
     },
 )
 
-__all__ = ["FAMILY", "LinearPolicy", "load_policy", "make_cmaes"]
+
+def make_cmaes_dr(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
+    """A shipped robust policy by training seed, or a policy file."""
+    path = learned_policy_file("cmaes-dr", skill, POLICY, policy, training_seed)
+    return load_policy(path, skill)
+
+
+# CMA-ES over randomised worlds: its own family; no table column until its runs are shipped.
+DR_FAMILY = Family(
+    name="cmaes-dr",
+    make=make_cmaes_dr,
+    about="CMA-ES over randomised worlds (ours: domain randomisation, not in the paper)",
+    learned=True,
+    takes_policy=True,
+    config=CmaesDrConfig,
+    trainer="baselines.cmaes.train:train_run",
+    cores_per_run=2,
+    shipped_files=(POLICY, LOG),
+    policy_file=POLICY,
+    describe_run=describe_run,
+    budget_field="generations",
+)
+
+__all__ = ["DR_FAMILY", "FAMILY", "LinearPolicy", "load_policy", "make_cmaes", "make_cmaes_dr"]

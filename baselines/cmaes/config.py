@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import ClassVar
 
 from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
@@ -15,6 +16,10 @@ from benchmark.skills import SKILLS
 
 @dataclass(frozen=True)
 class CmaesConfig:
+    """CMA-ES as the paper runs it; every field below is also a ``train cmaes`` flag."""
+
+    family: ClassVar[str] = "cmaes"
+
     skill: str = "go-to-ball"
     """the skill to learn"""
     seed: int = bounded(0, ge=0)
@@ -34,6 +39,10 @@ class CmaesConfig:
     """generations between checkpoints (a kill loses at most this many)"""
     profile: str = bounded("default", choices=PROFILES)
     """fidelity profile trained on (Tables II/III are on default)"""
+    randomise: bool = bounded(False, choices=(True, False))
+    """train over randomised worlds (domain randomisation: each generation's episodes draw
+    their physics and sensing from ``benchmark.sim.randomisation.Randomisation``, the same
+    worlds for every candidate; validation stays on the profile); off for the paper's CMA-ES"""
 
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""
@@ -44,3 +53,14 @@ class CmaesConfig:
             raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
         sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
         return dataclasses.replace(self, sigma0=float(sigma0))
+
+
+@dataclass(frozen=True)
+class CmaesDrConfig(CmaesConfig):
+    """CMA-ES over randomised worlds (``cmaes-dr``, ours): every field is a ``train cmaes-dr``
+    flag."""
+
+    family: ClassVar[str] = "cmaes-dr"
+
+    randomise: bool = bounded(True, choices=(True, False))
+    """train over randomised worlds: the robust variant's one change from CMA-ES"""

@@ -27,9 +27,9 @@ from benchmark.io import write_text_atomic
 from benchmark.progress import Progress
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class, skill_spec
 
-FAMILY = "cmaes"
 LOG_HEADER = [
     "generation",
     "evaluations",
@@ -54,19 +54,28 @@ def generation_seeds(config: CmaesConfig, generation: int) -> np.ndarray:
 
 # -- playing episodes ----------------------------------------------------------------------
 
-_ENVS: dict[tuple[str, str], list] = {}  # per process: environments reused across generations
+# Per process: environments reused across generations, by skill, profile and the training seed
+# their worlds are randomised from (None: the profile's own world).
+_ENVS: dict[tuple[str, str, int | None], list] = {}
 
 
-def _envs(skill: str, profile: str, n: int) -> list:
-    envs = _ENVS.setdefault((skill, profile), [])
+def _envs(skill: str, profile: str, n: int, randomise_seed: int | None = None) -> list:
+    envs = _ENVS.setdefault((skill, profile, randomise_seed), [])
     cls = skill_class(skill)
     while len(envs) < n:
-        envs.append(cls(profile=profile))
+        env = cls(profile=profile)
+        if randomise_seed is not None:
+            env.randomise(Randomisation(), randomise_seed)
+        envs.append(env)
     return envs[:n]
 
 
 def play(
-    skill: str, profile: str, thetas: np.ndarray, seeds: np.ndarray
+    skill: str,
+    profile: str,
+    thetas: np.ndarray,
+    seeds: np.ndarray,
+    randomise_seed: int | None = None,
 ) -> dict[str, np.ndarray | float]:
     """Every candidate (row of ``thetas``) plays every seed, all episodes in lockstep.
 
@@ -75,7 +84,7 @@ def play(
     """
     m, e = len(thetas), len(seeds)
     n = m * e
-    envs = _envs(skill, profile, n)
+    envs = _envs(skill, profile, n, randomise_seed)
     w, b = unflatten(skill, thetas)
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
     scales = np.asarray(skill_spec(skill).obs_scales)
@@ -112,13 +121,19 @@ def _play_job(args: tuple) -> dict:
 
 
 def play_all(
-    pool, workers: int, skill: str, profile: str, thetas: np.ndarray, seeds: np.ndarray
+    pool,
+    workers: int,
+    skill: str,
+    profile: str,
+    thetas: np.ndarray,
+    seeds: np.ndarray,
+    randomise_seed: int | None = None,
 ) -> dict:
     """``play`` split by candidates over the pool's workers (same numbers for any split)."""
     if pool is None:
-        return play(skill, profile, thetas, seeds)
+        return play(skill, profile, thetas, seeds, randomise_seed)
     parts = np.array_split(np.arange(len(thetas)), workers)
-    jobs = [(skill, profile, thetas[p], seeds) for p in parts if p.size]
+    jobs = [(skill, profile, thetas[p], seeds, randomise_seed) for p in parts if p.size]
     results = pool.map(_play_job, jobs)
     return {
         "returns": np.concatenate([r["returns"] for r in results]),
@@ -163,7 +178,7 @@ def _policy(config: CmaesConfig, theta: np.ndarray, **metadata: Any) -> LinearPo
     return LinearPolicy(
         config.skill,
         theta,
-        {"family": FAMILY, "skill": config.skill, "seed": config.seed, **metadata},
+        {"family": config.family, "skill": config.skill, "seed": config.seed, **metadata},
     )
 
 
@@ -179,7 +194,7 @@ def train(
     config = config.resolved()
     key = asdict(config)
     if resume:
-        state = load_checkpoint(run, FAMILY, key)
+        state = load_checkpoint(run, config.family, key)
         write_log(run, LOG_HEADER, state["rows"])  # drop rows logged after the checkpoint
     else:
         prepare_new_run(run)
@@ -187,7 +202,7 @@ def train(
     es, rows = state["es"], state["rows"]
     progress = Progress(
         config.generations,
-        f"cmaes {config.skill} seed {config.seed}",
+        f"{config.family} {config.skill} seed {config.seed}",
         "gen",
         done=state["generation"],
         piped_lines=show,
@@ -200,9 +215,9 @@ def train(
             start = time.perf_counter()
             thetas = np.asarray(es.ask())
             cma_s = time.perf_counter() - start
-            played = play_all(
-                pool, workers, config.skill, config.profile, thetas, generation_seeds(config, g)
-            )
+            seeds = generation_seeds(config, g)
+            worlds = config.seed if config.randomise else None  # validation never randomises
+            played = play_all(pool, workers, config.skill, config.profile, thetas, seeds, worlds)
             fitness = played["returns"].mean(axis=1)
             t = time.perf_counter()
             es.tell(list(thetas), (-fitness).tolist())  # pycma minimises
@@ -232,7 +247,7 @@ def train(
             )
             state["generation"] = g + 1
             if state["generation"] % config.checkpoint_every == 0 or g + 1 == config.generations:
-                save_checkpoint(run, FAMILY, key, state)
+                save_checkpoint(run, config.family, key, state)
                 write_log(run, LOG_HEADER, rows)
             progress.advance(
                 1, f"best {fitness.max():.2f} mean {fitness.mean():.2f} sigma {es.sigma:.3g}"
@@ -288,7 +303,7 @@ def train_run(config: CmaesConfig, run: Path, resume: bool = False, workers: int
     result = train(config, run, resume=resume, workers=workers)
     val = result["validation"]
     return (
-        f"cmaes {config.skill} seed {config.seed}: {config.generations} generations -> "
+        f"{config.family} {config.skill} seed {config.seed}: {config.generations} generations -> "
         f"{run}; validation ({config.validation_episodes} training-seed episodes): mean "
         f"policy {val['mean']['success_rate']:.3f}, best-so-far "
         f"{val['best']['success_rate']:.3f}; ships the {result['chosen']}"

@@ -11,7 +11,7 @@ from baselines.handcoded.turn_and_shoot import (
 )
 from benchmark.errors import BadInput
 from benchmark.paper import HANDCODED
-from benchmark.paths import TUNED_PARAMS_PATH
+from benchmark.paths import ROBUST_PARAMS_PATH, TUNED_PARAMS_PATH
 
 _FIRST_GUESSES = {
     "go-to-ball": GoToBallHandcoded,
@@ -24,6 +24,13 @@ def make_handcoded(skill: str, **_):
     if skill not in _FIRST_GUESSES:
         raise BadInput(f"no hand-coded skill for {skill}; it has {', '.join(_FIRST_GUESSES)}")
     return _FIRST_GUESSES[skill]()
+
+
+def make_handcoded_robust(skill: str, policy: str | None = None, **_):
+    """The thresholds tuned over randomised worlds (turn-and-shoot, like the fine-tuned one)."""
+    if skill != "turn-and-shoot":
+        raise BadInput(f"handcoded-robust exists for turn-and-shoot only, not {skill}")
+    return TurnAndShootHandcoded(load_params(policy or ROBUST_PARAMS_PATH))
 
 
 def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
@@ -52,6 +59,14 @@ FAMILIES = (
         takes_policy=True,
         skills=("turn-and-shoot",),
     ),
+    Family(
+        name="handcoded-robust",
+        make=make_handcoded_robust,
+        about="the hand-coded turn-and-shoot tuned over randomised worlds (ours)",
+        takes_policy=True,
+        skills=("turn-and-shoot",),
+        protocol=True,
+    ),
 )
 
 __all__ = [
@@ -63,5 +78,6 @@ __all__ = [
     "TurnAndShootHandcoded",
     "TurnAndShootParams",
     "make_handcoded",
+    "make_handcoded_robust",
     "make_handcoded_tuned",
 ]

@@ -21,6 +21,8 @@ from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
 from benchmark.rollout import run_episodes, summary
 from benchmark.seeds import TUNE_SEED_BASE
 
+ROBUST_TUNING_SEED = 0  # ours: the randomised worlds' seed beside each tuning episode's
+
 
 @dataclass(frozen=True)
 class SweepConfig:
@@ -38,6 +40,9 @@ class SweepConfig:
         }
     )
     """values tried for each threshold of ``TurnAndShootParams``"""
+    randomise: bool = False
+    """score every candidate over randomised worlds (``handcoded-robust``: the hand-coded side's
+    domain randomisation), drawn from the tuning seeds"""
 
 
 def candidates(config: SweepConfig):
@@ -49,7 +54,11 @@ def candidates(config: SweepConfig):
 def _score(args) -> tuple[int, int, float]:
     index, params, config = args
     seeds = [(i, TUNE_SEED_BASE + i) for i in range(config.episodes)]
-    records = run_episodes("turn-and-shoot", config.profile, TurnAndShootHandcoded(params), seeds)
+    worlds = ROBUST_TUNING_SEED if config.randomise else None
+    controller = TurnAndShootHandcoded(params)
+    records = run_episodes(
+        "turn-and-shoot", config.profile, controller, seeds, randomise_seed=worlds
+    )
     n, k, mean_time = summary(records)
     return index, k, mean_time
 
@@ -96,7 +105,8 @@ def sweep(
         "profile": config.profile,
         "sweep": str(sweep_path),
         "rule": "highest success rate, then shortest mean time to success, then grid order",
-        "command": "python -m benchmark tune-handcoded",
+        "randomised_worlds": config.randomise,
+        "command": "python -m benchmark tune-handcoded" + (" --robust" if config.randomise else ""),
     }
     save_params(cands[best], params_path, choice)
     return {**choice, "params": asdict(cands[best])}, rows
