@@ -82,3 +82,14 @@ def test_tuned_file_is_standard_json(tmp_path):
     assert load_params(path) == FIRST_GUESS
     with pytest.raises(ValueError, match="handcoded-tuned has no controller for go-to-ball"):
         make_controller("handcoded-tuned", "go-to-ball")
+
+
+def test_the_robust_thresholds_were_tuned_over_randomised_worlds_and_load():
+    from benchmark.paths import ROBUST_PARAMS_PATH
+
+    record = json.loads(ROBUST_PARAMS_PATH.read_text())
+    assert record["randomised_worlds"] is True and "--robust" in record["command"]
+    controller = make_controller("handcoded-robust", "turn-and-shoot")
+    assert controller.params == load_params(ROBUST_PARAMS_PATH)
+    with pytest.raises(ValueError, match="handcoded-robust has no controller for go-to-ball"):
+        make_controller("handcoded-robust", "go-to-ball")
