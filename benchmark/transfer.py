@@ -181,7 +181,8 @@ def perturbation_figure(root: Path, path: Path) -> Path | None:
     rows = drops(root, PERTURBATION_PROFILES)
     if not rows:
         return None
-    fig, axes = plt.subplots(1, len(SKILLS), figsize=(4.2 * len(SKILLS), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(SKILLS), figsize=(5.4 * len(SKILLS), 4.4), squeeze=False)
+    fig.subplots_adjust(wspace=0.55)
     for ax, skill in zip(axes[0], SKILLS, strict=True):
         part = [r for r in rows if r["skill"] == skill]
         names = list(dict.fromkeys(r["controller"] for r in part))
