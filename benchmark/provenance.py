@@ -22,7 +22,14 @@ import pandas as pd
 from baselines.registry import learned_families
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
-from benchmark.paths import ROOT, TUNED_PARAMS_PATH, policy_dir, shipped_seeds
+from benchmark.paths import (
+    RESULTS_DIR,
+    ROBUST_PARAMS_PATH,
+    ROOT,
+    TUNED_PARAMS_PATH,
+    policy_dir,
+    shipped_seeds,
+)
 from benchmark.runs import LOG
 from benchmark.seeds import (
     DEMO_SEED_BASE,
@@ -106,16 +113,20 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
                     entry["config_sha256"] = hashlib.sha256(text).hexdigest()[:12]
                     entry[said.unit] = said.done
                 out.append(entry)
-    tuned = results / TUNED_PARAMS_PATH.relative_to(TUNED_PARAMS_PATH.parents[2])
-    if tuned.is_file():
-        out.append(
-            {
-                "family": "handcoded-tuned",
-                "skill": "turn-and-shoot",
-                "path": str(tuned.relative_to(results)),
-                "sha256": sha256(tuned),
-            }
-        )
+    for family, path in (
+        ("handcoded-tuned", TUNED_PARAMS_PATH),
+        ("handcoded-robust", ROBUST_PARAMS_PATH),
+    ):
+        tuned = results / path.relative_to(RESULTS_DIR)
+        if tuned.is_file():
+            out.append(
+                {
+                    "family": family,
+                    "skill": "turn-and-shoot",
+                    "path": str(tuned.relative_to(results)),
+                    "sha256": sha256(tuned),
+                }
+            )
     return out
 
 
