@@ -157,6 +157,13 @@ def finished(fam: Family, folder: Path) -> bool:
     return all((folder / name).is_file() for name in fam.shipped_files)
 
 
+def is_done(run: Run, root: Path) -> bool:
+    """Finished in its folder, or (a protocol run) already shipped into results/."""
+    fam = family(run.family)
+    shipped = not run.overrides and policy_dir(fam.name, run.skill, run.seed, root / "results")
+    return finished(fam, root / run.folder) or bool(shipped and shipped.is_dir())
+
+
 def run_one(run: Run, root: str) -> dict[str, Any]:
     """Train (or resume) one run of a plan under ``root``: what a worker of either backend
     executes. The run's own process is single-threaded for DDPG-like families."""
@@ -226,7 +233,7 @@ def sweep(
     if backend not in BACKENDS:
         raise BadInput(f"--backend must be one of {', '.join(BACKENDS)}")
     runs = plan_runs(plan)
-    todo = [r for r in runs if not finished(family(r.family), root / r.folder)]
+    todo = [r for r in runs if not is_done(r, root)]
     done = len(runs) - len(todo)
     out(f"sweep {plan.name}: {len(runs)} runs, {done} finished, {len(todo)} to go")
     if plan.tuning:

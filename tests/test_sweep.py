@@ -146,3 +146,14 @@ def test_the_hand_coded_tuning_ships_from_its_run_folder(tmp_path):
     shipped.unlink()
     (refused,) = ship_tuning(tmp_path, out=lambda _: None)
     assert refused.startswith("hand-coded tuning:") and not shipped.exists()
+
+
+def test_a_shipped_protocol_run_is_not_trained_again(tmp_path):
+    from benchmark.sweep import is_done
+
+    run = plan_runs(Plan(families=("ddpg",), skills=("turn-and-shoot",), seeds=(1,)))[0]
+    assert not is_done(run, tmp_path)
+    (tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed1").mkdir(parents=True)
+    assert is_done(run, tmp_path)
+    (changed,) = plan_runs(TINY_PLAN)[:1]
+    assert not is_done(changed, tmp_path)  # a plan's own settings never count as shipped
