@@ -7,6 +7,7 @@ from there, so a family reaches all of them with one ``register`` call and no ed
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -107,3 +108,27 @@ class Family:
             raise TypeError(f"{self.name} is not a learned family")
         module, _, function = self.trainer.partition(":")
         return getattr(importlib.import_module(module), function)(config, run, resume, workers)
+
+
+def robust_variant(
+    base: Family, name: str, make: Callable[..., Controller], about: str, config: type
+) -> Family:
+    """A family's twin trained over randomised worlds: the same trainer and shipped files under
+    its own name, config and controller; no table column, targets or notes of the original's
+    (it lists among the other controllers until its runs are shipped)."""
+    return dataclasses.replace(
+        base,
+        name=name,
+        make=make,
+        about=about,
+        config=config,
+        column=None,
+        time_column=False,
+        paper_column=None,
+        note_label="",
+        targets={},
+        explanations={},
+        table1=None,
+        curve_label=None,
+        training_figure=None,
+    )

@@ -21,6 +21,8 @@ from benchmark.stats import stratified_bootstrap_mean, stratified_mean_of_means,
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below
+FAILS_BELOW = 0.5  # ours: a family "fails" a skill when its interval lies below this rate
+SOLVES_FROM = 0.9  # ours: and "solves" it when its interval lies at or above this one
 
 
 def _side(root: Path, skill: str, profile: str, name: str) -> Side | None:
@@ -100,9 +102,13 @@ def cmaes_pattern(root: Path) -> dict | None:
             return None
         rate, low, high = _family_rate(side)
         if want == "fails":
-            verdicts.append(HOLDS if high < 0.5 else FAILS if low >= 0.5 else UNSURE)
+            verdicts.append(
+                HOLDS if high < FAILS_BELOW else FAILS if low >= FAILS_BELOW else UNSURE
+            )
         else:
-            verdicts.append(HOLDS if low >= 0.9 else FAILS if high < 0.9 else UNSURE)
+            verdicts.append(
+                HOLDS if low >= SOLVES_FROM else FAILS if high < SOLVES_FROM else UNSURE
+            )
         paper = PAPER[skill].rows[0].success[CMAES]
         parts.append(f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] (paper {paper})")
     verdict = FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS
@@ -110,8 +116,8 @@ def cmaes_pattern(root: Path) -> dict | None:
         "claim": "CMA-ES fails go-to-ball and turn-and-shoot but solves shoot-goalie",
         "measured": "; ".join(parts),
         "test": "CMA-ES mean over its training seeds, 95 % stratified bootstrap over seeds and "
-        "episodes (Agarwal et al. 2021); fails = interval below 0.5, solves = interval "
-        "above 0.9",
+        f"episodes (Agarwal et al. 2021); fails = interval below {FAILS_BELOW}, solves = "
+        f"interval above {SOLVES_FROM}",
         "verdict": verdict,
     }
 

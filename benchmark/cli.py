@@ -150,12 +150,13 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 
     _check_counts(args)
     config = SweepConfig(episodes=args.episodes, randomise=args.robust)
-    if args.robust:
-        SWEEP_PATH, TUNED_PARAMS_PATH = ROBUST_SWEEP_PATH, ROBUST_PARAMS_PATH  # noqa: N806
+    record, params = (
+        (ROBUST_SWEEP_PATH, ROBUST_PARAMS_PATH) if args.robust else (SWEEP_PATH, TUNED_PARAMS_PATH)
+    )
     protocol = args.episodes == SweepConfig().episodes
     root = RESULTS_DIR if protocol else SCRATCH_DIR
-    sweep_path = root / SWEEP_PATH.relative_to(RESULTS_DIR)
-    params_path = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    sweep_path = root / record.relative_to(RESULTS_DIR)
+    params_path = root / params.relative_to(RESULTS_DIR)
     if args.out:  # a sweep's run folder: shipped into results/ as its own step
         _check_writable_folder(Path(args.out), "--out")
         sweep_path, params_path = (
@@ -444,6 +445,16 @@ def _add_profile(p: argparse.ArgumentParser) -> None:
     p.add_argument("--profile", choices=PROFILES, default="default", help="fidelity profile")
 
 
+def _add_protocol_episodes(p: argparse.ArgumentParser, what: str, also: str = "") -> None:
+    """``--episodes``, the protocol's 500 by default; any other count writes to scratch/."""
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=PROTOCOL_EPISODES,
+        help=f"{what}; anything but {PROTOCOL_EPISODES} writes to scratch/{also}",
+    )
+
+
 def _add_workers(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="worker processes")
 
@@ -483,12 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
         "reproduce-tables",
         help="evaluate every available cell, then write the tables and figures",
     )
-    p.add_argument(
-        "--episodes",
-        type=int,
-        default=PROTOCOL_EPISODES,
-        help="episodes per cell; anything but 500 writes to scratch/",
-    )
+    _add_protocol_episodes(p, "episodes per cell", "")
     _add_workers(p)
     p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
     p.set_defaults(func=_cmd_reproduce)
@@ -595,12 +601,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Writes results/ablation/turn-and-shoot/episodes/*.csv and "
         "results/ablation_turn_and_shoot.{csv,md}.",
     )
-    p.add_argument(
-        "--episodes",
-        type=int,
-        default=PROTOCOL_EPISODES,
-        help="episodes per run; anything but 500 writes to scratch/ and no table",
-    )
+    _add_protocol_episodes(p, "episodes per run", " and no table")
     _add_workers(p)
     p.set_defaults(func=_cmd_ablation)
 
@@ -611,12 +612,7 @@ def build_parser() -> argparse.ArgumentParser:
         "gap-accel, gap-dribbler, gap-kick and gap-loss (each `default` with one reality-gap "
         "change), then writes results/perturbations.{csv,md} and fig_perturbations.png.",
     )
-    p.add_argument(
-        "--episodes",
-        type=int,
-        default=PROTOCOL_EPISODES,
-        help="episodes per cell; anything but 500 writes to scratch/ and no table",
-    )
+    _add_protocol_episodes(p, "episodes per cell", " and no table")
     _add_workers(p)
     p.set_defaults(func=_cmd_perturbations)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from baselines.cmaes.config import CmaesConfig, CmaesDrConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
-from baselines.family import Family, RunRecord
+from baselines.family import Family, RunRecord, robust_variant
 from benchmark.errors import BadInput
 from benchmark.paper import CMAES, CMAES_SIGMA0
 from benchmark.paths import learned_policy_file
@@ -75,20 +75,12 @@ def make_cmaes_dr(skill: str, policy: str | None = None, training_seed: int | No
     return load_policy(path, skill)
 
 
-# CMA-ES over randomised worlds: its own family; no table column until its runs are shipped.
-DR_FAMILY = Family(
-    name="cmaes-dr",
-    make=make_cmaes_dr,
-    about="CMA-ES over randomised worlds (ours: domain randomisation, not in the paper)",
-    learned=True,
-    takes_policy=True,
-    config=CmaesDrConfig,
-    trainer="baselines.cmaes.train:train_run",
-    cores_per_run=2,
-    shipped_files=(POLICY, LOG),
-    policy_file=POLICY,
-    describe_run=describe_run,
-    budget_field="generations",
+DR_FAMILY = robust_variant(
+    FAMILY,
+    "cmaes-dr",
+    make_cmaes_dr,
+    "CMA-ES over randomised worlds (ours: domain randomisation, not in the paper)",
+    CmaesDrConfig,
 )
 
 __all__ = ["DR_FAMILY", "FAMILY", "LinearPolicy", "load_policy", "make_cmaes", "make_cmaes_dr"]

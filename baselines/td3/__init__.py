@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from baselines.ddpg import SHIPPED_FILES, describe_run
 from baselines.ddpg.policy import load_actor
-from baselines.family import Family
+from baselines.family import Family, robust_variant
 from baselines.td3.config import Td3Config, Td3DrConfig
 from benchmark.paths import learned_policy_file
 from benchmark.runs import ACTOR
@@ -52,20 +52,13 @@ def make_td3_dr(skill: str, policy: str | None = None, training_seed: int | None
     return load_actor(learned_policy_file("td3-dr", skill, ACTOR, policy, training_seed), skill)
 
 
-# TD3 trained over randomised worlds: its own family, so that TD3's shipped runs stay as they
-# are. No table column until its runs are shipped (it lists among the other controllers).
-DR_FAMILY = Family(
-    name="td3-dr",
-    make=make_td3_dr,
-    about="TD3 over randomised worlds (ours: domain randomisation, not in the paper)",
-    learned=True,
-    takes_policy=True,
-    config=Td3DrConfig,
-    trainer="baselines.ddpg.train:train_run",
-    shipped_files=SHIPPED_FILES,
-    policy_file=ACTOR,
-    describe_run=describe_run,
-    budget_field="total_steps",
+# Its own family, so that TD3's shipped runs stay as they are.
+DR_FAMILY = robust_variant(
+    FAMILY,
+    "td3-dr",
+    make_td3_dr,
+    "TD3 over randomised worlds (ours: domain randomisation, not in the paper)",
+    Td3DrConfig,
 )
 
 __all__ = ["DR_FAMILY", "FAMILY", "LABEL", "make_td3", "make_td3_dr"]
