@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from benchmark.sim import World, make_params
+from benchmark.sim.batched import BatchedWorld, SceneView
 
 IDEAL = make_params("ideal")
 DT = IDEAL.timing.control_dt_s
@@ -164,7 +165,20 @@ def crosses(p, q, a, b) -> bool:
     return (orient(a, b, p) * orient(a, b, q) < 0) and (orient(p, q, a) * orient(p, q, b) < 0)
 
 
-def test_no_tunnelling_through_posts_walls_or_goalie():
+def batched_scene(params, goalie: bool):
+    """Scene 35 of 40 (the second space) of a batch whose other scenes idle."""
+    return SceneView(BatchedWorld(params, 40, goalie=goalie), 35)
+
+
+def own_world(params, goalie: bool, seed: int):
+    w = World(params, seed=seed)
+    if goalie:
+        w.place_goalie(0.0)
+    return w
+
+
+@pytest.mark.parametrize("kind", ["world", "batched"])
+def test_no_tunnelling_through_posts_walls_or_goalie(kind):
     rng = np.random.default_rng(7)
     params = IDEAL
     f = params.field
@@ -172,6 +186,8 @@ def test_no_tunnelling_through_posts_walls_or_goalie():
     outer_x = f.half_length_m + f.runoff_m + f.boundary_wall_m / 2
     outer_y = f.half_width_m + f.runoff_m + f.boundary_wall_m / 2
     segs = wall_segments(params)
+    if kind == "batched":
+        batched_by_goalie = {g: batched_scene(params, g) for g in (False, True)}
     targets = [
         (6.0, 0.61),
         (6.0, -0.61),
@@ -187,10 +203,12 @@ def test_no_tunnelling_through_posts_walls_or_goalie():
     ]
     for trial in range(100):
         tx, ty = targets[trial % len(targets)]
-        w = World(params, seed=trial)
         goalie = (tx, ty) == (6.0, 0.0) or trial % 4 == 0
-        if goalie:
-            w.place_goalie(0.0)
+        if kind == "world":
+            w = own_world(params, goalie, trial)
+        else:
+            w = batched_by_goalie[goalie]
+            w.reset()
         dist = rng.uniform(0.3, 1.5)
         bearing = rng.uniform(-math.pi, math.pi)
         x = float(np.clip(tx + dist * math.cos(bearing), -5.9, 5.9))

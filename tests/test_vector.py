@@ -1,4 +1,6 @@
-"""Batched stepping gives the same episodes as single environments with the same seeds."""
+"""Batched stepping gives the same episodes as single environments with the same seeds: the
+same observations, ends and times bit for bit, and rewards within a few ulps (a BatchedWorld's
+are computed in NumPy; benchmark.sim.batched)."""
 
 import numpy as np
 import pytest
@@ -22,6 +24,7 @@ def test_batched_equals_single(skill):
     n_envs, n_steps, seed = 4, 150, 100
     actions = scripted_actions(skill, n_envs, n_steps)
     venv = SSLVectorEnv(skill, n_envs, profile="default")
+    assert (venv.world is not None) == (skill == "go-to-ball")  # the skills a world batches
     obs, _ = venv.reset(seed=seed)
     batched = [obs]
     for a in actions:
@@ -40,7 +43,10 @@ def test_batched_equals_single(skill):
                 obs, rew, term, trunc, info = env.step(a)
             done = term or trunc
             rows.append(np.concatenate([obs, [rew, term, trunc, info["time_s"]]]))
-        np.testing.assert_array_equal(np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:]))
+        got, want = np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:])
+        reward = got.shape[1] - 4
+        np.testing.assert_array_equal(np.delete(got, reward, 1), np.delete(want, reward, 1))
+        np.testing.assert_allclose(got[:, reward], want[:, reward], rtol=1e-13, atol=1e-13)
         np.testing.assert_array_equal(batched[0][i], rows[0])
 
 

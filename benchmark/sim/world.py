@@ -25,7 +25,7 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as cp  # direct C calls on the hot path; see _fast_handles
 
-from benchmark.sim.params import SimParams
+from benchmark.sim.params import FieldParams, SimParams
 
 BALL_TYPE, ROBOT_TYPE, GOALIE_TYPE, WALL_TYPE = 1, 2, 3, 4
 _NOISE_BLOCK = 256
@@ -70,6 +70,57 @@ def robot_vertices(radius_m: float, front_m: float, n_arc: int) -> list[tuple[fl
         )
         for i in range(n_arc)
     ]
+
+
+def ball_on_dribbler(
+    p: SimParams, x: float, y: float, heading: float, bx: float, by: float
+) -> bool:
+    """Whether a ball at (bx, by) touches the front face of a robot at (x, y, heading), within
+    the dribbler's width and contact tolerance."""
+    dx, dy = bx - x, by - y
+    c, s = math.cos(heading), math.sin(heading)
+    fwd = c * dx + s * dy
+    side = -s * dx + c * dy
+    gap = fwd - p.robot.front_m - p.ball.radius_m
+    return (
+        fwd >= p.robot.front_m
+        and gap <= p.dribbler.contact_tolerance_m
+        and abs(side) <= p.dribbler.width_m / 2
+    )
+
+
+Segment = tuple[tuple[float, float], tuple[float, float]]
+
+
+def wall_segments(f: FieldParams, dx: float = 0.0, dy: float = 0.0) -> list[Segment]:
+    """The boundary walls and the two goals' posts and back walls, shifted by (dx, dy)."""
+    half_t = f.boundary_wall_m / 2
+    xw = f.half_length_m + f.runoff_m + half_t
+    yw = f.half_width_m + f.runoff_m + half_t
+    segments = [
+        ((-xw, -yw), (xw, -yw)),
+        ((xw, -yw), (xw, yw)),
+        ((xw, yw), (-xw, yw)),
+        ((-xw, yw), (-xw, -yw)),
+    ]
+    g = f.goal_wall_m / 2
+    post_y = f.goal_half_width_m + g
+    back_x = f.half_length_m + f.goal_depth_m + g
+    for s in (1.0, -1.0):
+        segments += [
+            ((s * f.half_length_m, post_y), (s * (back_x + g), post_y)),
+            ((s * f.half_length_m, -post_y), (s * (back_x + g), -post_y)),
+            ((s * back_x, -post_y - g), (s * back_x, post_y + g)),
+        ]
+    return [((ax + dx, ay + dy), (bx + dx, by + dy)) for (ax, ay), (bx, by) in segments]
+
+
+def make_wall(static: pymunk.Body, a, b, params: SimParams) -> pymunk.Segment:
+    wall = pymunk.Segment(static, a, b, params.field.boundary_wall_m / 2)
+    wall.elasticity = params.ball.wall_elasticity
+    wall.friction = params.ball.friction
+    wall.collision_type = WALL_TYPE
+    return wall
 
 
 class World:
@@ -164,31 +215,8 @@ class World:
         self._dribbler_ptr = self._dribbler._constraint
 
     def _add_walls(self) -> None:
-        f = self.params.field
-        half_t = f.boundary_wall_m / 2
-        xw = f.half_length_m + f.runoff_m + half_t
-        yw = f.half_width_m + f.runoff_m + half_t
-        segments = [
-            ((-xw, -yw), (xw, -yw)),
-            ((xw, -yw), (xw, yw)),
-            ((xw, yw), (-xw, yw)),
-            ((-xw, yw), (-xw, -yw)),
-        ]
-        g = f.goal_wall_m / 2
-        post_y = f.goal_half_width_m + g
-        back_x = f.half_length_m + f.goal_depth_m + g
-        for s in (1.0, -1.0):
-            segments += [
-                ((s * f.half_length_m, post_y), (s * (back_x + g), post_y)),
-                ((s * f.half_length_m, -post_y), (s * (back_x + g), -post_y)),
-                ((s * back_x, -post_y - g), (s * back_x, post_y + g)),
-            ]
-        for a, b in segments:
-            wall = pymunk.Segment(self.space.static_body, a, b, half_t)
-            wall.elasticity = self.params.ball.wall_elasticity
-            wall.friction = self.params.ball.friction
-            wall.collision_type = WALL_TYPE
-            self.space.add(wall)
+        for a, b in wall_segments(self.params.field):
+            self.space.add(make_wall(self.space.static_body, a, b, self.params))
 
     def _on_goalie_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self.ball_touched_goalie = True
@@ -437,17 +465,7 @@ class World:
             self.goal_crossing_y = prev_by + t * (by - prev_by)
 
     def _on_dribbler(self, x, y, heading, bx, by) -> bool:
-        dx, dy = bx - x, by - y
-        c, s = math.cos(heading), math.sin(heading)
-        fwd = c * dx + s * dy
-        side = -s * dx + c * dy
-        p = self.params
-        gap = fwd - p.robot.front_m - p.ball.radius_m
-        return (
-            fwd >= p.robot.front_m
-            and gap <= p.dribbler.contact_tolerance_m
-            and abs(side) <= p.dribbler.width_m / 2
-        )
+        return ball_on_dribbler(self.params, x, y, heading, bx, by)
 
     @property
     def time_s(self) -> float:

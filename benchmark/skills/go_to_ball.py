@@ -149,6 +149,62 @@ class GoToBallEnv(SSLSkillEnv):
             return reward + self.skill.contact_reward, True, "success", None, True
         return reward, False, None, None, False
 
+    # -- the same decision for many scenes of a BatchedWorld (SSLVectorEnv) -----------------
+    # Observations bit for bit what _observe computes (NumPy's cos and sin round as math's
+    # do; its hypot does not, so distances go through math). Rewards in NumPy: within a few
+    # ulps of _act's (they never feed back into the physics).
+
+    world_batchable = True
+
+    def batch_commands(self, a: np.ndarray) -> np.ndarray:
+        """World commands (vx, vy, omega, dribble, kick) for clipped actions, one row each."""
+        sx, sy, sw = self._scale
+        out = np.zeros((len(a), 5))
+        out[:, 0] = a[:, 0] * sx
+        out[:, 1] = a[:, 1] * sy
+        out[:, 2] = a[:, 2] * sw
+        return out
+
+    def batch_outcome(self, world, scenes: np.ndarray):
+        """(reward, terminated, success) of the scenes just stepped."""
+        s = world.state[scenes]
+        x, y, heading, bx, by = s[:, 0], s[:, 1], s[:, 2], s[:, 6], s[:, 7]
+        dx, dy = bx - x, by - y
+        c, sn = np.cos(heading), np.sin(heading)
+        bearing = np.arctan2(-sn * dx + c * dy, c * dx + sn * dy)
+        reward = _GAUSS_PEAK * np.exp(-0.5 * (dx * dx + dy * dy + bearing * bearing)) - 2.0
+        touched = world.ball_touched_dribbler()[scenes]
+        reward[touched] += self.skill.contact_reward
+        return reward, touched.copy(), touched.copy()
+
+    def batch_observe(self, m: np.ndarray) -> np.ndarray:
+        """Observations of measurement rows (``Measurement``'s fields)."""
+        heading = m[:, 2]
+        c, s = np.cos(heading), np.sin(heading)
+        hx, hy = self.field.half_length_m, self.field.half_width_m
+        dx, dy = m[:, 6] - m[:, 0], m[:, 7] - m[:, 1]
+        top, bottom = hy - m[:, 1], -hy - m[:, 1]
+        left, right = -hx - m[:, 0], hx - m[:, 0]
+        vx, vy = m[:, 3], m[:, 4]
+        distance = [math.hypot(u, v) for u, v in zip(dx.tolist(), dy.tolist(), strict=True)]
+        columns = (
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            c * vx + s * vy,
+            -s * vx + c * vy,
+            m[:, 5],
+            distance,
+            s * top,
+            c * top,
+            s * bottom,
+            c * bottom,
+            c * left,
+            -s * left,
+            c * right,
+            -s * right,
+        )
+        return np.column_stack(columns).astype(np.float32)
+
 
 SPEC = SkillSpec(
     name="go-to-ball",

@@ -1,8 +1,13 @@
 """Batched stepping: many skill environments behind gymnasium's ``VectorEnv`` interface.
 
-Each sub-environment owns its world and its random generator, so environment ``i`` reset with
-seed ``s`` plays exactly the episodes a single environment reset with ``s`` plays. The batch
-skips gymnasium's per-step wrappers and info merging, which cost more than the physics.
+A skill whose environment can decide for many scenes at once (``world_batchable``: today
+go-to-ball) runs all sub-environments as the scenes of one ``BatchedWorld``: one physics step
+and NumPy arithmetic for the lot, the skill's own Python only at resets. The others step their
+own ``World`` each, one after another. Either way sub-environment ``i`` keeps its own random
+generator, and reset with seed ``s`` it plays the episodes a single environment reset with
+``s`` plays (bit for bit where ``benchmark.sim.batched`` says so; tests hold them side by side).
+The batch skips gymnasium's per-step wrappers and info merging, which cost more than the
+physics.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from benchmark.sim.batched import BatchedWorld, SceneView
 from benchmark.skills.registry import skill_class
 
 
@@ -27,11 +33,23 @@ class SSLVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, skill: str, num_envs: int, profile: str = "default"):
+    def __init__(
+        self, skill: str, num_envs: int, profile: str = "default", batched: bool | None = None
+    ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         cls = skill_class(skill)
         self.envs = [cls(profile=profile) for _ in range(num_envs)]
+        can = getattr(cls, "world_batchable", False)
+        if batched and not can:
+            raise ValueError(f"{skill} cannot run on a BatchedWorld yet")
+        self.world: BatchedWorld | None = None
+        if can and batched is not False:
+            self.world = BatchedWorld(
+                self.envs[0].sim_params, num_envs, getattr(cls, "has_goalie", False)
+            )
+            for i, env in enumerate(self.envs):
+                env.world = SceneView(self.world, i)
         self.num_envs = num_envs
         self.single_observation_space = self.envs[0].observation_space
         self.single_action_space = self.envs[0].action_space
@@ -65,6 +83,8 @@ class SSLVectorEnv(VectorEnv):
             raise ValueError(
                 f"actions must have shape {self.action_space.shape}, got {actions.shape}"
             )
+        if self.world is not None:
+            return self._step_world(actions)
         n = self.num_envs
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
@@ -91,6 +111,40 @@ class SSLVectorEnv(VectorEnv):
         self._needs_reset = terminated | truncated
         return obs.copy(), rewards, terminated, truncated, infos
 
+    def _step_world(self, actions: np.ndarray):
+        """Every running scene decides and steps at once; the ended ones are reset after the
+        step (so the physics step does not move their starting state)."""
+        if not np.isfinite(actions).all():
+            raise ValueError(f"actions must be finite, got {actions}")
+        world, env = self.world, self.envs[0]
+        n = self.num_envs
+        running = ~self._needs_reset
+        scenes = np.flatnonzero(running)
+        clipped = np.clip(actions[scenes].astype(np.float64), -1.0, 1.0)  # as _check_action
+        world.command(env.batch_commands(clipped), scenes)
+        world.step(running)
+        rewards = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        infos = self._empty_infos()
+        reward, ended, success = env.batch_outcome(world, scenes)
+        time_s = world.time_s
+        timeout = ~ended & (time_s[scenes] >= env.skill.time_limit_s - 1e-9)
+        rewards[scenes] = reward
+        terminated[scenes] = ended
+        truncated = np.zeros(n, dtype=bool)
+        truncated[scenes] = timeout
+        infos["success"][scenes] = success
+        infos["end_reason"][scenes[ended]] = "success"
+        infos["end_reason"][scenes[timeout]] = "timeout"
+        infos["time_s"][:] = time_s
+        obs = self._obs
+        obs[scenes] = env.batch_observe(world.observe(scenes))
+        for i in np.flatnonzero(self._needs_reset):
+            obs[i], info = self.envs[i].reset()
+            infos["time_s"][i] = info["time_s"]
+        self._needs_reset = terminated | truncated
+        return obs.copy(), rewards, terminated, truncated, infos
+
     def _empty_infos(self) -> dict[str, np.ndarray]:
         n = self.num_envs
         return {
@@ -101,6 +155,8 @@ class SSLVectorEnv(VectorEnv):
         }
 
     def render(self):
+        if self.world is not None:
+            return None  # draw_world draws a World; a batch has no single one to draw
         return self.envs[0].render()
 
     def close(self, **kwargs) -> None:

@@ -1,0 +1,685 @@
+"""Many SSL scenes in a few pymunk spaces, stepped together and read in bulk (design §7).
+
+``World`` builds one space per episode and touches its bodies one Python call at a time; at this
+scene size Python, not the physics, sets its speed. ``BatchedWorld`` puts N copies of the scene
+into a few spaces and does each control step's work as NumPy arithmetic over the N scenes:
+commands, latency queues, the drive and carpet forces, the reads (one
+``pymunk.batch.get_space_bodies`` per space) and the writes (one ``set_space_bodies``).
+
+The scenes of one space lie on top of each other, each at the field's own coordinates, and
+collision filters keep them apart: scene k of a space collides with its own shapes and with the
+space's one set of walls (and goalie), nothing else. Nothing is shifted, so no rounding differs
+from a ``World`` at the origin, and Chipmunk solves each scene's contacts and joints with the
+same numbers a ``World`` would. A filter has 32 bits, one for the walls: 31 scenes per space.
+
+What can still differ from N separate ``World``s (measured by ``tests/test_batched.py`` and
+``python -m benchmark bench-batched``; the README's "Batched world"):
+
+* one ``Space.step`` serves every scene of a space, so when a fast ball near a goal needs finer
+  substeps (``TimingParams.goal_zone_*``) every scene of that space takes them that step;
+* a scene is reset in place (new shapes and joints, so no cached contact or impulse of an
+  earlier episode warm-starts the next), not in a fresh space, and the order in which Chipmunk
+  meets one scene's contacts can depend on the other scenes' shapes in its spatial index.
+
+So a scene's episode depends on its seed, and can depend on the batch it ran in (the layout
+and the other scenes' seeds) where the above bites. The guarantee: the same seeds in the same
+layout give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+import pymunk.batch as pb
+from pymunk._chipmunk import lib as cp  # direct C calls on the hot path, as in World
+
+from benchmark.sim.params import SimParams
+from benchmark.sim.world import (
+    _NOISE_BLOCK,
+    BALL_TYPE,
+    GOALIE_TYPE,
+    ROBOT_TYPE,
+    Measurement,
+    ball_on_dribbler,
+    make_wall,
+    robot_vertices,
+    wall_segments,
+)
+
+_FIELDS = (
+    pb.BodyFields.ANGLE
+    | pb.BodyFields.POSITION
+    | pb.BodyFields.VELOCITY
+    | pb.BodyFields.ANGULAR_VELOCITY
+)
+_WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
+SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for the walls
+_WALL_BIT = 1 << SCENES_PER_SPACE
+_ALL_BITS = (1 << 32) - 1
+# Per scene, bodies are added in this order and never removed, so their rows in a space's batch
+# buffer stay fixed: robot, control, ball.
+_BODIES_PER_SCENE = 3
+
+
+def _body_ids(space: pymunk.Space) -> list[int]:
+    ids = pb.Buffer()
+    pb.get_space_bodies(space, pb.BodyFields.BODY_ID, ids)
+    return np.frombuffer(ids.int_buf(), dtype=np.uintp).tolist()
+
+
+def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``math.hypot`` element by element: NumPy's rounds differently, and World uses math's."""
+    return np.array([math.hypot(a, b) for a, b in zip(x.tolist(), y.tolist(), strict=True)])
+
+
+class BatchedWorld:
+    """N independent SSL scenes (one robot, a ball, optionally a static goalie each).
+
+    Arrays are indexed by scene; positions are metres in the field frame (as ``World``'s),
+    headings radians, velocities m/s and rad/s. ``command`` takes robot-frame arrays, ``step``
+    advances every scene one control step of 1/60 s. ``rngs[i]`` is scene i's generator (vision
+    noise, lost commands, kick noise), drawn in the order ``World`` draws.
+    """
+
+    def __init__(self, params: SimParams, n_scenes: int, goalie: bool = False):
+        if n_scenes < 1:
+            raise ValueError(f"n_scenes must be >= 1, got {n_scenes}")
+        self.params = params
+        self.n = n = n_scenes
+        self.goalie = goalie
+        f, t = params.fidelity, params.timing
+        self._noisy = (
+            max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
+        )
+        self._dt_s = t.control_dt_s
+        fp = params.field
+        self._goal_zone_x = fp.half_length_m - t.goal_zone_m
+        self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
+        self.rngs = [np.random.default_rng(i) for i in range(n)]
+
+        r, b = params.robot, params.ball
+        self._robot_moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
+        self.spaces: list[pymunk.Space] = []
+        self._filters: list[pymunk.ShapeFilter] = []
+        self._scene_of_shape: dict[pymunk.Shape, int] = {}
+        self.robots, self.controls, self.balls = [], [], []
+        for first in range(0, n, SCENES_PER_SPACE):
+            space = pymunk.Space()
+            space.iterations = t.solver_iterations
+            space.collision_slop = t.collision_slop_m
+            walls = pymunk.ShapeFilter(categories=_WALL_BIT, mask=_ALL_BITS)
+            for a, c in wall_segments(fp):
+                wall = make_wall(space.static_body, a, c, params)
+                wall.filter = walls
+                space.add(wall)
+            if goalie:
+                keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
+                keeper.position = (fp.half_length_m, 0.0)
+                keeper.angle = math.pi
+                shape = pymunk.Poly(keeper, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
+                shape.elasticity, shape.friction = r.elasticity, r.friction
+                shape.collision_type = GOALIE_TYPE
+                shape.filter = walls
+                space.add(keeper, shape)
+            for k in range(min(SCENES_PER_SPACE, n - first)):
+                robot = pymunk.Body(r.mass_kg, self._robot_moment)
+                control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+                ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
+                space.add(robot, control, ball)
+                self.robots.append(robot)
+                self.controls.append(control)
+                self.balls.append(ball)
+                self._filters.append(
+                    pymunk.ShapeFilter(categories=1 << k, mask=(1 << k) | _WALL_BIT)
+                )
+            space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
+            space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
+            self.spaces.append(space)
+        self._space_ptrs = [space._space for space in self.spaces]
+        self._space_of = np.arange(n) // SCENES_PER_SPACE
+        self._robot_shapes: list = [None] * n
+        self._ball_shapes: list = [None] * n
+        self._joints: list[tuple[pymunk.Constraint, ...]] = [()] * n
+        self._dribblers: list[pymunk.PivotJoint | None] = [None] * n
+        self._robot_ptrs = [body._body for body in self.robots]
+        self._ball_ptrs = [body._body for body in self.balls]
+        self._drive_ptrs: list = [None] * n
+        self._carpet_ptrs: list = [None] * n
+        self._dribbler_ptrs: list = [None] * n
+
+        self._buffers = [pb.Buffer() for _ in self.spaces]
+        layout = pb.get_body_layout(_FIELDS)
+        self._stride = layout.float_stride
+        self._cols = {
+            "angle": layout[pb.BodyFields.ANGLE][0],
+            "pos": layout[pb.BodyFields.POSITION][0],
+            "vel": layout[pb.BodyFields.VELOCITY][0],
+            "omega": layout[pb.BodyFields.ANGULAR_VELOCITY][0],
+        }
+        # Rows in the concatenation of the spaces' buffers: each space's dynamic and kinematic
+        # bodies in the order added, then its static ones (its static body, the goalie).
+        self._ids = [_body_ids(space) for space in self.spaces]
+        self._space_start = np.concatenate([[0], np.cumsum([len(ids) for ids in self._ids])])
+        local = (np.arange(n) % SCENES_PER_SPACE) * _BODIES_PER_SCENE
+        rows = self._space_start[self._space_of] + local
+        self._robot_row, self._control_row, self._ball_row = rows, rows + 1, rows + 2
+
+        latency = f.latency_steps
+        self._queue = np.zeros((latency, n, 5))  # a ring of commands on their way, oldest first
+        self._head = 0
+        self._pending = np.zeros((n, 5))
+        self._applied = np.zeros((n, 5))
+        self._braking = np.zeros(n, dtype=bool)
+        self._carpet_decel = np.full(n, -1.0)
+        self._held_strength = np.zeros(n)
+        self._sliding = np.zeros(n, dtype=bool)
+        self._roll_below_mps = np.zeros(n)
+        self._noise = np.zeros((n, _NOISE_BLOCK, 5))
+        self._noise_row = np.full(n, _NOISE_BLOCK)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.kicked = np.zeros(n, dtype=bool)
+        self.kick_velocity = np.zeros((n, 2))
+        self.dribbler_touched = np.zeros(n, dtype=bool)
+        self.ball_touched_goalie = np.zeros(n, dtype=bool)
+        self.goal_crossing_y = np.full(n, math.nan)
+        self.state = np.zeros((n, 10))
+        """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy) per scene, true values"""
+        self.on_dribbler = np.zeros(n, dtype=bool)
+        self._read_state()
+        n_bodies = len(self._bodies)
+        write_layout = pb.get_body_layout(_WRITE_FIELDS)
+        assert write_layout[pb.BodyFields.VELOCITY] == (0, 2), "pymunk.batch layout changed"
+        self._write = np.zeros((n_bodies, write_layout.float_stride))
+        self._write_buffers = []
+        for j in range(len(self.spaces)):
+            rows = self._write[self._space_start[j] : self._space_start[j + 1]]
+            buf = pb.Buffer()
+            buf.set_float_buf(rows.reshape(-1))  # a view: what steps write, the buffer holds
+            self._write_buffers.append(buf)
+        self._check_rows()
+        for i in range(n):
+            self.reset_scene(i)
+
+    def _check_rows(self) -> None:
+        """The bodies' rows in the batch buffers are the order they were added in."""
+        got = [body_id for ids in self._ids for body_id in ids]
+        for rows, bodies in (
+            (self._robot_row, self.robots),
+            (self._control_row, self.controls),
+            (self._ball_row, self.balls),
+        ):
+            if [got[row] for row in rows] != [body.id for body in bodies]:
+                raise RuntimeError("pymunk iterates the bodies in another order than added")
+
+    # -- resetting and placing ----------------------------------------------------------------
+
+    def reset_scene(self, i: int) -> None:
+        """Scene i as ``World.reset`` leaves a world: robot at the centre facing +x, ball at rest
+        1 m ahead, clock at 0, nothing in flight. Its shapes and joints are made anew, so no
+        contact or joint impulse of the last episode warm-starts this one."""
+        p, space = self.params, self.spaces[self._space_of[i]]
+        r, b = p.robot, p.ball
+        robot, control, ball = self.robots[i], self.controls[i], self.balls[i]
+        old = [s for s in (self._robot_shapes[i], self._ball_shapes[i]) if s is not None]
+        old += list(self._joints[i]) + ([self._dribblers[i]] if self._dribblers[i] else [])
+        for item in old:
+            space.remove(item)
+            self._scene_of_shape.pop(item, None)
+        shape = pymunk.Poly(robot, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
+        shape.elasticity, shape.friction = r.elasticity, r.friction
+        shape.collision_type = ROBOT_TYPE
+        ball_shape = pymunk.Circle(ball, b.radius_m)
+        ball_shape.elasticity = 1.0  # pymunk multiplies elasticities: the partner's value rules
+        ball_shape.friction = b.friction
+        ball_shape.collision_type = BALL_TYPE
+        shape.filter = ball_shape.filter = self._filters[i]
+        drive = pymunk.PivotJoint(control, robot, (0, 0), (0, 0))
+        drive.max_bias = 0.0
+        drive.max_force = r.mass_kg * r.max_accel_mps2
+        turn = pymunk.GearJoint(control, robot, 0.0, 1.0)
+        turn.max_bias = 0.0
+        turn.max_force = self._robot_moment * r.max_alpha_radps2
+        carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
+        carpet.max_bias = 0.0
+        space.add(shape, ball_shape, drive, turn, carpet)
+        self._scene_of_shape[shape] = i
+        self._scene_of_shape[ball_shape] = i
+        self._robot_shapes[i], self._ball_shapes[i] = shape, ball_shape
+        self._joints[i] = (drive, turn, carpet)
+        self._dribblers[i] = None
+        self._drive_ptrs[i] = drive._constraint
+        self._carpet_ptrs[i] = carpet._constraint
+        self._braking[i] = False
+        self._carpet_decel[i] = -1.0
+        self._held_strength[i] = 0.0
+        self._queue[:, i] = 0.0
+        self._pending[i] = 0.0
+        self._applied[i] = 0.0
+        self._noise_row[i] = _NOISE_BLOCK
+        self.steps[i] = 0
+        self.kicked[i] = False
+        self.kick_velocity[i] = 0.0
+        self.dribbler_touched[i] = False
+        self.ball_touched_goalie[i] = False
+        self.goal_crossing_y[i] = math.nan
+        self.place_robot(i, 0.0, 0.0, 0.0)
+        self.place_ball(i, 1.0, 0.0)
+
+    def place_robot(self, i: int, x: float, y: float, heading: float) -> None:
+        for body in (self.robots[i], self.controls[i]):
+            body.position = (x, y)
+            body.angle = heading
+            body.velocity = (0.0, 0.0)
+            body.angular_velocity = 0.0
+        self.spaces[self._space_of[i]].reindex_shapes_for_body(self.robots[i])
+        self._read_scene(i)
+
+    def place_ball(self, i: int, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        self._hold(i, False)
+        ball = self.balls[i]
+        ball.position = (x, y)
+        ball.velocity = (vx, vy)
+        ball.angular_velocity = 0.0
+        self.spaces[self._space_of[i]].reindex_shapes_for_body(ball)
+        self._launch(i, math.hypot(vx, vy))
+        self._read_scene(i)
+
+    def place_ball_on_dribbler(self, i: int) -> None:
+        x, y, heading = self.state[i, :3]
+        d = self.params.robot.front_m + self.params.ball.radius_m
+        self.place_ball(i, x + d * math.cos(heading), y + d * math.sin(heading))
+
+    # -- commanding and stepping --------------------------------------------------------------
+
+    def command(self, commands: np.ndarray, scenes: np.ndarray | None = None) -> None:
+        """Robot-frame commands, one row (vx m/s, vy m/s, omega rad/s, dribble 0..1, kick m/s)
+        per scene (or per scene of ``scenes``); as ``World.command``, in force until the next."""
+        commands = np.asarray(commands, dtype=float)
+        if not np.isfinite(commands).all():
+            raise ValueError("commands must be finite")
+        if ((commands[:, 3] < 0.0) | (commands[:, 3] > 1.0)).any():
+            raise ValueError("dribble strength must lie in [0, 1]")
+        if (commands[:, 4] < 0.0).any():
+            raise ValueError("kick speed must be >= 0 m/s")
+        if scenes is None:
+            self._pending[:] = commands
+        else:
+            self._pending[scenes] = commands
+
+    def step(self, active: np.ndarray | None = None) -> None:
+        """Advance every scene one control step (1/60 s). Scenes outside ``active`` (a bool mask;
+        default all) receive no command and draw no random number: they wait to be reset."""
+        p = self.params
+        robot_p = p.robot
+        active = np.ones(self.n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
+        cmd = self._deliver(active)
+        s = self.state
+        heading, omega = s[:, 2], s[:, 5]
+        # The firmware turns the robot-frame command into the world frame at mid-step heading.
+        mid = heading + 0.5 * omega * self._dt_s
+        c, sn = np.cos(mid), np.sin(mid)
+        tvx = c * cmd[:, 0] - sn * cmd[:, 1]
+        tvy = sn * cmd[:, 0] + c * cmd[:, 1]
+        speed = np.hypot(tvx, tvy)
+        fast = speed > robot_p.max_speed_mps
+        moving2 = s[:, 3] * s[:, 3] + s[:, 4] * s[:, 4]
+        # NumPy's hypot can be an ulp off math's (World's): redo where the ulp would matter,
+        # the clamp's scale and a braking test too close to call.
+        close = np.abs(speed * speed - moving2) <= 1e-12 * (moving2 + 1e-300)
+        for i in np.flatnonzero(fast | close):
+            speed[i] = math.hypot(tvx[i], tvy[i])
+        fast = speed > robot_p.max_speed_mps
+        if fast.any():
+            scale = robot_p.max_speed_mps / speed[fast]
+            tvx[fast] *= scale
+            tvy[fast] *= scale
+            speed[fast] = robot_p.max_speed_mps
+        braking = speed * speed < moving2
+        for i in np.flatnonzero(braking != self._braking):
+            accel = robot_p.max_brake_mps2 if braking[i] else robot_p.max_accel_mps2
+            cp.cpConstraintSetMaxForce(self._drive_ptrs[i], robot_p.mass_kg * accel)
+        self._braking = braking
+        omega_cmd = np.clip(cmd[:, 2], -robot_p.max_omega_radps, robot_p.max_omega_radps)
+
+        bodies = self._bodies
+        vel, om = self._cols["vel"], self._cols["omega"]
+        rows = self._control_row
+        bodies[rows, vel] = tvx
+        bodies[rows, vel + 1] = tvy
+        bodies[rows, om] = omega_cmd
+
+        on = self.on_dribbler
+        self.kicked[:] = False
+        self.dribbler_touched[:] = False
+        kicks = np.flatnonzero((cmd[:, 4] > 0.0) & on)
+        for i in kicks:
+            self._kick(i, cmd[i, 4])
+        hold = on & (cmd[:, 3] > 0.0)
+        hold[kicks] = False
+        strength = np.where(hold, cmd[:, 3], 0.0)
+        for i in np.flatnonzero(strength != self._held_strength):
+            self._hold(i, bool(hold[i]), float(strength[i]))
+        ball_v = bodies[self._ball_row, vel : vel + 2]
+        ball_speed = _hypot(ball_v[:, 0], ball_v[:, 1])
+        self._set_carpet_friction(ball_speed)
+        self._buffer_write()
+
+        bx, by = s[:, 6], s[:, 7]
+        zone = (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
+        need = np.zeros(len(self.spaces))
+        if zone.any():  # the finest substeps a scene of the space needs (World's rule)
+            np.maximum.at(need, self._space_of[zone], ball_speed[zone] * self._dt_s)
+        prev_bx, prev_by = bx.copy(), by.copy()
+        base = p.timing.substeps
+        for space, travel in zip(self._space_ptrs, need.tolist(), strict=True):
+            substeps = base
+            if travel > 0.0:
+                substeps = max(base, math.ceil(travel / p.timing.goal_zone_max_ball_travel_m))
+            dt = self._dt_s / substeps
+            for _ in range(substeps):
+                cp.cpSpaceStep(space, dt)
+        self.steps += 1
+        self._read_state()
+        self._track_goal_line(prev_bx, prev_by)
+
+    def _deliver(self, active: np.ndarray) -> np.ndarray:
+        pending = np.where(active[:, None], self._pending, 0.0)
+        self._pending[:, 4] = 0.0  # a kick is sent once; the rest of the command stays
+        if len(self._queue):
+            out = self._queue[self._head].copy()
+            self._queue[self._head] = pending
+            self._head = (self._head + 1) % len(self._queue)
+            pending = out
+        loss = self.params.fidelity.command_loss_prob
+        if loss > 0.0:
+            for i in np.flatnonzero(active):
+                if self.rngs[i].random() < loss:
+                    pending[i] = self._applied[i]
+                    pending[i, 4] = 0.0
+        self._applied = pending
+        return pending
+
+    def _kick(self, i: int, kick_speed: float) -> None:
+        k = self.params.kicker
+        x, y, heading, vx, vy, omega, bx, by = self.state[i, :8]
+        speed = min(kick_speed, k.max_speed_mps)
+        direction = heading
+        rng = self.rngs[i]
+        if k.speed_rel_sigma > 0.0:
+            speed *= 1.0 + k.speed_rel_sigma * rng.standard_normal()
+        if k.direction_sigma_rad > 0.0:
+            direction += k.direction_sigma_rad * rng.standard_normal()
+        kvx = vx - omega * (by - y) + speed * math.cos(direction)
+        kvy = vy + omega * (bx - x) + speed * math.sin(direction)
+        self._hold(i, False)
+        vel = self._cols["vel"]
+        self._bodies[self._ball_row[i], vel : vel + 2] = (kvx, kvy)
+        self._launch(i, math.hypot(kvx, kvy))
+        self.kicked[i] = True
+        self.kick_velocity[i] = (kvx, kvy)
+
+    def _hold(self, i: int, hold: bool, strength: float = 0.0) -> None:
+        p = self.params
+        if hold:
+            if self._dribblers[i] is None:
+                joint = pymunk.PivotJoint(
+                    self.robots[i],
+                    self.balls[i],
+                    (p.robot.front_m + p.ball.radius_m, 0.0),
+                    (0.0, 0.0),
+                )
+                joint.max_bias = p.dribbler.pull_in_speed_mps
+                self.spaces[self._space_of[i]].add(joint)
+                self._dribblers[i] = joint
+                self._dribbler_ptrs[i] = joint._constraint
+            force = strength * p.dribbler.max_accel_mps2 * p.ball.mass_kg
+            cp.cpConstraintSetMaxForce(self._dribbler_ptrs[i], force)
+        elif self._dribblers[i] is not None:
+            self.spaces[self._space_of[i]].remove(self._dribblers[i])
+            self._dribblers[i] = None
+            strength = 0.0
+        self._held_strength[i] = strength if hold else 0.0
+
+    def _launch(self, i: int, speed_mps: float) -> None:
+        self._sliding[i] = speed_mps > 0.0
+        self._roll_below_mps[i] = self.params.ball.slide_to_roll_ratio * speed_mps
+
+    def _set_carpet_friction(self, speed: np.ndarray) -> None:
+        b = self.params.ball
+        decel = np.full(self.n, b.roll_decel_mps2)
+        dt = self._dt_s
+        for i in np.flatnonzero(self._sliding):  # few at a time: World's arithmetic, per scene
+            v, roll = float(speed[i]), float(self._roll_below_mps[i])
+            if v - b.slide_decel_mps2 * dt >= roll:
+                decel[i] = b.slide_decel_mps2
+            else:
+                # The switch to rolling falls inside this step: use the step's mean deceleration.
+                t_slide = max(0.0, v - roll) / b.slide_decel_mps2
+                end = max(0.0, min(v, roll) - b.roll_decel_mps2 * (dt - t_slide))
+                decel[i] = (v - end) / dt
+                self._sliding[i] = False
+        for i in np.flatnonzero(decel != self._carpet_decel):
+            cp.cpConstraintSetMaxForce(self._carpet_ptrs[i], b.mass_kg * float(decel[i]))
+        self._carpet_decel = decel
+
+    # -- reading the state --------------------------------------------------------------------
+
+    def _read_state(self) -> None:
+        parts = []
+        for space, buf in zip(self.spaces, self._buffers, strict=True):
+            buf.clear()
+            pb.get_space_bodies(space, _FIELDS, buf)
+            parts.append(np.frombuffer(buf.float_buf(), dtype=np.float64))
+        # a copy: the buffers are refilled by the next read, while steps write into this array
+        self._bodies = np.concatenate(parts).reshape(-1, self._stride)
+        self._fill_state(slice(None))
+
+    def _fill_state(self, scenes) -> None:
+        b, c, s = self._bodies, self._cols, self.state
+        pos, ang, vel, om = c["pos"], c["angle"], c["vel"], c["omega"]
+        r, ba = self._robot_row[scenes], self._ball_row[scenes]
+        s[scenes, 0] = b[r, pos]
+        s[scenes, 1] = b[r, pos + 1]
+        s[scenes, 2] = b[r, ang]
+        s[scenes, 3] = b[r, vel]
+        s[scenes, 4] = b[r, vel + 1]
+        s[scenes, 5] = b[r, om]
+        s[scenes, 6] = b[ba, pos]
+        s[scenes, 7] = b[ba, pos + 1]
+        s[scenes, 8] = b[ba, vel]
+        s[scenes, 9] = b[ba, vel + 1]
+        self.on_dribbler[scenes] = self._on_dribbler(s[scenes])
+
+    def _read_scene(self, i: int) -> None:
+        """After a placement: scene i's rows of the state and of the body buffer."""
+        b, c = self._bodies, self._cols
+        pos, ang, vel, om = c["pos"], c["angle"], c["vel"], c["omega"]
+        for row, body in zip(
+            (self._robot_row[i], self._control_row[i], self._ball_row[i]),
+            (self.robots[i], self.controls[i], self.balls[i]),
+            strict=True,
+        ):
+            ptr = body._body
+            p, v = cp.cpBodyGetPosition(ptr), cp.cpBodyGetVelocity(ptr)
+            b[row, pos : pos + 2] = (p.x, p.y)
+            b[row, ang] = cp.cpBodyGetAngle(ptr)
+            b[row, vel : vel + 2] = (v.x, v.y)
+            b[row, om] = cp.cpBodyGetAngularVelocity(ptr)
+        self._fill_state(np.array([i]))
+
+    def _buffer_write(self) -> None:
+        """Every body's velocity and angular velocity from the buffer: the controls' commanded
+        ones, a kicked ball's, and the others exactly as read (so unchanged)."""
+        c = self._cols
+        self._write[:, :2] = self._bodies[:, c["vel"] : c["vel"] + 2]
+        self._write[:, 2] = self._bodies[:, c["omega"]]
+        for space, buf in zip(self.spaces, self._write_buffers, strict=True):
+            pb.set_space_bodies(space, _WRITE_FIELDS, buf)
+
+    def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
+        dx, dy = s[:, 6] - s[:, 0], s[:, 7] - s[:, 1]
+        c, sn = np.cos(s[:, 2]), np.sin(s[:, 2])
+        fwd = c * dx + sn * dy
+        side = -sn * dx + c * dy
+        p = self.params
+        gap = fwd - p.robot.front_m - p.ball.radius_m
+        return (
+            (fwd >= p.robot.front_m)
+            & (gap <= p.dribbler.contact_tolerance_m)
+            & (np.abs(side) <= p.dribbler.width_m / 2)
+        )
+
+    def _track_goal_line(self, prev_bx: np.ndarray, prev_by: np.ndarray) -> None:
+        bx, by = self.state[:, 6], self.state[:, 7]
+        line = self.params.field.half_length_m
+        crossing = np.isnan(self.goal_crossing_y) & (prev_bx < line) & (line <= bx)
+        if crossing.any():
+            t = (line - prev_bx[crossing]) / (bx[crossing] - prev_bx[crossing])
+            self.goal_crossing_y[crossing] = prev_by[crossing] + t * (
+                by[crossing] - prev_by[crossing]
+            )
+
+    def _on_goalie_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
+        i = self._scene_of(arbiter)
+        if i is not None:
+            self.ball_touched_goalie[i] = True
+
+    def _on_robot_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
+        # A fast robot can touch the ball and push it away between two control steps.
+        i = self._scene_of(arbiter)
+        if i is None:
+            return
+        rp = cp.cpBodyGetPosition(self._robot_ptrs[i])
+        bp = cp.cpBodyGetPosition(self._ball_ptrs[i])
+        heading = cp.cpBodyGetAngle(self._robot_ptrs[i])
+        if ball_on_dribbler(self.params, rp.x, rp.y, heading, bp.x, bp.y):
+            self.dribbler_touched[i] = True
+
+    def _scene_of(self, arbiter: pymunk.Arbiter) -> int | None:
+        for shape in arbiter.shapes:
+            i = self._scene_of_shape.get(shape)
+            if i is not None:
+                return i
+        return None
+
+    # -- what vision reports --------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return self.steps * self._dt_s
+
+    def ball_touched_dribbler(self) -> np.ndarray:
+        return self.on_dribbler | self.dribbler_touched
+
+    def observe(self, scenes: np.ndarray) -> np.ndarray:
+        """Vision frames of the given scenes (an index array), rows as ``Measurement``'s fields:
+        poses with the profile's Gaussian noise, velocities as estimated. Each scene draws its
+        noise in ``World``'s blocks, from its own generator."""
+        s = self.state[scenes].copy()
+        if not self._noisy or len(scenes) == 0:
+            return s
+        for i in scenes[self._noise_row[scenes] >= _NOISE_BLOCK]:
+            self._noise[i] = self.rngs[i].standard_normal((_NOISE_BLOCK, 5))
+            self._noise_row[i] = 0
+        n = self._noise[scenes, self._noise_row[scenes]]
+        self._noise_row[scenes] += 1
+        f = self.params.fidelity
+        rs, hs, bs = f.robot_position_sigma_m, f.heading_sigma_rad, f.ball_position_sigma_m
+        s[:, 0] += rs * n[:, 0]
+        s[:, 1] += rs * n[:, 1]
+        s[:, 2] += hs * n[:, 2]
+        s[:, 6] += bs * n[:, 3]
+        s[:, 7] += bs * n[:, 4]
+        return s
+
+    def measurement(self, i: int) -> Measurement:
+        return Measurement(*self.observe(np.array([i]))[0].tolist())
+
+
+class SceneView:
+    """One scene of a ``BatchedWorld`` behind ``World``'s probe and placement API, so that a
+    skill's own starting-state and observation code can run on it unchanged."""
+
+    def __init__(self, batch: BatchedWorld, scene: int):
+        self.batch = batch
+        self.scene = scene
+        self.params = batch.params
+
+    @property
+    def rng(self) -> np.random.Generator:
+        return self.batch.rngs[self.scene]
+
+    @rng.setter
+    def rng(self, generator: np.random.Generator) -> None:
+        self.batch.rngs[self.scene] = generator
+
+    def reset(self) -> None:
+        self.batch.reset_scene(self.scene)
+
+    def place_robot(self, x: float, y: float, heading: float) -> None:
+        self.batch.place_robot(self.scene, x, y, heading)
+
+    def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
+        self.batch.place_ball(self.scene, x, y, vx, vy)
+
+    def place_ball_on_dribbler(self) -> None:
+        self.batch.place_ball_on_dribbler(self.scene)
+
+    def place_goalie(self, y: float = 0.0) -> None:
+        if not self.batch.goalie or y != 0.0:
+            raise ValueError("a BatchedWorld has its goalie (if any) fixed at the goal centre")
+
+    def state(self) -> tuple[float, ...]:
+        return tuple(self.batch.state[self.scene].tolist())
+
+    def robot_pose(self) -> tuple[float, float, float]:
+        return self.state()[:3]
+
+    def ball_position(self) -> tuple[float, float]:
+        return self.state()[6:8]
+
+    def ball_velocity(self) -> tuple[float, float]:
+        return self.state()[8:10]
+
+    def ball_on_dribbler(self) -> bool:
+        return bool(self.batch.on_dribbler[self.scene])
+
+    def observe(self) -> Measurement:
+        return self.batch.measurement(self.scene)
+
+    @property
+    def time_s(self) -> float:
+        return float(self.batch.time_s[self.scene])
+
+    @property
+    def steps(self) -> int:
+        return int(self.batch.steps[self.scene])
+
+    # Stepping one scene through its view steps the whole batch (the others hold their last
+    # commands): for probes and tests; SSLVectorEnv steps the batch itself.
+    def command(
+        self, vx: float, vy: float, omega: float, dribble: float = 0.0, kick_speed: float = 0.0
+    ) -> None:
+        self.batch.command(np.array([[vx, vy, omega, dribble, kick_speed]]), np.array([self.scene]))
+
+    def step(self) -> None:
+        self.batch.step()
+
+    @property
+    def kicked(self) -> bool:
+        return bool(self.batch.kicked[self.scene])
+
+    @property
+    def kick_velocity(self) -> tuple[float, float]:
+        return tuple(self.batch.kick_velocity[self.scene].tolist())
+
+    @property
+    def ball_touched_goalie(self) -> bool:
+        return bool(self.batch.ball_touched_goalie[self.scene])
+
+    @property
+    def goal_crossing_y(self) -> float | None:
+        y = float(self.batch.goal_crossing_y[self.scene])
+        return None if math.isnan(y) else y

@@ -1,0 +1,158 @@
+"""The batched world against the reference ``World``: what is bit-identical, and where (and
+only where) a shared space makes a scene depend on the others (benchmark.sim.batched)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from benchmark.sim import World, make_params
+from benchmark.sim.batched import SCENES_PER_SPACE, BatchedWorld
+
+N = SCENES_PER_SPACE + 9  # two spaces, the second partly filled
+
+
+def starts(n: int, seed: int, ball_on_dribbler: bool):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        x, y, h = rng.uniform(-4.0, 2.0), rng.uniform(-3.0, 3.0), rng.uniform(-math.pi, math.pi)
+        ball = None if ball_on_dribbler else (x + rng.uniform(0.3, 1.5), y + rng.uniform(-1, 1))
+        out.append((x, y, h, ball))
+    return out
+
+
+def run_pair(profile: str, commands: np.ndarray, ball_on_dribbler: bool, seed: int = 0):
+    """The same starts and commands in a BatchedWorld and in one World per scene; the states
+    and vision frames of every step, (batched, worlds)."""
+    params = make_params(profile)
+    n = commands.shape[1]
+    batch = BatchedWorld(params, n)
+    worlds = []
+    for i, (x, y, h, ball) in enumerate(starts(n, seed, ball_on_dribbler)):
+        w = World(params, seed=1000 + i)
+        batch.rngs[i] = np.random.default_rng(1000 + i)
+        w.place_robot(x, y, h)
+        batch.place_robot(i, x, y, h)
+        if ball is None:
+            w.place_ball_on_dribbler()
+            batch.place_ball_on_dribbler(i)
+        else:
+            w.place_ball(*ball)
+            batch.place_ball(i, *ball)
+        worlds.append(w)
+    got, want = [], []
+    for step in commands:
+        batch.command(step)
+        batch.step()
+        for w, c in zip(worlds, step, strict=True):
+            w.command(*c)
+            w.step()
+        got.append(np.hstack([batch.state, batch.observe(np.arange(n))]))
+        want.append(np.array([w.state() + tuple(w.observe()) for w in worlds]))
+    return np.array(got), np.array(want)
+
+
+def driving(n_steps: int, n: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    c = np.zeros((n_steps, n, 5))
+    c[..., 0] = rng.uniform(-3.0, 3.0, (n_steps, n))
+    c[..., 1] = rng.uniform(-3.0, 3.0, (n_steps, n))
+    c[..., 2] = rng.uniform(-12.0, 12.0, (n_steps, n))
+    c[..., 3] = rng.uniform(0.0, 1.0, (n_steps, n))
+    return c
+
+
+@pytest.mark.parametrize("profile", ["ideal", "default", "reality-gap"])
+def test_driving_scenes_are_bit_identical_to_their_own_worlds(profile):
+    got, want = run_pair(profile, driving(300, N), ball_on_dribbler=False)
+    np.testing.assert_array_equal(got, want)
+
+
+def test_kicks_away_from_the_goals_are_bit_identical():
+    # Robots holding the ball turn and kick at random moments; no shot reaches a goal zone in
+    # 120 steps from these starts (x <= 2 m; a 1.5 m/s kick rolls 1.7 m), and the reality gap adds
+    # kick noise and lost commands, each drawn from the scene's own generator.
+    rng = np.random.default_rng(3)
+    c = np.zeros((120, N, 5))
+    c[..., 2] = rng.uniform(-3.0, 3.0, (120, N))
+    c[..., 3] = 1.0
+    c[..., 4] = np.where(rng.random((120, N)) < 0.03, 1.5, 0.0)
+    got, want = run_pair("reality-gap", c, ball_on_dribbler=True)
+    np.testing.assert_array_equal(got, want)
+    assert np.abs(got[:, :, 8:10]).max() > 1.0  # balls were kicked
+
+
+def shoot_at_goal(batch: BatchedWorld, scene: int) -> None:
+    batch.place_robot(scene, 4.5, 0.0, 0.0)
+    batch.place_ball_on_dribbler(scene)
+    batch.command(np.array([[0.0, 0.0, 0.0, 0.0, 6.5]]), np.array([scene]))
+
+
+def test_a_fast_ball_near_a_goal_changes_only_its_own_space_and_the_layout_fixes_the_numbers():
+    params = make_params("default")
+
+    def play(shooter: int | None) -> np.ndarray:
+        batch = BatchedWorld(params, N)
+        for i in range(N):
+            batch.rngs[i] = np.random.default_rng(i)
+            batch.place_robot(i, -2.0 + 0.05 * i, 1.0, 0.3)
+            batch.place_ball(i, -1.0, 1.5)
+        if shooter is not None:
+            shoot_at_goal(batch, shooter)
+        states = []
+        for _ in range(60):
+            others = np.zeros((N, 5))
+            others[:, 0] = 1.0
+            others[:, 2] = 1.0
+            scenes = np.array([i for i in range(N) if i != shooter])
+            batch.command(others[scenes], scenes)
+            batch.step()
+            states.append(batch.state.copy())
+        return np.array(states)
+
+    quiet, shot, again = play(None), play(0), play(0)
+    np.testing.assert_array_equal(shot, again)  # same seeds, same layout: same numbers
+    moved = np.abs(shot - quiet).max(axis=(0, 2)) > 0
+    first_space = np.arange(N) < SCENES_PER_SPACE
+    assert moved[1:SCENES_PER_SPACE].all()  # the finer substeps reach its space's scenes
+    assert not moved[~first_space].any()  # and no other space's
+
+
+def test_resetting_a_scene_forgets_its_last_episode():
+    params = make_params("default")
+    batch = BatchedWorld(params, 2)
+    fresh = BatchedWorld(params, 2)
+    for b in (batch, fresh):
+        b.rngs = [np.random.default_rng(5), np.random.default_rng(6)]
+    # Scene 0 of ``batch`` plays an episode of pushing the ball against a wall first.
+    batch.place_robot(0, 5.5, 4.0, 0.5)
+    batch.place_ball(0, 5.65, 4.1)
+    for _ in range(90):
+        batch.command(np.array([[2.0, 0.0, 0.0, 1.0, 0.0]]), np.array([0]))
+        batch.step()
+    batch.reset_scene(0)
+    batch.rngs[0] = np.random.default_rng(5)
+    trajectories = []
+    for b in (batch, fresh):
+        b.place_robot(0, 0.0, 0.0, 0.0)
+        b.place_ball(0, 0.5, 0.02)
+        rows = []
+        for _ in range(60):
+            b.command(np.array([[1.0, 0.0, 0.5, 0.8, 0.0]]), np.array([0]))
+            b.step()
+            rows.append(b.state[0].copy())
+        trajectories.append(np.array(rows))
+    np.testing.assert_array_equal(trajectories[0], trajectories[1])
+
+
+def test_bad_batched_input():
+    with pytest.raises(ValueError, match="n_scenes"):
+        BatchedWorld(make_params("default"), 0)
+    batch = BatchedWorld(make_params("default"), 2)
+    with pytest.raises(ValueError, match="finite"):
+        batch.command(np.array([[math.nan, 0, 0, 0, 0]] * 2))
+    with pytest.raises(ValueError, match="dribble"):
+        batch.command(np.array([[0, 0, 0, 1.5, 0]] * 2))
+    with pytest.raises(ValueError, match="kick"):
+        batch.command(np.array([[0, 0, 0, 0, -1.0]] * 2))
