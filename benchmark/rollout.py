@@ -2,7 +2,11 @@
 threshold sweep and the trainers share. It knows skills and the controller protocol only.
 
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
-batches are memoryless), so the records are identical whatever the batch size.
+batches are memoryless), so the records are identical whatever the batch size. With
+``world="batched"`` a skill that a ``BatchedWorld`` can run (``world_batchable``) plays a
+memoryless controller's batch as the scenes of one; there a record depends on its seed and,
+where a fast ball nears a goal, on the batch it ran in (``benchmark.sim.batched``). Everything
+that writes results/ or trains uses the reference worlds.
 """
 
 from __future__ import annotations
@@ -14,8 +18,10 @@ import numpy as np
 
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
+from benchmark.skills.vector import SSLVectorEnv
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
+WORLDS = ("reference", "batched")
 
 
 def run_episodes(
@@ -25,6 +31,7 @@ def run_episodes(
     episodes: Sequence[tuple[int, int]],
     batch: int = BATCH,
     randomise_seed: int | None = None,
+    world: str = "reference",
 ) -> list[dict]:
     """Play (episode index, seed) pairs; one record per episode, in the order given.
 
@@ -36,6 +43,12 @@ def run_episodes(
     batchable = getattr(controller, "batchable", False)
     if not batchable:
         batch = 1
+    if world not in WORLDS:
+        raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
+    if world == "batched" and batchable and getattr(env_cls, "world_batchable", False):
+        if randomise_seed is not None:
+            raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
+        return _run_on_batched_world(skill, profile, controller, episodes, batch)
     envs = [env_cls(profile=profile) for _ in range(min(batch, len(episodes)))]
     if randomise_seed is not None:  # a tuning or training over randomised worlds, never the harness
         for env in envs:
@@ -73,6 +86,50 @@ def run_episodes(
                     "time_s": info["time_s"],
                     "crossing_y": math.nan if y is None else y,
                     "end_reason": info["end_reason"],
+                }
+                start(k)
+    return [records[i] for i, _ in episodes]
+
+
+def _run_on_batched_world(
+    skill: str, profile: str, controller, episodes: Sequence[tuple[int, int]], batch: int
+) -> list[dict]:
+    """``run_episodes`` for a memoryless controller, its batch the scenes of a BatchedWorld."""
+    venv = SSLVectorEnv(skill, min(batch, len(episodes)), profile, batched=True)
+    n = venv.num_envs
+    records: dict[int, dict] = {}
+    pending = list(reversed(episodes))
+    slots: list[dict | None] = [None] * n
+    obs = np.zeros((n, *venv.single_observation_space.shape), np.float32)
+    actions = np.zeros((n, *venv.single_action_space.shape))  # float64: as the controller said
+
+    def start(k: int) -> None:
+        if not pending:
+            slots[k] = None
+            return
+        index, seed = pending.pop()
+        obs[k], _ = venv.reset_env(k, seed)
+        slots[k] = {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
+
+    for k in range(n):
+        start(k)
+    while any(s is not None for s in slots):
+        active = [k for k, s in enumerate(slots) if s is not None]
+        actions[:] = 0.0
+        actions[active] = controller.act(obs[active])
+        new_obs, rewards, terminated, truncated, infos = venv.step(actions)
+        for k in active:
+            obs[k] = new_obs[k]
+            slot = slots[k]
+            slot["steps"] += 1
+            slot["return"] += float(rewards[k])
+            if terminated[k] or truncated[k]:
+                records[slot["episode"]] = {
+                    **slot,
+                    "success": bool(infos["success"][k]),
+                    "time_s": float(infos["time_s"][k]),
+                    "crossing_y": float(infos["crossing_y"][k]),
+                    "end_reason": str(infos["end_reason"][k]),
                 }
                 start(k)
     return [records[i] for i, _ in episodes]

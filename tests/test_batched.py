@@ -9,7 +9,7 @@ import pytest
 from benchmark.sim import World, make_params
 from benchmark.sim.batched import SCENES_PER_SPACE, BatchedWorld
 
-N = SCENES_PER_SPACE + 9  # two spaces, the second partly filled
+N = 2 * SCENES_PER_SPACE + 3  # three spaces, the last partly filled
 
 
 def starts(n: int, seed: int, ball_on_dribbler: bool):

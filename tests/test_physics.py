@@ -166,7 +166,7 @@ def crosses(p, q, a, b) -> bool:
 
 
 def batched_scene(params, goalie: bool):
-    """Scene 35 of 40 (the second space) of a batch whose other scenes idle."""
+    """Scene 35 of 40 (a later space than the first) of a batch whose other scenes idle."""
     return SceneView(BatchedWorld(params, 40, goalie=goalie), 35)
 
 

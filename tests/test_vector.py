@@ -1,6 +1,5 @@
-"""Batched stepping gives the same episodes as single environments with the same seeds: the
-same observations, ends and times bit for bit, and rewards within a few ulps (a BatchedWorld's
-are computed in NumPy; benchmark.sim.batched)."""
+"""Batched stepping gives the same episodes as single environments with the same seeds, bit
+for bit (on a BatchedWorld, as long as no fast ball nears a goal: benchmark.sim.batched)."""
 
 import numpy as np
 import pytest
@@ -43,10 +42,7 @@ def test_batched_equals_single(skill):
                 obs, rew, term, trunc, info = env.step(a)
             done = term or trunc
             rows.append(np.concatenate([obs, [rew, term, trunc, info["time_s"]]]))
-        got, want = np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:])
-        reward = got.shape[1] - 4
-        np.testing.assert_array_equal(np.delete(got, reward, 1), np.delete(want, reward, 1))
-        np.testing.assert_allclose(got[:, reward], want[:, reward], rtol=1e-13, atol=1e-13)
+        np.testing.assert_array_equal(np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:]))
         np.testing.assert_array_equal(batched[0][i], rows[0])
 
 

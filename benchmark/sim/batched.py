@@ -10,7 +10,8 @@ The scenes of one space lie on top of each other, each at the field's own coordi
 collision filters keep them apart: scene k of a space collides with its own shapes and with the
 space's one set of walls (and goalie), nothing else. Nothing is shifted, so no rounding differs
 from a ``World`` at the origin, and Chipmunk solves each scene's contacts and joints with the
-same numbers a ``World`` would. A filter has 32 bits, one for the walls: 31 scenes per space.
+same numbers a ``World`` would. A filter has 32 bits, one for the walls: at most 31 scenes a
+space; ``SCENES_PER_SPACE`` says why fewer.
 
 What can still differ from N separate ``World``s (measured by ``tests/test_batched.py`` and
 ``python -m benchmark bench-batched``; the README's "Batched world"):
@@ -55,8 +56,11 @@ _FIELDS = (
     | pb.BodyFields.ANGULAR_VELOCITY
 )
 _WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
-SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for the walls
-_WALL_BIT = 1 << SCENES_PER_SPACE
+MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for walls
+# ours: a fast ball near a goal changes its space-mates' steps (finer substeps); with 8 scenes
+# a space, learned go-to-ball cells keep >= 99 % of their outcomes (31: 95-98 %; the README)
+SCENES_PER_SPACE = 8
+_WALL_BIT = 1 << MAX_SCENES_PER_SPACE
 _ALL_BITS = (1 << 32) - 1
 # Per scene, bodies are added in this order and never removed, so their rows in a space's batch
 # buffer stay fixed: robot, control, ball.
@@ -83,9 +87,18 @@ class BatchedWorld:
     noise, lost commands, kick noise), drawn in the order ``World`` draws.
     """
 
-    def __init__(self, params: SimParams, n_scenes: int, goalie: bool = False):
+    def __init__(
+        self,
+        params: SimParams,
+        n_scenes: int,
+        goalie: bool = False,
+        scenes_per_space: int = SCENES_PER_SPACE,
+    ):
         if n_scenes < 1:
             raise ValueError(f"n_scenes must be >= 1, got {n_scenes}")
+        if not 1 <= scenes_per_space <= MAX_SCENES_PER_SPACE:
+            raise ValueError(f"scenes_per_space must lie in [1, {MAX_SCENES_PER_SPACE}]")
+        self.scenes_per_space = per = scenes_per_space
         self.params = params
         self.n = n = n_scenes
         self.goalie = goalie
@@ -105,7 +118,7 @@ class BatchedWorld:
         self._filters: list[pymunk.ShapeFilter] = []
         self._scene_of_shape: dict[pymunk.Shape, int] = {}
         self.robots, self.controls, self.balls = [], [], []
-        for first in range(0, n, SCENES_PER_SPACE):
+        for first in range(0, n, per):
             space = pymunk.Space()
             space.iterations = t.solver_iterations
             space.collision_slop = t.collision_slop_m
@@ -123,7 +136,7 @@ class BatchedWorld:
                 shape.collision_type = GOALIE_TYPE
                 shape.filter = walls
                 space.add(keeper, shape)
-            for k in range(min(SCENES_PER_SPACE, n - first)):
+            for k in range(min(per, n - first)):
                 robot = pymunk.Body(r.mass_kg, self._robot_moment)
                 control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
                 ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
@@ -138,7 +151,7 @@ class BatchedWorld:
             space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
             self.spaces.append(space)
         self._space_ptrs = [space._space for space in self.spaces]
-        self._space_of = np.arange(n) // SCENES_PER_SPACE
+        self._space_of = np.arange(n) // per
         self._robot_shapes: list = [None] * n
         self._ball_shapes: list = [None] * n
         self._joints: list[tuple[pymunk.Constraint, ...]] = [()] * n
@@ -162,7 +175,7 @@ class BatchedWorld:
         # bodies in the order added, then its static ones (its static body, the goalie).
         self._ids = [_body_ids(space) for space in self.spaces]
         self._space_start = np.concatenate([[0], np.cumsum([len(ids) for ids in self._ids])])
-        local = (np.arange(n) % SCENES_PER_SPACE) * _BODIES_PER_SCENE
+        local = (np.arange(n) % per) * _BODIES_PER_SCENE
         rows = self._space_start[self._space_of] + local
         self._robot_row, self._control_row, self._ball_row = rows, rows + 1, rows + 2
 

@@ -150,9 +150,8 @@ class GoToBallEnv(SSLSkillEnv):
         return reward, False, None, None, False
 
     # -- the same decision for many scenes of a BatchedWorld (SSLVectorEnv) -----------------
-    # Observations bit for bit what _observe computes (NumPy's cos and sin round as math's
-    # do; its hypot does not, so distances go through math). Rewards in NumPy: within a few
-    # ulps of _act's (they never feed back into the physics).
+    # Bit for bit what _act and _observe compute one scene at a time: NumPy's cos and sin
+    # round as math's do; its hypot, atan2 and exp do not, so those go through math.
 
     world_batchable = True
 
@@ -171,8 +170,15 @@ class GoToBallEnv(SSLSkillEnv):
         x, y, heading, bx, by = s[:, 0], s[:, 1], s[:, 2], s[:, 6], s[:, 7]
         dx, dy = bx - x, by - y
         c, sn = np.cos(heading), np.sin(heading)
-        bearing = np.arctan2(-sn * dx + c * dy, c * dx + sn * dy)
-        reward = _GAUSS_PEAK * np.exp(-0.5 * (dx * dx + dy * dy + bearing * bearing)) - 2.0
+        fwd, side = c * dx + sn * dy, -sn * dx + c * dy
+        reward = np.array(
+            [
+                go_to_ball_distance_reward(math.hypot(u, v), math.atan2(q, p))
+                for u, v, q, p in zip(
+                    dx.tolist(), dy.tolist(), side.tolist(), fwd.tolist(), strict=True
+                )
+            ]
+        )
         touched = world.ball_touched_dribbler()[scenes]
         reward[touched] += self.skill.contact_reward
         return reward, touched.copy(), touched.copy()
