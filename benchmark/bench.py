@@ -1,21 +1,28 @@
 """``bench-sim``: environment throughput against the bare pymunk engine, measured in one run.
 
-Figures are ratios against a reference measured in the same process, so they travel between
-machines better than absolute numbers.
+Figures are ratios against references measured in the same process, so they travel between
+machines better than absolute numbers: the bare engine stepping one scene, and N scenes side by
+side in one space (the engine's ceiling for N scenes: no Python per scene at all), beside our
+``BatchedWorld`` layout (N scenes overlaid in spaces of ``SCENES_PER_SPACE``) stepped bare.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
+import pymunk
 from pymunk._chipmunk import lib as cp
 
 from benchmark.sim import World, make_params
+from benchmark.sim.batched import BatchedWorld
+from benchmark.sim.world import make_wall, robot_vertices, wall_segments
 from benchmark.skills import SKILLS, skill_class
 from benchmark.skills.vector import SSLVectorEnv
 
+SCENE_COUNTS = (16, 64, 256)  # the batched world's sizes the issue of record asks about
 KICK_PROBABILITY = 0.02  # ours: shooting skills kick about every 50 steps in the benchmark
 REPEATS = 3  # each figure is the best of this many runs: the machine's noise only slows runs
 
@@ -59,6 +66,82 @@ def bare_engine_steps_per_s(n_steps: int) -> dict[str, float]:
             cp.cpSpaceStep(ptr, dt)
     raw = n_steps / (time.perf_counter() - start)
     return {"Space.step": public, "cpSpaceStep": raw}
+
+
+def _side_by_side_space(n: int) -> pymunk.Space:
+    """N go-to-ball scenes 20 m apart in one space, moving (robot driven, ball rolling)."""
+    p = make_params("ideal")
+    r, b = p.robot, p.ball
+    space = pymunk.Space()
+    space.iterations = p.timing.solver_iterations
+    space.collision_slop = p.timing.collision_slop_m
+    cols = math.ceil(math.sqrt(n))
+    for i in range(n):
+        dx, dy = 20.0 * (i % cols), 15.0 * (i // cols)
+        for a, c in wall_segments(p.field, dx, dy):
+            space.add(make_wall(space.static_body, a, c, p))
+        moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
+        robot = pymunk.Body(r.mass_kg, moment)
+        robot.position = (dx - 3.0, dy)
+        shape = pymunk.Poly(robot, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        control.position = robot.position
+        control.velocity = (1.0, 0.2)
+        drive = pymunk.PivotJoint(control, robot, (0, 0), (0, 0))
+        drive.max_bias, drive.max_force = 0.0, r.mass_kg * r.max_accel_mps2
+        turn = pymunk.GearJoint(control, robot, 0.0, 1.0)
+        turn.max_bias, turn.max_force = 0.0, moment * r.max_alpha_radps2
+        ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
+        ball.position, ball.velocity = (dx + 2.0, dy + 1.0), (1.0, 0.5)
+        carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
+        carpet.max_bias, carpet.max_force = 0.0, b.mass_kg * b.roll_decel_mps2
+        space.add(robot, shape, control, drive, turn, ball, pymunk.Circle(ball, b.radius_m))
+        space.add(carpet)
+    return space
+
+
+def _step_spaces(spaces: list[pymunk.Space], n_steps: int, substeps: int, dt: float) -> float:
+    ptrs = [space._space for space in spaces]
+    start = time.perf_counter()
+    for _ in range(n_steps):
+        for ptr in ptrs:
+            for _ in range(substeps):
+                cp.cpSpaceStep(ptr, dt)
+    return time.perf_counter() - start
+
+
+def bare_scenes_steps_per_s(n: int, n_steps: int) -> dict[str, float]:
+    """Scene-steps per second of n scenes, physics only: side by side in one space, and in a
+    BatchedWorld's overlaid spaces (its drive and carpet joints set as the step sets them)."""
+    timing = make_params("ideal").timing
+    dt = timing.control_dt_s / timing.substeps
+    side = _side_by_side_space(n)
+    batch = BatchedWorld(make_params("ideal"), n)
+    rng = np.random.default_rng(0)
+    for i in range(n):
+        batch.place_robot(i, rng.uniform(-5, 5), rng.uniform(-4, 4), 0.0)
+        batch.place_ball(i, rng.uniform(-5, 5), rng.uniform(-4, 4), 1.0, 0.5)
+        batch.controls[i].velocity = (1.0, 0.2)
+    steps = max(20, n_steps // n)
+    return {
+        "side by side": n * steps / _step_spaces([side], steps, timing.substeps, dt),
+        "overlaid": n * steps / _step_spaces(batch.spaces, steps, timing.substeps, dt),
+    }
+
+
+def world_throughput(skill: str, profile: str, n_envs: int, n_steps: int) -> Throughput:
+    """SSLVectorEnv on a BatchedWorld (skills that have one)."""
+    venv = SSLVectorEnv(skill, n_envs, profile, batched=True)
+    actions = bench_actions(skill, venv.action_space.shape, max(20, n_steps // n_envs))
+    venv.reset(seed=0)
+    sim_s = 0.0
+    start = time.perf_counter()
+    for a in actions:
+        _, _, terminated, truncated, infos = venv.step(a)
+        sim_s += float(infos["time_s"][terminated | truncated].sum())
+    wall = time.perf_counter() - start
+    sim_s += float(venv.world.time_s.sum())
+    return Throughput(n_envs * len(actions) / wall, sim_s / wall)
 
 
 def single_throughput(skill: str, profile: str, n_steps: int) -> Throughput:
@@ -120,9 +203,48 @@ def run_bench(n_steps: int = 20_000, n_envs: int = 64, profiles=("ideal", "defau
                     f"{skill:<16}{profile:<9}{mode:<12}{result.env_steps_per_s:>12,.0f}"
                     f"{result.sim_s_per_wall_s:>14,.0f}{ref / result.env_steps_per_s:>10.2f}"
                 )
+    lines += ["", _world_report(n_steps, profiles)]
     lines.append("")
     lines.append("bare/env: how many times slower than the bare Space.step loop (goal: <= 5).")
     lines.append(
         "Shooting skills play a kicked ball out inside one env step: compare sim s/wall s."
+    )
+    return "\n".join(lines)
+
+
+def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
+    """The batched world at each scene count: env-steps/s, its ratio to a single environment
+    of the same skill and profile, and how many times slower than the bare engine stepping the
+    same number of scenes side by side in one space (all measured here)."""
+    lines = [
+        "batched world (SSLVectorEnv on a BatchedWorld) against the bare engine, N scenes:",
+        f"{'N':>5}{'bare side by side':>19}{'bare overlaid':>15}   scene-steps/s, physics only",
+    ]
+    bare = {}
+    for n in SCENE_COUNTS:
+        runs = [bare_scenes_steps_per_s(n, n_steps) for _ in range(REPEATS)]
+        bare[n] = {key: max(r[key] for r in runs) for key in runs[0]}
+        lines.append(f"{n:>5}{bare[n]['side by side']:>19,.0f}{bare[n]['overlaid']:>15,.0f}")
+    lines += [
+        "",
+        f"{'skill':<16}{'profile':<9}{'N':>5}{'env-steps/s':>13}{'x single':>10}{'bare/env':>10}",
+    ]
+    for skill in SKILLS:
+        if not getattr(skill_class(skill), "world_batchable", False):
+            lines.append(f"{skill:<16}(no BatchedWorld yet: its env steps its own World)")
+            continue
+        for profile in profiles:
+            single = _best([single_throughput(skill, profile, n_steps) for _ in range(REPEATS)])
+            for n in SCENE_COUNTS:
+                runs = [world_throughput(skill, profile, n, n_steps) for _ in range(REPEATS)]
+                world = _best(runs).env_steps_per_s
+                lines.append(
+                    f"{skill:<16}{profile:<9}{n:>5}{world:>13,.0f}"
+                    f"{world / single.env_steps_per_s:>10.2f}"
+                    f"{bare[n]['side by side'] / world:>10.2f}"
+                )
+    lines.append(
+        "x single: batched world / one environment (goal >= 2); bare/env: the bare engine's "
+        "N scenes side by side / the batched world (goal <= 3)."
     )
     return "\n".join(lines)

@@ -67,6 +67,50 @@ _ALL_BITS = (1 << 32) - 1
 _BODIES_PER_SCENE = 3
 
 
+class _BulkIO:
+    """``pymunk.batch``'s get and set over one space, with prebuilt C arguments.
+
+    The get fills this space's own array (with room to spare: pymunk grows a full buffer by
+    ``realloc``, which memory NumPy owns must never meet); the set reads the given rows. The
+    C iterators are called directly: ``get_space_bodies``'s Python wrapper costs more than the
+    copy itself at this size.
+    """
+
+    _SPARE_RECORDS = 4
+
+    def __init__(self, space: pymunk.Space, n_bodies: int, stride: int, write_rows: np.ndarray):
+        self._ptr = space._space
+        self._size = n_bodies * stride
+        self._records = np.zeros((n_bodies + self._SPARE_RECORDS) * stride)
+        self.rows = self._records[: self._size].reshape(n_bodies, stride)
+        self._read, self._write = pb.Buffer(), pb.Buffer()
+        self._read.set_float_buf(self._records)
+        self._write.set_float_buf(write_rows.reshape(-1))
+        self._get = self._data(_FIELDS, self._read)
+        self._set = self._data(_WRITE_FIELDS, self._write)
+        self._get_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodyGetIteratorFuncBatched")
+        self._set_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodySetIteratorFuncBatched")
+
+    @staticmethod
+    def _data(fields: pb.BodyFields, buf: pb.Buffer):
+        data = pb.ffi.new("pmBatchedData *")
+        data.fields = fields.value
+        data.floatArray = buf._float_arr
+        data.intArray = buf._int_arr
+        return data
+
+    def read(self) -> np.ndarray:
+        self._read._float_arr.num = 0
+        pb.lib.cpSpaceEachBody(self._ptr, self._get_fn, self._get)
+        if self._read._float_arr.num != self._size:
+            raise RuntimeError("a space's bodies changed under its batch buffer")
+        return self.rows
+
+    def write(self) -> None:
+        self._write._float_arr.num = 0  # set_space_bodies reads from the start
+        pb.lib.cpSpaceEachBody(self._ptr, self._set_fn, self._set)
+
+
 def _body_ids(space: pymunk.Space) -> list[int]:
     ids = pb.Buffer()
     pb.get_space_bodies(space, pb.BodyFields.BODY_ID, ids)
@@ -162,7 +206,6 @@ class BatchedWorld:
         self._carpet_ptrs: list = [None] * n
         self._dribbler_ptrs: list = [None] * n
 
-        self._buffers = [pb.Buffer() for _ in self.spaces]
         layout = pb.get_body_layout(_FIELDS)
         self._stride = layout.float_stride
         self._cols = {
@@ -200,17 +243,25 @@ class BatchedWorld:
         self.state = np.zeros((n, 10))
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy) per scene, true values"""
         self.on_dribbler = np.zeros(n, dtype=bool)
-        self._read_state()
-        n_bodies = len(self._bodies)
+        n_bodies = int(self._space_start[-1])
         write_layout = pb.get_body_layout(_WRITE_FIELDS)
         assert write_layout[pb.BodyFields.VELOCITY] == (0, 2), "pymunk.batch layout changed"
+        self._bodies = np.zeros((n_bodies, self._stride))
         self._write = np.zeros((n_bodies, write_layout.float_stride))
-        self._write_buffers = []
-        for j in range(len(self.spaces)):
-            rows = self._write[self._space_start[j] : self._space_start[j + 1]]
-            buf = pb.Buffer()
-            buf.set_float_buf(rows.reshape(-1))  # a view: what steps write, the buffer holds
-            self._write_buffers.append(buf)
+        self._io = [
+            _BulkIO(space, b - a, self._stride, self._write[a:b])
+            for space, a, b in zip(
+                self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
+            )
+        ]
+        # state[:, k] = bodies[rows[:, k], cols[k]]: one gather for the whole state
+        c = self._cols
+        self._state_rows = np.column_stack([self._robot_row] * 6 + [self._ball_row] * 4)
+        self._state_cols = np.array(
+            [c["pos"], c["pos"] + 1, c["angle"], c["vel"], c["vel"] + 1, c["omega"]]
+            + [c["pos"], c["pos"] + 1, c["vel"], c["vel"] + 1]
+        )
+        self._read_state()
         self._check_rows()
         for i in range(n):
             self.reset_scene(i)
@@ -480,14 +531,10 @@ class BatchedWorld:
     # -- reading the state --------------------------------------------------------------------
 
     def _read_state(self) -> None:
-        parts = []
-        for space, buf in zip(self.spaces, self._buffers, strict=True):
-            buf.clear()
-            pb.get_space_bodies(space, _FIELDS, buf)
-            parts.append(np.frombuffer(buf.float_buf(), dtype=np.float64))
-        # a copy: the buffers are refilled by the next read, while steps write into this array
-        self._bodies = np.concatenate(parts).reshape(-1, self._stride)
-        self._fill_state(slice(None))
+        # a copy: the spaces' arrays are refilled by the next read, steps write into this one
+        self._bodies = np.concatenate([io.read() for io in self._io])
+        self.state[:] = self._bodies[self._state_rows, self._state_cols]
+        self.on_dribbler = self._on_dribbler(self.state)
 
     def _fill_state(self, scenes) -> None:
         b, c, s = self._bodies, self._cols, self.state
@@ -528,8 +575,8 @@ class BatchedWorld:
         c = self._cols
         self._write[:, :2] = self._bodies[:, c["vel"] : c["vel"] + 2]
         self._write[:, 2] = self._bodies[:, c["omega"]]
-        for space, buf in zip(self.spaces, self._write_buffers, strict=True):
-            pb.set_space_bodies(space, _WRITE_FIELDS, buf)
+        for io in self._io:
+            io.write()
 
     def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
         dx, dy = s[:, 6] - s[:, 0], s[:, 7] - s[:, 1]
