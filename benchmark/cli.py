@@ -390,7 +390,14 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
     if not protocol:
         print(f"{args.episodes} episodes is not the protocol: everything goes to {root}/")
     start = time.perf_counter()
-    for cell, why_not in perturbation_cells(RESULTS_DIR):
+    cells = perturbation_cells(RESULTS_DIR)
+    if args.family:
+        known = {c.controller for c, _ in cells}
+        unknown = sorted(set(args.family) - known)
+        if unknown:
+            raise UsageError(f"--family {', '.join(unknown)}: no such controller has cells")
+        cells = [(c, why) for c, why in cells if c.controller in args.family]
+    for cell, why_not in cells:
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
@@ -614,6 +621,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_protocol_episodes(p, "episodes per cell", " and no table")
     _add_workers(p)
+    p.add_argument(
+        "--family",
+        action="append",
+        metavar="NAME",
+        help="only this controller's cells (repeatable; e.g. a newly shipped family); the "
+        "tables are still written from every cell's file",
+    )
     p.set_defaults(func=_cmd_perturbations)
 
     p = sub.add_parser(

@@ -53,6 +53,7 @@ def test_gif_durations_keep_real_time():
         ["demos", "--skill", "go-to-ball", "--transitions", "0", "--out", "d.npz"],
         ["demos", "--skill", "go-to-ball", "--out", "."],
         ["bench-sim", "--steps", "0"],
+        ["perturbations", "--family", "nobody"],
         ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--out", "."],
         ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--policy", "c.json"],
         ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--training-seed", "3"],
