@@ -275,6 +275,26 @@ def _cmd_bench_sweep(args: argparse.Namespace) -> None:
     print(run_bench_sweep(args.runs, args.steps))
 
 
+def _cmd_bench_world(args: argparse.Namespace) -> None:
+    from benchmark.bench_world import batchable_skills, run_bench_world
+    from benchmark.reproduce import available_cells
+
+    if args.episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
+    skills = batchable_skills()
+    cells = [
+        c
+        for c, why_not in available_cells(RESULTS_DIR)
+        if why_not is None
+        and c.skill in skills
+        and c.profile == args.profile
+        and (not args.controller or c.controller in args.controller)
+    ]
+    if not cells:
+        raise UsageError("no available cell of a skill a BatchedWorld runs matches")
+    print(run_bench_world(cells, args.episodes))
+
+
 # -- training ----------------------------------------------------------------------------------
 
 
@@ -681,6 +701,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=4, help="runs in the plan")
     p.add_argument("--steps", type=int, default=3000, help="training steps per run")
     p.set_defaults(func=_cmd_bench_sweep)
+
+    p = sub.add_parser(
+        "bench-world",
+        help="every batched-world cell's episodes against the reference worlds', seed by seed",
+        description="Plays each available cell of a skill a BatchedWorld runs on the "
+        "evaluation seeds in both worlds and prints the agreement; writes nothing.",
+    )
+    p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
+    p.add_argument("--profile", choices=PROFILES, default="default")
+    p.add_argument("--controller", action="append", metavar="NAME", help="only these (repeatable)")
+    p.set_defaults(func=_cmd_bench_world)
     return parser
 
 

@@ -57,9 +57,10 @@ _FIELDS = (
 )
 _WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for walls
-# ours: a fast ball near a goal changes its space-mates' steps (finer substeps); with 8 scenes
-# a space, learned go-to-ball cells keep >= 99 % of their outcomes (31: 95-98 %; the README)
-SCENES_PER_SPACE = 8
+# ours: a fast ball near a goal gives its space-mates finer substeps too, and so other numbers;
+# with 4 scenes a space the learned go-to-ball cells keep >= 99 % of their outcomes (8: 97.6 %,
+# 31: 93-95 %; measured by bench-world, the README's "Batched world")
+SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
 _ALL_BITS = (1 << 32) - 1
 # Per scene, bodies are added in this order and never removed, so their rows in a space's batch
@@ -156,12 +157,14 @@ class BatchedWorld:
         self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
         self.rngs = [np.random.default_rng(i) for i in range(n)]
 
-        r, b = params.robot, params.ball
+        r = params.robot
         self._robot_moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
         self.spaces: list[pymunk.Space] = []
         self._filters: list[pymunk.ShapeFilter] = []
         self._scene_of_shape: dict[pymunk.Shape, int] = {}
-        self.robots, self.controls, self.balls = [], [], []
+        self.robots: list = [None] * n
+        self.controls: list = [None] * n
+        self.balls: list = [None] * n
         for first in range(0, n, per):
             space = pymunk.Space()
             space.iterations = t.solver_iterations
@@ -181,13 +184,6 @@ class BatchedWorld:
                 shape.filter = walls
                 space.add(keeper, shape)
             for k in range(min(per, n - first)):
-                robot = pymunk.Body(r.mass_kg, self._robot_moment)
-                control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-                ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
-                space.add(robot, control, ball)
-                self.robots.append(robot)
-                self.controls.append(control)
-                self.balls.append(ball)
                 self._filters.append(
                     pymunk.ShapeFilter(categories=1 << k, mask=(1 << k) | _WALL_BIT)
                 )
@@ -200,11 +196,13 @@ class BatchedWorld:
         self._ball_shapes: list = [None] * n
         self._joints: list[tuple[pymunk.Constraint, ...]] = [()] * n
         self._dribblers: list[pymunk.PivotJoint | None] = [None] * n
-        self._robot_ptrs = [body._body for body in self.robots]
-        self._ball_ptrs = [body._body for body in self.balls]
+        self._robot_ptrs: list = [None] * n
+        self._ball_ptrs: list = [None] * n
         self._drive_ptrs: list = [None] * n
         self._carpet_ptrs: list = [None] * n
         self._dribbler_ptrs: list = [None] * n
+        for i in range(n):
+            self._build_scene(i)
 
         layout = pb.get_body_layout(_FIELDS)
         self._stride = layout.float_stride
@@ -214,13 +212,14 @@ class BatchedWorld:
             "vel": layout[pb.BodyFields.VELOCITY][0],
             "omega": layout[pb.BodyFields.ANGULAR_VELOCITY][0],
         }
-        # Rows in the concatenation of the spaces' buffers: each space's dynamic and kinematic
-        # bodies in the order added, then its static ones (its static body, the goalie).
-        self._ids = [_body_ids(space) for space in self.spaces]
-        self._space_start = np.concatenate([[0], np.cumsum([len(ids) for ids in self._ids])])
-        local = (np.arange(n) % per) * _BODIES_PER_SCENE
-        rows = self._space_start[self._space_of] + local
-        self._robot_row, self._control_row, self._ball_row = rows, rows + 1, rows + 2
+        # Rows in the concatenation of the spaces' buffers, in pymunk's iteration order (which
+        # a reset changes: its new bodies take the place of the last ones; _index_space).
+        sizes = [len(_body_ids(space)) for space in self.spaces]
+        self._space_start = np.concatenate([[0], np.cumsum(sizes)])
+        self._robot_row = np.zeros(n, dtype=np.intp)
+        self._control_row = np.zeros(n, dtype=np.intp)
+        self._ball_row = np.zeros(n, dtype=np.intp)
+        self._state_rows = np.zeros((n, 10), dtype=np.intp)
 
         latency = f.latency_steps
         self._queue = np.zeros((latency, n, 5))  # a ring of commands on their way, oldest first
@@ -254,43 +253,57 @@ class BatchedWorld:
                 self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
             )
         ]
-        # state[:, k] = bodies[rows[:, k], cols[k]]: one gather for the whole state
+        # state[:, k] = bodies[state_rows[:, k], state_cols[k]]: one gather for the state
         c = self._cols
-        self._state_rows = np.column_stack([self._robot_row] * 6 + [self._ball_row] * 4)
         self._state_cols = np.array(
             [c["pos"], c["pos"] + 1, c["angle"], c["vel"], c["vel"] + 1, c["omega"]]
             + [c["pos"], c["pos"] + 1, c["vel"], c["vel"] + 1]
         )
+        for j in range(len(self.spaces)):
+            self._index_space(j)
         self._read_state()
-        self._check_rows()
         for i in range(n):
-            self.reset_scene(i)
+            self._start_scene(i)
 
-    def _check_rows(self) -> None:
-        """The bodies' rows in the batch buffers are the order they were added in."""
-        got = [body_id for ids in self._ids for body_id in ids]
-        for rows, bodies in (
-            (self._robot_row, self.robots),
-            (self._control_row, self.controls),
-            (self._ball_row, self.balls),
-        ):
-            if [got[row] for row in rows] != [body.id for body in bodies]:
-                raise RuntimeError("pymunk iterates the bodies in another order than added")
+    def _index_space(self, j: int) -> None:
+        """The rows of space j's scenes' bodies, from the order pymunk iterates them in."""
+        start = int(self._space_start[j])
+        row_of = {body_id: start + k for k, body_id in enumerate(_body_ids(self.spaces[j]))}
+        scenes = np.flatnonzero(self._space_of == j)
+        for i in scenes:
+            self._robot_row[i] = row_of[self.robots[i].id]
+            self._control_row[i] = row_of[self.controls[i].id]
+            self._ball_row[i] = row_of[self.balls[i].id]
+        self._state_rows[scenes, :6] = self._robot_row[scenes, None]
+        self._state_rows[scenes, 6:] = self._ball_row[scenes, None]
 
     # -- resetting and placing ----------------------------------------------------------------
 
     def reset_scene(self, i: int) -> None:
         """Scene i as ``World.reset`` leaves a world: robot at the centre facing +x, ball at rest
-        1 m ahead, clock at 0, nothing in flight. Its shapes and joints are made anew, so no
-        contact or joint impulse of the last episode warm-starts this one."""
+        1 m ahead, clock at 0, nothing in flight. Its bodies, shapes and joints are made anew:
+        no contact, joint impulse or bias velocity of the last episode carries into this one
+        (a body keeps the position correction of its last solve until its next step)."""
+        self._build_scene(i)
+        j = int(self._space_of[i])
+        self._index_space(j)
+        # rows moved, and the body buffer holds the old order until the next read
+        self._bodies[self._space_start[j] : self._space_start[j + 1]] = self._io[j].read()
+        self._start_scene(i)
+
+    def _build_scene(self, i: int) -> None:
         p, space = self.params, self.spaces[self._space_of[i]]
         r, b = p.robot, p.ball
-        robot, control, ball = self.robots[i], self.controls[i], self.balls[i]
-        old = [s for s in (self._robot_shapes[i], self._ball_shapes[i]) if s is not None]
-        old += list(self._joints[i]) + ([self._dribblers[i]] if self._dribblers[i] else [])
-        for item in old:
-            space.remove(item)
-            self._scene_of_shape.pop(item, None)
+        if self.robots[i] is not None:
+            old = [self.robots[i], self.controls[i], self.balls[i]]
+            old += [self._robot_shapes[i], self._ball_shapes[i], *self._joints[i]]
+            old += [self._dribblers[i]] if self._dribblers[i] else []
+            space.remove(*old)
+            self._scene_of_shape.pop(self._robot_shapes[i])
+            self._scene_of_shape.pop(self._ball_shapes[i])
+        robot = pymunk.Body(r.mass_kg, self._robot_moment)
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
         shape = pymunk.Poly(robot, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
         shape.elasticity, shape.friction = r.elasticity, r.friction
         shape.collision_type = ROBOT_TYPE
@@ -307,7 +320,9 @@ class BatchedWorld:
         turn.max_force = self._robot_moment * r.max_alpha_radps2
         carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
         carpet.max_bias = 0.0
-        space.add(shape, ball_shape, drive, turn, carpet)
+        space.add(robot, shape, control, drive, turn, ball, ball_shape, carpet)
+        self.robots[i], self.controls[i], self.balls[i] = robot, control, ball
+        self._robot_ptrs[i], self._ball_ptrs[i] = robot._body, ball._body
         self._scene_of_shape[shape] = i
         self._scene_of_shape[ball_shape] = i
         self._robot_shapes[i], self._ball_shapes[i] = shape, ball_shape
@@ -315,6 +330,8 @@ class BatchedWorld:
         self._dribblers[i] = None
         self._drive_ptrs[i] = drive._constraint
         self._carpet_ptrs[i] = carpet._constraint
+
+    def _start_scene(self, i: int) -> None:
         self._braking[i] = False
         self._carpet_decel[i] = -1.0
         self._held_strength[i] = 0.0
