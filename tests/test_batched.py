@@ -156,3 +156,19 @@ def test_bad_batched_input():
         batch.command(np.array([[0, 0, 0, 1.5, 0]] * 2))
     with pytest.raises(ValueError, match="kick"):
         batch.command(np.array([[0, 0, 0, 0, -1.0]] * 2))
+
+
+def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
+    # Its robot never drives a ball fast near a goal, so no space-mate's substeps change: the
+    # protocol's 500 evaluation episodes come out the same, record for record.
+    from baselines.registry import make_controller
+    from benchmark.bench_world import same_record
+    from benchmark.rollout import run_episodes
+    from benchmark.seeds import eval_seeds
+
+    controller = make_controller("handcoded", "go-to-ball")
+    episodes = list(enumerate(eval_seeds(500)))
+    ref = run_episodes("go-to-ball", "default", controller, episodes)
+    got = run_episodes("go-to-ball", "default", controller, episodes, world="batched")
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    assert sum(r["success"] for r in got) >= 490
