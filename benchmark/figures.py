@@ -17,7 +17,7 @@ from benchmark.io import write_atomic  # noqa: E402
 from benchmark.notes import PROFILE  # noqa: E402
 from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.render_episode import render_episode  # noqa: E402
-from benchmark.runs import LOG  # noqa: E402
+from benchmark.runs import log_path  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.skills.base import SkillParams  # noqa: E402
@@ -114,7 +114,7 @@ def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
         top, bottom = axes[0, col], axes[1, col]
         seeds = shipped_seeds(family, skill, root)
         for seed in seeds:
-            log = pd.read_csv(policy_dir(family, skill, seed, root) / LOG)
+            log = pd.read_csv(log_path(policy_dir(family, skill, seed, root)))
             top.plot(log["evaluations"], log["fitness_mean"], lw=0.8, label=f"seed {seed}")
             bottom.plot(log["evaluations"], log["success_rate"], lw=0.8, label=f"seed {seed}")
         if not seeds:

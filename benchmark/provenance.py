@@ -30,7 +30,7 @@ from benchmark.paths import (
     policy_dir,
     shipped_seeds,
 )
-from benchmark.runs import LOG
+from benchmark.runs import log_path
 from benchmark.seeds import (
     DEMO_SEED_BASE,
     EVAL_SEED_BASE,
@@ -81,7 +81,7 @@ def sha256(path: Path) -> str:
 
 
 def _wall_s(folder: Path) -> float | None:
-    log = folder / LOG
+    log = log_path(folder)
     if not log.is_file():
         return None
     df = pd.read_csv(log)

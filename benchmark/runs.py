@@ -12,6 +12,7 @@ with its random generator), which no simpler format keeps exactly. Load only you
 
 from __future__ import annotations
 
+import gzip
 import pickle
 import shutil
 from collections.abc import Sequence
@@ -23,6 +24,7 @@ from benchmark.io import csv_text, write_atomic, write_text_atomic
 
 CHECKPOINT = "checkpoint.pkl"
 LOG = "log.csv"
+SHIPPED_LOG = "log.csv.gz"  # a log as shipped: gzip without a timestamp, so bytes depend on it only
 POLICY = "policy.json"  # the policy a CMA-ES run ships
 ACTOR = "actor.npz"  # the actor a DDPG run ships
 CONFIG = "config.json"  # a DDPG run's config, shipped beside its actor
@@ -71,6 +73,25 @@ def write_log(run: Path, header: Sequence[str], rows: Sequence[dict[str, Any]]) 
     return path
 
 
+def log_path(folder: Path) -> Path:
+    """A run's log: ``log.csv`` in a run folder, ``log.csv.gz`` where it was shipped."""
+    shipped = folder / SHIPPED_LOG
+    return shipped if shipped.is_file() else folder / LOG
+
+
+def read_log_text(folder: Path) -> str:
+    path = log_path(folder)
+    data = path.read_bytes()
+    return (gzip.decompress(data) if path.name == SHIPPED_LOG else data).decode()
+
+
+def compress_log(source: Path, dest: Path) -> Path:
+    """``source`` (a log.csv) gzipped to ``dest``, deterministically (no name, no time)."""
+    data = gzip.compress(source.read_bytes(), compresslevel=9, mtime=0)
+    write_atomic(dest, lambda p: Path(p).write_bytes(data))
+    return dest
+
+
 def prepare_new_run(run: Path) -> None:
     """Refuse to start over a run folder that already holds a checkpoint or a policy."""
     if run.exists() and not run.is_dir():
@@ -88,7 +109,8 @@ def ship(
     folders: Sequence[str] = (),
     force: bool = False,
 ) -> list[Path]:
-    """Copy a finished run's small artefacts into ``results/``; never checkpoints."""
+    """Copy a finished run's small artefacts into ``results/``; never checkpoints. Its log
+    ships gzipped (``log.csv.gz``: a DDPG shoot-goalie log is 1.4 MB of text, 0.3 MB so)."""
     missing = [name for name in files if not (run / name).is_file()]
     missing += [name for name in folders if not (run / name).is_dir()]
     if missing:
@@ -99,10 +121,14 @@ def ship(
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir(parents=True)
     for name in files:
-        shutil.copy2(run / name, staging / name)
+        if name == LOG:
+            compress_log(run / name, staging / SHIPPED_LOG)
+        else:
+            shutil.copy2(run / name, staging / name)
     for name in folders:
         shutil.copytree(run / name, staging / name)
     if dest.exists():
         shutil.rmtree(dest)
     staging.rename(dest)
-    return [dest / name for name in (*files, *folders)]
+    shipped = [SHIPPED_LOG if name == LOG else name for name in files]
+    return [dest / name for name in (*shipped, *folders)]

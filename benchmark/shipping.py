@@ -2,7 +2,8 @@
 the family, skill and seed it is shipped as, its policy must load through the family's
 controller, and it must have run the protocol's config to the end, or be shipped with
 ``allow_short`` and marked. What was verified is written beside the copy (``shipped.json``:
-the run's config, how far it ran, whether it is the protocol, the sha256 of every file)."""
+the run's config, how far it ran, whether it is the protocol, the sha256 of every file as the
+run wrote it: ``log.csv``'s is of the text that ships gzipped as ``log.csv.gz``)."""
 
 from __future__ import annotations
 

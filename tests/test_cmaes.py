@@ -1,5 +1,6 @@
 """CMA-ES linear policies: reproducible and resumable training, policy files, bad input."""
 
+import gzip
 import hashlib
 import json
 import shutil
@@ -15,7 +16,7 @@ from conftest import rooted
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
 from baselines.cmaes.train import CmaesConfig, play, train
-from benchmark.runs import CHECKPOINT, LOG, POLICY, RunError
+from benchmark.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError
 from benchmark.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
 
@@ -206,10 +207,14 @@ def test_ship_copies_small_files_and_never_replaces_silently(tmp_path, finished_
     proc = cli(tmp_path, *argv)
     assert proc.returncode == 0, proc.stderr
     dest = tmp_path / "results" / "policies" / "cmaes" / "shoot-goalie" / "seed5"
-    assert sorted(p.name for p in dest.iterdir()) == [LOG, POLICY, "shipped.json"]
+    assert sorted(p.name for p in dest.iterdir()) == [SHIPPED_LOG, POLICY, "shipped.json"]
     record = json.loads((dest / "shipped.json").read_text())
     assert record["protocol"] is False and record["differs"]["generations"]["protocol"] == 1000
     assert record["sha256"][POLICY] == hashlib.sha256((dest / POLICY).read_bytes()).hexdigest()
+    # the log ships gzipped, byte for byte the run's (its sha256 is the run's log.csv's)
+    log = gzip.decompress((dest / SHIPPED_LOG).read_bytes())
+    assert log == (finished_run / LOG).read_bytes()
+    assert record["sha256"][LOG] == hashlib.sha256(log).hexdigest()
     assert_one_line_error(cli(tmp_path, *argv))
     assert cli(tmp_path, *argv, "--force").returncode == 0
     assert_one_line_error(cli(tmp_path, "ship", "cmaes", "--skill", "go-to-ball", "--seed", "9"))

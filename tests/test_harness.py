@@ -263,20 +263,19 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
-    """Every shipped policy file of every family together <= 15 MB (snapshots do not ship:
-    each run's Fig. 4 curve ships as curve.csv)."""
+    """Everything shipped under results/policies together <= 15 MB: every family's policies,
+    configs, curves and logs (gzipped). Snapshots do not ship: each run's Fig. 4 curve ships
+    as curve.csv."""
     from baselines.registry import learned_families
 
+    shipped = REPO / "results" / "policies"
     policies = [
-        path
-        for fam in learned_families()
-        for path in (REPO / "results" / "policies" / fam.name).rglob(fam.policy_file)
+        path for fam in learned_families() for path in (shipped / fam.name).rglob(fam.policy_file)
     ]
-    tuned = REPO / "results" / "policies" / "handcoded-tuned"
-    policies += list(tuned.rglob("*.json"))
     assert len(policies) >= 27
-    assert sum(p.stat().st_size for p in policies) <= 15_000_000
-    assert not list((REPO / "results" / "policies").rglob("snapshots"))
+    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 15_000_000
+    assert not list(shipped.rglob("snapshots"))
+    assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.gz
 
 
 def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_path):

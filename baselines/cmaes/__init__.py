@@ -4,6 +4,7 @@ trainer (``train``)."""
 from __future__ import annotations
 
 import csv
+import io
 import json
 from pathlib import Path
 
@@ -13,7 +14,7 @@ from baselines.family import Family, RunRecord, robust_variant
 from benchmark.errors import BadInput
 from benchmark.paper import CMAES, CMAES_SIGMA0
 from benchmark.paths import learned_policy_file
-from benchmark.runs import LOG, POLICY
+from benchmark.runs import LOG, POLICY, read_log_text
 
 
 def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
@@ -26,8 +27,7 @@ def describe_run(run: Path) -> RunRecord:
     config) and the generations its log holds."""
     try:
         meta = json.loads((run / POLICY).read_text())["metadata"]
-        with open(run / LOG, newline="") as f:
-            generations = sum(1 for _ in csv.DictReader(f))
+        generations = sum(1 for _ in csv.DictReader(io.StringIO(read_log_text(run))))
         config = meta["training_config"]
         return RunRecord(
             meta["family"], config["skill"], config["seed"], config, generations, "generations"
