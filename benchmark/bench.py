@@ -129,21 +129,6 @@ def bare_scenes_steps_per_s(n: int, n_steps: int) -> dict[str, float]:
     }
 
 
-def world_throughput(skill: str, profile: str, n_envs: int, n_steps: int) -> Throughput:
-    """SSLVectorEnv on a BatchedWorld (skills that have one)."""
-    venv = SSLVectorEnv(skill, n_envs, profile, batched=True)
-    actions = bench_actions(skill, venv.action_space.shape, max(20, n_steps // n_envs))
-    venv.reset(seed=0)
-    sim_s = 0.0
-    start = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, infos = venv.step(a)
-        sim_s += float(infos["time_s"][terminated | truncated].sum())
-    wall = time.perf_counter() - start
-    sim_s += float(venv.world.time_s.sum())
-    return Throughput(n_envs * len(actions) / wall, sim_s / wall)
-
-
 def single_throughput(skill: str, profile: str, n_steps: int) -> Throughput:
     env = skill_class(skill)(profile=profile)
     actions = bench_actions(skill, env.action_space.shape, n_steps)
@@ -160,8 +145,12 @@ def single_throughput(skill: str, profile: str, n_steps: int) -> Throughput:
     return Throughput(n_steps / wall, sim_s / wall)
 
 
-def batched_throughput(skill: str, profile: str, n_envs: int, n_steps: int) -> Throughput:
-    venv = SSLVectorEnv(skill, n_envs, profile)
+def batched_throughput(
+    skill: str, profile: str, n_envs: int, n_steps: int, batched: bool | None = None
+) -> Throughput:
+    """``n_steps`` steps of an SSLVectorEnv of ``n_envs`` (on a BatchedWorld where the skill
+    has one, unless ``batched`` says otherwise)."""
+    venv = SSLVectorEnv(skill, n_envs, profile, batched=batched)
     actions = bench_actions(skill, venv.action_space.shape, n_steps)
     venv.reset(seed=0)
     sim_s = 0.0
@@ -196,7 +185,8 @@ def run_bench(n_steps: int = 20_000, n_envs: int = 64, profiles=("ideal", "defau
         for profile in profiles:
             single = [single_throughput(skill, profile, n_steps) for _ in range(REPEATS)]
             batched = [
-                batched_throughput(skill, profile, n_envs, batched_steps) for _ in range(REPEATS)
+                batched_throughput(skill, profile, n_envs, batched_steps, batched=False)
+                for _ in range(REPEATS)
             ]
             for mode, result in (("single", _best(single)), (f"batch {n_envs}", _best(batched))):
                 lines.append(
@@ -236,7 +226,11 @@ def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
         for profile in profiles:
             single = _best([single_throughput(skill, profile, n_steps) for _ in range(REPEATS)])
             for n in SCENE_COUNTS:
-                runs = [world_throughput(skill, profile, n, n_steps) for _ in range(REPEATS)]
+                steps = max(20, n_steps // n)
+                runs = [
+                    batched_throughput(skill, profile, n, steps, batched=True)
+                    for _ in range(REPEATS)
+                ]
                 world = _best(runs).env_steps_per_s
                 lines.append(
                     f"{skill:<16}{profile:<9}{n:>5}{world:>13,.0f}"
