@@ -94,6 +94,9 @@ class Family:
     training_figure: tuple[str, str] | None = None
     """(file stem, title) of a figure of its shipped runs' ``log.csv``, whose columns
     ``evaluations``, ``fitness_mean`` and ``success_rate`` are plotted (CMA-ES's generations)"""
+    robust_of: str | None = None
+    """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
+    two against the transfer issue's targets)"""
 
     def run_name(self, training_seed: int | None) -> str:
         """The cell name of one of its runs: ``ddpg-seed2``; a non-learned family's name."""
@@ -131,4 +134,5 @@ def robust_variant(
         table1=None,
         curve_label=None,
         training_figure=None,
+        robust_of=base.name,
     )

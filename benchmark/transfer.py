@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from baselines.registry import families  # noqa: E402
 from benchmark.comparisons import Side, compare, sides  # noqa: E402
 from benchmark.io import csv_text, write_atomic  # noqa: E402
 from benchmark.paths import split_run_name  # noqa: E402
@@ -24,6 +25,13 @@ from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.stats import wilson_interval  # noqa: E402
 from benchmark.tables import fmt  # noqa: E402
+
+# The transfer issue's targets (its text): a robust learned family within 0.02 of its original
+# on `default` and with at most half the original's reality-gap drop, on every skill; the
+# hand-coded turn-and-shoot tuned over randomised worlds >= 0.95 on `reality-gap`.
+DEFAULT_TOLERANCE = 0.02
+DROP_FRACTION = 0.5
+REALITY_GAP_FLOORS = {("handcoded-robust", "turn-and-shoot"): 0.95}
 
 HEADER = [
     "skill",
@@ -122,6 +130,7 @@ def transfer_tables(root: Path) -> tuple[str, str]:
             f"{r['drop']:+.3f} [{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | "
             f"{r['mcnemar_p']:.2g} | {_time(r['default_time_s'])} → {_time(r['time_s'])} |"
         )
+    md += _robust_section(root, rows)
     md += [
         "",
         "The paper's trained policies on real robots (§IV-C), with 95 % Wilson intervals:",
@@ -135,6 +144,75 @@ def transfer_tables(root: Path) -> tuple[str, str]:
             lo, hi = wilson_interval(k, n)
             md.append(f"| {spec.name} | {k}/{n} = {k / n:.3f} | [{lo:.2f}, {hi:.2f}] |")
     return _csv(rows), "\n".join(md) + "\n"
+
+
+def _rate(run) -> float:
+    return float(run["success"].mean())
+
+
+def _robust_section(root: Path, rows: list[dict]) -> list[str]:
+    """Each robust family against its original and the issue's targets, skill by skill, with
+    the per-seed figures of the learned ones."""
+    by = {(r["skill"], r["controller"].removesuffix(" (pooled)")): r for r in rows}
+    lines = []
+    for fam in families():
+        if fam.robust_of is None:
+            continue
+        for skill in SKILLS:
+            mine, theirs = by.get((skill, fam.name)), by.get((skill, fam.robust_of))
+            if mine is None or theirs is None:
+                continue
+            floor = REALITY_GAP_FLOORS.get((fam.name, skill))
+            if floor is not None:
+                met = mine["rate"] >= floor
+                verdict = f"reality-gap {mine['rate']:.3f} (target ≥ {floor:.2f}): " + (
+                    "met" if met else "NOT met"
+                )
+            else:
+                # the bounds included (rates are counts / 500: no rounding may decide)
+                gap = abs(mine["default_rate"] - theirs["default_rate"])
+                close = gap <= DEFAULT_TOLERANCE + 1e-9
+                halved = mine["drop"] <= DROP_FRACTION * theirs["drop"] + 1e-9
+                verdict = (
+                    f"default {mine['default_rate'] - theirs['default_rate']:+.3f} "
+                    f"(target within ±{DEFAULT_TOLERANCE}): {'met' if close else 'NOT met'}; "
+                    f"drop {mine['drop']:+.3f} vs {theirs['drop']:+.3f} (target ≤ "
+                    f"{DROP_FRACTION:g}×): {'met' if halved else 'NOT met'}"
+                )
+            lines.append(
+                f"| {skill} | {fam.name} vs {fam.robust_of} | {mine['default_rate']:.3f} / "
+                f"{theirs['default_rate']:.3f} | {mine['rate']:.3f} / {theirs['rate']:.3f} | "
+                f"{verdict} |"
+            )
+            seeds = _per_seed(root, skill, fam.name)
+            if seeds:
+                lines[-1] = lines[-1][:-2] + f"; per seed (default → reality-gap): {seeds} |"
+    if not lines:
+        return []
+    return [
+        "",
+        "## The robust families against the transfer issue's targets",
+        "",
+        "Each randomised-worlds family beside the one it is the twin of (pooled runs). Targets: "
+        f"within {DEFAULT_TOLERANCE} of the original on `default` and at most "
+        f"{DROP_FRACTION:g}× its reality-gap drop; the hand-coded turn-and-shoot ≥ 0.95 on "
+        "`reality-gap`.",
+        "",
+        "| skill | family vs original | default | reality-gap | against the targets |",
+        "|---|---|---|---|---|",
+        *lines,
+    ]
+
+
+def _per_seed(root: Path, skill: str, family: str) -> str:
+    base = {s.name: s for s in sides(root, skill, "default")}
+    gap = {s.name: s for s in sides(root, skill, "reality-gap")}
+    out = []
+    for name in sorted(base):
+        fam, seed = split_run_name(name)
+        if fam == family and seed is not None and name in gap:
+            out.append(f"{seed}: {_rate(base[name].runs[0]):.3f} → {_rate(gap[name].runs[0]):.3f}")
+    return ", ".join(out)
 
 
 def perturbation_tables(root: Path) -> tuple[str, str] | None:

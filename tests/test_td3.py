@@ -368,3 +368,29 @@ def test_handcoded_demonstrations_are_the_handcoded_skills_own_transitions():
     assert config.resolved().demonstrations == 50  # the paper's rule is for its own demos
     with pytest.raises(BadInput, match="no demonstrations"):
         replace(config, demo_source="paper").resolved()
+
+
+def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_path):
+    from benchmark.transfer import transfer_tables
+
+    root = tmp_path / "results"
+    # td3: 480 -> 100 of 500 (drop 0.76); td3-dr: 470 -> 300 (within 0.02, drop 0.34 <= 0.38)
+    # on shoot-goalie; on go-to-ball td3-dr loses 0.05 on default: that target is missed.
+    cells = {
+        ("shoot-goalie", "td3"): (480, 100),
+        ("shoot-goalie", "td3-dr"): (470, 300),
+        ("go-to-ball", "td3"): (400, 380),
+        ("go-to-ball", "td3-dr"): (375, 370),
+    }
+    for (skill, family), (default, gap) in cells.items():
+        for seed in (1, 2):
+            for profile, wins in (("default", default), ("reality-gap", gap)):
+                path = root / "episodes" / profile / skill / f"{family}-seed{seed}.csv"
+                fake_episodes(path, wins)
+    _, md = transfer_tables(root)
+    section = md[md.index("## The robust families") :]
+    rows = {line.split(" | ")[0].strip("| "): line for line in section.splitlines()[6:9]}
+    assert "drop +0.340 vs +0.760" in rows["shoot-goalie"]
+    assert "within ±0.02): met" in rows["shoot-goalie"] and "NOT" not in rows["shoot-goalie"]
+    assert "default -0.050 (target within ±0.02): NOT met" in rows["go-to-ball"]
+    assert "per seed (default → reality-gap): 1: 0.940 → 0.600" in rows["shoot-goalie"]

@@ -66,6 +66,7 @@ FAMILIES = (
         takes_policy=True,
         skills=("turn-and-shoot",),
         protocol=True,
+        robust_of="handcoded-tuned",
     ),
 )
 
