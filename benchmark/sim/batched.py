@@ -13,18 +13,18 @@ from a ``World`` at the origin, and Chipmunk solves each scene's contacts and jo
 same numbers a ``World`` would. A filter has 32 bits, one for the walls: at most 31 scenes a
 space; ``SCENES_PER_SPACE`` says why fewer.
 
-What can still differ from N separate ``World``s (measured by ``tests/test_batched.py`` and
-``python -m benchmark bench-batched``; the README's "Batched world"):
+Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
+last solve's bias velocity into its next step; no cached contact or impulse of an earlier
+episode warm-starts the next).
 
-* one ``Space.step`` serves every scene of a space, so when a fast ball near a goal needs finer
-  substeps (``TimingParams.goal_zone_*``) every scene of that space takes them that step;
-* a scene is reset in place (new shapes and joints, so no cached contact or impulse of an
-  earlier episode warm-starts the next), not in a fresh space, and the order in which Chipmunk
-  meets one scene's contacts can depend on the other scenes' shapes in its spatial index.
-
-So a scene's episode depends on its seed, and can depend on the batch it ran in (the layout
-and the other scenes' seeds) where the above bites. The guarantee: the same seeds in the same
-layout give the same numbers.
+What differs from N separate ``World``s, measured (``tests/test_batched.py``, ``python -m
+benchmark bench-world``; the README's "The batched world"): one ``Space.step`` serves every
+scene of a space, so when a fast ball near a goal needs finer substeps
+(``TimingParams.goal_zone_*``) its space-mates take them too, and their numbers change. Nothing
+else: with that rule off, or one scene a space, every record is the reference's, bit for bit.
+So an episode depends on its seed and, where that rule fires in a space-mate, on the batch
+layout (which scenes share its space, with which seeds): the same seeds in the same layout
+give the same numbers.
 """
 
 from __future__ import annotations
@@ -63,9 +63,6 @@ MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, o
 SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
 _ALL_BITS = (1 << 32) - 1
-# Per scene, bodies are added in this order and never removed, so their rows in a space's batch
-# buffer stay fixed: robot, control, ball.
-_BODIES_PER_SCENE = 3
 
 
 class _BulkIO:
