@@ -417,6 +417,8 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
         if unknown:
             raise UsageError(f"--family {', '.join(unknown)}: no such controller has cells")
         cells = [(c, why) for c, why in cells if c.controller in args.family]
+    if args.missing:
+        cells = [(c, why) for c, why in cells if not c.episodes_path(root).is_file()]
     for cell, why_not in cells:
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
@@ -647,6 +649,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="only this controller's cells (repeatable; e.g. a newly shipped family); the "
         "tables are still written from every cell's file",
+    )
+    p.add_argument(
+        "--missing",
+        action="store_true",
+        help="only the cells without a per-episode file yet (newly shipped runs; a cell's "
+        "file depends on its policy and seeds alone, so the others would come out the same)",
     )
     p.set_defaults(func=_cmd_perturbations)
 
