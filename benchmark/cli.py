@@ -717,7 +717,7 @@ def build_parser() -> argparse.ArgumentParser:
         "evaluation seeds in both worlds and prints the agreement; writes nothing.",
     )
     p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
-    p.add_argument("--profile", choices=PROFILES, default="default")
+    p.add_argument("--profile", choices=PROFILES, default="default", help="fidelity profile")
     p.add_argument("--controller", action="append", metavar="NAME", help="only these (repeatable)")
     p.set_defaults(func=_cmd_bench_world)
     return parser
