@@ -64,4 +64,4 @@ def run_bench_world(cells: list[Cell], n_episodes: int = PROTOCOL_EPISODES) -> s
 
 
 def batchable_skills() -> list[str]:
-    return [s for s in SKILLS if getattr(skill_class(s), "world_batchable", False)]
+    return [s for s in SKILLS if skill_class(s).plays_on_batched_world]

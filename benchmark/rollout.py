@@ -3,8 +3,8 @@ threshold sweep and the trainers share. It knows skills and the controller proto
 
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
 batches are memoryless), so the records are identical whatever the batch size. With
-``world="batched"`` a skill that a ``BatchedWorld`` can run (``world_batchable``) plays a
-memoryless controller's batch as the scenes of one; there a record depends on its seed and,
+``world="batched"`` a skill that plays on a ``BatchedWorld`` (``plays_on_batched_world``)
+plays a memoryless controller's batch as the scenes of one; there a record depends on its seed and,
 where a fast ball nears a goal, on the batch it ran in (``benchmark.sim.batched``). Everything
 that writes results/ or trains uses the reference worlds.
 """
@@ -18,7 +18,7 @@ import numpy as np
 
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
-from benchmark.skills.vector import SSLVectorEnv
+from benchmark.skills.batch import batched_envs
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
 WORLDS = ("reference", "batched")
@@ -45,7 +45,7 @@ def run_episodes(
         batch = 1
     if world not in WORLDS:
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
-    if world == "batched" and batchable and getattr(env_cls, "world_batchable", False):
+    if world == "batched" and batchable and env_cls.plays_on_batched_world:
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return _run_on_batched_world(skill, profile, controller, episodes, batch)
@@ -94,42 +94,52 @@ def run_episodes(
 def _run_on_batched_world(
     skill: str, profile: str, controller, episodes: Sequence[tuple[int, int]], batch: int
 ) -> list[dict]:
-    """``run_episodes`` for a memoryless controller, its batch the scenes of a BatchedWorld."""
-    venv = SSLVectorEnv(skill, min(batch, len(episodes)), profile, batched=True)
-    n = venv.num_envs
+    """``run_episodes`` for a memoryless controller, its batch the scenes of a BatchedWorld:
+    each world step, the scenes that take a decision ask the controller, the busy ones (a shot
+    on its way) play on (``benchmark.skills.batch``)."""
+    envs, world = batched_envs(skill, min(batch, len(episodes)), profile)
+    decisions = envs[0].batch_decisions(world)
+    n = len(envs)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * n
-    obs = np.zeros((n, *venv.single_observation_space.shape), np.float32)
-    actions = np.zeros((n, *venv.single_action_space.shape))  # float64: as the controller said
+    running = np.zeros(n, dtype=bool)
+    obs = np.zeros((n, *envs[0].observation_space.shape), np.float32)
 
     def start(k: int) -> None:
+        running[k] = bool(pending)
         if not pending:
             slots[k] = None
             return
         index, seed = pending.pop()
-        obs[k], _ = venv.reset_env(k, seed)
+        obs[k], _ = envs[k].reset(seed=seed)
+        decisions.start(k)
         slots[k] = {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
 
     for k in range(n):
         start(k)
-    while any(s is not None for s in slots):
-        active = [k for k, s in enumerate(slots) if s is not None]
-        actions[:] = 0.0
-        actions[active] = controller.act(obs[active])
-        new_obs, rewards, terminated, truncated, infos = venv.step(actions)
-        for k in active:
-            obs[k] = new_obs[k]
+    while running.any():
+        deciding = np.flatnonzero(running & decisions.deciding)
+        if len(deciding):
+            actions = np.asarray(controller.act(obs[deciding]), dtype=np.float64)
+            if not np.isfinite(actions).all():
+                raise ValueError(f"{skill}: actions must be finite, got {actions}")
+            decisions.decide(deciding, np.clip(actions, -1.0, 1.0))  # as _check_action
+        world.step(running)
+        d = decisions.after_step(np.flatnonzero(running))
+        obs[d.scenes] = envs[0].batch_observe(world.observe(d.scenes))
+        ended = d.terminated | d.truncated
+        for j, k in enumerate(d.scenes.tolist()):
             slot = slots[k]
             slot["steps"] += 1
-            slot["return"] += float(rewards[k])
-            if terminated[k] or truncated[k]:
+            slot["return"] += float(d.reward[j])
+            if ended[j]:
                 records[slot["episode"]] = {
                     **slot,
-                    "success": bool(infos["success"][k]),
-                    "time_s": float(infos["time_s"][k]),
-                    "crossing_y": float(infos["crossing_y"][k]),
-                    "end_reason": str(infos["end_reason"][k]),
+                    "success": bool(d.success[j]),
+                    "time_s": float(world.time_s[k]),
+                    "crossing_y": float(d.crossing_y[j]),
+                    "end_reason": str(d.end_reason[j]),
                 }
                 start(k)
     return [records[i] for i, _ in episodes]

@@ -172,3 +172,77 @@ def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     got = run_episodes("go-to-ball", "default", controller, episodes, world="batched")
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
     assert sum(r["success"] for r in got) >= 490
+
+
+class Wobbly:
+    """A memoryless controller that turns, grabs, releases and kicks in every way a learned
+    policy might (sin of a fixed random linear map; kicks rare), computed element by element
+    so that its actions do not depend on the batch they are asked in (a matrix product's
+    rounding does: BLAS blocks by batch size)."""
+
+    batchable = True
+
+    def __init__(self, n_obs: int, n_act: int, kick: int, seed: int):
+        self.w = 3.0 * np.random.default_rng(seed).normal(size=(n_obs, n_act))
+        self.kick = kick
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        o = obs.astype(np.float64)
+        z = np.zeros((len(o), self.w.shape[1]))
+        for k in range(self.w.shape[0]):
+            z = z + o[:, k : k + 1] * self.w[k]
+        a = np.sin(z)
+        a[:, self.kick] -= 0.97
+        return a
+
+
+SHOOTING = {"turn-and-shoot": (10, 3, 2), "shoot-goalie": (16, 2, 1)}
+
+
+def both_worlds(skill: str, profile: str, controller, n: int):
+    from benchmark.rollout import run_episodes
+    from benchmark.seeds import eval_seeds
+
+    episodes = list(enumerate(eval_seeds(n)))
+    ref = run_episodes(skill, profile, controller, episodes)
+    got = run_episodes(skill, profile, controller, episodes, world="batched")
+    return ref, got
+
+
+@pytest.mark.parametrize("profile", ["ideal", "reality-gap"])
+@pytest.mark.parametrize("skill", sorted(SHOOTING))
+def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(skill, profile):
+    # Turns, lost balls, kicks through the latency, lost kick commands (reality-gap) and shots
+    # to their end, in shared spaces with resets all around: record for record the same.
+    # (It caught the joint order a removal in a shared space shuffled: _order_joints.)
+    from benchmark.bench_world import same_record
+
+    ref, got = both_worlds(skill, profile, Wobbly(*SHOOTING[skill], seed=1), 150)
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    reasons = {r["end_reason"] for r in ref}
+    assert {"ball_stopped", "ball_lost" if profile == "reality-gap" else "timeout"} <= reasons
+
+
+@pytest.mark.parametrize("skill", sorted(SHOOTING))
+def test_hand_coded_shots_agree_and_differ_only_by_the_goal_zone_substeps(skill, monkeypatch):
+    # Its shots reach the goal fast, so space-mates share finer substeps: outcomes agree (the
+    # documented guarantee); with that rule off in both worlds every record is the same.
+    import dataclasses
+
+    import benchmark.skills.base as base
+    from baselines.registry import make_controller
+    from benchmark.bench_world import same_record
+
+    controller = make_controller("handcoded", skill)
+    ref, got = both_worlds(skill, "reality-gap", controller, 200)
+    agree = sum(a["success"] == b["success"] for a, b in zip(ref, got, strict=True))
+    assert agree >= 0.99 * len(ref)
+    assert not all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+
+    def without_goal_zone(profile):
+        p = make_params(profile)
+        return dataclasses.replace(p, timing=dataclasses.replace(p.timing, goal_zone_m=-100.0))
+
+    monkeypatch.setattr(base, "make_params", without_goal_zone)
+    ref, got = both_worlds(skill, "reality-gap", controller, 200)
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))

@@ -193,6 +193,7 @@ class BatchedWorld:
         self._ball_shapes: list = [None] * n
         self._joints: list[tuple[pymunk.Constraint, ...]] = [()] * n
         self._dribblers: list[pymunk.PivotJoint | None] = [None] * n
+        self._holding = np.zeros(n, dtype=bool)  # whether scene i's dribbler joint is in its space
         self._robot_ptrs: list = [None] * n
         self._ball_ptrs: list = [None] * n
         self._drive_ptrs: list = [None] * n
@@ -291,10 +292,11 @@ class BatchedWorld:
     def _build_scene(self, i: int) -> None:
         p, space = self.params, self.spaces[self._space_of[i]]
         r, b = p.robot, p.ball
-        if self.robots[i] is not None:
+        rebuilt = self.robots[i] is not None
+        if rebuilt:
             old = [self.robots[i], self.controls[i], self.balls[i]]
             old += [self._robot_shapes[i], self._ball_shapes[i], *self._joints[i]]
-            old += [self._dribblers[i]] if self._dribblers[i] else []
+            old += [self._dribblers[i]] if self._holding[i] else []
             space.remove(*old)
             self._scene_of_shape.pop(self._robot_shapes[i])
             self._scene_of_shape.pop(self._ball_shapes[i])
@@ -324,9 +326,30 @@ class BatchedWorld:
         self._scene_of_shape[ball_shape] = i
         self._robot_shapes[i], self._ball_shapes[i] = shape, ball_shape
         self._joints[i] = (drive, turn, carpet)
-        self._dribblers[i] = None
+        # One dribbler joint an episode, as World's: re-adding it after a release warm-starts
+        # the hold with the impulse it last carried.
+        dribbler = pymunk.PivotJoint(robot, ball, (r.front_m + b.radius_m, 0.0), (0.0, 0.0))
+        dribbler.max_bias = p.dribbler.pull_in_speed_mps
+        self._dribblers[i], self._dribbler_ptrs[i] = dribbler, dribbler._constraint
+        self._holding[i] = False
         self._drive_ptrs[i] = drive._constraint
         self._carpet_ptrs[i] = carpet._constraint
+        if rebuilt:
+            self._order_joints(int(self._space_of[i]))
+
+    def _order_joints(self, j: int) -> None:
+        """Chipmunk removes a joint by moving its space's last one into the gap, which can put
+        another scene's dribbler before that scene's drive. A body's joints are solved in the
+        space's order, so the order changes its numbers; World's is drive, turn, carpet,
+        dribbler. After a removal, space j's joints are re-added in that order (neither
+        removing nor adding a joint changes its state)."""
+        joints = []
+        for i in np.flatnonzero(self._space_of == j):
+            joints += self._joints[i]
+            if self._holding[i]:
+                joints.append(self._dribblers[i])
+        self.spaces[j].remove(*joints)
+        self.spaces[j].add(*joints)
 
     def _start_scene(self, i: int) -> None:
         self._braking[i] = False
@@ -388,7 +411,8 @@ class BatchedWorld:
 
     def step(self, active: np.ndarray | None = None) -> None:
         """Advance every scene one control step (1/60 s). Scenes outside ``active`` (a bool mask;
-        default all) receive no command and draw no random number: they wait to be reset."""
+        default all) receive no command, draw no random number and set no space's substeps: they
+        wait to be reset (a space none of whose scenes is active is not stepped)."""
         p = self.params
         robot_p = p.robot
         active = np.ones(self.n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
@@ -445,13 +469,18 @@ class BatchedWorld:
         self._buffer_write()
 
         bx, by = s[:, 6], s[:, 7]
-        zone = (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
+        zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
         need = np.zeros(len(self.spaces))
-        if zone.any():  # the finest substeps a scene of the space needs (World's rule)
+        if zone.any():  # the finest substeps a running scene of the space needs (World's rule)
             np.maximum.at(need, self._space_of[zone], ball_speed[zone] * self._dt_s)
+        # a space with no running scene waits: its scenes are reset before they run again
+        running = np.zeros(len(self.spaces), dtype=bool)
+        running[self._space_of[active]] = True
         prev_bx, prev_by = bx.copy(), by.copy()
         base = p.timing.substeps
-        for space, travel in zip(self._space_ptrs, need.tolist(), strict=True):
+        for space, travel, run in zip(self._space_ptrs, need.tolist(), running, strict=True):
+            if not run:
+                continue
             substeps = base
             if travel > 0.0:
                 substeps = max(base, math.ceil(travel / p.timing.goal_zone_max_ball_travel_m))
@@ -499,25 +528,16 @@ class BatchedWorld:
         self.kick_velocity[i] = (kvx, kvy)
 
     def _hold(self, i: int, hold: bool, strength: float = 0.0) -> None:
-        p = self.params
         if hold:
-            if self._dribblers[i] is None:
-                joint = pymunk.PivotJoint(
-                    self.robots[i],
-                    self.balls[i],
-                    (p.robot.front_m + p.ball.radius_m, 0.0),
-                    (0.0, 0.0),
-                )
-                joint.max_bias = p.dribbler.pull_in_speed_mps
-                self.spaces[self._space_of[i]].add(joint)
-                self._dribblers[i] = joint
-                self._dribbler_ptrs[i] = joint._constraint
-            force = strength * p.dribbler.max_accel_mps2 * p.ball.mass_kg
+            force = strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg
             cp.cpConstraintSetMaxForce(self._dribbler_ptrs[i], force)
-        elif self._dribblers[i] is not None:
+            if not self._holding[i]:
+                self.spaces[self._space_of[i]].add(self._dribblers[i])
+                self._holding[i] = True
+        elif self._holding[i]:
             self.spaces[self._space_of[i]].remove(self._dribblers[i])
-            self._dribblers[i] = None
-            strength = 0.0
+            self._holding[i] = False
+            self._order_joints(int(self._space_of[i]))
         self._held_strength[i] = strength if hold else 0.0
 
     def _launch(self, i: int, speed_mps: float) -> None:

@@ -14,6 +14,7 @@ from gymnasium.error import ResetNeeded
 from benchmark.render import draw_world
 from benchmark.sim import World, make_params
 from benchmark.sim.randomisation import Randomisation, episode_rng
+from benchmark.skills.batch import OneStepDecisions
 
 TWO_PI = 2.0 * math.pi
 
@@ -41,6 +42,11 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % TWO_PI - math.pi
 
 
+def wrap_angles(a: np.ndarray) -> np.ndarray:
+    """``wrap_angle`` element by element (NumPy's remainder rounds as Python's %)."""
+    return (a + math.pi) % TWO_PI - math.pi
+
+
 def angle_between(a: float, b: float) -> float:
     """The inferior (unsigned, <= pi) angle between two directions."""
     return abs(wrap_angle(a - b))
@@ -55,6 +61,8 @@ class SSLSkillEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
     shoots = False  # whether info carries ``crossing_y`` (m, where the ball crossed the goal line)
     kick_index: int | None = None  # the action component that fires the kicker (a > 0), if any
+    # whether batch_commands, batch_observe and batch_decisions play it on a BatchedWorld
+    plays_on_batched_world = False
 
     def __init__(
         self,
@@ -124,6 +132,10 @@ class SSLSkillEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         return draw_world(self.world)
+
+    def batch_decisions(self, world) -> OneStepDecisions:
+        """This skill's decisions over the scenes of a ``BatchedWorld`` (skills.batch)."""
+        return OneStepDecisions(self, world)
 
     # -- helpers for subclasses ---------------------------------------------------------------
 

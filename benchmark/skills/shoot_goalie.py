@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark import paper
-from benchmark.skills.base import wrap_angle
+from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
@@ -103,6 +103,27 @@ class ShootGoalieEnv(ShootingEnv):
         kick = a[1] * self._max_kick if a[1] > 0.0 else 0.0
         return self._decide(a[0] * self._max_omega, 1.0, kick)
 
+    def batch_commands(self, a: np.ndarray) -> np.ndarray:
+        """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
+        out = np.zeros((len(a), 5))
+        out[:, 2] = a[:, 0] * self._max_omega
+        out[:, 3] = 1.0
+        out[:, 4] = np.where(a[:, 1] > 0.0, a[:, 1] * self._max_kick, 0.0)
+        return out
+
+    def batch_observe(self, m: np.ndarray) -> np.ndarray:
+        """``_observe`` for measurement rows: math's atan2, hypot and asin, as there."""
+        features = self.batch_goal_features(m)
+        heading = m[:, 2]
+        rows = list(zip(m[:, 0].tolist(), m[:, 1].tolist(), strict=True))
+        gx, gy, r = self._goalie_x, self.goalie_y_m, self._goalie_r
+        centre = np.array([math.atan2(gy - v, gx - u) for u, v in rows]) - heading
+        half = np.array([math.asin(min(1.0, r / math.hypot(gx - u, gy - v))) for u, v in rows])
+        for angle in (centre, centre + half, centre - half):
+            angle = wrap_angles(angle)
+            features += [np.sin(angle), np.cos(angle)]
+        return np.column_stack(features).astype(np.float32)
+
     def clears_goalie(self, crossing_y: float) -> bool:
         """The paper's rule: at least 0.10 m between the ball and each side of the goalie."""
         gap = abs(crossing_y - self.goalie_y_m) - self._goalie_r - self.sim_params.ball.radius_m
@@ -111,7 +132,7 @@ class ShootGoalieEnv(ShootingEnv):
     def _goal_reason(self, crossing_y: float) -> str:
         return "success" if self.clears_goalie(crossing_y) else "too_close_to_goalie"
 
-    def _outcome(self, kicked, reason, crossing_y):
+    def _outcome(self, kick_reward, reason, crossing_y):
         success = reason == "success"
         return (1.0 if success else -1.0), True, reason, crossing_y, success
 

@@ -8,7 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle
+from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle, wrap_angles
+from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
 
 
 class ShootingEnv(SSLSkillEnv):
@@ -16,6 +17,7 @@ class ShootingEnv(SSLSkillEnv):
 
     has_goalie = False
     shoots = True
+    plays_on_batched_world = True
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)
@@ -74,7 +76,7 @@ class ShootingEnv(SSLSkillEnv):
         wait_steps = self.sim_params.fidelity.latency_steps + 1
         while True:
             if w.kicked:
-                self._kick_reward_value = self._kick_reward()
+                kick_reward = self.kick_reward(*w.robot_pose()[:2], *w.kick_velocity)
                 break
             if not w.ball_on_dribbler():
                 return self._outcome(None, "ball_lost", None)
@@ -91,27 +93,26 @@ class ShootingEnv(SSLSkillEnv):
             if w.goal_crossing_y is not None:
                 y = w.goal_crossing_y
                 if abs(y) > self.field.goal_half_width_m:
-                    return self._outcome(True, "missed", y)
-                return self._outcome(True, self._goal_reason(y), y)
+                    return self._outcome(kick_reward, "missed", y)
+                return self._outcome(kick_reward, self._goal_reason(y), y)
             if w.ball_touched_goalie:
-                return self._outcome(True, "blocked", None)
+                return self._outcome(kick_reward, "blocked", None)
             bx, by = w.ball_position()
             if abs(bx) > hx or abs(by) > hy:
-                return self._outcome(True, "out_of_field", None)
+                return self._outcome(kick_reward, "out_of_field", None)
             if math.hypot(*w.ball_velocity()) < k.ball_stopped_mps:
-                return self._outcome(True, "ball_stopped", None)
+                return self._outcome(kick_reward, "ball_stopped", None)
             if w.time_s >= k.time_limit_s - 1e-9:
-                return self._outcome(True, "timeout", None)
+                return self._outcome(kick_reward, "timeout", None)
             self._world_step()
 
     def _goal_reason(self, crossing_y: float) -> str:
         """How a ball that crossed the goal line between the posts ends the episode."""
         return "success"
 
-    def _kick_reward(self) -> float:
-        """Paper §III-C: exp((alpha - beta - 0.05) |V_B| / 5) - 1 at the kick."""
-        x, y, _ = self.world.robot_pose()
-        vx, vy = self.world.kick_velocity
+    def kick_reward(self, x: float, y: float, vx: float, vy: float) -> float:
+        """Paper §III-C: exp((alpha - beta - 0.05) |V_B| / 5) - 1 for a kick from the robot at
+        (x, y) m giving the ball (vx, vy) m/s."""
         gx, gh = self.field.half_length_m, self.field.goal_half_width_m
         to_left = math.atan2(gh - y, gx - x)
         to_right = math.atan2(-gh - y, gx - x)
@@ -122,6 +123,146 @@ class ShootingEnv(SSLSkillEnv):
         margin = alpha - beta - k.kick_reward_margin_rad
         return math.exp(margin * math.hypot(vx, vy) / k.kick_reward_speed_scale_mps) - 1.0
 
-    def _outcome(self, kicked: bool | None, reason: str, crossing_y: float | None):
-        """Translate how the decision ended into (reward, terminated, reason, crossing, success)."""
+    def _outcome(self, kick_reward: float | None, reason: str, crossing_y: float | None):
+        """Translate how the decision ended (``kick_reward``: the kick's, None before a kick)
+        into (reward, terminated, reason, crossing, success)."""
         raise NotImplementedError
+
+    # -- the same decisions for many scenes of a BatchedWorld (benchmark.skills.batch) -------
+    # Bit for bit what _goal_features computes one scene at a time: NumPy's cos, sin and
+    # remainder round as math's and Python's do; its hypot and atan2 do not, so those go
+    # through math.
+
+    def batch_decisions(self, world) -> ShotDecisions:
+        return ShotDecisions(self, world)
+
+    def batch_goal_features(self, m: np.ndarray) -> list:
+        """``_goal_features``' ten columns for measurement rows (``Measurement``'s fields)."""
+        x, y, heading = m[:, 0], m[:, 1], m[:, 2]
+        c, s = np.cos(heading), np.sin(heading)
+        dx, dy = m[:, 6] - x, m[:, 7] - y
+        vx, vy = m[:, 8], m[:, 9]
+        gx, gh = self.field.half_length_m, self.field.goal_half_width_m
+        rows = list(zip(x.tolist(), y.tolist(), strict=True))
+        left = wrap_angles(np.array([math.atan2(gh - v, gx - u) for u, v in rows]) - heading)
+        right = wrap_angles(np.array([math.atan2(-gh - v, gx - u) for u, v in rows]) - heading)
+        return [
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            c * vx + s * vy,
+            -s * vx + c * vy,
+            m[:, 5],
+            [math.hypot(gx - u, v) for u, v in rows],
+            np.sin(left),
+            np.cos(left),
+            np.sin(right),
+            np.cos(right),
+        ]
+
+    def batch_observe(self, m: np.ndarray) -> np.ndarray:
+        return np.column_stack(self.batch_goal_features(m)).astype(np.float32)
+
+
+DECIDING, WAITING, FLYING = 0, 1, 2
+"""A shooting scene's phase: taking decisions; a kick sent, waiting for it through the latency;
+the kicked ball on its way (``ShootingEnv._play_out_shot``'s two loops)."""
+
+
+class ShotDecisions(OneStepDecisions):
+    """``ShootingEnv._decide`` over many scenes. A turn is one world step. A kick decision
+    makes its scene busy: it waits (robot commanded still) until the kick happens, the ball is
+    lost, or the kick was lost on the radio (the decision goes back to the agent); then the
+    ball flies until the shot's outcome. Each check comes at the world step, and in the order,
+    at which ``_play_out_shot`` makes it."""
+
+    def __init__(self, env: ShootingEnv, world):
+        super().__init__(env, world)
+        self.phase = np.full(world.n, DECIDING, dtype=np.int8)
+        self.wait = np.zeros(world.n, dtype=np.int64)
+        self.kick_reward = np.zeros(world.n)
+        self._latency = env.sim_params.fidelity.latency_steps
+
+    @property
+    def deciding(self) -> np.ndarray:
+        return self.phase == DECIDING
+
+    def start(self, scene: int) -> None:
+        self.phase[scene] = DECIDING
+
+    def decide(self, scenes: np.ndarray, actions: np.ndarray) -> None:
+        commands = self.env.batch_commands(actions)
+        self.world.command(commands, scenes)
+        kicks = scenes[commands[:, 4] > 0.0]
+        self.phase[kicks] = WAITING
+        self.wait[kicks] = self._latency + 1
+
+    def after_step(self, scenes: np.ndarray) -> Decided:
+        env, w, k = self.env, self.world, self.env.skill
+        n = len(scenes)
+        phase = self.phase[scenes]
+        on = w.on_dribbler[scenes]
+        late = w.time_s[scenes] >= k.time_limit_s - 1e-9
+        turning = phase == DECIDING
+        waiting = phase == WAITING
+        kicked = waiting & w.kicked[scenes]
+        lost = ~on & (turning | (waiting & ~kicked))
+        back = waiting & ~kicked & on & ((self.wait[scenes] <= 0) | late)
+        still = waiting & ~kicked & on & ~back
+        for i in scenes[kicked]:
+            (vx, vy), (x, y) = w.kick_velocity[i].tolist(), w.state[i, :2].tolist()
+            self.kick_reward[i] = env.kick_reward(x, y, vx, vy)
+
+        flying = (phase == FLYING) | kicked
+        crossing = w.goal_crossing_y[scenes]
+        crossed = flying & ~np.isnan(crossing)
+        blocked = flying & ~crossed & w.ball_touched_goalie[scenes]
+        bx, by = w.state[scenes, 6], w.state[scenes, 7]
+        hx, hy = env.field.half_length_m, env.field.half_width_m
+        out = flying & ~crossed & ~blocked & ((np.abs(bx) > hx) | (np.abs(by) > hy))
+        rolling = flying & ~(crossed | blocked | out)
+        stopped = np.zeros(n, dtype=bool)
+        for j in np.flatnonzero(rolling):
+            vx, vy = w.state[scenes[j], 8:10].tolist()
+            stopped[j] = math.hypot(vx, vy) < k.ball_stopped_mps
+        timeout = rolling & ~stopped & late
+        landed = crossed | blocked | out | stopped | timeout
+
+        reward = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        success = np.zeros(n, dtype=bool)
+        reason = np.full(n, "", dtype=object)
+        crossing_y = np.full(n, np.nan)
+        goal_half = env.field.goal_half_width_m
+        for j in np.flatnonzero(lost | landed):
+            if lost[j]:
+                kick_reward, why, y = None, "ball_lost", None
+            else:
+                kick_reward, y = float(self.kick_reward[scenes[j]]), None
+                if crossed[j]:
+                    y = float(crossing[j])
+                    why = "missed" if abs(y) > goal_half else env._goal_reason(y)
+                else:
+                    why = (
+                        "blocked"
+                        if blocked[j]
+                        else "out_of_field"
+                        if out[j]
+                        else "ball_stopped"
+                        if stopped[j]
+                        else "timeout"
+                    )
+            reward[j], terminated[j], reason[j], _, success[j] = env._outcome(kick_reward, why, y)
+            if y is not None:
+                crossing_y[j] = y
+
+        hold = scenes[still | (flying & ~landed)]
+        if len(hold):  # _play_out_shot's command(0, 0, 0) before each of its world steps
+            w.command(np.zeros((len(hold), 5)), hold)
+        self.wait[scenes[still]] -= 1
+        self.phase[scenes[flying & ~landed]] = FLYING
+        decided = (turning & on) | lost | back | landed
+        self.phase[scenes[decided]] = DECIDING
+        d = np.flatnonzero(decided)
+        return limit_time(
+            env, w, scenes[d], reward[d], terminated[d], success[d], reason[d], crossing_y[d]
+        )

@@ -86,11 +86,19 @@ class TurnAndShootEnv(ShootingEnv):
         kick = a[2] * self._max_kick if a[2] > 0.0 else 0.0
         return self._decide(a[0] * self._max_omega, 0.5 * (a[1] + 1.0), kick)
 
-    def _outcome(self, kicked, reason, crossing_y):
-        if kicked is None:
+    def batch_commands(self, a: np.ndarray) -> np.ndarray:
+        """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
+        out = np.zeros((len(a), 5))
+        out[:, 2] = a[:, 0] * self._max_omega
+        out[:, 3] = 0.5 * (a[:, 1] + 1.0)
+        out[:, 4] = np.where(a[:, 2] > 0.0, a[:, 2] * self._max_kick, 0.0)
+        return out
+
+    def _outcome(self, kick_reward, reason, crossing_y):
+        if kick_reward is None:
             reward = self.skill.ball_lost_reward if reason == "ball_lost" else 0.0
         else:
-            reward = self._kick_reward_value
+            reward = kick_reward
         return reward, True, reason, crossing_y, reason == "success"
 
 

@@ -20,7 +20,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from benchmark.sim.batched import BatchedWorld, SceneView
+from benchmark.sim.batched import BatchedWorld
+from benchmark.skills.batch import batched_envs
 from benchmark.skills.registry import skill_class
 
 
@@ -38,18 +39,15 @@ class SSLVectorEnv(VectorEnv):
     ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
-        cls = skill_class(skill)
-        self.envs = [cls(profile=profile) for _ in range(num_envs)]
-        can = getattr(cls, "world_batchable", False)
+        can = getattr(skill_class(skill), "world_batchable", False)
         if batched and not can:
             raise ValueError(f"{skill} cannot run on a BatchedWorld yet")
         self.world: BatchedWorld | None = None
         if can and batched is not False:
-            self.world = BatchedWorld(
-                self.envs[0].sim_params, num_envs, getattr(cls, "has_goalie", False)
-            )
-            for i, env in enumerate(self.envs):
-                env.world = SceneView(self.world, i)
+            self.envs, self.world = batched_envs(skill, num_envs, profile)
+            self._decisions = self.envs[0].batch_decisions(self.world)
+        else:
+            self.envs = [skill_class(skill)(profile=profile) for _ in range(num_envs)]
         self.num_envs = num_envs
         self.single_observation_space = self.envs[0].observation_space
         self.single_action_space = self.envs[0].action_space
@@ -119,33 +117,31 @@ class SSLVectorEnv(VectorEnv):
         return obs.copy(), rewards, terminated, truncated, infos
 
     def _step_world(self, actions: np.ndarray):
-        """Every running scene decides and steps at once; the ended ones are reset after the
-        step (so the physics step does not move their starting state)."""
+        """Every running scene decides and steps at once (each decision one world step); the
+        ended ones are reset after the step (so the physics step does not move their starting
+        state)."""
         if not np.isfinite(actions).all():
             raise ValueError(f"actions must be finite, got {actions}")
-        world, env = self.world, self.envs[0]
-        n = self.num_envs
+        world, n = self.world, self.num_envs
         running = ~self._needs_reset
         scenes = np.flatnonzero(running)
         clipped = np.clip(actions[scenes].astype(np.float64), -1.0, 1.0)  # as _check_action
-        world.command(env.batch_commands(clipped), scenes)
+        self._decisions.decide(scenes, clipped)
         world.step(running)
+        d = self._decisions.after_step(scenes)
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
-        infos = self._empty_infos()
-        reward, ended, success = env.batch_outcome(world, scenes)
-        time_s = world.time_s
-        timeout = ~ended & (time_s[scenes] >= env.skill.time_limit_s - 1e-9)
-        rewards[scenes] = reward
-        terminated[scenes] = ended
         truncated = np.zeros(n, dtype=bool)
-        truncated[scenes] = timeout
-        infos["success"][scenes] = success
-        infos["end_reason"][scenes[ended]] = "success"
-        infos["end_reason"][scenes[timeout]] = "timeout"
-        infos["time_s"][:] = time_s
+        infos = self._empty_infos()
+        rewards[d.scenes] = d.reward
+        terminated[d.scenes] = d.terminated
+        truncated[d.scenes] = d.truncated
+        infos["success"][d.scenes] = d.success
+        infos["crossing_y"][d.scenes] = d.crossing_y
+        infos["end_reason"][d.scenes] = d.end_reason
+        infos["time_s"][:] = world.time_s
         obs = self._obs
-        obs[scenes] = env.batch_observe(world.observe(scenes))
+        obs[d.scenes] = self.envs[0].batch_observe(world.observe(d.scenes))
         for i in np.flatnonzero(self._needs_reset):
             obs[i], info = self.envs[i].reset()
             infos["time_s"][i] = info["time_s"]
