@@ -89,10 +89,12 @@ def shoot_at_goal(batch: BatchedWorld, scene: int) -> None:
     batch.command(np.array([[0.0, 0.0, 0.0, 0.0, 6.5]]), np.array([scene]))
 
 
-def test_a_fast_ball_near_a_goal_changes_only_its_own_space_and_the_layout_fixes_the_numbers():
+def test_a_fast_ball_near_a_goal_moves_its_scene_out_and_changes_no_other_scene():
+    # The shot needs finer substeps near the goal (goal_zone_*): its scene moves into a space
+    # of its own, so its space-mates keep their numbers and the shot is its own World's.
     params = make_params("default")
 
-    def play(shooter: int | None) -> np.ndarray:
+    def play(shooter: int | None) -> tuple[np.ndarray, BatchedWorld]:
         batch = BatchedWorld(params, N)
         for i in range(N):
             batch.rngs[i] = np.random.default_rng(i)
@@ -109,14 +111,22 @@ def test_a_fast_ball_near_a_goal_changes_only_its_own_space_and_the_layout_fixes
             batch.command(others[scenes], scenes)
             batch.step()
             states.append(batch.state.copy())
-        return np.array(states)
+        return np.array(states), batch
 
-    quiet, shot, again = play(None), play(0), play(0)
-    np.testing.assert_array_equal(shot, again)  # same seeds, same layout: same numbers
+    (quiet, _), (shot, batch) = play(None), play(0)
     moved = np.abs(shot - quiet).max(axis=(0, 2)) > 0
-    first_space = np.arange(N) < SCENES_PER_SPACE
-    assert moved[1:SCENES_PER_SPACE].all()  # the finer substeps reach its space's scenes
-    assert not moved[~first_space].any()  # and no other space's
+    assert moved[0] and not moved[1:].any()
+    world = World(params, seed=0)
+    world.place_robot(4.5, 0.0, 0.0)
+    world.place_ball_on_dribbler()
+    world.command(0.0, 0.0, 0.0, 0.0, 6.5)
+    alone = []
+    for _ in range(60):
+        world.step()
+        alone.append(world.state())
+    np.testing.assert_array_equal(shot[:, 0], np.array(alone))
+    assert world.goal_crossing_y is not None
+    assert batch.goal_crossing_y[0] == world.goal_crossing_y
 
 
 def test_resetting_a_scene_forgets_its_last_episode():
@@ -223,26 +233,51 @@ def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(
     assert {"ball_stopped", "ball_lost" if profile == "reality-gap" else "timeout"} <= reasons
 
 
+@pytest.mark.parametrize("per_space", [SCENES_PER_SPACE, 31])
 @pytest.mark.parametrize("skill", sorted(SHOOTING))
-def test_hand_coded_shots_agree_and_differ_only_by_the_goal_zone_substeps(skill, monkeypatch):
-    # Its shots reach the goal fast, so space-mates share finer substeps: outcomes agree (the
-    # documented guarantee); with that rule off in both worlds every record is the same.
-    import dataclasses
-
-    import benchmark.skills.base as base
+def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space, monkeypatch):
+    # Its shots reach the goal fast and need the finer substeps: each shooting scene moves into
+    # a space of its own then, so no space-mate's numbers change, at any layout.
+    import benchmark.sim.batched as batched
     from baselines.registry import make_controller
     from benchmark.bench_world import same_record
 
+    monkeypatch.setattr(batched, "SCENES_PER_SPACE", per_space)
     controller = make_controller("handcoded", skill)
     ref, got = both_worlds(skill, "reality-gap", controller, 200)
-    agree = sum(a["success"] == b["success"] for a, b in zip(ref, got, strict=True))
-    assert agree >= 0.99 * len(ref)
-    assert not all(same_record(a, b) for a, b in zip(ref, got, strict=True))
-
-    def without_goal_zone(profile):
-        p = make_params(profile)
-        return dataclasses.replace(p, timing=dataclasses.replace(p.timing, goal_zone_m=-100.0))
-
-    monkeypatch.setattr(base, "make_params", without_goal_zone)
-    ref, got = both_worlds(skill, "reality-gap", controller, 200)
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    assert sum(r["success"] for r in got) >= 150
+
+
+def c_joint_order(space) -> list:
+    """The joints of a space in Chipmunk's own array order (the order it solves them in)."""
+    from pymunk._chipmunk import ffi, lib
+
+    found: list = []
+    lib.cpSpaceEachConstraint(
+        space._space, lib.ext_cpSpaceConstraintIteratorFunc, ffi.new_handle(found)
+    )
+    return found
+
+
+def test_the_joint_order_mirror_is_chipmunks_and_each_dribbler_comes_after_its_scenes_joints():
+    rng = np.random.default_rng(5)
+    batch = BatchedWorld(make_params("default"), N)
+    for _ in range(200):
+        c = np.zeros((N, 5))
+        c[:, 2] = rng.uniform(-6.0, 6.0, N)
+        c[:, 3] = rng.random(N) < 0.7  # grab and release
+        c[:, 4] = np.where(rng.random(N) < 0.05, 6.5, 0.0)
+        batch.command(c)
+        batch.step()
+        for i in np.flatnonzero(rng.random(N) < 0.05):
+            batch.reset_scene(i)
+            batch.place_robot(i, 4.8, 0.0, 0.0)  # some shots reach the goal: moves
+            batch.place_ball_on_dribbler(i)
+        for j, space in enumerate(batch.spaces):
+            assert c_joint_order(space) == [x._constraint for x in batch._joint_order[j]]
+            order = batch._joint_order[j]
+            for i in np.flatnonzero((batch._space_of == j) & batch._holding):
+                last = max(order.index(x) for x in batch._joints[i])
+                assert order.index(batch._dribblers[i]) > last
+    assert (batch._space_of != batch._home).any()  # scenes moved out

@@ -15,16 +15,23 @@ space; ``SCENES_PER_SPACE`` says why fewer.
 
 Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
 last solve's bias velocity into its next step; no cached contact or impulse of an earlier
-episode warm-starts the next).
+episode warm-starts the next). Two things keep a scene's numbers independent of its
+space-mates, both found by measurement (``tests/test_batched.py``):
 
-What differs from N separate ``World``s, measured (``tests/test_batched.py``, ``python -m
-benchmark bench-world``; the README's "The batched world"): one ``Space.step`` serves every
-scene of a space, so when a fast ball near a goal needs finer substeps
-(``TimingParams.goal_zone_*``) its space-mates take them too, and their numbers change. Nothing
-else: with that rule off, or one scene a space, every record is the reference's, bit for bit.
-So an episode depends on its seed and, where that rule fires in a space-mate, on the batch
-layout (which scenes share its space, with which seeds): the same seeds in the same layout
-give the same numbers.
+* Chipmunk solves a body's joints in the space's order, and removes a joint by moving the
+  space's last one into the gap, which can put one scene's dribbler before its drive. A
+  scene's drive, turn and carpet joints act on different bodies or axes and commute; its
+  dribbler must come after them, as in ``World``, and is moved back to the end when a
+  removal put it before them (``_remove_joints``).
+* One ``Space.step`` serves every scene of a space, but a fast ball near a goal needs finer
+  substeps (``TimingParams.goal_zone_*``, which keep the 2 cm posts from being tunnelled
+  through). Such a scene moves into a space of its own for the rest of its episode
+  (``_move_out``), carrying its bodies and joints as they are.
+
+So an episode depends on its seed only, whatever the layout, and equals the same seed's episode
+in its own ``World`` bit for bit, but where the scene is touching something at the moment it
+moves: Chipmunk keeps a contact's cached impulse per space, and the move drops it (measured:
+the README's "The batched world").
 """
 
 from __future__ import annotations
@@ -69,18 +76,17 @@ class _BulkIO:
     """``pymunk.batch``'s get and set over one space, with prebuilt C arguments.
 
     The get fills this space's own array (with room to spare: pymunk grows a full buffer by
-    ``realloc``, which memory NumPy owns must never meet); the set reads the given rows. The
-    C iterators are called directly: ``get_space_bodies``'s Python wrapper costs more than the
-    copy itself at this size.
+    ``realloc``, which memory NumPy owns must never meet); the set reads the given rows, the
+    first as many as the space has bodies. The C iterators are called directly:
+    ``get_space_bodies``'s Python wrapper costs more than the copy itself at this size.
     """
 
     _SPARE_RECORDS = 4
 
-    def __init__(self, space: pymunk.Space, n_bodies: int, stride: int, write_rows: np.ndarray):
+    def __init__(self, space: pymunk.Space, capacity: int, stride: int, write_rows: np.ndarray):
         self._ptr = space._space
-        self._size = n_bodies * stride
-        self._records = np.zeros((n_bodies + self._SPARE_RECORDS) * stride)
-        self.rows = self._records[: self._size].reshape(n_bodies, stride)
+        self._stride = stride
+        self._records = np.zeros((capacity + self._SPARE_RECORDS) * stride)
         self._read, self._write = pb.Buffer(), pb.Buffer()
         self._read.set_float_buf(self._records)
         self._write.set_float_buf(write_rows.reshape(-1))
@@ -88,6 +94,13 @@ class _BulkIO:
         self._set = self._data(_WRITE_FIELDS, self._write)
         self._get_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodyGetIteratorFuncBatched")
         self._set_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodySetIteratorFuncBatched")
+        self.resize(len(_body_ids(space)))
+
+    def resize(self, n_bodies: int) -> None:
+        """The space now holds ``n_bodies`` bodies."""
+        self.n_bodies = n_bodies
+        self._size = n_bodies * self._stride
+        self.rows = self._records[: self._size].reshape(n_bodies, self._stride)
 
     @staticmethod
     def _data(fields: pb.BodyFields, buf: pb.Buffer):
@@ -134,10 +147,12 @@ class BatchedWorld:
         params: SimParams,
         n_scenes: int,
         goalie: bool = False,
-        scenes_per_space: int = SCENES_PER_SPACE,
+        scenes_per_space: int | None = None,
     ):
         if n_scenes < 1:
             raise ValueError(f"n_scenes must be >= 1, got {n_scenes}")
+        if scenes_per_space is None:
+            scenes_per_space = SCENES_PER_SPACE
         if not 1 <= scenes_per_space <= MAX_SCENES_PER_SPACE:
             raise ValueError(f"scenes_per_space must lie in [1, {MAX_SCENES_PER_SPACE}]")
         self.scenes_per_space = per = scenes_per_space
@@ -163,32 +178,14 @@ class BatchedWorld:
         self.controls: list = [None] * n
         self.balls: list = [None] * n
         for first in range(0, n, per):
-            space = pymunk.Space()
-            space.iterations = t.solver_iterations
-            space.collision_slop = t.collision_slop_m
-            walls = pymunk.ShapeFilter(categories=_WALL_BIT, mask=_ALL_BITS)
-            for a, c in wall_segments(fp):
-                wall = make_wall(space.static_body, a, c, params)
-                wall.filter = walls
-                space.add(wall)
-            if goalie:
-                keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
-                keeper.position = (fp.half_length_m, 0.0)
-                keeper.angle = math.pi
-                shape = pymunk.Poly(keeper, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
-                shape.elasticity, shape.friction = r.elasticity, r.friction
-                shape.collision_type = GOALIE_TYPE
-                shape.filter = walls
-                space.add(keeper, shape)
             for k in range(min(per, n - first)):
                 self._filters.append(
                     pymunk.ShapeFilter(categories=1 << k, mask=(1 << k) | _WALL_BIT)
                 )
-            space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
-            space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
-            self.spaces.append(space)
-        self._space_ptrs = [space._space for space in self.spaces]
+            self.spaces.append(self._new_space())
         self._space_of = np.arange(n) // per
+        self._home = self._space_of.copy()
+        self._joint_order: list[list] = [[] for _ in self.spaces]  # each space's, as Chipmunk's
         self._robot_shapes: list = [None] * n
         self._ball_shapes: list = [None] * n
         self._joints: list[tuple[pymunk.Constraint, ...]] = [()] * n
@@ -210,10 +207,6 @@ class BatchedWorld:
             "vel": layout[pb.BodyFields.VELOCITY][0],
             "omega": layout[pb.BodyFields.ANGULAR_VELOCITY][0],
         }
-        # Rows in the concatenation of the spaces' buffers, in pymunk's iteration order (which
-        # a reset changes: its new bodies take the place of the last ones; _index_space).
-        sizes = [len(_body_ids(space)) for space in self.spaces]
-        self._space_start = np.concatenate([[0], np.cumsum(sizes)])
         self._robot_row = np.zeros(n, dtype=np.intp)
         self._control_row = np.zeros(n, dtype=np.intp)
         self._ball_row = np.zeros(n, dtype=np.intp)
@@ -240,28 +233,78 @@ class BatchedWorld:
         self.state = np.zeros((n, 10))
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy) per scene, true values"""
         self.on_dribbler = np.zeros(n, dtype=bool)
-        n_bodies = int(self._space_start[-1])
         write_layout = pb.get_body_layout(_WRITE_FIELDS)
         assert write_layout[pb.BodyFields.VELOCITY] == (0, 2), "pymunk.batch layout changed"
-        self._bodies = np.zeros((n_bodies, self._stride))
-        self._write = np.zeros((n_bodies, write_layout.float_stride))
-        self._io = [
-            _BulkIO(space, b - a, self._stride, self._write[a:b])
-            for space, a, b in zip(
-                self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
-            )
-        ]
+        self._write_stride = write_layout.float_stride
         # state[:, k] = bodies[state_rows[:, k], state_cols[k]]: one gather for the state
         c = self._cols
         self._state_cols = np.array(
             [c["pos"], c["pos"] + 1, c["angle"], c["vel"], c["vel"] + 1, c["omega"]]
             + [c["pos"], c["pos"] + 1, c["vel"], c["vel"] + 1]
         )
-        for j in range(len(self.spaces)):
-            self._index_space(j)
+        self._layout_io()
         self._read_state()
         for i in range(n):
             self._start_scene(i)
+
+    def _new_space(self) -> pymunk.Space:
+        """A space with the field's walls (and goalie) and the touch callbacks."""
+        p, t, fp, r = self.params, self.params.timing, self.params.field, self.params.robot
+        space = pymunk.Space()
+        space.iterations = t.solver_iterations
+        space.collision_slop = t.collision_slop_m
+        walls = pymunk.ShapeFilter(categories=_WALL_BIT, mask=_ALL_BITS)
+        for a, c in wall_segments(fp):
+            wall = make_wall(space.static_body, a, c, p)
+            wall.filter = walls
+            space.add(wall)
+        if self.goalie:
+            keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
+            keeper.position = (fp.half_length_m, 0.0)
+            keeper.angle = math.pi
+            shape = pymunk.Poly(keeper, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
+            shape.elasticity, shape.friction = r.elasticity, r.friction
+            shape.collision_type = GOALIE_TYPE
+            shape.filter = walls
+            space.add(keeper, shape)
+        space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
+        space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
+        return space
+
+    def _layout_io(self) -> None:
+        """Row blocks in one body buffer: each home space's and, after them, each scene's own
+        space's (``_move_out``), sized for the most bodies the space can hold, so that a move
+        changes the rows of the two spaces it touches only."""
+        home_spaces = len(self.spaces)
+        for _ in range(self.n):
+            self.spaces.append(self._new_space())
+            self._joint_order.append([])
+        self._space_ptrs = [space._space for space in self.spaces]
+        self._own_space = np.arange(self.n) + home_spaces
+        statics = len(_body_ids(self.spaces[-1]))
+        capacity = [len(_body_ids(space)) for space in self.spaces[:home_spaces]]
+        capacity += [statics + 3] * self.n  # robot, its control body, ball
+        self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
+        self._write = np.zeros((int(self._space_start[-1]), self._write_stride))
+        self._io = [
+            _BulkIO(space, b - a, self._stride, self._write[a:b])
+            for space, a, b in zip(
+                self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
+            )
+        ]
+        self._bodies = np.zeros((int(self._space_start[-1]), self._stride))
+        self._occupied = list(range(home_spaces))  # the spaces that hold a scene
+        for j in self._occupied:
+            self._index_space(j)
+
+    def _relayout(self, *spaces: int) -> None:
+        """After scenes moved between these spaces: their sizes, rows and buffer blocks."""
+        for j in spaces:
+            self._io[j].resize(len(_body_ids(self.spaces[j])))
+            self._index_space(j)
+            start = self._space_start[j]
+            self._bodies[start : start + self._io[j].n_bodies] = self._io[j].read()
+        self._occupied = sorted({*self._home.tolist(), *self._space_of.tolist()})
 
     def _index_space(self, j: int) -> None:
         """The rows of space j's scenes' bodies, from the order pymunk iterates them in."""
@@ -282,24 +325,66 @@ class BatchedWorld:
         1 m ahead, clock at 0, nothing in flight. Its bodies, shapes and joints are made anew:
         no contact, joint impulse or bias velocity of the last episode carries into this one
         (a body keeps the position correction of its last solve until its next step)."""
+        was = int(self._space_of[i])
         self._build_scene(i)
-        j = int(self._space_of[i])
-        self._index_space(j)
         # rows moved, and the body buffer holds the old order until the next read
-        self._bodies[self._space_start[j] : self._space_start[j + 1]] = self._io[j].read()
+        self._relayout(*{was, int(self._home[i])})
         self._start_scene(i)
 
+    def _scene_bodies(self, i: int) -> list:
+        """Scene i's bodies and shapes in World's order of adding them."""
+        return [self.robots[i], self._robot_shapes[i], self.controls[i]] + [
+            self.balls[i],
+            self._ball_shapes[i],
+        ]
+
+    def _scene_joints(self, i: int) -> list:
+        """Scene i's joints in World's order (drive, turn, carpet, the dribbler if holding)."""
+        return [*self._joints[i], *([self._dribblers[i]] if self._holding[i] else [])]
+
+    def _add_joints(self, j: int, joints: list) -> None:
+        self.spaces[j].add(*joints)
+        self._joint_order[j].extend(joints)
+
+    def _remove_joints(self, j: int, joints: list) -> None:
+        """Remove joints from space j as Chipmunk does (the last one fills the gap, in
+        ``_joint_order[j]``, which mirrors the space's array). If that put a dribbler before
+        its own scene's other joints, the space's joints are re-added with the dribblers last
+        (taken off from the end, so that no removal moves another)."""
+        order = self._joint_order[j]
+        for joint in joints:
+            self.spaces[j].remove(joint)
+            k = order.index(joint)
+            last = order.pop()
+            if k < len(order):
+                order[k] = last
+        position = {id(x): k for k, x in enumerate(order)}
+        held = [i for i in np.flatnonzero(self._space_of == j) if self._holding[i]]
+        if all(
+            position[id(self._dribblers[i])] > max(position[id(x)] for x in self._joints[i])
+            for i in held
+        ):
+            return
+        dribblers = [self._dribblers[i] for i in held]
+        ids = {id(x) for x in dribblers}
+        rest = [x for x in order if id(x) not in ids]
+        for joint in reversed(order):
+            self.spaces[j].remove(joint)
+        order.clear()
+        self._add_joints(j, rest + dribblers)
+
     def _build_scene(self, i: int) -> None:
-        p, space = self.params, self.spaces[self._space_of[i]]
+        p, space = self.params, self.spaces[self._home[i]]
         r, b = p.robot, p.ball
-        rebuilt = self.robots[i] is not None
-        if rebuilt:
-            old = [self.robots[i], self.controls[i], self.balls[i]]
-            old += [self._robot_shapes[i], self._ball_shapes[i], *self._joints[i]]
-            old += [self._dribblers[i]] if self._holding[i] else []
-            space.remove(*old)
+        left = int(self._space_of[i]) if self.robots[i] is not None else None
+        if left is not None:
+            joints = self._scene_joints(i)
+            self._holding[i] = False
+            self._remove_joints(left, joints)
+            self.spaces[left].remove(*self._scene_bodies(i))
             self._scene_of_shape.pop(self._robot_shapes[i])
             self._scene_of_shape.pop(self._ball_shapes[i])
+            self._space_of[i] = self._home[i]
         robot = pymunk.Body(r.mass_kg, self._robot_moment)
         control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
@@ -319,7 +404,7 @@ class BatchedWorld:
         turn.max_force = self._robot_moment * r.max_alpha_radps2
         carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
         carpet.max_bias = 0.0
-        space.add(robot, shape, control, drive, turn, ball, ball_shape, carpet)
+        space.add(robot, shape, control, ball, ball_shape)
         self.robots[i], self.controls[i], self.balls[i] = robot, control, ball
         self._robot_ptrs[i], self._ball_ptrs[i] = robot._body, ball._body
         self._scene_of_shape[shape] = i
@@ -334,22 +419,7 @@ class BatchedWorld:
         self._holding[i] = False
         self._drive_ptrs[i] = drive._constraint
         self._carpet_ptrs[i] = carpet._constraint
-        if rebuilt:
-            self._order_joints(int(self._space_of[i]))
-
-    def _order_joints(self, j: int) -> None:
-        """Chipmunk removes a joint by moving its space's last one into the gap, which can put
-        another scene's dribbler before that scene's drive. A body's joints are solved in the
-        space's order, so the order changes its numbers; World's is drive, turn, carpet,
-        dribbler. After a removal, space j's joints are re-added in that order (neither
-        removing nor adding a joint changes its state)."""
-        joints = []
-        for i in np.flatnonzero(self._space_of == j):
-            joints += self._joints[i]
-            if self._holding[i]:
-                joints.append(self._dribblers[i])
-        self.spaces[j].remove(*joints)
-        self.spaces[j].add(*joints)
+        self._add_joints(int(self._home[i]), [drive, turn, carpet])
 
     def _start_scene(self, i: int) -> None:
         self._braking[i] = False
@@ -469,27 +539,48 @@ class BatchedWorld:
         self._buffer_write()
 
         bx, by = s[:, 6], s[:, 7]
+        base = p.timing.substeps
+        fine = {}
         zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
-        need = np.zeros(len(self.spaces))
-        if zone.any():  # the finest substeps a running scene of the space needs (World's rule)
-            np.maximum.at(need, self._space_of[zone], ball_speed[zone] * self._dt_s)
+        for i in np.flatnonzero(zone):  # World's rule: finer substeps for a fast ball
+            need = math.ceil(ball_speed[i] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
+            if need > base:
+                if self._space_of[i] == self._home[i]:
+                    self._move_out(i)
+                fine[int(self._space_of[i])] = need
+        substeps = [fine.get(j, base) for j in range(len(self.spaces))]
         # a space with no running scene waits: its scenes are reset before they run again
         running = np.zeros(len(self.spaces), dtype=bool)
         running[self._space_of[active]] = True
         prev_bx, prev_by = bx.copy(), by.copy()
-        base = p.timing.substeps
-        for space, travel, run in zip(self._space_ptrs, need.tolist(), running, strict=True):
+        for space, n_sub, run in zip(self._space_ptrs, substeps, running, strict=True):
             if not run:
                 continue
-            substeps = base
-            if travel > 0.0:
-                substeps = max(base, math.ceil(travel / p.timing.goal_zone_max_ball_travel_m))
-            dt = self._dt_s / substeps
-            for _ in range(substeps):
+            dt = self._dt_s / n_sub
+            for _ in range(n_sub):
                 cp.cpSpaceStep(space, dt)
         self.steps += 1
         self._read_state()
         self._track_goal_line(prev_bx, prev_by)
+
+    def _move_out(self, i: int) -> None:
+        """Scene i into its own space, for the rest of its episode: its fast ball near a goal
+        needs finer substeps (``goal_zone_*``), which in its home space would change its
+        space-mates' numbers. Its bodies, shapes and joints move as they are (velocities, bias
+        velocities and joint impulses with them), and the space takes over the home space's
+        last time step (Chipmunk scales a joint's cached impulse by the ratio of time steps);
+        only a contact the scene is in at this step loses its cached impulse (Chipmunk keeps
+        those per space)."""
+        home, own = int(self._home[i]), int(self._own_space[i])
+        joints, bodies = self._scene_joints(i), self._scene_bodies(i)
+        self._space_of[i] = own
+        self._remove_joints(home, joints)
+        self.spaces[home].remove(*bodies)
+        dt = cp.cpSpaceGetCurrentTimeStep(self._space_ptrs[home])
+        cp.cpSpaceSetCurrentTimeStep(self._space_ptrs[own], dt)
+        self.spaces[own].add(*bodies)
+        self._add_joints(own, joints)
+        self._relayout(home, own)
 
     def _deliver(self, active: np.ndarray) -> np.ndarray:
         pending = np.where(active[:, None], self._pending, 0.0)
@@ -532,12 +623,11 @@ class BatchedWorld:
             force = strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg
             cp.cpConstraintSetMaxForce(self._dribbler_ptrs[i], force)
             if not self._holding[i]:
-                self.spaces[self._space_of[i]].add(self._dribblers[i])
+                self._add_joints(int(self._space_of[i]), [self._dribblers[i]])
                 self._holding[i] = True
         elif self._holding[i]:
-            self.spaces[self._space_of[i]].remove(self._dribblers[i])
             self._holding[i] = False
-            self._order_joints(int(self._space_of[i]))
+            self._remove_joints(int(self._space_of[i]), [self._dribblers[i]])
         self._held_strength[i] = strength if hold else 0.0
 
     def _launch(self, i: int, speed_mps: float) -> None:
@@ -566,7 +656,10 @@ class BatchedWorld:
 
     def _read_state(self) -> None:
         # a copy: the spaces' arrays are refilled by the next read, steps write into this one
-        self._bodies = np.concatenate([io.read() for io in self._io])
+        bodies, start, io = self._bodies, self._space_start, self._io
+        for j in self._occupied:
+            rows = io[j].read()
+            bodies[start[j] : start[j] + len(rows)] = rows
         self.state[:] = self._bodies[self._state_rows, self._state_cols]
         self.on_dribbler = self._on_dribbler(self.state)
 
@@ -609,8 +702,8 @@ class BatchedWorld:
         c = self._cols
         self._write[:, :2] = self._bodies[:, c["vel"] : c["vel"] + 2]
         self._write[:, 2] = self._bodies[:, c["omega"]]
-        for io in self._io:
-            io.write()
+        for j in self._occupied:
+            self._io[j].write()
 
     def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
         dx, dy = s[:, 6] - s[:, 0], s[:, 7] - s[:, 1]
