@@ -11,7 +11,7 @@ collision filters keep them apart: scene k of a space collides with its own shap
 space's one set of walls (and goalie), nothing else. Nothing is shifted, so no rounding differs
 from a ``World`` at the origin, and Chipmunk solves each scene's contacts and joints with the
 same numbers a ``World`` would. A filter has 32 bits, one for the walls: at most 31 scenes a
-space; ``SCENES_PER_SPACE`` says why fewer.
+space; ``SCENES_PER_SPACE`` says why fewer are used.
 
 Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
 last solve's bias velocity into its next step; no cached contact or impulse of an earlier
@@ -64,9 +64,9 @@ _FIELDS = (
 )
 _WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for walls
-# ours: a fast ball near a goal gives its space-mates finer substeps too, and so other numbers;
-# with 4 scenes a space the learned go-to-ball cells keep >= 99 % of their outcomes (8: 97.6 %,
-# 31: 93-95 %; measured by bench-world, the README's "Batched world")
+# ours: records are the same at any value (a scene that needs finer substeps moves out); of 4,
+# 16 and 31 a space, 4 ran the hand-coded cells fastest (bench notes in the README's "The
+# batched world": fuller spaces pay for more overlapping boxes in the broadphase)
 SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
 _ALL_BITS = (1 << 32) - 1
