@@ -4,8 +4,9 @@ threshold sweep and the trainers share. It knows skills and the controller proto
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
 batches are memoryless), so the records are identical whatever the batch size. With
 ``world="batched"`` a skill that plays on a ``BatchedWorld`` (``plays_on_batched_world``)
-plays a memoryless controller's batch as the scenes of one; there a record depends on its seed and,
-where a fast ball nears a goal, on the batch it ran in (``benchmark.sim.batched``). Everything
+plays a memoryless controller's batch as the scenes of one; there a record depends on its seed
+alone too, and equals the reference's but where a scene that moves into a space of its own
+drops a contact's cached impulse (``benchmark.sim.batched``). Everything
 that writes results/ or trains uses the reference worlds.
 """
 
