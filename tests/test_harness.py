@@ -263,10 +263,9 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
-    """Everything shipped under results/policies together <= 17 MB: every family's policies,
-    configs, curves and logs (gzipped). The 27 DDPG / TD3 / td3-dr actors (the paper's 300-400
-    network in float32, 0.51 MB each) are 13.8 MB of it, the rest must stay small. Snapshots do
-    not ship: each run's Fig. 4 curve ships as curve.csv."""
+    """Everything shipped under results/policies together <= 15 MB: every family's policies
+    (actors zip-compressed), configs, curves and logs (gzipped). Snapshots do not ship: each
+    run's Fig. 4 curve ships as curve.csv."""
     from baselines.registry import learned_families
 
     shipped = REPO / "results" / "policies"
@@ -274,7 +273,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
         path for fam in learned_families() for path in (shipped / fam.name).rglob(fam.policy_file)
     ]
     assert len(policies) >= 27
-    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 17_000_000
+    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 15_000_000
     assert not list(shipped.rglob("snapshots"))
     assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.gz
 

@@ -411,7 +411,7 @@ def save_actor(path: Path, learner: Learner, config: DdpgConfig, step: int) -> N
     meta = {"skill": np.array(config.skill), "kick": np.array(config.kick)}
     if (scale := input_scale(config)) is not None:
         meta["obs_scale"] = scale
-    write_atomic(path, lambda p: np.savez(p, step=np.array(step), **meta, **arrays))
+    write_atomic(path, lambda p: np.savez_compressed(p, step=np.array(step), **meta, **arrays))
 
 
 def choose_actor(run: Path, config: DdpgConfig, show: bool = True) -> dict[str, Any]:
