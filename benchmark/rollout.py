@@ -67,7 +67,7 @@ def run_episodes(
         obs[k], _ = envs[k].reset(seed=seed)
         if batch == 1:
             controller.reset(seed)
-        slots[k] = {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
+        slots[k] = _open_record(index, seed)
 
     for k in range(len(envs)):
         start(k)
@@ -80,14 +80,13 @@ def run_episodes(
             slot["steps"] += 1
             slot["return"] += reward
             if terminated or truncated:
-                y = info.get("crossing_y")
-                records[slot["episode"]] = {
-                    **slot,
-                    "success": bool(info["success"]),
-                    "time_s": info["time_s"],
-                    "crossing_y": math.nan if y is None else y,
-                    "end_reason": info["end_reason"],
-                }
+                records[slot["episode"]] = _close_record(
+                    slot,
+                    info["success"],
+                    info["time_s"],
+                    info.get("crossing_y"),
+                    info["end_reason"],
+                )
                 start(k)
     return [records[i] for i, _ in episodes]
 
@@ -115,7 +114,7 @@ def _run_on_batched_world(
         index, seed = pending.pop()
         obs[k], _ = envs[k].reset(seed=seed)
         decisions.start(k)
-        slots[k] = {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
+        slots[k] = _open_record(index, seed)
 
     for k in range(n):
         start(k)
@@ -135,15 +134,26 @@ def _run_on_batched_world(
             slot["steps"] += 1
             slot["return"] += float(d.reward[j])
             if ended[j]:
-                records[slot["episode"]] = {
-                    **slot,
-                    "success": bool(d.success[j]),
-                    "time_s": float(world.time_s[k]),
-                    "crossing_y": float(d.crossing_y[j]),
-                    "end_reason": str(d.end_reason[j]),
-                }
+                records[slot["episode"]] = _close_record(
+                    slot, d.success[j], world.time_s[k], d.crossing_y[j], d.end_reason[j]
+                )
                 start(k)
     return [records[i] for i, _ in episodes]
+
+
+def _open_record(index: int, seed: int) -> dict:
+    return {"episode": index, "seed": seed, "steps": 0, "return": 0.0}
+
+
+def _close_record(slot: dict, success, time_s, crossing_y, end_reason) -> dict:
+    """A finished episode's record (``crossing_y`` None or NaN: the ball crossed no goal line)."""
+    return {
+        **slot,
+        "success": bool(success),
+        "time_s": float(time_s),
+        "crossing_y": math.nan if crossing_y is None else float(crossing_y),
+        "end_reason": str(end_reason),
+    }
 
 
 def summary(records: list[dict]) -> tuple[int, int, float]:

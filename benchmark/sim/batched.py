@@ -660,24 +660,12 @@ class BatchedWorld:
         for j in self._occupied:
             rows = io[j].read()
             bodies[start[j] : start[j] + len(rows)] = rows
-        self.state[:] = self._bodies[self._state_rows, self._state_cols]
-        self.on_dribbler = self._on_dribbler(self.state)
+        self._fill_state(slice(None))
 
-    def _fill_state(self, scenes) -> None:
-        b, c, s = self._bodies, self._cols, self.state
-        pos, ang, vel, om = c["pos"], c["angle"], c["vel"], c["omega"]
-        r, ba = self._robot_row[scenes], self._ball_row[scenes]
-        s[scenes, 0] = b[r, pos]
-        s[scenes, 1] = b[r, pos + 1]
-        s[scenes, 2] = b[r, ang]
-        s[scenes, 3] = b[r, vel]
-        s[scenes, 4] = b[r, vel + 1]
-        s[scenes, 5] = b[r, om]
-        s[scenes, 6] = b[ba, pos]
-        s[scenes, 7] = b[ba, pos + 1]
-        s[scenes, 8] = b[ba, vel]
-        s[scenes, 9] = b[ba, vel + 1]
-        self.on_dribbler[scenes] = self._on_dribbler(s[scenes])
+    def _fill_state(self, scenes: np.ndarray | slice) -> None:
+        """The state rows of ``scenes`` from the body buffer."""
+        self.state[scenes] = self._bodies[self._state_rows[scenes], self._state_cols]
+        self.on_dribbler[scenes] = self._on_dribbler(self.state[scenes])
 
     def _read_scene(self, i: int) -> None:
         """After a placement: scene i's rows of the state and of the body buffer."""
