@@ -100,9 +100,10 @@ class SSLSkillEnv(gym.Env):
         if self._randomisation is not None and seed is not None:
             randomisation, training_seed = self._randomisation
             self.sim_params = randomisation.draw(episode_rng(training_seed, seed))
-            self.world = World(self.sim_params, rng=self.np_random)
-        self.world.rng = self.np_random
-        self.world.reset()
+            self.world = World(self.sim_params, rng=self.np_random)  # built and reset
+        else:
+            self.world.rng = self.np_random
+            self.world.reset()
         self._place(options or {})
         self._episode_over = False
         return self._observe(), self._info(False, None)
