@@ -25,6 +25,23 @@ BATCH = 32  # ours: environments a memoryless controller acts on at once
 WORLDS = ("reference", "batched")
 
 
+# Per process: environments kept for the next call, by skill, profile and the training seed
+# their worlds are randomised from (None: the profile's own). Building one costs about as much
+# as two resets, and the harness's chunks would otherwise build one per episode; a reset with a
+# seed rebuilds the world and reseeds everything, so a kept environment plays as a new one.
+_ENVS: dict[tuple[str, str, int | None], list] = {}
+
+
+def _envs(skill: str, profile: str, n: int, randomise_seed: int | None) -> list:
+    envs = _ENVS.setdefault((skill, profile, randomise_seed), [])
+    while len(envs) < n:
+        env = skill_class(skill)(profile=profile)
+        if randomise_seed is not None:  # tunings and trainings only, never the harness
+            env.randomise(Randomisation(), randomise_seed)
+        envs.append(env)
+    return envs[:n]
+
+
 def run_episodes(
     skill: str,
     profile: str,
@@ -50,10 +67,7 @@ def run_episodes(
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return _run_on_batched_world(skill, profile, controller, episodes, batch)
-    envs = [env_cls(profile=profile) for _ in range(min(batch, len(episodes)))]
-    if randomise_seed is not None:  # a tuning or training over randomised worlds, never the harness
-        for env in envs:
-            env.randomise(Randomisation(), randomise_seed)
+    envs = _envs(skill, profile, min(batch, len(episodes)), randomise_seed)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)

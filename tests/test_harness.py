@@ -10,12 +10,14 @@ import pytest
 from conftest import rooted
 
 from baselines.family import Family
-from baselines.registry import register
+from baselines.registry import make_controller, register
+from benchmark import rollout
 from benchmark.check import load_thresholds, run_check
 from benchmark.harness import Cell, evaluate, records_to_csv, write_records
 from benchmark.paths import split_run_name
 from benchmark.report import build_tables, stale_tables, write_tables
-from benchmark.seeds import EVAL_SEED_BASE
+from benchmark.rollout import run_episodes
+from benchmark.seeds import EVAL_SEED_BASE, eval_seeds
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -52,6 +54,22 @@ def test_cells_are_paired_on_the_evaluation_seeds():
     np.testing.assert_array_equal(
         np.stack(FirstObservationRecorder.seen["a"]), np.stack(FirstObservationRecorder.seen["b"])
     )
+
+
+@pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot", "shoot-goalie"])
+def test_a_kept_environment_plays_each_episode_as_a_new_one_would(skill):
+    # run_episodes keeps its environments for the next call (one process's cells reuse them)
+    controller = make_controller("handcoded", skill)
+    episodes = list(enumerate(eval_seeds(12)))
+    rollout._ENVS.clear()
+    kept = run_episodes(skill, "reality-gap", controller, episodes, batch=1)  # one env, 12 episodes
+    assert len(rollout._ENVS[(skill, "reality-gap", None)]) == 1
+    fresh = []
+    for episode in episodes:
+        rollout._ENVS.clear()
+        fresh += run_episodes(skill, "reality-gap", controller, [episode], batch=1)
+    assert len({r["end_reason"] for r in kept}) > 1 or any(r["success"] for r in kept)
+    assert records_to_csv(kept) == records_to_csv(fresh)
 
 
 @pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot", "shoot-goalie"])
