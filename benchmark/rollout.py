@@ -32,7 +32,9 @@ WORLDS = ("reference", "batched")
 _ENVS: dict[tuple[str, str, int | None], list] = {}
 
 
-def _envs(skill: str, profile: str, n: int, randomise_seed: int | None) -> list:
+def kept_envs(skill: str, profile: str, n: int, randomise_seed: int | None = None) -> list:
+    """``n`` environments of a skill on a profile (randomised from ``randomise_seed``, if
+    given), the process's kept ones first."""
     envs = _ENVS.setdefault((skill, profile, randomise_seed), [])
     while len(envs) < n:
         env = skill_class(skill)(profile=profile)
@@ -67,7 +69,7 @@ def run_episodes(
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return _run_on_batched_world(skill, profile, controller, episodes, batch)
-    envs = _envs(skill, profile, min(batch, len(episodes)), randomise_seed)
+    envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)

@@ -25,10 +25,10 @@ from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unfla
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
 from benchmark.progress import Progress
+from benchmark.rollout import kept_envs
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
-from benchmark.sim.randomisation import Randomisation
-from benchmark.skills import skill_class, skill_spec
+from benchmark.skills import skill_spec
 
 LOG_HEADER = [
     "generation",
@@ -54,21 +54,6 @@ def generation_seeds(config: CmaesConfig, generation: int) -> np.ndarray:
 
 # -- playing episodes ----------------------------------------------------------------------
 
-# Per process: environments reused across generations, by skill, profile and the training seed
-# their worlds are randomised from (None: the profile's own world).
-_ENVS: dict[tuple[str, str, int | None], list] = {}
-
-
-def _envs(skill: str, profile: str, n: int, randomise_seed: int | None = None) -> list:
-    envs = _ENVS.setdefault((skill, profile, randomise_seed), [])
-    cls = skill_class(skill)
-    while len(envs) < n:
-        env = cls(profile=profile)
-        if randomise_seed is not None:
-            env.randomise(Randomisation(), randomise_seed)
-        envs.append(env)
-    return envs[:n]
-
 
 def play(
     skill: str,
@@ -84,7 +69,7 @@ def play(
     """
     m, e = len(thetas), len(seeds)
     n = m * e
-    envs = _envs(skill, profile, n, randomise_seed)
+    envs = kept_envs(skill, profile, n, randomise_seed)  # reused across generations
     w, b = unflatten(skill, thetas)
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
     scales = np.asarray(skill_spec(skill).obs_scales)
