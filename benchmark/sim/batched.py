@@ -536,7 +536,8 @@ class BatchedWorld:
         ball_v = bodies[self._ball_row, vel : vel + 2]
         ball_speed = _hypot(ball_v[:, 0], ball_v[:, 1])
         self._set_carpet_friction(ball_speed)
-        self._buffer_write()
+        # Only the spaces that will step: the others' bodies rest, their scenes wait for a reset.
+        self._buffer_write(np.unique(self._space_of[active]))
 
         bx, by = s[:, 6], s[:, 7]
         base = p.timing.substeps
@@ -553,14 +554,13 @@ class BatchedWorld:
         running = np.zeros(len(self.spaces), dtype=bool)
         running[self._space_of[active]] = True
         prev_bx, prev_by = bx.copy(), by.copy()
-        for space, n_sub, run in zip(self._space_ptrs, substeps, running, strict=True):
-            if not run:
-                continue
-            dt = self._dt_s / n_sub
-            for _ in range(n_sub):
+        stepped = np.flatnonzero(running)
+        for j in stepped.tolist():
+            space, dt = self._space_ptrs[j], self._dt_s / substeps[j]
+            for _ in range(substeps[j]):
                 cp.cpSpaceStep(space, dt)
         self.steps += 1
-        self._read_state()
+        self._read_state(stepped)
         self._track_goal_line(prev_bx, prev_by)
 
     def _move_out(self, i: int) -> None:
@@ -654,10 +654,12 @@ class BatchedWorld:
 
     # -- reading the state --------------------------------------------------------------------
 
-    def _read_state(self) -> None:
-        # a copy: the spaces' arrays are refilled by the next read, steps write into this one
+    def _read_state(self, spaces=None) -> None:
+        """The body buffer's rows of ``spaces`` (default: every space holding a scene), then
+        the state. A copy: a space's array is refilled by its next read, steps write into
+        this one."""
         bodies, start, io = self._bodies, self._space_start, self._io
-        for j in self._occupied:
+        for j in self._occupied if spaces is None else spaces.tolist():
             rows = io[j].read()
             bodies[start[j] : start[j] + len(rows)] = rows
         self._fill_state(slice(None))
@@ -684,13 +686,14 @@ class BatchedWorld:
             b[row, om] = cp.cpBodyGetAngularVelocity(ptr)
         self._fill_state(np.array([i]))
 
-    def _buffer_write(self) -> None:
-        """Every body's velocity and angular velocity from the buffer: the controls' commanded
-        ones, a kicked ball's, and the others exactly as read (so unchanged)."""
+    def _buffer_write(self, spaces: np.ndarray) -> None:
+        """The bodies of ``spaces`` take their velocity and angular velocity from the buffer:
+        the controls' commanded ones, a kicked ball's, and the others exactly as read (so
+        unchanged)."""
         c = self._cols
         self._write[:, :2] = self._bodies[:, c["vel"] : c["vel"] + 2]
         self._write[:, 2] = self._bodies[:, c["omega"]]
-        for j in self._occupied:
+        for j in spaces.tolist():
             self._io[j].write()
 
     def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
