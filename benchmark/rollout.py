@@ -30,6 +30,8 @@ WORLDS = ("reference", "batched")
 # as two resets, and the harness's chunks would otherwise build one per episode; a reset with a
 # seed rebuilds the world and reseeds everything, so a kept environment plays as a new one.
 _ENVS: dict[tuple[str, str, int | None], list] = {}
+# ... and the BatchedWorlds with their scenes' environments, by skill, profile and batch size
+_BATCHED: dict[tuple[str, str, int], tuple[list, object]] = {}
 
 
 def kept_envs(skill: str, profile: str, n: int, randomise_seed: int | None = None) -> list:
@@ -113,9 +115,11 @@ def _run_on_batched_world(
     """``run_episodes`` for a memoryless controller, its batch the scenes of a BatchedWorld:
     each world step, the scenes that take a decision ask the controller, the busy ones (a shot
     on its way) play on (``benchmark.skills.batch``)."""
-    envs, world = batched_envs(skill, min(batch, len(episodes)), profile)
+    n = min(batch, len(episodes))
+    if (skill, profile, n) not in _BATCHED:  # every scene is reset before it runs again
+        _BATCHED[skill, profile, n] = batched_envs(skill, n, profile)
+    envs, world = _BATCHED[skill, profile, n]
     decisions = envs[0].batch_decisions(world)
-    n = len(envs)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * n

@@ -240,13 +240,41 @@ def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space,
     # a space of its own then, so no space-mate's numbers change, at any layout.
     import benchmark.sim.batched as batched
     from baselines.registry import make_controller
+    from benchmark import rollout
     from benchmark.bench_world import same_record
 
     monkeypatch.setattr(batched, "SCENES_PER_SPACE", per_space)
+    monkeypatch.setattr(rollout, "_BATCHED", {})  # a kept world has the layout it was made with
     controller = make_controller("handcoded", skill)
     ref, got = both_worlds(skill, "reality-gap", controller, 200)
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
     assert sum(r["success"] for r in got) >= 150
+
+
+def test_a_kept_batched_world_plays_the_next_call_as_a_new_world_would(monkeypatch):
+    # run_episodes keeps its BatchedWorld for the next call of the same size: scenes that
+    # ended in spaces of their own, joints re-ordered and all, must not reach the next call.
+    from baselines.registry import make_controller
+    from benchmark import rollout
+    from benchmark.bench_world import same_record
+    from benchmark.seeds import eval_seeds
+
+    controller = make_controller("handcoded", "shoot-goalie")  # its shots move out
+    episodes = list(enumerate(eval_seeds(60)))
+
+    def play(part):
+        return rollout.run_episodes(
+            "shoot-goalie", "reality-gap", controller, part, batch=16, world="batched"
+        )
+
+    monkeypatch.setattr(rollout, "_BATCHED", {})
+    play(episodes[:30])
+    kept = play(episodes[30:])
+    assert len(rollout._BATCHED) == 1
+    rollout._BATCHED.clear()
+    fresh = play(episodes[30:])
+    assert all(same_record(a, b) for a, b in zip(kept, fresh, strict=True))
+    assert 0 < sum(r["success"] for r in kept) < len(kept)
 
 
 def c_joint_order(space) -> list:

@@ -498,9 +498,10 @@ class BatchedWorld:
         fast = speed > robot_p.max_speed_mps
         moving2 = s[:, 3] * s[:, 3] + s[:, 4] * s[:, 4]
         # NumPy's hypot can be an ulp off math's (World's): redo where the ulp would matter,
-        # the clamp's scale and a braking test too close to call.
+        # the clamp's scale and a braking test too close to call (not a command to stand
+        # still: both give exactly 0 there).
         close = np.abs(speed * speed - moving2) <= 1e-12 * (moving2 + 1e-300)
-        for i in np.flatnonzero(fast | close):
+        for i in np.flatnonzero(fast | (close & (speed > 0.0))):
             speed[i] = math.hypot(tvx[i], tvy[i])
         fast = speed > robot_p.max_speed_mps
         if fast.any():
@@ -533,31 +534,34 @@ class BatchedWorld:
         strength = np.where(hold, cmd[:, 3], 0.0)
         for i in np.flatnonzero(strength != self._held_strength):
             self._hold(i, bool(hold[i]), float(strength[i]))
-        ball_v = bodies[self._ball_row, vel : vel + 2]
-        ball_speed = _hypot(ball_v[:, 0], ball_v[:, 1])
+        bx, by = s[:, 6], s[:, 7]
+        zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
+        # the ball's speed where a rule reads it: a sliding ball's friction, a ball near a goal
+        ball_speed = np.zeros(self.n)
+        needed = np.flatnonzero(self._sliding | zone)
+        ball_v = bodies[self._ball_row[needed], vel : vel + 2]
+        ball_speed[needed] = _hypot(ball_v[:, 0], ball_v[:, 1])
         self._set_carpet_friction(ball_speed)
         # Only the spaces that will step: the others' bodies rest, their scenes wait for a reset.
         self._buffer_write(np.unique(self._space_of[active]))
 
-        bx, by = s[:, 6], s[:, 7]
         base = p.timing.substeps
         fine = {}
-        zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
         for i in np.flatnonzero(zone):  # World's rule: finer substeps for a fast ball
             need = math.ceil(ball_speed[i] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
             if need > base:
                 if self._space_of[i] == self._home[i]:
                     self._move_out(i)
                 fine[int(self._space_of[i])] = need
-        substeps = [fine.get(j, base) for j in range(len(self.spaces))]
         # a space with no running scene waits: its scenes are reset before they run again
         running = np.zeros(len(self.spaces), dtype=bool)
         running[self._space_of[active]] = True
         prev_bx, prev_by = bx.copy(), by.copy()
         stepped = np.flatnonzero(running)
         for j in stepped.tolist():
-            space, dt = self._space_ptrs[j], self._dt_s / substeps[j]
-            for _ in range(substeps[j]):
+            n_sub = fine.get(j, base)
+            space, dt = self._space_ptrs[j], self._dt_s / n_sub
+            for _ in range(n_sub):
                 cp.cpSpaceStep(space, dt)
         self.steps += 1
         self._read_state(stepped)
