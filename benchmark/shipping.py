@@ -3,7 +3,7 @@ the family, skill and seed it is shipped as, its policy must load through the fa
 controller, and it must have run the protocol's config to the end, or be shipped with
 ``allow_short`` and marked. What was verified is written beside the copy (``shipped.json``:
 the run's config, how far it ran, whether it is the protocol, the sha256 of every file as the
-run wrote it: ``log.csv``'s is of the text that ships gzipped as ``log.csv.gz``)."""
+run wrote it: ``log.csv``'s is of the text that ships xz-compressed as ``log.csv.xz``)."""
 
 from __future__ import annotations
 

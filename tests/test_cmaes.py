@@ -1,8 +1,8 @@
 """CMA-ES linear policies: reproducible and resumable training, policy files, bad input."""
 
-import gzip
 import hashlib
 import json
+import lzma
 import shutil
 import subprocess
 import sys
@@ -211,8 +211,8 @@ def test_ship_copies_small_files_and_never_replaces_silently(tmp_path, finished_
     record = json.loads((dest / "shipped.json").read_text())
     assert record["protocol"] is False and record["differs"]["generations"]["protocol"] == 1000
     assert record["sha256"][POLICY] == hashlib.sha256((dest / POLICY).read_bytes()).hexdigest()
-    # the log ships gzipped, byte for byte the run's (its sha256 is the run's log.csv's)
-    log = gzip.decompress((dest / SHIPPED_LOG).read_bytes())
+    # the log ships xz-compressed, byte for byte the run's (its sha256 is the run's log.csv's)
+    log = lzma.decompress((dest / SHIPPED_LOG).read_bytes())
     assert log == (finished_run / LOG).read_bytes()
     assert record["sha256"][LOG] == hashlib.sha256(log).hexdigest()
     assert_one_line_error(cli(tmp_path, *argv))

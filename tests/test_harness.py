@@ -282,7 +282,7 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
 
 def test_the_shipped_policies_fit_the_repository_budget():
     """Everything shipped under results/policies together <= 15 MB: every family's policies
-    (actors zip-compressed), configs, curves and logs (gzipped). Snapshots do not ship: each
+    (actors zip-compressed), configs, curves and logs (xz). Snapshots do not ship: each
     run's Fig. 4 curve ships as curve.csv."""
     from baselines.registry import learned_families
 
@@ -293,7 +293,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
     assert len(policies) >= 27
     assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 15_000_000
     assert not list(shipped.rglob("snapshots"))
-    assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.gz
+    assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.xz
 
 
 def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_path):
