@@ -26,8 +26,8 @@ WORLDS = ("reference", "batched")
 
 
 # Per process: environments kept for the next call, by skill, profile and the training seed
-# their worlds are randomised from (None: the profile's own). Building one costs about as much
-# as two resets, and the harness's chunks would otherwise build one per episode; a reset with a
+# their worlds are randomised from (None: the profile's own). Building one costs about one and
+# a half resets, and the harness's chunks would otherwise build one per episode; a reset with a
 # seed rebuilds the world and reseeds everything, so a kept environment plays as a new one.
 _ENVS: dict[tuple[str, str, int | None], list] = {}
 # ... and the BatchedWorlds with their scenes' environments, by skill, profile and batch size
