@@ -13,7 +13,7 @@ that writes results/ or trains uses the reference worlds.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -70,7 +70,9 @@ def run_episodes(
     if world == "batched" and batchable and env_cls.plays_on_batched_world:
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
-        return _run_on_batched_world(skill, profile, controller, episodes, batch)
+        return play_on_batched_world(
+            skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch
+        )
     envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
@@ -109,12 +111,17 @@ def run_episodes(
     return [records[i] for i, _ in episodes]
 
 
-def _run_on_batched_world(
-    skill: str, profile: str, controller, episodes: Sequence[tuple[int, int]], batch: int
+def play_on_batched_world(
+    skill: str,
+    profile: str,
+    act: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    episodes: Sequence[tuple[int, int]],
+    batch: int = BATCH,
 ) -> list[dict]:
-    """``run_episodes`` for a memoryless controller, its batch the scenes of a BatchedWorld:
-    each world step, the scenes that take a decision ask the controller, the busy ones (a shot
-    on its way) play on (``benchmark.skills.batch``)."""
+    """``run_episodes`` on a BatchedWorld of ``batch`` scenes: each world step, the scenes that
+    take a decision ask ``act(episode indices, observations)`` for their actions (one row per
+    index; the indices are those of ``episodes``, so a caller can give each episode its own
+    policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``)."""
     n = min(batch, len(episodes))
     if (skill, profile, n) not in _BATCHED:  # every scene is reset before it runs again
         _BATCHED[skill, profile, n] = batched_envs(skill, n, profile)
@@ -124,6 +131,7 @@ def _run_on_batched_world(
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * n
     running = np.zeros(n, dtype=bool)
+    episode_of = np.zeros(n, dtype=np.intp)
     obs = np.zeros((n, *envs[0].observation_space.shape), np.float32)
 
     def start(k: int) -> None:
@@ -132,6 +140,7 @@ def _run_on_batched_world(
             slots[k] = None
             return
         index, seed = pending.pop()
+        episode_of[k] = index
         obs[k], _ = envs[k].reset(seed=seed)
         decisions.start(k)
         slots[k] = _open_record(index, seed)
@@ -139,14 +148,15 @@ def _run_on_batched_world(
     for k in range(n):
         start(k)
     while running.any():
-        deciding = np.flatnonzero(running & decisions.deciding)
+        deciding = (running & decisions.deciding).nonzero()[0]
         if len(deciding):
-            actions = np.asarray(controller.act(obs[deciding]), dtype=np.float64)
+            actions = np.asarray(act(episode_of[deciding], obs[deciding]), dtype=np.float64)
             if not np.isfinite(actions).all():
                 raise ValueError(f"{skill}: actions must be finite, got {actions}")
-            decisions.decide(deciding, np.clip(actions, -1.0, 1.0))  # as _check_action
+            # clipped as _check_action clips (np.clip's values, without its wrapper's cost)
+            decisions.decide(deciding, np.minimum(np.maximum(actions, -1.0), 1.0))
         world.step(running)
-        d = decisions.after_step(np.flatnonzero(running))
+        d = decisions.after_step(running.nonzero()[0])
         obs[d.scenes] = envs[0].batch_observe(world.observe(d.scenes))
         ended = d.terminated | d.truncated
         for j, k in enumerate(d.scenes.tolist()):

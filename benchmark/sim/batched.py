@@ -310,7 +310,7 @@ class BatchedWorld:
         """The rows of space j's scenes' bodies, from the order pymunk iterates them in."""
         start = int(self._space_start[j])
         row_of = {body_id: start + k for k, body_id in enumerate(_body_ids(self.spaces[j]))}
-        scenes = np.flatnonzero(self._space_of == j)
+        scenes = (self._space_of == j).nonzero()[0]
         for i in scenes:
             self._robot_row[i] = row_of[self.robots[i].id]
             self._control_row[i] = row_of[self.controls[i].id]
@@ -359,7 +359,7 @@ class BatchedWorld:
             if k < len(order):
                 order[k] = last
         position = {id(x): k for k, x in enumerate(order)}
-        held = [i for i in np.flatnonzero(self._space_of == j) if self._holding[i]]
+        held = [i for i in (self._space_of == j).nonzero()[0] if self._holding[i]]
         if all(
             position[id(self._dribblers[i])] > max(position[id(x)] for x in self._joints[i])
             for i in held
@@ -501,7 +501,7 @@ class BatchedWorld:
         # the clamp's scale and a braking test too close to call (not a command to stand
         # still: both give exactly 0 there).
         close = np.abs(speed * speed - moving2) <= 1e-12 * (moving2 + 1e-300)
-        for i in np.flatnonzero(fast | (close & (speed > 0.0))):
+        for i in (fast | (close & (speed > 0.0))).nonzero()[0]:
             speed[i] = math.hypot(tvx[i], tvy[i])
         fast = speed > robot_p.max_speed_mps
         if fast.any():
@@ -510,11 +510,12 @@ class BatchedWorld:
             tvy[fast] *= scale
             speed[fast] = robot_p.max_speed_mps
         braking = speed * speed < moving2
-        for i in np.flatnonzero(braking != self._braking):
+        for i in (braking != self._braking).nonzero()[0]:
             accel = robot_p.max_brake_mps2 if braking[i] else robot_p.max_accel_mps2
             cp.cpConstraintSetMaxForce(self._drive_ptrs[i], robot_p.mass_kg * accel)
         self._braking = braking
-        omega_cmd = np.clip(cmd[:, 2], -robot_p.max_omega_radps, robot_p.max_omega_radps)
+        w_max = robot_p.max_omega_radps  # np.clip's values, without its wrapper's cost
+        omega_cmd = np.minimum(np.maximum(cmd[:, 2], -w_max), w_max)
 
         bodies = self._bodies
         vel, om = self._cols["vel"], self._cols["omega"]
@@ -526,38 +527,42 @@ class BatchedWorld:
         on = self.on_dribbler
         self.kicked[:] = False
         self.dribbler_touched[:] = False
-        kicks = np.flatnonzero((cmd[:, 4] > 0.0) & on)
+        kicks = ((cmd[:, 4] > 0.0) & on).nonzero()[0]
         for i in kicks:
             self._kick(i, cmd[i, 4])
         hold = on & (cmd[:, 3] > 0.0)
         hold[kicks] = False
         strength = np.where(hold, cmd[:, 3], 0.0)
-        for i in np.flatnonzero(strength != self._held_strength):
+        for i in (strength != self._held_strength).nonzero()[0]:
             self._hold(i, bool(hold[i]), float(strength[i]))
         bx, by = s[:, 6], s[:, 7]
         zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
         # the ball's speed where a rule reads it: a sliding ball's friction, a ball near a goal
         ball_speed = np.zeros(self.n)
-        needed = np.flatnonzero(self._sliding | zone)
+        needed = (self._sliding | zone).nonzero()[0]
         ball_v = bodies[self._ball_row[needed], vel : vel + 2]
         ball_speed[needed] = _hypot(ball_v[:, 0], ball_v[:, 1])
         self._set_carpet_friction(ball_speed)
         # Only the spaces that will step: the others' bodies rest, their scenes wait for a reset.
-        self._buffer_write(np.unique(self._space_of[active]))
+        running = np.zeros(len(self.spaces), dtype=bool)
+        running[self._space_of[active]] = True
+        self._buffer_write(running.nonzero()[0])
 
         base = p.timing.substeps
-        fine = {}
-        for i in np.flatnonzero(zone):  # World's rule: finer substeps for a fast ball
+        fine, moved = {}, False
+        for i in zone.nonzero()[0]:  # World's rule: finer substeps for a fast ball
             need = math.ceil(ball_speed[i] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
             if need > base:
                 if self._space_of[i] == self._home[i]:
                     self._move_out(i)
+                    moved = True
                 fine[int(self._space_of[i])] = need
         # a space with no running scene waits: its scenes are reset before they run again
-        running = np.zeros(len(self.spaces), dtype=bool)
-        running[self._space_of[active]] = True
+        if moved:
+            running[:] = False
+            running[self._space_of[active]] = True
         prev_bx, prev_by = bx.copy(), by.copy()
-        stepped = np.flatnonzero(running)
+        stepped = running.nonzero()[0]
         for j in stepped.tolist():
             n_sub = fine.get(j, base)
             space, dt = self._space_ptrs[j], self._dt_s / n_sub
@@ -596,7 +601,7 @@ class BatchedWorld:
             pending = out
         loss = self.params.fidelity.command_loss_prob
         if loss > 0.0:
-            for i in np.flatnonzero(active):
+            for i in active.nonzero()[0]:
                 if self.rngs[i].random() < loss:
                     pending[i] = self._applied[i]
                     pending[i, 4] = 0.0
@@ -642,7 +647,7 @@ class BatchedWorld:
         b = self.params.ball
         decel = np.full(self.n, b.roll_decel_mps2)
         dt = self._dt_s
-        for i in np.flatnonzero(self._sliding):  # few at a time: World's arithmetic, per scene
+        for i in self._sliding.nonzero()[0]:  # few at a time: World's arithmetic, per scene
             v, roll = float(speed[i]), float(self._roll_below_mps[i])
             if v - b.slide_decel_mps2 * dt >= roll:
                 decel[i] = b.slide_decel_mps2
@@ -652,7 +657,7 @@ class BatchedWorld:
                 end = max(0.0, min(v, roll) - b.roll_decel_mps2 * (dt - t_slide))
                 decel[i] = (v - end) / dt
                 self._sliding[i] = False
-        for i in np.flatnonzero(decel != self._carpet_decel):
+        for i in (decel != self._carpet_decel).nonzero()[0]:
             cp.cpConstraintSetMaxForce(self._carpet_ptrs[i], b.mass_kg * float(decel[i]))
         self._carpet_decel = decel
 

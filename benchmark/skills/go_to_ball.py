@@ -10,7 +10,7 @@ from gymnasium import spaces
 
 from benchmark import paper
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
-from benchmark.skills.observations import GO_TO_BALL_SCALES, GoToBallObs
+from benchmark.skills.observations import GO_TO_BALL_SCALES, GoToBallObs, float32_columns
 from benchmark.skills.spec import SkillSpec
 
 _GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
@@ -172,14 +172,9 @@ class GoToBallEnv(SSLSkillEnv):
         dx, dy = bx - x, by - y
         c, sn = np.cos(heading), np.sin(heading)
         fwd, side = c * dx + sn * dy, -sn * dx + c * dy
-        reward = np.array(
-            [
-                go_to_ball_distance_reward(math.hypot(u, v), math.atan2(q, p))
-                for u, v, q, p in zip(
-                    dx.tolist(), dy.tolist(), side.tolist(), fwd.tolist(), strict=True
-                )
-            ]
-        )
+        distance = map(math.hypot, dx.tolist(), dy.tolist())
+        bearing = map(math.atan2, side.tolist(), fwd.tolist())
+        reward = np.array(list(map(go_to_ball_distance_reward, distance, bearing)))
         touched = world.ball_touched_dribbler()[scenes]
         reward[touched] += self.skill.contact_reward
         return reward, touched.copy(), touched.copy()
@@ -193,7 +188,7 @@ class GoToBallEnv(SSLSkillEnv):
         top, bottom = hy - m[:, 1], -hy - m[:, 1]
         left, right = -hx - m[:, 0], hx - m[:, 0]
         vx, vy = m[:, 3], m[:, 4]
-        distance = [math.hypot(u, v) for u, v in zip(dx.tolist(), dy.tolist(), strict=True)]
+        distance = list(map(math.hypot, dx.tolist(), dy.tolist()))
         columns = (
             c * dx + s * dy,
             -s * dx + c * dy,
@@ -210,7 +205,7 @@ class GoToBallEnv(SSLSkillEnv):
             c * right,
             -s * right,
         )
-        return np.column_stack(columns).astype(np.float32)
+        return float32_columns(columns)
 
 
 SPEC = SkillSpec(

@@ -4,7 +4,10 @@ scale (a skill's ``SkillSpec`` holds both)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from enum import IntEnum
+
+import numpy as np
 
 
 class GoToBallObs(IntEnum):
@@ -85,3 +88,14 @@ GO_TO_BALL_SCALES = (
 )
 TURN_AND_SHOOT_SCALES = (*_SHOOTING, *[1.0] * 4)  # (sin, cos) of the post angles
 SHOOT_GOALIE_SCALES = (*_SHOOTING, *[1.0] * 10)  # and of the goalie's centre and edges
+
+
+def float32_columns(columns: Sequence) -> np.ndarray:
+    """Columns of one length (arrays or lists) side by side as a float32 batch of observations:
+    ``np.column_stack(columns).astype(np.float32)``'s values (each float rounded once), without
+    its intermediate float64 copy and per-column checks, which cost more than the work at the
+    batched world's sizes."""
+    out = np.empty((len(columns[0]), len(columns)), np.float32)
+    for k, column in enumerate(columns):
+        out[:, k] = column
+    return out

@@ -10,7 +10,7 @@ from gymnasium import spaces
 
 from benchmark import paper
 from benchmark.skills.base import wrap_angle, wrap_angles
-from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs
+from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
 
@@ -122,7 +122,7 @@ class ShootGoalieEnv(ShootingEnv):
         for angle in (centre, centre + half, centre - half):
             angle = wrap_angles(angle)
             features += [np.sin(angle), np.cos(angle)]
-        return np.column_stack(features).astype(np.float32)
+        return float32_columns(features)
 
     def clears_goalie(self, crossing_y: float) -> bool:
         """The paper's rule: at least 0.10 m between the ball and each side of the goalie."""

@@ -10,6 +10,7 @@ import numpy as np
 
 from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle, wrap_angles
 from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
+from benchmark.skills.observations import float32_columns
 
 
 class ShootingEnv(SSLSkillEnv):
@@ -160,7 +161,7 @@ class ShootingEnv(SSLSkillEnv):
         ]
 
     def batch_observe(self, m: np.ndarray) -> np.ndarray:
-        return np.column_stack(self.batch_goal_features(m)).astype(np.float32)
+        return float32_columns(self.batch_goal_features(m))
 
 
 DECIDING, WAITING, FLYING = 0, 1, 2
@@ -221,7 +222,7 @@ class ShotDecisions(OneStepDecisions):
         out = flying & ~crossed & ~blocked & ((np.abs(bx) > hx) | (np.abs(by) > hy))
         rolling = flying & ~(crossed | blocked | out)
         stopped = np.zeros(n, dtype=bool)
-        for j in np.flatnonzero(rolling):
+        for j in rolling.nonzero()[0]:
             vx, vy = w.state[scenes[j], 8:10].tolist()
             stopped[j] = math.hypot(vx, vy) < k.ball_stopped_mps
         timeout = rolling & ~stopped & late
@@ -233,7 +234,7 @@ class ShotDecisions(OneStepDecisions):
         reason = np.full(n, "", dtype=object)
         crossing_y = np.full(n, np.nan)
         goal_half = env.field.goal_half_width_m
-        for j in np.flatnonzero(lost | landed):
+        for j in (lost | landed).nonzero()[0]:
             if lost[j]:
                 kick_reward, why, y = None, "ball_lost", None
             else:
@@ -262,7 +263,7 @@ class ShotDecisions(OneStepDecisions):
         self.phase[scenes[flying & ~landed]] = FLYING
         decided = (turning & on) | lost | back | landed
         self.phase[scenes[decided]] = DECIDING
-        d = np.flatnonzero(decided)
+        d = decided.nonzero()[0]
         return limit_time(
             env, w, scenes[d], reward[d], terminated[d], success[d], reason[d], crossing_y[d]
         )

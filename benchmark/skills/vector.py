@@ -124,7 +124,7 @@ class SSLVectorEnv(VectorEnv):
             raise ValueError(f"actions must be finite, got {actions}")
         world, n = self.world, self.num_envs
         running = ~self._needs_reset
-        scenes = np.flatnonzero(running)
+        scenes = running.nonzero()[0]
         clipped = np.clip(actions[scenes].astype(np.float64), -1.0, 1.0)  # as _check_action
         self._decisions.decide(scenes, clipped)
         world.step(running)
@@ -142,7 +142,7 @@ class SSLVectorEnv(VectorEnv):
         infos["time_s"][:] = world.time_s
         obs = self._obs
         obs[d.scenes] = self.envs[0].batch_observe(world.observe(d.scenes))
-        for i in np.flatnonzero(self._needs_reset):
+        for i in self._needs_reset.nonzero()[0]:
             obs[i], info = self.envs[i].reset()
             infos["time_s"][i] = info["time_s"]
         self._needs_reset = terminated | truncated
