@@ -16,6 +16,7 @@ from conftest import rooted
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
 from baselines.cmaes.train import CmaesConfig, play, train
+from benchmark.errors import BadInput
 from benchmark.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError
 from benchmark.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
@@ -331,3 +332,43 @@ def test_a_randomised_run_is_reproducible_and_trains_on_other_worlds(tmp_path):
     )
     assert fitness("a") == fitness("b")  # the same training seed: the same worlds
     assert fitness("a") != fitness("plain")
+
+
+SHIPPED_SHOOT_GOALIE = (
+    Path(__file__).parents[1] / "results/policies/cmaes/shoot-goalie/seed3/policy.json"
+)
+
+
+@pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot", "shoot-goalie"])
+def test_candidates_on_a_batched_world_play_the_reference_episodes(skill):
+    # Candidates that drive, turn, grab and kick, so that returns differ: random ones far from
+    # 0, and for shoot-goalie (where nearly all of those return -1) around a shipped policy that
+    # scores.
+    thetas = np.random.default_rng(1).normal(0.0, 0.5, (6, n_params(skill)))
+    if skill == "shoot-goalie":
+        thetas = 0.1 * thetas + load_policy(SHIPPED_SHOOT_GOALIE).theta
+    seeds = np.array([3, 17, 29])
+    reference = play(skill, "default", thetas, seeds)
+    batched = play(skill, "default", thetas, seeds, world="batched")
+    assert len(np.unique(reference["returns"])) > 1
+    np.testing.assert_array_equal(batched["returns"], reference["returns"])
+    np.testing.assert_array_equal(batched["success"], reference["success"])
+
+
+def test_a_batched_world_run_equals_the_reference_run(tmp_path):
+    plain = replace(SMALL, skill="go-to-ball", generations=3)
+    train(plain, tmp_path / "reference", show=False, workers=1)
+    train(replace(plain, world="batched"), tmp_path / "batched", show=False, workers=2)
+    columns = (
+        lambda name: [  # noqa: E731
+            line.split(",")[:8] for line in (tmp_path / name / LOG).read_text().splitlines()
+        ]
+    )
+    assert columns("batched") == columns("reference")
+    theta = lambda name: load_policy(tmp_path / name / POLICY).theta  # noqa: E731
+    np.testing.assert_array_equal(theta("batched"), theta("reference"))
+
+
+def test_a_batched_world_cannot_randomise():
+    with pytest.raises(BadInput, match="cannot randomise"):
+        replace(SMALL, randomise=True, world="batched").resolved()

@@ -10,6 +10,7 @@ from typing import ClassVar
 from benchmark.config import bounded, check_ranges
 from benchmark.errors import BadInput
 from benchmark.paper import CMAES_SIGMA0
+from benchmark.rollout import WORLDS
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
 
@@ -43,6 +44,12 @@ class CmaesConfig:
     """train over randomised worlds (domain randomisation: each generation's episodes draw
     their physics and sensing from ``benchmark.sim.randomisation.Randomisation``, the same
     worlds for every candidate; validation stays on the profile); off for the paper's CMA-ES"""
+    world: str = bounded("reference", choices=WORLDS)
+    """where episodes play (``benchmark.rollout.WORLDS``): ``reference`` (one ``World`` per
+    episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of
+    ``BatchedWorld``s; the same episodes but where a scene moving out for a shot near a goal
+    drops a contact's cached impulse, see the README's "The batched world"); not with
+    ``randomise``, since a BatchedWorld has one parameter set"""
 
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""
@@ -51,6 +58,8 @@ class CmaesConfig:
             raise BadInput(f"unknown skill {self.skill!r}; choose one of {', '.join(SKILLS)}")
         if self.sigma0 is None and self.skill not in CMAES_SIGMA0:
             raise BadInput(f"the paper gives no step size for {self.skill}; pass --sigma0")
+        if self.randomise and self.world != "reference":
+            raise BadInput("--randomise needs --world reference: a BatchedWorld cannot randomise")
         sigma0 = CMAES_SIGMA0[self.skill] if self.sigma0 is None else self.sigma0
         return dataclasses.replace(self, sigma0=float(sigma0))
 

@@ -25,7 +25,7 @@ from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unfla
 from benchmark.errors import BadInput
 from benchmark.io import write_text_atomic
 from benchmark.progress import Progress
-from benchmark.rollout import kept_envs
+from benchmark.rollout import kept_envs, play_on_batched_world
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_spec
@@ -61,6 +61,7 @@ def play(
     thetas: np.ndarray,
     seeds: np.ndarray,
     randomise_seed: int | None = None,
+    world: str = "reference",
 ) -> dict[str, np.ndarray | float]:
     """Every candidate (row of ``thetas``) plays every seed, all episodes in lockstep.
 
@@ -69,10 +70,12 @@ def play(
     """
     m, e = len(thetas), len(seeds)
     n = m * e
-    envs = kept_envs(skill, profile, n, randomise_seed)  # reused across generations
     w, b = unflatten(skill, thetas)
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
     scales = np.asarray(skill_spec(skill).obs_scales)
+    if world == "batched":
+        return _play_on_batched_world(skill, profile, w, b, scales, seeds, m)
+    envs = kept_envs(skill, profile, n, randomise_seed)  # reused across generations
     obs = np.stack([envs[k].reset(seed=int(seeds[k % e]))[0] for k in range(n)])
     returns = np.zeros(n)
     success = np.zeros(n, dtype=bool)
@@ -101,6 +104,30 @@ def play(
     }
 
 
+def _play_on_batched_world(skill, profile, w, b, scales, seeds, m: int) -> dict:
+    """``play`` with episode k (candidate k // e, seed k % e) as a scene of a BatchedWorld."""
+    e = len(seeds)
+    policy_s = 0.0
+
+    def act(index: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        nonlocal policy_s
+        t = time.perf_counter()
+        actions = linear_actions(w[index], b[index], scales, obs)
+        policy_s += time.perf_counter() - t
+        return actions
+
+    start = time.perf_counter()
+    episodes = [(k, int(seeds[k % e])) for k in range(m * e)]
+    records = play_on_batched_world(skill, profile, act, episodes, batch=len(episodes))
+    total_s = time.perf_counter() - start
+    return {
+        "returns": np.array([r["return"] for r in records]).reshape(m, e),
+        "success": np.array([r["success"] for r in records]).reshape(m, e),
+        "sim_s": total_s - policy_s,
+        "policy_s": policy_s,
+    }
+
+
 def _play_job(args: tuple) -> dict:
     return play(*args)
 
@@ -113,12 +140,13 @@ def play_all(
     thetas: np.ndarray,
     seeds: np.ndarray,
     randomise_seed: int | None = None,
+    world: str = "reference",
 ) -> dict:
     """``play`` split by candidates over the pool's workers (same numbers for any split)."""
     if pool is None:
-        return play(skill, profile, thetas, seeds, randomise_seed)
+        return play(skill, profile, thetas, seeds, randomise_seed, world)
     parts = np.array_split(np.arange(len(thetas)), workers)
-    jobs = [(skill, profile, thetas[p], seeds, randomise_seed) for p in parts if p.size]
+    jobs = [(skill, profile, thetas[p], seeds, randomise_seed, world) for p in parts if p.size]
     results = pool.map(_play_job, jobs)
     return {
         "returns": np.concatenate([r["returns"] for r in results]),
@@ -169,7 +197,7 @@ def _policy(config: CmaesConfig, theta: np.ndarray, **metadata: Any) -> LinearPo
 
 def _validate(pool, workers: int, config: CmaesConfig, thetas: np.ndarray) -> dict:
     seeds = np.asarray(train_validation_seeds(config.validation_episodes))
-    return play_all(pool, workers, config.skill, config.profile, thetas, seeds)
+    return play_all(pool, workers, config.skill, config.profile, thetas, seeds, world=config.world)
 
 
 def train(
@@ -202,7 +230,9 @@ def train(
             cma_s = time.perf_counter() - start
             seeds = generation_seeds(config, g)
             worlds = config.seed if config.randomise else None  # validation never randomises
-            played = play_all(pool, workers, config.skill, config.profile, thetas, seeds, worlds)
+            played = play_all(
+                pool, workers, config.skill, config.profile, thetas, seeds, worlds, config.world
+            )
             fitness = played["returns"].mean(axis=1)
             t = time.perf_counter()
             es.tell(list(thetas), (-fitness).tolist())  # pycma minimises
