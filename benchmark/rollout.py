@@ -7,7 +7,8 @@ batches are memoryless), so the records are identical whatever the batch size. W
 plays a memoryless controller's batch as the scenes of one; there a record depends on its seed
 alone too, and equals the reference's but where a scene that moves into a space of its own
 drops a contact's cached impulse (``benchmark.sim.batched``). Everything
-that writes results/ or trains uses the reference worlds.
+that writes results/, and every shipped training, uses the reference worlds (CMA-ES can train on
+the batched one as a declared option, ``--world batched``).
 """
 
 from __future__ import annotations
