@@ -48,7 +48,8 @@ class CmaesConfig:
     """where episodes play (``benchmark.rollout.WORLDS``): ``reference`` (one ``World`` per
     episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of
     ``BatchedWorld``s; the same episodes but where a scene moving out for a shot near a goal
-    drops a contact's cached impulse, see the README's "The batched world"); not with
+    drops a contact's cached impulse, see the README's "The batched world", so a long run
+    parts from the reference run once one such episode changes a fitness); not with
     ``randomise``, since a BatchedWorld has one parameter set"""
 
     def resolved(self) -> CmaesConfig:
