@@ -20,7 +20,7 @@ import numpy as np
 
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
-from benchmark.skills.batch import batched_envs
+from benchmark.skills.batch import batched_envs, clip_actions
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
 WORLDS = ("reference", "batched")
@@ -154,8 +154,7 @@ def play_on_batched_world(
             actions = np.asarray(act(episode_of[deciding], obs[deciding]), dtype=np.float64)
             if not np.isfinite(actions).all():
                 raise ValueError(f"{skill}: actions must be finite, got {actions}")
-            # clipped as _check_action clips (np.clip's values, without its wrapper's cost)
-            decisions.decide(deciding, np.minimum(np.maximum(actions, -1.0), 1.0))
+            decisions.decide(deciding, clip_actions(actions))
         world.step(running)
         d = decisions.after_step(running.nonzero()[0])
         obs[d.scenes] = envs[0].batch_observe(world.observe(d.scenes))

@@ -74,7 +74,7 @@ def play(
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
     scales = np.asarray(skill_spec(skill).obs_scales)
     if world == "batched":
-        return _play_on_batched_world(skill, profile, w, b, scales, seeds, m)
+        return _play_on_batched_world(skill, profile, w, b, scales, seeds)
     envs = kept_envs(skill, profile, n, randomise_seed)  # reused across generations
     obs = np.stack([envs[k].reset(seed=int(seeds[k % e]))[0] for k in range(n)])
     returns = np.zeros(n)
@@ -104,8 +104,9 @@ def play(
     }
 
 
-def _play_on_batched_world(skill, profile, w, b, scales, seeds, m: int) -> dict:
-    """``play`` with episode k (candidate k // e, seed k % e) as a scene of a BatchedWorld."""
+def _play_on_batched_world(skill, profile, w, b, scales, seeds) -> dict:
+    """``play`` with episode k (candidate k // e, seed k % e; ``w`` and ``b`` one row per
+    episode) as a scene of a BatchedWorld."""
     e = len(seeds)
     policy_s = 0.0
 
@@ -117,12 +118,12 @@ def _play_on_batched_world(skill, profile, w, b, scales, seeds, m: int) -> dict:
         return actions
 
     start = time.perf_counter()
-    episodes = [(k, int(seeds[k % e])) for k in range(m * e)]
+    episodes = [(k, int(seeds[k % e])) for k in range(len(w))]
     records = play_on_batched_world(skill, profile, act, episodes, batch=len(episodes))
     total_s = time.perf_counter() - start
     return {
-        "returns": np.array([r["return"] for r in records]).reshape(m, e),
-        "success": np.array([r["success"] for r in records]).reshape(m, e),
+        "returns": np.array([r["return"] for r in records]).reshape(-1, e),
+        "success": np.array([r["success"] for r in records]).reshape(-1, e),
         "sim_s": total_s - policy_s,
         "policy_s": policy_s,
     }

@@ -60,6 +60,12 @@ class OneStepDecisions:
         return limit_time(self.env, self.world, scenes, reward, ended, success, reason)
 
 
+def clip_actions(actions: np.ndarray) -> np.ndarray:
+    """Float64 actions clipped to [-1, 1] as ``SSLSkillEnv._check_action`` clips them
+    (``np.clip``'s values for finite actions, without its wrapper's cost)."""
+    return np.minimum(np.maximum(actions, -1.0), 1.0)
+
+
 def limit_time(env, world, scenes, reward, terminated, success, reason, crossing_y=None):
     """``SSLSkillEnv.step``'s time limit over decided scenes: a shot still rolling at the limit
     (``timeout``) is truncated; an open episode past it is truncated with the timeout reward."""

@@ -21,7 +21,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from benchmark.sim.batched import BatchedWorld
-from benchmark.skills.batch import batched_envs
+from benchmark.skills.batch import batched_envs, clip_actions
 from benchmark.skills.registry import skill_class
 
 
@@ -125,8 +125,7 @@ class SSLVectorEnv(VectorEnv):
         world, n = self.world, self.num_envs
         running = ~self._needs_reset
         scenes = running.nonzero()[0]
-        clipped = np.clip(actions[scenes].astype(np.float64), -1.0, 1.0)  # as _check_action
-        self._decisions.decide(scenes, clipped)
+        self._decisions.decide(scenes, clip_actions(actions[scenes].astype(np.float64)))
         world.step(running)
         d = self._decisions.after_step(scenes)
         rewards = np.zeros(n)
