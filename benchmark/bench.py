@@ -220,12 +220,6 @@ def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
         f"{'skill':<16}{'profile':<9}{'N':>5}{'env-steps/s':>13}{'x single':>10}{'bare/env':>10}",
     ]
     for skill in SKILLS:
-        if not getattr(skill_class(skill), "world_batchable", False):
-            lines.append(
-                f"{skill:<16}(SSLVectorEnv steps its own Worlds: a kick's play-out spans world "
-                "steps; the harness plays it on a BatchedWorld, see bench-world)"
-            )
-            continue
         for profile in profiles:
             single = _best([single_throughput(skill, profile, n_steps) for _ in range(REPEATS)])
             for n in SCENE_COUNTS:

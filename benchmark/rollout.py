@@ -4,11 +4,11 @@ threshold sweep and the trainers share. It knows skills and the controller proto
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
 batches are memoryless), so the records are identical whatever the batch size. With
 ``world="batched"`` a skill that plays on a ``BatchedWorld`` (``plays_on_batched_world``)
-plays a memoryless controller's batch as the scenes of one; there a record depends on its seed
-alone too, and equals the reference's but where a scene that moves into a space of its own
-drops a contact's cached impulse (``benchmark.sim.batched``). Everything
-that writes results/, and every shipped training, uses the reference worlds (CMA-ES can train on
-the batched one as a declared option, ``--world batched``).
+plays a memoryless controller's batch as the scenes of one, a scene a space
+(``BATCHED_SCENES_PER_SPACE``): there each scene is its own World's bit for bit
+(``benchmark.sim.batched``), so the records are the reference's. Everything that writes
+results/, and every shipped training, uses the reference worlds (CMA-ES can train on the
+batched one as a declared option, ``--world batched``).
 """
 
 from __future__ import annotations
@@ -23,6 +23,10 @@ from benchmark.skills import skill_class
 from benchmark.skills.batch import batched_envs, clip_actions
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
+# One scene a space: a scene then never moves between spaces, and each is its World's bit for
+# bit; spaces shared by 4 step faster but part from the reference, rarely (the README's "The
+# batched world").
+BATCHED_SCENES_PER_SPACE = 1
 WORLDS = ("reference", "batched")
 
 
@@ -124,9 +128,10 @@ def play_on_batched_world(
     index; the indices are those of ``episodes``, so a caller can give each episode its own
     policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``)."""
     n = min(batch, len(episodes))
-    if (skill, profile, n) not in _BATCHED:  # every scene is reset before it runs again
-        _BATCHED[skill, profile, n] = batched_envs(skill, n, profile)
-    envs, world = _BATCHED[skill, profile, n]
+    key = skill, profile, n, BATCHED_SCENES_PER_SPACE
+    if key not in _BATCHED:  # every scene is reset before it runs again
+        _BATCHED[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)
+    envs, world = _BATCHED[key]
     decisions = envs[0].batch_decisions(world)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))

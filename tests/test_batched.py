@@ -129,6 +129,63 @@ def test_a_fast_ball_near_a_goal_moves_its_scene_out_and_changes_no_other_scene(
     assert batch.goal_crossing_y[0] == world.goal_crossing_y
 
 
+@pytest.mark.parametrize("dribble", [0.0, 1.0])
+def test_a_scene_moved_out_while_pushing_its_ball_is_its_own_worlds(dribble):
+    # The robot drives its ball into the goal zone at 2.5 m/s, touching it (held or pushed):
+    # the move takes the contact's cached impulse along, so nothing changes.
+    params = make_params("default")
+    batch = BatchedWorld(params, 3)
+    world = World(params, seed=0)
+    for i in range(3):
+        batch.place_robot(i, 4.2, 0.1 * i, 0.0)
+        batch.place_ball_on_dribbler(i)
+    world.place_robot(4.2, 0.0, 0.0)
+    world.place_ball_on_dribbler()
+    got, want, moved = [], [], False
+    for _ in range(90):
+        batch.command(np.tile([2.5, 0.0, 0.0, dribble, 0.0], (3, 1)))
+        batch.step()
+        world.command(2.5, 0.0, 0.0, dribble)
+        world.step()
+        moved |= batch._space_of[0] != batch._home[0]
+        got.append(batch.state[0].copy())
+        want.append(world.state())
+    assert moved
+    np.testing.assert_array_equal(np.array(got), np.array(want))
+
+
+def test_a_paused_scene_goes_on_as_its_world_would():
+    # One scene a space: scene 1 sits out 20 steps while the others move; it keeps its state,
+    # clock, commands in flight (reality-gap: 4 steps of latency, lost commands) and random
+    # draws, and then plays on as its own World, which never paused.
+    params = make_params("reality-gap")
+    batch = BatchedWorld(params, 3, scenes_per_space=1)
+    world = World(params, seed=11)
+    batch.rngs[1] = np.random.default_rng(11)
+    for i in range(3):
+        batch.place_robot(i, -1.0, 0.5 * i, 0.2)
+        batch.place_ball(i, -0.4, 0.5 * i + 0.1)
+    world.place_robot(-1.0, 0.5, 0.2)
+    world.place_ball(-0.4, 0.6)
+    commands = driving(80, 3)
+    paused = np.zeros(80, dtype=bool)
+    paused[30:50] = True
+    got, want = [], []
+    for step, c in enumerate(commands):
+        active = np.array([True, not paused[step], True])
+        before = batch.state[1].copy(), int(batch.steps[1])
+        batch.command(c[active], active.nonzero()[0])
+        batch.step(active)
+        if paused[step]:
+            assert np.array_equal(batch.state[1], before[0]) and batch.steps[1] == before[1]
+            continue
+        world.command(*c[1])
+        world.step()
+        got.append(np.concatenate([batch.state[1], batch.observe(np.array([1]))[0]]))
+        want.append(np.array(world.state() + tuple(world.observe())))
+    np.testing.assert_array_equal(np.array(got), np.array(want))
+
+
 def test_resetting_a_scene_forgets_its_last_episode():
     params = make_params("default")
     batch = BatchedWorld(params, 2)
@@ -169,8 +226,7 @@ def test_bad_batched_input():
 
 
 def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
-    # Its robot never drives a ball fast near a goal, so no space-mate's substeps change: the
-    # protocol's 500 evaluation episodes come out the same, record for record.
+    # The protocol's 500 evaluation episodes come out the same, record for record.
     from baselines.registry import make_controller
     from benchmark.bench_world import same_record
     from benchmark.rollout import run_episodes
@@ -182,6 +238,29 @@ def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     got = run_episodes("go-to-ball", "default", controller, episodes, world="batched")
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
     assert sum(r["success"] for r in got) >= 490
+
+
+def test_a_learned_go_to_ball_batch_is_the_references_where_shared_spaces_part(monkeypatch):
+    # DDPG seed 3 pushes the ball along the goal-side wall in episode 10 (seed 1,000,010) of
+    # this batch: in a shared space its scene moves out at step 60, and from step 212 a
+    # fresh spatial index finds its two contacts in the other order than its World did. A
+    # space a scene (the harness's layout) never moves a scene.
+    from baselines.registry import make_controller
+    from benchmark import rollout
+    from benchmark.bench_world import same_record
+    from benchmark.seeds import eval_seeds
+
+    controller = make_controller("ddpg", "go-to-ball", training_seed=3)
+    episodes = list(enumerate(eval_seeds(32)))
+    ref = rollout.run_episodes("go-to-ball", "default", controller, episodes)
+    monkeypatch.setattr(rollout, "_BATCHED", {})
+    got = rollout.run_episodes("go-to-ball", "default", controller, episodes, world="batched")
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    monkeypatch.setattr(rollout, "BATCHED_SCENES_PER_SPACE", SCENES_PER_SPACE)
+    shared = rollout.run_episodes("go-to-ball", "default", controller, episodes, world="batched")
+    parted = [k for k, (a, b) in enumerate(zip(ref, shared, strict=True)) if a != b]
+    assert [k for k in parted if not same_record(ref[k], shared[k])] == [10]
+    assert all(a["success"] == b["success"] for a, b in zip(ref, shared, strict=True))
 
 
 class Wobbly:
@@ -233,18 +312,17 @@ def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(
     assert {"ball_stopped", "ball_lost" if profile == "reality-gap" else "timeout"} <= reasons
 
 
-@pytest.mark.parametrize("per_space", [SCENES_PER_SPACE, 31])
+@pytest.mark.parametrize("per_space", [1, SCENES_PER_SPACE, 31])
 @pytest.mark.parametrize("skill", sorted(SHOOTING))
 def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space, monkeypatch):
-    # Its shots reach the goal fast and need the finer substeps: each shooting scene moves into
-    # a space of its own then, so no space-mate's numbers change, at any layout.
-    import benchmark.sim.batched as batched
+    # Its shots reach the goal fast and need the finer substeps: in a shared space each
+    # shooting scene moves into a space of its own then, so no space-mate's numbers change, at
+    # any layout.
     from baselines.registry import make_controller
     from benchmark import rollout
     from benchmark.bench_world import same_record
 
-    monkeypatch.setattr(batched, "SCENES_PER_SPACE", per_space)
-    monkeypatch.setattr(rollout, "_BATCHED", {})  # a kept world has the layout it was made with
+    monkeypatch.setattr(rollout, "BATCHED_SCENES_PER_SPACE", per_space)
     controller = make_controller("handcoded", skill)
     ref, got = both_worlds(skill, "reality-gap", controller, 200)
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))

@@ -1,5 +1,6 @@
 """Batched stepping gives the same episodes as single environments with the same seeds, bit
-for bit (on a BatchedWorld, as long as no fast ball nears a goal: benchmark.sim.batched)."""
+for bit (on a BatchedWorld, as long as no fast ball nears a goal in a shared space:
+benchmark.sim.batched; the shooting skills' worlds have a space a scene)."""
 
 import numpy as np
 import pytest
@@ -18,12 +19,16 @@ def scripted_actions(skill: str, n_envs: int, n_steps: int) -> np.ndarray:
     return a
 
 
+@pytest.mark.parametrize("profile", ["default", "reality-gap"])
 @pytest.mark.parametrize("skill", list(SKILLS))
-def test_batched_equals_single(skill):
+def test_batched_equals_single(skill, profile):
+    # reality-gap: commands in flight and lost, which a scene paused for the others' shots
+    # must keep as they are
     n_envs, n_steps, seed = 4, 150, 100
     actions = scripted_actions(skill, n_envs, n_steps)
-    venv = SSLVectorEnv(skill, n_envs, profile="default")
-    assert (venv.world is not None) == (skill == "go-to-ball")  # the skills a world batches
+    venv = SSLVectorEnv(skill, n_envs, profile=profile, batched=True)
+    assert venv.world is not None  # every skill plays on a BatchedWorld
+    assert (SSLVectorEnv(skill, 1).world is not None) == (skill == "go-to-ball")  # the default
     obs, _ = venv.reset(seed=seed)
     batched = [obs]
     for a in actions:
@@ -31,7 +36,7 @@ def test_batched_equals_single(skill):
         batched.append(np.column_stack([obs, rew, term, trunc, infos["time_s"]]))
 
     for i in range(n_envs):
-        env = skill_class(skill)(profile="default")
+        env = skill_class(skill)(profile=profile)
         obs, _ = env.reset(seed=seed + i)
         rows, done = [obs], False
         for a in actions[:, i]:
@@ -46,8 +51,9 @@ def test_batched_equals_single(skill):
         np.testing.assert_array_equal(batched[0][i], rows[0])
 
 
-def test_batched_episodes_end_and_report_reasons():
-    venv = SSLVectorEnv("turn-and-shoot", 8, profile="default")
+@pytest.mark.parametrize("batched", [True, False])
+def test_batched_episodes_end_and_report_reasons(batched):
+    venv = SSLVectorEnv("turn-and-shoot", 8, profile="default", batched=batched)
     venv.reset(seed=0)
     actions = np.tile(np.array([0.0, -1.0, 1.0], np.float32), (8, 1))
     _, rewards, terminated, _, infos = venv.step(actions)

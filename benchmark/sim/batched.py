@@ -69,6 +69,18 @@ MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, o
 # batched world": fuller spaces pay for more overlapping boxes in the broadphase)
 SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
+_CONTACT_FIELDS = (
+    "r1",
+    "r2",
+    "nMass",
+    "tMass",
+    "bounce",
+    "jnAcc",
+    "jtAcc",
+    "jBias",
+    "bias",
+    "hash",
+)
 _ALL_BITS = (1 << 32) - 1
 
 
@@ -128,6 +140,16 @@ def _body_ids(space: pymunk.Space) -> list[int]:
     return np.frombuffer(ids.int_buf(), dtype=np.uintp).tolist()
 
 
+def _contact_values(contact) -> dict:
+    """A Chipmunk contact's fields as Python values (vectors as (x, y)), copied out of the
+    space's contact buffer."""
+    out = {}
+    for f in _CONTACT_FIELDS:
+        v = getattr(contact, f)
+        out[f] = (v.x, v.y) if f in ("r1", "r2") else v
+    return out
+
+
 def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``math.hypot`` element by element: NumPy's rounds differently, and World uses math's."""
     return np.array([math.hypot(a, b) for a, b in zip(x.tolist(), y.tolist(), strict=True)])
@@ -168,10 +190,12 @@ class BatchedWorld:
         self._goal_zone_x = fp.half_length_m - t.goal_zone_m
         self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
         self.rngs = [np.random.default_rng(i) for i in range(n)]
+        self._every_scene = np.arange(n)
 
         r = params.robot
         self._robot_moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
         self.spaces: list[pymunk.Space] = []
+        self._statics: list[list[pymunk.Shape]] = []  # each space's walls (and goalie)
         self._filters: list[pymunk.ShapeFilter] = []
         self._scene_of_shape: dict[pymunk.Shape, int] = {}
         self.robots: list = [None] * n
@@ -213,8 +237,9 @@ class BatchedWorld:
         self._state_rows = np.zeros((n, 10), dtype=np.intp)
 
         latency = f.latency_steps
-        self._queue = np.zeros((latency, n, 5))  # a ring of commands on their way, oldest first
-        self._head = 0
+        self._latency = latency
+        self._queue = np.zeros((n, latency, 5))  # per scene a ring of commands on their way
+        self._head = np.zeros(n, dtype=np.intp)  # per scene its ring's oldest entry
         self._pending = np.zeros((n, 5))
         self._applied = np.zeros((n, 5))
         self._braking = np.zeros(n, dtype=bool)
@@ -254,11 +279,16 @@ class BatchedWorld:
         space.iterations = t.solver_iterations
         space.collision_slop = t.collision_slop_m
         walls = pymunk.ShapeFilter(categories=_WALL_BIT, mask=_ALL_BITS)
+        statics = []  # in the same order (and so with the same hash ids) in every space
         for a, c in wall_segments(fp):
             wall = make_wall(space.static_body, a, c, p)
             wall.filter = walls
             space.add(wall)
+            statics.append(wall)
+        self._world_first_id = len(statics)  # a World adds robot and ball after its walls
         if self.goalie:
+            if self.scenes_per_space == 1:  # ... and its goalie after them
+                cp.cpSpaceSetShapeIDCounter(space._space, self._world_first_id + 2)
             keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
             keeper.position = (fp.half_length_m, 0.0)
             keeper.angle = math.pi
@@ -267,6 +297,8 @@ class BatchedWorld:
             shape.collision_type = GOALIE_TYPE
             shape.filter = walls
             space.add(keeper, shape)
+            statics.append(shape)
+        self._statics.append(statics)
         space.on_collision(BALL_TYPE, GOALIE_TYPE, begin=self._on_goalie_touch)
         space.on_collision(BALL_TYPE, ROBOT_TYPE, begin=self._on_robot_touch)
         return space
@@ -276,14 +308,15 @@ class BatchedWorld:
         space's (``_move_out``), sized for the most bodies the space can hold, so that a move
         changes the rows of the two spaces it touches only."""
         home_spaces = len(self.spaces)
-        for _ in range(self.n):
+        movable = self.n if self.scenes_per_space > 1 else 0  # a lone scene never moves
+        for _ in range(movable):
             self.spaces.append(self._new_space())
             self._joint_order.append([])
         self._space_ptrs = [space._space for space in self.spaces]
         self._own_space = np.arange(self.n) + home_spaces
         statics = len(_body_ids(self.spaces[-1]))
         capacity = [len(_body_ids(space)) for space in self.spaces[:home_spaces]]
-        capacity += [statics + 3] * self.n  # robot, its control body, ball
+        capacity += [statics + 3] * movable  # robot, its control body, ball
         self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
         self._write = np.zeros((int(self._space_start[-1]), self._write_stride))
         self._io = [
@@ -404,6 +437,10 @@ class BatchedWorld:
         turn.max_force = self._robot_moment * r.max_alpha_radps2
         carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
         carpet.max_bias = 0.0
+        if self.scenes_per_space == 1:
+            # A lone scene's shapes take the hash ids a new World's would (after the walls),
+            # so its spatial index and contact hashes are its World's.
+            cp.cpSpaceSetShapeIDCounter(space._space, self._world_first_id)
         space.add(robot, shape, control, ball, ball_shape)
         self.robots[i], self.controls[i], self.balls[i] = robot, control, ball
         self._robot_ptrs[i], self._ball_ptrs[i] = robot._body, ball._body
@@ -425,7 +462,7 @@ class BatchedWorld:
         self._braking[i] = False
         self._carpet_decel[i] = -1.0
         self._held_strength[i] = 0.0
-        self._queue[:, i] = 0.0
+        self._queue[i] = 0.0
         self._pending[i] = 0.0
         self._applied[i] = 0.0
         self._noise_row[i] = _NOISE_BLOCK
@@ -480,14 +517,21 @@ class BatchedWorld:
             self._pending[scenes] = commands
 
     def step(self, active: np.ndarray | None = None) -> None:
-        """Advance every scene one control step (1/60 s). Scenes outside ``active`` (a bool mask;
-        default all) receive no command, draw no random number and set no space's substeps: they
-        wait to be reset (a space none of whose scenes is active is not stepped)."""
+        """Advance every scene, or those of ``active`` (a bool mask), one control step (1/60 s).
+
+        A scene outside ``active`` takes no command, draws no random number, keeps its clock
+        and its commands in flight, and sets no space's substeps. If no scene of its space is
+        active its space is not stepped and it is paused exactly (with one scene a space,
+        always); otherwise its bodies drift with the space's step, uncommanded, and it waits
+        to be reset. The work is over the active scenes only, so a step of a few costs less."""
         p = self.params
         robot_p = p.robot
-        active = np.ones(self.n, dtype=bool) if active is None else np.asarray(active, dtype=bool)
-        cmd = self._deliver(active)
-        s = self.state
+        if active is None:
+            scenes = self._every_scene
+        else:
+            scenes = np.asarray(active, dtype=bool).nonzero()[0]
+        cmd = self._deliver(scenes)
+        s = self.state[scenes]
         heading, omega = s[:, 2], s[:, 5]
         # The firmware turns the robot-frame command into the world frame at mid-step heading.
         mid = heading + 0.5 * omega * self._dt_s
@@ -501,8 +545,8 @@ class BatchedWorld:
         # the clamp's scale and a braking test too close to call (not a command to stand
         # still: both give exactly 0 there).
         close = np.abs(speed * speed - moving2) <= 1e-12 * (moving2 + 1e-300)
-        for i in (fast | (close & (speed > 0.0))).nonzero()[0]:
-            speed[i] = math.hypot(tvx[i], tvy[i])
+        for j in (fast | (close & (speed > 0.0))).nonzero()[0]:
+            speed[j] = math.hypot(tvx[j], tvy[j])
         fast = speed > robot_p.max_speed_mps
         if fast.any():
             scale = robot_p.max_speed_mps / speed[fast]
@@ -510,102 +554,159 @@ class BatchedWorld:
             tvy[fast] *= scale
             speed[fast] = robot_p.max_speed_mps
         braking = speed * speed < moving2
-        for i in (braking != self._braking).nonzero()[0]:
-            accel = robot_p.max_brake_mps2 if braking[i] else robot_p.max_accel_mps2
-            cp.cpConstraintSetMaxForce(self._drive_ptrs[i], robot_p.mass_kg * accel)
-        self._braking = braking
+        for j in (braking != self._braking[scenes]).nonzero()[0]:
+            accel = robot_p.max_brake_mps2 if braking[j] else robot_p.max_accel_mps2
+            cp.cpConstraintSetMaxForce(self._drive_ptrs[scenes[j]], robot_p.mass_kg * accel)
+        self._braking[scenes] = braking
         w_max = robot_p.max_omega_radps  # np.clip's values, without its wrapper's cost
         omega_cmd = np.minimum(np.maximum(cmd[:, 2], -w_max), w_max)
 
         bodies = self._bodies
         vel, om = self._cols["vel"], self._cols["omega"]
-        rows = self._control_row
+        rows = self._control_row[scenes]
         bodies[rows, vel] = tvx
         bodies[rows, vel + 1] = tvy
         bodies[rows, om] = omega_cmd
 
-        on = self.on_dribbler
-        self.kicked[:] = False
-        self.dribbler_touched[:] = False
-        kicks = ((cmd[:, 4] > 0.0) & on).nonzero()[0]
-        for i in kicks:
-            self._kick(i, cmd[i, 4])
-        hold = on & (cmd[:, 3] > 0.0)
-        hold[kicks] = False
+        on = self.on_dribbler[scenes]
+        self.kicked[scenes] = False
+        self.dribbler_touched[scenes] = False
+        kicking = (cmd[:, 4] > 0.0) & on
+        for j in kicking.nonzero()[0]:
+            self._kick(scenes[j], cmd[j, 4])
+        hold = on & (cmd[:, 3] > 0.0) & ~kicking
         strength = np.where(hold, cmd[:, 3], 0.0)
-        for i in (strength != self._held_strength).nonzero()[0]:
-            self._hold(i, bool(hold[i]), float(strength[i]))
+        for j in (strength != self._held_strength[scenes]).nonzero()[0]:
+            self._hold(scenes[j], bool(hold[j]), float(strength[j]))
         bx, by = s[:, 6], s[:, 7]
-        zone = active & (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
+        zone = (np.abs(bx) > self._goal_zone_x) & (np.abs(by) < self._goal_zone_y)
         # the ball's speed where a rule reads it: a sliding ball's friction, a ball near a goal
-        ball_speed = np.zeros(self.n)
-        needed = (self._sliding | zone).nonzero()[0]
-        ball_v = bodies[self._ball_row[needed], vel : vel + 2]
+        ball_speed = np.zeros(len(scenes))
+        needed = (self._sliding[scenes] | zone).nonzero()[0]
+        ball_v = bodies[self._ball_row[scenes[needed]], vel : vel + 2]
         ball_speed[needed] = _hypot(ball_v[:, 0], ball_v[:, 1])
-        self._set_carpet_friction(ball_speed)
-        # Only the spaces that will step: the others' bodies rest, their scenes wait for a reset.
+        self._set_carpet_friction(scenes, ball_speed)
+
+        # Only the spaces of active scenes step: the others' scenes are paused (or wait).
         running = np.zeros(len(self.spaces), dtype=bool)
-        running[self._space_of[active]] = True
+        running[self._space_of[scenes]] = True
         self._buffer_write(running.nonzero()[0])
 
         base = p.timing.substeps
         fine, moved = {}, False
-        for i in zone.nonzero()[0]:  # World's rule: finer substeps for a fast ball
-            need = math.ceil(ball_speed[i] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
+        for j in zone.nonzero()[0]:  # World's rule: finer substeps for a fast ball
+            need = math.ceil(ball_speed[j] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
             if need > base:
-                if self._space_of[i] == self._home[i]:
-                    self._move_out(i)
+                i = scenes[j]
+                if self._space_of[i] == self._home[i] and self.scenes_per_space > 1:
+                    self._move_out(i)  # its bodies carry the velocities just written
                     moved = True
                 fine[int(self._space_of[i])] = need
-        # a space with no running scene waits: its scenes are reset before they run again
         if moved:
             running[:] = False
-            running[self._space_of[active]] = True
-        prev_bx, prev_by = bx.copy(), by.copy()
+            running[self._space_of[scenes]] = True
         stepped = running.nonzero()[0]
         for j in stepped.tolist():
             n_sub = fine.get(j, base)
             space, dt = self._space_ptrs[j], self._dt_s / n_sub
             for _ in range(n_sub):
                 cp.cpSpaceStep(space, dt)
-        self.steps += 1
-        self._read_state(stepped)
-        self._track_goal_line(prev_bx, prev_by)
+        self.steps[scenes] += 1
+        self._read_state(stepped, running[self._space_of].nonzero()[0])
+        self._track_goal_line(scenes, bx, by)
 
     def _move_out(self, i: int) -> None:
         """Scene i into its own space, for the rest of its episode: its fast ball near a goal
         needs finer substeps (``goal_zone_*``), which in its home space would change its
         space-mates' numbers. Its bodies, shapes and joints move as they are (velocities, bias
-        velocities and joint impulses with them), and the space takes over the home space's
-        last time step (Chipmunk scales a joint's cached impulse by the ratio of time steps);
-        only a contact the scene is in at this step loses its cached impulse (Chipmunk keeps
-        those per space)."""
+        velocities and joint impulses with them), the space takes over the home space's clock
+        and last time step (Chipmunk scales cached impulses by the ratio of time steps), and
+        the scene's contacts move with it (``_take_contacts``): the shapes keep their hash ids,
+        so that the next step matches each contact to its cached impulse as the home space
+        would have."""
         home, own = int(self._home[i]), int(self._own_space[i])
+        hp, op = self._space_ptrs[home], self._space_ptrs[own]
         joints, bodies = self._scene_joints(i), self._scene_bodies(i)
+        contacts = self._take_contacts(home, i)
+        hash_ids = {s: cp.cpShapeGetHashID(s._shape) for s in bodies if isinstance(s, pymunk.Shape)}
         self._space_of[i] = own
         self._remove_joints(home, joints)
         self.spaces[home].remove(*bodies)
-        dt = cp.cpSpaceGetCurrentTimeStep(self._space_ptrs[home])
-        cp.cpSpaceSetCurrentTimeStep(self._space_ptrs[own], dt)
-        self.spaces[own].add(*bodies)
+        cp.cpSpaceSetCurrentTimeStep(op, cp.cpSpaceGetCurrentTimeStep(hp))
+        cp.cpSpaceSetTimestamp(op, cp.cpSpaceGetTimestamp(hp))
+        next_id = cp.cpSpaceGetShapeIDCounter(op)
+        for item in bodies:
+            if item in hash_ids:
+                cp.cpSpaceSetShapeIDCounter(op, hash_ids[item])
+            self.spaces[own].add(item)
+        cp.cpSpaceSetShapeIDCounter(op, max(next_id, *(h + 1 for h in hash_ids.values())))
         self._add_joints(own, joints)
+        for contact in contacts:
+            self._give_contact(own, contact)
         self._relayout(home, own)
 
-    def _deliver(self, active: np.ndarray) -> np.ndarray:
-        pending = np.where(active[:, None], self._pending, 0.0)
-        self._pending[:, 4] = 0.0  # a kick is sent once; the rest of the command stays
-        if len(self._queue):
-            out = self._queue[self._head].copy()
-            self._queue[self._head] = pending
-            self._head = (self._head + 1) % len(self._queue)
+    def _take_contacts(self, j: int, i: int) -> list[dict]:
+        """Copies of the arbiters between scene i's shapes and anything in space j that the
+        last step used (the ones the next step starts from), which removing the shapes drops.
+        ``cpSpaceAddCachedArbiter`` gives an arbiter back as one in use, so an arbiter parted
+        less than Chipmunk's collision persistence ago (3 substeps) cannot be given back as
+        parted: it is dropped, and should the pair touch again within those substeps, its
+        first step in the new space starts from no impulse."""
+        mine = {self._robot_shapes[i]._shape, self._ball_shapes[i]._shape}
+        statics = {shape._shape: k for k, shape in enumerate(self._statics[j])}
+        stamp = cp.cpSpaceGetTimestamp(self._space_ptrs[j])
+        out = []
+        for arb in self.spaces[j]._get_arbiters():
+            if (arb.a not in mine and arb.b not in mine) or arb.stamp != stamp:
+                continue
+            out.append(
+                {
+                    "shapes": [statics.get(x, x) for x in (arb.a, arb.b)],
+                    "e": arb.e,
+                    "u": arb.u,
+                    "surface_vr": (arb.surface_vr.x, arb.surface_vr.y),
+                    "n": (arb.n.x, arb.n.y),
+                    "contacts": [_contact_values(arb.contacts[k]) for k in range(arb.count)],
+                    "stamp": arb.stamp,
+                }
+            )
+        return out
+
+    def _give_contact(self, j: int, contact: dict) -> None:
+        """A copied arbiter into space j, in use (its static shapes for the home space's)."""
+        a, b = (self._statics[j][x]._shape if isinstance(x, int) else x for x in contact["shapes"])
+        arb = cp.cpArbiterNew(a, b)
+        arb.e, arb.u = contact["e"], contact["u"]
+        arb.surface_vr = contact["surface_vr"]
+        arb.n = contact["n"]
+        # cpSpaceAddCachedArbiter copies the contacts into the space's buffer and frees these
+        arb.contacts = cp.cpContactArrAlloc(len(contact["contacts"]))
+        for k, fields in enumerate(contact["contacts"]):
+            for f, value in fields.items():
+                setattr(arb.contacts[k], f, value)
+        arb.count = len(contact["contacts"])
+        arb.stamp = contact["stamp"]
+        arb.state = cp.CP_ARBITER_STATE_NORMAL  # as cpSpaceStep starts every arbiter in use
+        cp.cpSpaceAddCachedArbiter(self._space_ptrs[j], arb)
+
+    def _deliver(self, scenes: np.ndarray) -> np.ndarray:
+        """The commands that reach the robots of ``scenes`` this step: each scene's latency
+        queue is a ring with its own head, so a paused scene's commands stay in flight."""
+        pending = self._pending[scenes]
+        self._pending[scenes, 4] = 0.0  # a kick is sent once; the rest of the command stays
+        if self._latency:
+            head = self._head[scenes]
+            out = self._queue[scenes, head]
+            self._queue[scenes, head] = pending
+            self._head[scenes] = (head + 1) % self._latency
             pending = out
         loss = self.params.fidelity.command_loss_prob
         if loss > 0.0:
-            for i in active.nonzero()[0]:
+            for j, i in enumerate(scenes.tolist()):
                 if self.rngs[i].random() < loss:
-                    pending[i] = self._applied[i]
-                    pending[i, 4] = 0.0
-        self._applied = pending
+                    pending[j] = self._applied[i]
+                    pending[j, 4] = 0.0
+        self._applied[scenes] = pending
         return pending
 
     def _kick(self, i: int, kick_speed: float) -> None:
@@ -643,35 +744,37 @@ class BatchedWorld:
         self._sliding[i] = speed_mps > 0.0
         self._roll_below_mps[i] = self.params.ball.slide_to_roll_ratio * speed_mps
 
-    def _set_carpet_friction(self, speed: np.ndarray) -> None:
+    def _set_carpet_friction(self, scenes: np.ndarray, speed: np.ndarray) -> None:
+        """The carpet joints of ``scenes`` for their balls' ``speed`` (m/s, where sliding)."""
         b = self.params.ball
-        decel = np.full(self.n, b.roll_decel_mps2)
+        decel = np.full(len(scenes), b.roll_decel_mps2)
         dt = self._dt_s
-        for i in self._sliding.nonzero()[0]:  # few at a time: World's arithmetic, per scene
-            v, roll = float(speed[i]), float(self._roll_below_mps[i])
+        for j in self._sliding[scenes].nonzero()[0]:  # few at a time: World's arithmetic
+            i = scenes[j]
+            v, roll = float(speed[j]), float(self._roll_below_mps[i])
             if v - b.slide_decel_mps2 * dt >= roll:
-                decel[i] = b.slide_decel_mps2
+                decel[j] = b.slide_decel_mps2
             else:
                 # The switch to rolling falls inside this step: use the step's mean deceleration.
                 t_slide = max(0.0, v - roll) / b.slide_decel_mps2
                 end = max(0.0, min(v, roll) - b.roll_decel_mps2 * (dt - t_slide))
-                decel[i] = (v - end) / dt
+                decel[j] = (v - end) / dt
                 self._sliding[i] = False
-        for i in (decel != self._carpet_decel).nonzero()[0]:
-            cp.cpConstraintSetMaxForce(self._carpet_ptrs[i], b.mass_kg * float(decel[i]))
-        self._carpet_decel = decel
+        for j in (decel != self._carpet_decel[scenes]).nonzero()[0]:
+            cp.cpConstraintSetMaxForce(self._carpet_ptrs[scenes[j]], b.mass_kg * float(decel[j]))
+        self._carpet_decel[scenes] = decel
 
     # -- reading the state --------------------------------------------------------------------
 
-    def _read_state(self, spaces=None) -> None:
+    def _read_state(self, spaces=None, scenes: np.ndarray | slice | None = None) -> None:
         """The body buffer's rows of ``spaces`` (default: every space holding a scene), then
-        the state. A copy: a space's array is refilled by its next read, steps write into
-        this one."""
+        the state of ``scenes`` (default: all). A copy: a space's array is refilled by its next
+        read, steps write into this one."""
         bodies, start, io = self._bodies, self._space_start, self._io
         for j in self._occupied if spaces is None else spaces.tolist():
             rows = io[j].read()
             bodies[start[j] : start[j] + len(rows)] = rows
-        self._fill_state(slice(None))
+        self._fill_state(slice(None) if scenes is None else scenes)
 
     def _fill_state(self, scenes: np.ndarray | slice) -> None:
         """The state rows of ``scenes`` from the body buffer."""
@@ -718,13 +821,15 @@ class BatchedWorld:
             & (np.abs(side) <= p.dribbler.width_m / 2)
         )
 
-    def _track_goal_line(self, prev_bx: np.ndarray, prev_by: np.ndarray) -> None:
-        bx, by = self.state[:, 6], self.state[:, 7]
+    def _track_goal_line(self, scenes: np.ndarray, prev_bx: np.ndarray, prev_by: np.ndarray):
+        """Where the balls of ``scenes`` (at ``prev_bx``, ``prev_by`` before the step) first
+        crossed the +x goal line, by linear interpolation over the step."""
+        bx, by = self.state[scenes, 6], self.state[scenes, 7]
         line = self.params.field.half_length_m
-        crossing = np.isnan(self.goal_crossing_y) & (prev_bx < line) & (line <= bx)
+        crossing = np.isnan(self.goal_crossing_y[scenes]) & (prev_bx < line) & (line <= bx)
         if crossing.any():
             t = (line - prev_bx[crossing]) / (bx[crossing] - prev_bx[crossing])
-            self.goal_crossing_y[crossing] = prev_by[crossing] + t * (
+            self.goal_crossing_y[scenes[crossing]] = prev_by[crossing] + t * (
                 by[crossing] - prev_by[crossing]
             )
 

@@ -63,6 +63,8 @@ class SSLSkillEnv(gym.Env):
     kick_index: int | None = None  # the action component that fires the kicker (a > 0), if any
     # whether batch_commands, batch_observe and batch_decisions play it on a BatchedWorld
     plays_on_batched_world = False
+    # whether every decision is one world step (a shooting skill's kick plays its shot out)
+    one_step_decisions = True
 
     def __init__(
         self,

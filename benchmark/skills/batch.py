@@ -79,11 +79,14 @@ def limit_time(env, world, scenes, reward, terminated, success, reason, crossing
     return Decided(scenes, reward, terminated, rolling | over, success, crossing, reason)
 
 
-def batched_envs(skill: str, n: int, profile: str) -> tuple[list, BatchedWorld]:
-    """``n`` environments of a skill whose worlds are the scenes of one ``BatchedWorld``."""
+def batched_envs(
+    skill: str, n: int, profile: str, scenes_per_space: int | None = None
+) -> tuple[list, BatchedWorld]:
+    """``n`` environments of a skill whose worlds are the scenes of one ``BatchedWorld``
+    (``scenes_per_space``: the world's; default its own)."""
     cls = skill_class(skill)
     envs = [cls(profile=profile) for _ in range(n)]
-    world = BatchedWorld(envs[0].sim_params, n, getattr(cls, "has_goalie", False))
+    world = BatchedWorld(envs[0].sim_params, n, getattr(cls, "has_goalie", False), scenes_per_space)
     for i, env in enumerate(envs):
         env.world = SceneView(world, i)
     return envs, world

@@ -153,7 +153,6 @@ class GoToBallEnv(SSLSkillEnv):
     # Bit for bit what _act and _observe compute one scene at a time: NumPy's cos and sin
     # round as math's do; its hypot, atan2 and exp do not, so those go through math.
 
-    world_batchable = True
     plays_on_batched_world = True
 
     def batch_commands(self, a: np.ndarray) -> np.ndarray:

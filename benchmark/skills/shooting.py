@@ -19,6 +19,7 @@ class ShootingEnv(SSLSkillEnv):
     has_goalie = False
     shoots = True
     plays_on_batched_world = True
+    one_step_decisions = False
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)

@@ -1,12 +1,21 @@
 """Batched stepping: many skill environments behind gymnasium's ``VectorEnv`` interface.
 
-A skill whose environment can decide for many scenes at once (``world_batchable``: today
-go-to-ball) runs all sub-environments as the scenes of one ``BatchedWorld``: one physics step
-and NumPy arithmetic for the lot, the skill's own Python only at resets. The others step their
-own ``World`` each, one after another. Either way sub-environment ``i`` keeps its own random
+On a ``BatchedWorld`` (``batched=True``; any skill with ``plays_on_batched_world``) the
+sub-environments are the scenes of one world: the physics, reads and writes in bulk, NumPy
+arithmetic for the lot, the skill's own Python only at resets. A step is one decision of each
+sub-environment, and a shooting skill's kick takes as many world steps as its shot needs: the
+world steps every deciding scene once, then only the scenes whose decision goes on, until each
+has decided. Such a world has one scene a space, so that a scene waiting for the others is
+paused exactly (``BatchedWorld.step``). Otherwise (``batched=False``) each sub-environment
+steps its own ``World``, one after another.
+
+The default is the faster: the batched world for go-to-ball, whose decisions are one world
+step each; the ``World``s for the shooting skills. There, every vector step lasts as long as
+its longest shot, and those world steps move one or two scenes each at the cost of a world step
+over a batch (``make bench`` prints both). Sub-environment ``i`` keeps its own random
 generator, and reset with seed ``s`` it plays the episodes a single environment reset with
-``s`` plays (bit for bit where ``benchmark.sim.batched`` says so; tests hold them side by side).
-The batch skips gymnasium's per-step wrappers and info merging, which cost more than the
+``s`` plays (bit for bit where ``benchmark.sim.batched`` says so; tests hold them side by
+side). The batch skips gymnasium's per-step wrappers and info merging, which cost more than the
 physics.
 """
 
@@ -39,15 +48,18 @@ class SSLVectorEnv(VectorEnv):
     ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
-        can = getattr(skill_class(skill), "world_batchable", False)
-        if batched and not can:
+        cls = skill_class(skill)
+        if batched and not cls.plays_on_batched_world:
             raise ValueError(f"{skill} cannot run on a BatchedWorld yet")
+        if batched is None:  # the faster, as bench-sim measures: see the module docstring
+            batched = cls.plays_on_batched_world and cls.one_step_decisions
         self.world: BatchedWorld | None = None
-        if can and batched is not False:
-            self.envs, self.world = batched_envs(skill, num_envs, profile)
+        if batched:
+            per = None if cls.one_step_decisions else 1  # a lone scene can pause (see above)
+            self.envs, self.world = batched_envs(skill, num_envs, profile, per)
             self._decisions = self.envs[0].batch_decisions(self.world)
         else:
-            self.envs = [skill_class(skill)(profile=profile) for _ in range(num_envs)]
+            self.envs = [cls(profile=profile) for _ in range(num_envs)]
         self.num_envs = num_envs
         self.single_observation_space = self.envs[0].observation_space
         self.single_action_space = self.envs[0].action_space
@@ -117,30 +129,34 @@ class SSLVectorEnv(VectorEnv):
         return obs.copy(), rewards, terminated, truncated, infos
 
     def _step_world(self, actions: np.ndarray):
-        """Every running scene decides and steps at once (each decision one world step); the
-        ended ones are reset after the step (so the physics step does not move their starting
-        state)."""
+        """Every running scene decides, and the world steps the scenes whose decision goes on
+        until none does; the ended ones are reset after the step (so no physics step moves
+        their starting state)."""
         if not np.isfinite(actions).all():
             raise ValueError(f"actions must be finite, got {actions}")
-        world, n = self.world, self.num_envs
-        running = ~self._needs_reset
-        scenes = running.nonzero()[0]
-        self._decisions.decide(scenes, clip_actions(actions[scenes].astype(np.float64)))
-        world.step(running)
-        d = self._decisions.after_step(scenes)
+        world, n, decisions = self.world, self.num_envs, self._decisions
+        going = (~self._needs_reset).nonzero()[0]
+        decisions.decide(going, clip_actions(actions[going].astype(np.float64)))
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
         infos = self._empty_infos()
-        rewards[d.scenes] = d.reward
-        terminated[d.scenes] = d.terminated
-        truncated[d.scenes] = d.truncated
-        infos["success"][d.scenes] = d.success
-        infos["crossing_y"][d.scenes] = d.crossing_y
-        infos["end_reason"][d.scenes] = d.end_reason
-        infos["time_s"][:] = world.time_s
         obs = self._obs
-        obs[d.scenes] = self.envs[0].batch_observe(world.observe(d.scenes))
+        stepping = np.zeros(n, dtype=bool)
+        while len(going):
+            stepping[going] = True
+            world.step(stepping)
+            stepping[going] = False
+            d = decisions.after_step(going)
+            rewards[d.scenes] = d.reward
+            terminated[d.scenes] = d.terminated
+            truncated[d.scenes] = d.truncated
+            infos["success"][d.scenes] = d.success
+            infos["crossing_y"][d.scenes] = d.crossing_y
+            infos["end_reason"][d.scenes] = d.end_reason
+            obs[d.scenes] = self.envs[0].batch_observe(world.observe(d.scenes))
+            going = going[~decisions.deciding[going]]
+        infos["time_s"][:] = world.time_s
         for i in self._needs_reset.nonzero()[0]:
             obs[i], info = self.envs[i].reset()
             infos["time_s"][i] = info["time_s"]
