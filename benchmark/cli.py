@@ -64,13 +64,13 @@ def _check_counts(args: argparse.Namespace) -> None:
 # -- evaluation --------------------------------------------------------------------------------
 
 
-def _run_cell(cell, episodes: int, workers: int, out: Path) -> str:
+def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto") -> str:
     """Evaluate one cell, write its per-episode file, and say how it went."""
     from benchmark.harness import evaluate, write_records
     from benchmark.rollout import summary
 
     start = time.perf_counter()
-    records = evaluate(cell, episodes, workers)
+    records = evaluate(cell, episodes, workers, world=world)
     wall = time.perf_counter() - start
     write_records(records, out)
     n, k, mean_time = summary(records)
@@ -96,7 +96,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
         out = cell.episodes_path(RESULTS_DIR)
     else:
         out = cell.episodes_path(SCRATCH_DIR)
-    print(_run_cell(cell, args.episodes, args.workers, out))
+    print(_run_cell(cell, args.episodes, args.workers, out, args.world))
     if not args.out and not protocol:
         why = "a policy file" if args.policy else _plural(args.episodes, "episode")
         print(
@@ -193,7 +193,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
         out = cell.episodes_path(root)
-        print(_run_cell(cell, args.episodes, args.workers, out))
+        print(_run_cell(cell, args.episodes, args.workers, out, args.world))
         written.append(out)
     stale = stale_episode_files(root, written)
     if stale:
@@ -488,6 +488,18 @@ def _add_workers(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="worker processes")
 
 
+def _add_world(p: argparse.ArgumentParser) -> None:
+    from benchmark.harness import WORLD_CHOICES
+
+    p.add_argument(
+        "--world",
+        choices=WORLD_CHOICES,
+        default="auto",
+        help="the worlds a memoryless controller's episodes play on; the records are the same "
+        "on each (auto: each skill's harness_world)",
+    )
+
+
 def _add_policy_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--policy", default=None, help="policy file (handcoded-tuned, learned families)")
     p.add_argument(
@@ -514,6 +526,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_policy_args(p)
     p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes to run")
     _add_workers(p)
+    _add_world(p)
     p.add_argument(
         "--out", default=None, help="CSV path (default: results/episodes/... or scratch/...)"
     )
@@ -525,6 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_protocol_episodes(p, "episodes per cell", "")
     _add_workers(p)
+    _add_world(p)
     p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
     p.set_defaults(func=_cmd_reproduce)
 

@@ -2,7 +2,9 @@
 
 Episode ``i`` of every cell is reset with seed ``EVAL_SEED_BASE + i``, so cells are paired.
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
-batches are memoryless), so the records are identical whatever the batch size or worker count.
+batches are memoryless), so the records are identical whatever the batch size or worker count,
+and a memoryless controller's cells of a skill whose ``harness_world`` is "batched" play on the
+batched world, which gives the same records (``benchmark.rollout``), faster there.
 
 Two entry points: ``evaluate(cell, ...)`` for a named cell (a registered family, a
 ``module:factory`` or an entry point), and ``evaluate_controller(controller, skill, ...)`` (also
@@ -25,14 +27,18 @@ from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_text_atomic
 from benchmark.paths import RESULTS_DIR
 from benchmark.progress import Progress
-from benchmark.rollout import run_episodes, summary
+from benchmark.rollout import BATCH, WORLDS, run_episodes, summary
 from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.sim import PROFILES
-from benchmark.skills import skill_spec
+from benchmark.skills import skill_class, skill_spec
 from benchmark.stats import wilson_interval
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
 CHUNK = 25  # ours: episodes per work unit handed to a worker
+# ours: on a skill's ``harness_world`` "batched" a worker plays its share as one unit, this
+# many scenes at once (the batched world's fixed cost per step is spread over more scenes;
+# records are the same at any size: benchmark.rollout)
+BATCHED_WORLD_BATCH = 125
 
 
 @dataclass(frozen=True)
@@ -67,11 +73,28 @@ _CONTROLLER: tuple[str, str, Controller] | None = None
 
 
 def _run_chunk(chunk: list[tuple[int, int]]) -> list[dict]:
-    skill, profile, controller = _CONTROLLER
+    skill, profile, controller, world = _CONTROLLER
+    batch = BATCHED_WORLD_BATCH if world == "batched" else BATCH
     # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
     # matrix products) only fights them for the cores, 5x slower when they are busy.
     with threadpool_limits(1, user_api="blas"):
-        return run_episodes(skill, profile, controller, chunk)
+        return run_episodes(skill, profile, controller, chunk, batch=batch, world=world)
+
+
+WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world
+
+
+def harness_world(skill: str, controller: Controller, world: str = "auto") -> str:
+    """The world the harness plays a cell on: for "auto", the skill's ``harness_world`` for a
+    memoryless controller (the batched world gives the reference's records, faster for that
+    skill) and the reference worlds for one with memory (which cannot play batched)."""
+    if world not in WORLD_CHOICES:
+        raise BadInput(f"--world must be one of {', '.join(WORLD_CHOICES)}, got {world!r}")
+    if not getattr(controller, "batchable", False):
+        return "reference"
+    if world == "auto":  # an outside skill need not say (benchmark.skills.base.SSLSkillEnv)
+        return getattr(skill_class(skill), "harness_world", "reference")
+    return world
 
 
 def play(
@@ -82,9 +105,11 @@ def play(
     workers: int = 2,
     seeds: Sequence[int] | None = None,
     label: str | None = None,
+    world: str = "auto",
 ) -> list[dict]:
     """The records of ``n_episodes`` of a controller on the evaluation seeds (or the given
-    ones), played by ``workers`` forked processes; sorted by episode."""
+    ones), played by ``workers`` forked processes on ``world`` (``WORLD_CHOICES``; the records
+    are the same on each); sorted by episode."""
     global _CONTROLLER
     if n_episodes < 1:
         raise BadInput(f"--episodes must be >= 1, got {n_episodes}")
@@ -92,10 +117,12 @@ def play(
         raise BadInput(f"--workers must be >= 1, got {workers}")
     seeds = list(seeds) if seeds is not None else eval_seeds(n_episodes)
     pairs = list(enumerate(seeds[:n_episodes]))
-    chunks = [pairs[i : i + CHUNK] for i in range(0, len(pairs), CHUNK)]
+    world = harness_world(skill, controller, world)
+    size = CHUNK if world == "reference" else math.ceil(len(pairs) / workers)
+    chunks = [pairs[i : i + size] for i in range(0, len(pairs), size)]
     progress = Progress(len(pairs), label or skill)
     records: list[dict] = []
-    _CONTROLLER = (skill, profile, controller)
+    _CONTROLLER = (skill, profile, controller, world)
     try:
         if workers == 1 or len(chunks) == 1:
             for chunk in chunks:
@@ -118,6 +145,7 @@ def evaluate(
     workers: int = 2,
     seeds: Sequence[int] | None = None,
     label: str | None = None,
+    world: str = "auto",
 ) -> list[dict]:
     """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
     controller = make_cell_controller(cell)  # a bad controller or policy fails before any work
@@ -129,6 +157,7 @@ def evaluate(
         workers,
         seeds,
         label or f"{cell.skill}/{cell.name}",
+        world,
     )
 
 

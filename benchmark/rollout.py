@@ -72,7 +72,7 @@ def run_episodes(
         batch = 1
     if world not in WORLDS:
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
-    if world == "batched" and batchable and env_cls.plays_on_batched_world:
+    if world == "batched" and batchable and getattr(env_cls, "plays_on_batched_world", False):
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return play_on_batched_world(

@@ -65,6 +65,9 @@ class SSLSkillEnv(gym.Env):
     plays_on_batched_world = False
     # whether every decision is one world step (a shooting skill's kick plays its shot out)
     one_step_decisions = True
+    # where the harness plays a memoryless controller's cells: "batched" where the batched
+    # world (the same records) was measured faster (the README's "The batched world")
+    harness_world = "reference"
 
     def __init__(
         self,

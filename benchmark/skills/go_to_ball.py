@@ -154,6 +154,7 @@ class GoToBallEnv(SSLSkillEnv):
     # round as math's do; its hypot, atan2 and exp do not, so those go through math.
 
     plays_on_batched_world = True
+    harness_world = "batched"
 
     def batch_commands(self, a: np.ndarray) -> np.ndarray:
         """World commands (vx, vy, omega, dribble, kick) for clipped actions, one row each."""

@@ -71,6 +71,7 @@ class TurnAndShootEnv(ShootingEnv):
     """
 
     kick_index = 2
+    harness_world = "batched"
 
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)

@@ -49,13 +49,15 @@ class SSLVectorEnv(VectorEnv):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         cls = skill_class(skill)
-        if batched and not cls.plays_on_batched_world:
+        can = getattr(cls, "plays_on_batched_world", False)  # an outside skill need not say
+        one_step = getattr(cls, "one_step_decisions", True)
+        if batched and not can:
             raise ValueError(f"{skill} cannot run on a BatchedWorld yet")
         if batched is None:  # the faster, as bench-sim measures: see the module docstring
-            batched = cls.plays_on_batched_world and cls.one_step_decisions
+            batched = can and one_step
         self.world: BatchedWorld | None = None
         if batched:
-            per = None if cls.one_step_decisions else 1  # a lone scene can pause (see above)
+            per = None if one_step else 1  # a lone scene can pause (see above)
             self.envs, self.world = batched_envs(skill, num_envs, profile, per)
             self._decisions = self.envs[0].batch_decisions(self.world)
         else:
