@@ -27,7 +27,7 @@ from benchmark.errors import BadInput
 from benchmark.io import csv_text, write_text_atomic
 from benchmark.paths import RESULTS_DIR
 from benchmark.progress import Progress
-from benchmark.rollout import BATCH, WORLDS, run_episodes, summary
+from benchmark.rollout import BATCH, WORLDS, kept_batched_world, run_episodes, summary
 from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
@@ -120,6 +120,9 @@ def play(
     world = harness_world(skill, controller, world)
     size = CHUNK if world == "reference" else math.ceil(len(pairs) / workers)
     chunks = [pairs[i : i + size] for i in range(0, len(pairs), size)]
+    if world == "batched" and getattr(skill_class(skill), "plays_on_batched_world", False):
+        # built here, once for all the cells of this skill and profile: forked workers share it
+        kept_batched_world(skill, profile, min(BATCHED_WORLD_BATCH, size))
     progress = Progress(len(pairs), label or skill)
     records: list[dict] = []
     _CONTROLLER = (skill, profile, controller, world)

@@ -116,6 +116,17 @@ def run_episodes(
     return [records[i] for i, _ in episodes]
 
 
+def kept_batched_world(skill: str, profile: str, n: int) -> tuple[list, object]:
+    """The per-process BatchedWorld of ``n`` scenes (and its environments) for a skill and
+    profile, built on first use (~3 ms a scene) and kept for the next call: every scene is
+    reset before it runs again. A process that builds it before forking workers hands it to
+    all of them (``benchmark.harness``)."""
+    key = skill, profile, n, BATCHED_SCENES_PER_SPACE
+    if key not in _BATCHED:
+        _BATCHED[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)
+    return _BATCHED[key]
+
+
 def play_on_batched_world(
     skill: str,
     profile: str,
@@ -128,10 +139,7 @@ def play_on_batched_world(
     index; the indices are those of ``episodes``, so a caller can give each episode its own
     policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``)."""
     n = min(batch, len(episodes))
-    key = skill, profile, n, BATCHED_SCENES_PER_SPACE
-    if key not in _BATCHED:  # every scene is reset before it runs again
-        _BATCHED[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)
-    envs, world = _BATCHED[key]
+    envs, world = kept_batched_world(skill, profile, n)
     decisions = envs[0].batch_decisions(world)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))

@@ -355,11 +355,9 @@ def test_candidates_on_a_batched_world_play_the_reference_episodes(skill):
     np.testing.assert_array_equal(batched["success"], reference["success"])
 
 
-def test_a_short_batched_world_run_equals_the_reference_run(tmp_path):
-    # Short runs only: over a long one an episode whose scene moves out for a shot while in
-    # contact differs (measured: go-to-ball seed 1 parts at generation 90), and the strategy
-    # follows it. A batched-world run still depends on its seed alone, as its episodes do
-    # (tests/test_batched.py).
+def test_a_batched_world_run_equals_the_reference_run(tmp_path):
+    # A scene a space is its World bit for bit (tests/test_batched.py), so the whole run is
+    # the reference run (measured over 100 generations of go-to-ball seed 1: the README).
     plain = replace(SMALL, skill="go-to-ball", generations=3)
     train(plain, tmp_path / "reference", show=False, workers=1)
     train(replace(plain, world="batched"), tmp_path / "batched", show=False, workers=2)

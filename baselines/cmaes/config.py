@@ -46,11 +46,10 @@ class CmaesConfig:
     worlds for every candidate; validation stays on the profile); off for the paper's CMA-ES"""
     world: str = bounded("reference", choices=WORLDS)
     """where episodes play (``benchmark.rollout.WORLDS``): ``reference`` (one ``World`` per
-    episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of
-    ``BatchedWorld``s; the same episodes but where a scene moving out for a shot near a goal
-    drops a contact's cached impulse, see the README's "The batched world", so a long run
-    parts from the reference run once one such episode changes a fitness); not with
-    ``randomise``, since a BatchedWorld has one parameter set"""
+    episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of a
+    ``BatchedWorld``, a scene a space: the same episodes bit for bit, so the same run, see the
+    README's "The batched world"); not with ``randomise``, since a BatchedWorld has one
+    parameter set"""
 
     def resolved(self) -> CmaesConfig:
         """This config with the per-skill step size filled in and every field checked."""

@@ -1,22 +1,24 @@
-"""Many SSL scenes in a few pymunk spaces, stepped together and read in bulk (design §7).
+"""Many SSL scenes stepped together and read in bulk (design §7).
 
 ``World`` builds one space per episode and touches its bodies one Python call at a time; at this
-scene size Python, not the physics, sets its speed. ``BatchedWorld`` puts N copies of the scene
-into a few spaces and does each control step's work as NumPy arithmetic over the N scenes:
-commands, latency queues, the drive and carpet forces, the reads (one
-``pymunk.batch.get_space_bodies`` per space) and the writes (one ``set_space_bodies``).
+scene size Python, not the physics, sets its speed. ``BatchedWorld`` holds N copies of the scene
+and does each control step's work as NumPy arithmetic over the scenes that step: commands,
+latency queues, the drive and carpet forces, the reads (one ``pymunk.batch`` get per space) and
+the writes (one set per space).
 
-The scenes of one space lie on top of each other, each at the field's own coordinates, and
-collision filters keep them apart: scene k of a space collides with its own shapes and with the
-space's one set of walls (and goalie), nothing else. Nothing is shifted, so no rounding differs
-from a ``World`` at the origin, and Chipmunk solves each scene's contacts and joints with the
-same numbers a ``World`` would. A filter has 32 bits, one for the walls: at most 31 scenes a
-space; ``SCENES_PER_SPACE`` says why fewer are used.
+Two layouts (``scenes_per_space``). **One scene a space** is exact: the space holds the walls
+(and goalie) and the scene's bodies, added in ``World``'s order with a ``World``'s shape hash
+ids, so Chipmunk's spatial index, contact hashes and solver order are its ``World``'s, and the
+scene's states equal the same seed's in its own ``World`` bit for bit (the harness's layout:
+``benchmark.rollout``; 6,000 protocol episodes, record for record). A space that no active
+scene is in does not step, so a scene can wait for others exactly (``step``).
 
-Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
-last solve's bias velocity into its next step; no cached contact or impulse of an earlier
-episode warm-starts the next). Two things keep a scene's numbers independent of its
-space-mates, both found by measurement (``tests/test_batched.py``):
+**Shared spaces** (the default, ``SCENES_PER_SPACE``) step faster: one ``cpSpaceStep`` for
+several scenes, which lie on top of each other at the field's own coordinates, kept apart by
+collision filters (scene k of a space collides with its own shapes and the space's one set of
+walls and goalie; a filter has 32 bits, one for the walls: at most 31 scenes a space). Nothing
+is shifted, so no rounding differs from a ``World`` at the origin. Two rules keep a scene's
+numbers independent of its space-mates, both found by measurement (``tests/test_batched.py``):
 
 * Chipmunk solves a body's joints in the space's order, and removes a joint by moving the
   space's last one into the gap, which can put one scene's dribbler before its drive. A
@@ -26,12 +28,17 @@ space-mates, both found by measurement (``tests/test_batched.py``):
 * One ``Space.step`` serves every scene of a space, but a fast ball near a goal needs finer
   substeps (``TimingParams.goal_zone_*``, which keep the 2 cm posts from being tunnelled
   through). Such a scene moves into a space of its own for the rest of its episode
-  (``_move_out``), carrying its bodies and joints as they are.
+  (``_move_out``), carrying its bodies, joints and contacts (cached impulses) as they are.
 
-So an episode depends on its seed only, whatever the layout, and equals the same seed's episode
-in its own ``World`` bit for bit, but where the scene is touching something at the moment it
-moves: Chipmunk keeps a contact's cached impulse per space, and the move drops it (measured:
-the README's "The batched world").
+So an episode depends on its seed only at any layout, and in shared spaces it equals its
+``World``'s but, rarely, after a move: the scene's shapes then sit in a fresh spatial index,
+which can find two simultaneous contacts in the other order than the ``World``'s index (with
+its own history) did, and Chipmunk's solver is order-dependent (measured: 1 of 6,000 protocol
+episodes, the README's "The batched world").
+
+Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
+last solve's bias velocity into its next step; no cached contact or impulse of an earlier
+episode warm-starts the next).
 """
 
 from __future__ import annotations
