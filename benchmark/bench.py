@@ -25,6 +25,7 @@ from benchmark.skills.vector import SSLVectorEnv
 SCENE_COUNTS = (16, 64, 256)  # the batched world's sizes the issue of record asks about
 KICK_PROBABILITY = 0.02  # ours: shooting skills kick about every 50 steps in the benchmark
 REPEATS = 3  # each figure is the best of this many runs: the machine's noise only slows runs
+SHOT_STEP_DIVISOR = 8  # ours: the shooting skills' batched vector env runs 1/8 of the steps
 
 
 @dataclass(frozen=True)
@@ -224,6 +225,9 @@ def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
             single = _best([single_throughput(skill, profile, n_steps) for _ in range(REPEATS)])
             for n in SCENE_COUNTS:
                 steps = max(20, n_steps // n)
+                if not skill_class(skill).one_step_decisions:
+                    # a vector step lasts as long as its longest shot: fewer make the same rate
+                    steps = max(20, steps // SHOT_STEP_DIVISOR)
                 runs = [
                     batched_throughput(skill, profile, n, steps, batched=True)
                     for _ in range(REPEATS)
@@ -236,6 +240,7 @@ def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
                 )
     lines.append(
         "x single: batched world / one environment (goal >= 2); bare/env: the bare engine's "
-        "N scenes side by side / the batched world (goal <= 3)."
+        "N scenes side by side / the batched world (goal <= 3). The shooting skills' batched "
+        "world is one scene a space (SSLVectorEnv(batched=True); their default is the Worlds)."
     )
     return "\n".join(lines)
