@@ -663,6 +663,8 @@ class BatchedWorld:
         statics = {shape._shape: k for k, shape in enumerate(self._statics[j])}
         stamp = cp.cpSpaceGetTimestamp(self._space_ptrs[j])
         out = []
+        # pymunk's own enumeration of the cached arbiters (what its Space.copy uses; pymunk
+        # is pinned below 8 in pyproject.toml)
         for arb in self.spaces[j]._get_arbiters():
             if (arb.a not in mine and arb.b not in mine) or arb.stamp != stamp:
                 continue
