@@ -48,6 +48,7 @@ import math
 import numpy as np
 import pymunk
 import pymunk.batch as pb
+from pymunk._chipmunk import ffi
 from pymunk._chipmunk import lib as cp  # direct C calls on the hot path, as in World
 
 from benchmark.sim.params import SimParams
@@ -76,18 +77,6 @@ MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, o
 # batched world": fuller spaces pay for more overlapping boxes in the broadphase)
 SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
-_CONTACT_FIELDS = (
-    "r1",
-    "r2",
-    "nMass",
-    "tMass",
-    "bounce",
-    "jnAcc",
-    "jtAcc",
-    "jBias",
-    "bias",
-    "hash",
-)
 _ALL_BITS = (1 << 32) - 1
 
 
@@ -147,16 +136,6 @@ def _body_ids(space: pymunk.Space) -> list[int]:
     return np.frombuffer(ids.int_buf(), dtype=np.uintp).tolist()
 
 
-def _contact_values(contact) -> dict:
-    """A Chipmunk contact's fields as Python values (vectors as (x, y)), copied out of the
-    space's contact buffer."""
-    out = {}
-    for f in _CONTACT_FIELDS:
-        v = getattr(contact, f)
-        out[f] = (v.x, v.y) if f in ("r1", "r2") else v
-    return out
-
-
 def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``math.hypot`` element by element: NumPy's rounds differently, and World uses math's."""
     return np.array([math.hypot(a, b) for a, b in zip(x.tolist(), y.tolist(), strict=True)])
@@ -203,6 +182,9 @@ class BatchedWorld:
         self._robot_moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
         self.spaces: list[pymunk.Space] = []
         self._statics: list[list[pymunk.Shape]] = []  # each space's walls (and goalie)
+        # A World adds its robot and ball after its walls, its goalie after them: the hash ids
+        # a lone scene's shapes take (and its space's goalie)
+        self._world_first_id = len(wall_segments(params.field))
         self._filters: list[pymunk.ShapeFilter] = []
         self._scene_of_shape: dict[pymunk.Shape, int] = {}
         self.robots: list = [None] * n
@@ -292,9 +274,8 @@ class BatchedWorld:
             wall.filter = walls
             space.add(wall)
             statics.append(wall)
-        self._world_first_id = len(statics)  # a World adds robot and ball after its walls
         if self.goalie:
-            if self.scenes_per_space == 1:  # ... and its goalie after them
+            if self.scenes_per_space == 1:
                 cp.cpSpaceSetShapeIDCounter(space._space, self._world_first_id + 2)
             keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
             keeper.position = (fp.half_length_m, 0.0)
@@ -634,7 +615,7 @@ class BatchedWorld:
         home, own = int(self._home[i]), int(self._own_space[i])
         hp, op = self._space_ptrs[home], self._space_ptrs[own]
         joints, bodies = self._scene_joints(i), self._scene_bodies(i)
-        contacts = self._take_contacts(home, i)
+        contacts = self._take_contacts(i, home, own)
         hash_ids = {s: cp.cpShapeGetHashID(s._shape) for s in bodies if isinstance(s, pymunk.Shape)}
         self._space_of[i] = own
         self._remove_joints(home, joints)
@@ -648,55 +629,38 @@ class BatchedWorld:
             self.spaces[own].add(item)
         cp.cpSpaceSetShapeIDCounter(op, max(next_id, *(h + 1 for h in hash_ids.values())))
         self._add_joints(own, joints)
-        for contact in contacts:
-            self._give_contact(own, contact)
+        for arb in contacts:
+            cp.cpSpaceAddCachedArbiter(op, arb)
         self._relayout(home, own)
 
-    def _take_contacts(self, j: int, i: int) -> list[dict]:
-        """Copies of the arbiters between scene i's shapes and anything in space j that the
-        last step used (the ones the next step starts from), which removing the shapes drops.
-        ``cpSpaceAddCachedArbiter`` gives an arbiter back as one in use, so an arbiter parted
-        less than Chipmunk's collision persistence ago (3 substeps) cannot be given back as
-        parted: it is dropped, and should the pair touch again within those substeps, its
-        first step in the new space starts from no impulse."""
+    def _take_contacts(self, i: int, home: int, own: int) -> list:
+        """New arbiters for space ``own``, copies (contacts and cached impulses included) of
+        those between scene i's shapes and anything in space ``home`` that the last step used,
+        the ones the next step starts from, which removing the shapes drops. Own's walls and
+        goalie stand in for home's. ``cpSpaceAddCachedArbiter`` gives an arbiter back as one in
+        use, so an arbiter parted less than Chipmunk's collision persistence ago (3 substeps)
+        cannot be given back as parted: it is dropped, and should the pair touch again within
+        those substeps, its first step in the new space starts from no impulse."""
         mine = {self._robot_shapes[i]._shape, self._ball_shapes[i]._shape}
-        statics = {shape._shape: k for k, shape in enumerate(self._statics[j])}
-        stamp = cp.cpSpaceGetTimestamp(self._space_ptrs[j])
+        stand_in = {
+            a._shape: b._shape for a, b in zip(self._statics[home], self._statics[own], strict=True)
+        }
+        stamp = cp.cpSpaceGetTimestamp(self._space_ptrs[home])
         out = []
         # pymunk's own enumeration of the cached arbiters (what its Space.copy uses; pymunk
         # is pinned below 8 in pyproject.toml)
-        for arb in self.spaces[j]._get_arbiters():
-            if (arb.a not in mine and arb.b not in mine) or arb.stamp != stamp:
+        for old in self.spaces[home]._get_arbiters():
+            if (old.a not in mine and old.b not in mine) or old.stamp != stamp:
                 continue
-            out.append(
-                {
-                    "shapes": [statics.get(x, x) for x in (arb.a, arb.b)],
-                    "e": arb.e,
-                    "u": arb.u,
-                    "surface_vr": (arb.surface_vr.x, arb.surface_vr.y),
-                    "n": (arb.n.x, arb.n.y),
-                    "contacts": [_contact_values(arb.contacts[k]) for k in range(arb.count)],
-                    "stamp": arb.stamp,
-                }
-            )
+            arb = cp.cpArbiterNew(stand_in.get(old.a, old.a), stand_in.get(old.b, old.b))
+            arb.e, arb.u, arb.surface_vr, arb.n = old.e, old.u, old.surface_vr, old.n
+            # cpSpaceAddCachedArbiter copies these into the space's buffer and frees them
+            arb.contacts = cp.cpContactArrAlloc(old.count)
+            ffi.memmove(arb.contacts, old.contacts, old.count * ffi.sizeof("struct cpContact"))
+            arb.count, arb.stamp = old.count, old.stamp
+            arb.state = cp.CP_ARBITER_STATE_NORMAL  # as cpSpaceStep starts every arbiter in use
+            out.append(arb)
         return out
-
-    def _give_contact(self, j: int, contact: dict) -> None:
-        """A copied arbiter into space j, in use (its static shapes for the home space's)."""
-        a, b = (self._statics[j][x]._shape if isinstance(x, int) else x for x in contact["shapes"])
-        arb = cp.cpArbiterNew(a, b)
-        arb.e, arb.u = contact["e"], contact["u"]
-        arb.surface_vr = contact["surface_vr"]
-        arb.n = contact["n"]
-        # cpSpaceAddCachedArbiter copies the contacts into the space's buffer and frees these
-        arb.contacts = cp.cpContactArrAlloc(len(contact["contacts"]))
-        for k, fields in enumerate(contact["contacts"]):
-            for f, value in fields.items():
-                setattr(arb.contacts[k], f, value)
-        arb.count = len(contact["contacts"])
-        arb.stamp = contact["stamp"]
-        arb.state = cp.CP_ARBITER_STATE_NORMAL  # as cpSpaceStep starts every arbiter in use
-        cp.cpSpaceAddCachedArbiter(self._space_ptrs[j], arb)
 
     def _deliver(self, scenes: np.ndarray) -> np.ndarray:
         """The commands that reach the robots of ``scenes`` this step: each scene's latency
@@ -830,7 +794,9 @@ class BatchedWorld:
             & (np.abs(side) <= p.dribbler.width_m / 2)
         )
 
-    def _track_goal_line(self, scenes: np.ndarray, prev_bx: np.ndarray, prev_by: np.ndarray):
+    def _track_goal_line(
+        self, scenes: np.ndarray, prev_bx: np.ndarray, prev_by: np.ndarray
+    ) -> None:
         """Where the balls of ``scenes`` (at ``prev_bx``, ``prev_by`` before the step) first
         crossed the +x goal line, by linear interpolation over the step."""
         bx, by = self.state[scenes, 6], self.state[scenes, 7]
