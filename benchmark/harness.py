@@ -14,7 +14,6 @@ Two entry points: ``evaluate(cell, ...)`` for a named cell (a registered family,
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +31,7 @@ from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 from benchmark.stats import wilson_interval
+from benchmark.workers import fork_pool
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
 CHUNK = 25  # ours: episodes per work unit handed to a worker
@@ -132,7 +132,7 @@ def play(
                 records += _run_chunk(chunk)
                 progress.advance(len(chunk))
         else:
-            with mp.get_context("fork").Pool(workers) as pool:
+            with fork_pool(workers) as pool:
                 for part in pool.imap_unordered(_run_chunk, chunks):
                     records += part
                     progress.advance(len(part))

@@ -240,11 +240,10 @@ def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     assert sum(r["success"] for r in got) >= 490
 
 
-def test_a_learned_go_to_ball_batch_is_the_references_where_shared_spaces_part(monkeypatch):
-    # DDPG seed 3 pushes the ball along the goal-side wall in episode 10 (seed 1,000,010) of
-    # this batch: in a shared space its scene moves out at step 60, and from step 212 a
-    # fresh spatial index finds its two contacts in the other order than its World did. A
-    # space a scene (the harness's layout) never moves a scene.
+def test_a_learned_go_to_ball_batch_is_the_references_bit_for_bit(monkeypatch):
+    # A space a scene (the harness's layout) never moves a scene, so each is its World. Where
+    # shared spaces part from the reference is a property of one chaotic trajectory, not of
+    # the code, and is not pinned here (the pushing test above holds the mechanism).
     from baselines.registry import make_controller
     from benchmark import rollout
     from benchmark.bench_world import same_record
@@ -256,11 +255,6 @@ def test_a_learned_go_to_ball_batch_is_the_references_where_shared_spaces_part(m
     monkeypatch.setattr(rollout, "_BATCHED", {})
     got = rollout.run_episodes("go-to-ball", "default", controller, episodes, world="batched")
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
-    monkeypatch.setattr(rollout, "BATCHED_SCENES_PER_SPACE", SCENES_PER_SPACE)
-    shared = rollout.run_episodes("go-to-ball", "default", controller, episodes, world="batched")
-    parted = [k for k, (a, b) in enumerate(zip(ref, shared, strict=True)) if a != b]
-    assert [k for k in parted if not same_record(ref[k], shared[k])] == [10]
-    assert all(a["success"] == b["success"] for a, b in zip(ref, shared, strict=True))
 
 
 class Wobbly:

@@ -335,3 +335,35 @@ def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
         [dict(r, success=r["episode"] != 7) for r in records], folder / "handcoded-tuned.csv"
     )
     assert tuning_improves(tmp_path)["verdict"] == UNSURE  # 1 discordant episode
+
+
+TORCH_IN_THE_PARENT = """
+import torch
+from benchmark import evaluate
+from torch_mlp import make
+
+controller = make("go-to-ball")
+controller.act(torch.zeros(64, 14).numpy())  # the parent's OpenMP pool is up before the fork
+print(evaluate(controller, "go-to-ball", episodes=6, workers=2).summary.episodes)
+"""
+
+
+@pytest.mark.parametrize("how", ["command line", "python api"])
+def test_a_batchable_torch_controller_never_hangs_the_forked_workers(tmp_path, how):
+    """A torch MLP run on a batch in the parent, then two forked workers that call torch again:
+    the workers' OpenMP runtime waited forever on threads the fork did not copy."""
+    env = {**rooted(tmp_path), "PYTHONPATH": str(REPO / "tests" / "plugins")}
+    env.pop("OMP_NUM_THREADS", None)
+    if how == "command line":
+        argv = ["-m", "benchmark", "evaluate", "--skill", "go-to-ball"]
+        argv += ["--controller", "torch_mlp:make", "--episodes", "6", "--workers", "2"]
+    else:
+        argv = ["-c", TORCH_IN_THE_PARENT]
+    try:
+        proc = subprocess.run(
+            [sys.executable, *argv], env=env, capture_output=True, text=True, timeout=90
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the {how} evaluation of a torch controller on 2 workers hung (90 s)")
+    assert proc.returncode == 0, proc.stderr
+    assert ("success" in proc.stdout) if how == "command line" else proc.stdout.strip() == "6"

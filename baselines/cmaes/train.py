@@ -11,7 +11,6 @@ A run is exactly ``generations`` generations: pycma's termination tests are neve
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -29,6 +28,7 @@ from benchmark.rollout import kept_envs, play_on_batched_world
 from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
 from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills import skill_spec
+from benchmark.workers import fork_pool
 
 LOG_HEADER = [
     "generation",
@@ -222,7 +222,7 @@ def train(
         piped_lines=show,
     )
     progress.enabled &= show
-    pool = mp.get_context("fork").Pool(workers) if workers > 1 else None
+    pool = fork_pool(workers) if workers > 1 else None
     try:
         while state["generation"] < config.generations:
             g = state["generation"]

@@ -3,6 +3,16 @@
 The actor (paper §IV-A): two hidden layers of 300 and 400 units, each a linear layer, ReLU,
 then layer normalisation; a tanh output. Its weights ship as ``actor.npz``; evaluation is
 deterministic (no exploration noise) and batched.
+
+The same on every CPU: a matrix product's summation order is the BLAS kernel's, and the kernel
+is chosen by the CPU (AVX-512 or AVX2 on x86-64, NEON on arm64). In float32 two orders differ
+in about one output in four, by up to 1e-8, and the learned policies are chaotic enough that
+such a change flips about 15 % of episode outcomes. So the forward pass runs in float64 (the
+float32 weights and inputs convert exactly) and rounds to float32 once, at the output: two
+summation orders then differ by about 1e-16, far below float32's step (6e-8 near 1), and the
+rounded actions agree unless an output lies within that distance of a rounding boundary.
+``tests/test_ddpg.py`` checks every shipped actor against an einsum (another summation order,
+no BLAS) on 10,000 observations, bit for bit. Float64 costs about 1.6x float32's time here.
 """
 
 from __future__ import annotations
@@ -16,6 +26,7 @@ from benchmark.skills import skill_spec
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
 ROWS = 32  # the fixed block the actor is evaluated in (the harness batch)
+COMPUTE = np.float64  # the forward pass's precision; actions are float32 (module docstring)
 ACTOR_KEYS = (
     "fc1.weight",
     "fc1.bias",
@@ -67,6 +78,9 @@ class ActorPolicy:
         spec = skill_spec(skill)
         self._kick_index = spec.kick_index
         self.w = {k: np.asarray(weights[k], dtype=np.float32) for k in ACTOR_KEYS}
+        self._w64 = {k: v.astype(COMPUTE) for k, v in self.w.items()}
+        for k in ("fc1.weight", "fc2.weight", "out.weight"):  # x @ W.T reads W.T contiguous
+            self._w64[k] = np.ascontiguousarray(self._w64[k].T)
         if self.w["fc1.weight"].shape[1] != spec.obs_dim:
             raise ValueError(
                 f"the actor reads {self.w['fc1.weight'].shape[1]} inputs, not "
@@ -87,10 +101,10 @@ class ActorPolicy:
         single = x.ndim == 1
         rows = x[None] if single else x
         out = np.empty((len(rows), self.w["out.weight"].shape[0]), np.float32)
-        # BLAS picks its kernels by the matrix shape, and a row's rounding follows the kernel:
-        # a fixed block of ROWS rows (zero-padded) keeps one kernel for every batch size.
+        # BLAS picks its kernels by the matrix shape too: a fixed block of ROWS rows
+        # (zero-padded) keeps one kernel for every batch size.
         for start in range(0, len(rows), ROWS):
-            block = np.zeros((ROWS, rows.shape[1]), np.float32)
+            block = np.zeros((ROWS, rows.shape[1]), COMPUTE)
             part = rows[start : start + ROWS]
             block[: len(part)] = part
             out[start : start + len(part)] = self._forward(block)[: len(part)]
@@ -98,12 +112,17 @@ class ActorPolicy:
         return out[0] if single else out
 
     def _forward(self, x: np.ndarray) -> np.ndarray:
-        w = self.w
-        x = np.maximum(x @ w["fc1.weight"].T + w["fc1.bias"], 0.0)
-        x = _layer_norm(x, w["ln1.weight"], w["ln1.bias"])
-        x = np.maximum(x @ w["fc2.weight"].T + w["fc2.bias"], 0.0)
-        x = _layer_norm(x, w["ln2.weight"], w["ln2.bias"])
-        return np.tanh(x @ w["out.weight"].T + w["out.bias"]).astype(np.float32)
+        return actor_forward(self._w64, x, lambda a, w_t: a @ w_t).astype(np.float32)
+
+
+def actor_forward(w: dict[str, np.ndarray], x: np.ndarray, product) -> np.ndarray:
+    """The actor's layers on ``x`` in ``x``'s precision; ``product(a, w_t)`` is ``a @ w_t`` for
+    the transposed weights (a test passes another summation order)."""
+    x = np.maximum(product(x, w["fc1.weight"]) + w["fc1.bias"], 0.0)
+    x = _layer_norm(x, w["ln1.weight"], w["ln1.bias"])
+    x = np.maximum(product(x, w["fc2.weight"]) + w["fc2.bias"], 0.0)
+    x = _layer_norm(x, w["ln2.weight"], w["ln2.bias"])
+    return np.tanh(product(x, w["out.weight"]) + w["out.bias"])
 
 
 def load_actor(path: str | Path, skill: str) -> ActorPolicy:

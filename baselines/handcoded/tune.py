@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import multiprocessing as mp
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from benchmark.io import csv_text, write_text_atomic
 from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
 from benchmark.rollout import run_episodes, summary
 from benchmark.seeds import TUNE_SEED_BASE
+from benchmark.workers import fork_pool
 
 ROBUST_TUNING_SEED = 0  # ours: the randomised worlds' seed beside each tuning episode's
 
@@ -74,7 +74,7 @@ def sweep(
     cands = list(candidates(config))
     tasks = [(i, p, config) for i, p in enumerate(cands)]
     results = {}
-    with mp.get_context("fork").Pool(workers) as pool:
+    with fork_pool(workers) as pool:
         for index, k, mean_time in pool.imap_unordered(_score, tasks, chunksize=4):
             results[index] = (k, mean_time)
             if progress:

@@ -1,0 +1,42 @@
+"""Forked worker pools that cannot hang on a thread pool the parent started.
+
+The harness, the CMA-ES trainer and the hand-coded tuning fork their workers, so that any
+controller object (a closure, a Stable-Baselines3 model) reaches them without being pickled.
+A fork copies only the forking thread: if the parent has already run an OpenMP parallel region
+(torch's intra-op pool is GNU OpenMP; a batchable torch controller runs one when the harness
+checks it on a batch), the child's runtime still believes its worker threads exist, and its
+next parallel region waits on them forever.
+
+Each worker therefore caps every thread pool it has loaded (OpenMP, BLAS, MKL: threadpoolctl)
+and torch's own intra-op count to one thread before it runs any work. A runtime limited to one
+thread never enters a parallel region, so it never waits on the threads the fork left behind.
+This is what PyTorch's own forked DataLoader workers do (``torch.set_num_threads(1)`` first
+thing in each worker). It costs nothing: the workers are the parallelism, and a pool of two
+threads inside each of two workers only fights them for the two cores.
+
+We keep fork rather than spawn or forkserver because those must pickle the controller, and
+outside controllers (closures, models holding environments) often cannot be pickled. A
+controller whose ``act`` itself needs threads in the worker (say, a call to a Ray actor) should
+play with ``workers=1``.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import sys
+from multiprocessing.pool import Pool
+
+from threadpoolctl import threadpool_limits
+
+
+def one_thread() -> None:
+    """Limit this process to one thread in every pool it has loaded (kept until it exits)."""
+    threadpool_limits(1)
+    torch = sys.modules.get("torch")
+    if torch is not None:  # its intra-op count is its own, besides the OpenMP runtime's
+        torch.set_num_threads(1)
+
+
+def fork_pool(workers: int) -> Pool:
+    """``workers`` forked processes, each limited to one thread before its first task."""
+    return mp.get_context("fork").Pool(workers, initializer=one_thread)

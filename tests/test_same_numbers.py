@@ -1,0 +1,176 @@
+"""Every shipped policy answers the same actions on every CPU.
+
+What a CPU changes in a computation is its order of summation (a BLAS kernel is chosen by the
+CPU) and the last bit of a transcendental function (NumPy's AVX-512 kernels, its AVX2 ones and
+the C library's differ by an ulp). Each test below computes a policy's actions a second way,
+with another summation order or another last bit, and asserts the float32 actions bit-equal on
+10,000 observations: half recorded in episodes of the skill, half drawn at random.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baselines.base import RandomController
+from baselines.cmaes.policy import load_policy
+from baselines.ddpg.policy import ActorPolicy, load_actor, sent_action
+from baselines.handcoded import make_handcoded
+from benchmark.skills import SKILLS, skill_class, skill_spec
+
+REPO = Path(__file__).resolve().parents[1]
+OBSERVATIONS = 10_000
+ACTORS = sorted(
+    [*(REPO / "results" / "policies").glob("*/*/seed*/actor.npz")]
+    + [*(REPO / "results" / "ablation").glob("*/*/seed*/actor.npz")]
+)
+LINEAR = sorted((REPO / "results" / "policies").glob("cmaes*/*/seed*/policy.json"))
+
+
+def _skill_of(path: Path) -> str:
+    return next(part for part in path.parts if part in SKILLS)
+
+
+@cache
+def observations(skill: str) -> np.ndarray:
+    """5,000 observations met in episodes (the hand-coded skill, and random actions for the
+    states it never visits), then 5,000 random ones of the observations' physical ranges."""
+    env = skill_class(skill)()
+    controllers = [make_handcoded(skill), RandomController(skill)]
+    seen, episode = [], 0
+    while len(seen) < OBSERVATIONS // 2:
+        controller = controllers[episode % 2]
+        obs, _ = env.reset(seed=7_000_000 + episode)
+        controller.reset(7_000_000 + episode)
+        done = False
+        while not done and len(seen) < OBSERVATIONS // 2:
+            seen.append(obs)
+            obs, _, terminated, truncated, _ = env.step(controller.act(obs))
+            done = terminated or truncated
+        episode += 1
+    scales = np.asarray(skill_spec(skill).obs_scales, np.float32)
+    rng = np.random.default_rng(0)
+    drawn = rng.uniform(-1.5, 1.5, (OBSERVATIONS - len(seen), len(scales))) * scales
+    return np.concatenate([np.asarray(seen, np.float32), drawn.astype(np.float32)])
+
+
+def split_sum(a: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``a @ m.T`` with the sum over the inner index split in two halves: another order."""
+    k = a.shape[1] // 2
+    return a[:, :k] @ m[:, :k].T + a[:, k:] @ m[:, k:].T
+
+
+def einsum(a: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``a @ m.T`` by NumPy's own loops (no BLAS)."""
+    return np.einsum("bj,ij->bi", a, m)
+
+
+def reference_actor(policy: ActorPolicy, obs: np.ndarray, product) -> np.ndarray:
+    """The actor written out again in float64 with ``product`` for the matrix products, in no
+    block of rows; layer normalisation from its definition, tanh from the C library."""
+    w = {k: v.astype(np.float64) for k, v in policy.w.items()}
+    x = np.asarray(obs, np.float32)
+    if policy.obs_scale is not None:
+        x = (x / policy.obs_scale).astype(np.float32)
+    x = x.astype(np.float64)
+
+    def norm(h, gain, bias):
+        n = h.shape[-1]
+        mean = np.einsum("bi->b", h)[:, None] / n
+        var = np.einsum("bi,bi->b", h - mean, h - mean)[:, None] / n
+        return (h - mean) / np.sqrt(var + 1e-5) * gain + bias
+
+    h = np.maximum(product(x, w["fc1.weight"]) + w["fc1.bias"], 0.0)
+    h = norm(h, w["ln1.weight"], w["ln1.bias"])
+    h = np.maximum(product(h, w["fc2.weight"]) + w["fc2.bias"], 0.0)
+    h = norm(h, w["ln2.weight"], w["ln2.bias"])
+    z = product(h, w["out.weight"]) + w["out.bias"]
+    # tanh from the C library, not NumPy's SIMD kernel: another last bit
+    y = np.vectorize(math.tanh)(z).astype(np.float32)
+    return sent_action(y, policy._kick_index, policy.kick)
+
+
+def test_every_shipped_policy_is_found():
+    assert len(ACTORS) == 36  # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9
+    assert len(LINEAR) == 18  # cmaes, cmaes-dr x 3 skills x 3 seeds
+
+
+@pytest.mark.parametrize("path", ACTORS, ids=lambda p: "/".join(p.parts[-4:-1]))
+def test_a_shipped_actor_is_its_reference_bit_for_bit(path):
+    """On all 10,000 observations against split sums; on the first 1,000 against einsum too
+    (NumPy's loops are slow: 1.5 s for 10,000)."""
+    policy = load_actor(path, _skill_of(path))
+    obs = observations(_skill_of(path))
+    ours = policy.act(obs)
+    assert ours.dtype == np.float32
+    np.testing.assert_array_equal(ours, reference_actor(policy, obs, split_sum))
+    np.testing.assert_array_equal(ours[:1000], reference_actor(policy, obs[:1000], einsum))
+
+
+def test_float32_arithmetic_would_not_be():
+    """The hazard is real: the same actor in float32 through BLAS, against the same in float32
+    with each layer's sum split in two (another order), differs on many outputs."""
+    path = next(p for p in ACTORS if "td3/go-to-ball/seed1" in str(p))
+    policy = load_actor(path, "go-to-ball")
+    assert policy.obs_scale is None
+    w = {k: v.astype(np.float32) for k, v in policy.w.items()}
+    x = observations("go-to-ball")
+
+    def layers(x, product):
+        def norm(h, g, b):
+            mean = h.mean(-1, keepdims=True)
+            return (h - mean) / np.sqrt(h.var(-1, keepdims=True) + 1e-5) * g + b
+
+        h = norm(np.maximum(product(x, w["fc1.weight"]) + w["fc1.bias"], 0), *_ln(w, 1))
+        h = norm(np.maximum(product(h, w["fc2.weight"]) + w["fc2.bias"], 0), *_ln(w, 2))
+        return np.tanh(product(h, w["out.weight"]) + w["out.bias"])
+
+    differ = np.sum(layers(x, lambda a, m: a @ m.T) != layers(x, split_sum))
+    assert differ > 100
+
+
+def _ln(w, i):
+    return w[f"ln{i}.weight"], w[f"ln{i}.bias"]
+
+
+@pytest.mark.parametrize("path", LINEAR, ids=lambda p: "/".join(p.parts[-4:-1]))
+def test_a_shipped_linear_policy_is_its_pure_python_reference_bit_for_bit(path):
+    """CMA-ES's einsum and NumPy tanh in float64, against exact sums (math.fsum) and the C
+    library's tanh per action."""
+    skill = _skill_of(path)
+    policy = load_policy(path, skill)
+    obs = observations(skill)
+    w, b, scales = policy.w.tolist(), policy.b.tolist(), list(policy.scales)
+
+    def action(x, row, bias):
+        scaled = [float(o) / s for o, s in zip(x, scales, strict=True)]
+        return math.tanh(math.fsum([wi * o for wi, o in zip(row, scaled, strict=True)]) + bias)
+
+    reference = np.array(
+        [[action(x, row, bias) for row, bias in zip(w, b, strict=True)] for x in obs]
+    ).astype(np.float32)
+    np.testing.assert_array_equal(policy.act(obs), reference)
+
+
+def _one_ulp_off(f):
+    """``f`` with every result moved one ulp away from zero: another CPU's last bit."""
+
+    def g(*args, **kwargs):
+        out = np.asarray(f(*args, **kwargs))
+        return np.nextafter(out, np.copysign(np.inf, out))
+
+    return g
+
+
+@pytest.mark.parametrize("skill", list(SKILLS))
+def test_the_hand_coded_skills_do_not_turn_on_a_last_bit(skill, monkeypatch):
+    """The hand-coded skills are float64 elementwise arithmetic (no matrix product) rounded to
+    float32 actions; their one transcendental function, arctan2, one ulp off changes nothing."""
+    obs = observations(skill)
+    ours = make_handcoded(skill).act(obs)
+    monkeypatch.setattr(np, "arctan2", _one_ulp_off(np.arctan2))
+    np.testing.assert_array_equal(make_handcoded(skill).act(obs), ours)
