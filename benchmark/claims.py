@@ -4,8 +4,9 @@ separate), all computed from the per-episode files and ``benchmark.paper``.
 
 The paper's claims (abstract and §IV): the learned skills succeed at least as often as the
 hand-coded ones; fine-tuning improves the hand-coded turn-and-shoot; CMA-ES fails go-to-ball and
-turn-and-shoot but solves shoot-goalie; the learned skills are slower, by 0.29 s on average;
-the policies trained in simulation transfer to real robots (6/7, 33/36, 11/12).
+turn-and-shoot but solves shoot-goalie; the learned skills are slower (a sign), by 0.29 s on
+average (a size, judged on its own); the policies trained in simulation transfer to real robots
+(6/7, 33/36, 11/12).
 """
 
 from __future__ import annotations
@@ -122,7 +123,9 @@ def cmaes_pattern(root: Path) -> dict | None:
     }
 
 
-def learned_slower(root: Path) -> dict | None:
+def _time_gaps(root: Path) -> tuple[list[str], float, float, float, float] | None:
+    """(per-skill texts, the mean of the skills' paired DDPG-minus-hand-coded time gaps, its
+    95 % interval, the paper's mean gap), over the episodes both solved."""
     groups, parts, paper_gaps = [], [], []
     for skill, paper in PAPER.items():
         row = paper.rows[0]
@@ -138,16 +141,42 @@ def learned_slower(root: Path) -> dict | None:
         groups.append(d)
         parts.append(f"{skill} {d.mean():+.2f} s")
         paper_gaps.append(row.time_s[TRAINED][0] - row.time_s[HANDCODED][0])
-    mean = float(np.mean([g.mean() for g in groups]))
     low, high = stratified_mean_of_means(groups)
-    verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
+    return parts, float(np.mean([g.mean() for g in groups])), low, high, np.mean(paper_gaps)
+
+
+TIME_TEST = (
+    "the mean of the three skills' paired time differences (DDPG minus hand-coded, episodes "
+    "both solved), 95 % bootstrap resampling episodes within each skill; "
+)
+
+
+def learned_slower(root: Path) -> dict | None:
+    """The sign of the paper's time claim: a claim that fixes a sign only."""
+    gaps = _time_gaps(root)
+    if gaps is None:
+        return None
+    parts, mean, low, high, _ = gaps
     return {
-        "claim": f"the learned skills are slower, by {np.mean(paper_gaps):.2f} s on average",
-        "measured": f"DDPG minus hand-coded over the episodes both solved: {', '.join(parts)}; "
-        f"mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}]",
-        "test": "the mean of the three skills' paired time differences, 95 % bootstrap "
-        "resampling episodes within each skill; holds if the interval is above 0",
-        "verdict": verdict,
+        "claim": "the learned skills are slower than the hand-coded ones",
+        "measured": f"{', '.join(parts)}; mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}]",
+        "test": TIME_TEST + "holds if the interval lies above 0, does not hold if below",
+        "verdict": HOLDS if low > 0 else FAILS if high < 0 else UNSURE,
+    }
+
+
+def learned_slower_by(root: Path) -> dict | None:
+    """The size of the paper's time claim: its gap must lie inside our interval."""
+    gaps = _time_gaps(root)
+    if gaps is None:
+        return None
+    parts, mean, low, high, paper_gap = gaps
+    return {
+        "claim": f"the learned skills are slower by {paper_gap:.2f} s on average",
+        "measured": f"mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}], {mean / paper_gap:.1f}x "
+        "the paper's gap",
+        "test": TIME_TEST + f"holds if the paper's {paper_gap:.2f} s lies inside the interval",
+        "verdict": HOLDS if low <= paper_gap <= high else FAILS,
     }
 
 
@@ -176,7 +205,14 @@ def transfer(root: Path) -> dict | None:
     }
 
 
-CLAIMS = (learned_at_least_handcoded, tuning_improves, cmaes_pattern, learned_slower, transfer)
+CLAIMS = (
+    learned_at_least_handcoded,
+    tuning_improves,
+    cmaes_pattern,
+    learned_slower,
+    learned_slower_by,
+    transfer,
+)
 
 
 def claims_table(root: Path) -> str:

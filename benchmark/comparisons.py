@@ -24,8 +24,8 @@ from baselines.registry import is_learned
 from benchmark.io import csv_text
 from benchmark.paths import split_run_name
 from benchmark.stats import mcnemar_exact, paired_mean_interval
-from benchmark.store import protocol_problem, read_episodes
-from benchmark.tables import fmt
+from benchmark.store import file_problem, read_episodes
+from benchmark.tables import fmt, fmt_significant
 
 PROFILES = ("default", "reality-gap")
 HEADER = [
@@ -60,12 +60,13 @@ class Side:
 
 def sides(root: Path, skill: str, profile: str) -> list[Side]:
     """Every controller with protocol files for the skill: each run, then each learned
-    family's runs pooled (where it has more than one)."""
+    family's runs pooled (where it has more than one). A file or a shipped run that is not
+    the protocol's is no side (``store.file_problem``)."""
     folder = root / "episodes" / profile / skill
     single, by_family = [], {}
     for path in sorted(folder.glob("*.csv")):
         df = read_episodes(path)
-        if protocol_problem(df):
+        if file_problem(root, path, df):
             continue
         single.append(Side(path.stem, (df,)))
         family, seed = split_run_name(path.stem)
@@ -146,13 +147,12 @@ def _p(p: float) -> str:
 def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
     """(csv of every pair, markdown of the pairs between non-seed sides)."""
     rows = comparisons(root, skills)
-    digits = {"mcnemar_p": 6, "pairs": 0, "only_a": 0, "only_b": 0, "both_solved": 0}
 
     def cell(r: dict, h: str) -> str:
         v = r[h]
         if isinstance(v, str) or h in ("pairs", "only_a", "only_b", "both_solved"):
             return str(v)
-        return fmt(v, digits.get(h, 4))
+        return fmt_significant(v) if h == "mcnemar_p" else fmt(v)
 
     csv_out = csv_text(HEADER, ([cell(r, h) for h in HEADER] for r in rows))
     md = [

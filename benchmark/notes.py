@@ -15,7 +15,7 @@ from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
 from benchmark.stats import mcnemar_exact
-from benchmark.store import cell_files, protocol_cell, read_episodes
+from benchmark.store import cell_files, file_problem, protocol_cell, read_episodes
 
 PROFILE = "default"
 
@@ -106,11 +106,16 @@ def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) 
         runs, rates = [], []
         for seed, path in files:
             df = read_episodes(path)
-            rates.append(df["success"].mean())
             failures = df.loc[~df["success"].astype(bool), "end_reason"]
             why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
-            runs.append(f"seed {seed} {rates[-1]:.3f}{why}")
+            if file_problem(root, path, df):  # shown, but no target is met or missed by it
+                why += ", not the protocol"
+            else:
+                rates.append(df["success"].mean())
+            runs.append(f"seed {seed} {df['success'].mean():.3f}{why}")
         parts.append(f"{skill}: {', '.join(runs)}.")
+        if not rates:
+            continue
         target = fam.targets[skill]
         (met if min(rates) >= target else missed).append(f"{skill} (>= {target})")
     if not parts:

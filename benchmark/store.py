@@ -13,7 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 from benchmark.errors import BadInput
-from benchmark.paths import split_run_name
+from benchmark.paths import policy_dir, split_run_name
 from benchmark.runs import SHIPPED
 from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
 
@@ -77,6 +77,19 @@ def non_protocol_files(root: Path) -> list[tuple[Path, str]]:
         if problem:
             out.append((path, problem))
     return out
+
+
+def file_problem(root: Path, path: Path, df: pd.DataFrame) -> str | None:
+    """Why a per-episode file under ``root`` is not the protocol's, or None: its episodes
+    (``protocol_problem``) or, for a learned run, its shipped run (``shipped_problem``). What
+    is not the protocol stays out of every aggregate (a family's pooled entry, its interval,
+    the comparisons, claims and transfer) and is shown, marked, on its own."""
+    problem = protocol_problem(df)
+    if problem is None:
+        family, seed = split_run_name(path.stem)
+        if seed is not None:
+            problem = shipped_problem(policy_dir(family, path.parent.name, seed, root))
+    return problem
 
 
 def shipped_problem(run: Path) -> str | None:

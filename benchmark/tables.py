@@ -4,7 +4,9 @@ A table is the paper's grid (a row per skill, or hand-coded variant, from each `
 column per registered family with a ``column``) and, below it, every other controller with
 per-episode files (the ``random`` floor, outside controllers) as a row of its own. What a cell
 shows is a ``Measure``: the success rate with its interval, or the time to success. A learned
-family's cell pools its training seeds; every file not of the protocol is marked in its cell.
+family's cell pools the training seeds of the protocol; a seed that is not (a short run shipped
+with ``--allow-short``, a file of fewer episodes) stays out of the pooled entry and its
+interval, and is shown marked in its own row, the pooled entry naming it as left out.
 """
 
 from __future__ import annotations
@@ -22,15 +24,13 @@ from baselines.family import Family
 from baselines.registry import families
 from benchmark.io import csv_text
 from benchmark.paper import PaperRow
-from benchmark.paths import policy_dir
 from benchmark.skills import SKILLS
 from benchmark.stats import mean_std, stratified_bootstrap_mean, wilson_interval
 from benchmark.store import (
     cell_files,
     controllers_with_files,
-    protocol_problem,
+    file_problem,
     read_episodes,
-    shipped_problem,
 )
 
 NOT_AVAILABLE = "not available: no per-episode file"
@@ -70,6 +70,12 @@ def table_columns(time: bool = False) -> list[Column]:
 
 def fmt(x: float | None, digits: int = 4) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def fmt_significant(x: float | None) -> str:
+    """Six significant digits, for a number that can be tiny (a p-value): fixed decimals would
+    write p = 1.4e-17 as 0.000000."""
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.6g}"
 
 
 def _mark(problem: str | None) -> str:
@@ -213,15 +219,16 @@ def _cell(
     files = cell_files(root, skill, controller, profile)
     if not files:
         return [{**base, "status": NOT_AVAILABLE}], f"not yet available ({ref_text})", []
-    rows, values, seeds = [], [], []
+    rows, values, seeds, left_out = [], [], [], []
     text = ""
     for seed, path in files:
         df = read_episodes(path)
-        problem = protocol_problem(df)
-        if problem is None and seed is not None:
-            problem = shipped_problem(policy_dir(controller, skill, seed, root))
+        problem = file_problem(root, path, df)
         fields, text, value = measure.of_file(df)
-        values.append(value)
+        if problem is None:
+            values.append(value)
+        else:
+            left_out.append(seed)
         rows.append(
             {
                 **base,
@@ -235,15 +242,15 @@ def _cell(
             seeds.append((seed, text))
     if files[0][0] is None:
         return rows, f"{text} ({ref_text})", seeds
+    if not values:  # no protocol seed at all: nothing to pool
+        return rows, f"no training seed of the protocol ({ref_text})", seeds
     fields, pooled_text = measure.pooled(values)
-    rows.append(
-        {
-            **base,
-            **fields,
-            "training_seed": "all seeds",
-            "status": f"over {len(values)} training seeds",
-        }
-    )
+    status = f"over {len(values)} training seeds"
+    if left_out:
+        out = ", ".join(map(str, left_out))
+        status += f"; seed {out} left out: not the protocol"
+        pooled_text += f" **seed {out} left out: not the protocol**"
+    rows.append({**base, **fields, "training_seed": "all seeds", "status": status})
     return rows, f"{pooled_text} ({ref_text})", seeds
 
 

@@ -24,7 +24,7 @@ from benchmark.paths import split_run_name  # noqa: E402
 from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.stats import wilson_interval  # noqa: E402
-from benchmark.tables import fmt  # noqa: E402
+from benchmark.tables import fmt, fmt_significant  # noqa: E402
 
 # The transfer issue's targets (its text): a robust learned family within 0.02 of its original
 # on `default` and with at most half the original's reality-gap drop, on every skill; the
@@ -103,7 +103,9 @@ def _time(t: float) -> str:
 def _csv(rows: list[dict]) -> str:
     def cell(r: dict, h: str) -> str:
         v = r[h]
-        return v if isinstance(v, str) else fmt(v, 6 if h == "mcnemar_p" else 4)
+        if isinstance(v, str):
+            return v
+        return fmt_significant(v) if h == "mcnemar_p" else fmt(v)
 
     return csv_text(HEADER, ([cell(r, h) for h in HEADER] for r in rows))
 
@@ -150,6 +152,25 @@ def _rate(run) -> float:
     return float(run["success"].mean())
 
 
+def _robust_verdict(mine: dict, theirs: dict) -> str:
+    """The two targets of a robust family against its original. "No worse" is one-sided: on
+    `default` it may be better by any margin, and lose at most ``DEFAULT_TOLERANCE``. Two
+    families that both never succeed on `default` have no rate to compare and none to drop
+    from: "cannot separate", never "met"."""
+    difference = mine["default_rate"] - theirs["default_rate"]
+    if mine["default_rate"] == 0 and theirs["default_rate"] == 0:
+        default = drop = "cannot separate (both 0 on default)"
+    else:
+        # the bounds included (rates are counts / 500: no rounding may decide)
+        default = "met" if difference >= -DEFAULT_TOLERANCE - 1e-9 else "NOT met"
+        drop = "met" if mine["drop"] <= DROP_FRACTION * theirs["drop"] + 1e-9 else "NOT met"
+    return (
+        f"default {difference:+.3f} (target ≥ −{DEFAULT_TOLERANCE}): {default}; "
+        f"drop {mine['drop']:+.3f} vs {theirs['drop']:+.3f} (target ≤ {DROP_FRACTION:g}×): "
+        f"{drop}"
+    )
+
+
 def _robust_section(root: Path, rows: list[dict]) -> list[str]:
     """Each robust family against its original and the issue's targets, skill by skill, with
     the per-seed figures of the learned ones."""
@@ -169,16 +190,7 @@ def _robust_section(root: Path, rows: list[dict]) -> list[str]:
                     "met" if met else "NOT met"
                 )
             else:
-                # the bounds included (rates are counts / 500: no rounding may decide)
-                gap = abs(mine["default_rate"] - theirs["default_rate"])
-                close = gap <= DEFAULT_TOLERANCE + 1e-9
-                halved = mine["drop"] <= DROP_FRACTION * theirs["drop"] + 1e-9
-                verdict = (
-                    f"default {mine['default_rate'] - theirs['default_rate']:+.3f} "
-                    f"(target within ±{DEFAULT_TOLERANCE}): {'met' if close else 'NOT met'}; "
-                    f"drop {mine['drop']:+.3f} vs {theirs['drop']:+.3f} (target ≤ "
-                    f"{DROP_FRACTION:g}×): {'met' if halved else 'NOT met'}"
-                )
+                verdict = _robust_verdict(mine, theirs)
             lines.append(
                 f"| {skill} | {fam.name} vs {fam.robust_of} | {mine['default_rate']:.3f} / "
                 f"{theirs['default_rate']:.3f} | {mine['rate']:.3f} / {theirs['rate']:.3f} | "
@@ -194,7 +206,8 @@ def _robust_section(root: Path, rows: list[dict]) -> list[str]:
         "## The robust families against the transfer issue's targets",
         "",
         "Each randomised-worlds family beside the one it is the twin of (pooled runs). Targets: "
-        f"within {DEFAULT_TOLERANCE} of the original on `default` and at most "
+        f"no worse than the original by more than {DEFAULT_TOLERANCE} on `default` (better by "
+        "any margin is met) and at most "
         f"{DROP_FRACTION:g}× its reality-gap drop; the hand-coded turn-and-shoot ≥ 0.95 on "
         "`reality-gap`.",
         "",

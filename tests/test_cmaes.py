@@ -258,17 +258,42 @@ def test_ship_refuses_a_run_of_another_skill_seed_a_corrupt_policy_and_a_short_r
     assert not (tmp_path / "results" / "policies").exists()  # nothing was copied
 
 
-def test_a_short_shipped_run_is_marked_in_every_table(tmp_path, finished_run):
+def test_a_short_shipped_run_stays_out_of_every_aggregate(tmp_path, finished_run):
+    """train short -> ship --allow-short -> evaluate -> tables: the seed's own row is marked,
+    and the family's headline cell, its interval, the comparisons and the claims are those of
+    the protocol's seeds alone, as if the short seed had never been shipped."""
+    repo = Path(__file__).resolve().parents[1] / "results"
+    mine = tmp_path / "results"
+    for seed in (1, 2, 3):  # the protocol's shipped CMA-ES shoot-goalie runs and their files
+        for part in (f"policies/cmaes/shoot-goalie/seed{seed}",):
+            shutil.copytree(repo / part, mine / part)
+        name = f"episodes/default/shoot-goalie/cmaes-seed{seed}.csv"
+        (mine / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(repo / name, mine / name)
+    assert cli(tmp_path, "tables").returncode == 0
+    before = {n: (mine / n).read_text() for n in ("table2_success.csv", "claims.md")}
+    before_md = (mine / "table2_success.md").read_text()
+
     argv = ["ship", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--run", str(finished_run)]
     assert cli(tmp_path, *argv, "--allow-short").returncode == 0
     evaluate = ["evaluate", "--skill", "shoot-goalie", "--controller", "cmaes"]
     assert cli(tmp_path, *evaluate, "--training-seed", "5").returncode == 0
     assert cli(tmp_path, "tables").returncode == 0
-    table = (tmp_path / "results" / "table2_success.md").read_text()
+    table = (mine / "table2_success.md").read_text()
     row = next(
         line for line in table.splitlines() if line.startswith("| shoot-goalie | CMA-ES | 5")
     )
     assert "**not the protocol: its run is not the protocol's (" in row and "generations 4" in row
+    headline = next(line for line in table.splitlines() if line.startswith("| shoot-goalie |"))
+    was = next(line for line in before_md.splitlines() if line.startswith("| shoot-goalie |"))
+    cell = was.split(" | ")[3].split(" (paper")[0]  # CMA-ES's pooled entry over seeds 1-3
+    assert f"{cell} **seed 5 left out: not the protocol**" in headline
+    rows = (mine / "table2_success.csv").read_text().splitlines()
+    pooled = next(r for r in rows if ",CMA-ES,cmaes,all seeds," in r and "shoot-goalie" in r)
+    assert pooled.endswith("over 3 training seeds; seed 5 left out: not the protocol")
+    assert (mine / "claims.md").read_text() == before["claims.md"]
+    comparisons = (mine / "comparisons.csv").read_text()
+    assert "cmaes-seed5" not in comparisons and "cmaes-seed3" in comparisons
 
 
 def test_evaluate_rejects_a_policy_of_another_skill(tmp_path, finished_run):

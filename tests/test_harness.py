@@ -367,3 +367,54 @@ def test_a_batchable_torch_controller_never_hangs_the_forked_workers(tmp_path, h
         pytest.fail(f"the {how} evaluation of a torch controller on 2 workers hung (90 s)")
     assert proc.returncode == 0, proc.stderr
     assert ("success" in proc.stdout) if how == "command line" else proc.stdout.strip() == "6"
+
+
+def _timed_episodes(path: Path, time_s: float, successes: int = 500, spread_s=0.0) -> None:
+    records = [
+        {
+            "episode": i,
+            "seed": seed,
+            "success": i < successes,
+            "time_s": time_s + spread_s * ((7 * i) % 11 - 5) / 5,
+            "steps": 10,
+            "return": 0.0,
+            "crossing_y": float("nan"),
+            "end_reason": "success" if i < successes else "timeout",
+        }
+        for i, seed in enumerate(eval_seeds(500))
+    ]
+    write_records(records, path)
+
+
+@pytest.mark.parametrize("times, size", [(1, "holds"), (5, "does not hold")])
+def test_the_time_claim_is_judged_on_its_size_apart_from_its_sign(tmp_path, times, size):
+    """The paper's "slower by 0.29 s": a gap five times that still has the sign (it is
+    slower) but not the size."""
+    from benchmark.claims import learned_slower, learned_slower_by
+    from benchmark.paper import HANDCODED, TRAINED
+    from benchmark.paper import SKILLS as PAPER
+
+    for skill, paper in PAPER.items():
+        row = paper.rows[0]
+        gap_s = times * (row.time_s[TRAINED][0] - row.time_s[HANDCODED][0])
+        folder = tmp_path / "episodes" / "default" / skill
+        _timed_episodes(folder / f"{row.handcoded}.csv", 1.0)
+        _timed_episodes(folder / "ddpg-seed1.csv", 1.0 + gap_s, spread_s=0.2)
+    sign, by = learned_slower(tmp_path), learned_slower_by(tmp_path)
+    assert sign["verdict"] == "holds" and "slower than the hand-coded" in sign["claim"]
+    assert by["verdict"] == size and "by 0.29 s" in by["claim"]
+
+
+def test_a_tiny_p_value_reads_back_from_the_comparisons_csv(tmp_path):
+    import pandas as pd
+
+    from benchmark.comparisons import comparisons_tables
+    from benchmark.stats import mcnemar_exact
+
+    folder = tmp_path / "episodes" / "default" / "go-to-ball"
+    _timed_episodes(folder / "handcoded.csv", 1.0, successes=500)
+    _timed_episodes(folder / "random.csv", 1.0, successes=440)  # 60 discordant: p ~ 1.7e-18
+    csv_text, _ = comparisons_tables(tmp_path, ["go-to-ball"])
+    (tmp_path / "c.csv").write_text(csv_text)
+    p = pd.read_csv(tmp_path / "c.csv")["mcnemar_p"].iloc[0]
+    assert p == pytest.approx(mcnemar_exact(60, 0), rel=1e-6) and p < 1e-17

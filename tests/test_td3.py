@@ -375,12 +375,18 @@ def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_pat
 
     root = tmp_path / "results"
     # td3: 480 -> 100 of 500 (drop 0.76); td3-dr: 470 -> 300 (within 0.02, drop 0.34 <= 0.38)
-    # on shoot-goalie; on go-to-ball td3-dr loses 0.05 on default: that target is missed.
+    # on shoot-goalie; on go-to-ball td3-dr loses 0.05 on default: that target is missed; on
+    # turn-and-shoot it is 0.52 better, which "no worse" meets; cmaes and cmaes-dr never
+    # succeed on turn-and-shoot: nothing to compare.
     cells = {
         ("shoot-goalie", "td3"): (480, 100),
         ("shoot-goalie", "td3-dr"): (470, 300),
         ("go-to-ball", "td3"): (400, 380),
         ("go-to-ball", "td3-dr"): (375, 370),
+        ("turn-and-shoot", "td3"): (200, 190),
+        ("turn-and-shoot", "td3-dr"): (460, 455),
+        ("turn-and-shoot", "cmaes"): (0, 0),
+        ("turn-and-shoot", "cmaes-dr"): (0, 0),
     }
     for (skill, family), (default, gap) in cells.items():
         for seed in (1, 2):
@@ -389,8 +395,13 @@ def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_pat
                 fake_episodes(path, wins)
     _, md = transfer_tables(root)
     section = md[md.index("## The robust families") :]
-    rows = {line.split(" | ")[0].strip("| "): line for line in section.splitlines()[6:9]}
-    assert "drop +0.340 vs +0.760" in rows["shoot-goalie"]
-    assert "within ±0.02): met" in rows["shoot-goalie"] and "NOT" not in rows["shoot-goalie"]
-    assert "default -0.050 (target within ±0.02): NOT met" in rows["go-to-ball"]
-    assert "per seed (default → reality-gap): 1: 0.940 → 0.600" in rows["shoot-goalie"]
+    rows = {tuple(line.split(" | ")[:2]): line for line in section.splitlines() if " vs " in line}
+    shoot = rows["| shoot-goalie", "td3-dr vs td3"]
+    assert "drop +0.340 vs +0.760" in shoot
+    assert "(target ≥ −0.02): met" in shoot and "NOT" not in shoot
+    assert "default -0.050 (target ≥ −0.02): NOT met" in rows["| go-to-ball", "td3-dr vs td3"]
+    assert "default +0.520 (target ≥ −0.02): met" in rows["| turn-and-shoot", "td3-dr vs td3"]
+    both_zero = rows["| turn-and-shoot", "cmaes-dr vs cmaes"]
+    assert both_zero.count("cannot separate (both 0 on default)") == 2
+    assert " met" not in both_zero
+    assert "per seed (default → reality-gap): 1: 0.940 → 0.600" in shoot
