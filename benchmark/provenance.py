@@ -69,6 +69,24 @@ def _cpu_model() -> str:
     return platform.processor() or platform.machine()
 
 
+def _simd() -> dict[str, str | None]:
+    """The CPU's SIMD level as the numerical libraries see it: the highest of NumPy's dispatch
+    targets the CPU has (``X86_V3`` is AVX2 and FMA, ``X86_V4`` AVX-512) and the BLAS kernel
+    OpenBLAS chose. They pick the summation orders and last bits that the README's "Same
+    numbers on every CPU" is about."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    except ImportError:  # a NumPy without the table: say nothing rather than guess
+        numpy_level = None
+    else:
+        present = [t for t in __cpu_dispatch__ if __cpu_features__.get(t)]
+        numpy_level = present[-1] if present else "baseline"
+    from threadpoolctl import threadpool_info
+
+    kernels = [i.get("architecture") for i in threadpool_info() if i.get("user_api") == "blas"]
+    return {"numpy": numpy_level, "blas": kernels[0] if kernels else None}
+
+
 def _version(name: str) -> str | None:
     try:
         return version(name)
@@ -137,6 +155,7 @@ def metadata(results: Path, commands: dict[str, float], git: dict[str, Any]) -> 
         "packages": {name: _version(name) for name in PACKAGES},
         "machine": {
             "cpu": _cpu_model(),
+            "simd": _simd(),
             "cores": os.cpu_count(),
             "platform": platform.platform(),
         },

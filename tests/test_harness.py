@@ -1,6 +1,8 @@
 """The evaluation harness, reports and threshold check."""
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -353,20 +355,29 @@ def test_a_batchable_torch_controller_never_hangs_the_forked_workers(tmp_path, h
     """A torch MLP run on a batch in the parent, then two forked workers that call torch again:
     the workers' OpenMP runtime waited forever on threads the fork did not copy."""
     env = {**rooted(tmp_path), "PYTHONPATH": str(REPO / "tests" / "plugins")}
-    env.pop("OMP_NUM_THREADS", None)
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):  # conftest's
+        env.pop(var, None)
     if how == "command line":
         argv = ["-m", "benchmark", "evaluate", "--skill", "go-to-ball"]
         argv += ["--controller", "torch_mlp:make", "--episodes", "6", "--workers", "2"]
     else:
         argv = ["-c", TORCH_IN_THE_PARENT]
+    proc = subprocess.Popen(
+        [sys.executable, *argv],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # so that a hang's forked workers go with it
+    )
     try:
-        proc = subprocess.run(
-            [sys.executable, *argv], env=env, capture_output=True, text=True, timeout=90
-        )
+        out, err = proc.communicate(timeout=90)
     except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
         pytest.fail(f"the {how} evaluation of a torch controller on 2 workers hung (90 s)")
-    assert proc.returncode == 0, proc.stderr
-    assert ("success" in proc.stdout) if how == "command line" else proc.stdout.strip() == "6"
+    assert proc.returncode == 0, err
+    assert ("success" in out) if how == "command line" else out.strip() == "6"
 
 
 def _timed_episodes(path: Path, time_s: float, successes: int = 500, spread_s=0.0) -> None:
