@@ -19,3 +19,19 @@ def rooted(root: Path) -> dict[str, str]:
     """The environment of a command-line run whose results/, runs/ and scratch/ are ``root``'s
     (``benchmark.paths`` reads ``SSL_BENCH_ROOT``), so that a test never writes the repository's."""
     return {**os.environ, "SSL_BENCH_ROOT": str(root)}
+
+
+from cli_runner import Zygote  # noqa: E402
+
+_ZYGOTE = Zygote()
+
+
+def benchmark_cli(argv, cwd: Path, env: dict[str, str]):
+    """``python -m benchmark *argv`` in ``cwd`` with ``env``, as a forked process of a zygote
+    that has the heavy imports done (``tests/cli_runner.py``): a ``CompletedProcess`` with
+    text stdout and stderr. A few tests keep a true ``subprocess.run`` as smoke tests."""
+    return _ZYGOTE.run(list(argv), env, cwd)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _ZYGOTE.close()

@@ -1,11 +1,8 @@
 """The command line: renderings, wording, bad input (one line, exit 2, nothing written), help."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 from PIL import Image
 
 from benchmark.cli import build_parser, main
@@ -79,13 +76,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
     (tmp_path / "c.json").write_text("{corrupt")
     (tmp_path / "bogus.json").write_text('{"params": {"bogus": 1}}')
     before = sorted(tmp_path.rglob("*"))
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv],
-        cwd=tmp_path,
-        env=rooted(tmp_path),
-        capture_output=True,
-        text=True,
-    )
+    proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr

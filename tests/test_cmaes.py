@@ -4,14 +4,12 @@ import hashlib
 import json
 import lzma
 import shutil
-import subprocess
-import sys
 from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
@@ -137,13 +135,7 @@ def test_a_short_run_improves_fitness_on_go_to_ball(tmp_path):
 
 
 def cli(tmp_path, *argv):
-    return subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv],
-        cwd=tmp_path,
-        env=rooted(tmp_path),
-        capture_output=True,
-        text=True,
-    )
+    return benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
 
 
 def assert_one_line_error(proc):

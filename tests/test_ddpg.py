@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 
 import baselines.ddpg.train as ddpg_train
 from baselines.base import RandomController
@@ -190,18 +190,20 @@ def test_same_seed_same_weights_and_another_seed_differs(tmp_path, small_run):
     ]
 
 
-def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(tmp_path, monkeypatch):
+def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
+    tmp_path, monkeypatch, small_run
+):
     played = []
 
     def fake_episodes(skill, profile, controller, episodes):
-        if episodes[0][1] >= EVAL_SEED_BASE:  # the curve, measured after the choice
-            return [{"success": False} for _ in episodes]
+        assert episodes[0][1] < EVAL_SEED_BASE  # the curve is measured after the choice
         played.append([seed for _, seed in episodes])
         wins = {200: 3, 400: 1}[len(played) * 200]  # the first snapshot is the better one
         return [{"success": i < wins} for i in range(len(episodes))]
 
     monkeypatch.setattr(ddpg_train, "run_episodes", fake_episodes)
-    train(SMALL, tmp_path / "run", show=False)
+    run = copy_of(small_run, tmp_path / "run")  # train() ends with this choice, then the curve
+    ddpg_train.choose_actor(run, SMALL.resolved(), show=False)
     validation = json.loads((tmp_path / "run" / "validation.json").read_text())
     assert validation["successes"] == {"step00000200.npz": 3, "step00000400.npz": 1}
     assert validation["chosen"] == "step00000200.npz"
@@ -266,13 +268,7 @@ def test_cli_rejects_zero_steps_and_an_unknown_skill(tmp_path):
         ["train", "ddpg", "--skill", "shoot-goalie", "--demonstrations", "10"],
         ["train", "ddpg", "--skill", "dribble"],
     ):
-        proc = subprocess.run(
-            [sys.executable, "-m", "benchmark", *argv],
-            cwd=tmp_path,
-            env=rooted(tmp_path),
-            capture_output=True,
-            text=True,
-        )
+        proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
         assert proc.returncode == 2, proc.stderr
         assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error:")
         assert list(tmp_path.iterdir()) == []

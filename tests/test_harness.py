@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 
 from baselines.family import Family
 from baselines.registry import make_controller, register
@@ -20,6 +20,7 @@ from benchmark.paths import split_run_name
 from benchmark.report import build_tables, stale_tables, write_tables
 from benchmark.rollout import run_episodes
 from benchmark.seeds import EVAL_SEED_BASE, eval_seeds
+from benchmark.store import read_episodes
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -175,13 +176,7 @@ def test_committed_thresholds_parse():
 def test_bad_input_one_line_nonzero_no_file(argv, tmp_path):
     (tmp_path / "broken.toml").write_text("[go-to-ball\nhandcoded = ")
     before = sorted(tmp_path.rglob("*"))
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv],
-        cwd=tmp_path,
-        env=rooted(tmp_path),
-        capture_output=True,
-        text=True,
-    )
+    proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
     assert proc.returncode != 0
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
@@ -242,13 +237,7 @@ def test_a_short_evaluate_never_touches_the_committed_file(tmp_path):
     mine.parent.mkdir(parents=True)
     mine.write_bytes(committed.read_bytes())
     argv = ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "10"]
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv],
-        cwd=tmp_path,
-        env=rooted(tmp_path),
-        capture_output=True,
-        text=True,
-    )
+    proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
     assert proc.returncode == 0, proc.stderr
     assert mine.read_bytes() == committed.read_bytes()
     scratch = tmp_path / "scratch" / "episodes" / "default" / "go-to-ball" / "handcoded.csv"
@@ -321,7 +310,8 @@ def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
     from benchmark.claims import FAILS, HOLDS, UNSURE, tuning_improves
 
     folder = tmp_path / "episodes" / "default" / "turn-and-shoot"
-    records = evaluate(Cell("turn-and-shoot", "handcoded"), 500, workers=2)
+    _timed_episodes(folder / "handcoded.csv", 1.0)  # the verdicts read successes alone
+    records = read_episodes(folder / "handcoded.csv").to_dict("records")
     solved = [dict(r, success=True) for r in records]
     failing = [dict(r, success=i >= 40) for i, r in enumerate(records)]  # 40 failures
     for tuned, first, verdict, counts in (

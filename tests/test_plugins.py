@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 
 import benchmark
 from baselines.base import RandomController
@@ -49,13 +49,7 @@ def bench(root: Path, site: Path | None, *argv: str, cwd: Path | None = None):
     env = rooted(root)
     if site is not None:
         env["PYTHONPATH"] = f"{site}:{PLUGINS}"
-    return subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv],
-        cwd=cwd or root,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
+    return benchmark_cli([*argv], cwd=cwd or root, env=env)
 
 
 def test_a_toy_skill_and_family_go_through_train_ship_evaluate_and_the_tables(tmp_path, installed):
@@ -122,13 +116,7 @@ def test_a_module_factory_controller_evaluates_from_the_command_line(tmp_path):
 def test_the_command_line_from_another_folder_reads_the_repositorys_policies(tmp_path):
     env = {k: v for k, v in rooted(tmp_path).items() if k != "SSL_BENCH_ROOT"}
     argv = ["evaluate", "--skill", "go-to-ball", "--controller", "ddpg", "--training-seed", "1"]
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", *argv, "--episodes", "4"],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-    )
+    proc = benchmark_cli([*argv, "--episodes", "4"], cwd=tmp_path, env=env)
     assert proc.returncode == 0, proc.stderr
     assert str(REPO / "scratch") in proc.stdout and not (tmp_path / "results").exists()
     assert not (tmp_path / "scratch").exists()

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import rooted
+from conftest import benchmark_cli, rooted
 
 import baselines.ddpg.train as trainer
 from baselines.ddpg import load_actor
@@ -135,9 +135,8 @@ def test_full_kicks_send_any_positive_kick_at_full_speed():
     np.testing.assert_array_equal(sent_action(raw[0], 2, "full"), full[0])
 
 
-def test_the_shipped_actor_kicks_as_its_run_trained(tmp_path):
-    run = tmp_path / "run"
-    train(replace(SMALL_TD3, total_steps=200), run, show=False)
+def test_the_shipped_actor_kicks_as_its_run_trained(tmp_path, small_td3_run):
+    run = small_td3_run
     policy = load_actor(run / "actor.npz", "turn-and-shoot")
     assert policy.kick == "full"
     continuous = ActorPolicy("turn-and-shoot", policy.w)
@@ -172,9 +171,8 @@ def small_td3_run(tmp_path_factory) -> Path:
 def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
     tmp_path, monkeypatch, small_td3_run
 ):
-    train(SMALL_TD3, tmp_path / "b", show=False)
-    a, b = weights(small_td3_run), weights(tmp_path / "b")
-    assert all((a[k] == b[k]).all() for k in a)
+    # (the same seed's second run is the diagnostics test's, below)
+    a = weights(small_td3_run)
     save = trainer.save_checkpoint
 
     def save_then_die(run, family, config, state):
@@ -195,6 +193,7 @@ def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
 
 
 def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path, small_td3_run):
+    """The same seed without diagnostics: the same weights (so also: same seed, same run)."""
     train(replace(SMALL_TD3, diagnostics_every=10_000), tmp_path / "b", show=False)
     a, b = weights(small_td3_run), weights(tmp_path / "b")
     assert all((a[k] == b[k]).all() for k in a)
@@ -217,13 +216,7 @@ def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
         ["train", "td3", "--skill", "go-to-ball", "--kick", "full"],
         ["train", "td3", "--skill", "shoot-goalie", "--critics", "0"],
     ):
-        proc = subprocess.run(
-            [sys.executable, "-m", "benchmark", *argv],
-            cwd=tmp_path,
-            env=rooted(tmp_path),
-            capture_output=True,
-            text=True,
-        )
+        proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
         assert proc.returncode == 2, proc.stderr
         assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("error:")
         assert list(tmp_path.iterdir()) == []
