@@ -15,12 +15,13 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-# Lint, formatting, the threshold check, then the tests (so pytest's summary closes the log).
+# Lint, formatting, then the tests, the threshold check among them (a test a threshold, so that
+# the two workers share them; `make check` runs it alone). --maxschedchunk 2 with the longest
+# tests first (tests/conftest.py): the longest starts at once on one worker.
 test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests examples
 	$(PY) -m ruff format --check benchmark baselines tests examples
-	$(PY) -m benchmark check
-	$(PY) -m pytest -n 2
+	$(PY) -m pytest -n 2 --maxschedchunk 2 --durations=15
 
 # The README's first command: every available cell (500 episodes each), then the reports.
 reproduce-tables: $(STAMP)

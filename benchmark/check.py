@@ -59,48 +59,55 @@ def load_thresholds(path: Path) -> list[Threshold]:
     return out
 
 
+def threshold_line(
+    t: Threshold, episodes: int = CHECK_EPISODES, workers: int = 2
+) -> tuple[bool, str]:
+    """(passed, report line) of one threshold on a fresh run of its cell."""
+    cell = Cell(t.skill, t.controller, training_seed=t.training_seed)
+    records = evaluate(cell, episodes, workers, eval_seeds(episodes))
+    k = sum(r["success"] for r in records)
+    rate = k / len(records)
+    lo, hi = wilson_interval(k, len(records))
+    passed = rate >= t.min_success
+    verdict = "ok  " if passed else "FAIL"
+    return passed, (
+        f"{verdict} {t.skill}/{t.name}: success {rate:.3f} "
+        f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
+        f"threshold {t.min_success:.3f}"
+    )
+
+
+def record_problems(root: Path = RESULTS_DIR) -> list[str]:
+    """The FAIL lines of the record itself: per-episode files not of the protocol, shipped
+    policies that changed, tables that do not match the files they are computed from."""
+    lines = [
+        f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
+        "episodes or restore it: git checkout -- results/"
+        for path, problem in non_protocol_files(root)
+    ]
+    lines += [
+        f"FAIL {problem} (a shipped policy changed since reproduce-tables)"
+        for problem in policy_hash_problems(root)
+    ]
+    lines += [
+        f"FAIL {path} does not match the shipped ablation runs; run: python -m benchmark ablation"
+        for path in stale_ablation_tables(root)
+    ]
+    lines += [
+        f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables "
+        "(after restoring any non-protocol per-episode file)"
+        for path in stale_tables(root)
+    ]
+    return lines
+
+
 def run_check(
     thresholds_path: Path,
     episodes: int = CHECK_EPISODES,
     workers: int = 2,
     root: Path = RESULTS_DIR,
 ) -> tuple[bool, list[str]]:
-    """(all passed, report lines)."""
-    thresholds = load_thresholds(thresholds_path)
-    lines, ok = [], True
-    for t in thresholds:
-        cell = Cell(t.skill, t.controller, training_seed=t.training_seed)
-        records = evaluate(cell, episodes, workers, eval_seeds(episodes))
-        k = sum(r["success"] for r in records)
-        rate = k / len(records)
-        lo, hi = wilson_interval(k, len(records))
-        passed = rate >= t.min_success
-        ok &= passed
-        verdict = "ok  " if passed else "FAIL"
-        lines.append(
-            f"{verdict} {t.skill}/{t.name}: success {rate:.3f} "
-            f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
-            f"threshold {t.min_success:.3f}"
-        )
-    for path, problem in non_protocol_files(root):
-        ok = False
-        lines.append(
-            f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
-            "episodes or restore it: git checkout -- results/"
-        )
-    for problem in policy_hash_problems(root):
-        ok = False
-        lines.append(f"FAIL {problem} (a shipped policy changed since reproduce-tables)")
-    for path in stale_ablation_tables(root):
-        ok = False
-        lines.append(
-            f"FAIL {path} does not match the shipped ablation runs; run: python -m benchmark "
-            "ablation"
-        )
-    for path in stale_tables(root):
-        ok = False
-        lines.append(
-            f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables "
-            "(after restoring any non-protocol per-episode file)"
-        )
-    return ok, lines
+    """(all passed, report lines): every threshold, then the record's own problems."""
+    results = [threshold_line(t, episodes, workers) for t in load_thresholds(thresholds_path)]
+    problems = record_problems(root)
+    return all(ok for ok, _ in results) and not problems, [line for _, line in results] + problems

@@ -14,7 +14,7 @@ from conftest import benchmark_cli, rooted
 from baselines.family import Family
 from baselines.registry import make_controller, register
 from benchmark import rollout
-from benchmark.check import load_thresholds, run_check
+from benchmark.check import load_thresholds, record_problems, run_check, threshold_line
 from benchmark.harness import Cell, evaluate, records_to_csv, write_records
 from benchmark.paths import split_run_name
 from benchmark.report import build_tables, stale_tables, write_tables
@@ -419,3 +419,20 @@ def test_a_tiny_p_value_reads_back_from_the_comparisons_csv(tmp_path):
     (tmp_path / "c.csv").write_text(csv_text)
     p = pd.read_csv(tmp_path / "c.csv")["mcnemar_p"].iloc[0]
     assert p == pytest.approx(mcnemar_exact(60, 0), rel=1e-6) and p < 1e-17
+
+
+SHIPPED_THRESHOLDS = load_thresholds(REPO / "results" / "thresholds.toml")
+
+
+@pytest.mark.parametrize("threshold", SHIPPED_THRESHOLDS, ids=lambda t: f"{t.skill}/{t.name}")
+def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
+    """``python -m benchmark check``, a test a threshold so that the suite's workers share
+    them: ``make test`` (and so CI) fails when a shipped cell drops under its floor."""
+    ok, line = threshold_line(threshold, workers=1)
+    assert ok, line
+
+
+def test_the_ci_check_finds_the_committed_record_whole():
+    """The rest of ``check``: every per-episode file of the protocol, every shipped policy its
+    recorded hash, every table what its files give."""
+    assert record_problems(REPO / "results") == []
