@@ -138,21 +138,15 @@ def _ln(w, i):
 
 
 @pytest.mark.parametrize("path", LINEAR, ids=lambda p: "/".join(p.parts[-4:-1]))
-def test_a_shipped_linear_policy_is_its_pure_python_reference_bit_for_bit(path):
-    """CMA-ES's einsum and NumPy tanh in float64, against exact sums (math.fsum) and the C
-    library's tanh per action."""
+def test_a_shipped_linear_policy_is_its_reference_bit_for_bit(path):
+    """CMA-ES's einsum and NumPy tanh in float64, against the products summed in reverse
+    order by NumPy's pairwise sum (another order) and the C library's tanh per action."""
     skill = _skill_of(path)
     policy = load_policy(path, skill)
     obs = observations(skill)
-    w, b, scales = policy.w.tolist(), policy.b.tolist(), list(policy.scales)
-
-    def action(x, row, bias):
-        scaled = [float(o) / s for o, s in zip(x, scales, strict=True)]
-        return math.tanh(math.fsum([wi * o for wi, o in zip(row, scaled, strict=True)]) + bias)
-
-    reference = np.array(
-        [[action(x, row, bias) for row, bias in zip(w, b, strict=True)] for x in obs]
-    ).astype(np.float32)
+    products = policy.w[None] * (obs.astype(np.float64) / policy.scales)[:, None, :]
+    z = products[..., ::-1].sum(axis=-1) + policy.b
+    reference = np.vectorize(math.tanh)(z).astype(np.float32)
     np.testing.assert_array_equal(policy.act(obs), reference)
 
 
