@@ -38,7 +38,7 @@ def pytest_sessionfinish(session, exitstatus):
 
 
 # The longest tests, measured on a 2-core machine (the 10,000-step training 180-240 s, the
-# rest 20-80 s), run first: pytest-xdist (make test: -n 2 --maxschedchunk 2) hands each worker
+# rest 15-80 s), run first: pytest-xdist (make test: -n 2 --maxschedchunk 2) hands each worker
 # two tests at a time in this order, so the longest one starts at once on one worker while
 # the other works through the rest, instead of starting last and running alone.
 LONGEST_FIRST = (
@@ -46,6 +46,7 @@ LONGEST_FIRST = (
     "test_gif_durations_keep_real_time",  # instant: the longest one's partner in its chunk
     "test_a_killed_sweep_resumes_to_the_same_policy",
     "test_the_same_plan_runs_on_a_local_ray",
+    "test_the_ci_check_finds_the_committed_record_whole",
     "test_the_stable_baselines3_example_evaluates_through_the_command_line",
     "test_a_sweep_trains_each_run_once_then_skips_it",
     "test_a_failing_run_is_named_and_the_others_go_on",
