@@ -113,6 +113,24 @@ def non_default(fam: Family, skill: str, seed: int, overrides: dict[str, Any]) -
     return {k: v for k, v in overrides.items() if base[k] != v}
 
 
+def _default_skills(fam: Family) -> tuple[str, ...]:
+    """The skills a plan that names none trains for a family: every skill it has a controller
+    for and whose default config resolves. A family that takes any skill (DDPG, TD3, CMA-ES)
+    still needs per-skill values (DDPG's table, CMA-ES's step size) that an outside skill
+    lacks: such a skill is trained by a plan that names it and sets them, instead of the whole
+    protocol being refused. The plan's overrides are checked on every run below."""
+    out = []
+    for skill in SKILLS:
+        if not fam.has_skill(skill):
+            continue
+        try:
+            fam.config(skill=skill).resolved()
+        except BadInput:
+            continue
+        out.append(skill)
+    return tuple(out)
+
+
 def plan_runs(plan: Plan) -> list[Run]:
     """The plan's runs, each checked (family, skill, overrides in range) before any starts."""
     fams = [family(n) for n in plan.families] if plan.families else learned_families()
@@ -132,7 +150,7 @@ def plan_runs(plan: Plan) -> list[Run]:
         bad = set(overrides) - fields
         if bad:
             raise BadInput(f"{fam.name} has no config field {', '.join(sorted(bad))}")
-        skills = plan.skills or tuple(s for s in SKILLS if fam.has_skill(s))
+        skills = plan.skills or _default_skills(fam)
         for seed in plan.seeds:
             for skill in skills:
                 if not fam.has_skill(skill):

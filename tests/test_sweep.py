@@ -157,3 +157,18 @@ def test_a_shipped_protocol_run_is_not_trained_again(tmp_path):
     assert is_done(run, tmp_path)
     (changed,) = plan_runs(TINY_PLAN)[:1]
     assert not is_done(changed, tmp_path)  # a plan's own settings never count as shipped
+
+
+def test_the_protocol_plans_with_an_outside_skill_registered(monkeypatch):
+    """An outside skill has no DDPG/TD3 per-skill entry and no CMA-ES step size: the protocol
+    plan leaves it out instead of refusing every run (make train stopped on it)."""
+    monkeypatch.syspath_prepend(str(Path(__file__).parent / "plugins"))
+    from toy_plugin import SPEC
+
+    from benchmark.skills.registry import SKILLS
+
+    before = plan_runs(Plan())
+    monkeypatch.setitem(SKILLS, SPEC.name, SPEC)
+    assert plan_runs(Plan()) == before
+    with pytest.raises(BadInput, match="unknown skill 'toy-reach'"):
+        plan_runs(Plan(families=("ddpg",), skills=(SPEC.name,)))
