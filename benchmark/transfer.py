@@ -26,8 +26,9 @@ from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.stats import wilson_interval  # noqa: E402
 from benchmark.tables import fmt, fmt_significant  # noqa: E402
 
-# The transfer issue's targets (its text): a robust learned family within 0.02 of its original
-# on `default` and with at most half the original's reality-gap drop, on every skill; the
+# The transfer issue's targets (its text): a robust learned family no worse than its original
+# by more than 0.02 on `default` (one-sided, ``_robust_verdict``) and with at most half the
+# original's reality-gap drop, on every skill; the
 # hand-coded turn-and-shoot tuned over randomised worlds >= 0.95 on `reality-gap`.
 DEFAULT_TOLERANCE = 0.02
 DROP_FRACTION = 0.5

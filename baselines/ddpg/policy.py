@@ -11,8 +11,9 @@ such a change flips about 15 % of episode outcomes. So the forward pass runs in 
 float32 weights and inputs convert exactly) and rounds to float32 once, at the output: two
 summation orders then differ by about 1e-16, far below float32's step (6e-8 near 1), and the
 rounded actions agree unless an output lies within that distance of a rounding boundary.
-``tests/test_ddpg.py`` checks every shipped actor against an einsum (another summation order,
-no BLAS) on 10,000 observations, bit for bit. Float64 costs about 1.6x float32's time here.
+``tests/test_same_numbers.py`` checks every shipped actor against split sums and an einsum
+(other summation orders, the second without BLAS) on 10,000 observations, bit for bit. Float64
+costs about 1.6x float32's time per forward pass.
 """
 
 from __future__ import annotations
