@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills import skill_spec
 
 

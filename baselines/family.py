@@ -77,7 +77,7 @@ class Family:
     """its column shows each row's own controller (the hand-coded column: the paper's
     fine-tuned row is a second hand-coded controller)"""
     paper_column: str | None = None
-    """the paper's name of the family it reproduces (``benchmark.paper``: ``trained``...)"""
+    """the paper's name of the family it reproduces (``benchmark.core.paper``: ``trained``...)"""
     protocol: bool = False
     """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
     note_label: str = ""

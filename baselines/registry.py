@@ -20,7 +20,7 @@ from pathlib import Path
 from baselines import cmaes, ddpg, handcoded, td3
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
 from baselines.family import Family
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills import SKILLS
 
 ENTRY_POINT_GROUP = "ssl_benchmark.controllers"

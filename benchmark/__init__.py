@@ -6,7 +6,13 @@ Gymnasium 1.x has no plugin discovery, so where the package may not have been im
 spawned subprocess), name the module in the id: ``gymnasium.make("benchmark:SSL/GoToBall-v0")``.
 
 ``from benchmark import evaluate`` gives the harness for any controller
-(``benchmark.harness.evaluate_controller``).
+(``benchmark.protocol.harness.evaluate_controller``).
+
+The folders are the architecture. Layers, from the bottom up: core, sim, skills, training,
+baselines, protocol, reports, bench, cli. Each imports only from layers below it
+(``tests/test_layout.py``): the simulator knows no task, the skills no controller, the
+families (``baselines/``) see observations only and plug in through ``baselines.registry``,
+the protocol plays episodes, the reports read ``results/`` only and the command line dispatches.
 """
 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)
@@ -18,7 +24,7 @@ def __getattr__(name: str):
     # The harness imports the controller families, which import this package's lower layers:
     # loaded on first use, so that importing the simulator or a skill stays light.
     if name == "evaluate":
-        from benchmark.harness import evaluate_controller
+        from benchmark.protocol.harness import evaluate_controller
 
         return evaluate_controller
     raise AttributeError(f"module 'benchmark' has no attribute {name!r}")

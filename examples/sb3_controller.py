@@ -21,7 +21,7 @@ from pathlib import Path
 import gymnasium
 from stable_baselines3 import PPO
 
-from benchmark.paths import SCRATCH_DIR
+from benchmark.core.paths import SCRATCH_DIR
 from benchmark.skills import skill_spec
 
 

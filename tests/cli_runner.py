@@ -4,7 +4,7 @@ the heavy imports (torch, pandas, SciPy, matplotlib: about 1.8 s) each time.
 A zygote process imports the third-party libraries once and nothing of ours. Each command is a
 fork of it that sets the environment, folder, ``sys.path`` (``PYTHONPATH``, the current folder
 first, as ``python -m`` has it) and ``sys.argv`` the command would have had, then runs the
-``benchmark`` package's ``__main__`` afresh, so ``benchmark.paths`` reads that command's
+``benchmark`` package's ``__main__`` afresh, so ``benchmark.core.paths`` reads that command's
 ``SSL_BENCH_ROOT``. Its exit status, stdout and stderr come back as a
 ``subprocess.CompletedProcess``. The zygote never runs a torch operation, so it has no thread
 pool for a fork to break. Run as a script, this file is the zygote.

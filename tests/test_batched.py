@@ -228,9 +228,9 @@ def test_bad_batched_input():
 def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     # The protocol's 500 evaluation episodes come out the same, record for record.
     from baselines.registry import make_controller
-    from benchmark.bench_world import same_record
-    from benchmark.rollout import run_episodes
-    from benchmark.seeds import eval_seeds
+    from benchmark.bench.world import same_record
+    from benchmark.core.seeds import eval_seeds
+    from benchmark.skills.rollout import run_episodes
 
     controller = make_controller("handcoded", "go-to-ball")
     episodes = list(enumerate(eval_seeds(500)))
@@ -245,9 +245,9 @@ def test_a_learned_go_to_ball_batch_is_the_references_bit_for_bit(monkeypatch):
     # shared spaces part from the reference is a property of one chaotic trajectory, not of
     # the code, and is not pinned here (the pushing test above holds the mechanism).
     from baselines.registry import make_controller
-    from benchmark import rollout
-    from benchmark.bench_world import same_record
-    from benchmark.seeds import eval_seeds
+    from benchmark.bench.world import same_record
+    from benchmark.core.seeds import eval_seeds
+    from benchmark.skills import rollout
 
     controller = make_controller("ddpg", "go-to-ball", training_seed=3)
     episodes = list(enumerate(eval_seeds(32)))
@@ -283,8 +283,8 @@ SHOOTING = {"turn-and-shoot": (10, 3, 2), "shoot-goalie": (16, 2, 1)}
 
 
 def both_worlds(skill: str, profile: str, controller, n: int):
-    from benchmark.rollout import run_episodes
-    from benchmark.seeds import eval_seeds
+    from benchmark.core.seeds import eval_seeds
+    from benchmark.skills.rollout import run_episodes
 
     episodes = list(enumerate(eval_seeds(n)))
     ref = run_episodes(skill, profile, controller, episodes)
@@ -298,7 +298,7 @@ def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(
     # Turns, lost balls, kicks through the latency, lost kick commands (reality-gap) and shots
     # to their end, in shared spaces with resets all around: record for record the same.
     # (It caught the joint order a removal in a shared space shuffled: _order_joints.)
-    from benchmark.bench_world import same_record
+    from benchmark.bench.world import same_record
 
     ref, got = both_worlds(skill, profile, Wobbly(*SHOOTING[skill], seed=1), 150)
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
@@ -313,8 +313,8 @@ def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space,
     # shooting scene moves into a space of its own then, so no space-mate's numbers change, at
     # any layout.
     from baselines.registry import make_controller
-    from benchmark import rollout
-    from benchmark.bench_world import same_record
+    from benchmark.bench.world import same_record
+    from benchmark.skills import rollout
 
     monkeypatch.setattr(rollout, "BATCHED_SCENES_PER_SPACE", per_space)
     controller = make_controller("handcoded", skill)
@@ -327,9 +327,9 @@ def test_a_kept_batched_world_plays_the_next_call_as_a_new_world_would(monkeypat
     # run_episodes keeps its BatchedWorld for the next call of the same size: scenes that
     # ended in spaces of their own, joints re-ordered and all, must not reach the next call.
     from baselines.registry import make_controller
-    from benchmark import rollout
-    from benchmark.bench_world import same_record
-    from benchmark.seeds import eval_seeds
+    from benchmark.bench.world import same_record
+    from benchmark.core.seeds import eval_seeds
+    from benchmark.skills import rollout
 
     controller = make_controller("handcoded", "shoot-goalie")  # its shots move out
     episodes = list(enumerate(eval_seeds(60)))

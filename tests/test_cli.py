@@ -6,7 +6,7 @@ from conftest import benchmark_cli, rooted
 from PIL import Image
 
 from benchmark.cli import build_parser, main
-from benchmark.render import RenderParams, gif_durations_ms
+from benchmark.sim.render import RenderParams, gif_durations_ms
 
 
 def test_render_writes_a_titled_zoomed_png_and_a_real_time_gif(tmp_path, capsys):
@@ -86,7 +86,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
 
 def test_a_bug_keeps_its_traceback(monkeypatch, tmp_path):
     """Only bad input becomes a one-line error; an unexpected ValueError is not hidden."""
-    import benchmark.render_episode as render_episode
+    import benchmark.reports.render_episode as render_episode
 
     def broken(**_):
         raise ValueError("a bug deep inside")

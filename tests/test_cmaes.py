@@ -14,10 +14,10 @@ from conftest import benchmark_cli, rooted
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
 from baselines.cmaes.train import CmaesConfig, play, train
-from benchmark.errors import BadInput
-from benchmark.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError
-from benchmark.seeds import TRAIN_VALIDATION_BASE
+from benchmark.core.errors import BadInput
+from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
+from benchmark.training.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError
 
 # Small but real: the trainer's code paths, a few seconds in all.
 SMALL = CmaesConfig(

@@ -27,11 +27,11 @@ from baselines.ddpg.train import (
     td_target,
     train,
 )
-from benchmark.errors import BadInput
-from benchmark.rollout import run_episodes
-from benchmark.runs import CHECKPOINT, RunError, load_checkpoint
-from benchmark.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.core.errors import BadInput
+from benchmark.core.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills.demonstrations import generate_demonstrations
+from benchmark.skills.rollout import run_episodes
+from benchmark.training.runs import CHECKPOINT, RunError, load_checkpoint
 
 SMALL = DdpgConfig(
     skill="turn-and-shoot",
@@ -275,14 +275,16 @@ def test_cli_rejects_zero_steps_and_an_unknown_skill(tmp_path):
 
 
 def test_evaluation_workers_never_import_torch():
-    code = "import sys, baselines.registry, benchmark.harness; print('torch' in sys.modules)"
+    code = (
+        "import sys, baselines.registry, benchmark.protocol.harness; print('torch' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "False", out.stderr
 
 
 def test_table1_matches_the_paper():
     from baselines.ddpg import FAMILY
-    from benchmark.report import table1
+    from benchmark.reports.report import table1
 
     _, title, about = FAMILY.table1
     csv_text, md = table1(FAMILY.config, title, about)
@@ -297,8 +299,8 @@ def test_table1_matches_the_paper():
 
 def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, small_run):
     from baselines.ddpg import SHIPPED_FILES
-    from benchmark.curves import write_curves
-    from benchmark.runs import ship
+    from benchmark.reports.curves import write_curves
+    from benchmark.training.runs import ship
 
     curve = (small_run / "curve.csv").read_text().splitlines()
     assert curve[0] == "step,episodes,successes,success_rate"

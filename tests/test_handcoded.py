@@ -14,7 +14,7 @@ from baselines.handcoded import (
 from baselines.handcoded.tune import SweepConfig, sweep
 from baselines.handcoded.turn_and_shoot import FIRST_GUESS, save_params
 from baselines.registry import make_controller
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills.vector import SSLVectorEnv
 
 
@@ -85,7 +85,7 @@ def test_tuned_file_is_standard_json(tmp_path):
 
 
 def test_the_robust_thresholds_were_tuned_over_randomised_worlds_and_load():
-    from benchmark.paths import ROBUST_PARAMS_PATH
+    from benchmark.core.paths import ROBUST_PARAMS_PATH
 
     record = json.loads(ROBUST_PARAMS_PATH.read_text())
     assert record["randomised_worlds"] is True and "--robust" in record["command"]

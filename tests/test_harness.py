@@ -13,14 +13,14 @@ from conftest import benchmark_cli, rooted
 
 from baselines.family import Family
 from baselines.registry import make_controller, register
-from benchmark import rollout
-from benchmark.check import load_thresholds, record_problems, run_check, threshold_line
-from benchmark.harness import Cell, evaluate, records_to_csv, write_records
-from benchmark.paths import split_run_name
-from benchmark.report import build_tables, stale_tables, write_tables
-from benchmark.rollout import run_episodes
-from benchmark.seeds import EVAL_SEED_BASE, eval_seeds
-from benchmark.store import read_episodes
+from benchmark.core.paths import split_run_name
+from benchmark.core.seeds import EVAL_SEED_BASE, eval_seeds
+from benchmark.protocol.harness import Cell, evaluate, records_to_csv, write_records
+from benchmark.protocol.store import read_episodes
+from benchmark.reports.check import load_thresholds, record_problems, run_check, threshold_line
+from benchmark.reports.report import build_tables, stale_tables, write_tables
+from benchmark.skills import rollout
+from benchmark.skills.rollout import run_episodes
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -256,7 +256,7 @@ def test_check_fails_on_a_committed_file_that_is_not_the_protocol(tmp_path):
 
 
 def test_reproduce_reports_per_episode_files_it_did_not_rebuild(tmp_path):
-    from benchmark.reproduce import stale_episode_files
+    from benchmark.protocol.reproduce import stale_episode_files
 
     folder = tmp_path / "episodes" / "default" / "turn-and-shoot"
     folder.mkdir(parents=True)
@@ -288,7 +288,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
 
 
 def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_path):
-    from benchmark.provenance import write_metadata
+    from benchmark.protocol.provenance import write_metadata
 
     shipped = tmp_path / "policies" / "cmaes" / "go-to-ball" / "seed1"
     shutil.copytree(REPO / "results" / "policies" / "cmaes" / "go-to-ball" / "seed1", shipped)
@@ -307,7 +307,7 @@ def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_pa
 
 
 def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
-    from benchmark.claims import FAILS, HOLDS, UNSURE, tuning_improves
+    from benchmark.reports.claims import FAILS, HOLDS, UNSURE, tuning_improves
 
     folder = tmp_path / "episodes" / "default" / "turn-and-shoot"
     _timed_episodes(folder / "handcoded.csv", 1.0)  # the verdicts read successes alone
@@ -391,9 +391,9 @@ def _timed_episodes(path: Path, time_s: float, successes: int = 500, spread_s=0.
 def test_the_time_claim_is_judged_on_its_size_apart_from_its_sign(tmp_path, times, size):
     """The paper's "slower by 0.29 s": a gap five times that still has the sign (it is
     slower) but not the size."""
-    from benchmark.claims import learned_slower, learned_slower_by
-    from benchmark.paper import HANDCODED, TRAINED
-    from benchmark.paper import SKILLS as PAPER
+    from benchmark.core.paper import HANDCODED, TRAINED
+    from benchmark.core.paper import SKILLS as PAPER
+    from benchmark.reports.claims import learned_slower, learned_slower_by
 
     for skill, paper in PAPER.items():
         row = paper.rows[0]
@@ -409,8 +409,8 @@ def test_the_time_claim_is_judged_on_its_size_apart_from_its_sign(tmp_path, time
 def test_a_tiny_p_value_reads_back_from_the_comparisons_csv(tmp_path):
     import pandas as pd
 
-    from benchmark.comparisons import comparisons_tables
-    from benchmark.stats import mcnemar_exact
+    from benchmark.core.stats import mcnemar_exact
+    from benchmark.reports.comparisons import comparisons_tables
 
     folder = tmp_path / "episodes" / "default" / "go-to-ball"
     _timed_episodes(folder / "handcoded.csv", 1.0, successes=500)

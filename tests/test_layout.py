@@ -1,23 +1,28 @@
-"""The architecture: imports point downward only (simulator -> skills -> controller families ->
-harness -> reports -> command line), and none hides inside a function.
+"""The architecture is the folder layout: each subpackage of ``benchmark`` is a layer, the
+controller families (``baselines``) are one more, and imports point downward only.
 
-The layers are derived from the import graph, not listed by hand: the harness and everything
-that imports it (directly or not) is "harness and up"; the reports are every module that reads
-the results store. A new module lands in its layer by what it imports."""
+The layers are the packages on disk; their order is the one line of ``benchmark/__init__.py``
+that names them from the bottom up. A module belongs to the layer of its package, so a new
+module lands in a layer by where it is put, and a new package must be given its place."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
+import benchmark
+
 REPO = Path(__file__).resolve().parents[1]
-# Modules a report may import from the families' side: the registry and the interface.
+# Modules a report or the protocol may import from the families' side: the registry and the
+# interface.
 FAMILY_INTERFACE = {"baselines.registry", "baselines.family", "baselines.base"}
+FRONT_DOOR = {"benchmark", "benchmark.__main__"}  # the package itself and python -m benchmark
 
 
 def imports(path: Path, top_level_only: bool = False) -> set[str]:
-    """The modules a file imports; ``from benchmark import paper`` counts as
-    ``benchmark.paper`` where that is a module of ours."""
+    """The modules a file imports; ``from benchmark.core import paper`` counts as
+    ``benchmark.core.paper`` where that is a module of ours."""
     tree = ast.parse(path.read_text())
     nodes = tree.body if top_level_only else ast.walk(tree)
     found = set()
@@ -40,57 +45,78 @@ def module_name(path: Path) -> str:
 
 
 OURS = {module_name(p) for p in modules("benchmark") + modules("baselines")}
-# The package's __getattr__ loads the harness on first use only: not an edge of the layering.
-GRAPH = {
-    module_name(p): imports(p, top_level_only=p.name == "__init__.py")
-    for p in modules("benchmark") + modules("baselines")
-}
+GRAPH = {module_name(p): imports(p) for p in modules("benchmark") + modules("baselines")}
+PACKAGES = sorted(
+    f"benchmark.{p.parent.name}" for p in (REPO / "benchmark").glob("*/__init__.py")
+) + ["baselines"]
 
 
-def importers_of(target: str) -> set[str]:
-    """``target`` and every project module that imports it, directly or through others."""
-    found, frontier = {target}, {target}
-    while frontier:
-        frontier = {m for m, deps in GRAPH.items() if deps & frontier} - found
-        found |= frontier
-    return found
+def _documented_order() -> list[str]:
+    line = re.search(r"Layers, from the bottom up: ([^.]+)\.", " ".join(benchmark.__doc__.split()))
+    assert line, "benchmark/__init__.py names no layer order"
+    names = [n.strip(" `") for n in line.group(1).split(",")]
+    return [n if n == "baselines" else f"benchmark.{n}" for n in names]
 
 
-HARNESS_AND_UP = importers_of("benchmark.harness")
-REPORTS = importers_of("benchmark.store") - {"benchmark.cli"}
+LAYERS = _documented_order()
+RANK = {layer: k for k, layer in enumerate(LAYERS)}
 
 
-def test_the_derived_layers_hold_what_they_should():
-    assert {"benchmark.check", "benchmark.reproduce", "benchmark.cli"} <= HARNESS_AND_UP
-    assert {"benchmark.report", "benchmark.tables", "benchmark.notes"} <= REPORTS
-    assert not {m for m in HARNESS_AND_UP if m.startswith(("benchmark.sim", "benchmark.skills"))}
+def layer_of(module: str) -> str | None:
+    if module in FRONT_DOOR or module.split(".")[0] not in ("benchmark", "baselines"):
+        return None
+    return "baselines" if module.startswith("baselines") else ".".join(module.split(".")[:2])
 
 
-@pytest.mark.parametrize("path", modules("baselines"), ids=lambda p: p.name)
-def test_controller_families_never_import_the_harness(path):
-    assert not imports(path) & HARNESS_AND_UP
+def test_every_package_is_a_layer_with_its_place():
+    assert sorted(LAYERS) == sorted(PACKAGES), "a package is missing from the layer order"
+    no_module_outside = {m for m in OURS if layer_of(m) is None} - FRONT_DOOR
+    assert not no_module_outside, f"modules outside every layer: {no_module_outside}"
+
+
+@pytest.mark.parametrize("module", sorted(OURS - FRONT_DOOR))
+def test_imports_point_downward_only(module):
+    here = RANK[layer_of(module)]
+    upward = {m for m in GRAPH[module] if layer_of(m) and RANK[layer_of(m)] > here}
+    assert not upward, f"{module} ({layer_of(module)}) imports a higher layer: {upward}"
+
+
+def test_each_package_says_what_it_may_import():
+    """Its docstring, for the reader; the order above is what the tests hold."""
+    for package in PACKAGES:
+        path = REPO / package.replace(".", "/") / "__init__.py"
+        doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+        assert "May import:" in doc, f"{package}'s docstring does not say what it may import"
+
+
+def test_a_layer_below_the_families_imports_none_of_them():
+    for module in OURS - FRONT_DOOR:
+        if RANK[layer_of(module)] < RANK["baselines"]:
+            assert not {m for m in GRAPH[module] if m.startswith("baselines")}, module
+
+
+@pytest.mark.parametrize("path", modules("baselines"), ids=lambda p: str(p.relative_to(REPO)))
+def test_controller_families_see_no_simulator_internals(path):
+    """A family sees observations and emits actions: it may name a profile or a randomisation
+    of worlds to train on, but never touches a world or pymunk."""
+    found = imports(path)
+    internals = {"benchmark.sim.world", "benchmark.sim.batched", "benchmark.sim.chipmunk"}
+    assert not found & internals and not {m for m in found if m.startswith("pymunk")}
 
 
 @pytest.mark.parametrize(
-    "path", modules("benchmark/sim") + modules("benchmark/skills"), ids=lambda p: p.name
+    "module", sorted(m for m in OURS if layer_of(m) in ("benchmark.protocol", "benchmark.reports"))
 )
-def test_simulator_and_skills_never_import_controllers_or_the_harness(path):
-    found = imports(path)
-    assert not {m for m in found if m.startswith("baselines")}
-    assert not found & HARNESS_AND_UP
-
-
-@pytest.mark.parametrize("name", sorted(REPORTS))
-def test_reports_import_no_family_module(name):
-    families = {m for m in GRAPH[name] if m.startswith("baselines")} - FAMILY_INTERFACE
-    assert not families, f"{name} imports {families}: read them through baselines.registry"
+def test_protocol_and_reports_reach_the_families_through_the_registry(module):
+    families = {m for m in GRAPH[module] if m.startswith("baselines")} - FAMILY_INTERFACE
+    assert not families, f"{module} imports {families}: read them through baselines.registry"
 
 
 def test_no_project_import_is_tucked_inside_a_function_except_the_command_line():
     for path in modules("benchmark") + modules("baselines"):
         # The command line imports per command, so that --help starts fast; the package's
         # __getattr__ loads the harness on first use of ``benchmark.evaluate``.
-        if path.name == "cli.py" or path == REPO / "benchmark" / "__init__.py":
+        if module_name(path).startswith("benchmark.cli") or path == REPO / "benchmark/__init__.py":
             continue
         inner = imports(path) - imports(path, top_level_only=True)
         project = {m for m in inner if m.split(".")[0] in ("benchmark", "baselines")}
@@ -99,5 +125,16 @@ def test_no_project_import_is_tucked_inside_a_function_except_the_command_line()
 
 def test_no_controller_family_imports_torch_in_its_controller():
     for path in modules("baselines"):
-        if path.name != "train.py":
+        if path.name != "train.py" and "train" not in path.parent.name:
             assert "torch" not in imports(path), path
+
+
+def test_no_module_but_the_command_line_is_longer_than_one_person_holds():
+    """About 400 lines; the command line's parser is a declarative table, and may be longer."""
+    long = {
+        module_name(p): n
+        for p in modules("benchmark") + modules("baselines")
+        if not module_name(p).startswith("benchmark.cli")
+        and (n := len(p.read_text().splitlines())) > 420
+    }
+    assert not long, long

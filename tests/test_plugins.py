@@ -15,9 +15,9 @@ from conftest import benchmark_cli, rooted
 import benchmark
 from baselines.base import RandomController
 from baselines.registry import families, learned_families
-from benchmark.config import field_range
-from benchmark.errors import BadInput
-from benchmark.paper import CMAES_SIGMA0
+from benchmark.core.config import field_range
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import CMAES_SIGMA0
 from benchmark.skills import SKILLS
 
 REPO = Path(__file__).resolve().parents[1]

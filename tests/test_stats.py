@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from benchmark.stats import mean_std, wilson_interval
+from benchmark.core.stats import mean_std, wilson_interval
 
 
 def test_wilson_known_values():
@@ -34,7 +34,7 @@ def test_mean_std():
 
 
 def test_exact_mcnemar_on_known_tables():
-    from benchmark.stats import mcnemar_exact
+    from benchmark.core.stats import mcnemar_exact
 
     # 2 * P(X <= 3), X ~ Bin(30, 1/2) = 2 * (1 + 30 + 435 + 4060) / 2**30
     assert mcnemar_exact(27, 3) == pytest.approx(2 * 4526 / 2**30, rel=1e-12)
@@ -45,7 +45,7 @@ def test_exact_mcnemar_on_known_tables():
 
 
 def test_paired_mean_interval_is_reproducible_and_narrows_with_more_pairs():
-    from benchmark.stats import paired_mean_interval
+    from benchmark.core.stats import paired_mean_interval
 
     rng = np.random.default_rng(3)
     small = rng.choice([-1, 0, 0, 1, 1], 100)
@@ -60,7 +60,7 @@ def test_paired_mean_interval_is_reproducible_and_narrows_with_more_pairs():
 
 
 def test_stratified_bootstraps_on_known_runs():
-    from benchmark.stats import stratified_bootstrap_mean, stratified_mean_of_means
+    from benchmark.core.stats import stratified_bootstrap_mean, stratified_mean_of_means
 
     assert stratified_bootstrap_mean([np.ones(50), np.ones(80)]) == (1.0, 1.0)
     runs = [np.zeros(500), np.full(500, 0.5), np.ones(500)]

@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from conftest import rooted
 
-from benchmark.errors import BadInput
-from benchmark.sweep import Plan, load_plan, plan_runs, sweep
+from benchmark.core.errors import BadInput
+from benchmark.protocol.sweep import Plan, load_plan, plan_runs, sweep
 
 TINY = {
     "total_steps": 200,
@@ -127,7 +127,7 @@ def test_the_same_plan_runs_on_a_local_ray(tmp_path):
 
 
 def test_the_hand_coded_tuning_ships_from_its_run_folder(tmp_path):
-    from benchmark.sweep import TUNING_FOLDER, ship_tuning, tune
+    from benchmark.protocol.sweep import TUNING_FOLDER, ship_tuning, tune
 
     repo = Path(__file__).resolve().parents[1] / "results"
     folder = tmp_path / TUNING_FOLDER
@@ -149,7 +149,7 @@ def test_the_hand_coded_tuning_ships_from_its_run_folder(tmp_path):
 
 
 def test_a_shipped_protocol_run_is_not_trained_again(tmp_path):
-    from benchmark.sweep import is_done
+    from benchmark.protocol.sweep import is_done
 
     run = plan_runs(Plan(families=("ddpg",), skills=("turn-and-shoot",), seeds=(1,)))[0]
     assert not is_done(run, tmp_path)

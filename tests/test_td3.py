@@ -22,11 +22,11 @@ from baselines.ddpg.policy import ActorPolicy, sent_action
 from baselines.ddpg.train import Critic, Learner, return_ends, train
 from baselines.registry import make_controller
 from baselines.td3.config import Td3Config
-from benchmark.config import field_docs
-from benchmark.errors import BadInput
-from benchmark.harness import records_to_csv
-from benchmark.runs import load_checkpoint
-from benchmark.seeds import eval_seeds
+from benchmark.core.config import field_docs
+from benchmark.core.errors import BadInput
+from benchmark.core.seeds import eval_seeds
+from benchmark.protocol.harness import records_to_csv
+from benchmark.training.runs import load_checkpoint
 
 SMALL_TD3 = Td3Config(
     skill="turn-and-shoot",
@@ -272,7 +272,7 @@ def fake_episodes(path, successes, n=500):
 
 
 def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validation(tmp_path):
-    from benchmark.ablation import (
+    from benchmark.reports.ablation import (
         ablation_tables,
         chosen_kick,
         episodes_path,
@@ -308,7 +308,7 @@ def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validati
 
 
 def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
-    from benchmark.ablation import ablation_tables
+    from benchmark.reports.ablation import ablation_tables
 
     root = tmp_path / "results"
     folder = root / "ablation" / "turn-and-shoot" / "ddpg-full" / "seed1"
@@ -364,7 +364,7 @@ def test_handcoded_demonstrations_are_the_handcoded_skills_own_transitions():
 
 
 def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_path):
-    from benchmark.transfer import transfer_tables
+    from benchmark.reports.transfer import transfer_tables
 
     root = tmp_path / "results"
     # td3: 480 -> 100 of 500 (drop 0.76); td3-dr: 470 -> 300 (within 0.02, drop 0.34 <= 0.38)

@@ -11,10 +11,10 @@ from pathlib import Path
 from baselines.cmaes.config import CmaesConfig, CmaesDrConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
 from baselines.family import Family, RunRecord, robust_variant
-from benchmark.errors import BadInput
-from benchmark.paper import CMAES, CMAES_SIGMA0
-from benchmark.paths import learned_policy_file
-from benchmark.runs import LOG, POLICY, read_log_text
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import CMAES, CMAES_SIGMA0
+from benchmark.core.paths import learned_policy_file
+from benchmark.training.runs import LOG, POLICY, read_log_text
 
 
 def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None = None, **_):

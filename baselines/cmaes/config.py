@@ -7,12 +7,12 @@ import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
-from benchmark.config import bounded, check_ranges
-from benchmark.errors import BadInput
-from benchmark.paper import CMAES_SIGMA0
-from benchmark.rollout import WORLDS
+from benchmark.core.config import bounded, check_ranges
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import CMAES_SIGMA0
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
+from benchmark.skills.rollout import WORLDS
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class CmaesConfig:
     their physics and sensing from ``benchmark.sim.randomisation.Randomisation``, the same
     worlds for every candidate; validation stays on the profile); off for the paper's CMA-ES"""
     world: str = bounded("reference", choices=WORLDS)
-    """where episodes play (``benchmark.rollout.WORLDS``): ``reference`` (one ``World`` per
+    """where episodes play (``benchmark.skills.rollout.WORLDS``): ``reference`` (one ``World`` per
     episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of a
     ``BatchedWorld``, a scene a space: the same episodes bit for bit, so the same run, see the
     README's "The batched world"); not with ``randomise``, since a BatchedWorld has one

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills import SKILLS, skill_spec
 
 POLICY_FORMAT = "ssl-bench linear policy v1"

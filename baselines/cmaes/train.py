@@ -21,14 +21,20 @@ import numpy as np
 
 from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unflatten
-from benchmark.errors import BadInput
-from benchmark.io import write_text_atomic
-from benchmark.progress import Progress
-from benchmark.rollout import kept_envs, play_on_batched_world
-from benchmark.runs import POLICY, load_checkpoint, prepare_new_run, save_checkpoint, write_log
-from benchmark.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.progress import Progress
+from benchmark.core.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.core.workers import fork_pool
 from benchmark.skills import skill_spec
-from benchmark.workers import fork_pool
+from benchmark.skills.rollout import kept_envs, play_on_batched_world
+from benchmark.training.runs import (
+    POLICY,
+    load_checkpoint,
+    prepare_new_run,
+    save_checkpoint,
+    write_log,
+)
 
 LOG_HEADER = [
     "generation",

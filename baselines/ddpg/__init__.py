@@ -9,10 +9,10 @@ from pathlib import Path
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.policy import ActorPolicy, load_actor
 from baselines.family import Family, RunRecord
-from benchmark.errors import BadInput
-from benchmark.paper import TRAINED
-from benchmark.paths import learned_policy_file
-from benchmark.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import TRAINED
+from benchmark.core.paths import learned_policy_file
+from benchmark.training.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
 
 SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
 

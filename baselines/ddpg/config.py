@@ -9,9 +9,9 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from benchmark.config import bounded, check_ranges
-from benchmark.errors import BadInput
-from benchmark.paper import CURVE_EPISODES, table1_number
+from benchmark.core.config import bounded, check_ranges
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import CURVE_EPISODES, table1_number
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 
@@ -21,7 +21,7 @@ DEMO_SOURCES = ("paper", "handcoded")
 SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
 PER_SKILL_TABLE1 = ("buffer_size", "ou_sigma", "demonstrations")
 
-# Table I of the paper (``benchmark.paper``); demonstrations from §III-C / §IV-A.
+# Table I of the paper (``benchmark.core.paper``); demonstrations from §III-C / §IV-A.
 PAPER = {
     skill: {name: table1_number(name, skill) for name in PER_SKILL_TABLE1}
     for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie")

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills import skill_spec
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default

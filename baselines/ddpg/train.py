@@ -31,10 +31,17 @@ from torch import nn
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.policy import load_actor, sent_action
 from baselines.handcoded import make_handcoded
-from benchmark.io import csv_text, write_atomic, write_text_atomic
-from benchmark.progress import Progress
-from benchmark.rollout import run_episodes
-from benchmark.runs import (
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.progress import Progress
+from benchmark.core.seeds import TRAIN_VALIDATION_BASE, eval_seeds, train_validation_seeds
+from benchmark.sim.randomisation import Randomisation
+from benchmark.skills import skill_class, skill_spec
+from benchmark.skills.demonstrations import (
+    generate_demonstrations,
+    record_controller,
+)
+from benchmark.skills.rollout import run_episodes
+from benchmark.training.runs import (
     ACTOR,
     CONFIG,
     CURVE,
@@ -44,13 +51,6 @@ from benchmark.runs import (
     prepare_new_run,
     save_checkpoint,
     write_log,
-)
-from benchmark.seeds import TRAIN_VALIDATION_BASE, eval_seeds, train_validation_seeds
-from benchmark.sim.randomisation import Randomisation
-from benchmark.skills import skill_class, skill_spec
-from benchmark.skills.demonstrations import (
-    generate_demonstrations,
-    record_controller,
 )
 
 SNAPSHOTS = "snapshots"

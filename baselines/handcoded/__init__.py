@@ -9,9 +9,9 @@ from baselines.handcoded.turn_and_shoot import (
     TurnAndShootParams,
     load_params,
 )
-from benchmark.errors import BadInput
-from benchmark.paper import HANDCODED
-from benchmark.paths import ROBUST_PARAMS_PATH, TUNED_PARAMS_PATH
+from benchmark.core.errors import BadInput
+from benchmark.core.paper import HANDCODED
+from benchmark.core.paths import ROBUST_PARAMS_PATH, TUNED_PARAMS_PATH
 
 _FIRST_GUESSES = {
     "go-to-ball": GoToBallHandcoded,

@@ -15,11 +15,11 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from baselines.handcoded.turn_and_shoot import FIRST_GUESS, TurnAndShootHandcoded, save_params
-from benchmark.io import csv_text, write_text_atomic
-from benchmark.paths import SWEEP_PATH, TUNED_PARAMS_PATH
-from benchmark.rollout import run_episodes, summary
-from benchmark.seeds import TUNE_SEED_BASE
-from benchmark.workers import fork_pool
+from benchmark.core.atomic import csv_text, write_text_atomic
+from benchmark.core.paths import SWEEP_PATH, TUNED_PARAMS_PATH
+from benchmark.core.seeds import TUNE_SEED_BASE
+from benchmark.core.workers import fork_pool
+from benchmark.skills.rollout import run_episodes, summary
 
 ROBUST_TUNING_SEED = 0  # ours: the randomised worlds' seed beside each tuning episode's
 

@@ -22,8 +22,8 @@ from baselines.handcoded.common import (
     turn_command,
     wrap,
 )
-from benchmark.errors import BadInput
-from benchmark.io import write_text_atomic
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
 from benchmark.skills.observations import TurnAndShootObs as Obs
 
 

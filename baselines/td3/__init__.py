@@ -8,8 +8,8 @@ from baselines.ddpg import SHIPPED_FILES, describe_run
 from baselines.ddpg.policy import load_actor
 from baselines.family import Family, robust_variant
 from baselines.td3.config import Td3Config, Td3DrConfig
-from benchmark.paths import learned_policy_file
-from benchmark.runs import ACTOR
+from benchmark.core.paths import learned_policy_file
+from benchmark.training.runs import ACTOR
 
 LABEL = "TD3 (not in the paper)"
 

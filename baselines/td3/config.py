@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from baselines.ddpg.config import KICKS, OURS, PAPER, SHOTS_IN_FLIGHT, DdpgConfig
-from benchmark.config import bounded
+from benchmark.core.config import bounded
 
 # Ours per skill: DDPG's per-skill values, with TD3's step budgets and kick.
 TD3_OURS = {

@@ -1,4 +1,9 @@
-"""The simulator: a pymunk SSL field with one robot, a ball and an optional static goalie."""
+"""The simulator: a pymunk SSL field with one robot, a ball and an optional static goalie, one
+scene at a time (``World``) or many together (``BatchedWorld``), its parameters and profiles,
+randomised worlds and the field drawing. It knows no task: no skill, reward or controller.
+
+May import: ``benchmark.core`` only.
+"""
 
 from benchmark.sim.params import PROFILES, SimParams, make_params
 from benchmark.sim.world import Command, Measurement, World

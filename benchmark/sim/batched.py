@@ -10,7 +10,7 @@ Two layouts (``scenes_per_space``). **One scene a space** is exact: the space ho
 (and goalie) and the scene's bodies, added in ``World``'s order with a ``World``'s shape hash
 ids, so Chipmunk's spatial index, contact hashes and solver order are its ``World``'s, and the
 scene's states equal the same seed's in its own ``World`` bit for bit (the harness's layout:
-``benchmark.rollout``; 6,000 protocol episodes, record for record). A space that no active
+``benchmark.skills.rollout``; 6,000 protocol episodes, record for record). A space that no active
 scene is in does not step, so a scene can wait for others exactly (``step``).
 
 **Shared spaces** (the default, ``SCENES_PER_SPACE``) step faster: one ``cpSpaceStep`` for

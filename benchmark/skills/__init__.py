@@ -1,6 +1,11 @@
 """The paper's three skills as Gymnasium environments, their specs, demonstrations and batched
 stepping. ``register_skill`` is the one line a new skill needs; an installed package can also
-offer skills through the entry-point group ``ssl_benchmark.skills`` (each a ``SkillSpec``)."""
+offer skills through the entry-point group ``ssl_benchmark.skills`` (each a ``SkillSpec``).
+``rollout`` plays a controller's episodes on them, single or batched. The skills know no
+controller: they see actions in and give observations out.
+
+May import: ``benchmark.core`` and ``benchmark.sim``.
+"""
 
 from importlib.metadata import entry_points
 

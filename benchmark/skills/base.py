@@ -11,9 +11,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from benchmark.render import draw_world
 from benchmark.sim import World, make_params
 from benchmark.sim.randomisation import Randomisation, episode_rng
+from benchmark.sim.render import draw_world
 from benchmark.skills.batch import OneStepDecisions
 
 TWO_PI = 2.0 * math.pi

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.errors import BadInput
-from benchmark.io import write_atomic
-from benchmark.seeds import DEMO_SEED_BASE
+from benchmark.core.atomic import write_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.seeds import DEMO_SEED_BASE
 from benchmark.skills.registry import SKILLS, skill_class, skill_spec
 
 DEMO_TRANSITIONS = 10_000  # paper §IV-A

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from benchmark import paper
+from benchmark.core import paper
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
 from benchmark.skills.observations import GO_TO_BALL_SCALES, GoToBallObs, float32_columns
 from benchmark.skills.spec import SkillSpec

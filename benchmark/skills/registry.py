@@ -6,7 +6,7 @@ over skills reads this mapping, so a registered skill reaches the harness and th
 
 from __future__ import annotations
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 from benchmark.skills.spec import SkillSpec
 
 SKILLS: dict[str, SkillSpec] = {}

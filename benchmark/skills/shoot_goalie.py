@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from benchmark import paper
+from benchmark.core import paper
 from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shooting import ShootingEnv

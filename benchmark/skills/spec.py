@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
-from benchmark.paper import PaperRow
+from benchmark.core.paper import PaperRow
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from benchmark import paper
+from benchmark.core import paper
 from benchmark.skills.observations import TURN_AND_SHOOT_SCALES, TurnAndShootObs
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec

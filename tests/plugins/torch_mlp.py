@@ -1,7 +1,7 @@
 """A batchable controller whose ``act`` runs a small ``torch.nn`` MLP over the batch: the
 harness's check of it on a batch starts torch's OpenMP pool in the parent before the workers
 fork (``tests/test_harness.py`` plays it on two workers, which hung before
-``benchmark.workers``)."""
+``benchmark.core.workers``)."""
 
 from __future__ import annotations
 

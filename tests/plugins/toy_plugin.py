@@ -13,9 +13,9 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.family import Family
-from benchmark.config import bounded
-from benchmark.errors import BadInput
-from benchmark.paths import learned_policy_file
+from benchmark.core.config import bounded
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import learned_policy_file
 from benchmark.skills import SkillSpec, skill_class
 
 POLICY = "gain.json"

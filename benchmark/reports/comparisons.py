@@ -21,11 +21,11 @@ import numpy as np
 import pandas as pd
 
 from baselines.registry import is_learned
-from benchmark.io import csv_text
-from benchmark.paths import split_run_name
-from benchmark.stats import mcnemar_exact, paired_mean_interval
-from benchmark.store import file_problem, read_episodes
-from benchmark.tables import fmt, fmt_significant
+from benchmark.core.atomic import csv_text
+from benchmark.core.paths import split_run_name
+from benchmark.core.stats import mcnemar_exact, paired_mean_interval
+from benchmark.protocol.store import file_problem, read_episodes
+from benchmark.reports.tables import fmt, fmt_significant
 
 PROFILES = ("default", "reality-gap")
 HEADER = [

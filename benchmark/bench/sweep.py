@@ -8,9 +8,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark.paths import RESULTS_DIR
-from benchmark.provenance import shipped_policies
-from benchmark.sweep import Plan, sweep
+from benchmark.core.paths import RESULTS_DIR
+from benchmark.protocol.provenance import shipped_policies
+from benchmark.protocol.sweep import Plan, sweep
 
 
 def bench_plan(runs: int, steps: int) -> Plan:

@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from baselines.family import Family
-from benchmark.errors import BadInput
-from benchmark.io import write_text_atomic
-from benchmark.runs import SHIPPED, RunError, ship
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.training.runs import SHIPPED, RunError, ship
 
 
 def sha256(path: Path) -> str:

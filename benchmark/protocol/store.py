@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from benchmark.errors import BadInput
-from benchmark.paths import policy_dir, split_run_name
-from benchmark.runs import SHIPPED
-from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import policy_dir, split_run_name
+from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.training.runs import SHIPPED
 
 
 def read_episodes(path: Path) -> pd.DataFrame:

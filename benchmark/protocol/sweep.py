@@ -38,12 +38,12 @@ from typing import Any
 
 from baselines.family import Family
 from baselines.registry import family, learned_families, make_controller
-from benchmark.errors import BadInput
-from benchmark.io import write_text_atomic
-from benchmark.paths import RESULTS_DIR, ROOT, SWEEP_PATH, TUNED_PARAMS_PATH, policy_dir
-from benchmark.runs import CHECKPOINT
-from benchmark.shipping import ship_run
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import RESULTS_DIR, ROOT, SWEEP_PATH, TUNED_PARAMS_PATH, policy_dir
+from benchmark.protocol.shipping import ship_run
 from benchmark.skills import SKILLS
+from benchmark.training.runs import CHECKPOINT
 
 PROTOCOL_SEEDS = (1, 2, 3)
 RUN_RECORD = "sweep.json"

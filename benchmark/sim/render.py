@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from benchmark.io import write_atomic
+from benchmark.core.atomic import write_atomic
 from benchmark.sim.params import SimParams
 from benchmark.sim.world import World, robot_vertices
 

@@ -22,16 +22,16 @@ import pandas as pd
 
 from baselines.family import Family
 from baselines.registry import families
-from benchmark.io import csv_text
-from benchmark.paper import PaperRow
-from benchmark.skills import SKILLS
-from benchmark.stats import mean_std, stratified_bootstrap_mean, wilson_interval
-from benchmark.store import (
+from benchmark.core.atomic import csv_text
+from benchmark.core.paper import PaperRow
+from benchmark.core.stats import mean_std, stratified_bootstrap_mean, wilson_interval
+from benchmark.protocol.store import (
     cell_files,
     controllers_with_files,
     file_problem,
     read_episodes,
 )
+from benchmark.skills import SKILLS
 
 NOT_AVAILABLE = "not available: no per-episode file"
 

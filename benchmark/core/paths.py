@@ -12,14 +12,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 
 
 def repository_root() -> Path:
     """The folder ``results/``, ``runs/`` and ``scratch/`` live in."""
     if os.environ.get("SSL_BENCH_ROOT"):
         return Path(os.environ["SSL_BENCH_ROOT"]).resolve()
-    here = Path(__file__).resolve().parents[1]
+    here = Path(__file__).resolve().parents[2]
     if (here / "pyproject.toml").is_file() and (here / "benchmark").is_dir():
         return here
     return Path.cwd()

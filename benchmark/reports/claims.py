@@ -1,6 +1,6 @@
 """Which of the paper's conclusions our measurements support: one row per claim, with our
 figures, the test behind the verdict and the verdict (holds / does not hold / cannot
-separate), all computed from the per-episode files and ``benchmark.paper``.
+separate), all computed from the per-episode files and ``benchmark.core.paper``.
 
 The paper's claims (abstract and §IV): the learned skills succeed at least as often as the
 hand-coded ones; fine-tuning improves the hand-coded turn-and-shoot; CMA-ES fails go-to-ball and
@@ -15,10 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.comparisons import Side, compare, sides
-from benchmark.paper import CMAES, HANDCODED, TRAINED
-from benchmark.paper import SKILLS as PAPER
-from benchmark.stats import stratified_bootstrap_mean, stratified_mean_of_means, wilson_interval
+from benchmark.core.paper import CMAES, HANDCODED, TRAINED
+from benchmark.core.paper import SKILLS as PAPER
+from benchmark.core.stats import (
+    stratified_bootstrap_mean,
+    stratified_mean_of_means,
+    wilson_interval,
+)
+from benchmark.reports.comparisons import Side, compare, sides
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below

@@ -1,5 +1,5 @@
 """The tables' notes, each computed from the data it describes: the per-episode files, the
-paper's published values (``benchmark.paper``), the simulator's parameters, the registered
+paper's published values (``benchmark.core.paper``), the simulator's parameters, the registered
 families and the shipped tuning. No number in a note is typed here."""
 
 from __future__ import annotations
@@ -10,12 +10,12 @@ from pathlib import Path
 
 from baselines.family import Family
 from baselines.registry import families, make_controller
-from benchmark.paper import SKILLS as PAPER_SKILLS
-from benchmark.paths import RESULTS_DIR, TUNED_PARAMS_PATH
+from benchmark.core.paper import SKILLS as PAPER_SKILLS
+from benchmark.core.paths import RESULTS_DIR, TUNED_PARAMS_PATH
+from benchmark.core.stats import mcnemar_exact
+from benchmark.protocol.store import cell_files, file_problem, protocol_cell, read_episodes
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
-from benchmark.stats import mcnemar_exact
-from benchmark.store import cell_files, file_problem, protocol_cell, read_episodes
 
 PROFILE = "default"
 

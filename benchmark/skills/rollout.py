@@ -120,7 +120,7 @@ def kept_batched_world(skill: str, profile: str, n: int) -> tuple[list, object]:
     """The per-process BatchedWorld of ``n`` scenes (and its environments) for a skill and
     profile, built on first use (~3 ms a scene) and kept for the next call: every scene is
     reset before it runs again. A process that builds it before forking workers hands it to
-    all of them (``benchmark.harness``)."""
+    all of them (``benchmark.protocol.harness``)."""
     key = skill, profile, n, BATCHED_SCENES_PER_SPACE
     if key not in _BATCHED:
         _BATCHED[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)

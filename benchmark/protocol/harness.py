@@ -4,7 +4,7 @@ Episode ``i`` of every cell is reset with seed ``EVAL_SEED_BASE + i``, so cells 
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
 batches are memoryless), so the records are identical whatever the batch size or worker count,
 and a memoryless controller's cells of a skill whose ``harness_world`` is "batched" play on the
-batched world, which gives the same records (``benchmark.rollout``), faster there.
+batched world, which gives the same records (``benchmark.skills.rollout``), faster there.
 
 Two entry points: ``evaluate(cell, ...)`` for a named cell (a registered family, a
 ``module:factory`` or an entry point), and ``evaluate_controller(controller, skill, ...)`` (also
@@ -22,22 +22,22 @@ from threadpoolctl import threadpool_limits
 
 from baselines.base import Controller, check_controller
 from baselines.registry import make_controller
-from benchmark.errors import BadInput
-from benchmark.io import csv_text, write_text_atomic
-from benchmark.paths import RESULTS_DIR
-from benchmark.progress import Progress
-from benchmark.rollout import BATCH, WORLDS, kept_batched_world, run_episodes, summary
-from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.core.atomic import csv_text, write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.progress import Progress
+from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.core.stats import wilson_interval
+from benchmark.core.workers import fork_pool
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
-from benchmark.stats import wilson_interval
-from benchmark.workers import fork_pool
+from benchmark.skills.rollout import BATCH, WORLDS, kept_batched_world, run_episodes, summary
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
 CHUNK = 25  # ours: episodes per work unit handed to a worker
 # ours: on a skill's ``harness_world`` "batched" a worker plays its share as one unit, this
 # many scenes at once (the batched world's fixed cost per step is spread over more scenes;
-# records are the same at any size: benchmark.rollout)
+# records are the same at any size: benchmark.skills.rollout)
 BATCHED_WORLD_BATCH = 125
 
 

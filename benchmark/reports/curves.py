@@ -17,11 +17,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from baselines.registry import families  # noqa: E402
-from benchmark.io import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.paper import CURVE_EPISODES  # noqa: E402
-from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
-from benchmark.runs import CURVE  # noqa: E402
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
+from benchmark.core.paper import CURVE_EPISODES  # noqa: E402
+from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
+from benchmark.training.runs import CURVE  # noqa: E402
 
 HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
 

@@ -12,11 +12,11 @@ from __future__ import annotations
 import math
 import time
 
-from benchmark.harness import Cell, make_cell_controller
-from benchmark.rollout import run_episodes
-from benchmark.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
+from benchmark.core.stats import wilson_interval
+from benchmark.protocol.harness import Cell, make_cell_controller
 from benchmark.skills import SKILLS, skill_class
-from benchmark.stats import wilson_interval
+from benchmark.skills.rollout import run_episodes
 
 
 def _play(cell: Cell, episodes, world: str) -> tuple[list[dict], float]:

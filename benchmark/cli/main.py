@@ -17,9 +17,9 @@ from pathlib import Path
 
 # The heavier modules (the harness, matplotlib, torch in a trainer) are imported by the command
 # that needs them, so that `--help` and quick commands start fast.
-from benchmark.errors import BadInput
-from benchmark.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
-from benchmark.seeds import PROTOCOL_EPISODES
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
+from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
 
@@ -66,8 +66,8 @@ def _check_counts(args: argparse.Namespace) -> None:
 
 def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto") -> str:
     """Evaluate one cell, write its per-episode file, and say how it went."""
-    from benchmark.harness import evaluate, write_records
-    from benchmark.rollout import summary
+    from benchmark.protocol.harness import evaluate, write_records
+    from benchmark.skills.rollout import summary
 
     start = time.perf_counter()
     records = evaluate(cell, episodes, workers, world=world)
@@ -83,7 +83,7 @@ def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto")
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
-    from benchmark.harness import Cell, make_cell_controller
+    from benchmark.protocol.harness import Cell, make_cell_controller
 
     _check_counts(args)
     _check_writable_file(args.out, "--out")
@@ -106,14 +106,14 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
 
 
 def _write_tables(root: Path) -> None:
-    from benchmark.report import write_tables
+    from benchmark.reports.report import write_tables
 
     for path in write_tables(root):
         print(f"wrote {path}")
 
 
 def _write_figures(root: Path, renders: bool) -> None:
-    from benchmark.figures import fig5_goal_line, renderings, training_figures
+    from benchmark.reports.figures import fig5_goal_line, renderings, training_figures
 
     print(f"wrote {fig5_goal_line(root)}")
     for path in training_figures(root):
@@ -134,7 +134,7 @@ def _cmd_figures(args: argparse.Namespace) -> None:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from benchmark.check import run_check
+    from benchmark.reports.check import run_check
 
     _check_counts(args)
     ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
@@ -145,8 +145,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _cmd_tune(args: argparse.Namespace) -> None:
     from baselines.handcoded.tune import SweepConfig, candidates, sweep
-    from benchmark.paths import ROBUST_PARAMS_PATH, ROBUST_SWEEP_PATH, SWEEP_PATH, TUNED_PARAMS_PATH
-    from benchmark.progress import Progress
+    from benchmark.core.paths import (
+        ROBUST_PARAMS_PATH,
+        ROBUST_SWEEP_PATH,
+        SWEEP_PATH,
+        TUNED_PARAMS_PATH,
+    )
+    from benchmark.core.progress import Progress
 
     _check_counts(args)
     config = SweepConfig(episodes=args.episodes, randomise=args.robust)
@@ -177,8 +182,8 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
-    from benchmark.provenance import git_state, write_metadata
-    from benchmark.reproduce import available_cells, stale_episode_files
+    from benchmark.protocol.provenance import git_state, write_metadata
+    from benchmark.protocol.reproduce import available_cells, stale_episode_files
 
     _check_counts(args)
     git = git_state()  # before this run rewrites anything
@@ -213,7 +218,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
 
 
 def _cmd_render(args: argparse.Namespace) -> None:
-    from benchmark.render_episode import render_episode
+    from benchmark.reports.render_episode import render_episode
 
     if args.png is None and args.gif is None:
         raise UsageError("give --png and/or --gif")
@@ -252,7 +257,7 @@ def _cmd_demos(args: argparse.Namespace) -> None:
 
 
 def _cmd_bench_sim(args: argparse.Namespace) -> None:
-    from benchmark.bench import run_bench
+    from benchmark.bench.simulator import run_bench
 
     if args.steps < 1 or args.envs < 1:
         raise UsageError("--steps and --envs must be >= 1")
@@ -262,7 +267,7 @@ def _cmd_bench_sim(args: argparse.Namespace) -> None:
 def _cmd_bench_train(args: argparse.Namespace) -> None:
     if args.steps < 100:
         raise UsageError(f"--steps must be >= 100, got {args.steps}")
-    from benchmark.bench_train import run_bench_train
+    from benchmark.bench.training import run_bench_train
 
     print(run_bench_train(args.steps))
 
@@ -270,14 +275,14 @@ def _cmd_bench_train(args: argparse.Namespace) -> None:
 def _cmd_bench_sweep(args: argparse.Namespace) -> None:
     if args.runs < 1 or args.steps < 100:
         raise UsageError("--runs must be >= 1 and --steps >= 100")
-    from benchmark.bench_sweep import run_bench_sweep
+    from benchmark.bench.sweep import run_bench_sweep
 
     print(run_bench_sweep(args.runs, args.steps))
 
 
 def _cmd_bench_world(args: argparse.Namespace) -> None:
-    from benchmark.bench_world import batchable_skills, run_bench_world
-    from benchmark.reproduce import available_cells
+    from benchmark.bench.world import batchable_skills, run_bench_world
+    from benchmark.protocol.reproduce import available_cells
 
     if args.episodes < 1:
         raise UsageError(f"--episodes must be >= 1, got {args.episodes}")
@@ -300,8 +305,8 @@ def _cmd_bench_world(args: argparse.Namespace) -> None:
 
 def _cmd_train(args: argparse.Namespace) -> None:
     from baselines.registry import family
-    from benchmark.config import config_overrides
-    from benchmark.paths import run_dir
+    from benchmark.core.config import config_overrides
+    from benchmark.core.paths import run_dir
 
     fam = family(args.family)
     config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
@@ -320,9 +325,9 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
-    from benchmark.paths import policy_dir, run_dir
-    from benchmark.runs import CONFIG
-    from benchmark.shipping import ship_run
+    from benchmark.core.paths import policy_dir, run_dir
+    from benchmark.protocol.shipping import ship_run
+    from benchmark.training.runs import CONFIG
 
     fam = family(args.family)
     if args.seed < 0:
@@ -331,7 +336,7 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     dest = policy_dir(fam.name, args.skill, args.seed)
     allow_short = args.allow_short
     if args.ablation:
-        from benchmark.ablation import ABLATION_DIR, SKILL, VARIANTS, variant_name
+        from benchmark.reports.ablation import ABLATION_DIR, SKILL, VARIANTS, variant_name
 
         config = run / CONFIG
         kick = json.loads(config.read_text()).get("kick") if config.is_file() else None
@@ -345,8 +350,8 @@ def _cmd_ship(args: argparse.Namespace) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from benchmark.paths import ROOT
-    from benchmark.sweep import Plan, load_plan, ship_finished, sweep
+    from benchmark.core.paths import ROOT
+    from benchmark.protocol.sweep import Plan, load_plan, ship_finished, sweep
 
     plan = load_plan(Path(args.plan)) if args.plan else Plan()
     if args.family:
@@ -377,7 +382,7 @@ def _cmd_families(args: argparse.Namespace) -> None:
 
 
 def _cmd_ablation(args: argparse.Namespace) -> None:
-    from benchmark.ablation import (
+    from benchmark.reports.ablation import (
         evaluate_ablation,
         shipped_runs,
         write_ablation_episodes,
@@ -401,8 +406,8 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
 
 
 def _cmd_perturbations(args: argparse.Namespace) -> None:
-    from benchmark.reproduce import perturbation_cells
-    from benchmark.transfer import perturbation_figure
+    from benchmark.protocol.reproduce import perturbation_cells
+    from benchmark.reports.transfer import perturbation_figure
 
     _check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
@@ -431,14 +436,14 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
 
 
 def _cmd_curves(args: argparse.Namespace) -> None:
-    from benchmark.curves import write_curves
+    from benchmark.reports.curves import write_curves
 
     for path in write_curves(RESULTS_DIR):
         print(f"wrote {path}")
 
 
 def _cmd_table1(args: argparse.Namespace) -> None:
-    from benchmark.report import write_table1
+    from benchmark.reports.report import write_table1
 
     for path in write_table1(RESULTS_DIR):
         print(f"wrote {path}")
@@ -489,7 +494,7 @@ def _add_workers(p: argparse.ArgumentParser) -> None:
 
 
 def _add_world(p: argparse.ArgumentParser) -> None:
-    from benchmark.harness import WORLD_CHOICES
+    from benchmark.protocol.harness import WORLD_CHOICES
 
     p.add_argument(
         "--world",
@@ -579,7 +584,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
     sub_families = p.add_subparsers(dest="family", required=True, parser_class=_Parser)
     from baselines.registry import learned_families
-    from benchmark.config import add_config_args
+    from benchmark.core.config import add_config_args
 
     for fam in learned_families():
         q = sub_families.add_parser(

@@ -13,15 +13,15 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from baselines.registry import controller_names, families  # noqa: E402
-from benchmark.io import write_atomic  # noqa: E402
-from benchmark.notes import PROFILE  # noqa: E402
-from benchmark.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
-from benchmark.render_episode import render_episode  # noqa: E402
-from benchmark.runs import log_path  # noqa: E402
+from benchmark.core.atomic import write_atomic  # noqa: E402
+from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
+from benchmark.protocol.store import cell_files, controllers_with_files, read_episodes  # noqa: E402
+from benchmark.reports.notes import PROFILE  # noqa: E402
+from benchmark.reports.render_episode import render_episode  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.skills.base import SkillParams  # noqa: E402
-from benchmark.store import cell_files, controllers_with_files, read_episodes  # noqa: E402
+from benchmark.training.runs import log_path  # noqa: E402
 
 BIN_MM = 20  # ours: histogram bin width
 

@@ -23,13 +23,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from benchmark.harness import Cell, evaluate, write_records  # noqa: E402
-from benchmark.io import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.paths import RESULTS_DIR, policy_dir  # noqa: E402
-from benchmark.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
-from benchmark.seeds import PROTOCOL_EPISODES  # noqa: E402
-from benchmark.stats import wilson_interval  # noqa: E402
-from benchmark.store import protocol_problem, read_episodes  # noqa: E402
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
+from benchmark.core.paths import RESULTS_DIR, policy_dir  # noqa: E402
+from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
+from benchmark.core.stats import wilson_interval  # noqa: E402
+from benchmark.protocol.harness import Cell, evaluate, write_records  # noqa: E402
+from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
+from benchmark.training.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
 
 SKILL = "turn-and-shoot"
 BUDGET_STEPS = 60_000  # every run of the ablation trains this many steps

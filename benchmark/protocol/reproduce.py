@@ -8,13 +8,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from baselines.registry import families, is_outside, make_controller
-from benchmark.errors import BadInput
-from benchmark.harness import Cell
-from benchmark.paths import shipped_seeds
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import shipped_seeds
+from benchmark.protocol.harness import Cell
+from benchmark.protocol.store import cell_files, controllers_with_files
 from benchmark.sim.params import PERTURBATION_PROFILES
 from benchmark.skills import SKILLS
-from benchmark.store import cell_files, controllers_with_files
-from benchmark.tables import table_rows
 
 PROFILES = ("default", "reality-gap")
 
@@ -46,7 +45,10 @@ def _runnable(cell: Cell) -> str | None:
 
 
 def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
-    plain = dict.fromkeys((r.skill, r.handcoded) for r in table_rows())
+    # the paper's grid: each skill's rows, each with its hand-coded controller (Tables II, III)
+    plain = dict.fromkeys(
+        (spec.name, row.handcoded) for spec in SKILLS.values() for row in spec.rows
+    )
     for fam in families():
         if fam.protocol:
             plain.update(dict.fromkeys((s, fam.name) for s in SKILLS if fam.has_skill(s)))

@@ -7,16 +7,16 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmark.ablation import stale_ablation_tables
-from benchmark.errors import BadInput
-from benchmark.harness import Cell, evaluate
-from benchmark.paths import RESULTS_DIR, split_run_name
-from benchmark.provenance import policy_hash_problems
-from benchmark.report import stale_tables
-from benchmark.seeds import eval_seeds
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import RESULTS_DIR, split_run_name
+from benchmark.core.seeds import eval_seeds
+from benchmark.core.stats import wilson_interval
+from benchmark.protocol.harness import Cell, evaluate
+from benchmark.protocol.provenance import policy_hash_problems
+from benchmark.protocol.store import non_protocol_files
+from benchmark.reports.ablation import stale_ablation_tables
+from benchmark.reports.report import stale_tables
 from benchmark.skills import SKILLS
-from benchmark.stats import wilson_interval
-from benchmark.store import non_protocol_files
 
 CHECK_EPISODES = 200  # ours: the first 200 evaluation episodes, a few seconds per cell
 

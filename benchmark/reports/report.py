@@ -1,5 +1,5 @@
 """The result tables, computed from the per-episode files only: Tables II and III and the
-reality-gap table (one builder, ``benchmark.tables``), and each learned family's Table I.
+reality-gap table (one builder, ``benchmark.reports.tables``), and each learned family's Table I.
 
 A cell whose controller has no per-episode file yet says so; no number is ever filled in by
 hand. Learned families have one file per training seed: each seed gets its own row and an
@@ -13,11 +13,13 @@ from pathlib import Path
 from typing import Any
 
 from baselines.registry import families
-from benchmark.claims import claims_table
-from benchmark.comparisons import comparisons_tables
-from benchmark.config import field_docs
-from benchmark.io import csv_text, write_text_atomic
-from benchmark.notes import (
+from benchmark.core.atomic import csv_text, write_text_atomic
+from benchmark.core.config import field_docs
+from benchmark.core.paper import TABLE1 as PAPER_TABLE1
+from benchmark.core.paths import RESULTS_DIR
+from benchmark.reports.claims import claims_table
+from benchmark.reports.comparisons import comparisons_tables
+from benchmark.reports.notes import (
     PROFILE,
     family_notes,
     first_guess_note,
@@ -25,10 +27,7 @@ from benchmark.notes import (
     times_note,
     tuning_gain,
 )
-from benchmark.paper import TABLE1 as PAPER_TABLE1
-from benchmark.paths import RESULTS_DIR
-from benchmark.skills import SKILLS
-from benchmark.tables import (
+from benchmark.reports.tables import (
     Column,
     Row,
     build_table,
@@ -36,7 +35,8 @@ from benchmark.tables import (
     table_columns,
     time_measure,
 )
-from benchmark.transfer import perturbation_tables, transfer_tables
+from benchmark.reports.transfer import perturbation_tables, transfer_tables
+from benchmark.skills import SKILLS
 
 __all__ = ["PROFILE", "build_tables", "stale_tables", "table1", "write_table1", "write_tables"]
 

@@ -18,13 +18,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from baselines.registry import families  # noqa: E402
-from benchmark.comparisons import Side, compare, sides  # noqa: E402
-from benchmark.io import csv_text, write_atomic  # noqa: E402
-from benchmark.paths import split_run_name  # noqa: E402
+from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
+from benchmark.core.paths import split_run_name  # noqa: E402
+from benchmark.core.stats import wilson_interval  # noqa: E402
+from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
+from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
 from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
-from benchmark.stats import wilson_interval  # noqa: E402
-from benchmark.tables import fmt, fmt_significant  # noqa: E402
 
 # The transfer issue's targets (its text): a robust learned family no worse than its original
 # by more than 0.02 on `default` (one-sided, ``_robust_verdict``) and with at most half the

@@ -20,9 +20,9 @@ from typing import Any
 import pandas as pd
 
 from baselines.registry import learned_families
-from benchmark.errors import BadInput
-from benchmark.io import write_text_atomic
-from benchmark.paths import (
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import (
     RESULTS_DIR,
     ROBUST_PARAMS_PATH,
     ROOT,
@@ -30,8 +30,7 @@ from benchmark.paths import (
     policy_dir,
     shipped_seeds,
 )
-from benchmark.runs import log_path
-from benchmark.seeds import (
+from benchmark.core.seeds import (
     DEMO_SEED_BASE,
     EVAL_SEED_BASE,
     PROTOCOL_EPISODES,
@@ -39,6 +38,7 @@ from benchmark.seeds import (
     TUNE_SEED_BASE,
 )
 from benchmark.skills import SKILLS
+from benchmark.training.runs import log_path
 
 METADATA = "metadata.json"
 PACKAGES = ("numpy", "pymunk", "gymnasium", "torch", "cma", "pandas", "matplotlib")

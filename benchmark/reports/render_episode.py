@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from baselines.registry import make_controller
-from benchmark.errors import BadInput
-from benchmark.render import (
+from benchmark.core.errors import BadInput
+from benchmark.sim.render import (
     RenderParams,
     Scene,
     draw_scenes,

@@ -22,7 +22,7 @@ import textwrap
 from dataclasses import dataclass
 from typing import Any
 
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 
 
 @dataclass(frozen=True)

@@ -19,8 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmark.errors import BadInput
-from benchmark.io import csv_text, write_atomic, write_text_atomic
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.errors import BadInput
 
 CHECKPOINT = "checkpoint.pkl"
 LOG = "log.csv"

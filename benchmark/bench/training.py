@@ -17,7 +17,7 @@ import torch
 
 from baselines.ddpg.config import DdpgConfig
 from baselines.ddpg.train import Learner, ReplayBuffer, train
-from benchmark.errors import BadInput
+from benchmark.core.errors import BadInput
 
 SKILL = "go-to-ball"
 
