@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from benchmark.sim import World, make_params
-from benchmark.sim.batched import BatchedWorld, SceneView
+from benchmark.sim.batched import BatchedWorld
+from benchmark.sim.scene_view import SceneView
 
 IDEAL = make_params("ideal")
 DT = IDEAL.timing.control_dt_s
@@ -399,3 +400,46 @@ def test_a_randomised_env_draws_per_episode_and_an_unrandomised_one_never_does()
     first = robust.sim_params
     robust.reset(seed=12)
     assert robust.sim_params != first
+
+
+def test_the_firmware_rule_over_arrays_is_the_scalar_rule_element_for_element():
+    """BatchedWorld applies ``firmware_targets`` to every scene at once, World
+    ``firmware_target`` to its one: the same numbers, including the clamp to the top speed and
+    braking tests too close to call (a command as fast as the robot is already moving)."""
+    from benchmark.sim import rules
+
+    rng = np.random.default_rng(7)
+    n = 4000
+    robot = make_params("default").robot
+    command = np.column_stack(
+        [rng.uniform(-4, 4, n), rng.uniform(-4, 4, n), rng.uniform(-12, 12, n), np.zeros((n, 2))]
+    )
+    state = rng.uniform(-3, 3, (n, 10))
+    # a quarter whose commanded speed equals the robot's speed now (the braking test's edge)
+    edge = np.arange(0, n, 4)
+    state[edge, 5] = 0.0
+    c, s = np.cos(state[edge, 2]), np.sin(state[edge, 2])
+    state[edge, 3] = c * command[edge, 0] - s * command[edge, 1]
+    state[edge, 4] = s * command[edge, 0] + c * command[edge, 1]
+    arrays = rules.firmware_targets(robot, DT, command, state)
+    for i in range(n):
+        x = state[i].tolist()
+        moving2 = x[3] * x[3] + x[4] * x[4]
+        one = rules.firmware_target(robot, DT, tuple(command[i, :3].tolist()), x[2], x[5], moving2)
+        assert one == tuple(a[i].item() for a in arrays), i
+
+
+def test_the_dribbler_contact_rule_over_arrays_is_the_scalar_rule():
+    from benchmark.sim import rules
+
+    p = make_params("default")
+    rng = np.random.default_rng(3)
+    state = np.zeros((3000, 10))
+    state[:, :3] = rng.uniform(-0.05, 0.05, (3000, 3)) * [1, 1, 60]
+    reach = p.robot.front_m + p.ball.radius_m
+    state[:, 6] = state[:, 0] + rng.uniform(reach - 0.02, reach + 0.02, 3000)
+    state[:, 7] = state[:, 1] + rng.uniform(-0.06, 0.06, 3000)
+    arrays = rules.balls_on_dribbler(p, state)
+    scalar = [rules.ball_on_dribbler(p, *s[[0, 1, 2, 6, 7]].tolist()) for s in state]
+    assert arrays.tolist() == scalar
+    assert 100 < sum(scalar) < 2900  # both outcomes are exercised

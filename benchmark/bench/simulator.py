@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
-from pymunk._chipmunk import lib as cp
 
 from benchmark.sim import World, make_params
+from benchmark.sim import chipmunk as cp
 from benchmark.sim.batched import BatchedWorld
-from benchmark.sim.world import make_wall, robot_vertices, wall_segments
+from benchmark.sim.field import make_wall, robot_vertices, wall_segments
 from benchmark.skills import SKILLS, skill_class
 from benchmark.skills.vector import SSLVectorEnv
 
@@ -60,11 +60,11 @@ def bare_engine_steps_per_s(n_steps: int) -> dict[str, float]:
         for _ in range(substeps):
             space.step(dt)
     public = n_steps / (time.perf_counter() - start)
-    ptr = space._space
+    ptr = cp.handle(space)
     start = time.perf_counter()
     for _ in range(n_steps):
         for _ in range(substeps):
-            cp.cpSpaceStep(ptr, dt)
+            cp.step_space(ptr, dt)
     raw = n_steps / (time.perf_counter() - start)
     return {"Space.step": public, "cpSpaceStep": raw}
 
@@ -102,12 +102,12 @@ def _side_by_side_space(n: int) -> pymunk.Space:
 
 
 def _step_spaces(spaces: list[pymunk.Space], n_steps: int, substeps: int, dt: float) -> float:
-    ptrs = [space._space for space in spaces]
+    ptrs = [cp.handle(space) for space in spaces]
     start = time.perf_counter()
     for _ in range(n_steps):
         for ptr in ptrs:
             for _ in range(substeps):
-                cp.cpSpaceStep(ptr, dt)
+                cp.step_space(ptr, dt)
     return time.perf_counter() - start
 
 

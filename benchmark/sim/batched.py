@@ -47,93 +47,27 @@ import math
 
 import numpy as np
 import pymunk
-import pymunk.batch as pb
-from pymunk._chipmunk import ffi
-from pymunk._chipmunk import lib as cp  # direct C calls on the hot path, as in World
 
-from benchmark.sim.params import SimParams
-from benchmark.sim.world import (
-    _NOISE_BLOCK,
+from benchmark.sim import chipmunk as cp
+from benchmark.sim import rules
+from benchmark.sim.field import (
     BALL_TYPE,
     GOALIE_TYPE,
     ROBOT_TYPE,
-    Measurement,
-    ball_on_dribbler,
     make_wall,
     robot_vertices,
     wall_segments,
 )
+from benchmark.sim.params import SimParams
+from benchmark.sim.world import NOISE_BLOCK, Measurement
 
-_FIELDS = (
-    pb.BodyFields.ANGLE
-    | pb.BodyFields.POSITION
-    | pb.BodyFields.VELOCITY
-    | pb.BodyFields.ANGULAR_VELOCITY
-)
-_WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
 MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for walls
 # ours: records are the same at any value (a scene that needs finer substeps moves out); of 4,
-# 16 and 31 a space, 4 ran the hand-coded cells fastest (bench notes in the README's "The
-# batched world": fuller spaces pay for more overlapping boxes in the broadphase)
+# 16 and 31 a space, 4 ran the hand-coded cells fastest (bench notes in docs/performance.md:
+# fuller spaces pay for more overlapping boxes in the broadphase)
 SCENES_PER_SPACE = 4
 _WALL_BIT = 1 << MAX_SCENES_PER_SPACE
 _ALL_BITS = (1 << 32) - 1
-
-
-class _BulkIO:
-    """``pymunk.batch``'s get and set over one space, with prebuilt C arguments.
-
-    The get fills this space's own array (with room to spare: pymunk grows a full buffer by
-    ``realloc``, which memory NumPy owns must never meet); the set reads the given rows, the
-    first as many as the space has bodies. The C iterators are called directly:
-    ``get_space_bodies``'s Python wrapper costs more than the copy itself at this size.
-    """
-
-    _SPARE_RECORDS = 4
-
-    def __init__(self, space: pymunk.Space, capacity: int, stride: int, write_rows: np.ndarray):
-        self._ptr = space._space
-        self._stride = stride
-        self._records = np.zeros((capacity + self._SPARE_RECORDS) * stride)
-        self._read, self._write = pb.Buffer(), pb.Buffer()
-        self._read.set_float_buf(self._records)
-        self._write.set_float_buf(write_rows.reshape(-1))
-        self._get = self._data(_FIELDS, self._read)
-        self._set = self._data(_WRITE_FIELDS, self._write)
-        self._get_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodyGetIteratorFuncBatched")
-        self._set_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodySetIteratorFuncBatched")
-        self.resize(len(_body_ids(space)))
-
-    def resize(self, n_bodies: int) -> None:
-        """The space now holds ``n_bodies`` bodies."""
-        self.n_bodies = n_bodies
-        self._size = n_bodies * self._stride
-        self.rows = self._records[: self._size].reshape(n_bodies, self._stride)
-
-    @staticmethod
-    def _data(fields: pb.BodyFields, buf: pb.Buffer):
-        data = pb.ffi.new("pmBatchedData *")
-        data.fields = fields.value
-        data.floatArray = buf._float_arr
-        data.intArray = buf._int_arr
-        return data
-
-    def read(self) -> np.ndarray:
-        self._read._float_arr.num = 0
-        pb.lib.cpSpaceEachBody(self._ptr, self._get_fn, self._get)
-        if self._read._float_arr.num != self._size:
-            raise RuntimeError("a space's bodies changed under its batch buffer")
-        return self.rows
-
-    def write(self) -> None:
-        self._write._float_arr.num = 0  # set_space_bodies reads from the start
-        pb.lib.cpSpaceEachBody(self._ptr, self._set_fn, self._set)
-
-
-def _body_ids(space: pymunk.Space) -> list[int]:
-    ids = pb.Buffer()
-    pb.get_space_bodies(space, pb.BodyFields.BODY_ID, ids)
-    return np.frombuffer(ids.int_buf(), dtype=np.uintp).tolist()
 
 
 def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -172,9 +106,7 @@ class BatchedWorld:
             max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
         )
         self._dt_s = t.control_dt_s
-        fp = params.field
-        self._goal_zone_x = fp.half_length_m - t.goal_zone_m
-        self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
+        self._goal_zone_x, self._goal_zone_y = rules.goal_zone(params)
         self.rngs = [np.random.default_rng(i) for i in range(n)]
         self._every_scene = np.arange(n)
 
@@ -212,14 +144,7 @@ class BatchedWorld:
         for i in range(n):
             self._build_scene(i)
 
-        layout = pb.get_body_layout(_FIELDS)
-        self._stride = layout.float_stride
-        self._cols = {
-            "angle": layout[pb.BodyFields.ANGLE][0],
-            "pos": layout[pb.BodyFields.POSITION][0],
-            "vel": layout[pb.BodyFields.VELOCITY][0],
-            "omega": layout[pb.BodyFields.ANGULAR_VELOCITY][0],
-        }
+        self._stride, self._cols = cp.body_columns()
         self._robot_row = np.zeros(n, dtype=np.intp)
         self._control_row = np.zeros(n, dtype=np.intp)
         self._ball_row = np.zeros(n, dtype=np.intp)
@@ -236,8 +161,8 @@ class BatchedWorld:
         self._held_strength = np.zeros(n)
         self._sliding = np.zeros(n, dtype=bool)
         self._roll_below_mps = np.zeros(n)
-        self._noise = np.zeros((n, _NOISE_BLOCK, 5))
-        self._noise_row = np.full(n, _NOISE_BLOCK)
+        self._noise = np.zeros((n, NOISE_BLOCK, 5))
+        self._noise_row = np.full(n, NOISE_BLOCK)
         self.steps = np.zeros(n, dtype=np.int64)
         self.kicked = np.zeros(n, dtype=bool)
         self.kick_velocity = np.zeros((n, 2))
@@ -247,9 +172,7 @@ class BatchedWorld:
         self.state = np.zeros((n, 10))
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy) per scene, true values"""
         self.on_dribbler = np.zeros(n, dtype=bool)
-        write_layout = pb.get_body_layout(_WRITE_FIELDS)
-        assert write_layout[pb.BodyFields.VELOCITY] == (0, 2), "pymunk.batch layout changed"
-        self._write_stride = write_layout.float_stride
+        self._write_stride = cp.write_stride()
         # state[:, k] = bodies[state_rows[:, k], state_cols[k]]: one gather for the state
         c = self._cols
         self._state_cols = np.array(
@@ -276,7 +199,7 @@ class BatchedWorld:
             statics.append(wall)
         if self.goalie:
             if self.scenes_per_space == 1:
-                cp.cpSpaceSetShapeIDCounter(space._space, self._world_first_id + 2)
+                cp.set_shape_id_counter(cp.handle(space), self._world_first_id + 2)
             keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
             keeper.position = (fp.half_length_m, 0.0)
             keeper.angle = math.pi
@@ -300,15 +223,15 @@ class BatchedWorld:
         for _ in range(movable):
             self.spaces.append(self._new_space())
             self._joint_order.append([])
-        self._space_ptrs = [space._space for space in self.spaces]
+        self._space_ptrs = [cp.handle(space) for space in self.spaces]
         self._own_space = np.arange(self.n) + home_spaces
-        statics = len(_body_ids(self.spaces[-1]))
-        capacity = [len(_body_ids(space)) for space in self.spaces[:home_spaces]]
+        statics = len(cp.body_ids(self.spaces[-1]))
+        capacity = [len(cp.body_ids(space)) for space in self.spaces[:home_spaces]]
         capacity += [statics + 3] * movable  # robot, its control body, ball
         self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
         self._write = np.zeros((int(self._space_start[-1]), self._write_stride))
         self._io = [
-            _BulkIO(space, b - a, self._stride, self._write[a:b])
+            cp.BulkIO(space, b - a, self._stride, self._write[a:b])
             for space, a, b in zip(
                 self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
             )
@@ -321,7 +244,7 @@ class BatchedWorld:
     def _relayout(self, *spaces: int) -> None:
         """After scenes moved between these spaces: their sizes, rows and buffer blocks."""
         for j in spaces:
-            self._io[j].resize(len(_body_ids(self.spaces[j])))
+            self._io[j].resize(len(cp.body_ids(self.spaces[j])))
             self._index_space(j)
             start = self._space_start[j]
             self._bodies[start : start + self._io[j].n_bodies] = self._io[j].read()
@@ -330,7 +253,7 @@ class BatchedWorld:
     def _index_space(self, j: int) -> None:
         """The rows of space j's scenes' bodies, from the order pymunk iterates them in."""
         start = int(self._space_start[j])
-        row_of = {body_id: start + k for k, body_id in enumerate(_body_ids(self.spaces[j]))}
+        row_of = {body_id: start + k for k, body_id in enumerate(cp.body_ids(self.spaces[j]))}
         scenes = (self._space_of == j).nonzero()[0]
         for i in scenes:
             self._robot_row[i] = row_of[self.robots[i].id]
@@ -428,10 +351,10 @@ class BatchedWorld:
         if self.scenes_per_space == 1:
             # A lone scene's shapes take the hash ids a new World's would (after the walls),
             # so its spatial index and contact hashes are its World's.
-            cp.cpSpaceSetShapeIDCounter(space._space, self._world_first_id)
+            cp.set_shape_id_counter(cp.handle(space), self._world_first_id)
         space.add(robot, shape, control, ball, ball_shape)
         self.robots[i], self.controls[i], self.balls[i] = robot, control, ball
-        self._robot_ptrs[i], self._ball_ptrs[i] = robot._body, ball._body
+        self._robot_ptrs[i], self._ball_ptrs[i] = cp.handle(robot), cp.handle(ball)
         self._scene_of_shape[shape] = i
         self._scene_of_shape[ball_shape] = i
         self._robot_shapes[i], self._ball_shapes[i] = shape, ball_shape
@@ -440,10 +363,10 @@ class BatchedWorld:
         # the hold with the impulse it last carried.
         dribbler = pymunk.PivotJoint(robot, ball, (r.front_m + b.radius_m, 0.0), (0.0, 0.0))
         dribbler.max_bias = p.dribbler.pull_in_speed_mps
-        self._dribblers[i], self._dribbler_ptrs[i] = dribbler, dribbler._constraint
+        self._dribblers[i], self._dribbler_ptrs[i] = dribbler, cp.handle(dribbler)
         self._holding[i] = False
-        self._drive_ptrs[i] = drive._constraint
-        self._carpet_ptrs[i] = carpet._constraint
+        self._drive_ptrs[i] = cp.handle(drive)
+        self._carpet_ptrs[i] = cp.handle(carpet)
         self._add_joints(int(self._home[i]), [drive, turn, carpet])
 
     def _start_scene(self, i: int) -> None:
@@ -453,7 +376,7 @@ class BatchedWorld:
         self._queue[i] = 0.0
         self._pending[i] = 0.0
         self._applied[i] = 0.0
-        self._noise_row[i] = _NOISE_BLOCK
+        self._noise_row[i] = NOISE_BLOCK
         self.steps[i] = 0
         self.kicked[i] = False
         self.kick_velocity[i] = 0.0
@@ -520,34 +443,12 @@ class BatchedWorld:
             scenes = np.asarray(active, dtype=bool).nonzero()[0]
         cmd = self._deliver(scenes)
         s = self.state[scenes]
-        heading, omega = s[:, 2], s[:, 5]
         # The firmware turns the robot-frame command into the world frame at mid-step heading.
-        mid = heading + 0.5 * omega * self._dt_s
-        c, sn = np.cos(mid), np.sin(mid)
-        tvx = c * cmd[:, 0] - sn * cmd[:, 1]
-        tvy = sn * cmd[:, 0] + c * cmd[:, 1]
-        speed = np.hypot(tvx, tvy)
-        fast = speed > robot_p.max_speed_mps
-        moving2 = s[:, 3] * s[:, 3] + s[:, 4] * s[:, 4]
-        # NumPy's hypot can be an ulp off math's (World's): redo where the ulp would matter,
-        # the clamp's scale and a braking test too close to call (not a command to stand
-        # still: both give exactly 0 there).
-        close = np.abs(speed * speed - moving2) <= 1e-12 * (moving2 + 1e-300)
-        for j in (fast | (close & (speed > 0.0))).nonzero()[0]:
-            speed[j] = math.hypot(tvx[j], tvy[j])
-        fast = speed > robot_p.max_speed_mps
-        if fast.any():
-            scale = robot_p.max_speed_mps / speed[fast]
-            tvx[fast] *= scale
-            tvy[fast] *= scale
-            speed[fast] = robot_p.max_speed_mps
-        braking = speed * speed < moving2
+        tvx, tvy, omega_cmd, braking = rules.firmware_targets(robot_p, self._dt_s, cmd, s)
         for j in (braking != self._braking[scenes]).nonzero()[0]:
-            accel = robot_p.max_brake_mps2 if braking[j] else robot_p.max_accel_mps2
-            cp.cpConstraintSetMaxForce(self._drive_ptrs[scenes[j]], robot_p.mass_kg * accel)
+            force = rules.drive_force(robot_p, bool(braking[j]))
+            cp.set_max_force(self._drive_ptrs[scenes[j]], force)
         self._braking[scenes] = braking
-        w_max = robot_p.max_omega_radps  # np.clip's values, without its wrapper's cost
-        omega_cmd = np.minimum(np.maximum(cmd[:, 2], -w_max), w_max)
 
         bodies = self._bodies
         vel, om = self._cols["vel"], self._cols["omega"]
@@ -583,7 +484,7 @@ class BatchedWorld:
         base = p.timing.substeps
         fine, moved = {}, False
         for j in zone.nonzero()[0]:  # World's rule: finer substeps for a fast ball
-            need = math.ceil(ball_speed[j] * self._dt_s / p.timing.goal_zone_max_ball_travel_m)
+            need = rules.substeps(p.timing, float(ball_speed[j]))
             if need > base:
                 i = scenes[j]
                 if self._space_of[i] == self._home[i] and self.scenes_per_space > 1:
@@ -598,7 +499,7 @@ class BatchedWorld:
             n_sub = fine.get(j, base)
             space, dt = self._space_ptrs[j], self._dt_s / n_sub
             for _ in range(n_sub):
-                cp.cpSpaceStep(space, dt)
+                cp.step_space(space, dt)
         self.steps[scenes] += 1
         self._read_state(stepped, running[self._space_of].nonzero()[0])
         self._track_goal_line(scenes, bx, by)
@@ -613,54 +514,27 @@ class BatchedWorld:
         so that the next step matches each contact to its cached impulse as the home space
         would have."""
         home, own = int(self._home[i]), int(self._own_space[i])
-        hp, op = self._space_ptrs[home], self._space_ptrs[own]
         joints, bodies = self._scene_joints(i), self._scene_bodies(i)
         contacts = self._take_contacts(i, home, own)
-        hash_ids = {s: cp.cpShapeGetHashID(s._shape) for s in bodies if isinstance(s, pymunk.Shape)}
+        hash_ids = {s: cp.hash_id(s) for s in bodies if isinstance(s, pymunk.Shape)}
         self._space_of[i] = own
         self._remove_joints(home, joints)
         self.spaces[home].remove(*bodies)
-        cp.cpSpaceSetCurrentTimeStep(op, cp.cpSpaceGetCurrentTimeStep(hp))
-        cp.cpSpaceSetTimestamp(op, cp.cpSpaceGetTimestamp(hp))
-        next_id = cp.cpSpaceGetShapeIDCounter(op)
-        for item in bodies:
-            if item in hash_ids:
-                cp.cpSpaceSetShapeIDCounter(op, hash_ids[item])
-            self.spaces[own].add(item)
-        cp.cpSpaceSetShapeIDCounter(op, max(next_id, *(h + 1 for h in hash_ids.values())))
+        cp.move_bodies(self.spaces[home], self.spaces[own], bodies, contacts, hash_ids)
         self._add_joints(own, joints)
-        for arb in contacts:
-            cp.cpSpaceAddCachedArbiter(op, arb)
+        cp.add_contacts(self.spaces[own], contacts)
         self._relayout(home, own)
 
     def _take_contacts(self, i: int, home: int, own: int) -> list:
-        """New arbiters for space ``own``, copies (contacts and cached impulses included) of
-        those between scene i's shapes and anything in space ``home`` that the last step used,
-        the ones the next step starts from, which removing the shapes drops. Own's walls and
-        goalie stand in for home's. ``cpSpaceAddCachedArbiter`` gives an arbiter back as one in
-        use, so an arbiter parted less than Chipmunk's collision persistence ago (3 substeps)
-        cannot be given back as parted: it is dropped, and should the pair touch again within
-        those substeps, its first step in the new space starts from no impulse."""
-        mine = {self._robot_shapes[i]._shape, self._ball_shapes[i]._shape}
+        """Copies, for space ``own``, of the contacts between scene i's shapes and anything in
+        space ``home`` that the last step used: the ones the next step starts from, which
+        removing the shapes drops. Own's walls and goalie stand in for home's."""
+        mine = {cp.handle(self._robot_shapes[i]), cp.handle(self._ball_shapes[i])}
         stand_in = {
-            a._shape: b._shape for a, b in zip(self._statics[home], self._statics[own], strict=True)
+            cp.handle(a): cp.handle(b)
+            for a, b in zip(self._statics[home], self._statics[own], strict=True)
         }
-        stamp = cp.cpSpaceGetTimestamp(self._space_ptrs[home])
-        out = []
-        # pymunk's own enumeration of the cached arbiters (what its Space.copy uses; pymunk
-        # is pinned below 8 in pyproject.toml)
-        for old in self.spaces[home]._get_arbiters():
-            if (old.a not in mine and old.b not in mine) or old.stamp != stamp:
-                continue
-            arb = cp.cpArbiterNew(stand_in.get(old.a, old.a), stand_in.get(old.b, old.b))
-            arb.e, arb.u, arb.surface_vr, arb.n = old.e, old.u, old.surface_vr, old.n
-            # cpSpaceAddCachedArbiter copies these into the space's buffer and frees them
-            arb.contacts = cp.cpContactArrAlloc(old.count)
-            ffi.memmove(arb.contacts, old.contacts, old.count * ffi.sizeof("struct cpContact"))
-            arb.count, arb.stamp = old.count, old.stamp
-            arb.state = cp.CP_ARBITER_STATE_NORMAL  # as cpSpaceStep starts every arbiter in use
-            out.append(arb)
-        return out
+        return cp.copy_contacts(self.spaces[home], mine, stand_in)
 
     def _deliver(self, scenes: np.ndarray) -> np.ndarray:
         """The commands that reach the robots of ``scenes`` this step: each scene's latency
@@ -676,24 +550,17 @@ class BatchedWorld:
         loss = self.params.fidelity.command_loss_prob
         if loss > 0.0:
             for j, i in enumerate(scenes.tolist()):
-                if self.rngs[i].random() < loss:
+                if rules.command_lost(self.rngs[i], loss):
                     pending[j] = self._applied[i]
                     pending[j, 4] = 0.0
         self._applied[scenes] = pending
         return pending
 
     def _kick(self, i: int, kick_speed: float) -> None:
-        k = self.params.kicker
-        x, y, heading, vx, vy, omega, bx, by = self.state[i, :8]
-        speed = min(kick_speed, k.max_speed_mps)
-        direction = heading
-        rng = self.rngs[i]
-        if k.speed_rel_sigma > 0.0:
-            speed *= 1.0 + k.speed_rel_sigma * rng.standard_normal()
-        if k.direction_sigma_rad > 0.0:
-            direction += k.direction_sigma_rad * rng.standard_normal()
-        kvx = vx - omega * (by - y) + speed * math.cos(direction)
-        kvy = vy + omega * (bx - x) + speed * math.sin(direction)
+        state = self.state[i].tolist()
+        kvx, kvy = rules.kick_velocity(
+            self.params.kicker, self.rngs[i], kick_speed, state[:6], state[6:8]
+        )
         self._hold(i, False)
         vel = self._cols["vel"]
         self._bodies[self._ball_row[i], vel : vel + 2] = (kvx, kvy)
@@ -704,7 +571,7 @@ class BatchedWorld:
     def _hold(self, i: int, hold: bool, strength: float = 0.0) -> None:
         if hold:
             force = strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg
-            cp.cpConstraintSetMaxForce(self._dribbler_ptrs[i], force)
+            cp.set_max_force(self._dribbler_ptrs[i], force)
             if not self._holding[i]:
                 self._add_joints(int(self._space_of[i]), [self._dribblers[i]])
                 self._holding[i] = True
@@ -715,26 +582,19 @@ class BatchedWorld:
 
     def _launch(self, i: int, speed_mps: float) -> None:
         self._sliding[i] = speed_mps > 0.0
-        self._roll_below_mps[i] = self.params.ball.slide_to_roll_ratio * speed_mps
+        self._roll_below_mps[i] = rules.roll_below(self.params.ball, speed_mps)
 
     def _set_carpet_friction(self, scenes: np.ndarray, speed: np.ndarray) -> None:
         """The carpet joints of ``scenes`` for their balls' ``speed`` (m/s, where sliding)."""
         b = self.params.ball
         decel = np.full(len(scenes), b.roll_decel_mps2)
-        dt = self._dt_s
         for j in self._sliding[scenes].nonzero()[0]:  # few at a time: World's arithmetic
             i = scenes[j]
-            v, roll = float(speed[j]), float(self._roll_below_mps[i])
-            if v - b.slide_decel_mps2 * dt >= roll:
-                decel[j] = b.slide_decel_mps2
-            else:
-                # The switch to rolling falls inside this step: use the step's mean deceleration.
-                t_slide = max(0.0, v - roll) / b.slide_decel_mps2
-                end = max(0.0, min(v, roll) - b.roll_decel_mps2 * (dt - t_slide))
-                decel[j] = (v - end) / dt
-                self._sliding[i] = False
+            decel[j], self._sliding[i] = rules.carpet_deceleration(
+                b, self._dt_s, float(speed[j]), True, float(self._roll_below_mps[i])
+            )
         for j in (decel != self._carpet_decel[scenes]).nonzero()[0]:
-            cp.cpConstraintSetMaxForce(self._carpet_ptrs[scenes[j]], b.mass_kg * float(decel[j]))
+            cp.set_max_force(self._carpet_ptrs[scenes[j]], b.mass_kg * float(decel[j]))
         self._carpet_decel[scenes] = decel
 
     # -- reading the state --------------------------------------------------------------------
@@ -763,12 +623,12 @@ class BatchedWorld:
             (self.robots[i], self.controls[i], self.balls[i]),
             strict=True,
         ):
-            ptr = body._body
-            p, v = cp.cpBodyGetPosition(ptr), cp.cpBodyGetVelocity(ptr)
+            ptr = cp.handle(body)
+            p, v = cp.body_position(ptr), cp.body_velocity(ptr)
             b[row, pos : pos + 2] = (p.x, p.y)
-            b[row, ang] = cp.cpBodyGetAngle(ptr)
+            b[row, ang] = cp.body_angle(ptr)
             b[row, vel : vel + 2] = (v.x, v.y)
-            b[row, om] = cp.cpBodyGetAngularVelocity(ptr)
+            b[row, om] = cp.body_angular_velocity(ptr)
         self._fill_state(np.array([i]))
 
     def _buffer_write(self, spaces: np.ndarray) -> None:
@@ -782,31 +642,22 @@ class BatchedWorld:
             self._io[j].write()
 
     def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
-        dx, dy = s[:, 6] - s[:, 0], s[:, 7] - s[:, 1]
-        c, sn = np.cos(s[:, 2]), np.sin(s[:, 2])
-        fwd = c * dx + sn * dy
-        side = -sn * dx + c * dy
-        p = self.params
-        gap = fwd - p.robot.front_m - p.ball.radius_m
-        return (
-            (fwd >= p.robot.front_m)
-            & (gap <= p.dribbler.contact_tolerance_m)
-            & (np.abs(side) <= p.dribbler.width_m / 2)
-        )
+        return rules.balls_on_dribbler(self.params, s)
 
     def _track_goal_line(
         self, scenes: np.ndarray, prev_bx: np.ndarray, prev_by: np.ndarray
     ) -> None:
         """Where the balls of ``scenes`` (at ``prev_bx``, ``prev_by`` before the step) first
         crossed the +x goal line, by linear interpolation over the step."""
-        bx, by = self.state[scenes, 6], self.state[scenes, 7]
         line = self.params.field.half_length_m
-        crossing = np.isnan(self.goal_crossing_y[scenes]) & (prev_bx < line) & (line <= bx)
-        if crossing.any():
-            t = (line - prev_bx[crossing]) / (bx[crossing] - prev_bx[crossing])
-            self.goal_crossing_y[scenes[crossing]] = prev_by[crossing] + t * (
-                by[crossing] - prev_by[crossing]
-            )
+        # the scenes whose ball crossed the line this step and not before (few): each by the rule
+        ahead = np.isnan(self.goal_crossing_y[scenes]) & (self.state[scenes, 6] >= line)
+        for j in ahead.nonzero()[0]:
+            i = scenes[j]
+            now = (float(self.state[i, 6]), float(self.state[i, 7]))
+            crossing = rules.goal_line_crossing(line, (float(prev_bx[j]), float(prev_by[j])), now)
+            if crossing is not None:
+                self.goal_crossing_y[i] = crossing
 
     def _on_goalie_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         i = self._scene_of(arbiter)
@@ -818,10 +669,10 @@ class BatchedWorld:
         i = self._scene_of(arbiter)
         if i is None:
             return
-        rp = cp.cpBodyGetPosition(self._robot_ptrs[i])
-        bp = cp.cpBodyGetPosition(self._ball_ptrs[i])
-        heading = cp.cpBodyGetAngle(self._robot_ptrs[i])
-        if ball_on_dribbler(self.params, rp.x, rp.y, heading, bp.x, bp.y):
+        rp = cp.body_position(self._robot_ptrs[i])
+        bp = cp.body_position(self._ball_ptrs[i])
+        heading = cp.body_angle(self._robot_ptrs[i])
+        if rules.ball_on_dribbler(self.params, rp.x, rp.y, heading, bp.x, bp.y):
             self.dribbler_touched[i] = True
 
     def _scene_of(self, arbiter: pymunk.Arbiter) -> int | None:
@@ -847,8 +698,8 @@ class BatchedWorld:
         s = self.state[scenes].copy()
         if not self._noisy or len(scenes) == 0:
             return s
-        for i in scenes[self._noise_row[scenes] >= _NOISE_BLOCK]:
-            self._noise[i] = self.rngs[i].standard_normal((_NOISE_BLOCK, 5))
+        for i in scenes[self._noise_row[scenes] >= NOISE_BLOCK]:
+            self._noise[i] = self.rngs[i].standard_normal((NOISE_BLOCK, 5))
             self._noise_row[i] = 0
         n = self._noise[scenes, self._noise_row[scenes]]
         self._noise_row[scenes] += 1
@@ -863,90 +714,3 @@ class BatchedWorld:
 
     def measurement(self, i: int) -> Measurement:
         return Measurement(*self.observe(np.array([i]))[0].tolist())
-
-
-class SceneView:
-    """One scene of a ``BatchedWorld`` behind ``World``'s probe and placement API, so that a
-    skill's own starting-state and observation code can run on it unchanged."""
-
-    def __init__(self, batch: BatchedWorld, scene: int):
-        self.batch = batch
-        self.scene = scene
-        self.params = batch.params
-
-    @property
-    def rng(self) -> np.random.Generator:
-        return self.batch.rngs[self.scene]
-
-    @rng.setter
-    def rng(self, generator: np.random.Generator) -> None:
-        self.batch.rngs[self.scene] = generator
-
-    def reset(self) -> None:
-        self.batch.reset_scene(self.scene)
-
-    def place_robot(self, x: float, y: float, heading: float) -> None:
-        self.batch.place_robot(self.scene, x, y, heading)
-
-    def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
-        self.batch.place_ball(self.scene, x, y, vx, vy)
-
-    def place_ball_on_dribbler(self) -> None:
-        self.batch.place_ball_on_dribbler(self.scene)
-
-    def place_goalie(self, y: float = 0.0) -> None:
-        if not self.batch.goalie or y != 0.0:
-            raise ValueError("a BatchedWorld has its goalie (if any) fixed at the goal centre")
-
-    def state(self) -> tuple[float, ...]:
-        return tuple(self.batch.state[self.scene].tolist())
-
-    def robot_pose(self) -> tuple[float, float, float]:
-        return self.state()[:3]
-
-    def ball_position(self) -> tuple[float, float]:
-        return self.state()[6:8]
-
-    def ball_velocity(self) -> tuple[float, float]:
-        return self.state()[8:10]
-
-    def ball_on_dribbler(self) -> bool:
-        return bool(self.batch.on_dribbler[self.scene])
-
-    def observe(self) -> Measurement:
-        return self.batch.measurement(self.scene)
-
-    @property
-    def time_s(self) -> float:
-        return float(self.batch.time_s[self.scene])
-
-    @property
-    def steps(self) -> int:
-        return int(self.batch.steps[self.scene])
-
-    # Stepping one scene through its view steps the whole batch (the others hold their last
-    # commands): for probes and tests; SSLVectorEnv steps the batch itself.
-    def command(
-        self, vx: float, vy: float, omega: float, dribble: float = 0.0, kick_speed: float = 0.0
-    ) -> None:
-        self.batch.command(np.array([[vx, vy, omega, dribble, kick_speed]]), np.array([self.scene]))
-
-    def step(self) -> None:
-        self.batch.step()
-
-    @property
-    def kicked(self) -> bool:
-        return bool(self.batch.kicked[self.scene])
-
-    @property
-    def kick_velocity(self) -> tuple[float, float]:
-        return tuple(self.batch.kick_velocity[self.scene].tolist())
-
-    @property
-    def ball_touched_goalie(self) -> bool:
-        return bool(self.batch.ball_touched_goalie[self.scene])
-
-    @property
-    def goal_crossing_y(self) -> float | None:
-        y = float(self.batch.goal_crossing_y[self.scene])
-        return None if math.isnan(y) else y

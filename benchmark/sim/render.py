@@ -16,8 +16,9 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from benchmark.core.atomic import write_atomic
+from benchmark.sim.field import robot_vertices
 from benchmark.sim.params import SimParams
-from benchmark.sim.world import World, robot_vertices
+from benchmark.sim.world import World
 
 Pose = tuple[float, float, float]
 

@@ -23,12 +23,20 @@ from typing import NamedTuple
 
 import numpy as np
 import pymunk
-from pymunk._chipmunk import lib as cp  # direct C calls on the hot path; see _fast_handles
 
-from benchmark.sim.params import FieldParams, SimParams
+from benchmark.sim import chipmunk as cp  # direct C calls on the hot path; see _fast_handles
+from benchmark.sim import rules
+from benchmark.sim.field import (
+    BALL_TYPE,
+    GOALIE_TYPE,
+    ROBOT_TYPE,
+    make_wall,
+    robot_vertices,
+    wall_segments,
+)
+from benchmark.sim.params import SimParams
 
-BALL_TYPE, ROBOT_TYPE, GOALIE_TYPE, WALL_TYPE = 1, 2, 3, 4
-_NOISE_BLOCK = 256
+NOISE_BLOCK = 256  # vision noise is drawn this many frames at a time
 
 
 class Command(NamedTuple):
@@ -59,70 +67,6 @@ class Measurement(NamedTuple):
     ball_vy: float
 
 
-def robot_vertices(radius_m: float, front_m: float, n_arc: int) -> list[tuple[float, float]]:
-    """A convex polygon: the round back of the robot, cut flat by its front face at x = front_m."""
-    half_angle = math.atan2(math.sqrt(radius_m**2 - front_m**2), front_m)
-    sweep = 2 * math.pi - 2 * half_angle
-    return [
-        (
-            radius_m * math.cos(half_angle + sweep * i / (n_arc - 1)),
-            radius_m * math.sin(half_angle + sweep * i / (n_arc - 1)),
-        )
-        for i in range(n_arc)
-    ]
-
-
-def ball_on_dribbler(
-    p: SimParams, x: float, y: float, heading: float, bx: float, by: float
-) -> bool:
-    """Whether a ball at (bx, by) touches the front face of a robot at (x, y, heading), within
-    the dribbler's width and contact tolerance."""
-    dx, dy = bx - x, by - y
-    c, s = math.cos(heading), math.sin(heading)
-    fwd = c * dx + s * dy
-    side = -s * dx + c * dy
-    gap = fwd - p.robot.front_m - p.ball.radius_m
-    return (
-        fwd >= p.robot.front_m
-        and gap <= p.dribbler.contact_tolerance_m
-        and abs(side) <= p.dribbler.width_m / 2
-    )
-
-
-Segment = tuple[tuple[float, float], tuple[float, float]]
-
-
-def wall_segments(f: FieldParams, dx: float = 0.0, dy: float = 0.0) -> list[Segment]:
-    """The boundary walls and the two goals' posts and back walls, shifted by (dx, dy)."""
-    half_t = f.boundary_wall_m / 2
-    xw = f.half_length_m + f.runoff_m + half_t
-    yw = f.half_width_m + f.runoff_m + half_t
-    segments = [
-        ((-xw, -yw), (xw, -yw)),
-        ((xw, -yw), (xw, yw)),
-        ((xw, yw), (-xw, yw)),
-        ((-xw, yw), (-xw, -yw)),
-    ]
-    g = f.goal_wall_m / 2
-    post_y = f.goal_half_width_m + g
-    back_x = f.half_length_m + f.goal_depth_m + g
-    for s in (1.0, -1.0):
-        segments += [
-            ((s * f.half_length_m, post_y), (s * (back_x + g), post_y)),
-            ((s * f.half_length_m, -post_y), (s * (back_x + g), -post_y)),
-            ((s * back_x, -post_y - g), (s * back_x, post_y + g)),
-        ]
-    return [((ax + dx, ay + dy), (bx + dx, by + dy)) for (ax, ay), (bx, by) in segments]
-
-
-def make_wall(static: pymunk.Body, a, b, params: SimParams) -> pymunk.Segment:
-    wall = pymunk.Segment(static, a, b, params.field.boundary_wall_m / 2)
-    wall.elasticity = params.ball.wall_elasticity
-    wall.friction = params.ball.friction
-    wall.collision_type = WALL_TYPE
-    return wall
-
-
 class World:
     """One SSL field with a controlled robot, a ball and optionally a static goalie.
 
@@ -142,10 +86,7 @@ class World:
         )
         self._dt_s = params.timing.control_dt_s
         self._substeps = params.timing.substeps
-        t, fp = params.timing, params.field
-        self._goal_zone_x = fp.half_length_m - t.goal_zone_m
-        self._goal_zone_y = fp.goal_half_width_m + fp.goal_wall_m + t.goal_zone_m
-        self._zone_travel_m = t.goal_zone_max_ball_travel_m
+        self._goal_zone_x, self._goal_zone_y = rules.goal_zone(params)
         self.reset()
 
     # -- construction -------------------------------------------------------------------------
@@ -206,13 +147,13 @@ class World:
         adds or removes anything while the engine runs, so it may call Chipmunk directly; all
         other code goes through pymunk's public API.
         """
-        self._space_ptr = self.space._space
-        self._robot_ptr = self.robot._body
-        self._ball_ptr = self.ball._body
-        self._control_ptr = self.control._body
-        self._drive_ptr = self._drive._constraint
-        self._carpet_ptr = self._carpet._constraint
-        self._dribbler_ptr = self._dribbler._constraint
+        self._space_ptr = cp.handle(self.space)
+        self._robot_ptr = cp.handle(self.robot)
+        self._ball_ptr = cp.handle(self.ball)
+        self._control_ptr = cp.handle(self.control)
+        self._drive_ptr = cp.handle(self._drive)
+        self._carpet_ptr = cp.handle(self._carpet)
+        self._dribbler_ptr = cp.handle(self._dribbler)
 
     def _add_walls(self) -> None:
         for a, b in wall_segments(self.params.field):
@@ -223,8 +164,8 @@ class World:
 
     def _on_robot_touch(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         # A fast robot can touch the ball and push it away between two control steps.
-        rp, bp = cp.cpBodyGetPosition(self._robot_ptr), cp.cpBodyGetPosition(self._ball_ptr)
-        if self._on_dribbler(rp.x, rp.y, cp.cpBodyGetAngle(self._robot_ptr), bp.x, bp.y):
+        rp, bp = cp.body_position(self._robot_ptr), cp.body_position(self._ball_ptr)
+        if self._on_dribbler(rp.x, rp.y, cp.body_angle(self._robot_ptr), bp.x, bp.y):
             self.dribbler_touched = True
 
     # -- placing things -----------------------------------------------------------------------
@@ -325,35 +266,26 @@ class World:
         """Advance one control step (1/60 s): deliver the command, then the physics substeps
         (4, or more for a fast ball near a goal)."""
         cmd = self._deliver()
-        robot_p = self.params.robot
-        x, y, heading, vx, vy, omega, bx, by, bvx, bvy = self._state
-
+        state = self._state
+        x, y, heading, vx, vy, omega, bx, by, bvx, bvy = state
         # The firmware turns the robot-frame command into the world frame at mid-step heading.
-        mid = heading + 0.5 * omega * self._dt_s
-        c, s = math.cos(mid), math.sin(mid)
-        tvx = c * cmd.vx_mps - s * cmd.vy_mps
-        tvy = s * cmd.vx_mps + c * cmd.vy_mps
-        speed = math.hypot(tvx, tvy)
-        if speed > robot_p.max_speed_mps:
-            tvx *= robot_p.max_speed_mps / speed
-            tvy *= robot_p.max_speed_mps / speed
-            speed = robot_p.max_speed_mps
-        braking = speed * speed < vx * vx + vy * vy
-        cp.cpConstraintSetMaxForce(
-            self._drive_ptr,
-            robot_p.mass_kg * (robot_p.max_brake_mps2 if braking else robot_p.max_accel_mps2),
+        tvx, tvy, w, braking = rules.firmware_target(
+            self.params.robot,
+            self._dt_s,
+            (cmd.vx_mps, cmd.vy_mps, cmd.omega_radps),
+            heading,
+            omega,
+            vx * vx + vy * vy,
         )
-        cp.cpBodySetVelocity(self._control_ptr, (tvx, tvy))
-        cp.cpBodySetAngularVelocity(
-            self._control_ptr,
-            max(-robot_p.max_omega_radps, min(robot_p.max_omega_radps, cmd.omega_radps)),
-        )
+        cp.set_max_force(self._drive_ptr, rules.drive_force(self.params.robot, braking))
+        cp.set_body_velocity(self._control_ptr, (tvx, tvy))
+        cp.set_body_angular_velocity(self._control_ptr, w)
 
         on_dribbler = self._ball_on_dribbler
         self.kicked = False
         self.dribbler_touched = False
         if cmd.kick_speed_mps > 0.0 and on_dribbler:
-            self._kick(cmd.kick_speed_mps, x, y, heading, vx, vy, omega, bx, by)
+            self._kick(cmd.kick_speed_mps, state)
             bvx, bvy = self.kick_velocity
         else:
             self._hold(on_dribbler and cmd.dribble > 0.0, cmd.dribble)
@@ -362,13 +294,15 @@ class World:
         self._set_carpet_friction(ball_speed)
         substeps = self._substeps
         if abs(bx) > self._goal_zone_x and abs(by) < self._goal_zone_y:
-            substeps = max(substeps, math.ceil(ball_speed * self._dt_s / self._zone_travel_m))
+            substeps = rules.substeps(self.params.timing, ball_speed)
         space, dt = self._space_ptr, self._dt_s / substeps
         for _ in range(substeps):
-            cp.cpSpaceStep(space, dt)
+            cp.step_space(space, dt)
         self._steps += 1
         self._read_state()
-        self._track_goal_line(bx, by)
+        if self.goal_crossing_y is None:
+            line = self.params.field.half_length_m
+            self.goal_crossing_y = rules.goal_line_crossing(line, (bx, by), self._state[6:8])
 
     def _deliver(self) -> Command:
         """The command that reaches the robot this step, after latency and radio loss."""
@@ -378,23 +312,15 @@ class World:
         if self._queue:
             self._queue.append(pending)
             pending = self._queue.popleft()
-        loss = self.params.fidelity.command_loss_prob
-        if loss > 0.0 and self.rng.random() < loss:
+        if rules.command_lost(self.rng, self.params.fidelity.command_loss_prob):
             pending = self._applied._replace(kick_speed_mps=0.0)
         self._applied = pending
         return pending
 
-    def _kick(self, kick_speed, x, y, heading, vx, vy, omega, bx, by) -> None:
-        k = self.params.kicker
-        speed = min(kick_speed, k.max_speed_mps)
-        direction = heading
-        if k.speed_rel_sigma > 0.0:
-            speed *= 1.0 + k.speed_rel_sigma * self.rng.standard_normal()
-        if k.direction_sigma_rad > 0.0:
-            direction += k.direction_sigma_rad * self.rng.standard_normal()
-        # The ball leaves at the kick speed relative to the moving front face.
-        kvx = vx - omega * (by - y) + speed * math.cos(direction)
-        kvy = vy + omega * (bx - x) + speed * math.sin(direction)
+    def _kick(self, kick_speed: float, state: tuple[float, ...]) -> None:
+        kvx, kvy = rules.kick_velocity(
+            self.params.kicker, self.rng, kick_speed, state[:6], state[6:8]
+        )
         self._hold(False)
         self.ball.velocity = (kvx, kvy)
         self._launch(math.hypot(kvx, kvy))
@@ -403,7 +329,7 @@ class World:
 
     def _hold(self, hold: bool, strength: float = 0.0) -> None:
         if hold:
-            cp.cpConstraintSetMaxForce(
+            cp.set_max_force(
                 self._dribbler_ptr,
                 strength * self.params.dribbler.max_accel_mps2 * self.params.ball.mass_kg,
             )
@@ -417,39 +343,29 @@ class World:
     def _launch(self, speed_mps: float) -> None:
         """A kick or a placement starts a new sliding phase."""
         self._sliding = speed_mps > 0.0
-        self._roll_below_mps = self.params.ball.slide_to_roll_ratio * speed_mps
+        self._roll_below_mps = rules.roll_below(self.params.ball, speed_mps)
 
     def _set_carpet_friction(self, speed_mps: float) -> None:
         b = self.params.ball
-        decel = b.roll_decel_mps2
-        if self._sliding:
-            slide_end = speed_mps - b.slide_decel_mps2 * self._dt_s
-            if slide_end >= self._roll_below_mps:
-                decel = b.slide_decel_mps2
-            else:
-                # The switch to rolling falls inside this step: use the step's mean deceleration.
-                t_slide = max(0.0, speed_mps - self._roll_below_mps) / b.slide_decel_mps2
-                end = max(
-                    0.0, min(speed_mps, self._roll_below_mps) - decel * (self._dt_s - t_slide)
-                )
-                decel = (speed_mps - end) / self._dt_s
-                self._sliding = False
-        cp.cpConstraintSetMaxForce(self._carpet_ptr, b.mass_kg * decel)
+        decel, self._sliding = rules.carpet_deceleration(
+            b, self._dt_s, speed_mps, self._sliding, self._roll_below_mps
+        )
+        cp.set_max_force(self._carpet_ptr, b.mass_kg * decel)
 
     # -- reading the state --------------------------------------------------------------------
 
     def _read_state(self) -> None:
         r, b = self._robot_ptr, self._ball_ptr
-        rp, rv = cp.cpBodyGetPosition(r), cp.cpBodyGetVelocity(r)
-        bp, bv = cp.cpBodyGetPosition(b), cp.cpBodyGetVelocity(b)
-        heading = cp.cpBodyGetAngle(r)
+        rp, rv = cp.body_position(r), cp.body_velocity(r)
+        bp, bv = cp.body_position(b), cp.body_velocity(b)
+        heading = cp.body_angle(r)
         self._state = (
             rp.x,
             rp.y,
             heading,
             rv.x,
             rv.y,
-            cp.cpBodyGetAngularVelocity(r),
+            cp.body_angular_velocity(r),
             bp.x,
             bp.y,
             bv.x,
@@ -457,15 +373,8 @@ class World:
         )
         self._ball_on_dribbler = self._on_dribbler(rp.x, rp.y, heading, bp.x, bp.y)
 
-    def _track_goal_line(self, prev_bx: float, prev_by: float) -> None:
-        bx, by = self._state[6], self._state[7]
-        line = self.params.field.half_length_m
-        if self.goal_crossing_y is None and prev_bx < line <= bx:
-            t = (line - prev_bx) / (bx - prev_bx)
-            self.goal_crossing_y = prev_by + t * (by - prev_by)
-
     def _on_dribbler(self, x, y, heading, bx, by) -> bool:
-        return ball_on_dribbler(self.params, x, y, heading, bx, by)
+        return rules.ball_on_dribbler(self.params, x, y, heading, bx, by)
 
     @property
     def time_s(self) -> float:
@@ -507,7 +416,7 @@ class World:
             return Measurement(*s)
         if self._noise_row >= len(self._noise):
             # Drawing the noise in blocks is 5x cheaper than per frame, and just as reproducible.
-            self._noise = self.rng.standard_normal((_NOISE_BLOCK, 5)).tolist()
+            self._noise = self.rng.standard_normal((NOISE_BLOCK, 5)).tolist()
             self._noise_row = 0
         n = self._noise[self._noise_row]
         self._noise_row += 1

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from benchmark.sim.batched import BatchedWorld, SceneView
+from benchmark.sim.batched import BatchedWorld
+from benchmark.sim.scene_view import SceneView
 from benchmark.skills.registry import skill_class
 
 
