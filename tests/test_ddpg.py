@@ -13,20 +13,20 @@ import pytest
 import torch
 from conftest import benchmark_cli, rooted
 
-import baselines.ddpg.train as ddpg_train
+import baselines.td3.train as ddpg_train
+import benchmark.training.snapshots as snapshots
 from baselines.base import RandomController
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
-from baselines.ddpg.train import (
-    Actor,
-    Critic,
+from baselines.td3.learner import td_target
+from baselines.td3.networks import Actor, Critic
+from baselines.td3.replay import (
     OUNoise,
     ReplayBuffer,
     demonstration_transitions,
     n_step_transitions,
-    td_target,
-    train,
 )
+from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.skills.demonstrations import generate_demonstrations
@@ -201,9 +201,16 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
         wins = {200: 3, 400: 1}[len(played) * 200]  # the first snapshot is the better one
         return [{"success": i < wins} for i in range(len(episodes))]
 
-    monkeypatch.setattr(ddpg_train, "run_episodes", fake_episodes)
+    monkeypatch.setattr(snapshots, "run_episodes", fake_episodes)
     run = copy_of(small_run, tmp_path / "run")  # train() ends with this choice, then the curve
-    ddpg_train.choose_actor(run, SMALL.resolved(), show=False)
+    config = SMALL.resolved()
+
+    def load(path):
+        return load_actor(path, config.skill)
+
+    snapshots.choose_snapshot(
+        run, config.skill, config.profile, load, config.validation_episodes, show=False
+    )
     validation = json.loads((tmp_path / "run" / "validation.json").read_text())
     assert validation["successes"] == {"step00000200.npz": 3, "step00000400.npz": 1}
     assert validation["chosen"] == "step00000200.npz"
@@ -318,7 +325,7 @@ def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, sm
 
 
 def test_an_actors_answer_for_a_row_does_not_depend_on_the_rest_of_the_batch():
-    from baselines.ddpg.policy import ActorPolicy
+    from baselines.td3.policy import ActorPolicy
 
     torch.manual_seed(0)
     actor = Actor(14, 3)

@@ -18,8 +18,8 @@ import pytest
 
 from baselines.base import RandomController
 from baselines.cmaes.policy import load_policy
-from baselines.ddpg.policy import ActorPolicy, load_actor, sent_action
 from baselines.handcoded import make_handcoded
+from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
 
 REPO = Path(__file__).resolve().parents[1]

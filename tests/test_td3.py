@@ -15,13 +15,16 @@ import pytest
 import torch
 from conftest import benchmark_cli, rooted
 
-import baselines.ddpg.train as trainer
+import baselines.td3.train as trainer
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
-from baselines.ddpg.policy import ActorPolicy, sent_action
-from baselines.ddpg.train import Critic, Learner, return_ends, train
 from baselines.registry import make_controller
 from baselines.td3.config import Td3Config
+from baselines.td3.learner import Learner
+from baselines.td3.networks import Critic
+from baselines.td3.policy import ActorPolicy, sent_action
+from baselines.td3.replay import return_ends
+from baselines.td3.train import train
 from benchmark.core.config import field_docs
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import eval_seeds
@@ -320,7 +323,7 @@ def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
 
 
 def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
-    from baselines.ddpg.train import Actor
+    from baselines.td3.networks import Actor
     from benchmark.skills import skill_spec
 
     run = tmp_path / "run"

@@ -1,194 +1,55 @@
-"""The DDPG trainer's config: the paper's Table I values per skill, and ours with reasons.
+"""The paper's DDPG (§III-B, Table I) as a config of the actor-critic trainer: TD3's config
+(``baselines/td3/config.py``) with one critic, no target smoothing and no delay, as
+Stable-Baselines3 defines DDPG, and the paper's per-skill values.
 
 Kept apart from the trainer so that the command line can list the flags without torch.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from benchmark.core.config import bounded, check_ranges
-from benchmark.core.errors import BadInput
-from benchmark.core.paper import CURVE_EPISODES, table1_number
-from benchmark.sim import PROFILES
-from benchmark.skills import skill_class, skill_spec
-
-KICKS = ("continuous", "full")
-OBS_SCALINGS = ("raw", "physical")
-DEMO_SOURCES = ("paper", "handcoded")
-SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
-PER_SKILL_TABLE1 = ("buffer_size", "ou_sigma", "demonstrations")
-
-# Table I of the paper (``benchmark.core.paper``); demonstrations from §III-C / §IV-A.
-PAPER = {
-    skill: {name: table1_number(name, skill) for name in PER_SKILL_TABLE1}
-    for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie")
-}
-# Ours per skill, where the paper is silent (the reasons are in the field docstrings and the
-# README's modelling choices).
-OURS = {
-    "go-to-ball": {
-        "total_steps": 200_000,
-        "n_step": 1,
-        "demo_fraction": None,
-        "random_steps": 0,
-        "learning_starts": 1_000,
-    },
-    "turn-and-shoot": {
-        "total_steps": 100_000,
-        "n_step": 10,
-        "demo_fraction": 0.5,
-        "random_steps": 0,
-        "learning_starts": 1_000,
-    },
-    "shoot-goalie": {
-        "total_steps": 150_000,
-        "n_step": 10,
-        "demo_fraction": 0.0,
-        "random_steps": 5_000,
-        "learning_starts": 5_000,
-    },
-}
+from baselines.td3.config import KICKS, OURS, PAPER, SHOTS_IN_FLIGHT, Td3Config
+from benchmark.core.config import bounded
 
 
 @dataclass(frozen=True)
-class DdpgConfig:
-    """DDPG as the paper trains it; every field below is also a ``train ddpg`` flag.
-
-    The fields from ``critics`` on are the actor-critic options this trainer shares with TD3
-    (``baselines/td3``): DDPG is TD3 with one critic, no target smoothing and no delay, as
-    Stable-Baselines3 defines it. Their defaults here are the paper's DDPG.
-    """
+class DdpgConfig(Td3Config):
+    """DDPG as the paper trains it; every field is also a ``train ddpg`` flag. The fields below
+    are where it differs from TD3; their defaults are the paper's DDPG."""
 
     family: ClassVar[str] = "ddpg"
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
         skill: {**PAPER[skill], **OURS[skill]} for skill in PAPER
     }
 
-    skill: str = "go-to-ball"
-    """the skill to learn"""
-    seed: int = bounded(0, ge=0)
-    """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
     total_steps: int | None = bounded(None, ge=1)
     """environment steps to train for; None takes ours per skill (what 9 runs on two cores
     allow in about an hour: go-to-ball's curve still climbs at 150,000; turn-and-shoot peaks
     near 30,000 and holds the ball to the time limit from about 70,000 on)"""
-    critic_lr: float = bounded(1e-3, gt=0)
-    """critic Adam learning rate (paper Table I)"""
-    actor_lr: float = bounded(1e-4, gt=0)
-    """actor Adam learning rate (paper Table I)"""
-    gamma: float = bounded(0.99, ge=0, le=1)
-    """discount (DDPG paper; ours)"""
-    tau: float = bounded(0.001, gt=0, le=1)
-    """soft target update rate (DDPG paper; ours)"""
-    batch_size: int = bounded(64, ge=1)
-    """minibatch size, one update per environment step (DDPG paper; ours)"""
-    buffer_size: int | None = bounded(None, ge=1)
-    """replay memory, demonstrations included; None takes Table I's per skill"""
-    ou_theta: float = bounded(0.15, ge=0)
-    """Ornstein-Uhlenbeck mean reversion (paper Table I)"""
-    ou_mu: float = bounded(0.0)
-    """Ornstein-Uhlenbeck mean (paper Table I)"""
-    ou_sigma: float | None = bounded(None, ge=0)
-    """Ornstein-Uhlenbeck scale; None takes Table I's per skill: 0.3, 0.1, 0.1"""
-    ou_dt: float = bounded(1.0, gt=0)
-    """Ornstein-Uhlenbeck time step per environment step (ours: one step, the process's unit)"""
-    demonstrations: int | None = bounded(None, ge=0)
-    """demonstration transitions put in the buffer first; None takes the paper's 10,000 for
-    go-to-ball and turn-and-shoot, none for shoot-goalie"""
-    random_steps: int | None = bounded(None, ge=0)
-    """first steps acted uniformly at random instead of by the noisy actor; None takes ours per
-    skill (as TD3 and Stable-Baselines3 start: the critic sees the whole action range, strong
-    kicks included, which OU noise around an untrained actor's output of 0 never reaches)"""
-    learning_starts: int | None = bounded(None, ge=0)
-    """steps before the first update; None takes ours per skill: the end of the random steps,
-    or 1,000 (a varied first batch of transitions)"""
-    n_step: int | None = bounded(None, ge=1)
-    """steps summed in each return before bootstrapping; None takes ours per skill (DDPG from
-    demonstrations, Vecerik et al. 2017: a kick's reward reaches the turn that set it up ten
-    times sooner than with one-step targets and tau = 0.001; go-to-ball learned slower with 10)"""
-    demo_fraction: float | None = bounded(None, ge=0, le=1)
-    """share of each batch drawn from the demonstrations (the rest from the agent's own
-    transitions); None takes ours per skill, where go-to-ball's None samples the whole buffer
-    uniformly (DDPG from demonstrations keeps them in play by prioritised replay; uniform
-    sampling dilutes 10,000 of them below 7 % by 150,000 steps)"""
-    snapshot_every: int = bounded(10_000, ge=1)
-    """steps between actor snapshots (Fig. 4's points, and the candidates for the shipped actor)"""
-    validation_episodes: int = bounded(200, ge=1)
-    """training-side validation episodes (seeds from 900,000 on, never evaluation seeds) each
-    snapshot plays at the end of a run; the one that succeeds most (the later of equals) is the
-    run's actor (ours, as the CMA-ES runs choose: the curves swing by tens of points between
-    snapshots, and the last one is as likely to sit in a dip as any)"""
-    curve_episodes: int = bounded(CURVE_EPISODES, ge=0)
-    """evaluation episodes each snapshot plays when the run ends, for its Fig. 4 curve
-    (``curve.csv``; paper §IV-A: 100); 0 measures no curve. Never used to choose the actor"""
-    checkpoint_every: int = bounded(10_000, ge=1)
-    """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
-    minute)"""
-    profile: str = bounded("default", choices=PROFILES)
-    """fidelity profile trained on"""
+
     kick: str = bounded("continuous", choices=KICKS)
     """how the actor's kick output becomes the action sent (shooting skills): continuous sends
     it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a
     full-speed kick (learner-side; the environment accepts either). The buffer keeps the
     actor's own output either way"""
-    demo_source: str = bounded("paper", choices=DEMO_SOURCES)
-    """what the demonstrations are: paper (§III-C: the robot starts facing the goal, or the
-    ball straight ahead, and plays the fixed demonstration action) or handcoded (ours: the
-    hand-coded skill's transitions from ordinary starting states, turns included)"""
-    obs_scale: str = bounded("raw", choices=OBS_SCALINGS)
-    """what the networks read: raw (the observation as the environment gives it, as the paper's
-    DDPG) or physical (each dimension divided by the physical range it spans,
-    the skill's ``SkillSpec.obs_scales``, as the CMA-ES policies read it: raw, the turn
-    rate (up to 10 rad/s) and the goal distance (up to 7 m) outweigh the held ball (0.09 m) and
-    the post angles' sines and cosines (up to 1))"""
+
     critics: int = bounded(1, ge=1)
     """critics trained side by side; the target takes their minimum (1: DDPG; 2: TD3's clipped
     double-Q, Fujimoto et al. 2018)"""
+
     target_noise: float = bounded(0.0, ge=0)
     """std of the Gaussian noise on the target actor's action (0: DDPG; 0.2: TD3's target
     policy smoothing)"""
+
     target_noise_clip: float = bounded(0.5, ge=0)
     """the target noise is clipped to +-this (TD3: 0.5; unused when target_noise is 0)"""
+
     policy_delay: int = bounded(1, ge=1)
     """critic updates per actor and target update (1: DDPG; TD3's paper uses 2)"""
+
     shot_in_flight: str = bounded("bootstrap", choices=SHOTS_IN_FLIGHT)
     """the target of a step that kicked and was then cut by the time limit while the ball still
     rolled: bootstrap (as any truncation; what the shipped DDPG runs did) or terminal (the
     kick's reward is already the whole outcome: the robot has no decision left)"""
-    randomise: bool = bounded(False, choices=(True, False))
-    """train over randomised worlds (domain randomisation: each training episode draws its
-    physics and sensing from ``benchmark.sim.randomisation.Randomisation``; validation,
-    diagnostics and evaluation stay on the profile); off for the paper's DDPG"""
-    diagnostics_every: int = bounded(2_000, ge=1)
-    """steps between critic diagnostics (diagnostics.csv: critic loss, Q at the actor's action,
-    Q with the kick off and at full speed, on fixed probe states); they never touch training"""
-
-    def resolved(self) -> DdpgConfig:
-        """This config with the per-skill values filled in and every field checked."""
-        if self.skill not in self.per_skill:
-            raise BadInput(
-                f"unknown skill {self.skill!r}; choose one of {', '.join(self.per_skill)}"
-            )
-        filled = dataclasses.replace(
-            self,
-            **{
-                name: value if getattr(self, name) is None else getattr(self, name)
-                for name, value in self.per_skill[self.skill].items()
-            },
-        )
-        return filled._checked()
-
-    def _checked(self) -> DdpgConfig:
-        """The declared ranges, then the checks across fields."""
-        check_ranges(self)
-        if self.kick == "full" and skill_class(self.skill).kick_index is None:
-            raise BadInput(f"--kick full: {self.skill} has no kick")
-        no_demo = skill_spec(self.skill).demo_action is None
-        if self.demonstrations and no_demo and self.demo_source == "paper":
-            raise BadInput(f"{self.skill} has no demonstrations (paper §III-C)")
-        if not 0 <= self.demonstrations < self.buffer_size:
-            raise BadInput("--demonstrations must be >= 0 and below --buffer-size")
-        return self

@@ -1,6 +1,6 @@
 """Hand-coded STP skills, as a strong SSL team would write them. They read observations only."""
 
-from baselines.family import Family
+from baselines.family import Family, Shown
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
 from baselines.handcoded.shoot_goalie import ShootGoalieHandcoded, ShootGoalieParams
 from baselines.handcoded.turn_and_shoot import (
@@ -46,10 +46,12 @@ FAMILIES = (
         make=make_handcoded,
         about="hand-coded STP skills (first guess)",
         skills=tuple(_FIRST_GUESSES),
-        column="hand-coded",
-        time_column=True,
-        row_controller=True,
-        paper_column=HANDCODED,
+        shown=Shown(
+            column="hand-coded",
+            time_column=True,
+            row_controller=True,
+            paper_column=HANDCODED,
+        ),
         protocol=True,
     ),
     Family(

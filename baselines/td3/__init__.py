@@ -1,15 +1,40 @@
-"""TD3 from demonstrations (ours, not in the paper): the DDPG trainer with clipped double-Q,
-target policy smoothing and a declared actor delay (``config``); its controller is the DDPG
-family's NumPy actor."""
+"""TD3 from demonstrations (ours, not in the paper) and the actor-critic trainer it shares with
+DDPG and td3-dr: networks, replay and n-step returns, the learner's update, critic diagnostics
+and the loop (``train``, the only modules that import torch); its controller is a NumPy actor
+(``policy``). DDPG (``baselines/ddpg``) is a config of the same trainer."""
 
 from __future__ import annotations
 
-from baselines.ddpg import SHIPPED_FILES, describe_run
-from baselines.ddpg.policy import load_actor
-from baselines.family import Family, robust_variant
+import json
+from pathlib import Path
+
+from baselines.family import Family, RunRecord, Shown, robust_variant
 from baselines.td3.config import Td3Config, Td3DrConfig
+from baselines.td3.policy import load_actor
+from benchmark.core.errors import BadInput
 from benchmark.core.paths import learned_policy_file
-from benchmark.training.runs import ACTOR
+from benchmark.training.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
+
+SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
+
+
+def describe_run(run: Path) -> RunRecord:
+    """A DDPG or TD3 run's record of itself: ``config.json`` (its resolved config and family)
+    and ``validation.json`` (the snapshots it trained to, chosen among at the end)."""
+    try:
+        config = json.loads((run / CONFIG).read_text())
+        validation = json.loads((run / VALIDATION).read_text())
+        steps = max(
+            int(name.removeprefix("step").split(".")[0]) for name in validation["successes"]
+        )
+        return RunRecord(
+            config.get("family"), config["skill"], config["seed"], config, steps, "steps"
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise BadInput(
+            f"{run}: not a finished DDPG/TD3 run ({type(err).__name__}: {err})"
+        ) from None
+
 
 LABEL = "TD3 (not in the paper)"
 
@@ -26,24 +51,26 @@ FAMILY = Family(
     learned=True,
     takes_policy=True,
     config=Td3Config,
-    trainer="baselines.ddpg.train:train_run",
+    trainer="baselines.td3.train:train_run",
     shipped_files=SHIPPED_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
-    column=LABEL,
-    time_column=True,
-    note_label="TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "
-    "ablation_turn_and_shoot.md)",
-    # Past the paper on turn-and-shoot, on every training seed (its issue's).
-    targets={"go-to-ball": 0.99, "turn-and-shoot": 0.90, "shoot-goalie": 0.97},
-    table1=(
-        "table1_td3_hyperparameters",
-        "Table I for TD3 (ours, not in the paper)",
-        "Our per-skill TD3 training configs (`baselines/td3/config.py`): DDPG's trainer and "
-        "Table I values, with TD3's options on (the reason for each in the last column).",
+    shown=Shown(
+        column=LABEL,
+        time_column=True,
+        note_label="TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "
+        "ablation_turn_and_shoot.md)",
+        # Past the paper on turn-and-shoot, on every training seed (its issue's).
+        targets={"go-to-ball": 0.99, "turn-and-shoot": 0.90, "shoot-goalie": 0.97},
+        table1=(
+            "table1_td3_hyperparameters",
+            "Table I for TD3 (ours, not in the paper)",
+            "Our per-skill TD3 training configs (`baselines/td3/config.py`): DDPG's trainer and "
+            "Table I values, with TD3's options on (the reason for each in the last column).",
+        ),
+        curve_label="TD3 (ours, not in the paper)",
     ),
-    curve_label="TD3 (ours, not in the paper)",
 )
 
 
@@ -61,4 +88,12 @@ DR_FAMILY = robust_variant(
     Td3DrConfig,
 )
 
-__all__ = ["DR_FAMILY", "FAMILY", "LABEL", "make_td3", "make_td3_dr"]
+__all__ = [
+    "DR_FAMILY",
+    "FAMILY",
+    "LABEL",
+    "SHIPPED_FILES",
+    "describe_run",
+    "make_td3",
+    "make_td3_dr",
+]

@@ -16,7 +16,9 @@ import numpy as np
 import torch
 
 from baselines.ddpg.config import DdpgConfig
-from baselines.ddpg.train import Learner, ReplayBuffer, train
+from baselines.td3.learner import Learner
+from baselines.td3.replay import ReplayBuffer
+from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 
 SKILL = "go-to-ball"

@@ -28,7 +28,7 @@ HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "
 
 def curve_families() -> dict[str, str]:
     """Family name -> its Fig. 4 label, for every registered family with one."""
-    return {f.name: f.curve_label for f in families() if f.curve_label}
+    return {f.name: f.shown.curve_label for f in families() if f.shown.curve_label}
 
 
 def shipped_curves(root: Path = RESULTS_DIR) -> list[dict]:

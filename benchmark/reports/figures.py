@@ -103,8 +103,8 @@ def training_figures(root: Path = RESULTS_DIR) -> list[Path]:
     return [
         _training_figure(root, fam.name, title, root / f"{stem}.png")
         for fam in families()
-        if fam.training_figure
-        for stem, title in [fam.training_figure]
+        if fam.shown.training_figure
+        for stem, title in [fam.shown.training_figure]
     ]
 
 

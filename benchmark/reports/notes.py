@@ -23,7 +23,9 @@ PROFILE = "default"
 def _paper_values(fam: Family) -> str:
     """The paper's success of a family on its skills, as ``0.999 / 0.878 / 0.99``."""
     values = [
-        PAPER_SKILLS[s].rows[0].success.get(fam.paper_column) for s in SKILLS if s in PAPER_SKILLS
+        PAPER_SKILLS[s].rows[0].success.get(fam.shown.paper_column)
+        for s in SKILLS
+        if s in PAPER_SKILLS
     ]
     return " / ".join(str(v) for v in values if v is not None)
 
@@ -78,7 +80,7 @@ def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
 def explained_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     """A family's runs per skill, their usual failure and the family's own explanation."""
     parts = []
-    for skill, why in fam.explanations.items():
+    for skill, why in fam.shown.explanations.items():
         files = cell_files(root, skill, fam.name, profile)
         if not files or files[0][0] is None:
             continue
@@ -91,8 +93,8 @@ def explained_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE
     if not parts:
         return ""
     return (
-        f"{fam.note_label} against the paper's {_paper_values(fam)}, same states, actions and "
-        "rewards as DDPG, not tuned toward the paper: " + " ".join(parts)
+        f"{fam.shown.note_label} against the paper's {_paper_values(fam)}, same states, actions "
+        "and rewards as DDPG, not tuned toward the paper: " + " ".join(parts)
     )
 
 
@@ -101,7 +103,7 @@ def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) 
     parts, met, missed = [], [], []
     for skill in SKILLS:
         files = cell_files(root, skill, fam.name, profile)
-        if not files or files[0][0] is None or skill not in fam.targets:
+        if not files or files[0][0] is None or skill not in fam.shown.targets:
             continue
         runs, rates = [], []
         for seed, path in files:
@@ -116,17 +118,19 @@ def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) 
         parts.append(f"{skill}: {', '.join(runs)}.")
         if not rates:
             continue
-        target = fam.targets[skill]
+        target = fam.shown.targets[skill]
         (met if min(rates) >= target else missed).append(f"{skill} (>= {target})")
     if not parts:
         return ""
-    steps = [f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in fam.targets]
+    steps = [
+        f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in fam.shown.targets
+    ]
     verdict = []
     if met:
         verdict.append(f"every seed reaches its target for {', '.join(met)}")
     if missed:
         verdict.append(f"not every seed does for {', '.join(missed)}")
-    label = fam.note_label.format(paper=_paper_values(fam))
+    label = fam.shown.note_label.format(paper=_paper_values(fam))
     return (
         f"{label} after {' / '.join(steps)} training steps per run: "
         + " ".join(parts)
@@ -139,10 +143,16 @@ def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) 
 def family_notes(root: Path = RESULTS_DIR, profile: str = PROFILE) -> list[str]:
     """Every learned family's note: its targets, then its explanations (registration order
     with DDPG's first, as the paper reports it)."""
-    notes = [targets_note(f, root, profile) for f in families() if f.targets and f.paper_column]
-    notes += [explained_note(f, root, profile) for f in families() if f.explanations]
+    notes = [
+        targets_note(f, root, profile)
+        for f in families()
+        if f.shown.targets and f.shown.paper_column
+    ]
+    notes += [explained_note(f, root, profile) for f in families() if f.shown.explanations]
     notes += [
-        targets_note(f, root, profile) for f in families() if f.targets and not f.paper_column
+        targets_note(f, root, profile)
+        for f in families()
+        if f.shown.targets and not f.shown.paper_column
     ]
     return notes
 

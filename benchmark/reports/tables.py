@@ -55,7 +55,7 @@ class Column:
     family: Family
 
     def controller(self, row: Row) -> str:
-        return row.handcoded if self.family.row_controller else self.family.name
+        return row.handcoded if self.family.shown.row_controller else self.family.name
 
 
 def table_rows() -> list[Row]:
@@ -65,7 +65,11 @@ def table_rows() -> list[Row]:
 
 def table_columns(time: bool = False) -> list[Column]:
     """The registered families with a column (``time``: those with a Table III column)."""
-    return [Column(f.column, f) for f in families() if f.column and (f.time_column or not time)]
+    return [
+        Column(f.shown.column, f)
+        for f in families()
+        if f.shown.column and (f.shown.time_column or not time)
+    ]
 
 
 def fmt(x: float | None, digits: int = 4) -> str:

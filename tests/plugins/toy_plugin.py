@@ -12,7 +12,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from baselines.family import Family
+from baselines.family import Family, Shown
 from benchmark.core.config import bounded
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import learned_policy_file
@@ -125,7 +125,9 @@ FAMILY = Family(
     config=ToyConfig,
     trainer="toy_plugin:train_run",
     shipped_files=(POLICY, "log.csv"),
-    column="toy",
+    shown=Shown(
+        column="toy",
+    ),
 )
 
 

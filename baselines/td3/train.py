@@ -1,0 +1,239 @@
+"""TD3 and DDPG from demonstrations (paper §III-B, §IV-A, Table I): the training loop, read top
+to bottom. DDPG, TD3 and td3-dr are configs of this one trainer (``baselines/td3/config.py``,
+``baselines/ddpg/config.py``).
+
+Act (uniformly at random for the first ``random_steps``, then the actor plus Ornstein-Uhlenbeck
+noise), update once per step (``learner``), store each episode whole when it ends (n-step
+returns, ``replay``), snapshot the actor every ``snapshot_every`` steps, checkpoint at the first
+episode end after every ``checkpoint_every`` steps; at the end, the snapshot that succeeds most
+on training-side validation episodes becomes the run's actor (``benchmark.training.snapshots``)
+and every snapshot is measured for the learning curve. A checkpoint holds everything (networks,
+targets, optimisers, noise and generator states, the buffer, the counters, the log), and it is
+taken between episodes, so a resumed run continues exactly where an uninterrupted one would.
+
+Targets bootstrap through time-limit truncations (only ``terminated`` zeroes a discount), and
+each episode's first observation comes from ``reset``, never from a previous episode's step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from baselines.handcoded import make_handcoded
+from baselines.td3.config import Td3Config
+from baselines.td3.diagnostics import critic_diagnostics, probe_states, write_diagnostics
+from baselines.td3.learner import Learner
+from baselines.td3.policy import load_actor, sent_action
+from baselines.td3.replay import (
+    OUNoise,
+    ReplayBuffer,
+    demonstration_transitions,
+    n_step_transitions,
+    return_ends,
+)
+from benchmark.core.atomic import write_atomic, write_text_atomic
+from benchmark.core.progress import Progress
+from benchmark.core.seeds import TRAIN_VALIDATION_BASE
+from benchmark.sim.randomisation import Randomisation
+from benchmark.skills import skill_class, skill_spec
+from benchmark.skills.demonstrations import generate_demonstrations, record_controller
+from benchmark.training.learning_curve import write_curve
+from benchmark.training.runs import (
+    CONFIG,
+    load_checkpoint,
+    prepare_new_run,
+    save_checkpoint,
+    write_log,
+)
+from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot
+
+LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
+EARLY_CHECKPOINT_STEPS = 2_000  # ours: a run's first checkpoint, at most this many steps in
+
+
+def input_scale(config: Td3Config) -> np.ndarray | None:
+    """What the networks divide each observation by (None: they read it raw)."""
+    if config.obs_scale == "raw":
+        return None
+    return np.asarray(skill_spec(config.skill).obs_scales, np.float32)
+
+
+def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> None:
+    """The actor's weights with what a controller needs to act as in training (skill, kick,
+    the input scale)."""
+    arrays = learner.actor_arrays()
+    meta = {"skill": np.array(config.skill), "kick": np.array(config.kick)}
+    if (scale := input_scale(config)) is not None:
+        meta["obs_scale"] = scale
+    write_atomic(path, lambda p: np.savez_compressed(p, step=np.array(step), **meta, **arrays))
+
+
+def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True) -> dict[str, Any]:
+    """Run (or resume) a training into the folder ``run``."""
+    torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
+    config = config.resolved()
+    key = asdict(config)
+    env = skill_class(config.skill)(profile=config.profile)
+    if config.randomise:
+        env.randomise(Randomisation(), config.seed)
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    kick_index = type(env).kick_index
+    family = config.family
+    scale = input_scale(config)
+
+    def seen(obs: np.ndarray) -> np.ndarray:
+        """The observation as the networks read it."""
+        return obs if scale is None else (obs / scale).astype(np.float32)
+
+    probes = {name: seen(obs) for name, obs in probe_states(config.skill, config.profile).items()}
+    learner = Learner(config, obs_dim, act_dim)
+    buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim, config.demo_fraction)
+    rng = np.random.default_rng([config.seed, 1])
+    noise = OUNoise(act_dim, config.ou_theta, config.ou_mu, config.ou_sigma, config.ou_dt, rng)
+    counters = {"step": 0, "episode": 0}
+    rows: list[dict[str, Any]] = []
+    diagnostics: list[dict[str, Any]] = []
+    if resume:
+        state = load_checkpoint(run, family, key)
+        learner.load(state["learner"])
+        buffer.load(state["buffer"])
+        rng.bit_generator.state = state["rng"]
+        counters, rows = state["counters"], state["rows"]
+        diagnostics = state["diagnostics"]
+        write_log(run, LOG_HEADER, rows)
+        write_diagnostics(run, diagnostics)
+    else:
+        prepare_new_run(run)
+        write_text_atomic(run / CONFIG, json.dumps({**key, "family": family}, indent=1) + "\n")
+        if config.demonstrations:
+            if config.demo_source == "paper":
+                demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
+            else:
+                demos = record_controller(
+                    config.skill,
+                    make_handcoded(config.skill),
+                    config.demonstrations,
+                    config.profile,
+                )
+            demos = dataclasses.replace(demos, obs=seen(demos.obs), next_obs=seen(demos.next_obs))
+            buffer.add_demonstrations(
+                *demonstration_transitions(demos, config.n_step, config.gamma)
+            )
+    (run / SNAPSHOTS).mkdir(exist_ok=True)
+
+    def episode_seed() -> int:
+        return int(rng.integers(0, TRAIN_VALIDATION_BASE))
+
+    progress = Progress(
+        config.total_steps,
+        f"{family} {config.skill} seed {config.seed}",
+        "step",
+        done=counters["step"],
+        piped_lines=show,
+    )
+    progress.enabled &= show
+    start = time.perf_counter()
+    obs = seen(env.reset(seed=episode_seed())[0])
+    noise.reset()
+    episode: list[tuple] = []
+    # The first checkpoint comes early, so that a run killed in its first minutes resumes.
+    first = min(config.checkpoint_every, EARLY_CHECKPOINT_STEPS)
+    ep_return, next_checkpoint = 0.0, counters["step"] + first
+    while counters["step"] < config.total_steps:
+        if counters["step"] < config.random_steps:
+            action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
+        else:
+            action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
+        next_obs, reward, terminated, truncated, info = env.step(
+            sent_action(action, kick_index, config.kick)
+        )
+        next_obs = seen(next_obs)
+        episode.append((obs, action, reward, next_obs))
+        counters["step"] += 1
+        ep_return += reward
+        if counters["step"] > config.learning_starts and buffer.count:
+            learner.update(buffer.sample(rng, config.batch_size))
+        step = counters["step"]
+        if step % config.snapshot_every == 0 or step == config.total_steps:
+            save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config, step)
+        if step % config.diagnostics_every == 0:
+            diagnostics += critic_diagnostics(learner, probes, kick_index, step)
+        if terminated or truncated:
+            ends = return_ends(terminated, truncated, action, kick_index, config.shot_in_flight)
+            # An episode enters the buffer whole: its n-step returns need all its rewards.
+            ep_obs, ep_action, ep_reward, ep_next = (
+                np.array(c) for c in zip(*episode, strict=True)
+            )
+            buffer.add(
+                ep_obs,
+                ep_action,
+                *n_step_transitions(ep_reward, ep_next, ends, config.n_step, config.gamma),
+            )
+            counters["episode"] += 1
+            rows.append(
+                {
+                    "episode": counters["episode"],
+                    "step": step,
+                    "return": f"{ep_return:.4f}",
+                    "success": bool(info["success"]),
+                    "length": len(episode),
+                    "end_reason": info["end_reason"],
+                    "wall_s": f"{time.perf_counter() - start:.1f}",
+                }
+            )
+            episode, ep_return = [], 0.0
+            if step >= next_checkpoint or step >= config.total_steps:
+                # Between episodes: a resumed run starts the next episode exactly as this one.
+                state = {
+                    "learner": learner.state(),
+                    "buffer": buffer.state(),
+                    "rng": rng.bit_generator.state,
+                    "counters": dict(counters),
+                    "rows": rows,
+                    "diagnostics": diagnostics,
+                }
+                save_checkpoint(run, family, key, state)
+                write_log(run, LOG_HEADER, rows)
+                write_diagnostics(run, diagnostics)
+                next_checkpoint = step + config.checkpoint_every
+            obs = seen(env.reset(seed=episode_seed())[0])
+            noise.reset()
+            recent = [r["success"] for r in rows[-100:]]
+            progress.advance(
+                0, f"episodes {counters['episode']} success {np.mean(recent):.2f} (last 100)"
+            )
+        else:
+            obs = next_obs
+        progress.advance(1)
+    progress.close()
+    write_log(run, LOG_HEADER, rows)
+    write_diagnostics(run, diagnostics)
+
+    def load(path: Path):
+        return load_actor(path, config.skill)
+
+    chosen = choose_snapshot(
+        run, config.skill, config.profile, load, config.validation_episodes, show
+    )["chosen"]
+    write_curve(run, config.skill, config.profile, load, config.curve_episodes, show)
+    return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
+
+
+def train_run(config: Td3Config, run: Path, resume: bool = False, workers: int = 1) -> str:
+    """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
+    thread (``workers`` is unused), its summary line."""
+    config = config.resolved()
+    result = train(config, run, resume=resume)
+    return (
+        f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
+        f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
+        f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
+    )

@@ -1,0 +1,48 @@
+"""Which snapshot a run ships: every actor snapshot it saved plays the training-side validation
+episodes (seeds from 900,000 on, never evaluation seeds), and the one with the most successes
+(the later of equals) becomes the run's actor. Any family that saves snapshots uses it."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from benchmark.core.atomic import write_atomic, write_text_atomic
+from benchmark.core.seeds import train_validation_seeds
+from benchmark.skills.rollout import run_episodes
+from benchmark.training.runs import ACTOR, VALIDATION
+
+SNAPSHOTS = "snapshots"
+
+
+def snapshot_files(run: Path) -> list[Path]:
+    """A run's actor snapshots, in step order (``snapshots/step00010000.npz``)."""
+    return sorted((run / SNAPSHOTS).glob("step*.npz"))
+
+
+def choose_snapshot(
+    run: Path,
+    skill: str,
+    profile: str,
+    load: Callable[[Path], Any],
+    validation_episodes: int,
+    show: bool = True,
+) -> dict[str, Any]:
+    """Play every snapshot (``load(path)`` is its controller) on the validation episodes; the
+    most successful becomes ``actor.npz``. What was measured is written to
+    ``validation.json`` and returned."""
+    episodes = list(enumerate(train_validation_seeds(validation_episodes)))
+    successes = {}
+    for path in snapshot_files(run):
+        records = run_episodes(skill, profile, load(path), episodes)
+        successes[path.name] = sum(bool(r["success"]) for r in records)
+        if show:
+            print(f"validation: {path.name} {successes[path.name]}/{len(episodes)}", flush=True)
+    chosen = max(successes, key=lambda name: (successes[name], name))
+    data = (run / SNAPSHOTS / chosen).read_bytes()
+    write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
+    result = {"episodes": len(episodes), "successes": successes, "chosen": chosen}
+    write_text_atomic(run / VALIDATION, json.dumps(result, indent=1) + "\n")
+    return result
