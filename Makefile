@@ -48,31 +48,15 @@ $(addprefix train-,$(LEARNED)): train-%: $(STAMP)
 $(addprefix ship-,$(LEARNED)): ship-%: $(STAMP)
 	$(PY) -m benchmark sweep --family $* --ship-only
 
-ABLATION_SEEDS := 1 2 3
-
-# The turn-and-shoot ablation's runs besides the shipped TD3 ones (td3 with full kicks):
-# ddpg x {continuous, full} and td3 with continuous kicks, 60,000 steps each.
-ABLATION_RUNS := ddpg:continuous ddpg:full td3:continuous
-ABLATION_STEPS := 60000
+# The turn-and-shoot ablation is a sweep plan: ddpg x {continuous, full} and td3 with continuous
+# kicks, 60,000 steps, seeds 1-3, resumed and skipped as any sweep (td3-full is TD3's protocol run).
+ABLATION_PLAN := benchmark/protocol/plans/ablation.toml
 
 train-ablation: $(STAMP)
-	@for seed in $(ABLATION_SEEDS); do for variant in $(ABLATION_RUNS); do \
-		family=$${variant%%:*}; kick=$${variant##*:}; \
-		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped" >&2; continue; fi; \
-		if [ -f runs/ablation/turn-and-shoot/$$family-$$kick/seed$$seed/actor.npz ]; then echo "$$variant seed $$seed: finished" >&2; continue; fi; \
-		echo "$$family $$kick $$seed"; \
-	done; done | xargs -r -P 2 -L 1 sh -c '\
-		run=runs/ablation/turn-and-shoot/$$0-$$1/seed$$2; resume=""; [ -f $$run/checkpoint.pkl ] && resume=--resume; \
-		$(PY) -m benchmark train $$0 --skill turn-and-shoot --seed $$2 --kick $$1 \
-			--total-steps $(ABLATION_STEPS) --out $$run $$resume'
+	$(PY) -m benchmark sweep --plan $(ABLATION_PLAN)
 
 ship-ablation: $(STAMP)
-	@for seed in $(ABLATION_SEEDS); do for variant in $(ABLATION_RUNS); do \
-		family=$${variant%%:*}; kick=$${variant##*:}; \
-		if [ -d results/ablation/turn-and-shoot/$$family-$$kick/seed$$seed ]; then echo "$$variant seed $$seed: shipped"; continue; fi; \
-		$(PY) -m benchmark ship $$family --ablation --skill turn-and-shoot --seed $$seed \
-			--run runs/ablation/turn-and-shoot/$$family-$$kick/seed$$seed || exit 1; \
-	done; done
+	$(PY) -m benchmark sweep --plan $(ABLATION_PLAN) --ship-only
 
 # Every shipped ablation run on the 500 evaluation episodes, then its table.
 ablation: $(STAMP)

@@ -5,8 +5,6 @@ import csv
 import dataclasses
 import io
 import json
-import subprocess
-import sys
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -29,8 +27,10 @@ from benchmark.core.config import field_docs
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import eval_seeds
 from benchmark.protocol.harness import records_to_csv
+from benchmark.protocol.sweep import ABLATION_PLAN, is_done, load_plan, plan_runs
 from benchmark.training.runs import load_checkpoint
 
+REPO = Path(__file__).resolve().parents[1]
 SMALL_TD3 = Td3Config(
     skill="turn-and-shoot",
     seed=3,
@@ -225,17 +225,27 @@ def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
         assert list(tmp_path.iterdir()) == []
 
 
-def test_ship_to_the_ablation_takes_ablation_runs_only(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmark", "ship", "td3", "--ablation"]
-        + ["--skill", "go-to-ball", "--seed", "1"],
-        cwd=tmp_path,
-        env=rooted(tmp_path),
-        capture_output=True,
-        text=True,
-    )
-    assert proc.returncode == 2 and proc.stderr.startswith("error:")
-    assert list(tmp_path.iterdir()) == []
+def test_the_ablation_is_a_sweep_plan_whose_runs_the_record_holds():
+    """Its variants plan trains 9 runs of its own and names TD3's 3 protocol runs as its
+    td3-full arm; every one of the 12 is shipped in the committed results/."""
+    plan = load_plan(ABLATION_PLAN)
+    runs = plan_runs(plan)
+    own = sorted({r.ship_to.rsplit("/", 1)[0] for r in runs if r.ship_to})
+    assert own == [
+        f"ablation/turn-and-shoot/{v}" for v in ("ddpg-continuous", "ddpg-full", "td3-continuous")
+    ]
+    assert [r.seed for r in runs if r.ship_to is None] == [1, 2, 3]  # td3-full: TD3's own
+    assert all(r.folder.startswith("runs/ablation/turn-and-shoot/") for r in runs)
+    assert all(is_done(r, REPO) for r in runs)
+
+
+def test_a_variants_plan_with_families_or_without_a_destination_is_refused(tmp_path):
+    path = tmp_path / "plan.toml"
+    variant = '[[variants]]\nfamily = "td3"\nname = "a"\n'
+    for text in (f'families = ["td3"]\nship_to = "x"\n{variant}', variant):
+        path.write_text(text)
+        with pytest.raises(BadInput, match="variants"):
+            load_plan(path)
 
 
 # -- the ablation's table ----------------------------------------------------------------------

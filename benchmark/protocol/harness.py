@@ -31,7 +31,13 @@ from benchmark.core.stats import wilson_interval
 from benchmark.core.workers import fork_pool
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
-from benchmark.skills.rollout import BATCH, WORLDS, kept_batched_world, run_episodes, summary
+from benchmark.skills.rollout import (
+    BATCH,
+    WORLD_CHOICES,
+    kept_batched_world,
+    run_episodes,
+    summary,
+)
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
 CHUNK = 25  # ours: episodes per work unit handed to a worker
@@ -79,9 +85,6 @@ def _run_chunk(chunk: list[tuple[int, int]]) -> list[dict]:
     # matrix products) only fights them for the cores, 5x slower when they are busy.
     with threadpool_limits(1, user_api="blas"):
         return run_episodes(skill, profile, controller, chunk, batch=batch, world=world)
-
-
-WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world
 
 
 def harness_world(skill: str, controller: Controller, world: str = "auto") -> str:

@@ -18,6 +18,12 @@ Plan files are TOML::
     seeds = [4, 5, 6]
     [overrides.td3]
     total_steps = 60000
+
+A plan may instead list **variants**, each a family with its own overrides and a name, and a
+``ship_to`` folder under results/ (``ABLATION_PLAN``, the turn-and-shoot ablation): its
+runs train into ``runs/<plan>/<skill>/<family>-<variant>/seed<K>`` and ship, at the plan's own
+budget, into ``results/<ship_to>/<family>-<variant>/seed<K>``. A variant whose overrides change
+nothing is the family's protocol run, shipped by the protocol into ``results/policies/``.
 """
 
 from __future__ import annotations
@@ -46,8 +52,24 @@ from benchmark.skills import SKILLS
 from benchmark.training.runs import CHECKPOINT
 
 PROTOCOL_SEEDS = (1, 2, 3)
+ABLATION_PLAN = Path(__file__).parent / "plans" / "ablation.toml"
+PLAN_KEYS = {"name", "families", "skills", "seeds", "overrides", "tuning", "variants", "ship_to"}
 RUN_RECORD = "sweep.json"
 BACKENDS = ("local", "ray")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One arm of a plan's variants axis: a family trained with its own overrides."""
+
+    family: str
+    name: str
+    """its label in folder names: ``<family>-<name>``"""
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        return f"{self.family}-{self.name}"
 
 
 @dataclass(frozen=True)
@@ -62,6 +84,10 @@ class Plan:
     """config fields per family, as the family's ``train`` flags take them"""
     tuning: bool = True
     """also run the hand-coded threshold sweep (``tune-handcoded``) into runs/"""
+    variants: tuple[Variant, ...] = ()
+    """families with overrides of their own, instead of ``families`` and ``overrides``"""
+    ship_to: str | None = None
+    """where a variants plan's runs ship, under results/"""
 
 
 @dataclass(frozen=True)
@@ -72,6 +98,8 @@ class Run:
     overrides: dict[str, Any]
     folder: str
     """relative to the root: ``runs/<family>/<skill>/seed<K>[-<hash>]``"""
+    ship_to: str | None = None
+    """a variant's shipped folder relative to results/ (None: the protocol's policies/)"""
 
     @property
     def label(self) -> str:
@@ -86,9 +114,18 @@ def load_plan(path: Path) -> Plan:
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise BadInput(f"{path}: corrupt plan ({err})") from None
-    unknown = set(data) - {"name", "families", "skills", "seeds", "overrides", "tuning"}
+    unknown = set(data) - PLAN_KEYS
     if unknown:
         raise BadInput(f"{path}: unknown plan keys {', '.join(sorted(unknown))}")
+    variants = []
+    for v in data.get("variants", []):
+        if not isinstance(v, dict) or set(v) - {"family", "name", "overrides"} or "name" not in v:
+            raise BadInput(f"{path}: a variant is a table of family, name and overrides")
+        variants.append(Variant(str(v.get("family")), str(v["name"]), dict(v.get("overrides", {}))))
+    if variants and ("families" in data or "overrides" in data):
+        raise BadInput(f"{path}: give variants or families and overrides, not both")
+    if bool(variants) != ("ship_to" in data):
+        raise BadInput(f"{path}: a plan with variants names where they ship (ship_to), and only it")
     seeds = data.get("seeds", list(PROTOCOL_SEEDS))
     if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
         raise BadInput(f"{path}: seeds must be whole numbers >= 0")
@@ -99,6 +136,8 @@ def load_plan(path: Path) -> Plan:
         seeds=tuple(seeds),
         overrides={k: dict(v) for k, v in data.get("overrides", {}).items()},
         tuning=bool(data.get("tuning", False)),
+        variants=tuple(variants),
+        ship_to=data.get("ship_to"),
     )
 
 
@@ -133,6 +172,8 @@ def _default_skills(fam: Family) -> tuple[str, ...]:
 
 def plan_runs(plan: Plan) -> list[Run]:
     """The plan's runs, each checked (family, skill, overrides in range) before any starts."""
+    if plan.variants:
+        return _variant_runs(plan)
     fams = [family(n) for n in plan.families] if plan.families else learned_families()
     for fam in fams:
         if not fam.learned:
@@ -146,10 +187,7 @@ def plan_runs(plan: Plan) -> list[Run]:
     runs = []
     for fam in fams:
         overrides = plan.overrides.get(fam.name, {})
-        fields = {f.name for f in dataclasses.fields(fam.config)} - {"skill", "seed"}
-        bad = set(overrides) - fields
-        if bad:
-            raise BadInput(f"{fam.name} has no config field {', '.join(sorted(bad))}")
+        _checked_overrides(fam, overrides)
         skills = plan.skills or _default_skills(fam)
         for seed in plan.seeds:
             for skill in skills:
@@ -160,6 +198,39 @@ def plan_runs(plan: Plan) -> list[Run]:
                 suffix = f"-{config_hash(changed)}" if changed else ""
                 folder = f"runs/{fam.name}/{skill}/seed{seed}{suffix}"
                 runs.append(Run(fam.name, skill, seed, overrides, folder))
+    return runs
+
+
+def _checked_overrides(fam: Family, overrides: dict[str, Any]) -> None:
+    fields = {f.name for f in dataclasses.fields(fam.config)} - {"skill", "seed"}
+    bad = set(overrides) - fields
+    if bad:
+        raise BadInput(f"{fam.name} has no config field {', '.join(sorted(bad))}")
+
+
+def _variant_runs(plan: Plan) -> list[Run]:
+    """A variants plan's runs: each variant x skill x seed, in plan order (seed, then skill)."""
+    for name in plan.skills:
+        if name not in SKILLS:
+            raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
+    labels = [v.label for v in plan.variants]
+    if len(set(labels)) != len(labels):
+        raise BadInput(f"plan {plan.name}: two variants share a name")
+    runs = []
+    for seed in plan.seeds:
+        for v in plan.variants:
+            fam = family(v.family)
+            if not fam.learned:
+                raise BadInput(f"{fam.name} is not a learned family")
+            _checked_overrides(fam, v.overrides)
+            for skill in plan.skills or _default_skills(fam):
+                if not fam.has_skill(skill):
+                    raise BadInput(f"{fam.name} has no controller for {skill}")
+                fam.config(skill=skill, seed=seed, **v.overrides).resolved()
+                protocol = not non_default(fam, skill, seed, v.overrides)
+                folder = f"runs/{plan.name}/{skill}/{v.label}/seed{seed}"
+                ship_to = None if protocol else f"{plan.ship_to}/{v.label}/seed{seed}"
+                runs.append(Run(fam.name, skill, seed, v.overrides, folder, ship_to))
     return runs
 
 
@@ -175,11 +246,21 @@ def finished(fam: Family, folder: Path) -> bool:
     return all((folder / name).is_file() for name in fam.shipped_files)
 
 
-def is_done(run: Run, root: Path) -> bool:
-    """Finished in its folder, or (a protocol run) already shipped into results/."""
+def shipped_dir(run: Run, root: Path) -> Path | None:
+    """Where a run ships under ``root``'s results/: a variant's folder, a protocol run's
+    policies/ folder, or None (a run the plan changed ships from nowhere here)."""
+    if run.ship_to is not None:
+        return root / "results" / run.ship_to
     fam = family(run.family)
-    shipped = not run.overrides and policy_dir(fam.name, run.skill, run.seed, root / "results")
-    return finished(fam, root / run.folder) or bool(shipped and shipped.is_dir())
+    if run.overrides and non_default(fam, run.skill, run.seed, run.overrides):
+        return None
+    return policy_dir(fam.name, run.skill, run.seed, root / "results")
+
+
+def is_done(run: Run, root: Path) -> bool:
+    """Finished in its folder, or already shipped into results/."""
+    shipped = shipped_dir(run, root)
+    return finished(family(run.family), root / run.folder) or bool(shipped and shipped.is_dir())
 
 
 def run_one(run: Run, root: str) -> dict[str, Any]:
@@ -320,11 +401,17 @@ def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
     refused = ship_tuning(root, out) if plan.tuning else []
     for run in plan_runs(plan):
         fam = family(run.family)
-        dest = policy_dir(fam.name, run.skill, run.seed, root / "results")
-        if run.overrides or dest.is_dir() or not finished(fam, root / run.folder):
+        dest = shipped_dir(run, root)
+        if run.ship_to is None and run.overrides:
+            dest = None  # a changed run of a protocol plan, or a variant that is the protocol's
+        if dest is None or dest.is_dir() or not finished(fam, root / run.folder):
             continue
+        # a variant ships at its plan's own budget, verified as any run and marked so
+        allow_short = run.ship_to is not None
         try:
-            for path in ship_run(fam, root / run.folder, dest, run.skill, run.seed):
+            for path in ship_run(
+                fam, root / run.folder, dest, run.skill, run.seed, False, allow_short
+            ):
                 out(f"wrote {path}")
         except BadInput as err:
             refused.append(f"{run.label}: {err}")

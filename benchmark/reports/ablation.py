@@ -1,5 +1,6 @@
 """The turn-and-shoot ablation: {ddpg, td3} x {continuous, full} kicks x training seeds 1-3, at
-one declared budget.
+one declared budget: the variants, seeds and budget are those of its sweep plan
+(``benchmark/protocol/plans/ablation.toml``), which trains and ships the runs.
 
 Each run's shipped actor is the snapshot its own trainer chose on the training-side validation
 episodes; here it plays the 500 evaluation episodes (``evaluate_ablation``), and the table
@@ -29,13 +30,16 @@ from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.harness import Cell, evaluate, write_records  # noqa: E402
 from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
+from benchmark.protocol.sweep import ABLATION_PLAN, load_plan  # noqa: E402
 from benchmark.training.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
 
-SKILL = "turn-and-shoot"
-BUDGET_STEPS = 60_000  # every run of the ablation trains this many steps
-SEEDS = (1, 2, 3)
-VARIANTS = (("ddpg", "continuous"), ("ddpg", "full"), ("td3", "continuous"), ("td3", "full"))
-ABLATION_DIR = Path("ablation") / SKILL  # under results/
+PLAN = load_plan(ABLATION_PLAN)
+(SKILL,) = PLAN.skills
+SEEDS = PLAN.seeds
+VARIANTS = tuple((v.family, v.name) for v in PLAN.variants)  # (family, kick)
+(BUDGET_STEPS,) = {v.overrides["total_steps"] for v in PLAN.variants}  # every run's steps
+ABLATION_DIR = Path(PLAN.ship_to)  # under results/
+assert all(v.overrides["kick"] == v.name for v in PLAN.variants), "a variant is named by its kick"
 HEADER = [
     "family",
     "kick",

@@ -28,6 +28,7 @@ BATCH = 32  # ours: environments a memoryless controller acts on at once
 # batched world").
 BATCHED_SCENES_PER_SPACE = 1
 WORLDS = ("reference", "batched")
+WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world
 
 
 # Per process: environments kept for the next call, by skill, profile and the training seed

@@ -1,0 +1,228 @@
+"""The commands that play episodes: one cell, every cell, the perturbations, the ablation's runs
+and the CI threshold check.
+
+Each command's handler imports what it needs when it runs, so that ``--help`` stays light."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from benchmark.cli.common import (
+    CONTROLLER_HELP,
+    UsageError,
+    add_policy_args,
+    add_profile,
+    add_protocol_episodes,
+    add_skill,
+    add_workers,
+    add_world,
+    check_counts,
+    check_writable_file,
+    output_root,
+    plural,
+)
+from benchmark.cli.reports import write_figures, write_tables
+from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
+from benchmark.core.seeds import PROTOCOL_EPISODES
+
+
+def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto") -> str:
+    """Evaluate one cell, write its per-episode file, and say how it went."""
+    from benchmark.protocol.harness import evaluate, write_records
+    from benchmark.skills.rollout import summary
+
+    start = time.perf_counter()
+    records = evaluate(cell, episodes, workers, world=world)
+    wall = time.perf_counter() - start
+    write_records(records, out)
+    n, k, mean_time = summary(records)
+    timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
+    return (
+        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
+        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, "
+        f"{plural(workers, 'worker')}) -> {out}"
+    )
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> None:
+    from benchmark.protocol.harness import Cell, make_cell_controller
+
+    check_counts(args)
+    check_writable_file(args.out, "--out")
+    cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
+    make_cell_controller(cell)  # a bad controller, option or policy fails before any work
+    protocol = args.episodes == PROTOCOL_EPISODES and args.policy is None
+    out = Path(args.out) if args.out else cell.episodes_path(output_root(protocol))
+    print(_run_cell(cell, args.episodes, args.workers, out, args.world))
+    if not args.out and not protocol:
+        why = "a policy file" if args.policy else plural(args.episodes, "episode")
+        print(
+            f"({why}: not the {PROTOCOL_EPISODES}-episode protocol of a named cell, so written "
+            f"to {SCRATCH_DIR}/, not {RESULTS_DIR}/)"
+        )
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from benchmark.protocol.provenance import git_state, write_metadata
+    from benchmark.protocol.reproduce import available_cells, stale_episode_files
+
+    check_counts(args)
+    git = git_state()  # before this run rewrites anything
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = output_root(protocol, plural(args.episodes, "episode"))
+    start = time.perf_counter()
+    written = []
+    for cell, why_not in available_cells(RESULTS_DIR):
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+            continue
+        out = cell.episodes_path(root)
+        print(_run_cell(cell, args.episodes, args.workers, out, args.world))
+        written.append(out)
+    stale = stale_episode_files(root, written)
+    if stale:
+        raise UsageError(
+            f"tables not written: {', '.join(map(str, stale))} "
+            "were not rebuilt by this run (their controller or policy is gone); "
+            "delete them or restore what they came from"
+        )
+    write_tables(root)
+    write_figures(root, renders=not args.no_renders)
+    wall = time.perf_counter() - start
+    print(f"wrote {write_metadata(root, {'reproduce-tables': wall}, git)}")
+    print(f"reproduce-tables took {wall:.1f} s")
+
+
+def _cmd_perturbations(args: argparse.Namespace) -> None:
+    from benchmark.protocol.reproduce import perturbation_cells
+    from benchmark.reports.transfer import perturbation_figure
+
+    check_counts(args)
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = output_root(protocol, plural(args.episodes, "episode"))
+    start = time.perf_counter()
+    cells = perturbation_cells(RESULTS_DIR)
+    if args.family:
+        known = {c.controller for c, _ in cells}
+        unknown = sorted(set(args.family) - known)
+        if unknown:
+            raise UsageError(f"--family {', '.join(unknown)}: no such controller has cells")
+        cells = [(c, why) for c, why in cells if c.controller in args.family]
+    if args.missing:
+        cells = [(c, why) for c, why in cells if not c.episodes_path(root).is_file()]
+    for cell, why_not in cells:
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+            continue
+        print(_run_cell(cell, args.episodes, args.workers, cell.episodes_path(root)))
+    if protocol:
+        write_tables(root)
+        print(f"wrote {perturbation_figure(root, root / 'fig_perturbations.png')}")
+    print(f"perturbations took {time.perf_counter() - start:.1f} s")
+
+
+def _cmd_ablation(args: argparse.Namespace) -> None:
+    from benchmark.reports.ablation import (
+        evaluate_ablation,
+        shipped_runs,
+        write_ablation_episodes,
+        write_ablation_tables,
+    )
+
+    check_counts(args)
+    if not shipped_runs(RESULTS_DIR):
+        raise UsageError("no ablation run is shipped (make train-ablation ship-ablation)")
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = output_root(protocol)
+    results = evaluate_ablation(RESULTS_DIR, args.episodes, args.workers)
+    if not protocol:
+        results = [(root / path.relative_to(RESULTS_DIR), records) for path, records in results]
+        print(f"{args.episodes} episodes is not the protocol: episode files go to {root}/")
+    for path in write_ablation_episodes(results):
+        print(f"wrote {path}")
+    if protocol:
+        for path in write_ablation_tables(RESULTS_DIR):
+            print(f"wrote {path}")
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from benchmark.reports.check import run_check
+
+    check_counts(args)
+    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
+    print("\n".join(lines))
+    print("threshold check passed" if ok else "threshold check FAILED")
+    return 0 if ok else 1
+
+
+def add(sub: argparse._SubParsersAction) -> None:
+    """The evaluation commands."""
+    p = sub.add_parser(
+        "evaluate",
+        help="run a (skill, controller) cell on the evaluation seeds",
+        description="One cell on the evaluation seeds. 500 episodes of a named cell write "
+        "results/episodes/PROFILE/SKILL/CONTROLLER.csv; other runs write to scratch/.",
+    )
+    add_skill(p)
+    p.add_argument("--controller", required=True, help=CONTROLLER_HELP)
+    add_profile(p)
+    add_policy_args(p)
+    p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes to run")
+    add_workers(p)
+    add_world(p)
+    p.add_argument(
+        "--out", default=None, help="CSV path (default: results/episodes/... or scratch/...)"
+    )
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser(
+        "reproduce-tables",
+        help="evaluate every available cell, then write the tables and figures",
+    )
+    add_protocol_episodes(p, "episodes per cell", "")
+    add_workers(p)
+    add_world(p)
+    p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "perturbations",
+        help="every cell with one reality-gap perturbation at a time (what breaks each one)",
+        description="Evaluates every available cell on gap-vision, gap-latency, gap-ball, "
+        "gap-accel, gap-dribbler, gap-kick and gap-loss (each `default` with one reality-gap "
+        "change), then writes results/perturbations.{csv,md} and fig_perturbations.png.",
+    )
+    add_protocol_episodes(p, "episodes per cell", " and no table")
+    add_workers(p)
+    p.add_argument(
+        "--family",
+        action="append",
+        metavar="NAME",
+        help="only this controller's cells (repeatable; e.g. a newly shipped family); the "
+        "tables are still written from every cell's file",
+    )
+    p.add_argument(
+        "--missing",
+        action="store_true",
+        help="only the cells without a per-episode file yet (newly shipped runs; a cell's "
+        "file depends on its policy and seeds alone, so the others would come out the same)",
+    )
+    p.set_defaults(func=_cmd_perturbations)
+
+    p = sub.add_parser(
+        "ablation",
+        help="the turn-and-shoot ablation: every shipped ablation run on the evaluation seeds",
+        description="Writes results/ablation/turn-and-shoot/episodes/*.csv and "
+        "results/ablation_turn_and_shoot.{csv,md}.",
+    )
+    add_protocol_episodes(p, "episodes per run", " and no table")
+    add_workers(p)
+    p.set_defaults(func=_cmd_ablation)
+
+    p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
+    p.add_argument("--thresholds", default=str(THRESHOLDS_PATH), help="thresholds file")
+    p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per cell")
+    add_workers(p)
+    p.set_defaults(func=_cmd_check)

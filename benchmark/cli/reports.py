@@ -1,0 +1,154 @@
+"""The commands that write tables, figures and renderings from results/ (and the demonstrations a
+trainer starts from).
+
+Each command's handler imports what it needs when it runs, so that ``--help`` stays light."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from benchmark.cli.common import (
+    CONTROLLER_HELP,
+    UsageError,
+    add_policy_args,
+    add_profile,
+    add_skill,
+    check_writable_file,
+    plural,
+)
+from benchmark.core.paths import RESULTS_DIR
+
+TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
+
+
+def write_tables(root: Path) -> None:
+    from benchmark.reports.report import write_tables
+
+    for path in write_tables(root):
+        print(f"wrote {path}")
+
+
+def write_figures(root: Path, renders: bool) -> None:
+    from benchmark.reports.figures import fig5_goal_line, renderings, training_figures
+
+    print(f"wrote {fig5_goal_line(root)}")
+    for path in training_figures(root):
+        print(f"wrote {path}")
+    if renders:
+        for path in renderings(root):
+            print(f"wrote {path}")
+
+
+def _cmd_tables(args: argparse.Namespace) -> None:
+    write_tables(RESULTS_DIR)
+    for name in TABLE_FILES:
+        print(Path(RESULTS_DIR, name).read_text())
+
+
+def _cmd_figures(args: argparse.Namespace) -> None:
+    write_figures(RESULTS_DIR, renders=not args.no_renders)
+
+
+def _cmd_curves(args: argparse.Namespace) -> None:
+    from benchmark.reports.curves import write_curves
+
+    for path in write_curves(RESULTS_DIR):
+        print(f"wrote {path}")
+
+
+def _cmd_table1(args: argparse.Namespace) -> None:
+    from benchmark.reports.report import write_table1
+
+    for path in write_table1(RESULTS_DIR):
+        print(f"wrote {path}")
+        if path.suffix == ".md":
+            print(path.read_text())
+
+
+def _cmd_render(args: argparse.Namespace) -> None:
+    from benchmark.reports.render_episode import render_episode
+
+    if args.png is None and args.gif is None:
+        raise UsageError("give --png and/or --gif")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    if args.frame_every < 1:
+        raise UsageError(f"--frame-every must be >= 1, got {args.frame_every}")
+    check_writable_file(args.png, "--png")
+    check_writable_file(args.gif, "--gif")
+    print(
+        render_episode(
+            skill=args.skill,
+            controller=args.controller,
+            profile=args.profile,
+            seed=args.seed,
+            png=args.png,
+            gif=args.gif,
+            frame_every=args.frame_every,
+            policy=args.policy,
+            training_seed=args.training_seed,
+        )
+    )
+
+
+def _cmd_demos(args: argparse.Namespace) -> None:
+    from benchmark.skills.demonstrations import generate_demonstrations, save_demonstrations
+
+    check_writable_file(args.out, "--out")
+    demos = generate_demonstrations(args.skill, args.transitions, args.profile)
+    save_demonstrations(demos, args.out)
+    cut = ", and one cut at the budget" if demos.cut else ""
+    print(
+        f"{plural(len(demos), 'transition')}: {plural(demos.episodes, 'complete episode')} "
+        f"({demos.successes} successful){cut} -> {args.out}"
+    )
+
+
+def add(sub: argparse._SubParsersAction) -> None:
+    """The reports commands."""
+    p = sub.add_parser(
+        "tables",
+        help="Tables II and III and the reality-gap table from the per-episode files",
+        description="Writes results/table2_success.{csv,md}, results/table3_time.{csv,md} and "
+        "results/table_reality_gap.{csv,md} from results/episodes/ only.",
+    )
+    p.set_defaults(func=_cmd_tables)
+
+    p = sub.add_parser("figures", help="Fig. 5, the CMA-ES training curves and the renderings")
+    p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
+    p.set_defaults(func=_cmd_figures)
+
+    p = sub.add_parser(
+        "curves",
+        help="Fig. 4 from the shipped runs' curves (each snapshot on 100 evaluation episodes)",
+        description="Writes results/fig4_training_curves.{csv,png} from each shipped DDPG and "
+        "TD3 run's curve.csv (measured when the run finished).",
+    )
+    p.set_defaults(func=_cmd_curves)
+
+    p = sub.add_parser(
+        "table1",
+        help="the DDPG hyperparameters as the paper's Table I",
+        description="Prints the per-skill DDPG configs and writes "
+        "results/table1_hyperparameters.{csv,md}.",
+    )
+    p.set_defaults(func=_cmd_table1)
+
+    p = sub.add_parser("render", help="images and an animation of one episode")
+    add_skill(p)
+    p.add_argument("--controller", default="handcoded", help=CONTROLLER_HELP)
+    add_policy_args(p)
+    add_profile(p)
+    p.add_argument("--seed", type=int, default=0, help="the episode's seed (>= 0)")
+    p.add_argument("--png", default=None, help="where to write the start-and-end image")
+    p.add_argument("--gif", default=None, help="where to write the animation")
+    p.add_argument("--frame-every", type=int, default=2, help="keep every n-th control step")
+    p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("demos", help="generate the demonstration transitions (npz)")
+    add_skill(p, choices=("go-to-ball", "turn-and-shoot"))
+    p.add_argument("--transitions", type=int, default=10_000, help="transitions to record")
+    add_profile(p)
+    p.add_argument("--out", required=True, help="the .npz file to write")
+    p.set_defaults(func=_cmd_demos)

@@ -1,0 +1,206 @@
+"""The commands that train and ship: one run, a sweep of runs, the hand-coded threshold sweep, and
+the list of families.
+
+Each command's handler imports what it needs when it runs, so that ``--help`` stays light."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from benchmark.cli.common import (
+    Parser,
+    UsageError,
+    add_skill,
+    add_workers,
+    check_counts,
+    check_writable_folder,
+    output_root,
+)
+from benchmark.core.paths import RESULTS_DIR
+
+TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
+
+
+def _cmd_tune(args: argparse.Namespace) -> None:
+    from baselines.handcoded.tune import SweepConfig, candidates, sweep
+    from benchmark.core.paths import (
+        ROBUST_PARAMS_PATH,
+        ROBUST_SWEEP_PATH,
+        SWEEP_PATH,
+        TUNED_PARAMS_PATH,
+    )
+    from benchmark.core.progress import Progress
+
+    check_counts(args)
+    config = SweepConfig(episodes=args.episodes, randomise=args.robust)
+    record, params = (
+        (ROBUST_SWEEP_PATH, ROBUST_PARAMS_PATH) if args.robust else (SWEEP_PATH, TUNED_PARAMS_PATH)
+    )
+    root = output_root(args.episodes == SweepConfig().episodes)
+    sweep_path = root / record.relative_to(RESULTS_DIR)
+    params_path = root / params.relative_to(RESULTS_DIR)
+    if args.out:  # a sweep's run folder: shipped into results/ as its own step
+        check_writable_folder(Path(args.out), "--out")
+        sweep_path, params_path = (
+            Path(args.out) / SWEEP_PATH.name,
+            Path(args.out) / TUNED_PARAMS_PATH.name,
+        )
+    total = len(list(candidates(config)))
+    progress = Progress(total, "tune-handcoded", unit="candidates", piped_lines=True)
+    choice, rows = sweep(config, args.workers, sweep_path, params_path, progress=progress)
+    progress.close()
+    print(
+        f"{len(rows)} candidates x {config.episodes} tuning episodes; "
+        f"chosen #{choice['candidate']}: {choice['tuning_successes']}/{config.episodes}, "
+        f"{choice['tuning_mean_time_s']} s"
+    )
+    print(choice["params"])
+    print(f"wrote {sweep_path}\nwrote {params_path}")
+
+
+def _cmd_train(args: argparse.Namespace) -> None:
+    from baselines.registry import family
+    from benchmark.core.config import config_overrides
+    from benchmark.core.paths import run_dir
+
+    fam = family(args.family)
+    config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
+    run = Path(args.out) if args.out else run_dir(fam.name, config.skill, config.seed)
+    check_writable_folder(run, "--out")
+    workers = getattr(args, "workers", 1)
+    if workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {workers}")
+    print(fam.train(config, run, resume=args.resume, workers=workers))
+    extra = f" --run {run}" if args.out else ""
+    print(
+        f"ship it with: python -m benchmark ship {fam.name} --skill {config.skill} "
+        f"--seed {config.seed}{extra}"
+    )
+
+
+def _cmd_ship(args: argparse.Namespace) -> None:
+    from baselines.registry import family
+    from benchmark.core.paths import policy_dir, run_dir
+    from benchmark.protocol.shipping import ship_run
+
+    fam = family(args.family)
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed)
+    dest = policy_dir(fam.name, args.skill, args.seed)
+    allow_short = args.allow_short
+    written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
+    for path in written:
+        print(f"wrote {path}")
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from benchmark.core.paths import ROOT
+    from benchmark.protocol.sweep import Plan, load_plan, ship_finished, sweep
+
+    plan = load_plan(Path(args.plan)) if args.plan else Plan()
+    if args.family:
+        if args.plan:
+            raise UsageError("give --plan or --family, not both")
+        plan = Plan(name=f"protocol-{args.family}", families=(args.family,), tuning=False)
+    if args.slots is not None and args.slots < 1:
+        raise UsageError(f"--slots must be >= 1, got {args.slots}")
+    failed = []
+    if not args.ship_only:
+        start = time.perf_counter()
+        results = sweep(plan, ROOT, args.backend, args.address, args.slots)
+        failed = [f"{run.label} ({r['error']})" for run, r in results if r["status"] == "failed"]
+        print(f"sweep {plan.name} took {time.perf_counter() - start:.0f} s")
+    if args.ship or args.ship_only:
+        failed += ship_finished(plan, ROOT)
+    for line in failed:
+        print(f"error: {line}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _cmd_families(args: argparse.Namespace) -> None:
+    from baselines.registry import families
+
+    for fam in families():
+        if not args.learned or fam.learned:
+            print(fam.name)
+
+
+def add(sub: argparse._SubParsersAction) -> None:
+    """The training commands."""
+    p = sub.add_parser("tune-handcoded", help="the threshold sweep behind handcoded-tuned")
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=200,
+        help="tuning episodes per candidate; anything but 200 writes to scratch/",
+    )
+    add_workers(p)
+    p.add_argument("--out", default=None, help="write both files into this folder instead")
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="score over randomised worlds: handcoded-robust (results/policies/handcoded-robust/)",
+    )
+    p.set_defaults(func=_cmd_tune)
+
+    p = sub.add_parser("train", help="train a learned family into a run folder (runs/...)")
+    sub_families = p.add_subparsers(dest="family", required=True, parser_class=Parser)
+    from baselines.registry import learned_families
+    from benchmark.core.config import add_config_args
+
+    for fam in learned_families():
+        q = sub_families.add_parser(
+            fam.name,
+            help=fam.about,
+            description=f"{fam.about}; every flag defaults to the paper's setting or ours.",
+        )
+        add_skill(q)
+        add_config_args(q, fam.config, skip=("skill",))
+        q.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+        q.add_argument(
+            "--out", default=None, help=f"run folder (default: runs/{fam.name}/SKILL/seedK)"
+        )
+        if fam.cores_per_run > 1:
+            q.add_argument(
+                "--workers", type=int, default=fam.cores_per_run, help="worker processes"
+            )
+        q.set_defaults(func=_cmd_train)
+
+    learned = [f.name for f in learned_families()]
+
+    p = sub.add_parser("ship", help="copy a finished training run into results/policies/")
+    p.add_argument("family", choices=learned, help="the learned family")
+    add_skill(p)
+    p.add_argument("--seed", type=int, required=True, help="the run's training seed")
+    p.add_argument("--run", default=None, help="run folder (default: runs/FAMILY/SKILL/seedK)")
+    p.add_argument("--force", action="store_true", help="replace an already shipped run")
+    p.add_argument(
+        "--allow-short",
+        action="store_true",
+        help="ship a run whose config is not the protocol's (every table marks its cells)",
+    )
+    p.set_defaults(func=_cmd_ship)
+
+    p = sub.add_parser(
+        "sweep",
+        help="train a plan of runs (default: the protocol) on a local pool or a Ray cluster",
+        description="Trains every run of the plan not yet finished (resuming interrupted ones) "
+        "into runs/; default plan: every registered learned family x its skills x seeds 1-3. "
+        "Nothing is shipped unless --ship.",
+    )
+    p.add_argument("--plan", default=None, help="a plan file (TOML); default: the protocol")
+    p.add_argument("--family", default=None, help="the protocol of one family only")
+    p.add_argument("--backend", choices=["local", "ray"], default="local", help="where runs go")
+    p.add_argument("--address", default=None, help="a Ray cluster's address (--backend ray)")
+    p.add_argument("--slots", type=int, default=None, help="runs at once (local; default: cores)")
+    p.add_argument("--ship", action="store_true", help="then ship the finished protocol runs")
+    p.add_argument("--ship-only", action="store_true", help="ship the finished runs, train none")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("families", help="the registered controller families, one per line")
+    p.add_argument("--learned", action="store_true", help="the learned families only")
+    p.set_defaults(func=_cmd_families)
