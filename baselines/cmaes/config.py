@@ -47,8 +47,8 @@ class CmaesConfig:
     world: str = bounded("reference", choices=WORLDS)
     """where episodes play (``benchmark.skills.rollout.WORLDS``): ``reference`` (one ``World`` per
     episode, the shipped runs') or ``batched`` (a generation's episodes as the scenes of a
-    ``BatchedWorld``, a scene a space: the same episodes bit for bit, so the same run, see the
-    README's "The batched world"); not with ``randomise``, since a BatchedWorld has one
+    ``BatchedWorld``, one scene per space: the same episodes bit for bit, so the same run, see
+    docs/performance.md); not with ``randomise``, since a BatchedWorld has one
     parameter set"""
 
     def resolved(self) -> CmaesConfig:

@@ -4,7 +4,7 @@
 The root is ``$SSL_BENCH_ROOT`` if set, else the repository this package was installed from
 (an editable install, ``pip install -e .``), else the current folder (a non-editable install
 has no repository): so ``ssl-bench evaluate`` run from any folder reads the shipped policies
-and writes where the README says.
+and writes where docs/cli.md says.
 """
 
 from __future__ import annotations

@@ -72,8 +72,8 @@ def _cpu_model() -> str:
 def _simd() -> dict[str, str | None]:
     """The CPU's SIMD level as the numerical libraries see it: the highest of NumPy's dispatch
     targets the CPU has (``X86_V3`` is AVX2 and FMA, ``X86_V4`` AVX-512) and the BLAS kernel
-    OpenBLAS chose. They pick the summation orders and last bits that the README's "Same
-    numbers on every CPU" is about."""
+    OpenBLAS chose. They pick the summation orders and last bits that docs/protocol.md's
+    "Same numbers on every CPU" is about."""
     try:
         from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
     except ImportError:  # a NumPy without the table: say nothing rather than guess

@@ -34,7 +34,7 @@ So an episode depends on its seed only at any layout, and in shared spaces it eq
 ``World``'s but, rarely, after a move: the scene's shapes then sit in a fresh spatial index,
 which can find two simultaneous contacts in the other order than the ``World``'s index (with
 its own history) did, and Chipmunk's solver is order-dependent (measured: 1 of 6,000 protocol
-episodes, the README's "The batched world").
+episodes, docs/performance.md, "The batched world").
 
 Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
 last solve's bias velocity into its next step; no cached contact or impulse of an earlier

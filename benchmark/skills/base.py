@@ -66,7 +66,7 @@ class SSLSkillEnv(gym.Env):
     # whether every decision is one world step (a shooting skill's kick plays its shot out)
     one_step_decisions = True
     # where the harness plays a memoryless controller's cells: "batched" where the batched
-    # world (the same records) was measured faster (the README's "The batched world")
+    # world (the same records) was measured faster (docs/performance.md, "The batched world")
     harness_world = "reference"
 
     def __init__(

@@ -23,9 +23,8 @@ from benchmark.skills import skill_class
 from benchmark.skills.batch import batched_envs, clip_actions
 
 BATCH = 32  # ours: environments a memoryless controller acts on at once
-# One scene a space: a scene then never moves between spaces, and each is its World's bit for
-# bit; spaces shared by 4 step faster but part from the reference, rarely (the README's "The
-# batched world").
+# One scene per space: a scene then never moves between spaces, and each is its World's bit for
+# bit; spaces shared by 4 step faster but part from the reference, rarely (docs/performance.md).
 BATCHED_SCENES_PER_SPACE = 1
 WORLDS = ("reference", "batched")
 WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world

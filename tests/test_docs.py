@@ -1,0 +1,95 @@
+"""The README and docs/ say only what is so: every command, flag, make target, file and link
+they name exists, and the README's results block is the committed Table II."""
+
+import argparse
+import re
+from pathlib import Path
+
+import pytest
+
+from benchmark.cli import build_parser
+
+REPO = Path(__file__).resolve().parents[1]
+PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+SPANS = [(page, span) for page in PAGES for span in re.findall(r"`([^`\n]+)`", page.read_text())]
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}
+
+
+COMMANDS = _subcommands(build_parser())
+
+
+def _flags(parser: argparse.ArgumentParser) -> set[str]:
+    return {s for a in parser._actions for s in a.option_strings}
+
+
+def _command_spans() -> list[tuple[Path, str, list[str]]]:
+    """(page, span, the parsers it names) for each code span that is a command line."""
+    found = []
+    for page, span in SPANS:
+        words = span.removeprefix("python -m benchmark ").removeprefix("ssl-bench ").split()
+        if not words or words[0] not in COMMANDS:
+            continue
+        parser = COMMANDS[words[0]]
+        families = _subcommands(parser)
+        if families and len(words) > 1:  # train FAMILY (or ddpg|td3)
+            names = re.split(r"\\?\|", words[1])
+            parsers = [families[n] for n in names if n in families]
+            found.append((page, span, parsers or [parser]))
+        else:
+            found.append((page, span, [parser]))
+    return found
+
+
+def test_the_readme_is_a_five_minute_read():
+    assert len((REPO / "README.md").read_text().splitlines()) <= 250
+
+
+def test_the_readme_results_block_is_the_committed_table_ii():
+    readme = (REPO / "README.md").read_text()
+    block = re.search(r"<!-- results: table2_success.md -->\n(.*?)<!-- /results -->", readme, re.S)
+    assert block, "the README has no results block"
+    table = (REPO / "results/table2_success.md").read_text().split("\n\n")[1]
+    assert block.group(1).strip() == table.strip()
+
+
+def test_the_docs_name_many_commands():
+    assert {span.split()[0] for _, span, _ in _command_spans()} >= {"evaluate", "train", "sweep"}
+
+
+@pytest.mark.parametrize(
+    ("page", "span", "parsers"),
+    _command_spans(),
+    ids=lambda x: x.name if isinstance(x, Path) else (x[:40] if isinstance(x, str) else ""),
+)
+def test_every_flag_the_docs_name_exists(page, span, parsers):
+    named = set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", span))
+    known = set().union(*(_flags(p) for p in parsers))
+    assert named <= known, f"{page.name}: `{span}` names {sorted(named - known)}"
+
+
+def test_every_make_target_the_docs_name_exists():
+    makefile = (REPO / "Makefile").read_text()
+    targets = set(re.findall(r"^([a-z][a-z0-9-]*):", makefile, re.M))
+    learned = re.search(r"echo ([a-z0-9 -]+)\)", makefile).group(1).split()
+    targets |= {f"{verb}-{f}" for verb in ("train", "ship") for f in learned}
+    for page, span in SPANS:
+        for target in re.findall(r"^make ([a-zA-Z][\w-]*)", span):
+            assert target in targets or target.endswith("FAMILY"), f"{page.name}: make {target}"
+
+
+def test_every_file_and_link_the_docs_name_exists():
+    for page in PAGES:
+        text = page.read_text()
+        for link in re.findall(r"\]\(([^)#]+)\)", text):
+            if not link.startswith("http"):
+                assert (page.parent / link).exists(), f"{page.name} links to {link}"
+    for page, span in SPANS:
+        for path in re.findall(r"^((?:benchmark|baselines|tests|docs)/[\w/.-]+)$", span):
+            if "<" not in path and "*" not in path:
+                assert (REPO / path).exists(), f"{page.name} names {path}"
