@@ -4,7 +4,8 @@ not in the paper): clipped double-Q, target policy smoothing and a declared acto
 et al., ICML 2018) on the buffer, demonstrations, n-step returns, snapshots and validation
 choice that DDPG uses too. ``DdpgConfig`` (``baselines/ddpg``) is the paper's DDPG, this config
 with one critic, no smoothing and no delay. Why each value: the field docstrings below and the
-TD3 section of docs/families.md, from the turn-and-shoot ablation (``results/ablation_turn_and_shoot.md``).
+TD3 section of docs/families.md, from the turn-and-shoot ablation
+(``results/ablation_turn_and_shoot.md``).
 
 Kept apart from the trainer so that the command line can list the flags without torch.
 """
