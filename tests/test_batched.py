@@ -155,7 +155,7 @@ def test_a_scene_moved_out_while_pushing_its_ball_is_its_own_worlds(dribble):
 
 
 def test_a_paused_scene_goes_on_as_its_world_would():
-    # One scene a space: scene 1 sits out 20 steps while the others move; it keeps its state,
+    # One scene per space: scene 1 sits out 20 steps while the others move; it keeps its state,
     # clock, commands in flight (reality-gap: 4 steps of latency, lost commands) and random
     # draws, and then plays on as its own World, which never paused.
     params = make_params("reality-gap")

@@ -373,7 +373,7 @@ def test_candidates_on_a_batched_world_play_the_reference_episodes(skill):
 
 
 def test_a_batched_world_run_equals_the_reference_run(tmp_path):
-    # A scene a space is its World bit for bit (tests/test_batched.py), so the whole run is
+    # One scene per space is its World bit for bit (tests/test_batched.py), so the whole run is
     # the reference run (measured over 100 generations of go-to-ball seed 1: docs/families.md).
     plain = replace(SMALL, skill="go-to-ball", generations=3)
     train(plain, tmp_path / "reference", show=False, workers=1)

@@ -307,7 +307,7 @@ def test_table1_matches_the_paper():
 def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, small_run):
     from baselines.ddpg import SHIPPED_FILES
     from benchmark.reports.curves import write_curves
-    from benchmark.training.runs import ship
+    from benchmark.training.runs import copy_run
 
     curve = (small_run / "curve.csv").read_text().splitlines()
     assert curve[0] == "step,episodes,successes,success_rate"
@@ -316,7 +316,7 @@ def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, sm
         ["400", "10"],
     ]
     dest = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed3"
-    ship(small_run, dest, SHIPPED_FILES)
+    copy_run(small_run, dest, SHIPPED_FILES)
     csv_path, png_path = write_curves(tmp_path / "results")
     lines = csv_path.read_text().splitlines()
     assert lines[0] == "family,skill,training_seed,step,episodes,successes,success_rate"

@@ -11,7 +11,7 @@ from baselines.handcoded import (
     TurnAndShootHandcoded,
     load_params,
 )
-from baselines.handcoded.tune import SweepConfig, sweep
+from baselines.handcoded.tune import SweepConfig, threshold_sweep
 from baselines.handcoded.turn_and_shoot import FIRST_GUESS, save_params
 from baselines.registry import make_controller
 from benchmark.core.errors import BadInput
@@ -48,7 +48,7 @@ def test_turn_and_shoot_kicks_only_when_aimed():
 def test_sweep_is_reproducible_and_writes_its_record(tmp_path):
     config = SweepConfig(episodes=8, grid={"turn_gain": (2.0, 8.0), "kick_window": (0.5,)})
     paths = [(tmp_path / f"s{i}.csv", tmp_path / f"p{i}.json") for i in range(2)]
-    choices = [sweep(config, workers=2, sweep_path=s, params_path=p)[0] for s, p in paths]
+    choices = [threshold_sweep(config, workers=2, sweep_path=s, params_path=p)[0] for s, p in paths]
     for c in choices:
         c.pop("sweep")
     assert choices[0] == choices[1]

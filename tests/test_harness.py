@@ -392,7 +392,7 @@ def test_the_time_claim_is_judged_on_its_size_apart_from_its_sign(tmp_path, time
     """The paper's "slower by 0.29 s": a gap five times that still has the sign (it is
     slower) but not the size."""
     from benchmark.core.paper import HANDCODED, TRAINED
-    from benchmark.core.paper import SKILLS as PAPER
+    from benchmark.core.paper import PAPER_SKILLS as PAPER
     from benchmark.reports.claims import learned_slower, learned_slower_by
 
     for skill, paper in PAPER.items():
@@ -426,7 +426,7 @@ SHIPPED_THRESHOLDS = load_thresholds(REPO / "results" / "thresholds.toml")
 
 @pytest.mark.parametrize("threshold", SHIPPED_THRESHOLDS, ids=lambda t: f"{t.skill}/{t.name}")
 def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
-    """``python -m benchmark check``, a test a threshold so that the suite's workers share
+    """``python -m benchmark check``, one test per threshold so that the suite's workers share
     them: ``make test`` (and so CI) fails when a shipped cell drops under its floor."""
     ok, line = threshold_line(threshold, workers=1)
     assert ok, line

@@ -123,18 +123,35 @@ def test_no_project_import_is_tucked_inside_a_function_except_the_command_line()
         assert not project, f"{path.relative_to(REPO)} imports {project} inside a function"
 
 
-def test_no_controller_family_imports_torch_in_its_controller():
-    for path in modules("baselines"):
-        if path.name != "train.py" and "train" not in path.parent.name:
-            assert "torch" not in imports(path), path
+def test_torch_stays_in_the_trainers():
+    """Only a trainer's modules import torch, and nothing else imports them: a controller, a
+    config or the registry loads without it (the trainer is named by a string and imported
+    when a run starts)."""
+    top = {
+        module_name(p): imports(p, top_level_only=True)
+        for p in modules("benchmark") + modules("baselines")
+    }
+    torch_users = {m for m, deps in top.items() if "torch" in {d.split(".")[0] for d in deps}}
+    assert torch_users, "no trainer imports torch: the test would check nothing"
+    for module, deps in top.items():
+        if module not in torch_users:
+            assert not deps & torch_users, f"{module} imports a torch module: {deps & torch_users}"
 
 
-def test_no_module_but_the_command_line_is_longer_than_one_person_holds():
-    """About 400 lines; the command line's parser is a declarative table, and may be longer."""
+# A module that must be longer, and why.
+LONG_MODULES = {
+    "benchmark.sim.batched": "BatchedWorld is one state machine over per-scene arrays: which "
+    "rows of the body buffer hold which scene's bodies in which space is one invariant that its "
+    "step, its resets and its moves between spaces all keep; the physics rules, pymunk's "
+    "private API, the bodies, the messages and SceneView are already modules of their own",
+}
+
+
+def test_no_module_is_longer_than_one_person_holds():
+    """About 400 lines, but for the exceptions above (with their reasons)."""
     long = {
         module_name(p): n
         for p in modules("benchmark") + modules("baselines")
-        if not module_name(p).startswith("benchmark.cli")
-        and (n := len(p.read_text().splitlines())) > 420
+        if (n := len(p.read_text().splitlines())) > 420
     }
-    assert not long, long
+    assert set(long) <= set(LONG_MODULES), long

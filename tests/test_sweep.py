@@ -13,7 +13,8 @@ import pytest
 from conftest import rooted
 
 from benchmark.core.errors import BadInput
-from benchmark.protocol.sweep import Plan, load_plan, plan_runs, sweep
+from benchmark.protocol.plans import Plan, load_plan, plan_runs
+from benchmark.protocol.sweep import sweep
 
 TINY = {
     "total_steps": 200,

@@ -27,7 +27,8 @@ from benchmark.core.config import field_docs
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import eval_seeds
 from benchmark.protocol.harness import records_to_csv
-from benchmark.protocol.sweep import ABLATION_PLAN, is_done, load_plan, plan_runs
+from benchmark.protocol.plans import ABLATION_PLAN, load_plan, plan_runs
+from benchmark.protocol.sweep import is_done
 from benchmark.training.runs import load_checkpoint
 
 REPO = Path(__file__).resolve().parents[1]

@@ -1,6 +1,6 @@
 """Batched stepping gives the same episodes as single environments with the same seeds, bit
 for bit (on a BatchedWorld, as long as no fast ball nears a goal in a shared space:
-benchmark.sim.batched; the shooting skills' worlds have a space a scene)."""
+benchmark.sim.batched; the shooting skills' worlds have one scene per space)."""
 
 import numpy as np
 import pytest

@@ -61,7 +61,7 @@ def generation_seeds(config: CmaesConfig, generation: int) -> np.ndarray:
 # -- playing episodes ----------------------------------------------------------------------
 
 
-def play(
+def play_candidates(
     skill: str,
     profile: str,
     thetas: np.ndarray,
@@ -136,7 +136,7 @@ def _play_on_batched_world(skill, profile, w, b, scales, seeds) -> dict:
 
 
 def _play_job(args: tuple) -> dict:
-    return play(*args)
+    return play_candidates(*args)
 
 
 def play_all(
@@ -151,7 +151,7 @@ def play_all(
 ) -> dict:
     """``play`` split by candidates over the pool's workers (same numbers for any split)."""
     if pool is None:
-        return play(skill, profile, thetas, seeds, randomise_seed, world)
+        return play_candidates(skill, profile, thetas, seeds, randomise_seed, world)
     parts = np.array_split(np.arange(len(thetas)), workers)
     jobs = [(skill, profile, thetas[p], seeds, randomise_seed, world) for p in parts if p.size]
     results = pool.map(_play_job, jobs)

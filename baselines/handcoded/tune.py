@@ -19,7 +19,7 @@ from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.paths import SWEEP_PATH, TUNED_PARAMS_PATH
 from benchmark.core.seeds import TUNE_SEED_BASE
 from benchmark.core.workers import fork_pool
-from benchmark.skills.rollout import run_episodes, summary
+from benchmark.skills.rollout import run_episodes, summarise
 
 ROBUST_TUNING_SEED = 0  # ours: the randomised worlds' seed beside each tuning episode's
 
@@ -59,11 +59,11 @@ def _score(args) -> tuple[int, int, float]:
     records = run_episodes(
         "turn-and-shoot", config.profile, controller, seeds, randomise_seed=worlds
     )
-    n, k, mean_time = summary(records)
-    return index, k, mean_time
+    s = summarise(records)
+    return index, s.successes, s.mean_time_s
 
 
-def sweep(
+def threshold_sweep(
     config: SweepConfig = SweepConfig(),
     workers: int = 2,
     sweep_path: Path = SWEEP_PATH,

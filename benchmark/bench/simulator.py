@@ -241,6 +241,6 @@ def _world_report(n_steps: int, profiles: tuple[str, ...]) -> str:
     lines.append(
         "x single: batched world / one environment (goal >= 2); bare/env: the bare engine's "
         "N scenes side by side / the batched world (goal <= 3). The shooting skills' batched "
-        "world is one scene a space (SSLVectorEnv(batched=True); their default is the Worlds)."
+        "world is one scene per space (SSLVectorEnv(batched=True); their default is the Worlds)."
     )
     return "\n".join(lines)

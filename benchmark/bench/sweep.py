@@ -9,8 +9,9 @@ import time
 from pathlib import Path
 
 from benchmark.core.paths import RESULTS_DIR
+from benchmark.protocol.plans import Plan
 from benchmark.protocol.provenance import shipped_policies
-from benchmark.protocol.sweep import Plan, sweep
+from benchmark.protocol.sweep import sweep
 
 
 def bench_plan(runs: int, steps: int) -> Plan:

@@ -31,13 +31,14 @@ from benchmark.core.seeds import PROTOCOL_EPISODES
 def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto") -> str:
     """Evaluate one cell, write its per-episode file, and say how it went."""
     from benchmark.protocol.harness import evaluate, write_records
-    from benchmark.skills.rollout import summary
+    from benchmark.skills.rollout import summarise
 
     start = time.perf_counter()
     records = evaluate(cell, episodes, workers, world=world)
     wall = time.perf_counter() - start
     write_records(records, out)
-    n, k, mean_time = summary(records)
+    s = summarise(records)
+    n, k, mean_time = s.episodes, s.successes, s.mean_time_s
     timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
     return (
         f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "

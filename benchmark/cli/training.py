@@ -25,7 +25,7 @@ TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
 
 def _cmd_tune(args: argparse.Namespace) -> None:
-    from baselines.handcoded.tune import SweepConfig, candidates, sweep
+    from baselines.handcoded.tune import SweepConfig, candidates, threshold_sweep
     from benchmark.core.paths import (
         ROBUST_PARAMS_PATH,
         ROBUST_SWEEP_PATH,
@@ -50,7 +50,7 @@ def _cmd_tune(args: argparse.Namespace) -> None:
         )
     total = len(list(candidates(config)))
     progress = Progress(total, "tune-handcoded", unit="candidates", piped_lines=True)
-    choice, rows = sweep(config, args.workers, sweep_path, params_path, progress=progress)
+    choice, rows = threshold_sweep(config, args.workers, sweep_path, params_path, progress=progress)
     progress.close()
     print(
         f"{len(rows)} candidates x {config.episodes} tuning episodes; "
@@ -99,7 +99,8 @@ def _cmd_ship(args: argparse.Namespace) -> None:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from benchmark.core.paths import ROOT
-    from benchmark.protocol.sweep import Plan, load_plan, ship_finished, sweep
+    from benchmark.protocol.plans import Plan, load_plan
+    from benchmark.protocol.sweep import ship_finished, sweep
 
     plan = load_plan(Path(args.plan)) if args.plan else Plan()
     if args.family:

@@ -41,7 +41,7 @@ class PaperSkill:
 # Table II and III. The learned families' values belong to the skill: the paper's fine-tuned
 # row repeats the turn-and-shoot row's 0.878 and 0.186.
 _TURN_AND_SHOOT_LEARNED = {TRAINED: 0.878, CMAES: 0.186}
-SKILLS: dict[str, PaperSkill] = {
+PAPER_SKILLS: dict[str, PaperSkill] = {
     "go-to-ball": PaperSkill(
         rows=(
             PaperRow(
@@ -115,5 +115,5 @@ def table1_number(name: str, skill: str) -> float | int:
 
 def trained_success(skill: str) -> float | None:
     """The paper's DDPG success on a skill (Table II)."""
-    rows = SKILLS[skill].rows if skill in SKILLS else ()
+    rows = PAPER_SKILLS[skill].rows if skill in PAPER_SKILLS else ()
     return rows[0].success.get(TRAINED) if rows else None

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.stats import binomtest, bootstrap
 
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 
@@ -50,6 +49,8 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
         raise ValueError("discordant counts must be >= 0")
     if only_a + only_b == 0:
         return 1.0
+    from scipy.stats import binomtest  # scipy loads with the reports, not with every layer
+
     return float(binomtest(only_a, only_a + only_b, 0.5).pvalue)
 
 
@@ -63,6 +64,8 @@ def paired_mean_interval(
         return math.nan, math.nan
     if np.all(d == d[0]):
         return float(d[0]), float(d[0])
+    from scipy.stats import bootstrap  # as above
+
     res = bootstrap(
         (d,),
         np.mean,

@@ -27,16 +27,16 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import RESULTS_DIR
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
-from benchmark.core.stats import wilson_interval
 from benchmark.core.workers import fork_pool
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.rollout import (
     BATCH,
     WORLD_CHOICES,
+    Summary,
     kept_batched_world,
     run_episodes,
-    summary,
+    summarise,
 )
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
@@ -168,18 +168,6 @@ def evaluate(
 
 
 @dataclass(frozen=True)
-class Summary:
-    """A cell's success rate with its 95 % Wilson interval, and its mean time to success."""
-
-    episodes: int
-    successes: int
-    success_rate: float
-    ci95: tuple[float, float]
-    mean_time_s: float
-    """mean time of the successful episodes (NaN if none)"""
-
-
-@dataclass(frozen=True)
 class Evaluation:
     """What ``evaluate_controller`` returns: the per-episode records (the columns of a
     ``results/episodes`` file) and their summary."""
@@ -217,11 +205,6 @@ def evaluate_controller(
         raise BadInput(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     records = play(controller, skill, profile, episodes, workers, seeds)
     return Evaluation(skill, profile, records, summarise(records))
-
-
-def summarise(records: list[dict]) -> Summary:
-    n, k, mean_time = summary(records)
-    return Summary(n, k, k / n, wilson_interval(k, n), mean_time)
 
 
 def records_to_csv(records: list[dict]) -> str:

@@ -12,17 +12,15 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import shipped_seeds
 from benchmark.protocol.harness import Cell
 from benchmark.protocol.store import cell_files, controllers_with_files
-from benchmark.sim.params import PERTURBATION_PROFILES
+from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 from benchmark.skills import SKILLS
-
-PROFILES = ("default", "reality-gap")
 
 
 def available_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
     return [
         (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
-        for profile in PROFILES
+        for profile in TABLE_PROFILES
         for c, why in _cells(root)
     ]
 
@@ -53,11 +51,13 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
         if fam.protocol:
             plain.update(dict.fromkeys((s, fam.name) for s in SKILLS if fam.has_skill(s)))
     if root is not None:  # an outside controller's cells: where it has a file already
-        for c in sorted({c for p in PROFILES for c in controllers_with_files(root, p)}):
+        for c in sorted({c for p in TABLE_PROFILES for c in controllers_with_files(root, p)}):
             if is_outside(c):
                 plain.update(
                     dict.fromkeys(
-                        (s, c) for s in SKILLS if any(cell_files(root, s, c, p) for p in PROFILES)
+                        (s, c)
+                        for s in SKILLS
+                        if any(cell_files(root, s, c, p) for p in TABLE_PROFILES)
                     )
                 )
     cells = [(Cell(s, c), _runnable(Cell(s, c))) for s, c in plain]
@@ -77,7 +77,7 @@ def stale_episode_files(root: Path, written: list[Path]) -> list[Path]:
     fresh = {p.resolve() for p in written}
     return [
         p
-        for profile in PROFILES
+        for profile in TABLE_PROFILES
         for p in sorted((root / "episodes" / profile).glob("*/*.csv"))
         if p.resolve() not in fresh
     ]

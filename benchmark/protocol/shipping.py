@@ -16,7 +16,7 @@ from typing import Any
 from baselines.family import Family
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.training.runs import SHIPPED, RunError, ship
+from benchmark.training.runs import SHIPPED, RunError, copy_run
 
 
 def sha256(path: Path) -> str:
@@ -84,7 +84,7 @@ def ship_run(
 ) -> list[Path]:
     """Verify, copy, and record: the shipped folder's files and its ``shipped.json``."""
     record = verify_run(fam, run, skill, seed, allow_short)
-    written = ship(run, dest, fam.shipped_files, fam.shipped_folders, force=force)
+    written = copy_run(run, dest, fam.shipped_files, fam.shipped_folders, force=force)
     path = dest / SHIPPED
     write_text_atomic(path, json.dumps(record, indent=1, sort_keys=True) + "\n")
     return [*written, path]

@@ -29,8 +29,8 @@ from benchmark.core.paths import RESULTS_DIR, policy_dir  # noqa: E402
 from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.harness import Cell, evaluate, write_records  # noqa: E402
+from benchmark.protocol.plans import ABLATION_PLAN, load_plan  # noqa: E402
 from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
-from benchmark.protocol.sweep import ABLATION_PLAN, load_plan  # noqa: E402
 from benchmark.training.runs import ACTOR, CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
 
 PLAN = load_plan(ABLATION_PLAN)

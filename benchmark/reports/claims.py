@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.core.paper import CMAES, HANDCODED, TRAINED
-from benchmark.core.paper import SKILLS as PAPER
+from baselines.registry import families
+from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
 from benchmark.core.stats import (
     stratified_bootstrap_mean,
     stratified_mean_of_means,
@@ -34,8 +34,10 @@ def _side(root: Path, skill: str, profile: str, name: str) -> Side | None:
     return next((s for s in sides(root, skill, profile) if s.name == name), None)
 
 
-def _family(root: Path, skill: str, profile: str, family: str) -> Side | None:
-    """A family's runs pooled, or its one run."""
+def _family(root: Path, skill: str, profile: str, paper_column: str) -> Side | None:
+    """The runs of the family that reproduces one of the paper's columns (``TRAINED``,
+    ``CMAES``), pooled, or its one run."""
+    family = next(f.name for f in families() if f.shown.paper_column == paper_column)
     pooled = _side(root, skill, profile, f"{family} (pooled)")
     if pooled is not None:
         return pooled
@@ -55,9 +57,12 @@ def _family_rate(side: Side) -> tuple[float, float, float]:
 
 def learned_at_least_handcoded(root: Path) -> dict | None:
     parts, negative, positive = [], False, False
-    for skill, paper in PAPER.items():
+    for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
-        a, b = _family(root, skill, "default", "ddpg"), _side(root, skill, "default", row.handcoded)
+        a, b = (
+            _family(root, skill, "default", TRAINED),
+            _side(root, skill, "default", row.handcoded),
+        )
         if a is None or b is None:
             return None
         c = compare(a, b)
@@ -84,7 +89,7 @@ def tuning_improves(root: Path) -> dict | None:
     if a is None or b is None:
         return None
     c = compare(a, b)
-    rows = PAPER["turn-and-shoot"].rows
+    rows = PAPER_SKILLS["turn-and-shoot"].rows
     better = HOLDS if c["difference"] > 0 else FAILS
     verdict = UNSURE if c["mcnemar_p"] >= SIGNIFICANCE else better
     return {
@@ -102,7 +107,7 @@ def cmaes_pattern(root: Path) -> dict | None:
     expected = {"go-to-ball": "fails", "turn-and-shoot": "fails", "shoot-goalie": "solves"}
     parts, verdicts = [], []
     for skill, want in expected.items():
-        side = _family(root, skill, "default", "cmaes")
+        side = _family(root, skill, "default", CMAES)
         if side is None:
             return None
         rate, low, high = _family_rate(side)
@@ -114,7 +119,7 @@ def cmaes_pattern(root: Path) -> dict | None:
             verdicts.append(
                 HOLDS if low >= SOLVES_FROM else FAILS if high < SOLVES_FROM else UNSURE
             )
-        paper = PAPER[skill].rows[0].success[CMAES]
+        paper = PAPER_SKILLS[skill].rows[0].success[CMAES]
         parts.append(f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] (paper {paper})")
     verdict = FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS
     return {
@@ -131,9 +136,12 @@ def _time_gaps(root: Path) -> tuple[list[str], float, float, float, float] | Non
     """(per-skill texts, the mean of the skills' paired DDPG-minus-hand-coded time gaps, its
     95 % interval, the paper's mean gap), over the episodes both solved."""
     groups, parts, paper_gaps = [], [], []
-    for skill, paper in PAPER.items():
+    for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
-        a, b = _family(root, skill, "default", "ddpg"), _side(root, skill, "default", row.handcoded)
+        a, b = (
+            _family(root, skill, "default", TRAINED),
+            _side(root, skill, "default", row.handcoded),
+        )
         if a is None or b is None:
             return None
         diffs = []
@@ -186,8 +194,8 @@ def learned_slower_by(root: Path) -> dict | None:
 
 def transfer(root: Path) -> dict | None:
     parts, verdicts = [], []
-    for skill, paper in PAPER.items():
-        side = _family(root, skill, "reality-gap", "ddpg")
+    for skill, paper in PAPER_SKILLS.items():
+        side = _family(root, skill, "reality-gap", TRAINED)
         if side is None or paper.real_robot is None:
             return None
         rate, low, high = _family_rate(side)
@@ -198,7 +206,7 @@ def transfer(root: Path) -> dict | None:
             f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] vs real robots {k}/{n} "
             f"[{r_low:.2f}, {r_high:.2f}]"
         )
-    counts = ", ".join(f"{p.real_robot[0]}/{p.real_robot[1]}" for p in PAPER.values())
+    counts = ", ".join(f"{p.real_robot[0]}/{p.real_robot[1]}" for p in PAPER_SKILLS.values())
     return {
         "claim": f"the policies trained in simulation transfer (real robots {counts})",
         "measured": "DDPG on the reality-gap profile: " + "; ".join(parts),

@@ -26,8 +26,8 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.stats import mcnemar_exact, paired_mean_interval
 from benchmark.protocol.store import file_problem, read_episodes
 from benchmark.reports.tables import fmt, fmt_significant
+from benchmark.sim.params import TABLE_PROFILES
 
-PROFILES = ("default", "reality-gap")
 HEADER = [
     "profile",
     "skill",
@@ -130,7 +130,7 @@ def _related(a: Side, b: Side) -> bool:
 
 def comparisons(root: Path, skills: list[str]) -> list[dict]:
     rows = []
-    for profile in PROFILES:
+    for profile in TABLE_PROFILES:
         for skill in skills:
             found = sides(root, skill, profile)
             for i, a in enumerate(found):
@@ -167,7 +167,7 @@ def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
         "stacks the pairs (its n counts them; its p treats them as independent, which "
         "overstates the evidence a little).",
     ]
-    for profile in PROFILES:
+    for profile in TABLE_PROFILES:
         for skill in skills:
             shown = [
                 r

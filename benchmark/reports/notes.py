@@ -10,7 +10,7 @@ from pathlib import Path
 
 from baselines.family import Family
 from baselines.registry import families, make_controller
-from benchmark.core.paper import SKILLS as PAPER_SKILLS
+from benchmark.core.paper import PAPER_SKILLS
 from benchmark.core.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.core.stats import mcnemar_exact
 from benchmark.protocol.store import cell_files, file_problem, protocol_cell, read_episodes

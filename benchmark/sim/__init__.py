@@ -5,7 +5,8 @@ randomised worlds and the field drawing. It knows no task: no skill, reward or c
 May import: ``benchmark.core`` only.
 """
 
+from benchmark.sim.messages import Command, Measurement
 from benchmark.sim.params import PROFILES, SimParams, make_params
-from benchmark.sim.world import Command, Measurement, World
+from benchmark.sim.world import World
 
 __all__ = ["PROFILES", "Command", "Measurement", "SimParams", "World", "make_params"]

@@ -6,7 +6,7 @@ and does each control step's work as NumPy arithmetic over the scenes that step:
 latency queues, the drive and carpet forces, the reads (one ``pymunk.batch`` get per space) and
 the writes (one set per space).
 
-Two layouts (``scenes_per_space``). **One scene a space** is exact: the space holds the walls
+Two layouts (``scenes_per_space``). **One scene per space** is exact: the space holds the walls
 (and goalie) and the scene's bodies, added in ``World``'s order with a ``World``'s shape hash
 ids, so Chipmunk's spatial index, contact hashes and solver order are its ``World``'s, and the
 scene's states equal the same seed's in its own ``World`` bit for bit (the harness's layout:
@@ -16,7 +16,7 @@ scene is in does not step, so a scene can wait for others exactly (``step``).
 **Shared spaces** (the default, ``SCENES_PER_SPACE``) step faster: one ``cpSpaceStep`` for
 several scenes, which lie on top of each other at the field's own coordinates, kept apart by
 collision filters (scene k of a space collides with its own shapes and the space's one set of
-walls and goalie; a filter has 32 bits, one for the walls: at most 31 scenes a space). Nothing
+walls and goalie; a filter has 32 bits, one for the walls: at most 31 scenes per space). Nothing
 is shifted, so no rounding differs from a ``World`` at the origin. Two rules keep a scene's
 numbers independent of its space-mates, both found by measurement (``tests/test_batched.py``):
 
@@ -48,18 +48,17 @@ import math
 import numpy as np
 import pymunk
 
+from benchmark.sim import bodies, rules
 from benchmark.sim import chipmunk as cp
-from benchmark.sim import rules
 from benchmark.sim.field import (
     BALL_TYPE,
     GOALIE_TYPE,
     ROBOT_TYPE,
     make_wall,
-    robot_vertices,
     wall_segments,
 )
+from benchmark.sim.messages import NOISE_BLOCK, Measurement
 from benchmark.sim.params import SimParams
-from benchmark.sim.world import NOISE_BLOCK, Measurement
 
 MAX_SCENES_PER_SPACE = 31  # a shape filter's 32 category bits: one per scene, one for walls
 # ours: records are the same at any value (a scene that needs finer substeps moves out); of 4,
@@ -110,8 +109,6 @@ class BatchedWorld:
         self.rngs = [np.random.default_rng(i) for i in range(n)]
         self._every_scene = np.arange(n)
 
-        r = params.robot
-        self._robot_moment = pymunk.moment_for_circle(r.mass_kg, 0.0, r.radius_m)
         self.spaces: list[pymunk.Space] = []
         self._statics: list[list[pymunk.Shape]] = []  # each space's walls (and goalie)
         # A World adds its robot and ball after its walls, its goalie after them: the hash ids
@@ -186,13 +183,11 @@ class BatchedWorld:
 
     def _new_space(self) -> pymunk.Space:
         """A space with the field's walls (and goalie) and the touch callbacks."""
-        p, t, fp, r = self.params, self.params.timing, self.params.field, self.params.robot
-        space = pymunk.Space()
-        space.iterations = t.solver_iterations
-        space.collision_slop = t.collision_slop_m
+        p = self.params
+        space = bodies.new_space(p)
         walls = pymunk.ShapeFilter(categories=_WALL_BIT, mask=_ALL_BITS)
         statics = []  # in the same order (and so with the same hash ids) in every space
-        for a, c in wall_segments(fp):
+        for a, c in wall_segments(p.field):
             wall = make_wall(space.static_body, a, c, p)
             wall.filter = walls
             space.add(wall)
@@ -200,12 +195,7 @@ class BatchedWorld:
         if self.goalie:
             if self.scenes_per_space == 1:
                 cp.set_shape_id_counter(cp.handle(space), self._world_first_id + 2)
-            keeper = pymunk.Body(body_type=pymunk.Body.STATIC)
-            keeper.position = (fp.half_length_m, 0.0)
-            keeper.angle = math.pi
-            shape = pymunk.Poly(keeper, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
-            shape.elasticity, shape.friction = r.elasticity, r.friction
-            shape.collision_type = GOALIE_TYPE
+            keeper, shape = bodies.goalie(p)
             shape.filter = walls
             space.add(keeper, shape)
             statics.append(shape)
@@ -319,7 +309,6 @@ class BatchedWorld:
 
     def _build_scene(self, i: int) -> None:
         p, space = self.params, self.spaces[self._home[i]]
-        r, b = p.robot, p.ball
         left = int(self._space_of[i]) if self.robots[i] is not None else None
         if left is not None:
             joints = self._scene_joints(i)
@@ -329,25 +318,12 @@ class BatchedWorld:
             self._scene_of_shape.pop(self._robot_shapes[i])
             self._scene_of_shape.pop(self._ball_shapes[i])
             self._space_of[i] = self._home[i]
-        robot = pymunk.Body(r.mass_kg, self._robot_moment)
-        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        ball = pymunk.Body(b.mass_kg, pymunk.moment_for_circle(b.mass_kg, 0, b.radius_m))
-        shape = pymunk.Poly(robot, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
-        shape.elasticity, shape.friction = r.elasticity, r.friction
-        shape.collision_type = ROBOT_TYPE
-        ball_shape = pymunk.Circle(ball, b.radius_m)
-        ball_shape.elasticity = 1.0  # pymunk multiplies elasticities: the partner's value rules
-        ball_shape.friction = b.friction
-        ball_shape.collision_type = BALL_TYPE
+        robot, shape = bodies.robot(p)
+        control = bodies.control_body()
+        ball, ball_shape = bodies.ball(p)
         shape.filter = ball_shape.filter = self._filters[i]
-        drive = pymunk.PivotJoint(control, robot, (0, 0), (0, 0))
-        drive.max_bias = 0.0
-        drive.max_force = r.mass_kg * r.max_accel_mps2
-        turn = pymunk.GearJoint(control, robot, 0.0, 1.0)
-        turn.max_bias = 0.0
-        turn.max_force = self._robot_moment * r.max_alpha_radps2
-        carpet = pymunk.PivotJoint(space.static_body, ball, (0, 0), (0, 0))
-        carpet.max_bias = 0.0
+        drive, turn = bodies.drive_joints(control, robot, p)
+        carpet = bodies.carpet_joint(space.static_body, ball)
         if self.scenes_per_space == 1:
             # A lone scene's shapes take the hash ids a new World's would (after the walls),
             # so its spatial index and contact hashes are its World's.
@@ -361,8 +337,7 @@ class BatchedWorld:
         self._joints[i] = (drive, turn, carpet)
         # One dribbler joint an episode, as World's: re-adding it after a release warm-starts
         # the hold with the impulse it last carried.
-        dribbler = pymunk.PivotJoint(robot, ball, (r.front_m + b.radius_m, 0.0), (0.0, 0.0))
-        dribbler.max_bias = p.dribbler.pull_in_speed_mps
+        dribbler = bodies.dribbler_joint(robot, ball, p)
         self._dribblers[i], self._dribbler_ptrs[i] = dribbler, cp.handle(dribbler)
         self._holding[i] = False
         self._drive_ptrs[i] = cp.handle(drive)
@@ -432,7 +407,7 @@ class BatchedWorld:
 
         A scene outside ``active`` takes no command, draws no random number, keeps its clock
         and its commands in flight, and sets no space's substeps. If no scene of its space is
-        active its space is not stepped and it is paused exactly (with one scene a space,
+        active its space is not stepped and it is paused exactly (with one scene per space,
         always); otherwise its bodies drift with the space's step, uncommanded, and it waits
         to be reset. The work is over the active scenes only, so a step of a few costs less."""
         p = self.params

@@ -23,6 +23,10 @@ PROFILES = (
     "gap-kick",
     "gap-loss",
 )
+TABLE_PROFILES = (
+    "default",
+    "reality-gap",
+)  # the profiles Tables II, III and the reality-gap table report
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from benchmark.sim.batched import BatchedWorld
-from benchmark.sim.world import Measurement
+from benchmark.sim.messages import Measurement
 
 
 class SceneView:

@@ -19,52 +19,21 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import NamedTuple
 
 import numpy as np
 import pymunk
 
+from benchmark.sim import bodies, rules
 from benchmark.sim import chipmunk as cp  # direct C calls on the hot path; see _fast_handles
-from benchmark.sim import rules
 from benchmark.sim.field import (
     BALL_TYPE,
     GOALIE_TYPE,
     ROBOT_TYPE,
     make_wall,
-    robot_vertices,
     wall_segments,
 )
+from benchmark.sim.messages import NOISE_BLOCK, STOP, Command, Measurement
 from benchmark.sim.params import SimParams
-
-NOISE_BLOCK = 256  # vision noise is drawn this many frames at a time
-
-
-class Command(NamedTuple):
-    """A radio command in the robot frame: m/s, m/s, rad/s, strength in [0, 1], m/s."""
-
-    vx_mps: float = 0.0
-    vy_mps: float = 0.0
-    omega_radps: float = 0.0
-    dribble: float = 0.0
-    kick_speed_mps: float = 0.0
-
-
-STOP = Command()
-
-
-class Measurement(NamedTuple):
-    """What vision and the state estimator report: noisy poses, estimated velocities (world)."""
-
-    robot_x: float
-    robot_y: float
-    heading: float
-    robot_vx: float
-    robot_vy: float
-    robot_omega: float
-    ball_x: float
-    ball_y: float
-    ball_vx: float
-    ball_vy: float
 
 
 class World:
@@ -93,45 +62,16 @@ class World:
 
     def _build_space(self) -> None:
         p = self.params
-        space = pymunk.Space()
-        space.iterations = p.timing.solver_iterations
-        space.collision_slop = p.timing.collision_slop_m
-        self.space = space
+        space = self.space = bodies.new_space(p)
         self._add_walls()
-
-        robot_p = p.robot
-        moment = pymunk.moment_for_circle(robot_p.mass_kg, 0.0, robot_p.radius_m)
-        self.robot = pymunk.Body(robot_p.mass_kg, moment)
-        shape = pymunk.Poly(
-            self.robot, robot_vertices(robot_p.radius_m, robot_p.front_m, robot_p.arc_vertices)
-        )
-        shape.elasticity = robot_p.elasticity
-        shape.friction = robot_p.friction
-        shape.collision_type = ROBOT_TYPE
-        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self._drive = pymunk.PivotJoint(self.control, self.robot, (0, 0), (0, 0))
-        self._drive.max_bias = 0.0
-        self._turn = pymunk.GearJoint(self.control, self.robot, 0.0, 1.0)
-        self._turn.max_bias = 0.0
-        self._turn.max_force = moment * robot_p.max_alpha_radps2
+        self.robot, shape = bodies.robot(p)
+        self.control = bodies.control_body()
+        self._drive, self._turn = bodies.drive_joints(self.control, self.robot, p)
         space.add(self.robot, shape, self.control, self._drive, self._turn)
-
-        ball_p = p.ball
-        self.ball = pymunk.Body(
-            ball_p.mass_kg, pymunk.moment_for_circle(ball_p.mass_kg, 0, ball_p.radius_m)
-        )
-        ball_shape = pymunk.Circle(self.ball, ball_p.radius_m)
-        ball_shape.elasticity = 1.0  # pymunk multiplies elasticities: the partner's value rules
-        ball_shape.friction = ball_p.friction
-        ball_shape.collision_type = BALL_TYPE
-        self._carpet = pymunk.PivotJoint(space.static_body, self.ball, (0, 0), (0, 0))
-        self._carpet.max_bias = 0.0
+        self.ball, ball_shape = bodies.ball(p)
+        self._carpet = bodies.carpet_joint(space.static_body, self.ball)
         space.add(self.ball, ball_shape, self._carpet)
-
-        self._dribbler = pymunk.PivotJoint(
-            self.robot, self.ball, (robot_p.front_m + ball_p.radius_m, 0.0), (0.0, 0.0)
-        )
-        self._dribbler.max_bias = p.dribbler.pull_in_speed_mps
+        self._dribbler = bodies.dribbler_joint(self.robot, self.ball, p)
         self._held = False
 
         self.goalie: pymunk.Body | None = None
@@ -189,7 +129,6 @@ class World:
         self.dribbler_touched = False
         self.ball_touched_goalie = False
         self.goal_crossing_y: float | None = None
-        self._drive.max_force = self.params.robot.mass_kg * self.params.robot.max_accel_mps2
         self.place_robot(0.0, 0.0, 0.0)
         self.place_ball(1.0, 0.0)
 
@@ -220,14 +159,7 @@ class World:
     def place_goalie(self, y: float = 0.0) -> None:
         """A static goalie of the robot's shape, centred on the +x goal line, facing the field."""
         self.remove_goalie()
-        r = self.params.robot
-        self.goalie = pymunk.Body(body_type=pymunk.Body.STATIC)
-        self.goalie.position = (self.params.field.half_length_m, y)
-        self.goalie.angle = math.pi
-        shape = pymunk.Poly(self.goalie, robot_vertices(r.radius_m, r.front_m, r.arc_vertices))
-        shape.elasticity = r.elasticity
-        shape.friction = r.friction
-        shape.collision_type = GOALIE_TYPE
+        self.goalie, shape = bodies.goalie(self.params, y)
         self._goalie_shape = shape
         self.space.add(self.goalie, shape)
 

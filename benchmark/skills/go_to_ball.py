@@ -216,6 +216,6 @@ SPEC = SkillSpec(
     actions=("vx", "vy", "omega"),
     obs_scales=GO_TO_BALL_SCALES,
     demo_action=(1.0, 0.0, 0.0),  # paper §III-C: the demonstration action
-    paper_rows=paper.SKILLS["go-to-ball"].rows,
-    real_robot=paper.SKILLS["go-to-ball"].real_robot,
+    paper_rows=paper.PAPER_SKILLS["go-to-ball"].rows,
+    real_robot=paper.PAPER_SKILLS["go-to-ball"].real_robot,
 )

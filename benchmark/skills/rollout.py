@@ -4,7 +4,7 @@ threshold sweep and the trainers share. It knows skills and the controller proto
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
 batches are memoryless), so the records are identical whatever the batch size. With
 ``world="batched"`` a skill that plays on a ``BatchedWorld`` (``plays_on_batched_world``)
-plays a memoryless controller's batch as the scenes of one, a scene a space
+plays a memoryless controller's batch as the scenes of one, one scene per space
 (``BATCHED_SCENES_PER_SPACE``): there each scene is its own World's bit for bit
 (``benchmark.sim.batched``), so the records are the reference's. Everything that writes
 results/, and every shipped training, uses the reference worlds (CMA-ES can train on the
@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
+from benchmark.core.stats import wilson_interval
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
 from benchmark.skills.batch import batched_envs, clip_actions
@@ -199,7 +201,20 @@ def _close_record(slot: dict, success, time_s, crossing_y, end_reason) -> dict:
     }
 
 
-def summary(records: list[dict]) -> tuple[int, int, float]:
-    """(episodes, successes, mean time of the successful ones; NaN if none)."""
+@dataclass(frozen=True)
+class Summary:
+    """Episodes' success rate with its 95 % Wilson interval, and their mean time to success."""
+
+    episodes: int
+    successes: int
+    success_rate: float
+    ci95: tuple[float, float]
+    mean_time_s: float
+    """mean time of the successful episodes (NaN if none)"""
+
+
+def summarise(records: list[dict]) -> Summary:
     ok = [r["time_s"] for r in records if r["success"]]
-    return len(records), len(ok), (float(np.mean(ok)) if ok else math.nan)
+    n, k = len(records), len(ok)
+    mean_time = float(np.mean(ok)) if ok else math.nan
+    return Summary(n, k, k / n if n else math.nan, wilson_interval(k, n), mean_time)

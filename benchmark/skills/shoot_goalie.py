@@ -148,6 +148,6 @@ SPEC = SkillSpec(
     actions=("omega", "kick"),
     obs_scales=SHOOT_GOALIE_SCALES,
     demo_action=None,  # paper §III-C: none
-    paper_rows=paper.SKILLS["shoot-goalie"].rows,
-    real_robot=paper.SKILLS["shoot-goalie"].real_robot,
+    paper_rows=paper.PAPER_SKILLS["shoot-goalie"].rows,
+    real_robot=paper.PAPER_SKILLS["shoot-goalie"].real_robot,
 )

@@ -111,6 +111,6 @@ SPEC = SkillSpec(
     actions=("omega", "dribble", "kick"),
     obs_scales=TURN_AND_SHOOT_SCALES,
     demo_action=(0.0, -1.0, 1.0),  # paper §III-C: the demonstration action
-    paper_rows=paper.SKILLS["turn-and-shoot"].rows,
-    real_robot=paper.SKILLS["turn-and-shoot"].real_robot,
+    paper_rows=paper.PAPER_SKILLS["turn-and-shoot"].rows,
+    real_robot=paper.PAPER_SKILLS["turn-and-shoot"].real_robot,
 )

@@ -5,7 +5,7 @@ sub-environments are the scenes of one world: the physics, reads and writes in b
 arithmetic for the lot, the skill's own Python only at resets. A step is one decision of each
 sub-environment, and a shooting skill's kick takes as many world steps as its shot needs: the
 world steps every deciding scene once, then only the scenes whose decision goes on, until each
-has decided. Such a world has one scene a space, so that a scene waiting for the others is
+has decided. Such a world has one scene per space, so that a scene waiting for the others is
 paused exactly (``BatchedWorld.step``). Otherwise (``batched=False``) each sub-environment
 steps its own ``World``, one after another.
 

@@ -103,7 +103,7 @@ def prepare_new_run(run: Path) -> None:
     run.mkdir(parents=True, exist_ok=True)
 
 
-def ship(
+def copy_run(
     run: Path,
     dest: Path,
     files: Sequence[str],

@@ -1,0 +1,218 @@
+"""What a sweep trains: a declarative plan of runs, checked before any starts (``sweep``
+plays them).
+
+A plan is families × skills × training seeds with config overrides (default: every registered
+learned family × its skills × seeds 1–3, the protocol). A run folder is named from the
+family, skill and seed, plus a short hash of the config fields the plan changes
+(``seed1-3f2a9c1b``), so two plans with different settings never share a folder.
+
+Plan files are TOML::
+
+    name = "more-seeds"
+    families = ["td3"]
+    skills = ["turn-and-shoot"]
+    seeds = [4, 5, 6]
+    [overrides.td3]
+    total_steps = 60000
+
+A plan may instead list **variants**, each a family with its own overrides and a name, and a
+``ship_to`` folder under results/ (``ABLATION_PLAN``, the turn-and-shoot ablation): its
+runs train into ``runs/<plan>/<skill>/<family>-<variant>/seed<K>`` and ship, at the plan's own
+budget, into ``results/<ship_to>/<family>-<variant>/seed<K>``. A variant whose overrides change
+nothing is the family's protocol run, shipped by the protocol into ``results/policies/``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from baselines.family import Family
+from baselines.registry import family, learned_families
+from benchmark.core.errors import BadInput
+from benchmark.skills import SKILLS
+
+PROTOCOL_SEEDS = (1, 2, 3)
+ABLATION_PLAN = Path(__file__).parent / "plans" / "ablation.toml"
+PLAN_KEYS = {"name", "families", "skills", "seeds", "overrides", "tuning", "variants", "ship_to"}
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One arm of a plan's variants axis: a family trained with its own overrides."""
+
+    family: str
+    name: str
+    """its label in folder names: ``<family>-<name>``"""
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        return f"{self.family}-{self.name}"
+
+
+@dataclass(frozen=True)
+class Plan:
+    name: str = "protocol"
+    families: tuple[str, ...] = ()
+    """learned families (empty: every registered one)"""
+    skills: tuple[str, ...] = ()
+    """skills (empty: every skill each family has)"""
+    seeds: tuple[int, ...] = PROTOCOL_SEEDS
+    overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """config fields per family, as the family's ``train`` flags take them"""
+    tuning: bool = True
+    """also run the hand-coded threshold sweep (``tune-handcoded``) into runs/"""
+    variants: tuple[Variant, ...] = ()
+    """families with overrides of their own, instead of ``families`` and ``overrides``"""
+    ship_to: str | None = None
+    """where a variants plan's runs ship, under results/"""
+
+
+@dataclass(frozen=True)
+class Run:
+    family: str
+    skill: str
+    seed: int
+    overrides: dict[str, Any]
+    folder: str
+    """relative to the root: ``runs/<family>/<skill>/seed<K>[-<hash>]``"""
+    ship_to: str | None = None
+    """a variant's shipped folder relative to results/ (None: the protocol's policies/)"""
+
+    @property
+    def label(self) -> str:
+        return f"{self.family} {self.skill} seed {self.seed}"
+
+
+def load_plan(path: Path) -> Plan:
+    """A plan file; BadInput (one line) for anything wrong in it."""
+    if not path.is_file():
+        raise BadInput(f"no plan file at {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise BadInput(f"{path}: corrupt plan ({err})") from None
+    unknown = set(data) - PLAN_KEYS
+    if unknown:
+        raise BadInput(f"{path}: unknown plan keys {', '.join(sorted(unknown))}")
+    variants = []
+    for v in data.get("variants", []):
+        if not isinstance(v, dict) or set(v) - {"family", "name", "overrides"} or "name" not in v:
+            raise BadInput(f"{path}: a variant is a table of family, name and overrides")
+        variants.append(Variant(str(v.get("family")), str(v["name"]), dict(v.get("overrides", {}))))
+    if variants and ("families" in data or "overrides" in data):
+        raise BadInput(f"{path}: give variants or families and overrides, not both")
+    if bool(variants) != ("ship_to" in data):
+        raise BadInput(f"{path}: a plan with variants names where they ship (ship_to), and only it")
+    seeds = data.get("seeds", list(PROTOCOL_SEEDS))
+    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
+        raise BadInput(f"{path}: seeds must be whole numbers >= 0")
+    return Plan(
+        name=str(data.get("name", path.stem)),
+        families=tuple(data.get("families", ())),
+        skills=tuple(data.get("skills", ())),
+        seeds=tuple(seeds),
+        overrides={k: dict(v) for k, v in data.get("overrides", {}).items()},
+        tuning=bool(data.get("tuning", False)),
+        variants=tuple(variants),
+        ship_to=data.get("ship_to"),
+    )
+
+
+def config_hash(overrides: dict[str, Any]) -> str:
+    text = json.dumps(overrides, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
+def non_default(fam: Family, skill: str, seed: int, overrides: dict[str, Any]) -> dict:
+    """The overrides that change the resolved config (one equal to the default changes none)."""
+    base = dataclasses.asdict(fam.config(skill=skill, seed=seed).resolved())
+    return {k: v for k, v in overrides.items() if base[k] != v}
+
+
+def _default_skills(fam: Family) -> tuple[str, ...]:
+    """The skills a plan that names none trains for a family: every skill it has a controller
+    for and whose default config resolves. A family that takes any skill (DDPG, TD3, CMA-ES)
+    still needs per-skill values (DDPG's table, CMA-ES's step size) that an outside skill
+    lacks: such a skill is trained by a plan that names it and sets them, instead of the whole
+    protocol being refused. The plan's overrides are checked on every run below."""
+    out = []
+    for skill in SKILLS:
+        if not fam.has_skill(skill):
+            continue
+        try:
+            fam.config(skill=skill).resolved()
+        except BadInput:
+            continue
+        out.append(skill)
+    return tuple(out)
+
+
+def plan_runs(plan: Plan) -> list[Run]:
+    """The plan's runs, each checked (family, skill, overrides in range) before any starts."""
+    if plan.variants:
+        return _variant_runs(plan)
+    fams = [family(n) for n in plan.families] if plan.families else learned_families()
+    for fam in fams:
+        if not fam.learned:
+            raise BadInput(f"{fam.name} is not a learned family")
+    for name in plan.skills:
+        if name not in SKILLS:
+            raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
+    for name in plan.overrides:
+        if name not in {f.name for f in fams}:
+            raise BadInput(f"overrides for {name}, which the plan does not train")
+    runs = []
+    for fam in fams:
+        overrides = plan.overrides.get(fam.name, {})
+        _checked_overrides(fam, overrides)
+        skills = plan.skills or _default_skills(fam)
+        for seed in plan.seeds:
+            for skill in skills:
+                if not fam.has_skill(skill):
+                    raise BadInput(f"{fam.name} has no controller for {skill}")
+                fam.config(skill=skill, seed=seed, **overrides).resolved()  # fails here, not later
+                changed = non_default(fam, skill, seed, overrides)
+                suffix = f"-{config_hash(changed)}" if changed else ""
+                folder = f"runs/{fam.name}/{skill}/seed{seed}{suffix}"
+                runs.append(Run(fam.name, skill, seed, overrides, folder))
+    return runs
+
+
+def _checked_overrides(fam: Family, overrides: dict[str, Any]) -> None:
+    fields = {f.name for f in dataclasses.fields(fam.config)} - {"skill", "seed"}
+    bad = set(overrides) - fields
+    if bad:
+        raise BadInput(f"{fam.name} has no config field {', '.join(sorted(bad))}")
+
+
+def _variant_runs(plan: Plan) -> list[Run]:
+    """A variants plan's runs: each variant x skill x seed, in plan order (seed, then skill)."""
+    for name in plan.skills:
+        if name not in SKILLS:
+            raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
+    labels = [v.label for v in plan.variants]
+    if len(set(labels)) != len(labels):
+        raise BadInput(f"plan {plan.name}: two variants share a name")
+    runs = []
+    for seed in plan.seeds:
+        for v in plan.variants:
+            fam = family(v.family)
+            if not fam.learned:
+                raise BadInput(f"{fam.name} is not a learned family")
+            _checked_overrides(fam, v.overrides)
+            for skill in plan.skills or _default_skills(fam):
+                if not fam.has_skill(skill):
+                    raise BadInput(f"{fam.name} has no controller for {skill}")
+                fam.config(skill=skill, seed=seed, **v.overrides).resolved()
+                protocol = not non_default(fam, skill, seed, v.overrides)
+                folder = f"runs/{plan.name}/{skill}/{v.label}/seed{seed}"
+                ship_to = None if protocol else f"{plan.ship_to}/{v.label}/seed{seed}"
+                runs.append(Run(fam.name, skill, seed, v.overrides, folder, ship_to))
+    return runs
