@@ -286,12 +286,8 @@ def fake_episodes(path, successes, n=500):
 
 
 def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validation(tmp_path):
-    from benchmark.reports.ablation import (
-        ablation_tables,
-        chosen_kick,
-        episodes_path,
-        write_ablation_tables,
-    )
+    from benchmark.protocol.ablation import episodes_path
+    from benchmark.reports.ablation import ablation_tables, chosen_kick, write_ablation_tables
 
     root = tmp_path / "results"
     counts = {("td3", "full"): (150, 400), ("td3", "continuous"): (160, 100)}

@@ -125,12 +125,12 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
 
 
 def _cmd_ablation(args: argparse.Namespace) -> None:
-    from benchmark.reports.ablation import (
+    from benchmark.protocol.ablation import (
         evaluate_ablation,
         shipped_runs,
         write_ablation_episodes,
-        write_ablation_tables,
     )
+    from benchmark.reports.ablation import write_ablation_tables
 
     check_counts(args)
     if not shipped_runs(RESULTS_DIR):
