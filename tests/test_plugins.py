@@ -91,7 +91,8 @@ def test_an_entry_point_controller_evaluates_and_lands_among_the_other_controlle
     assert bench(tmp_path, installed, "tables").returncode == 0
     table = (tmp_path / "results" / "table2_success.md").read_text()
     row = next(line for line in table.splitlines() if line.startswith("| mypkg-ctl |"))
-    assert "Other controllers" in table and row.count("not yet available") == 3
+    built_in = [s for s in SKILLS if s != "toy-reach"]  # its row's other cells
+    assert "Other controllers" in table and row.count("not yet available") == len(built_in)
     assert row.endswith(", n = 500 |")  # its toy-reach cell
 
 

@@ -5,13 +5,13 @@ benchmark.sim.batched; the shooting skills' worlds have one scene per space)."""
 import numpy as np
 import pytest
 
-from benchmark.skills import SKILLS, skill_class
+from benchmark.skills import SKILLS, skill_class, skill_spec
 from benchmark.skills.vector import SSLVectorEnv
 
 
 def scripted_actions(skill: str, n_envs: int, n_steps: int) -> np.ndarray:
     rng = np.random.default_rng(42)
-    dim = 3 if skill != "shoot-goalie" else 2
+    dim = len(skill_spec(skill).actions)
     a = rng.uniform(-1, 1, (n_steps, n_envs, dim)).astype(np.float32)
     if skill != "go-to-ball":
         a[..., 0] *= 0.3
@@ -26,8 +26,12 @@ def test_batched_equals_single(skill, profile):
     # must keep as they are
     n_envs, n_steps, seed = 4, 150, 100
     actions = scripted_actions(skill, n_envs, n_steps)
-    venv = SSLVectorEnv(skill, n_envs, profile=profile, batched=True)
-    assert venv.world is not None  # every skill plays on a BatchedWorld
+    # every skill whose world can be batched plays on a BatchedWorld (shoot-moving-goalie's
+    # goalie moves, which a BatchedWorld's does not: its vector env steps Worlds)
+    batched = skill_class(skill).plays_on_batched_world
+    venv = SSLVectorEnv(skill, n_envs, profile=profile, batched=batched)
+    assert (venv.world is not None) == batched
+    assert batched == (skill != "shoot-moving-goalie")
     assert (SSLVectorEnv(skill, 1).world is not None) == (skill == "go-to-ball")  # the default
     obs, _ = venv.reset(seed=seed)
     batched = [obs]

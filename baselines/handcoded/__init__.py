@@ -2,7 +2,11 @@
 
 from baselines.family import Family, Shown
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
-from baselines.handcoded.shoot_goalie import ShootGoalieHandcoded, ShootGoalieParams
+from baselines.handcoded.shoot_goalie import (
+    ShootGoalieHandcoded,
+    ShootGoalieParams,
+    ShootMovingGoalieHandcoded,
+)
 from baselines.handcoded.turn_and_shoot import (
     FIRST_GUESS,
     TurnAndShootHandcoded,
@@ -17,6 +21,7 @@ _FIRST_GUESSES = {
     "go-to-ball": GoToBallHandcoded,
     "turn-and-shoot": lambda: TurnAndShootHandcoded(FIRST_GUESS),
     "shoot-goalie": ShootGoalieHandcoded,
+    "shoot-moving-goalie": ShootMovingGoalieHandcoded,
 }
 
 

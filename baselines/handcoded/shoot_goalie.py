@@ -59,3 +59,11 @@ class ShootGoalieHandcoded(HandcodedController):
         )
         actions = np.column_stack([omega_cmd / ROBOT.max_omega_radps, np.where(kick, 1.0, -1.0)])
         return finish(actions, single)
+
+
+class ShootMovingGoalieHandcoded(ShootGoalieHandcoded):
+    """The first guess for shoot-moving-goalie (ours, untuned): shoot-goalie's rule, which
+    aims into the wider open side of the goalie as it sees it now, every step (so a goalie
+    that moves moves the aim)."""
+
+    skill = "shoot-moving-goalie"

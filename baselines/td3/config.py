@@ -58,6 +58,11 @@ OURS = {
         "learning_starts": 5_000,
     },
 }
+# shoot-moving-goalie (ours, not in the paper) is shoot-goalie's task against a goalie that
+# moves: the same observation, action and reward, so it trains with shoot-goalie's Table I
+# values and ours.
+PAPER["shoot-moving-goalie"] = PAPER["shoot-goalie"]
+OURS["shoot-moving-goalie"] = OURS["shoot-goalie"]
 
 
 # Ours per skill: DDPG's per-skill values, with TD3's step budgets and kick.
@@ -65,6 +70,7 @@ TD3_OURS = {
     "go-to-ball": {**OURS["go-to-ball"], "total_steps": 150_000, "kick": "continuous"},
     "turn-and-shoot": {**OURS["turn-and-shoot"], "total_steps": 60_000, "kick": "full"},
     "shoot-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
+    "shoot-moving-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
 }
 
 
@@ -216,6 +222,12 @@ class Td3DrConfig(Td3Config):
     on; every field is also a ``train td3-dr`` flag."""
 
     family: ClassVar[str] = "td3-dr"
+    # the robust twin trains where its transfer is measured: the paper's three skills
+    per_skill: ClassVar[dict[str, dict[str, Any]]] = {
+        skill: values
+        for skill, values in Td3Config.per_skill.items()
+        if skill != "shoot-moving-goalie"
+    }
 
     randomise: bool = bounded(True, choices=(True, False))
     """train over randomised worlds (``benchmark.sim.randomisation.Randomisation``): the robust

@@ -89,10 +89,10 @@ def dribbler_joint(
     return joint
 
 
-def goalie(p: SimParams, y: float = 0.0) -> tuple[pymunk.Body, pymunk.Poly]:
-    """A static goalie of the robot's shape, centred at ``y`` on the +x goal line, facing the
-    field."""
-    body = pymunk.Body(body_type=pymunk.Body.STATIC)
+def goalie(p: SimParams, y: float = 0.0, moving: bool = False) -> tuple[pymunk.Body, pymunk.Poly]:
+    """A goalie of the robot's shape, centred at ``y`` on the +x goal line, facing the field:
+    static, or (``moving``) kinematic, moved by the velocity it is given."""
+    body = pymunk.Body(body_type=pymunk.Body.KINEMATIC if moving else pymunk.Body.STATIC)
     body.position = (p.field.half_length_m, y)
     body.angle = math.pi
     return body, _robot_shape(body, p, GOALIE_TYPE)

@@ -156,12 +156,29 @@ class World:
         d = self.params.robot.front_m + self.params.ball.radius_m
         self.place_ball(x + d * math.cos(heading), y + d * math.sin(heading))
 
-    def place_goalie(self, y: float = 0.0) -> None:
-        """A static goalie of the robot's shape, centred on the +x goal line, facing the field."""
+    def place_goalie(self, y: float = 0.0, moving: bool = False) -> None:
+        """A goalie of the robot's shape, centred at ``y`` m on the +x goal line, facing the
+        field: static, or (``moving``) a kinematic body that ``move_goalie`` drives along the
+        line. Whoever moves it is the task's: the world only carries out the velocity."""
         self.remove_goalie()
-        self.goalie, shape = bodies.goalie(self.params, y)
+        self.goalie, shape = bodies.goalie(self.params, y, moving)
         self._goalie_shape = shape
         self.space.add(self.goalie, shape)
+
+    def move_goalie(self, vy_mps: float) -> None:
+        """The moving goalie's velocity along its line (m/s), in force until the next call."""
+        if self.goalie is None or self.goalie.body_type != pymunk.Body.KINEMATIC:
+            raise ValueError("move_goalie needs a goalie placed with moving=True")
+        if not math.isfinite(vy_mps):
+            raise ValueError(f"goalie velocity must be finite, got {vy_mps}")
+        self.goalie.velocity = (0.0, float(vy_mps))
+
+    def goalie_state(self) -> tuple[float, float, float]:
+        """The goalie's (x, y, vy), true values; NaN without a goalie."""
+        if self.goalie is None:
+            return math.nan, math.nan, math.nan
+        (x, y), vy = self.goalie.position, self.goalie.velocity.y
+        return x, y, vy
 
     def remove_goalie(self) -> None:
         if self.goalie is not None:

@@ -11,11 +11,12 @@ from importlib.metadata import entry_points
 
 import gymnasium
 
-from benchmark.skills import go_to_ball, shoot_goalie, turn_and_shoot
+from benchmark.skills import go_to_ball, shoot_goalie, shoot_moving_goalie, turn_and_shoot
 from benchmark.skills.base import SkillParams, SSLSkillEnv
 from benchmark.skills.go_to_ball import GoToBallEnv, go_to_ball_distance_reward
 from benchmark.skills.registry import SKILLS, skill_class, skill_spec
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
+from benchmark.skills.shoot_moving_goalie import MovingGoalieParams, ShootMovingGoalieEnv
 from benchmark.skills.spec import SkillSpec
 from benchmark.skills.turn_and_shoot import TurnAndShootEnv
 from benchmark.skills.vector import vector_entry_point
@@ -42,7 +43,7 @@ def unregister_skill(name: str) -> None:
 
 SKILL_ENTRY_POINTS = "ssl_benchmark.skills"
 
-for _module in (go_to_ball, turn_and_shoot, shoot_goalie):
+for _module in (go_to_ball, turn_and_shoot, shoot_goalie, shoot_moving_goalie):
     register_skill(_module.SPEC)
 for _entry in entry_points(group=SKILL_ENTRY_POINTS):
     register_skill(_entry.load())
@@ -51,7 +52,9 @@ __all__ = [
     "SKILLS",
     "GoToBallEnv",
     "SSLSkillEnv",
+    "MovingGoalieParams",
     "ShootGoalieEnv",
+    "ShootMovingGoalieEnv",
     "SkillParams",
     "SkillSpec",
     "TurnAndShootEnv",

@@ -85,13 +85,21 @@ class ShootGoalieEnv(ShootingEnv):
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (len(ShootGoalieObs),), np.float32)
 
+    def _goalie_y_now(self) -> float:
+        """Where the goalie's centre is on its line (m): the rules' view."""
+        return self.goalie_y_m
+
+    def _goalie_y_seen(self) -> float:
+        """Where the attacker sees the goalie's centre (m)."""
+        return self.goalie_y_m
+
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
-        return math.atan2(self.goalie_y_m - y, self._goalie_x - x)
+        return math.atan2(self._goalie_y_now() - y, self._goalie_x - x)
 
     def _observe(self) -> np.ndarray:
         m = self.world.observe()
         features = self._goal_features(m)
-        dx, dy = self._goalie_x - m.robot_x, self.goalie_y_m - m.robot_y
+        dx, dy = self._goalie_x - m.robot_x, self._goalie_y_seen() - m.robot_y
         centre = math.atan2(dy, dx) - m.heading
         half = math.asin(min(1.0, self._goalie_r / math.hypot(dx, dy)))
         for angle in (centre, centre + half, centre - half):
@@ -126,7 +134,9 @@ class ShootGoalieEnv(ShootingEnv):
 
     def clears_goalie(self, crossing_y: float) -> bool:
         """The paper's rule: at least 0.10 m between the ball and each side of the goalie."""
-        gap = abs(crossing_y - self.goalie_y_m) - self._goalie_r - self.sim_params.ball.radius_m
+        gap = (
+            abs(crossing_y - self._goalie_y_now()) - self._goalie_r - self.sim_params.ball.radius_m
+        )
         return gap >= self.skill.goalie_clearance_m
 
     def _goal_reason(self, crossing_y: float) -> str:
