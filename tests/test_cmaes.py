@@ -13,7 +13,7 @@ from conftest import benchmark_cli, rooted
 
 import baselines.cmaes.train as cmaes_train
 from baselines.cmaes.policy import LinearPolicy, load_policy, n_params
-from baselines.cmaes.train import CmaesConfig, play, train
+from baselines.cmaes.train import CmaesConfig, play_candidates, train
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
@@ -129,8 +129,8 @@ def test_a_short_run_improves_fitness_on_go_to_ball(tmp_path):
     folder = run(tmp_path, "gtb", config, workers=2)
     mean = load_policy(folder / "policy_mean.json")
     seeds = np.arange(100, 116)
-    start = play("go-to-ball", "default", np.zeros((1, n_params("go-to-ball"))), seeds)
-    end = play("go-to-ball", "default", mean.theta[None], seeds)
+    start = play_candidates("go-to-ball", "default", np.zeros((1, n_params("go-to-ball"))), seeds)
+    end = play_candidates("go-to-ball", "default", mean.theta[None], seeds)
     assert end["returns"].mean() > start["returns"].mean() + 50
 
 
@@ -365,8 +365,8 @@ def test_candidates_on_a_batched_world_play_the_reference_episodes(skill):
     if skill == "shoot-goalie":
         thetas = 0.1 * thetas + load_policy(SHIPPED_SHOOT_GOALIE).theta
     seeds = np.array([3, 17, 29])
-    reference = play(skill, "default", thetas, seeds)
-    batched = play(skill, "default", thetas, seeds, world="batched")
+    reference = play_candidates(skill, "default", thetas, seeds)
+    batched = play_candidates(skill, "default", thetas, seeds, world="batched")
     assert len(np.unique(reference["returns"])) > 1
     np.testing.assert_array_equal(batched["returns"], reference["returns"])
     np.testing.assert_array_equal(batched["success"], reference["success"])

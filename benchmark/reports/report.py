@@ -187,7 +187,7 @@ def table1(config_cls: type, title: str, about: str) -> tuple[str, str]:
         values = [getattr(configs[s], f.name) for s in skills]
         paper = PAPER_TABLE1.get(f.name, "")
         if isinstance(paper, dict):
-            paper = " / ".join(paper[s] for s in skills)
+            paper = " / ".join(paper.get(s, "—") for s in skills)  # — : a skill of ours
         rows.append(
             {
                 "hyperparameter": f.name,
