@@ -103,9 +103,23 @@ class Family:
     """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
     shown: Shown = field(default_factory=lambda: Shown())
     """how the tables, notes and figures show it (nothing: it lists among the other controllers)"""
+    runs_of: str | None = None
+    """the learned family whose shipped runs this one plays in another mode (``sac-sampled``
+    plays ``sac``'s): it is never trained or shipped itself, and its cells are named by those
+    runs' training seeds"""
     robust_of: str | None = None
     """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
     two against the transfer issue's targets)"""
+
+    @property
+    def trains(self) -> bool:
+        """Whether it has runs of its own to train and ship."""
+        return self.learned and self.runs_of is None
+
+    @property
+    def runs_family(self) -> str:
+        """The family whose folder under ``results/policies/`` holds the runs it plays."""
+        return self.runs_of or self.name
 
     def run_name(self, training_seed: int | None) -> str:
         """The cell name of one of its runs: ``ddpg-seed2``; a non-learned family's name."""

@@ -17,7 +17,7 @@ import sys
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from baselines import cmaes, ddpg, handcoded, td3
+from baselines import cmaes, ddpg, handcoded, sac, td3
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
 from baselines.family import Family
 from benchmark.core.errors import BadInput
@@ -49,7 +49,8 @@ def families() -> list[Family]:
 
 
 def learned_families() -> list[Family]:
-    return [f for f in _FAMILIES.values() if f.learned]
+    """The families that train and ship runs of their own (not one that plays another's)."""
+    return [f for f in _FAMILIES.values() if f.trains]
 
 
 def family(name: str) -> Family:
@@ -132,6 +133,8 @@ for _family in (
     cmaes.DR_FAMILY,
     td3.FAMILY,
     td3.DR_FAMILY,
+    sac.FAMILY,
+    sac.SAMPLED_FAMILY,
     Family(
         "random",
         lambda skill, **_: RandomController(skill),

@@ -63,6 +63,10 @@ class Learner:
         with torch.no_grad():
             return self.actor(torch.from_numpy(obs[None])).numpy()[0]
 
+    def explore(self, obs: np.ndarray, noise) -> np.ndarray:
+        """The actor's action plus the exploration noise's next value, within [-1, 1]."""
+        return np.clip(self.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
+
     def target_q(self, next_obs: torch.Tensor) -> torch.Tensor:
         """min over the target critics of Q'(s', mu'(s') + clipped noise); no noise for DDPG."""
         next_action = self.actor_target(next_obs)

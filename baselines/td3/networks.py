@@ -8,7 +8,7 @@ import torch
 from torch import nn
 
 
-def _final_layer(n_in: int, n_out: int) -> nn.Linear:
+def final_layer(n_in: int, n_out: int) -> nn.Linear:
     layer = nn.Linear(n_in, n_out)
     nn.init.uniform_(layer.weight, -3e-3, 3e-3)  # DDPG paper: final layers in +-3e-3
     nn.init.uniform_(layer.bias, -3e-3, 3e-3)
@@ -22,7 +22,7 @@ class Actor(nn.Module):
         super().__init__()
         self.fc1, self.ln1 = nn.Linear(obs_dim, 300), nn.LayerNorm(300)
         self.fc2, self.ln2 = nn.Linear(300, 400), nn.LayerNorm(400)
-        self.out = _final_layer(400, act_dim)
+        self.out = final_layer(400, act_dim)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         x = self.ln1(torch.relu(self.fc1(obs)))
@@ -46,7 +46,7 @@ class Critic(nn.Module):
         for param in (self.fc2_obs.weight, self.fc2_obs.bias, self.fc2_act.weight):
             nn.init.uniform_(param, -bound, bound)
         self.ln2 = nn.LayerNorm(400)
-        self.out = _final_layer(400, 1)
+        self.out = final_layer(400, 1)
 
     def observation_part(self, obs: torch.Tensor) -> torch.Tensor:
         """The second layer's input from the observation, before the action is added."""

@@ -116,14 +116,18 @@ class ActorPolicy:
         return actor_forward(self._w64, x, lambda a, w_t: a @ w_t).astype(np.float32)
 
 
-def actor_forward(w: dict[str, np.ndarray], x: np.ndarray, product) -> np.ndarray:
-    """The actor's layers on ``x`` in ``x``'s precision; ``product(a, w_t)`` is ``a @ w_t`` for
-    the transposed weights (a test passes another summation order)."""
+def actor_features(w: dict[str, np.ndarray], x: np.ndarray, product) -> np.ndarray:
+    """The actor's two hidden layers on ``x`` in ``x``'s precision; ``product(a, w_t)`` is
+    ``a @ w_t`` for the transposed weights (a test passes another summation order)."""
     x = np.maximum(product(x, w["fc1.weight"]) + w["fc1.bias"], 0.0)
     x = _layer_norm(x, w["ln1.weight"], w["ln1.bias"])
     x = np.maximum(product(x, w["fc2.weight"]) + w["fc2.bias"], 0.0)
-    x = _layer_norm(x, w["ln2.weight"], w["ln2.bias"])
-    return np.tanh(product(x, w["out.weight"]) + w["out.bias"])
+    return _layer_norm(x, w["ln2.weight"], w["ln2.bias"])
+
+
+def actor_forward(w: dict[str, np.ndarray], x: np.ndarray, product) -> np.ndarray:
+    """The actor's action on ``x``: tanh of its output layer on its features."""
+    return np.tanh(product(actor_features(w, x, product), w["out.weight"]) + w["out.bias"])
 
 
 def load_actor(path: str | Path, skill: str) -> ActorPolicy:

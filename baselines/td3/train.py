@@ -20,7 +20,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from dataclasses import asdict
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +57,20 @@ from benchmark.training.runs import (
 from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot
 
 LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """What a family plugs into this loop: its learner (``Learner``'s interface: ``explore``,
+    ``update``, ``act``, ``q``, ``state``/``load``, ``actor_arrays``) and how a saved snapshot
+    becomes the controller that validation and the curve play."""
+
+    learner: type
+    load_actor: Callable[[Path, str], Any]
+
+
+TD3 = Algorithm(Learner, load_actor)
+"""DDPG, TD3 and td3-dr: the deterministic actor and its target, explored with OU noise"""
 EARLY_CHECKPOINT_STEPS = 2_000  # ours: a run's first checkpoint, at most this many steps in
 
 
@@ -76,7 +91,13 @@ def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> No
     write_atomic(path, lambda p: np.savez_compressed(p, step=np.array(step), **meta, **arrays))
 
 
-def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True) -> dict[str, Any]:
+def train(
+    config: Td3Config,
+    run: Path,
+    resume: bool = False,
+    show: bool = True,
+    algorithm: Algorithm = TD3,
+) -> dict[str, Any]:
     """Run (or resume) a training into the folder ``run``."""
     torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
     config = config.resolved()
@@ -94,7 +115,7 @@ def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True)
         return obs if scale is None else (obs / scale).astype(np.float32)
 
     probes = {name: seen(obs) for name, obs in probe_states(config.skill, config.profile).items()}
-    learner = Learner(config, obs_dim, act_dim)
+    learner = algorithm.learner(config, obs_dim, act_dim)
     buffer = ReplayBuffer(config.buffer_size, obs_dim, act_dim, config.demo_fraction)
     rng = np.random.default_rng([config.seed, 1])
     noise = OUNoise(act_dim, config.ou_theta, config.ou_mu, config.ou_sigma, config.ou_dt, rng)
@@ -151,7 +172,7 @@ def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True)
         if counters["step"] < config.random_steps:
             action = rng.uniform(-1.0, 1.0, act_dim).astype(np.float32)
         else:
-            action = np.clip(learner.act(obs) + noise(), -1.0, 1.0).astype(np.float32)
+            action = learner.explore(obs, noise)
         next_obs, reward, terminated, truncated, info = env.step(
             sent_action(action, kick_index, config.kick)
         )
@@ -218,7 +239,7 @@ def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True)
     write_diagnostics(run, diagnostics)
 
     def load(path: Path):
-        return load_actor(path, config.skill)
+        return algorithm.load_actor(path, config.skill)
 
     chosen = choose_snapshot(
         run, config.skill, config.profile, load, config.validation_episodes, show
@@ -227,11 +248,17 @@ def train(config: Td3Config, run: Path, resume: bool = False, show: bool = True)
     return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
 
 
-def train_run(config: Td3Config, run: Path, resume: bool = False, workers: int = 1) -> str:
+def train_run(
+    config: Td3Config,
+    run: Path,
+    resume: bool = False,
+    workers: int = 1,
+    algorithm: Algorithm = TD3,
+) -> str:
     """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
     thread (``workers`` is unused), its summary line."""
     config = config.resolved()
-    result = train(config, run, resume=resume)
+    result = train(config, run, resume=resume, algorithm=algorithm)
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
         f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "

@@ -160,8 +160,8 @@ def plan_runs(plan: Plan) -> list[Run]:
         return _variant_runs(plan)
     fams = [family(n) for n in plan.families] if plan.families else learned_families()
     for fam in fams:
-        if not fam.learned:
-            raise BadInput(f"{fam.name} is not a learned family")
+        if not fam.trains:
+            raise BadInput(f"{fam.name} is not a family that trains runs of its own")
     for name in plan.skills:
         if name not in SKILLS:
             raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
@@ -204,8 +204,8 @@ def _variant_runs(plan: Plan) -> list[Run]:
     for seed in plan.seeds:
         for v in plan.variants:
             fam = family(v.family)
-            if not fam.learned:
-                raise BadInput(f"{fam.name} is not a learned family")
+            if not fam.trains:
+                raise BadInput(f"{fam.name} is not a family that trains runs of its own")
             _checked_overrides(fam, v.overrides)
             for skill in plan.skills or _default_skills(fam):
                 if not fam.has_skill(skill):

@@ -65,7 +65,7 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
         if not fam.learned:
             continue
         for skill in SKILLS:
-            seeds = shipped_seeds(fam.name, skill)
+            seeds = shipped_seeds(fam.runs_family, skill)
             if not seeds:
                 cells.append((Cell(skill, fam.name), "no shipped policy"))
             cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]

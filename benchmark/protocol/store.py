@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from baselines.registry import families
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import policy_dir, split_run_name
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
@@ -88,8 +89,14 @@ def file_problem(root: Path, path: Path, df: pd.DataFrame) -> str | None:
     if problem is None:
         family, seed = split_run_name(path.stem)
         if seed is not None:
-            problem = shipped_problem(policy_dir(family, path.parent.name, seed, root))
+            runs = runs_family(family)
+            problem = shipped_problem(policy_dir(runs, path.parent.name, seed, root))
     return problem
+
+
+def runs_family(name: str) -> str:
+    """The family whose shipped runs a learned cell's controller plays (``Family.runs_of``)."""
+    return next((f.runs_family for f in families() if f.name == name), name)
 
 
 def shipped_problem(run: Path) -> str | None:

@@ -1,0 +1,57 @@
+"""SAC from demonstrations (ours, not in the paper): Soft Actor-Critic (Haarnoja et al. 2018,
+automatic entropy tuning) on TD3's trainer, the stochastic policy the paper's §V proposes for
+the open angle. Its runs ship as ``actor.npz`` and play in two declared modes: ``sac``, the
+mean action (what SAC papers report), and ``sac-sampled``, draws from the policy seeded per
+episode (``policy``)."""
+
+from __future__ import annotations
+
+from baselines.family import Family, Shown
+from baselines.sac.config import SacConfig
+from baselines.sac.policy import load_sac_actor
+from baselines.td3 import SHIPPED_FILES, describe_run
+from benchmark.core.paths import learned_policy_file
+from benchmark.training.runs import ACTOR
+
+
+def make_sac(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
+    """A shipped run's mean action by training seed, or an actor file."""
+    return load_sac_actor(learned_policy_file("sac", skill, ACTOR, policy, training_seed), skill)
+
+
+def make_sac_sampled(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
+    """The same runs drawing from their policies, one generator per episode seed."""
+    path = learned_policy_file("sac", skill, ACTOR, policy, training_seed)
+    return load_sac_actor(path, skill, mode="sampled")
+
+
+FAMILY = Family(
+    name="sac",
+    make=make_sac,
+    about="SAC from demonstrations, its mean action (ours, not in the paper)",
+    learned=True,
+    takes_policy=True,
+    config=SacConfig,
+    trainer="baselines.sac.train:train_run",
+    shipped_files=SHIPPED_FILES,
+    policy_file=ACTOR,
+    describe_run=describe_run,
+    budget_field="total_steps",
+    shown=Shown(
+        note_label="SAC (ours: mean action)",
+        # the paper's DDPG on every skill and seed (its issue's)
+        targets={"go-to-ball": 0.999, "turn-and-shoot": 0.878, "shoot-goalie": 0.99},
+        curve_label="SAC (ours, not in the paper)",
+    ),
+)
+
+SAMPLED_FAMILY = Family(
+    name="sac-sampled",
+    make=make_sac_sampled,
+    about="SAC's shipped runs drawing from their policies (ours, not in the paper)",
+    learned=True,
+    takes_policy=True,
+    runs_of="sac",
+)
+
+__all__ = ["FAMILY", "SAMPLED_FAMILY", "SacConfig", "make_sac", "make_sac_sampled"]

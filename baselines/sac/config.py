@@ -1,0 +1,56 @@
+"""The SAC config (ours, not in the paper): TD3's trainer, buffer, demonstrations, n-step
+returns, snapshots and validation choice, with a stochastic actor and the entropy term of Soft
+Actor-Critic (Haarnoja et al. 2018, with automatic entropy tuning), the stochastic method the
+paper's §V proposes for the open angle.
+
+Kept apart from the trainer so that the command line can list the flags without torch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from baselines.td3.config import KICKS, PAPER, SHOTS_IN_FLIGHT, TD3_OURS, Td3Config
+from benchmark.core.config import bounded
+
+# Ours per skill: TD3's values; the shooting skills kick full, as TD3's ablation chose.
+SAC_OURS = {skill: dict(values) for skill, values in TD3_OURS.items()}
+
+
+@dataclass(frozen=True)
+class SacConfig(Td3Config):
+    """SAC from demonstrations; every field is also a ``train sac`` flag. The fields below are
+    where it differs from TD3; the target smoothing and delay fields are unused (SAC's target
+    is the entropy-regularised value of a sampled action, and its actor steps every update)."""
+
+    family: ClassVar[str] = "sac"
+    per_skill: ClassVar[dict[str, dict[str, Any]]] = {
+        skill: {**PAPER[skill], **SAC_OURS[skill]} for skill in PAPER
+    }
+
+    kick: str | None = bounded(None, choices=KICKS)
+    """continuous or full (any kick output > 0 sent as a full-speed kick); None takes TD3's per
+    skill: full for the shooting skills (its ablation's choice), continuous for go-to-ball"""
+    critics: int = bounded(2, ge=1)
+    """two critics, the target taking their minimum (SAC's clipped double-Q, as TD3's)"""
+    target_noise: float = bounded(0.0, ge=0)
+    """unused by SAC (its target action is a sample of the policy)"""
+    policy_delay: int = bounded(1, ge=1)
+    """unused by SAC: the actor and the temperature step with every critic update"""
+    shot_in_flight: str = bounded("terminal", choices=SHOTS_IN_FLIGHT)
+    """a kick cut by the time limit with the ball still rolling ends the return (as TD3)"""
+    initial_alpha: float = bounded(0.1, gt=0)
+    """the entropy temperature's start (ours: Stable-Baselines3 starts at 1.0 for rewards of
+    order 1 per step; ours come once per episode, of size 1, so 0.1 keeps the entropy bonus
+    below a goal's reward from the first updates)"""
+    alpha_lr: float = bounded(1e-4, gt=0)
+    """the temperature's Adam learning rate (ours: the actor's, so that the two move together)"""
+    target_entropy: float | None = bounded(None, le=0)
+    """the entropy the temperature steers the policy to, nats; None takes -action_dim
+    (Haarnoja et al. 2018's heuristic)"""
+    log_std_min: float = bounded(-20.0)
+    """the actor's log standard deviation is clamped into [log_std_min, log_std_max] (the
+    values of Haarnoja et al.'s and Stable-Baselines3's implementations)"""
+    log_std_max: float = bounded(2.0)
+    """see log_std_min"""

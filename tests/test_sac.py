@@ -1,0 +1,135 @@
+"""SAC (ours): its squashed-Gaussian log-probability, its learner on TD3's loop (same seed,
+same run; killed and resumed, the same run), and its two controllers (the mean action, and
+draws seeded per episode)."""
+
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+import baselines.td3.train as trainer
+from baselines.registry import family, make_controller
+from baselines.sac.config import SacConfig
+from baselines.sac.learner import GaussianActor, SacLearner
+from baselines.sac.policy import SampledPolicy, load_sac_actor
+from baselines.sac.train import SAC
+from baselines.td3.policy import ActorPolicy
+from baselines.td3.train import train
+from benchmark.core.errors import BadInput
+from benchmark.protocol.plans import Plan, plan_runs
+from benchmark.training.runs import load_checkpoint
+
+SMALL_SAC = SacConfig(
+    skill="turn-and-shoot",
+    seed=2,
+    total_steps=400,
+    buffer_size=2_000,
+    demonstrations=200,
+    learning_starts=50,
+    snapshot_every=200,
+    checkpoint_every=200,
+    validation_episodes=10,
+    diagnostics_every=200,
+    curve_episodes=0,
+)
+
+
+def snapshot(run: Path, step: int = 400) -> dict[str, np.ndarray]:
+    with np.load(run / "snapshots" / f"step{step:08d}.npz") as data:
+        return {k: data[k] for k in data.files}
+
+
+@pytest.fixture(scope="module")
+def small_sac_run(tmp_path_factory) -> Path:
+    run = tmp_path_factory.mktemp("sac") / "run"
+    train(SMALL_SAC, run, show=False, algorithm=SAC)
+    return run
+
+
+def test_the_log_probability_is_the_squashed_gaussians():
+    torch.manual_seed(0)
+    actor = GaussianActor(6, 3, -20.0, 2.0)
+    obs = torch.randn(500, 6)
+    action, logp = actor.sample(obs, torch.Generator().manual_seed(1))
+    x = actor._features(obs)
+    mean, std = actor.out(x), actor.log_std(x).clamp(-20, 2).exp()
+    dist = torch.distributions.TransformedDistribution(
+        torch.distributions.Normal(mean, std), [torch.distributions.TanhTransform()]
+    )
+    expected = dist.log_prob(action.clamp(-1 + 1e-6, 1 - 1e-6)).sum(-1)
+    assert torch.allclose(logp, expected, atol=2e-3)
+    assert (action.abs() < 1).all()
+
+
+def test_an_update_moves_the_temperature_toward_the_target_entropy():
+    config = SacConfig(skill="turn-and-shoot").resolved()
+    learner = SacLearner(config, 10, 3)
+    rng = np.random.default_rng(0)
+    batch = (
+        rng.standard_normal((64, 10)).astype(np.float32),
+        rng.uniform(-1, 1, (64, 3)).astype(np.float32),
+        rng.standard_normal(64).astype(np.float32),
+        rng.standard_normal((64, 10)).astype(np.float32),
+        np.full(64, 0.99, np.float32),
+    )
+    before = learner.alpha
+    for _ in range(20):
+        learner.update(batch)
+    # a near-uniform initial policy has more entropy than -3 nats: the temperature falls
+    assert learner.alpha < before
+
+
+def test_sac_same_seed_same_weights_and_kill_resume_ends_the_same(
+    tmp_path, monkeypatch, small_sac_run
+):
+    a = snapshot(small_sac_run)
+    assert {"out.weight", "log_std.weight", "log_std_bounds"} <= set(a)
+    train(SMALL_SAC, tmp_path / "again", show=False, algorithm=SAC)
+    again = snapshot(tmp_path / "again")
+    assert all(np.array_equal(a[k], again[k]) for k in a)
+
+    save = trainer.save_checkpoint
+
+    def save_then_die(run, family, config, state):
+        save(run, family, config, state)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(trainer, "save_checkpoint", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train(SMALL_SAC, tmp_path / "killed", show=False, algorithm=SAC)
+    monkeypatch.setattr(trainer, "save_checkpoint", save)
+    state = load_checkpoint(tmp_path / "killed", "sac", asdict(SMALL_SAC.resolved()))
+    assert 200 <= state["counters"]["step"] < 400
+    train(SMALL_SAC, tmp_path / "killed", resume=True, show=False, algorithm=SAC)
+    resumed = snapshot(tmp_path / "killed")
+    assert all(np.array_equal(a[k], resumed[k]) for k in a)
+
+
+def test_the_two_modes_are_the_mean_and_draws_seeded_per_episode(small_sac_run):
+    actor = small_sac_run / "actor.npz"
+    mean = make_controller("sac", "turn-and-shoot", policy=str(actor))
+    sampled = make_controller("sac-sampled", "turn-and-shoot", policy=str(actor))
+    assert isinstance(mean, ActorPolicy) and not isinstance(mean, SampledPolicy)
+    assert isinstance(sampled, SampledPolicy) and not sampled.batchable
+    obs = np.random.default_rng(0).standard_normal((5, 10)).astype(np.float32)
+
+    def episode(seed):
+        sampled.reset(seed)
+        return np.stack([sampled.act(o) for o in obs])
+
+    assert np.array_equal(episode(1_000_000), episode(1_000_000))
+    assert not np.array_equal(episode(1_000_000), episode(1_000_001))
+    assert np.array_equal(load_sac_actor(actor, "turn-and-shoot").act(obs), mean.act(obs))
+    with pytest.raises(BadInput, match="mode"):
+        load_sac_actor(actor, "turn-and-shoot", mode="greedy")
+
+
+def test_sac_sampled_plays_sacs_runs_and_is_never_trained():
+    sampled = family("sac-sampled")
+    assert sampled.runs_family == "sac" and not sampled.trains
+    assert {r.family for r in plan_runs(Plan())} >= {"sac"}
+    assert "sac-sampled" not in {r.family for r in plan_runs(Plan())}
+    with pytest.raises(BadInput, match="trains"):
+        plan_runs(Plan(families=("sac-sampled",)))
