@@ -131,5 +131,5 @@ def test_sac_sampled_plays_sacs_runs_and_is_never_trained():
     assert sampled.runs_family == "sac" and not sampled.trains
     assert {r.family for r in plan_runs(Plan())} >= {"sac"}
     assert "sac-sampled" not in {r.family for r in plan_runs(Plan())}
-    with pytest.raises(BadInput, match="trains"):
+    with pytest.raises(BadInput, match="plays sac.s runs"):
         plan_runs(Plan(families=("sac-sampled",)))

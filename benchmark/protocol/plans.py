@@ -160,8 +160,7 @@ def plan_runs(plan: Plan) -> list[Run]:
         return _variant_runs(plan)
     fams = [family(n) for n in plan.families] if plan.families else learned_families()
     for fam in fams:
-        if not fam.trains:
-            raise BadInput(f"{fam.name} is not a family that trains runs of its own")
+        _check_trains(fam)
     for name in plan.skills:
         if name not in SKILLS:
             raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
@@ -185,6 +184,13 @@ def plan_runs(plan: Plan) -> list[Run]:
     return runs
 
 
+def _check_trains(fam: Family) -> None:
+    if not fam.learned:
+        raise BadInput(f"{fam.name} is not a learned family")
+    if not fam.trains:
+        raise BadInput(f"{fam.name} plays {fam.runs_of}'s runs and trains none of its own")
+
+
 def _checked_overrides(fam: Family, overrides: dict[str, Any]) -> None:
     fields = {f.name for f in dataclasses.fields(fam.config)} - {"skill", "seed"}
     bad = set(overrides) - fields
@@ -204,8 +210,7 @@ def _variant_runs(plan: Plan) -> list[Run]:
     for seed in plan.seeds:
         for v in plan.variants:
             fam = family(v.family)
-            if not fam.trains:
-                raise BadInput(f"{fam.name} is not a family that trains runs of its own")
+            _check_trains(fam)
             _checked_overrides(fam, v.overrides)
             for skill in plan.skills or _default_skills(fam):
                 if not fam.has_skill(skill):
