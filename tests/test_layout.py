@@ -124,18 +124,20 @@ def test_no_project_import_is_tucked_inside_a_function_except_the_command_line()
 
 
 def test_torch_stays_in_the_trainers():
-    """Only a trainer's modules import torch, and nothing else imports them: a controller, a
-    config or the registry loads without it (the trainer is named by a string and imported
-    when a run starts)."""
+    """Nothing the registry, the harness or the command line loads at import imports torch: a
+    controller, a config and every command's --help load without it (a trainer is named by a
+    string and imported when a run starts)."""
     top = {
         module_name(p): imports(p, top_level_only=True)
         for p in modules("benchmark") + modules("baselines")
     }
     torch_users = {m for m, deps in top.items() if "torch" in {d.split(".")[0] for d in deps}}
-    assert torch_users, "no trainer imports torch: the test would check nothing"
-    for module, deps in top.items():
-        if module not in torch_users:
-            assert not deps & torch_users, f"{module} imports a torch module: {deps & torch_users}"
+    assert {"baselines.td3.learner", "baselines.sac.learner"} <= torch_users  # it can fail
+    loaded, frontier = set(), {"baselines.registry", "benchmark.protocol.harness", "benchmark.cli"}
+    while frontier:
+        loaded |= frontier
+        frontier = {d for m in frontier for d in top.get(m, ()) if d in top} - loaded
+    assert not loaded & torch_users, f"loaded with the registry: {loaded & torch_users}"
 
 
 # A module that must be longer, and why.
