@@ -19,6 +19,7 @@ import pytest
 from baselines.base import RandomController
 from baselines.cmaes.policy import load_policy
 from baselines.handcoded import make_handcoded
+from baselines.sac.policy import load_sac_actor
 from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
 
@@ -29,6 +30,7 @@ ACTORS = sorted(
     + [*(REPO / "results" / "ablation").glob("*/*/seed*/actor.npz")]
 )
 LINEAR = sorted((REPO / "results" / "policies").glob("cmaes*/*/seed*/policy.json"))
+SAC_ACTORS = sorted((REPO / "results" / "policies").glob("sac/*/seed*/actor.npz"))
 
 
 def _skill_of(path: Path) -> str:
@@ -95,7 +97,9 @@ def reference_actor(policy: ActorPolicy, obs: np.ndarray, product) -> np.ndarray
 
 
 def test_every_shipped_policy_is_found():
-    assert len(ACTORS) == 36  # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9
+    # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9; sac's turn-and-shoot seeds 1, 2
+    assert len(ACTORS) == 38
+    assert len(SAC_ACTORS) == 2
     assert len(LINEAR) == 18  # cmaes, cmaes-dr x 3 skills x 3 seeds
 
 
@@ -168,3 +172,36 @@ def test_the_hand_coded_skills_do_not_turn_on_a_last_bit(skill, monkeypatch):
     ours = make_handcoded(skill).act(obs)
     monkeypatch.setattr(np, "arctan2", _one_ulp_off(np.arctan2))
     np.testing.assert_array_equal(make_handcoded(skill).act(obs), ours)
+
+
+@pytest.mark.parametrize("path", SAC_ACTORS, ids=lambda p: "/".join(p.parts[-3:-1]))
+def test_a_shipped_sac_actors_draws_are_their_reference_bit_for_bit(path):
+    """sac-sampled: tanh(mean + exp(log_std) eps) with split sums, and exp and tanh from the C
+    library, on the same draws, bit-equal to the controller's on 2,000 observations."""
+    skill = _skill_of(path)
+    policy = load_sac_actor(path, skill, mode="sampled")
+    obs = observations(skill)[::5]
+    policy.reset(1_000_000)
+    got = np.stack([policy.act(o) for o in obs])
+    policy.reset(1_000_000)
+    eps = np.stack([policy._rng.standard_normal(len(got[0])) for _ in obs])
+    w = {k: v.astype(np.float64) for k, v in policy.w.items()}
+    x = np.asarray(obs, np.float32)
+    if policy.obs_scale is not None:
+        x = (x / policy.obs_scale).astype(np.float32)
+
+    def layer(h, n):
+        h = np.maximum(split_sum(h, w[f"fc{n}.weight"]) + w[f"fc{n}.bias"], 0.0)
+        mean = np.einsum("bi->b", h)[:, None] / h.shape[1]
+        var = np.einsum("bi,bi->b", h - mean, h - mean)[:, None] / h.shape[1]
+        return (h - mean) / np.sqrt(var + 1e-5) * w[f"ln{n}.weight"] + w[f"ln{n}.bias"]
+
+    h = layer(layer(x.astype(np.float64), 1), 2)
+    with np.load(path) as data:
+        head = {k: data[k].astype(np.float64) for k in ("log_std.weight", "log_std.bias")}
+        bounds = data["log_std_bounds"].astype(np.float64)
+    mean = split_sum(h, w["out.weight"]) + w["out.bias"]
+    log_std = np.clip(split_sum(h, head["log_std.weight"]) + head["log_std.bias"], *bounds)
+    u = mean + np.vectorize(math.exp)(log_std) * eps
+    want = np.vectorize(math.tanh)(u).astype(np.float32)
+    assert np.array_equal(got, sent_action(want, policy._kick_index, policy.kick))
