@@ -126,7 +126,7 @@ def _cmd_families(args: argparse.Namespace) -> None:
     from baselines.registry import families
 
     for fam in families():
-        if not args.learned or fam.learned:
+        if not args.learned or fam.trains:  # --learned: the families make train trains
             print(fam.name)
 
 
@@ -203,5 +203,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("families", help="the registered controller families, one per line")
-    p.add_argument("--learned", action="store_true", help="the learned families only")
+    p.add_argument(
+        "--learned", action="store_true", help="the learned families that train runs of their own"
+    )
     p.set_defaults(func=_cmd_families)
