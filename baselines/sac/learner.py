@@ -12,7 +12,7 @@ import torch
 from torch import nn
 
 from baselines.sac.config import SacConfig
-from baselines.td3.learner import td_target
+from baselines.td3.learner import CriticReadout, td_target
 from baselines.td3.networks import Critic, final_layer
 
 
@@ -54,7 +54,7 @@ class GaussianActor(nn.Module):
         return action, (gauss - squash).sum(-1)
 
 
-class SacLearner:
+class SacLearner(CriticReadout):
     """The actor, two critics, their targets (the critics' only: SAC has no target actor), the
     temperature, their optimisers, and one update."""
 
@@ -129,17 +129,6 @@ class SacLearner:
         self.updates += 1
         self.critic_loss_sum += float(critic_loss.detach()) / len(self.critics)
         self.critic_loss_count += 1
-
-    def q(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
-        """The first critic's Q(s, a) for a batch (diagnostics only)."""
-        with torch.no_grad():
-            return self.critic(torch.from_numpy(obs), torch.from_numpy(action)).numpy()
-
-    def take_critic_loss(self) -> float:
-        """The mean critic loss (per critic) since the last call; NaN before any update."""
-        mean = self.critic_loss_sum / self.critic_loss_count if self.critic_loss_count else np.nan
-        self.critic_loss_sum, self.critic_loss_count = 0.0, 0
-        return float(mean)
 
     def state(self) -> dict[str, Any]:
         return {

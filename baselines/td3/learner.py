@@ -19,7 +19,23 @@ def td_target(reward, discount, next_q):
     return reward + discount * next_q
 
 
-class Learner:
+class CriticReadout:
+    """What the critic diagnostics read of a learner: its first critic (``critic``) and the
+    critic loss it sums over its updates (``critic_loss_sum``, ``critic_loss_count``)."""
+
+    def q(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
+        """The first critic's Q(s, a) for a batch (diagnostics only)."""
+        with torch.no_grad():
+            return self.critic(torch.from_numpy(obs), torch.from_numpy(action)).numpy()
+
+    def take_critic_loss(self) -> float:
+        """The mean critic loss (per critic) since the last call; NaN before any update."""
+        mean = self.critic_loss_sum / self.critic_loss_count if self.critic_loss_count else np.nan
+        self.critic_loss_sum, self.critic_loss_count = 0.0, 0
+        return float(mean)
+
+
+class Learner(CriticReadout):
     """Actor, critic(s), their targets and optimisers, and one update.
 
     DDPG is the case of one critic, no target smoothing and no delay (Stable-Baselines3 defines
@@ -108,17 +124,6 @@ class Learner:
                 torch._foreach_lerp_(self._target, self._online, self.tau)
         self.critic_loss_sum += float(critic_loss.detach()) / len(self.critics)
         self.critic_loss_count += 1
-
-    def q(self, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
-        """The first critic's Q(s, a) for a batch (diagnostics only)."""
-        with torch.no_grad():
-            return self.critic(torch.from_numpy(obs), torch.from_numpy(action)).numpy()
-
-    def take_critic_loss(self) -> float:
-        """The mean critic loss (per critic) since the last call; NaN before any update."""
-        mean = self.critic_loss_sum / self.critic_loss_count if self.critic_loss_count else np.nan
-        self.critic_loss_sum, self.critic_loss_count = 0.0, 0
-        return float(mean)
 
     def state(self) -> dict[str, Any]:
         state = {
