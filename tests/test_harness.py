@@ -272,12 +272,9 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
-    """Everything shipped under results/policies together <= 30 MB: every family's policies
+    """Everything shipped under results/policies together <= 15 MB: every family's policies
     (actors zip-compressed), configs, curves and logs (xz). Snapshots do not ship: each
-    run's Fig. 4 curve ships as curve.csv. The budget is the protocol's when every run is in:
-    an MLP actor is about 0.48 MB, and DDPG, TD3 and SAC on four skills and td3-dr on three,
-    3 seeds each, make 45 of them (about 22 MB), with CMA-ES's and the logs below 2 MB (it was
-    15 MB before SAC and shoot-moving-goalie)."""
+    run's Fig. 4 curve ships as curve.csv."""
     from baselines.registry import learned_families
 
     shipped = REPO / "results" / "policies"
@@ -285,7 +282,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
         path for fam in learned_families() for path in (shipped / fam.name).rglob(fam.policy_file)
     ]
     assert len(policies) >= 27
-    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 30_000_000
+    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 15_000_000
     assert not list(shipped.rglob("snapshots"))
     assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.xz
 

@@ -97,9 +97,7 @@ def reference_actor(policy: ActorPolicy, obs: np.ndarray, product) -> np.ndarray
 
 
 def test_every_shipped_policy_is_found():
-    # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9; sac's turn-and-shoot seeds 1, 2
-    assert len(ACTORS) == 38
-    assert len(SAC_ACTORS) == 2
+    assert len(ACTORS) == 36  # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9
     assert len(LINEAR) == 18  # cmaes, cmaes-dr x 3 skills x 3 seeds
 
 
