@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: install test lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
-	ship-ablation ablation curves table1 tables figures check clean
+	ship-ablation ablation open-angle notebook curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -61,6 +61,20 @@ ship-ablation: $(STAMP)
 # Every shipped ablation run on the 500 evaluation episodes, then its table.
 ablation: $(STAMP)
 	$(PY) -m benchmark ablation
+
+# Every shoot-goalie and shoot-moving-goalie shooter against the goalie that would have blocked
+# most of its goals, and against the reactive goalie; then results/open_angle.{csv,md}.
+open-angle: $(STAMP)
+	$(PY) -m benchmark open-angle
+
+# The plotting notebook, run top to bottom with its outputs saved into it (its kernel and
+# runner come with the notebook extra, installed here on first use).
+notebook: $(STAMP)
+	$(PY) -c "import nbclient, ipykernel" 2>/dev/null || $(PY) -m pip install --quiet -e '.[notebook]'
+	$(PY) -c "import nbformat, nbclient; nb = nbformat.read('notebooks/results.ipynb', 4); \
+	nbclient.NotebookClient(nb, timeout=600, kernel_name='python3', \
+	resources={'metadata': {'path': 'notebooks'}}).execute(); \
+	nbformat.write(nb, 'notebooks/results.ipynb'); print('wrote notebooks/results.ipynb')"
 
 curves: $(STAMP)
 	$(PY) -m benchmark curves

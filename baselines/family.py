@@ -110,6 +110,9 @@ class Family:
     robust_of: str | None = None
     """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
     two against the transfer issue's targets)"""
+    stochastic: bool = False
+    """its actions are draws from a policy, seeded per episode (the stochastic policy of the
+    paper's open-angle conjecture, ``benchmark.reports.claims``)"""
 
     @property
     def trains(self) -> bool:

@@ -59,6 +59,26 @@ def family(name: str) -> Family:
     return _FAMILIES[name]
 
 
+def never_plays(name: str, skill: str) -> str | None:
+    """Why a registered family can never have a cell of ``skill`` (no controller for it, or,
+    for a learned one, no config its runs could train with), or None: it can, or the name is
+    not a registered family (an outside controller says for itself, when it is made)."""
+    fam = _FAMILIES.get(name)
+    if fam is None:
+        return None
+    if not fam.has_skill(skill):
+        return f"{name} has no controller for {skill}"
+    trains = _FAMILIES.get(fam.runs_family)
+    if fam.learned and trains is not None and trains.config is not None:
+        if not trains.has_skill(skill):
+            return f"{trains.name} trains no {skill} run"
+        try:
+            trains.config(skill=skill).resolved()
+        except BadInput:
+            return f"{trains.name} has no {skill} settings (its config does not resolve)"
+    return None
+
+
 def controller_names() -> list[str]:
     return list(_FAMILIES)
 

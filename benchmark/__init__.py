@@ -6,7 +6,9 @@ Gymnasium 1.x has no plugin discovery, so where the package may not have been im
 spawned subprocess), name the module in the id: ``gymnasium.make("benchmark:SSL/GoToBall-v0")``.
 
 ``from benchmark import evaluate`` gives the harness for any controller
-(``benchmark.protocol.harness.evaluate_controller``).
+(``benchmark.protocol.harness.evaluate_controller``), and ``from benchmark import BadInput``
+the error it raises for bad input (a controller factory may raise it too, for a skill it does
+not play: the command line then prints it as one line).
 
 The folders are the architecture. Layers, from the bottom up: core, sim, skills, training,
 baselines, protocol, reports, bench, cli. Each imports only from layers below it
@@ -16,6 +18,9 @@ the protocol plays episodes, the reports read ``results/`` only and the command 
 """
 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)
+from benchmark.core.errors import BadInput
+
+__all__ = ["BadInput", "evaluate"]
 
 __version__ = "0.1.0"
 

@@ -66,7 +66,7 @@ def test_a_kept_environment_plays_each_episode_as_a_new_one_would(skill):
     episodes = list(enumerate(eval_seeds(12)))
     rollout._ENVS.clear()
     kept = run_episodes(skill, "reality-gap", controller, episodes, batch=1)  # one env, 12 episodes
-    assert len(rollout._ENVS[(skill, "reality-gap", None)]) == 1
+    assert len(rollout._ENVS[(skill, "reality-gap", None, ())]) == 1
     fresh = []
     for episode in episodes:
         rollout._ENVS.clear()
@@ -271,10 +271,19 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
 
 
+# The budget: 25 MB, raised from issue 14's 15 MB by the open-angle issue (28), whose SAC and
+# shoot-moving-goalie runs the protocol must ship to be regenerable. Its arithmetic: the
+# protocol's MLP runs are 45 (ddpg, td3 and td3-dr x 3 skills, ddpg and td3 x shoot-moving-
+# goalie, sac x 4 skills, x 3 seeds) at 0.475 MB an actor (zip; float32 weights do not compress
+# further: 10 % with a byte shuffle and xz), 21.4 MB, plus logs, configs and the linear
+# policies, about 1.6 MB: 23 MB. The next family needs another decision, not a quiet raise.
+POLICIES_BUDGET_BYTES = 25_000_000
+
+
 def test_the_shipped_policies_fit_the_repository_budget():
-    """Everything shipped under results/policies together <= 15 MB: every family's policies
-    (actors zip-compressed), configs, curves and logs (xz). Snapshots do not ship: each
-    run's Fig. 4 curve ships as curve.csv."""
+    """Everything shipped under results/policies together within the budget above: every
+    family's policies (actors zip-compressed), configs, curves and logs (xz). Snapshots do
+    not ship: each run's Fig. 4 curve ships as curve.csv."""
     from baselines.registry import learned_families
 
     shipped = REPO / "results" / "policies"
@@ -282,7 +291,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
         path for fam in learned_families() for path in (shipped / fam.name).rglob(fam.policy_file)
     ]
     assert len(policies) >= 27
-    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= 15_000_000
+    assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= POLICIES_BUDGET_BYTES
     assert not list(shipped.rglob("snapshots"))
     assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.xz
 
@@ -436,3 +445,17 @@ def test_the_ci_check_finds_the_committed_record_whole():
     """The rest of ``check``: every per-episode file of the protocol, every shipped policy its
     recorded hash, every table what its files give."""
     assert record_problems(REPO / "results") == []
+
+
+def test_the_python_api_says_what_is_wrong_with_its_seeds_in_one_line():
+    from benchmark import BadInput, evaluate
+
+    for kwargs, why in (
+        ({"seeds": []}, "seeds is empty"),
+        ({"episodes": 10, "seeds": [5, 6]}, "10 episodes asked for, but 2 seeds given"),
+        ({"episodes": 0}, "^episodes must be >= 1"),
+    ):
+        with pytest.raises(BadInput, match=why):
+            evaluate("handcoded", "go-to-ball", workers=1, **kwargs)
+    result = evaluate("handcoded", "go-to-ball", workers=1, seeds=[5, 6, 7])
+    assert [r["seed"] for r in result.records] == [5, 6, 7]

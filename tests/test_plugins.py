@@ -4,6 +4,7 @@ through train -> ship -> evaluate -> tables; outside controllers evaluate by ``m
 by entry point and through ``from benchmark import evaluate``; the SB3 example runs."""
 
 import dataclasses
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -215,3 +216,16 @@ def test_every_registered_family_has_help_and_a_unique_name():
     names = [f.name for f in families()]
     assert len(names) == len(set(names))
     assert all(f.about for f in families())
+
+
+def test_an_outside_controllers_files_are_named_without_a_colon(tmp_path):
+    from benchmark.protocol.harness import Cell
+    from benchmark.protocol.store import cell_files, controllers_with_files
+
+    cell = Cell("go-to-ball", "mypkg.ctl:make")
+    path = cell.episodes_path(tmp_path)
+    assert path.name == "mypkg.ctl+make.csv"  # Windows takes no colon in a file name
+    path.parent.mkdir(parents=True)
+    shutil.copy(REPO / "results" / "episodes" / "default" / "go-to-ball" / "random.csv", path)
+    assert controllers_with_files(tmp_path, "default") == ["mypkg.ctl:make"]
+    assert cell_files(tmp_path, "go-to-ball", "mypkg.ctl:make") == [(None, path)]

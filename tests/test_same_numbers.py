@@ -97,8 +97,24 @@ def reference_actor(policy: ActorPolicy, obs: np.ndarray, product) -> np.ndarray
 
 
 def test_every_shipped_policy_is_found():
-    assert len(ACTORS) == 36  # ddpg, td3, td3-dr x 3 skills x 3 seeds; the ablation's 9
-    assert len(LINEAR) == 18  # cmaes, cmaes-dr x 3 skills x 3 seeds
+    """Every learned family's shipped run holds a policy these tests check, and at least the
+    paper's protocol is there (ddpg, td3, td3-dr x 3 skills x 3 seeds and the ablation's 9;
+    cmaes, cmaes-dr x 3 skills x 3 seeds)."""
+    from baselines.registry import learned_families
+
+    runs = [
+        run
+        for fam in learned_families()
+        for run in (REPO / "results" / "policies" / fam.name).glob("*/seed*")
+    ]
+    assert runs and {r / "actor.npz" for r in runs} | {r / "policy.json" for r in runs} >= set(
+        ACTORS
+    ) - set((REPO / "results" / "ablation").glob("*/*/seed*/actor.npz"))
+    assert all((r / "actor.npz").is_file() or (r / "policy.json").is_file() for r in runs)
+    assert set(ACTORS) | set(LINEAR) >= {
+        r / name for r in runs for name in ("actor.npz", "policy.json") if (r / name).is_file()
+    }
+    assert len(ACTORS) >= 36 and len(LINEAR) >= 18
 
 
 @pytest.mark.parametrize("path", ACTORS, ids=lambda p: "/".join(p.parts[-4:-1]))

@@ -1,6 +1,7 @@
 """The sweep: plans, run folders named by their config, skip and resume, a kill that resumes to
 byte-identical policies, and the same plan on a local Ray."""
 
+import dataclasses
 import os
 import re
 import signal
@@ -15,7 +16,7 @@ from conftest import rooted
 
 from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import Plan, load_plan, plan_runs
-from benchmark.protocol.sweep import sweep
+from benchmark.protocol.sweep import ship_finished, sweep
 
 TINY = {
     "total_steps": 200,
@@ -63,6 +64,14 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
         ('families = ["ddpg"]\n[overrides.ddpg]\ngamma = 2.0', "--gamma must be"),
         ('families = ["ddpg"]\n[overrides.ddpg]\nwings = 2', "no config field wings"),
         ("colour = 1", "unknown plan keys"),
+        ('tuning = "no"', "tuning must be true or false"),
+        ('families = "cmaes"', "families must be a list of family names"),
+        ("seeds = 4", "seeds must be a list of whole numbers"),
+        ("overrides = 5", "overrides must be a table of tables"),
+        ("seeds = [1, 1]", "seeds names one twice"),
+        ('skills = ["go-to-ball", "go-to-ball"]', "skills names one twice"),
+        ('families = ["cmaes"]\n[overrides.cmaes]\ngenerations = 2.5', "generations must be int"),
+        ('families = ["td3"]\n[overrides.td3]\nkick = 1', "kick must be None or str"),
     ):
         path.write_text(text)
         with pytest.raises(BadInput, match=why):
@@ -79,6 +88,21 @@ def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):
     assert sum(line.startswith("start ") for line in lines) == 2
     again = sweep(TINY_PLAN, tmp_path, out=lines.append)
     assert [r["status"] for _, r in again] == ["finished", "finished"]
+    # finished, but not the protocol's config: named with the command that ships it, not shipped
+    lines.clear()
+    assert ship_finished(TINY_PLAN, tmp_path, out=lines.append) == []
+    assert sum(line.startswith("not shipped: ddpg turn-and-shoot seed") for line in lines) == 2
+    assert "--allow-short" in lines[0] and "total_steps = 200" in lines[0]
+    assert (
+        lines[-1] == "ship tiny: 0 shipped, 0 already shipped, 0 not finished, 2 not the protocol"
+    )
+    assert not (tmp_path / "results" / "policies").exists()
+
+
+def test_an_override_equal_to_the_default_is_the_protocol_run():
+    plan = Plan(families=("td3",), skills=("turn-and-shoot",), seeds=(1,), tuning=False)
+    same = dataclasses.replace(plan, overrides={"td3": {"total_steps": 60_000}})
+    assert plan_runs(same)[0].folder == plan_runs(plan)[0].folder == "runs/td3/turn-and-shoot/seed1"
 
 
 def test_a_killed_sweep_resumes_to_the_same_policy(tmp_path):

@@ -42,7 +42,20 @@ def check_writable_file(path: str | None, flag: str) -> None:
         if parent.exists():
             if not parent.is_dir():
                 raise UsageError(f"{flag} {path}: {parent} is not a folder")
+            _check_can_create_in(parent, f"{flag} {path}")
             break
+
+
+def _check_can_create_in(folder: Path, what: str) -> None:
+    """Before any work: a file can be made in ``folder`` (tried, then removed at once), so that
+    a run never ends in a write that fails and loses what it computed."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-check-"):
+            pass
+    except OSError as err:
+        raise UsageError(f"{what}: cannot write in {folder} ({err.strerror})") from None
 
 
 def check_writable_folder(path: Path, flag: str) -> None:
@@ -51,6 +64,7 @@ def check_writable_folder(path: Path, flag: str) -> None:
         if p.exists():
             if not p.is_dir():
                 raise UsageError(f"{flag} {path}: {p} is not a folder")
+            _check_can_create_in(p, f"{flag} {path}")
             break
 
 
@@ -61,11 +75,27 @@ def check_counts(args: argparse.Namespace) -> None:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Defaults in the help, but only where there is one to show: not for a required option,
+    a flag, a None default, or a help text that already says its default."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (
+            action.required
+            or action.default in (None, False, argparse.SUPPRESS)
+            or "default" in text
+        ):
+            return text
+        return super()._get_help_string(action)
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (no usage dump) and exit status 2."""
+    """argparse, but a usage error is one line (no usage dump) and exit status 2; run with no
+    command at all, it prints its usage and the commands instead."""
 
     def __init__(self, *args, **kwargs):
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
 
     def error(self, message: str):

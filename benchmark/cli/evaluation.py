@@ -24,6 +24,7 @@ from benchmark.cli.common import (
     plural,
 )
 from benchmark.cli.reports import write_figures, write_tables
+from benchmark.core.atomic import write_text_atomic
 from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
 from benchmark.core.seeds import PROTOCOL_EPISODES
 
@@ -49,11 +50,20 @@ def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto")
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
     from benchmark.protocol.harness import Cell, make_cell_controller
+    from benchmark.skills import skill_class
 
     check_counts(args)
     check_writable_file(args.out, "--out")
     cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
-    make_cell_controller(cell)  # a bad controller, option or policy fails before any work
+    controller = make_cell_controller(cell)  # a bad controller, option or policy fails here
+    batches = getattr(controller, "batchable", False) and getattr(
+        skill_class(args.skill), "plays_on_batched_world", False
+    )
+    if args.world == "batched" and not batches:
+        raise UsageError(
+            f"--world batched: {args.controller} on {args.skill} plays on the reference worlds "
+            "only (a controller with memory, or a skill without a BatchedWorld); use --world auto"
+        )
     protocol = args.episodes == PROTOCOL_EPISODES and args.policy is None
     out = Path(args.out) if args.out else cell.episodes_path(output_root(protocol))
     print(_run_cell(cell, args.episodes, args.workers, out, args.world))
@@ -148,6 +158,37 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
             print(f"wrote {path}")
 
 
+def _cmd_open_angle(args: argparse.Namespace) -> None:
+    from benchmark.protocol.open_angle import play_replays, shooters, write_replays
+    from benchmark.reports.open_angle import measure, open_angle_figure, open_angle_tables
+
+    check_counts(args)
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = output_root(protocol, plural(args.episodes, "episode"))
+    todo = shooters(RESULTS_DIR)
+    if not todo:
+        raise UsageError("no shoot-goalie or shoot-moving-goalie cell has a default file yet")
+    if args.missing:
+        ready = {m.shooter for m in measure(RESULTS_DIR) if m.best_response is not None}
+        ready &= {m.shooter for m in measure(RESULTS_DIR) if m.reactive is not None}
+        todo = [s for s in todo if s not in ready]
+    start = time.perf_counter()
+    results = []
+    for shooter in todo:
+        goalie_y, best, reactive = play_replays(shooter, args.episodes, args.workers)
+        results.append((shooter, goalie_y, best, reactive))
+        print(f"{shooter.skill}/{shooter.cell}: y* = {goalie_y:+.2f} m")
+    for path in write_replays(results, root):
+        print(f"wrote {path}")
+    if protocol:
+        csv, md = open_angle_tables(root)
+        for name, text in (("open_angle.csv", csv), ("open_angle.md", md)):
+            write_text_atomic(root / name, text)
+            print(f"wrote {root / name}")
+        print(f"wrote {open_angle_figure(root)}")
+    print(f"open-angle took {time.perf_counter() - start:.1f} s")
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from benchmark.reports.check import run_check
 
@@ -221,6 +262,24 @@ def add(sub: argparse._SubParsersAction) -> None:
     add_protocol_episodes(p, "episodes per run", " and no table")
     add_workers(p)
     p.set_defaults(func=_cmd_ablation)
+
+    p = sub.add_parser(
+        "open-angle",
+        help="the open angle: every shooter against its best-response and the reactive goalie",
+        description="Replays every shoot-goalie and shoot-moving-goalie shooter's 500 "
+        "evaluation episodes against the static goalie that would have blocked most of its "
+        "goals, and a shoot-goalie shooter's against the reactive goalie; writes "
+        "results/open_angle/, results/open_angle.{csv,md} and fig_open_angle.png.",
+    )
+    add_protocol_episodes(p, "episodes per replay", " and no table")
+    add_workers(p)
+    p.add_argument(
+        "--missing",
+        action="store_true",
+        help="only the shooters whose replays are missing, or were played at another y* than "
+        "their default file now gives",
+    )
+    p.set_defaults(func=_cmd_open_angle)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
     p.add_argument("--thresholds", default=str(THRESHOLDS_PATH), help="thresholds file")

@@ -31,7 +31,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    if not (sys.argv[1:] if argv is None else list(argv)):
+        parser.print_help(sys.stderr)  # no command: what there is to run, not a bare error
+        return 2
+    args = parser.parse_args(argv)
     try:
         status = args.func(args)
     except BadInput as err:

@@ -75,10 +75,20 @@ def _cmd_train(args: argparse.Namespace) -> None:
         raise UsageError(f"--workers must be >= 1, got {workers}")
     print(fam.train(config, run, resume=args.resume, workers=workers))
     extra = f" --run {run}" if args.out else ""
+    if _differs_from_protocol(fam, config):
+        extra += " --allow-short"  # not the protocol's config: ship refuses it without
     print(
         f"ship it with: python -m benchmark ship {fam.name} --skill {config.skill} "
         f"--seed {config.seed}{extra}"
     )
+
+
+def _differs_from_protocol(fam, config) -> bool:
+    import dataclasses
+
+    from benchmark.protocol.shipping import protocol_differences
+
+    return bool(protocol_differences(fam, config.skill, config.seed, dataclasses.asdict(config)))
 
 
 def _cmd_ship(args: argparse.Namespace) -> None:
@@ -109,6 +119,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         plan = Plan(name=f"protocol-{args.family}", families=(args.family,), tuning=False)
     if args.slots is not None and args.slots < 1:
         raise UsageError(f"--slots must be >= 1, got {args.slots}")
+    if args.ship and args.ship_only:
+        raise UsageError("give --ship (train, then ship) or --ship-only, not both")
+    if args.address is not None and args.backend != "ray":
+        raise UsageError("--address is a Ray cluster's: it needs --backend ray")
+    if args.ship_only and (args.slots is not None or args.backend != "local"):
+        raise UsageError("--ship-only trains nothing: --slots and --backend do not apply")
     failed = []
     if not args.ship_only:
         start = time.perf_counter()

@@ -57,6 +57,17 @@ def run_dir(family: str, skill: str, training_seed: int, root: Path = RUNS_DIR) 
     return root / family / skill / f"seed{training_seed}"
 
 
+def file_name(controller: str) -> str:
+    """A controller's name as a file name: ``mypkg.ctl:make`` is ``mypkg.ctl+make`` (a colon
+    is not allowed in Windows file names; a plus sign is in no module path or identifier)."""
+    return controller.replace(":", "+")
+
+
+def controller_name(file_stem: str) -> str:
+    """The controller a per-episode file's name stands for (``file_name`` undone)."""
+    return file_stem.replace("+", ":")
+
+
 def split_run_name(name: str) -> tuple[str, int | None]:
     """``cmaes-seed2`` -> (``cmaes``, 2); ``handcoded`` -> (``handcoded``, None)."""
     family, sep, seed = name.rpartition("-seed")

@@ -118,3 +118,12 @@ def stratified_mean_of_means(
     alpha = (1 - confidence) / 2
     low, high = np.quantile(means, [alpha, 1 - alpha])
     return float(low), float(high)
+
+
+def binary_entropy_bits(k: int, n: int) -> float:
+    """The entropy (bits) of a split of ``n`` into ``k`` and ``n - k``: 1 for an even split, 0
+    for one side only; nan when n is 0."""
+    if n == 0:
+        return math.nan
+    p = k / n
+    return max(0.0, -sum(q * math.log2(q) for q in (p, 1.0 - p) if q > 0.0))

@@ -24,7 +24,7 @@ from baselines.base import Controller, check_controller
 from baselines.registry import make_controller
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import RESULTS_DIR, file_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.core.workers import fork_pool
@@ -64,7 +64,7 @@ class Cell:
         return f"{self.controller}-seed{self.training_seed}"
 
     def episodes_path(self, root: Path = RESULTS_DIR) -> Path:
-        return root / "episodes" / self.profile / self.skill / f"{self.name}.csv"
+        return root / "episodes" / self.profile / self.skill / f"{file_name(self.name)}.csv"
 
 
 def make_cell_controller(cell: Cell) -> Controller:
@@ -75,16 +75,18 @@ def make_cell_controller(cell: Cell) -> Controller:
 
 # The controller a forked worker plays: set before the pool forks, so that any controller
 # object (a closure, a Stable-Baselines3 model) reaches the workers without being pickled.
-_CONTROLLER: tuple[str, str, Controller] | None = None
+_CONTROLLER: tuple[str, str, Controller, str, dict] | None = None
 
 
 def _run_chunk(chunk: list[tuple[int, int]]) -> list[dict]:
-    skill, profile, controller, world = _CONTROLLER
+    skill, profile, controller, world, options = _CONTROLLER
     batch = BATCHED_WORLD_BATCH if world == "batched" else BATCH
     # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
     # matrix products) only fights them for the cores, 5x slower when they are busy.
     with threadpool_limits(1, user_api="blas"):
-        return run_episodes(skill, profile, controller, chunk, batch=batch, world=world)
+        return run_episodes(
+            skill, profile, controller, chunk, batch=batch, world=world, env_options=options
+        )
 
 
 def harness_world(skill: str, controller: Controller, world: str = "auto") -> str:
@@ -109,18 +111,24 @@ def play(
     seeds: Sequence[int] | None = None,
     label: str | None = None,
     world: str = "auto",
+    env_options: dict | None = None,
 ) -> list[dict]:
     """The records of ``n_episodes`` of a controller on the evaluation seeds (or the given
     ones), played by ``workers`` forked processes on ``world`` (``WORLD_CHOICES``; the records
-    are the same on each); sorted by episode."""
+    are the same on each); sorted by episode. ``env_options`` (the skill's constructor's, e.g.
+    ``{"goalie_y_m": 0.2}``) play on the reference worlds."""
     global _CONTROLLER
     if n_episodes < 1:
-        raise BadInput(f"--episodes must be >= 1, got {n_episodes}")
+        raise BadInput(f"episodes must be >= 1, got {n_episodes}")
     if workers < 1:
-        raise BadInput(f"--workers must be >= 1, got {workers}")
+        raise BadInput(f"workers must be >= 1, got {workers}")
     seeds = list(seeds) if seeds is not None else eval_seeds(n_episodes)
+    if len(seeds) < n_episodes:
+        raise BadInput(f"{n_episodes} episodes asked for, but {len(seeds)} seeds given")
     pairs = list(enumerate(seeds[:n_episodes]))
-    world = harness_world(skill, controller, world)
+    if env_options and world == "batched":
+        raise BadInput("a skill's env options play on the reference worlds, not --world batched")
+    world = "reference" if env_options else harness_world(skill, controller, world)
     size = CHUNK if world == "reference" else math.ceil(len(pairs) / workers)
     chunks = [pairs[i : i + size] for i in range(0, len(pairs), size)]
     if world == "batched" and getattr(skill_class(skill), "plays_on_batched_world", False):
@@ -128,7 +136,7 @@ def play(
         kept_batched_world(skill, profile, min(BATCHED_WORLD_BATCH, size))
     progress = Progress(len(pairs), label or skill)
     records: list[dict] = []
-    _CONTROLLER = (skill, profile, controller, world)
+    _CONTROLLER = (skill, profile, controller, world, env_options or {})
     try:
         if workers == 1 or len(chunks) == 1:
             for chunk in chunks:
@@ -185,7 +193,7 @@ class Evaluation:
 def evaluate_controller(
     controller: Controller | str,
     skill: str,
-    episodes: int = PROTOCOL_EPISODES,
+    episodes: int | None = None,
     profile: str = "default",
     workers: int = 2,
     seeds: Sequence[int] | None = None,
@@ -193,9 +201,17 @@ def evaluate_controller(
     """Evaluate any controller on a skill: an object following ``baselines.base.Controller``,
     or a name (a registered family, ``package.module:factory``, an entry point).
 
-    ``episodes`` on the evaluation seeds (the protocol's 500 by default), ``workers`` forked
-    processes. ``from benchmark import evaluate`` is this function.
+    ``episodes`` on the evaluation seeds (the protocol's 500 by default), or one episode per
+    seed of ``seeds`` (``episodes``, if given too, must not exceed them: the first that many
+    play); ``workers`` forked processes. Bad input raises ``benchmark.BadInput`` with a
+    one-line message. ``from benchmark import evaluate`` is this function.
     """
+    if seeds is not None:
+        seeds = list(seeds)
+        if not seeds:
+            raise BadInput("seeds is empty: give at least one episode seed, or leave it out")
+    if episodes is None:
+        episodes = len(seeds) if seeds is not None else PROTOCOL_EPISODES
     if isinstance(controller, str):
         controller = make_controller(controller, skill)
     else:

@@ -90,36 +90,70 @@ class Run:
         return f"{self.family} {self.skill} seed {self.seed}"
 
 
+# Each plan key's TOML type, as the plan's one-line errors name it
+PLAN_TYPES = {
+    "name": (str, "a string"),
+    "families": (list, "a list of family names"),
+    "skills": (list, "a list of skill names"),
+    "seeds": (list, "a list of whole numbers"),
+    "overrides": (dict, "a table of tables, one per family"),
+    "tuning": (bool, "true or false"),
+    "variants": (list, "an array of tables ([[variants]])"),
+    "ship_to": (str, "a folder under results/"),
+}
+
+
+def _checked_keys(path: Path, data: dict[str, Any]) -> None:
+    unknown = set(data) - PLAN_KEYS
+    if unknown:
+        raise BadInput(f"{path}: unknown plan keys {', '.join(sorted(unknown))}")
+    for key, value in data.items():
+        kind, what = PLAN_TYPES[key]
+        if not isinstance(value, kind):
+            raise BadInput(f"{path}: {key} must be {what}, got {value!r}")
+    for key in ("families", "skills"):
+        names = data.get(key, [])
+        if not all(isinstance(n, str) for n in names):
+            raise BadInput(f"{path}: {key} must be {PLAN_TYPES[key][1]}, got {names!r}")
+        if len(set(names)) != len(names):
+            raise BadInput(f"{path}: {key} names one twice: {names!r}")
+    seeds = data.get("seeds", [])
+    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
+        raise BadInput(f"{path}: seeds must be whole numbers >= 0, got {seeds!r}")
+    if len(set(seeds)) != len(seeds):
+        raise BadInput(f"{path}: seeds names one twice: {seeds!r} (each seed is one run folder)")
+    if not all(isinstance(v, dict) for v in data.get("overrides", {}).values()):
+        raise BadInput(f"{path}: overrides must be {PLAN_TYPES['overrides'][1]}")
+
+
 def load_plan(path: Path) -> Plan:
-    """A plan file; BadInput (one line) for anything wrong in it."""
+    """A plan file; BadInput (one line) for anything wrong in it: an unknown key, a value of
+    the wrong type, a seed, skill or family named twice (``plan_runs`` checks the rest)."""
     if not path.is_file():
         raise BadInput(f"no plan file at {path}")
     try:
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise BadInput(f"{path}: corrupt plan ({err})") from None
-    unknown = set(data) - PLAN_KEYS
-    if unknown:
-        raise BadInput(f"{path}: unknown plan keys {', '.join(sorted(unknown))}")
+    _checked_keys(path, data)
     variants = []
     for v in data.get("variants", []):
         if not isinstance(v, dict) or set(v) - {"family", "name", "overrides"} or "name" not in v:
             raise BadInput(f"{path}: a variant is a table of family, name and overrides")
+        if not isinstance(v.get("overrides", {}), dict):
+            raise BadInput(f"{path}: a variant's overrides must be a table")
         variants.append(Variant(str(v.get("family")), str(v["name"]), dict(v.get("overrides", {}))))
     if variants and ("families" in data or "overrides" in data):
         raise BadInput(f"{path}: give variants or families and overrides, not both")
     if bool(variants) != ("ship_to" in data):
         raise BadInput(f"{path}: a plan with variants names where they ship (ship_to), and only it")
-    seeds = data.get("seeds", list(PROTOCOL_SEEDS))
-    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
-        raise BadInput(f"{path}: seeds must be whole numbers >= 0")
     return Plan(
-        name=str(data.get("name", path.stem)),
+        name=data.get("name", path.stem),
         families=tuple(data.get("families", ())),
         skills=tuple(data.get("skills", ())),
-        seeds=tuple(seeds),
+        seeds=tuple(data.get("seeds", PROTOCOL_SEEDS)),
         overrides={k: dict(v) for k, v in data.get("overrides", {}).items()},
-        tuning=bool(data.get("tuning", False)),
+        tuning=data.get("tuning", False),
         variants=tuple(variants),
         ship_to=data.get("ship_to"),
     )
@@ -192,10 +226,35 @@ def _check_trains(fam: Family) -> None:
 
 
 def _checked_overrides(fam: Family, overrides: dict[str, Any]) -> None:
-    fields = {f.name for f in dataclasses.fields(fam.config)} - {"skill", "seed"}
-    bad = set(overrides) - fields
+    fields = {f.name: f for f in dataclasses.fields(fam.config)}
+    bad = set(overrides) - (set(fields) - {"skill", "seed"})
     if bad:
         raise BadInput(f"{fam.name} has no config field {', '.join(sorted(bad))}")
+    for name, value in overrides.items():
+        wanted = _field_kinds(str(fields[name].type))
+        if not any(_is_kind(value, kind) for kind in wanted):
+            kinds = " or ".join(sorted(wanted))
+            raise BadInput(f"{fam.name}: {name} must be {kinds}, got {value!r}")
+
+
+def _field_kinds(annotation: str) -> set[str]:
+    """The kinds a config field's annotation (``int | None``, ``float``...) admits."""
+    parts = {p.strip() for p in annotation.split("|")}
+    return {p for p in parts if p in ("int", "float", "bool", "str", "None")} or {"any"}
+
+
+def _is_kind(value: Any, kind: str) -> bool:
+    if kind == "any":
+        return True
+    if kind == "None":
+        return value is None
+    if kind == "bool":
+        return isinstance(value, bool)
+    if kind == "int":
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind == "float":  # a whole number is a float's value too
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    return isinstance(value, str)
 
 
 def _variant_runs(plan: Plan) -> list[Run]:

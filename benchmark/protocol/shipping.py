@@ -35,6 +35,25 @@ def protocol_differences(fam: Family, skill: str, seed: int, config: dict[str, A
     }
 
 
+def _why_not_finished(fam: Family, run: Path, missing: list[str]) -> str:
+    """A run folder without the family's files: of another family (its sweep record says), a
+    folder that is not there (naming the sweep's hashed folders of the same seed), or unfinished."""
+    if not run.is_dir():
+        siblings = sorted(p.name for p in run.parent.glob(f"{run.name}-*") if p.is_dir())
+        hint = f"; the sweep's folders of it: {', '.join(siblings)} (pass --run)"
+        hint = hint if siblings else ""
+        return f"no run folder at {run}{hint}"
+    record = run / "sweep.json"
+    if record.is_file():
+        try:
+            said = json.loads(record.read_text()).get("family")
+        except (json.JSONDecodeError, UnicodeDecodeError, AttributeError):
+            said = None
+        if said and said != fam.name:
+            return f"{run} is a {said} run, not {fam.name}"
+    return f"{run} is not a finished run (missing {', '.join(missing)})"
+
+
 def verify_run(
     fam: Family, run: Path, skill: str, seed: int, allow_short: bool = False
 ) -> dict[str, Any]:
@@ -42,7 +61,7 @@ def verify_run(
     missing = [n for n in fam.shipped_files if not (run / n).is_file()]
     missing += [n for n in fam.shipped_folders if not (run / n).is_dir()]
     if missing:
-        raise RunError(f"{run} is not a finished run (missing {', '.join(missing)})")
+        raise RunError(_why_not_finished(fam, run, missing))
     record = {"family": fam.name, "skill": skill, "training_seed": seed, "protocol": True}
     if fam.describe_run is not None:
         said = fam.describe_run(run)

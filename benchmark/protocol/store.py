@@ -14,7 +14,7 @@ import pandas as pd
 
 from baselines.registry import families
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import policy_dir, split_run_name
+from benchmark.core.paths import controller_name, file_name, policy_dir, split_run_name
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.training.runs import SHIPPED
 
@@ -36,12 +36,13 @@ def cell_files(
 ) -> list[tuple[int | None, Path]]:
     """(training seed or None, file) of a controller's per-episode records, seeds ascending."""
     folder = root / "episodes" / profile / skill
-    plain = folder / f"{controller}.csv"
+    stem = file_name(controller)
+    plain = folder / f"{stem}.csv"
     if plain.is_file():
         return [(None, plain)]
     seeded = []
-    for p in folder.glob(f"{controller}-seed*.csv"):
-        suffix = p.stem[len(controller) + len("-seed") :]
+    for p in folder.glob(f"{stem}-seed*.csv"):
+        suffix = p.stem[len(stem) + len("-seed") :]
         if suffix.isdigit():
             seeded.append((int(suffix), p))
     return sorted(seeded)
@@ -57,7 +58,8 @@ def protocol_cell(root: Path, skill: str, controller: str, profile: str) -> pd.D
 
 def controllers_with_files(root: Path, profile: str) -> list[str]:
     """Every controller (a learned run counts as its family) with a per-episode file, sorted."""
-    names = {split_run_name(p.stem)[0] for p in (root / "episodes" / profile).glob("*/*.csv")}
+    files = (root / "episodes" / profile).glob("*/*.csv")
+    names = {controller_name(split_run_name(p.stem)[0]) for p in files}
     return sorted(names)
 
 

@@ -195,15 +195,29 @@ def ship_tuning(root: Path, out=print) -> list[str]:
 
 
 def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
-    """Ship every finished protocol run of the plan not yet shipped (verified; a run the plan
-    changed is never shipped from here). The runs that could not ship, with why."""
+    """Ship every finished protocol run of the plan not yet shipped (verified). A run whose
+    overrides change its config is not the protocol's: it is named with the command that
+    ships it by hand, marked, instead. The runs that could not ship, with why."""
     refused = ship_tuning(root, out) if plan.tuning else []
+    counts = {"shipped": 0, "already shipped": 0, "not finished": 0, "not the protocol": 0}
     for run in plan_runs(plan):
         fam = family(run.family)
         dest = shipped_dir(run, root)
-        if run.ship_to is None and run.overrides:
-            dest = None  # a changed run of a protocol plan, or a variant that is the protocol's
-        if dest is None or dest.is_dir() or not finished(fam, root / run.folder):
+        if not finished(fam, root / run.folder):
+            counts["not finished"] += 1
+            continue
+        changed = non_default(fam, run.skill, run.seed, run.overrides)
+        if run.ship_to is None and changed:
+            counts["not the protocol"] += 1
+            shown = ", ".join(f"{k} = {v!r}" for k, v in sorted(changed.items()))
+            out(
+                f"not shipped: {run.label} is not the protocol's config ({shown}); to ship it "
+                f"anyway, marked in every table: python -m benchmark ship {fam.name} --skill "
+                f"{run.skill} --seed {run.seed} --run {run.folder} --allow-short"
+            )
+            continue
+        if dest is None or dest.is_dir():
+            counts["already shipped"] += 1
             continue
         # a variant ships at its plan's own budget, verified as any run and marked so
         allow_short = run.ship_to is not None
@@ -212,6 +226,8 @@ def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
                 fam, root / run.folder, dest, run.skill, run.seed, False, allow_short
             ):
                 out(f"wrote {path}")
+            counts["shipped"] += 1
         except BadInput as err:
             refused.append(f"{run.label}: {err}")
+    out(f"ship {plan.name}: " + ", ".join(f"{n} {what}" for what, n in counts.items()))
     return refused

@@ -6,7 +6,9 @@ The paper's claims (abstract and §IV): the learned skills succeed at least as o
 hand-coded ones; fine-tuning improves the hand-coded turn-and-shoot; CMA-ES fails go-to-ball and
 turn-and-shoot but solves shoot-goalie; the learned skills are slower (a sign), by 0.29 s on
 average (a size, judged on its own); the policies trained in simulation transfer to real robots
-(6/7, 33/36, 11/12).
+(6/7, 33/36, 11/12). Its open-angle conjecture (§IV-B, §V): the deterministic policy
+shoots to one side, fails once the goalie learns to block that side, and a stochastic policy
+would learn the open angle (``benchmark.reports.open_angle``).
 """
 
 from __future__ import annotations
@@ -23,11 +25,15 @@ from benchmark.core.stats import (
     wilson_interval,
 )
 from benchmark.reports.comparisons import Side, compare, sides
+from benchmark.reports.open_angle import open_angle_rows
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below
 FAILS_BELOW = 0.5  # ours: a family "fails" a skill when its interval lies below this rate
 SOLVES_FROM = 0.9  # ours: and "solves" it when its interval lies at or above this one
+ONE_SIDE_FROM = 0.9  # ours: a run shoots "to one side" when its larger side's share lies above
+OPEN_ANGLE_SHARE = (0.35, 0.65)  # the open-angle issue's: a left share this even is "both sides"
+OPEN_ANGLE_DROP = 0.05  # the open-angle issue's: at most this much lost to the best response
 
 
 def _side(root: Path, skill: str, profile: str, name: str) -> Side | None:
@@ -217,6 +223,109 @@ def transfer(root: Path) -> dict | None:
     }
 
 
+def _paper_ddpg() -> str:
+    return next(f.name for f in families() if f.shown.paper_column == TRAINED)
+
+
+def _shooter_rows(root: Path, family: str) -> tuple[list[dict], dict | None]:
+    """A family's shoot-goalie open-angle rows: its protocol runs, and its pooled row."""
+    rows = [r for r in open_angle_rows(root) if r["skill"] == "shoot-goalie"]
+    runs = [r for r in rows if r["controller"].startswith(f"{family}-seed") and not r["problem"]]
+    pooled = next((r for r in rows if r["controller"] == f"{family} (pooled)"), None)
+    return runs, pooled
+
+
+def _larger_side(r: dict) -> tuple[float, float, float]:
+    """The share of the side a run scores more often on, with its Wilson interval."""
+    if r["left"] >= r["right"]:
+        return r["left_share"], r["left_ci95_low"], r["left_ci95_high"]
+    return 1 - r["left_share"], 1 - r["left_ci95_high"], 1 - r["left_ci95_low"]
+
+
+def one_side(root: Path) -> dict | None:
+    runs, _ = _shooter_rows(root, _paper_ddpg())
+    if not runs or any(r["goals"] == 0 for r in runs):
+        return None
+    sides_ = [_larger_side(r) for r in runs]
+    verdicts = [
+        HOLDS if low >= ONE_SIDE_FROM else FAILS if high < ONE_SIDE_FROM else UNSURE
+        for _, low, high in sides_
+    ]
+    parts = [
+        f"{r['controller']}: {r['left']} left / {r['right']} right, larger side {share:.3f} "
+        f"[{low:.3f}, {high:.3f}]"
+        for r, (share, low, high) in zip(runs, sides_, strict=True)
+    ]
+    return {
+        "claim": "the deterministic policy shoots to one side (§IV-B, Fig. 5: 498 of 500 goals)",
+        "measured": "; ".join(parts),
+        "test": "each DDPG run's goals on shoot-goalie by side; a run is one-sided when the 95 % "
+        f"Wilson interval of its larger side's share lies at or above {ONE_SIDE_FROM}; holds if "
+        "every run is, does not hold if any run's interval lies below",
+        "verdict": FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS,
+    }
+
+
+def _best_response_part(r: dict) -> str:
+    low, high = wilson_interval(r["best_response_successes"], r["episodes"])
+    return (
+        (
+            f"{r['controller']}: {r['default_rate']:.3f} -> {r['best_response_rate']:.3f} "
+            f"[{low:.3f}, {high:.3f}] against a goalie at its y*, {r['difference']:+.3f} "
+            f"{_ci(r['ci95_low'], r['ci95_high'])}, p = {r['mcnemar_p']:.2g}"
+        ),
+        low,
+        high,
+    )
+
+
+def fails_when_blocked(root: Path) -> dict | None:
+    runs, _ = _shooter_rows(root, _paper_ddpg())
+    if not runs or any("difference" not in r for r in runs):
+        return None
+    parts, verdicts = [], []
+    for r in runs:
+        text, low, high = _best_response_part(r)
+        parts.append(text + f" (y* {r['goalie_y_m']:+.2f} m)")
+        verdicts.append(HOLDS if high < FAILS_BELOW else FAILS if low >= FAILS_BELOW else UNSURE)
+    return {
+        "claim": "the deterministic policy fails once the goalie learns to block its side (§IV-B)",
+        "measured": "; ".join(parts),
+        "test": "each DDPG run's 500 evaluation episodes replayed with the goalie standing where "
+        "it would have blocked the most of that run's goals (results/open_angle.md), paired "
+        f"with its default cell; fails = 95 % Wilson interval below {FAILS_BELOW}; holds if "
+        "every run fails, does not hold if any run's interval lies at or above",
+        "verdict": FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS,
+    }
+
+
+def stochastic_open_angle(root: Path) -> dict | None:
+    stochastic = next((f.name for f in families() if f.stochastic), None)
+    if stochastic is None:
+        return None
+    _, pooled = _shooter_rows(root, stochastic)
+    _, ddpg = _shooter_rows(root, _paper_ddpg())
+    if pooled is None or "difference" not in pooled or ddpg is None or "difference" not in ddpg:
+        return None
+    lo, hi = OPEN_ANGLE_SHARE
+    share_ok = lo <= pooled["left_ci95_low"] and pooled["left_ci95_high"] <= hi
+    share_out = pooled["left_ci95_high"] < lo or pooled["left_ci95_low"] > hi
+    drop_ok = pooled["ci95_low"] >= -OPEN_ANGLE_DROP
+    drop_out = pooled["ci95_high"] < -OPEN_ANGLE_DROP
+    verdict = HOLDS if share_ok and drop_ok else FAILS if share_out or drop_out else UNSURE
+    return {
+        "claim": "a stochastic policy learns the open angle: both sides, and nothing for a "
+        "goalie to learn (§V)",
+        "measured": f"{stochastic} pooled: left share {pooled['left_share']:.3f} "
+        f"[{pooled['left_ci95_low']:.3f}, {pooled['left_ci95_high']:.3f}], "
+        f"{_best_response_part(pooled)[0]}; DDPG pooled {_best_response_part(ddpg)[0]}",
+        "test": f"its runs pooled: the left share's 95 % Wilson interval inside [{lo}, {hi}], and "
+        f"the paired difference against each run's best-response goalie above -{OPEN_ANGLE_DROP} "
+        "(95 % bootstrap interval); does not hold if either lies wholly outside",
+        "verdict": verdict,
+    }
+
+
 CLAIMS = (
     learned_at_least_handcoded,
     tuning_improves,
@@ -224,6 +333,9 @@ CLAIMS = (
     learned_slower,
     learned_slower_by,
     transfer,
+    one_side,
+    fails_when_blocked,
+    stochastic_open_angle,
 )
 
 

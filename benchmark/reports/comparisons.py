@@ -22,7 +22,7 @@ import pandas as pd
 
 from baselines.registry import is_learned
 from benchmark.core.atomic import csv_text
-from benchmark.core.paths import split_run_name
+from benchmark.core.paths import controller_name, split_run_name
 from benchmark.core.stats import mcnemar_exact, paired_mean_interval
 from benchmark.protocol.store import file_problem, read_episodes
 from benchmark.reports.tables import fmt, fmt_significant
@@ -68,7 +68,7 @@ def sides(root: Path, skill: str, profile: str) -> list[Side]:
         df = read_episodes(path)
         if file_problem(root, path, df):
             continue
-        single.append(Side(path.stem, (df,)))
+        single.append(Side(controller_name(path.stem), (df,)))
         family, seed = split_run_name(path.stem)
         if seed is not None and is_learned(family):
             by_family.setdefault(family, []).append(df)

@@ -15,6 +15,7 @@ import pandas as pd  # noqa: E402
 from baselines.registry import controller_names, families  # noqa: E402
 from benchmark.core.atomic import write_atomic  # noqa: E402
 from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
+from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
 from benchmark.protocol.store import cell_files, controllers_with_files, read_episodes  # noqa: E402
 from benchmark.reports.notes import PROFILE  # noqa: E402
 from benchmark.reports.render_episode import render_episode  # noqa: E402
@@ -36,7 +37,9 @@ def fig5_bins(half_mm: float, edge_mm: float, width_mm: float = BIN_MM) -> np.nd
 
 def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
     """Histograms of crossing positions (mm, -600..600) of every controller with shoot-goalie
-    files: a panel per controller, its training seeds as outlines side by side."""
+    or shoot-moving-goalie files: a panel per (skill, controller), its training seeds as
+    outlines side by side, each run's best-response goalie y* (``results/open_angle.md``)
+    dashed in its colour."""
     path = path or root / "fig5_goal_line.png"
     field, robot, skill = FieldParams(), RobotParams(), SkillParams()
     half_mm = field.goal_half_width_m * 1000
@@ -46,53 +49,73 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
         controllers_with_files(root, PROFILE),
         key=lambda c: (known.index(c) if c in known else len(known), c),
     )
-    for ctrl in order:
-        series = []
-        for seed, file in cell_files(root, "shoot-goalie", ctrl, PROFILE):
-            df = read_episodes(file)
-            ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float) * 1000
-            name = ctrl if seed is None else f"seed {seed}"
-            series.append((f"{name}: {len(ys)}/{len(df)} scored", ys))
-        if series:
-            panels.append((ctrl, series))
+    for shooting in SHOOTING_SKILLS:
+        for ctrl in order:
+            series = []
+            for seed, file in cell_files(root, shooting, ctrl, PROFILE):
+                df = read_episodes(file)
+                ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float)
+                name = ctrl if seed is None else f"seed {seed}"
+                best = best_response_y(ys) * 1000 if len(ys) else None
+                series.append((f"{name}: {len(ys)}/{len(df)} scored", ys * 1000, best))
+            if series:
+                panels.append((f"{shooting}: {ctrl}", series))
     fig, axes = plt.subplots(
-        max(1, len(panels)), 1, figsize=(7, 1.9 * max(1, len(panels)) + 0.8), sharex=True
+        max(1, len(panels)), 1, figsize=(7, 1.7 * max(1, len(panels)) + 0.8), sharex=True
     )
     axes = np.atleast_1d(axes)
-    for ax, (ctrl, series) in zip(axes, panels or [("", [])], strict=True):
-        _goal_line_panel(ax, ctrl, series, half_mm, robot, skill, field)
+    for i, (ax, (title, series)) in enumerate(zip(axes, panels or [("", [])], strict=True)):
+        _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key=i == 0)
     axes[-1].set_xlabel("goal line y (mm); bins of 20 mm, edges on the 100 mm clearance line")
-    fig.suptitle("Fig. 5: where the ball crosses the goal line (shoot-goalie, successful shots)")
+    fig.suptitle(
+        "Fig. 5: where the ball crosses the goal line (successful shots)\n"
+        "dashed: each run's best-response goalie y* (results/open_angle.md)",
+        fontsize=10,
+    )
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
     plt.close(fig)
     return path
 
 
-def _goal_line_panel(ax, ctrl, series, half_mm, robot, skill, field) -> None:
+def _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key: bool) -> None:
+    """One panel; ``key``: this one carries the goalie's and posts' legend for all."""
     goalie_mm = robot.radius_m * 1000
     clear_mm = goalie_mm + (skill.goalie_clearance_m + BallParams().radius_m) * 1000
-    ax.axvspan(-goalie_mm, goalie_mm, color="gold", alpha=0.6, label="goalie")
+    ax.axvspan(-goalie_mm, goalie_mm, color="gold", alpha=0.6, label="goalie" if key else None)
     ax.axvspan(
         -clear_mm,
         clear_mm,
         color="gold",
         alpha=0.2,
-        label="too close: < 100 mm between ball and goalie",
+        label="too close: < 100 mm between ball and goalie" if key else None,
     )
     post_mm = field.goal_wall_m * 1000
     for side in (-1, 1):
         ax.axvspan(side * half_mm, side * (half_mm + post_mm), color="0.2", lw=0)
-    ax.plot([], [], color="0.2", lw=6, label="goal posts")
+    if key:
+        ax.plot([], [], color="0.2", lw=6, label="goal posts")
     bins = fig5_bins(half_mm, clear_mm)
-    for label, ys in series:
+    for i, (label, ys, best_mm) in enumerate(series):
         # Seeds as outlines: filled translucent bars would blend into colours of their own.
-        ax.hist(ys, bins=bins, histtype="step" if len(series) > 1 else "bar", lw=1.2, label=label)
+        colour = f"C{i}"
+        ax.hist(
+            ys,
+            bins=bins,
+            histtype="step" if len(series) > 1 else "bar",
+            lw=1.2,
+            label=label,
+            color=colour,
+        )
+        if best_mm is not None:
+            ax.axvline(best_mm, color=colour, ls="--", lw=1)
     if not series:
-        ax.text(0, 0.5, "no shoot-goalie episodes yet", ha="center", transform=ax.transData)
+        ax.text(0, 0.5, "no shooting episodes yet", ha="center", transform=ax.transData)
+    if all(len(ys) == 0 for _, ys, _ in series):
+        ax.set_ylim(0, 1)  # no goal at all: an empty panel, not an axis around zero
     ax.set_xlim(-half_mm - 2 * post_mm, half_mm + 2 * post_mm)
     ax.set_ylabel("shots per bin", fontsize=8)
-    ax.set_title(ctrl, fontsize=9, loc="left")
+    ax.set_title(title, fontsize=9, loc="left")
     ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
 
 

@@ -27,6 +27,7 @@ from benchmark.reports.notes import (
     times_note,
     tuning_gain,
 )
+from benchmark.reports.open_angle import open_angle_tables
 from benchmark.reports.tables import (
     Column,
     Row,
@@ -128,6 +129,9 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     extra = {}
     if perturbed is not None:
         extra = {root / "perturbations.csv": perturbed[0], root / "perturbations.md": perturbed[1]}
+    angle = open_angle_tables(root)
+    if angle is not None:
+        extra |= {root / "open_angle.csv": angle[0], root / "open_angle.md": angle[1]}
     return {
         **extra,
         root / "transfer.csv": tr_csv,

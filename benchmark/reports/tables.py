@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from baselines.family import Family
-from baselines.registry import families
+from baselines.registry import families, never_plays
 from benchmark.core.atomic import csv_text
 from benchmark.core.paper import PaperRow
 from benchmark.core.stats import mean_std, stratified_bootstrap_mean, wilson_interval
@@ -34,6 +34,7 @@ from benchmark.protocol.store import (
 from benchmark.skills import SKILLS
 
 NOT_AVAILABLE = "not available: no per-episode file"
+NOT_APPLICABLE = "not applicable"  # a cell that can never exist (baselines.registry.never_plays)
 
 
 @dataclass(frozen=True)
@@ -222,6 +223,9 @@ def _cell(
     """(csv rows, markdown text, (seed, text) per training seed) of one cell."""
     files = cell_files(root, skill, controller, profile)
     if not files:
+        never = never_plays(controller, skill)
+        if never is not None:
+            return [{**base, "status": f"{NOT_APPLICABLE}: {never}"}], "not applicable", []
         return [{**base, "status": NOT_AVAILABLE}], f"not yet available ({ref_text})", []
     rows, values, seeds, left_out = [], [], [], []
     text = ""
@@ -258,10 +262,12 @@ def _cell(
     return rows, f"{pooled_text} ({ref_text})", seeds
 
 
-def other_controllers(root: Path, profile: str) -> list[str]:
-    """Controllers with per-episode files that are neither a column nor a row's hand-coded
-    controller: the random floor, outside controllers, families without a column."""
-    shown = {c.family.name for c in table_columns()} | {r.handcoded for r in table_rows()}
+def other_controllers(root: Path, profile: str, columns: list[Column] | None = None) -> list[str]:
+    """Controllers with per-episode files that are neither a column (of ``columns``, default
+    Table II's) nor a row's hand-coded controller: the random floor, outside controllers,
+    families without a column there (CMA-ES in Table III, which has no CMA-ES column)."""
+    columns = table_columns() if columns is None else columns
+    shown = {c.family.name for c in columns} | {r.handcoded for r in table_rows()}
     return [c for c in controllers_with_files(root, profile) if c not in shown]
 
 
@@ -311,7 +317,7 @@ def build_table(
             "|---|---|---|---|",
             *per_seed,
         ]
-    others = other_controllers(root, profile)
+    others = other_controllers(root, profile, columns)
     if others:
         md += [
             "",

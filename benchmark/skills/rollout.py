@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -32,21 +33,31 @@ WORLDS = ("reference", "batched")
 WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world
 
 
-# Per process: environments kept for the next call, by skill, profile and the training seed
-# their worlds are randomised from (None: the profile's own). Building one costs about one and
-# a half resets, and the harness's chunks would otherwise build one per episode; a reset with a
-# seed rebuilds the world and reseeds everything, so a kept environment plays as a new one.
-_ENVS: dict[tuple[str, str, int | None], list] = {}
+# Per process: environments kept for the next call, by skill, profile, the training seed
+# their worlds are randomised from (None: the profile's own) and their constructor's options.
+# Building one costs about one and a half resets, and the harness's chunks would otherwise
+# build one per episode; a reset with a seed rebuilds the world and reseeds everything, so a
+# kept environment plays as a new one.
+_ENVS: dict[tuple[str, str, int | None, tuple], list] = {}
 # ... and the BatchedWorlds with their scenes' environments, by skill, profile and batch size
 _BATCHED: dict[tuple[str, str, int], tuple[list, object]] = {}
 
 
-def kept_envs(skill: str, profile: str, n: int, randomise_seed: int | None = None) -> list:
+def kept_envs(
+    skill: str,
+    profile: str,
+    n: int,
+    randomise_seed: int | None = None,
+    env_options: dict[str, Any] | None = None,
+) -> list:
     """``n`` environments of a skill on a profile (randomised from ``randomise_seed``, if
-    given), the process's kept ones first."""
-    envs = _ENVS.setdefault((skill, profile, randomise_seed), [])
+    given; built with the skill's ``env_options``, e.g. shoot-goalie's ``goalie_y_m``), the
+    process's kept ones first."""
+    options = env_options or {}
+    key = skill, profile, randomise_seed, tuple(sorted(options.items()))
+    envs = _ENVS.setdefault(key, [])
     while len(envs) < n:
-        env = skill_class(skill)(profile=profile)
+        env = skill_class(skill)(profile=profile, **options)
         if randomise_seed is not None:  # tunings and trainings only, never the harness
             env.randomise(Randomisation(), randomise_seed)
         envs.append(env)
@@ -61,12 +72,14 @@ def run_episodes(
     batch: int = BATCH,
     randomise_seed: int | None = None,
     world: str = "reference",
+    env_options: dict[str, Any] | None = None,
 ) -> list[dict]:
     """Play (episode index, seed) pairs; one record per episode, in the order given.
 
     A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``.
     A controller without ``batchable = True`` has memory: it plays one episode at a time and
-    is reset with each episode's seed.
+    is reset with each episode's seed. ``env_options`` go to the skill's constructor; the
+    reference worlds play them (a BatchedWorld has one fixed scene layout).
     """
     env_cls = skill_class(skill)
     batchable = getattr(controller, "batchable", False)
@@ -74,13 +87,15 @@ def run_episodes(
         batch = 1
     if world not in WORLDS:
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
+    if env_options and world == "batched":
+        raise ValueError("env_options play on the reference worlds only")
     if world == "batched" and batchable and getattr(env_cls, "plays_on_batched_world", False):
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return play_on_batched_world(
             skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch
         )
-    envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed)
+    envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.core import paper
+from benchmark.core.errors import BadInput
 from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shooting import ShootingEnv
@@ -67,8 +68,10 @@ class ShootGoalieEnv(ShootingEnv):
     step. Stepping after the end raises ``gymnasium.error.ResetNeeded``.
 
     ## Arguments
-    ``gymnasium.make("SSL/ShootGoalie-v0", profile="default", render_mode=None)``: as
-    ``SSL/GoToBall-v0``.
+    ``gymnasium.make("SSL/ShootGoalie-v0", profile="default", render_mode=None,
+    goalie_y_m=0.0)``: as ``SSL/GoToBall-v0``; ``goalie_y_m`` moves the static goalie along
+    its line (ours: the best-response goalie of ``results/open_angle.md``), within the
+    moving goalie's range (``MovingGoalieParams.range_m``). The paper's skill has it at 0.
 
     ## Version History
     * v0: the paper's shoot-goalie (§III-C-3); the initial version.
@@ -78,10 +81,20 @@ class ShootGoalieEnv(ShootingEnv):
     kick_index = 1
     goalie_y_m = 0.0
 
-    def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
+    def __init__(
+        self,
+        profile: str = "default",
+        render_mode: str | None = None,
+        goalie_y_m: float = 0.0,
+        **kwargs,
+    ):
         super().__init__(profile, render_mode, **kwargs)
         self._goalie_x = self.field.half_length_m
         self._goalie_r = self.sim_params.robot.radius_m
+        reach = self.field.goal_half_width_m - self._goalie_r
+        if not (isinstance(goalie_y_m, int | float) and abs(goalie_y_m) <= reach):
+            raise BadInput(f"goalie_y_m must be a number within ±{reach:.2f} m, got {goalie_y_m!r}")
+        self.goalie_y_m = float(goalie_y_m)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (len(ShootGoalieObs),), np.float32)
 

@@ -34,7 +34,7 @@ class ShootingEnv(SSLSkillEnv):
         self.world.place_robot(x, y, heading)
         self.world.place_ball_on_dribbler()
         if self.has_goalie:
-            self.world.place_goalie(0.0)
+            self.world.place_goalie(self._goalie_y_now())
 
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
         raise NotImplementedError
