@@ -62,6 +62,29 @@ def test_the_docs_name_many_commands():
     assert {span.split()[0] for _, span, _ in _command_spans()} >= {"evaluate", "train", "sweep"}
 
 
+def test_the_command_table_lists_every_command_and_every_family_it_trains_or_ships():
+    """docs/cli.md's command table has a row for each command of the parser, and its train and
+    ship rows name every family that trains (so it cannot go stale as families are added)."""
+    import argparse
+
+    from baselines.registry import learned_families
+    from benchmark.cli.main import build_parser
+
+    rows = re.findall(r"^\| `([^`]+)`", (REPO / "docs" / "cli.md").read_text(), re.M)
+    first = {row.split()[0] for row in rows if not row.startswith("make ")}
+    (sub,) = (a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(sub.choices) <= first, sorted(set(sub.choices) - first)
+    for verb in ("train", "ship"):
+        named = {
+            name
+            for row in rows
+            if row.startswith(f"{verb} ")
+            for name in row.split()[1].replace("\\|", "|").split("|")
+        }
+        trained = {f.name for f in learned_families()}
+        assert trained <= named, f"no `{verb} FAMILY` row for {sorted(trained - named)}"
+
+
 @pytest.mark.parametrize(
     ("page", "span", "parsers"),
     _command_spans(),
@@ -93,3 +116,18 @@ def test_every_file_and_link_the_docs_name_exists():
         for path in re.findall(r"^((?:benchmark|baselines|tests|docs)/[\w/.-]+)$", span):
             if "<" not in path and "*" not in path:
                 assert (REPO / path).exists(), f"{page.name} names {path}"
+
+
+SCREEN_PX = (1920, 1200)  # a WUXGA screen: every figure of the record fits one at 100 %
+
+
+def test_every_committed_figure_fits_a_screen():
+    from PIL import Image
+
+    figures = sorted((REPO / "results").glob("*.png")) + sorted(
+        (REPO / "results" / "renders").glob("*.png")
+    )
+    assert len(figures) >= 6
+    for path in figures:
+        width, height = Image.open(path).size
+        assert width <= SCREEN_PX[0] and height <= SCREEN_PX[1], (path.name, width, height)

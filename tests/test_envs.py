@@ -1,6 +1,7 @@
 """The three skill environments: spaces, rewards on hand-computed states, success rules, errors."""
 
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -21,7 +22,9 @@ IDS = {"SSL/GoToBall-v0": (14, 3), "SSL/TurnAndShoot-v0": (10, 3), "SSL/ShootGoa
 @pytest.mark.parametrize("env_id", IDS)
 def test_env_checker_and_spaces(env_id):
     env = gym.make(env_id, profile="default")
-    check_env(env.unwrapped, skip_render_check=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the bounded spaces leave check_env nothing to warn of
+        check_env(env.unwrapped, skip_render_check=False)
     obs_dim, act_dim = IDS[env_id]
     assert env.observation_space.shape == (obs_dim,)
     assert env.action_space.shape == (act_dim,)
@@ -316,3 +319,23 @@ def test_lost_kick_command_gives_the_decision_back():
             assert terminated and info["end_reason"] != "ball_lost"
             return
     pytest.fail("no lost kick command in 200 reality-gap episodes (3 % loss expected)")
+
+
+@pytest.mark.parametrize("profile", ["default", "reality-gap"])
+@pytest.mark.parametrize("env_id", [*IDS, "SSL/ShootMovingGoalie-v0"])
+def test_observations_stay_inside_their_declared_bounds(env_id, profile):
+    """Random actions (kicks now and then) on the noisier profiles too: every observation lies
+    inside the observation space's bounds, the docstrings' Min and Max."""
+    env = gym.make(env_id, profile=profile).unwrapped
+    rng = np.random.default_rng(0)
+    for seed in range(12):
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            assert env.observation_space.contains(obs), (seed, obs)
+            a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+            if env_id != "SSL/GoToBall-v0":
+                a[-1] = 1.0 if rng.random() < 0.03 else -1.0
+            obs, _, terminated, truncated, _ = env.step(a)
+            done = terminated or truncated
+        assert env.observation_space.contains(obs)

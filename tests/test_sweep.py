@@ -202,3 +202,15 @@ def test_the_protocol_plans_with_an_outside_skill_registered(monkeypatch):
     assert plan_runs(Plan()) == before
     with pytest.raises(BadInput, match="unknown skill 'toy-reach'"):
         plan_runs(Plan(families=("ddpg",), skills=(SPEC.name,)))
+
+
+def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
+    from benchmark.protocol.sweep import dry_run
+
+    lines = dry_run(TINY_PLAN, tmp_path, slots=2)
+    assert lines[0].startswith("trains   ddpg turn-and-shoot seed 1 -> runs/ddpg/turn-and-shoot/")
+    assert lines[-1] == "sweep tiny: 2 runs, 2 to go, 2 at once (dry run: nothing trained)"
+    argv = [sys.executable, "-m", "benchmark", "sweep", "--family", "cmaes", "--dry-run"]
+    proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 9, proc.stdout
+    assert list(tmp_path.iterdir()) == []

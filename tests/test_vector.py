@@ -37,7 +37,9 @@ def test_batched_equals_single(skill, profile):
     batched = [obs]
     for a in actions:
         obs, rew, term, trunc, infos = venv.step(a)
-        batched.append(np.column_stack([obs, rew, term, trunc, infos["time_s"]]))
+        # the infos the single env gives: success, is_success at the end, crossing_y (NaN: None)
+        extra = [infos[k].astype(float) for k in ("success", "is_success", "crossing_y")]
+        batched.append(np.column_stack([obs, rew, term, trunc, infos["time_s"], *extra]))
 
     for i in range(n_envs):
         env = skill_class(skill)(profile=profile)
@@ -50,7 +52,9 @@ def test_batched_equals_single(skill, profile):
             else:
                 obs, rew, term, trunc, info = env.step(a)
             done = term or trunc
-            rows.append(np.concatenate([obs, [rew, term, trunc, info["time_s"]]]))
+            y = info.get("crossing_y")
+            extra = [info["success"], info.get("is_success", False), np.nan if y is None else y]
+            rows.append(np.concatenate([obs, [rew, term, trunc, info["time_s"], *extra]]))
         np.testing.assert_array_equal(np.stack([b[i] for b in batched[1:]]), np.stack(rows[1:]))
         np.testing.assert_array_equal(batched[0][i], rows[0])
 

@@ -110,7 +110,7 @@ def _cmd_ship(args: argparse.Namespace) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from benchmark.core.paths import ROOT
     from benchmark.protocol.plans import Plan, load_plan
-    from benchmark.protocol.sweep import ship_finished, sweep
+    from benchmark.protocol.sweep import dry_run, ship_finished, sweep
 
     plan = load_plan(Path(args.plan)) if args.plan else Plan()
     if args.family:
@@ -125,6 +125,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise UsageError("--address is a Ray cluster's: it needs --backend ray")
     if args.ship_only and (args.slots is not None or args.backend != "local"):
         raise UsageError("--ship-only trains nothing: --slots and --backend do not apply")
+    if args.dry_run:
+        if args.ship or args.ship_only:
+            raise UsageError("--dry-run trains and ships nothing: drop --ship / --ship-only")
+        print("\n".join(dry_run(plan, ROOT, args.slots)))
+        return 0
     failed = []
     if not args.ship_only:
         start = time.perf_counter()
@@ -216,6 +221,11 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--slots", type=int, default=None, help="runs at once (local; default: cores)")
     p.add_argument("--ship", action="store_true", help="then ship the finished protocol runs")
     p.add_argument("--ship-only", action="store_true", help="ship the finished runs, train none")
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="print the runs, their folders and what each would do, and the slots; train nothing",
+    )
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("families", help="the registered controller families, one per line")

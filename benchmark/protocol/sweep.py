@@ -160,6 +160,31 @@ def sweep(
     return [(r, by_folder.get(r.folder, {"status": "finished"})) for r in runs]
 
 
+def dry_run(plan: Plan, root: Path = ROOT, slots: int | None = None) -> list[str]:
+    """What ``sweep`` would do, trained nothing: each run with its folder and state, and the
+    slots the runs to go would share."""
+    runs = plan_runs(plan)
+    lines = []
+    todo = []
+    for run in runs:
+        folder = root / run.folder
+        if is_done(run, root):
+            state = "finished" if finished(family(run.family), folder) else "shipped"
+        else:
+            todo.append(run)
+            state = "resumes" if (folder / CHECKPOINT).is_file() else "trains"
+        lines.append(f"{state:8s} {run.label} -> {run.folder}")
+    if slots is None:
+        cores = os.cpu_count() or 1
+        slots = max(1, cores // max(family(r.family).cores_per_run for r in todo)) if todo else 1
+    tuning = f"; then the hand-coded tuning ({TUNING_FOLDER})" if plan.tuning else ""
+    lines.append(
+        f"sweep {plan.name}: {len(runs)} runs, {len(todo)} to go, {slots} at once{tuning} "
+        "(dry run: nothing trained)"
+    )
+    return lines
+
+
 TUNING_FOLDER = "runs/handcoded-tuned"
 
 

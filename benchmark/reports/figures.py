@@ -49,7 +49,9 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
         controllers_with_files(root, PROFILE),
         key=lambda c: (known.index(c) if c in known else len(known), c),
     )
+    columns = []
     for shooting in SHOOTING_SKILLS:
+        panels = []
         for ctrl in order:
             series = []
             for seed, file in cell_files(root, shooting, ctrl, PROFILE):
@@ -57,23 +59,36 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
                 ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float)
                 name = ctrl if seed is None else f"seed {seed}"
                 best = best_response_y(ys) * 1000 if len(ys) else None
-                series.append((f"{name}: {len(ys)}/{len(df)} scored", ys * 1000, best))
+                series.append((f"{name}: {len(ys)}/{len(df)}", ys * 1000, best))
             if series:
                 panels.append((f"{shooting}: {ctrl}", series))
+        if panels:
+            columns.append(panels)
+    columns = columns or [[("", [])]]
+    rows = max(len(c) for c in columns)
+    # a column per skill, so that the figure fits a screen as controllers are added
     fig, axes = plt.subplots(
-        max(1, len(panels)), 1, figsize=(7, 1.7 * max(1, len(panels)) + 0.8), sharex=True
+        rows, len(columns), figsize=(6.2 * len(columns), 1.3 * rows + 0.9), squeeze=False
     )
-    axes = np.atleast_1d(axes)
-    for i, (ax, (title, series)) in enumerate(zip(axes, panels or [("", [])], strict=True)):
-        _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key=i == 0)
-    axes[-1].set_xlabel("goal line y (mm); bins of 20 mm, edges on the 100 mm clearance line")
+    for col, panels in enumerate(columns):
+        for row in range(rows):
+            ax = axes[row, col]
+            if row >= len(panels):
+                ax.set_visible(False)
+                continue
+            title, series = panels[row]
+            _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key=row == 0)
+            ax.sharex(axes[0, col])
+        axes[len(panels) - 1, col].set_xlabel(
+            "goal line y (mm); 20 mm bins, edges on the clearance line", fontsize=8
+        )
     fig.suptitle(
         "Fig. 5: where the ball crosses the goal line (successful shots)\n"
         "dashed: each run's best-response goalie y* (results/open_angle.md)",
         fontsize=10,
     )
     fig.tight_layout()
-    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=120))
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
     plt.close(fig)
     return path
 
@@ -116,7 +131,7 @@ def _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key: bool)
     ax.set_xlim(-half_mm - 2 * post_mm, half_mm + 2 * post_mm)
     ax.set_ylabel("shots per bin", fontsize=8)
     ax.set_title(title, fontsize=9, loc="left")
-    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
+    ax.legend(fontsize=6, loc="upper left", frameon=False)
 
 
 def training_figures(root: Path = RESULTS_DIR) -> list[Path]:

@@ -273,9 +273,17 @@ def perturbation_figure(root: Path, path: Path) -> Path | None:
     rows = drops(root, PERTURBATION_PROFILES)
     if not rows:
         return None
-    fig, axes = plt.subplots(1, len(SKILLS), figsize=(5.4 * len(SKILLS), 4.4), squeeze=False)
-    fig.subplots_adjust(wspace=0.55)
-    for ax, skill in zip(axes[0], SKILLS, strict=True):
+    skills = [s for s in SKILLS if any(r["skill"] == s for r in rows)]
+    most = max(len({r["controller"] for r in rows if r["skill"] == s}) for s in skills)
+    cols = min(2, len(skills))
+    lines = -(-len(skills) // cols)
+    fig, axes = plt.subplots(
+        lines, cols, figsize=(7.2 * cols, (0.42 * most + 1.9) * lines), squeeze=False
+    )
+    fig.subplots_adjust(wspace=0.45, hspace=0.4)
+    for ax in axes.flat[len(skills) :]:
+        ax.set_visible(False)
+    for ax, skill in zip(axes.flat, skills, strict=False):
         part = [r for r in rows if r["skill"] == skill]
         names = list(dict.fromkeys(r["controller"] for r in part))
         grid = np.full((len(names), len(PERTURBATION_PROFILES)), np.nan)
@@ -283,17 +291,22 @@ def perturbation_figure(root: Path, path: Path) -> Path | None:
             grid[names.index(r["controller"]), PERTURBATION_PROFILES.index(r["profile"])] = r[
                 "drop"
             ]
-        image = ax.imshow(grid, cmap="Reds", vmin=0, vmax=1, aspect="auto")
-        ax.set_xticks(
-            range(len(PERTURBATION_PROFILES)), PERTURBATION_PROFILES, rotation=60, fontsize=7
-        )
-        ax.set_yticks(range(len(names)), names, fontsize=7)
+        # diverging and centred on zero: a drop is red, a gain blue, no change white
+        image = ax.imshow(grid, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+        short = [name.removeprefix("gap-") for name in PERTURBATION_PROFILES]
+        ax.set_xticks(range(len(PERTURBATION_PROFILES)), short, fontsize=9)
+        ax.set_xlabel("profile gap-… (default with one reality-gap change)", fontsize=8)
+        ax.set_yticks(range(len(names)), names, fontsize=9)
         for (i, j), v in np.ndenumerate(grid):
             if not np.isnan(v):
-                ax.text(j, i, f"{v:+.2f}", ha="center", va="center", fontsize=6)
-        ax.set_title(skill, fontsize=9)
-    fig.colorbar(image, ax=axes[0].tolist(), shrink=0.8, label="success drop from default")
+                text = "0" if abs(v) < 0.005 else f"{v:+.2f}"
+                colour = "white" if abs(v) > 0.6 else "black"
+                ax.text(j, i, text, ha="center", va="center", fontsize=9, color=colour)
+        ax.set_title(skill, fontsize=10)
+    fig.colorbar(
+        image, ax=axes.ravel().tolist(), shrink=0.7, label="success drop from default (< 0: gain)"
+    )
     fig.suptitle("What breaks each controller: one reality-gap perturbation at a time")
-    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110, bbox_inches="tight"))
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100, bbox_inches="tight"))
     plt.close(fig)
     return path

@@ -10,7 +10,12 @@ from gymnasium import spaces
 
 from benchmark.core import paper
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
-from benchmark.skills.observations import GO_TO_BALL_SCALES, GoToBallObs, float32_columns
+from benchmark.skills.observations import (
+    GO_TO_BALL_BOUNDS,
+    GO_TO_BALL_SCALES,
+    GoToBallObs,
+    float32_columns,
+)
 from benchmark.skills.spec import SkillSpec
 
 _GAUSS_PEAK = 5.0 / math.sqrt(2.0 * math.pi)
@@ -36,21 +41,21 @@ class GoToBallEnv(SSLSkillEnv):
     acceleration limits. Values outside [-1, 1] are clipped.
 
     ## Observation Space
-    ``Box(-inf, inf, (14,))``, in the robot frame (x ahead, y to the left), from the profile's
+    ``Box(low, high, (14,))``, in the robot frame (x ahead, y to the left), from the profile's
     noisy vision; indices are named in ``benchmark.skills.observations.GoToBallObs``.
 
     | Num | Observation                                   | Min   | Max  | Unit  |
     |-----|-----------------------------------------------|-------|------|-------|
-    | 0   | ball x                                        | -15   | 15   | m     |
-    | 1   | ball y                                        | -15   | 15   | m     |
-    | 2   | robot velocity x                              | -2.5  | 2.5  | m/s   |
-    | 3   | robot velocity y                              | -2.5  | 2.5  | m/s   |
-    | 4   | robot angular velocity                        | -10   | 10   | rad/s |
-    | 5   | robot-ball distance (centre to centre)        | 0     | 15   | m     |
-    | 6-7 | closest point of the top line (+y), x and y   | -9    | 9    | m     |
-    | 8-9 | closest point of the bottom line (-y)         | -9    | 9    | m     |
-    | 10-11 | closest point of the left line (-x)         | -12   | 12   | m     |
-    | 12-13 | closest point of the right line (+x)        | -12   | 12   | m     |
+    | 0   | ball x                                        | -16   | 16   | m     |
+    | 1   | ball y                                        | -16   | 16   | m     |
+    | 2   | robot velocity x                              | -3    | 3    | m/s   |
+    | 3   | robot velocity y                              | -3    | 3    | m/s   |
+    | 4   | robot angular velocity                        | -15   | 15   | rad/s |
+    | 5   | robot-ball distance (centre to centre)        | 0     | 16   | m     |
+    | 6-7 | closest point of the top line (+y), x and y   | -9.5  | 9.5  | m     |
+    | 8-9 | closest point of the bottom line (-y)         | -9.5  | 9.5  | m     |
+    | 10-11 | closest point of the left line (-x)         | -12.5 | 12.5 | m     |
+    | 12-13 | closest point of the right line (+x)        | -12.5 | 12.5 | m     |
 
     ## Rewards
     ``r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2)/2) - 2`` every step (d: robot-ball distance,
@@ -83,7 +88,7 @@ class GoToBallEnv(SSLSkillEnv):
         r = self.sim_params.robot
         self._scale = (r.max_speed_mps, r.max_speed_mps, r.max_omega_radps)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (len(GoToBallObs),), np.float32)
+        self.observation_space = spaces.Box(*GO_TO_BALL_BOUNDS, dtype=np.float32)
 
     def _place(self, options: dict[str, Any]) -> None:
         f, k = self.field, self.skill

@@ -90,6 +90,41 @@ TURN_AND_SHOOT_SCALES = (*_SHOOTING, *[1.0] * 4)  # (sin, cos) of the post angle
 SHOOT_GOALIE_SCALES = (*_SHOOTING, *[1.0] * 10)  # and of the goalie's centre and edges
 
 
+# Each observation's bounds, the observation spaces' (and the docstrings' Min / Max): what the
+# field and the robot allow, with room for vision noise (millimetres).
+_ANY_GAP_M = 16.0  # two points inside the walls (12.6 x 9.6 m) are at most 15.84 m apart
+_ROBOT_SPEED_BOUND_MPS = 3.0  # the 2.5 m/s limit, and room for a collision's push
+_OMEGA_BOUND_RADPS = 15.0  # the 10 rad/s limit, and room for the spin a collision gives
+_BALL_SPEED_BOUND_MPS = 10.0  # a 6.5 m/s kick, reality-gap's kick noise, the face's own speed
+_SIDE_LINE_M = 9.5  # a top or bottom line from a robot inside the walls: 9 + 0.3 + 0.09 m
+_END_LINE_M = 12.5  # a left or right line: 12 + 0.3 + 0.09 m
+
+
+def _bounds(pairs: Sequence[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    low, high = zip(*pairs, strict=True)
+    return np.array(low, np.float32), np.array(high, np.float32)
+
+
+_SHOOTING_BOUNDS = [
+    *[(-_ANY_GAP_M, _ANY_GAP_M)] * 2,
+    *[(-_BALL_SPEED_BOUND_MPS, _BALL_SPEED_BOUND_MPS)] * 2,
+    (-_OMEGA_BOUND_RADPS, _OMEGA_BOUND_RADPS),
+    (0.0, _ANY_GAP_M),
+]
+GO_TO_BALL_BOUNDS = _bounds(
+    [
+        *[(-_ANY_GAP_M, _ANY_GAP_M)] * 2,
+        *[(-_ROBOT_SPEED_BOUND_MPS, _ROBOT_SPEED_BOUND_MPS)] * 2,
+        (-_OMEGA_BOUND_RADPS, _OMEGA_BOUND_RADPS),
+        (0.0, _ANY_GAP_M),
+        *[(-_SIDE_LINE_M, _SIDE_LINE_M)] * 4,
+        *[(-_END_LINE_M, _END_LINE_M)] * 4,
+    ]
+)
+TURN_AND_SHOOT_BOUNDS = _bounds([*_SHOOTING_BOUNDS, *[(-1.0, 1.0)] * 4])
+SHOOT_GOALIE_BOUNDS = _bounds([*_SHOOTING_BOUNDS, *[(-1.0, 1.0)] * 10])
+
+
 def float32_columns(columns: Sequence) -> np.ndarray:
     """Columns of one length (arrays or lists) side by side as a float32 batch of observations:
     ``np.column_stack(columns).astype(np.float32)``'s values (each float rounded once), without

@@ -11,7 +11,12 @@ from gymnasium import spaces
 from benchmark.core import paper
 from benchmark.core.errors import BadInput
 from benchmark.skills.base import wrap_angle, wrap_angles
-from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
+from benchmark.skills.observations import (
+    SHOOT_GOALIE_BOUNDS,
+    SHOOT_GOALIE_SCALES,
+    ShootGoalieObs,
+    float32_columns,
+)
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
 
@@ -29,18 +34,18 @@ class ShootGoalieEnv(ShootingEnv):
     at a x 6.5 m/s.
 
     ## Observation Space
-    ``Box(-inf, inf, (16,))``, robot frame, from the profile's noisy vision; indices are named
+    ``Box(low, high, (16,))``, robot frame, from the profile's noisy vision; indices are named
     in ``benchmark.skills.observations.ShootGoalieObs``. The edges are the tangent points of
     the goalie's silhouette seen from the robot.
 
     | Num | Observation                                          | Min   | Max  | Unit  |
     |-----|------------------------------------------------------|-------|------|-------|
-    | 0   | ball x (0.0945 on the dribbler)                      | -15   | 15   | m     |
-    | 1   | ball y                                               | -15   | 15   | m     |
-    | 2   | ball velocity x                                      | -6.5  | 6.5  | m/s   |
-    | 3   | ball velocity y                                      | -6.5  | 6.5  | m/s   |
-    | 4   | robot angular velocity                               | -10   | 10   | rad/s |
-    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 15   | m     |
+    | 0   | ball x (0.0945 on the dribbler)                      | -16   | 16   | m     |
+    | 1   | ball y                                               | -16   | 16   | m     |
+    | 2   | ball velocity x                                      | -10   | 10   | m/s   |
+    | 3   | ball velocity y                                      | -10   | 10   | m/s   |
+    | 4   | robot angular velocity                               | -15   | 15   | rad/s |
+    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 16   | m     |
     | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
     | 7   | cos of the left post's angle                         | -1    | 1    |       |
     | 8   | sin of the right post's angle                        | -1    | 1    |       |
@@ -96,7 +101,7 @@ class ShootGoalieEnv(ShootingEnv):
             raise BadInput(f"goalie_y_m must be a number within ±{reach:.2f} m, got {goalie_y_m!r}")
         self.goalie_y_m = float(goalie_y_m)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (len(ShootGoalieObs),), np.float32)
+        self.observation_space = spaces.Box(*SHOOT_GOALIE_BOUNDS, dtype=np.float32)
 
     def _goalie_y_now(self) -> float:
         """Where the goalie's centre is on its line (m): the rules' view."""

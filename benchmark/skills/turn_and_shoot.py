@@ -9,7 +9,11 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.core import paper
-from benchmark.skills.observations import TURN_AND_SHOOT_SCALES, TurnAndShootObs
+from benchmark.skills.observations import (
+    TURN_AND_SHOOT_BOUNDS,
+    TURN_AND_SHOOT_SCALES,
+    TurnAndShootObs,
+)
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
 
@@ -27,17 +31,17 @@ class TurnAndShootEnv(ShootingEnv):
     strength is (a + 1) / 2; a kick fires when a > 0, at a x 6.5 m/s.
 
     ## Observation Space
-    ``Box(-inf, inf, (10,))``, robot frame, from the profile's noisy vision; indices are named
+    ``Box(low, high, (10,))``, robot frame, from the profile's noisy vision; indices are named
     in ``benchmark.skills.observations.TurnAndShootObs``.
 
     | Num | Observation                                          | Min   | Max  | Unit  |
     |-----|------------------------------------------------------|-------|------|-------|
-    | 0   | ball x (0.0945 on the dribbler)                      | -15   | 15   | m     |
-    | 1   | ball y                                               | -15   | 15   | m     |
-    | 2   | ball velocity x                                      | -6.5  | 6.5  | m/s   |
-    | 3   | ball velocity y                                      | -6.5  | 6.5  | m/s   |
-    | 4   | robot angular velocity                               | -10   | 10   | rad/s |
-    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 15   | m     |
+    | 0   | ball x (0.0945 on the dribbler)                      | -16   | 16   | m     |
+    | 1   | ball y                                               | -16   | 16   | m     |
+    | 2   | ball velocity x                                      | -10   | 10   | m/s   |
+    | 3   | ball velocity y                                      | -10   | 10   | m/s   |
+    | 4   | robot angular velocity                               | -15   | 15   | rad/s |
+    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 16   | m     |
     | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
     | 7   | cos of the left post's angle                         | -1    | 1    |       |
     | 8   | sin of the right post's angle                        | -1    | 1    |       |
@@ -59,8 +63,11 @@ class TurnAndShootEnv(ShootingEnv):
     Losing the ball before a kick terminates with failure. Truncated at 10 s, also when a
     kicked ball is still rolling then (``end_reason`` ``timeout``, the kick reward kept).
     ``end_reason`` is one of ``success``, ``missed``, ``out_of_field``, ``ball_stopped``,
-    ``ball_lost``, ``timeout``; ``is_success`` mirrors ``success`` at the last step. Stepping
-    after the end raises ``gymnasium.error.ResetNeeded``.
+    ``ball_lost``, ``timeout``. ``info`` holds ``success``, ``time_s`` and ``crossing_y`` (m,
+    where the ball crossed the goal line's extension, interpolated between control steps; None
+    while it has not) at every step, and ``end_reason`` and ``is_success`` (``success``, the
+    key Stable-Baselines3 reads) at the last. Stepping after the end raises
+    ``gymnasium.error.ResetNeeded``.
 
     ## Arguments
     ``gymnasium.make("SSL/TurnAndShoot-v0", profile="default", render_mode=None)``: as
@@ -76,7 +83,7 @@ class TurnAndShootEnv(ShootingEnv):
     def __init__(self, profile: str = "default", render_mode: str | None = None, **kwargs):
         super().__init__(profile, render_mode, **kwargs)
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (len(TurnAndShootObs),), np.float32)
+        self.observation_space = spaces.Box(*TURN_AND_SHOOT_BOUNDS, dtype=np.float32)
 
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
         if options.get("demo"):

@@ -37,8 +37,11 @@ from benchmark.skills.registry import skill_class
 class SSLVectorEnv(VectorEnv):
     """``num_envs`` copies of one skill, stepped in lockstep, autoreset on the next step.
 
-    ``infos`` always holds arrays ``success`` (bool), ``time_s`` (float), ``crossing_y``
-    (float, NaN where no crossing) and ``end_reason`` (str, "" while an episode runs).
+    ``infos`` always holds arrays ``success`` (bool), ``is_success`` (bool: ``success`` where
+    an episode ended this step, as the single env's key Stable-Baselines3 reads, False
+    elsewhere), ``time_s`` (float), ``crossing_y`` (float; NaN where the single env gives
+    None: no crossing, or a skill without a goal line to cross) and ``end_reason`` (str, ""
+    while an episode runs).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -128,6 +131,7 @@ class SSLVectorEnv(VectorEnv):
             y = info.get("crossing_y")
             crossing[i] = math.nan if y is None else y
         self._needs_reset = terminated | truncated
+        infos["is_success"][:] = success & self._needs_reset
         return obs.copy(), rewards, terminated, truncated, infos
 
     def _step_world(self, actions: np.ndarray):
@@ -163,12 +167,14 @@ class SSLVectorEnv(VectorEnv):
             obs[i], info = self.envs[i].reset()
             infos["time_s"][i] = info["time_s"]
         self._needs_reset = terminated | truncated
+        infos["is_success"][:] = infos["success"] & self._needs_reset
         return obs.copy(), rewards, terminated, truncated, infos
 
     def _empty_infos(self) -> dict[str, np.ndarray]:
         n = self.num_envs
         return {
             "success": np.zeros(n, dtype=bool),
+            "is_success": np.zeros(n, dtype=bool),
             "time_s": np.zeros(n),
             "crossing_y": np.full(n, math.nan),
             "end_reason": np.full(n, "", dtype=object),
