@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,ray]'
+	$(PY) -m pip install --quiet -e '.[dev,ray,notebook]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -68,9 +68,8 @@ open-angle: $(STAMP)
 	$(PY) -m benchmark open-angle
 
 # The plotting notebook, run top to bottom with its outputs saved into it (its kernel and
-# runner come with the notebook extra, installed here on first use).
+# runner, nbclient and ipykernel, are the notebook extra that install installs).
 notebook: $(STAMP)
-	$(PY) -c "import nbclient, ipykernel" 2>/dev/null || $(PY) -m pip install --quiet -e '.[notebook]'
 	$(PY) -c "import nbformat, nbclient; nb = nbformat.read('notebooks/results.ipynb', 4); \
 	nbclient.NotebookClient(nb, timeout=600, kernel_name='python3', \
 	resources={'metadata': {'path': 'notebooks'}}).execute(); \

@@ -122,12 +122,24 @@ SCREEN_PX = (1920, 1200)  # a WUXGA screen: every figure of the record fits one 
 
 
 def test_every_committed_figure_fits_a_screen():
+    import base64
+    import io
+    import json
+
     from PIL import Image
 
     figures = sorted((REPO / "results").glob("*.png")) + sorted(
         (REPO / "results" / "renders").glob("*.png")
     )
     assert len(figures) >= 6
-    for path in figures:
-        width, height = Image.open(path).size
-        assert width <= SCREEN_PX[0] and height <= SCREEN_PX[1], (path.name, width, height)
+    images = [(path.name, Image.open(path)) for path in figures]
+    notebook = json.loads((REPO / "notebooks" / "results.ipynb").read_text())
+    for k, cell in enumerate(notebook["cells"]):
+        for out in cell.get("outputs", []):
+            if "image/png" in out.get("data", {}):
+                png = base64.b64decode(out["data"]["image/png"])
+                images.append((f"results.ipynb cell {k}", Image.open(io.BytesIO(png))))
+    assert len(images) > len(figures), "the notebook is committed with its figures"
+    for name, image in images:
+        width, height = image.size
+        assert width <= SCREEN_PX[0] and height <= SCREEN_PX[1], (name, width, height)
