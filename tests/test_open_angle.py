@@ -119,3 +119,24 @@ def test_the_rows_count_what_the_files_hold():
     assert pooled["best_response_rate"] == pytest.approx(
         np.mean([r["best_response_rate"] for r in runs])
     )
+
+
+def test_the_open_angle_claims_follow_their_declared_tests():
+    from benchmark.reports import claims
+
+    rows = [r for r in open_angle_rows(RESULTS) if r["skill"] == "shoot-goalie"]
+    ddpg = [r for r in rows if r["controller"].startswith("ddpg-seed")]
+    larger = [max(r["left"], r["right"]) for r in ddpg]
+    lows = [claims.wilson_interval(k, r["goals"]) for k, r in zip(larger, ddpg, strict=True)]
+    one_side = claims.one_side(RESULTS)
+    if all(low >= claims.ONE_SIDE_FROM for low, _ in lows):
+        assert one_side["verdict"] == claims.HOLDS
+    elif any(high < claims.ONE_SIDE_FROM for _, high in lows):
+        assert one_side["verdict"] == claims.FAILS
+    blocked = claims.fails_when_blocked(RESULTS)
+    rates = [claims.wilson_interval(r["best_response_successes"], r["episodes"]) for r in ddpg]
+    if any(low >= claims.FAILS_BELOW for low, _ in rates):
+        assert blocked["verdict"] == claims.FAILS
+    elif all(high < claims.FAILS_BELOW for _, high in rates):
+        assert blocked["verdict"] == claims.HOLDS
+    assert all(f"{r['controller']}:" in blocked["measured"] for r in ddpg)

@@ -24,6 +24,7 @@ from benchmark.core.stats import (
     stratified_mean_of_means,
     wilson_interval,
 )
+from benchmark.protocol.plans import PROTOCOL_SEEDS
 from benchmark.reports.comparisons import Side, compare, sides
 from benchmark.reports.open_angle import open_angle_rows
 
@@ -303,7 +304,8 @@ def stochastic_open_angle(root: Path) -> dict | None:
     stochastic = next((f.name for f in families() if f.stochastic), None)
     if stochastic is None:
         return None
-    _, pooled = _shooter_rows(root, stochastic)
+    runs, pooled = _shooter_rows(root, stochastic)
+    pooled = pooled or (runs[0] if len(runs) == 1 else None)  # one run so far: that run
     _, ddpg = _shooter_rows(root, _paper_ddpg())
     if pooled is None or "difference" not in pooled or ddpg is None or "difference" not in ddpg:
         return None
@@ -316,7 +318,8 @@ def stochastic_open_angle(root: Path) -> dict | None:
     return {
         "claim": "a stochastic policy learns the open angle: both sides, and nothing for a "
         "goalie to learn (§V)",
-        "measured": f"{stochastic} pooled: left share {pooled['left_share']:.3f} "
+        "measured": f"{pooled['controller']} ({len(runs)} of {len(PROTOCOL_SEEDS)} runs): "
+        f"left share {pooled['left_share']:.3f} "
         f"[{pooled['left_ci95_low']:.3f}, {pooled['left_ci95_high']:.3f}], "
         f"{_best_response_part(pooled)[0]}; DDPG pooled {_best_response_part(ddpg)[0]}",
         "test": f"its runs pooled: the left share's 95 % Wilson interval inside [{lo}, {hi}], and "
