@@ -139,6 +139,11 @@ def test_a_failing_run_is_named_and_the_others_go_on(tmp_path):
     results = [r for _, r in sweep(TINY_PLAN, tmp_path, out=lambda _: None)]
     assert results[0]["status"] == "failed" and "corrupt or truncated" in results[0]["error"]
     assert results[1]["status"] == "trained"
+    blocked = tmp_path / "blocked"
+    (blocked / first.folder).parent.mkdir(parents=True)
+    (blocked / first.folder).write_text("a file where the run folder goes")
+    result = sweep(TINY_PLAN, blocked, out=lambda _: None)[0][1]  # named, not a traceback
+    assert result["status"] == "failed" and "File exists" in result["error"]
     argv = [sys.executable, "-m", "benchmark", "sweep", "--family", "ddpg", "--slots", "0"]
     proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("error:")

@@ -70,7 +70,10 @@ def run_one(run: Run, root: str) -> dict[str, Any]:
     if finished(fam, folder):
         return {"run": run.folder, "status": "finished", "seconds": 0.0}
     resume = (folder / CHECKPOINT).is_file()
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:  # a file in the way, a folder it may not write: this run fails alone
+        return {"run": run.folder, "status": "failed", "seconds": 0.0, "error": str(err)}
     config = fam.config(skill=run.skill, seed=run.seed, **run.overrides).resolved()
     record = {"family": fam.name, "config": dataclasses.asdict(config), "overrides": run.overrides}
     write_text_atomic(folder / RUN_RECORD, json.dumps(record, indent=1, sort_keys=True) + "\n")

@@ -321,7 +321,8 @@ def stochastic_open_angle(root: Path) -> dict | None:
         "measured": f"{pooled['controller']} ({len(runs)} of {len(PROTOCOL_SEEDS)} runs): "
         f"left share {pooled['left_share']:.3f} "
         f"[{pooled['left_ci95_low']:.3f}, {pooled['left_ci95_high']:.3f}], "
-        f"{_best_response_part(pooled)[0]}; DDPG pooled {_best_response_part(ddpg)[0]}",
+        f"{_best_response_part(pooled)[0]}; beside the paper's DDPG, "
+        f"{_best_response_part(ddpg)[0]}",
         "test": f"its runs pooled: the left share's 95 % Wilson interval inside [{lo}, {hi}], and "
         f"the paired difference against each run's best-response goalie above -{OPEN_ANGLE_DROP} "
         "(95 % bootstrap interval); does not hold if either lies wholly outside",
