@@ -68,7 +68,11 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
     rows = max(len(c) for c in columns)
     # a column per skill, so that the figure fits a screen as controllers are added
     fig, axes = plt.subplots(
-        rows, len(columns), figsize=(6.2 * len(columns), 1.3 * rows + 0.9), squeeze=False
+        rows,
+        len(columns),
+        # panels shrink past 9 rows, so that the figure stays within a 1200 px screen
+        figsize=(6.2 * len(columns), min(1.2, 10.8 / rows) * rows + 0.9),
+        squeeze=False,
     )
     for col, panels in enumerate(columns):
         for row in range(rows):
