@@ -271,13 +271,10 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
 
 
-# The budget: 25 MB, raised from issue 14's 15 MB by the open-angle issue (28), whose SAC and
-# shoot-moving-goalie runs the protocol must ship to be regenerable. Its arithmetic: the
-# protocol's MLP runs are 45 (ddpg, td3 and td3-dr x 3 skills, ddpg and td3 x shoot-moving-
-# goalie, sac x 4 skills, x 3 seeds) at 0.475 MB an actor (zip; float32 weights do not compress
-# further: 10 % with a byte shuffle and xz), 21.4 MB, plus logs, configs and the linear
-# policies, about 1.6 MB: 23 MB. The next family needs another decision, not a quiet raise.
-POLICIES_BUDGET_BYTES = 25_000_000
+# The budget: the project's 15 MB (issue 14). The protocol with the open-angle issue's runs
+# would be 45 MLP runs at 0.475 MB an actor, about 23 MB: it does not fit, so SAC's runs stay
+# out of results/ (they are in git history) until the team decides what ships.
+POLICIES_BUDGET_BYTES = 15_000_000
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
