@@ -4,8 +4,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
-	ship-ablation ablation open-angle notebook curves table1 tables figures check clean
+.PHONY: install test test-slow test-all lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
+	ship-ablation ablation open-angle composition notebook curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,13 +15,21 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-# Lint, formatting, then the tests, the threshold check among them (a test a threshold, so that
-# the two workers share them; `make check` runs it alone). --maxschedchunk 2 with the longest
-# tests first (tests/conftest.py): the longest starts at once on one worker.
+# Lint, formatting, then the fast tier of the tests (within 3 minutes on 2 cores), the
+# threshold check among them as a spot check (a test a threshold cell, so that the two workers
+# share them; `make check` runs it whole). test-slow is the rest (the trainings end to end, the
+# sweeps and Ray, every committed file and shipped actor against the code); CI runs both and
+# test-all is the two. --dist loadgroup: a trainer's test module stays on one worker, so that
+# its module fixture (a short training) is trained once (tests/conftest.py).
 test: $(STAMP)
 	$(PY) -m ruff check benchmark baselines tests examples
 	$(PY) -m ruff format --check benchmark baselines tests examples
-	$(PY) -m pytest -n 2 --maxschedchunk 2 --durations=15
+	$(PY) -m pytest -n 2 --dist loadgroup --durations=15 -m "not slow"
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -n 2 --dist loadgroup --durations=15 -m slow
+
+test-all: test test-slow
 
 # The README's first command: every available cell (500 episodes each), then the reports.
 reproduce-tables: $(STAMP)
@@ -66,6 +74,10 @@ ablation: $(STAMP)
 # most of its goals, and against the reactive goalie; then results/open_angle.{csv,md}.
 open-angle: $(STAMP)
 	$(PY) -m benchmark open-angle
+
+# attack: play-best's choice on validation seeds, every play's cells, the composition table.
+composition: $(STAMP)
+	$(PY) -m benchmark composition
 
 # The plotting notebook, run top to bottom with its outputs saved into it (its kernel and
 # runner, nbclient and ipykernel, are the notebook extra that install installs).

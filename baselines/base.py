@@ -9,7 +9,10 @@ environments clip anything outside). The protocol:
 - ``batchable`` (optional, default False) declares the controller memoryless: the harness may
   then call ``act`` on a batch ``(n, obs_dim)`` of unrelated episodes, answered ``(n,
   action_dim)``, and skips ``reset``. A controller with memory (a recurrent policy, a state
-  machine) leaves it False and plays one episode at a time.
+  machine) leaves it False and plays one episode at a time;
+- ``episode_notes()`` (optional, a controller with memory) answers, at an episode's end, a dict
+  of what it did (a play: the stage that ended the episode), which the harness keeps as extra
+  columns of the per-episode records.
 """
 
 from __future__ import annotations

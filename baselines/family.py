@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.base import Controller
+from benchmark.core.paths import RESULTS_DIR, shipped_seeds
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,13 @@ class Family:
     robust_of: str | None = None
     """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
     two against the transfer issue's targets)"""
+    composes: tuple[str, ...] = ()
+    """the skills whose shipped runs (of ``runs_of``, one training seed) each of its cells plays
+    together (a play, ``baselines.plays``): a seed is there when all of them are shipped"""
+    parts: Callable[[int | None], Mapping[str, str]] | None = None
+    """a play's primitives as cells (skill -> ``handcoded``, ``td3-seed2``) for one of its
+    cells (the training seed, None for a play without seeds): the composition report reads
+    their per-episode files beside the play's"""
     stochastic: bool = False
     """its actions are draws from a policy, seeded per episode (the stochastic policy of the
     paper's open-angle conjecture, ``benchmark.reports.claims``)"""
@@ -127,6 +135,16 @@ class Family:
     def run_name(self, training_seed: int | None) -> str:
         """The cell name of one of its runs: ``ddpg-seed2``; a non-learned family's name."""
         return self.name if training_seed is None else f"{self.name}-seed{training_seed}"
+
+    def shipped_seeds(self, skill: str, root: Path = RESULTS_DIR) -> list[int]:
+        """The training seeds of the shipped runs a cell of ``skill`` can play, ascending: its
+        runs family's of that skill or, for a play, those shipped for every skill it composes."""
+        if self.composes:
+            common = set.intersection(
+                *(set(shipped_seeds(self.runs_family, s, root)) for s in self.composes)
+            )
+            return sorted(common)
+        return shipped_seeds(self.runs_family, skill, root)
 
     def has_skill(self, skill: str) -> bool:
         return self.skills is None or skill in self.skills

@@ -17,7 +17,7 @@ import sys
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from baselines import cmaes, ddpg, handcoded, sac, td3
+from baselines import cmaes, ddpg, handcoded, plays, sac, td3
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
 from baselines.family import Family
 from benchmark.core.errors import BadInput
@@ -69,6 +69,8 @@ def never_plays(name: str, skill: str) -> str | None:
     if not fam.has_skill(skill):
         return f"{name} has no controller for {skill}"
     trains = _FAMILIES.get(fam.runs_family)
+    if fam.composes:  # a play: its runs are those of the skills it composes
+        return None
     if fam.learned and trains is not None and trains.config is not None:
         if not trains.has_skill(skill):
             return f"{trains.name} trains no {skill} run"
@@ -90,6 +92,11 @@ def is_learned(name: str) -> bool:
 def outside_names() -> list[str]:
     """The controllers installed packages offer through the entry-point group."""
     return sorted(ep.name for ep in entry_points(group=ENTRY_POINT_GROUP))
+
+
+def is_play(name: str) -> bool:
+    """Whether ``name`` is a play: a family composed of other skills' controllers."""
+    return name in _FAMILIES and bool(_FAMILIES[name].composes)
 
 
 def is_outside(name: str) -> bool:
@@ -155,6 +162,7 @@ for _family in (
     td3.DR_FAMILY,
     sac.FAMILY,
     sac.SAMPLED_FAMILY,
+    *plays.families(make_controller),
     Family(
         "random",
         lambda skill, **_: RandomController(skill),

@@ -33,6 +33,10 @@ from benchmark.skills.demonstrations import generate_demonstrations
 from benchmark.skills.rollout import run_episodes
 from benchmark.training.runs import CHECKPOINT, RunError, load_checkpoint
 
+# one worker runs the module (make test: --dist loadgroup), so that its module fixture (a
+# short training) is trained once, not once per worker and again after each interleaving
+pytestmark = pytest.mark.xdist_group("ddpg")
+
 SMALL = DdpgConfig(
     skill="turn-and-shoot",
     seed=3,

@@ -21,6 +21,10 @@ from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import Plan, plan_runs
 from benchmark.training.runs import load_checkpoint
 
+# one worker runs the module (make test: --dist loadgroup), so that its module fixture (a
+# short training) is trained once, not once per worker and again after each interleaving
+pytestmark = pytest.mark.xdist_group("sac")
+
 SMALL_SAC = SacConfig(
     skill="turn-and-shoot",
     seed=2,

@@ -19,6 +19,7 @@ import pytest
 from baselines.base import RandomController
 from baselines.cmaes.policy import load_policy
 from baselines.handcoded import make_handcoded
+from baselines.registry import family
 from baselines.sac.policy import load_sac_actor
 from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
@@ -127,6 +128,8 @@ def test_a_shipped_actor_is_its_reference_bit_for_bit(path):
     assert ours.dtype == np.float32
     np.testing.assert_array_equal(ours, reference_actor(policy, obs, split_sum))
     np.testing.assert_array_equal(ours[:1000], reference_actor(policy, obs[:1000], einsum))
+    # one observation at a time (a play's decisions) is another kernel, the same actions
+    np.testing.assert_array_equal(np.stack([policy.act(o) for o in obs[:300]]), ours[:300])
 
 
 def test_float32_arithmetic_would_not_be():
@@ -178,7 +181,7 @@ def _one_ulp_off(f):
     return g
 
 
-@pytest.mark.parametrize("skill", list(SKILLS))
+@pytest.mark.parametrize("skill", [s for s in SKILLS if family("handcoded").has_skill(s)])
 def test_the_hand_coded_skills_do_not_turn_on_a_last_bit(skill, monkeypatch):
     """The hand-coded skills are float64 elementwise arithmetic (no matrix product) rounded to
     float32 actions; their one transcendental function, arctan2, one ulp off changes nothing."""

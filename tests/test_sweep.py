@@ -50,8 +50,9 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
     assert plan_runs(load_plan(path))[0].folder == "runs/td3/go-to-ball/seed4"  # TD3's default
     protocol = plan_runs(Plan())
     # each learned family x the skills it trains x seeds 1-3; shoot-moving-goalie is ours, for
-    # DDPG, TD3 and SAC only (CMA-ES has no step size for it, td3-dr keeps the paper's three)
-    skills = {"ddpg": 4, "cmaes": 3, "cmaes-dr": 3, "td3": 4, "td3-dr": 3, "sac": 4}
+    # DDPG, TD3 and SAC only (CMA-ES has no step size for it, td3-dr keeps the paper's three);
+    # attack (ours) for TD3 only, the composition issue's end-to-end learner
+    skills = {"ddpg": 4, "cmaes": 3, "cmaes-dr": 3, "td3": 5, "td3-dr": 3, "sac": 4}
     assert Counter(r.family for r in protocol) == {f: 3 * n for f, n in skills.items()}
     assert protocol[0].folder == "runs/ddpg/go-to-ball/seed1"
     for text, why in (

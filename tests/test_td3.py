@@ -31,6 +31,10 @@ from benchmark.protocol.plans import ABLATION_PLAN, load_plan, plan_runs
 from benchmark.protocol.sweep import is_done
 from benchmark.training.runs import load_checkpoint
 
+# one worker runs the module (make test: --dist loadgroup), so that its module fixture (a
+# short training) is trained once, not once per worker and again after each interleaving
+pytestmark = pytest.mark.xdist_group("td3")
+
 REPO = Path(__file__).resolve().parents[1]
 SMALL_TD3 = Td3Config(
     skill="turn-and-shoot",

@@ -73,6 +73,25 @@ TD3_OURS = {
     "shoot-moving-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
 }
 
+# attack (ours, not in the paper): the three primitives in one task, so one TD3 run of it has
+# the sum of the primitives' TD3 budgets (150,000 + 60,000 + 100,000 steps, issue 30) and the
+# demonstrations of its hand-coded controller, the hand-coded play (10,000 transitions: the
+# paper's count); its reward is shoot-goalie's, so shoot-goalie's n-step returns; most of an
+# episode is driving, so go-to-ball's buffer and noise; turn-and-shoot's share of each batch
+# from the demonstrations (the one primitive trained with them kept in play) and its start.
+TD3_ATTACK = {
+    "buffer_size": PAPER["go-to-ball"]["buffer_size"],
+    "ou_sigma": PAPER["go-to-ball"]["ou_sigma"],
+    "demonstrations": 10_000,
+    "demo_source": "handcoded",
+    "total_steps": sum(TD3_OURS[s]["total_steps"] for s in PAPER if s != "shoot-moving-goalie"),
+    "n_step": OURS["shoot-goalie"]["n_step"],
+    "demo_fraction": OURS["turn-and-shoot"]["demo_fraction"],
+    "random_steps": 0,
+    "learning_starts": OURS["turn-and-shoot"]["learning_starts"],
+    "kick": "full",
+}
+
 
 @dataclass(frozen=True)
 class Td3Config:
@@ -84,7 +103,8 @@ class Td3Config:
 
     family: ClassVar[str] = "td3"
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
-        skill: {**PAPER[skill], **TD3_OURS[skill]} for skill in PAPER
+        **{skill: {**PAPER[skill], **TD3_OURS[skill]} for skill in PAPER},
+        "attack": TD3_ATTACK,
     }
 
     skill: str = "go-to-ball"
@@ -155,10 +175,12 @@ class Td3Config:
     """continuous or full (any kick output > 0 sent as a full-speed kick); None takes ours per
     skill: full for the two shooting skills, chosen on the ablation's validation counts (never
     evaluation); go-to-ball has no kick (continuous: its actions go out as they are)"""
-    demo_source: str = bounded("paper", choices=DEMO_SOURCES)
+    demo_source: str | None = bounded(None, choices=(*DEMO_SOURCES, None))
     """what the demonstrations are: paper (§III-C: the robot starts facing the goal, or the
     ball straight ahead, and plays the fixed demonstration action) or handcoded (ours: the
-    hand-coded skill's transitions from ordinary starting states, turns included)"""
+    skill's hand-coded controller's transitions from ordinary starting states, turns
+    included); None takes the skill's: handcoded for attack (the hand-coded play; the paper
+    has no attack), paper elsewhere"""
     obs_scale: str = bounded("raw", choices=OBS_SCALINGS)
     """what the networks read: raw (the observation as the environment gives it, as the paper's
     DDPG) or physical (each dimension divided by the physical range it spans,
@@ -201,6 +223,8 @@ class Td3Config:
                 for name, value in self.per_skill[self.skill].items()
             },
         )
+        if filled.demo_source is None:
+            filled = dataclasses.replace(filled, demo_source="paper")
         return filled._checked()
 
     def _checked(self) -> Td3Config:
@@ -226,7 +250,7 @@ class Td3DrConfig(Td3Config):
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
         skill: values
         for skill, values in Td3Config.per_skill.items()
-        if skill != "shoot-moving-goalie"
+        if skill not in ("shoot-moving-goalie", "attack")
     }
 
     randomise: bool = bounded(True, choices=(True, False))

@@ -103,10 +103,14 @@ class ActorPolicy:
         rows = x[None] if single else x
         out = np.empty((len(rows), self.w["out.weight"].shape[0]), np.float32)
         # BLAS picks its kernels by the matrix shape too: a fixed block of ROWS rows
-        # (zero-padded) keeps one kernel for every batch size.
-        for start in range(0, len(rows), ROWS):
-            block = np.zeros((ROWS, rows.shape[1]), COMPUTE)
-            part = rows[start : start + ROWS]
+        # (zero-padded) keeps one kernel for every batch size. One observation (a play, one
+        # decision at a time) goes alone: in float64 another kernel's summation order changes
+        # no float32 action (the module docstring; tests/test_same_numbers.py holds the two
+        # paths to each other), at a 32nd of the work.
+        size = 1 if single else ROWS
+        for start in range(0, len(rows), size):
+            block = np.zeros((size, rows.shape[1]), COMPUTE)
+            part = rows[start : start + size]
             block[: len(part)] = part
             out[start : start + len(part)] = self._forward(block)[: len(part)]
         out = sent_action(out, self._kick_index, self.kick)

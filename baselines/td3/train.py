@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from baselines.handcoded import make_handcoded
+from baselines import registry
 from baselines.td3.config import Td3Config
 from baselines.td3.diagnostics import critic_diagnostics, probe_states, write_diagnostics
 from baselines.td3.learner import Learner
@@ -72,6 +72,12 @@ class Algorithm:
 TD3 = Algorithm(Learner, load_actor)
 """DDPG, TD3 and td3-dr: the deterministic actor and its target, explored with OU noise"""
 EARLY_CHECKPOINT_STEPS = 2_000  # ours: a run's first checkpoint, at most this many steps in
+
+
+def handcoded_controller(skill: str):
+    """The skill's hand-coded controller (its first table row's: the hand-coded play for
+    attack), the demonstrator of ``demo_source = handcoded``."""
+    return registry.make_controller(skill_spec(skill).rows[0].handcoded, skill)
 
 
 def input_scale(config: Td3Config) -> np.ndarray | None:
@@ -140,7 +146,7 @@ def train(
             else:
                 demos = record_controller(
                     config.skill,
-                    make_handcoded(config.skill),
+                    handcoded_controller(config.skill),
                     config.demonstrations,
                     config.profile,
                 )

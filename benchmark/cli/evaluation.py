@@ -189,6 +189,37 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
     print(f"open-angle took {time.perf_counter() - start:.1f} s")
 
 
+def _cmd_composition(args: argparse.Namespace) -> None:
+    from baselines.registry import is_play
+    from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
+    from benchmark.protocol.reproduce import available_cells
+
+    check_counts(args)
+    protocol = args.episodes == PROTOCOL_EPISODES
+    root = output_root(protocol, plural(args.episodes, "episode"))
+    start = time.perf_counter()
+    if protocol and not args.missing:
+        rows = choose_best(VALIDATION_EPISODES, args.workers)
+        for r in (r for r in rows if r["chosen"]):
+            print(
+                f"play-best takes {r['skill']} from {r['controller']} "
+                f"({r['successes']}/{r['validation_episodes']} validation episodes)"
+            )
+        print(f"wrote {write_choice(rows)}")
+    cells = [(c, why) for c, why in available_cells(RESULTS_DIR) if is_play(c.controller)]
+    for cell, why_not in cells:
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+            continue
+        out = cell.episodes_path(root)
+        if args.missing and out.is_file():
+            continue
+        print(_run_cell(cell, args.episodes, args.workers, out))
+    if protocol:
+        write_tables(root)
+    print(f"composition took {time.perf_counter() - start:.1f} s")
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from benchmark.reports.check import run_check
 
@@ -280,6 +311,24 @@ def add(sub: argparse._SubParsersAction) -> None:
         "their default file now gives",
     )
     p.set_defaults(func=_cmd_open_angle)
+
+    p = sub.add_parser(
+        "composition",
+        help="attack: the primitives composed into plays, each play's cells, the composition table",
+        description="Chooses play-best's primitives on 200 validation episodes each "
+        "(results/composition/play_best.csv), plays every play cell (play-handcoded, "
+        "play-best, play-FAMILY-seedK) on the default and reality-gap profiles, then writes "
+        "the tables (results/composition.{csv,md} among them). A run of fewer episodes keeps "
+        "the committed choice and writes its files to scratch/.",
+    )
+    add_protocol_episodes(p, "episodes per cell", " and no table")
+    add_workers(p)
+    p.add_argument(
+        "--missing",
+        action="store_true",
+        help="keep the committed choice and play only the play cells without a per-episode file",
+    )
+    p.set_defaults(func=_cmd_composition)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
     p.add_argument("--thresholds", default=str(THRESHOLDS_PATH), help="thresholds file")

@@ -34,6 +34,8 @@ ROBUST_SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_robust_sweep.csv"
 SCRATCH_DIR = ROOT / "scratch"  # short or non-protocol runs; never read by the tables
 RUNS_DIR = ROOT / "runs"  # training runs; shipping one into results/ is an explicit step
 THRESHOLDS_PATH = RESULTS_DIR / "thresholds.toml"
+# play-best's primitives, chosen on validation seeds (python -m benchmark composition --choose)
+PLAY_BEST_PATH = RESULTS_DIR / "composition" / "play_best.csv"
 
 
 def policy_dir(family: str, skill: str, training_seed: int, root: Path = RESULTS_DIR) -> Path:

@@ -127,3 +127,26 @@ def binary_entropy_bits(k: int, n: int) -> float:
         return math.nan
     p = k / n
     return max(0.0, -sum(q * math.log2(q) for q in (p, 1.0 - p) if q > 0.0))
+
+
+def product_difference_interval(
+    outcome: np.ndarray,
+    factors: list[np.ndarray],
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float]:
+    """Interval of ``mean(outcome) - prod(mean(f) for f in factors)``: a composed task's rate
+    against the product of its parts' rates (what independent parts would give), each sample
+    its own experiment, resampled with replacement on its own. Percentile bootstrap; the point
+    itself when every sample is constant."""
+    samples = [np.asarray(s, dtype=float) for s in (outcome, *factors)]
+    if any(s.size == 0 for s in samples):
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    means = [
+        s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in samples
+    ]
+    stats = means[0] - np.prod(means[1:], axis=0)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(stats, [alpha, 1 - alpha])
+    return float(low), float(high)

@@ -40,6 +40,7 @@ from benchmark.skills.rollout import (
 )
 
 COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_y", "end_reason"]
+RECORD_FIELDS = frozenset(COLUMNS)  # a record's other fields are its controller's notes
 CHUNK = 25  # ours: episodes per work unit handed to a worker
 # ours: on a skill's ``harness_world`` "batched" a worker plays its share as one unit, this
 # many scenes at once (the batched world's fixed cost per step is spread over more scenes;
@@ -224,9 +225,11 @@ def evaluate_controller(
 
 
 def records_to_csv(records: list[dict]) -> str:
-    """The per-episode CSV; fixed number formats, so one seed gives byte-identical files."""
+    """The per-episode CSV; fixed number formats, so one seed gives byte-identical files. A
+    controller's episode notes (``baselines.base.Controller``) follow as extra columns."""
+    notes = [k for k in (records[0] if records else {}) if k not in RECORD_FIELDS]
     return csv_text(
-        COLUMNS,
+        COLUMNS + notes,
         (
             [
                 r["episode"],
@@ -237,6 +240,7 @@ def records_to_csv(records: list[dict]) -> str:
                 f"{r['return']:.6f}",
                 "" if math.isnan(r["crossing_y"]) else f"{r['crossing_y']:.6f}",
                 r["end_reason"],
+                *(r[k] for k in notes),
             ]
             for r in records
         ),

@@ -9,7 +9,6 @@ from pathlib import Path
 
 from baselines.registry import families, is_outside, make_controller
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import shipped_seeds
 from benchmark.protocol.harness import Cell
 from benchmark.protocol.store import cell_files, controllers_with_files
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
@@ -65,7 +64,9 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
         if not fam.learned:
             continue
         for skill in SKILLS:
-            seeds = shipped_seeds(fam.runs_family, skill)
+            if fam.composes and not fam.has_skill(skill):
+                continue  # a play is made of other skills' runs; it plays its own skill only
+            seeds = fam.shipped_seeds(skill)
             if not seeds:
                 cells.append((Cell(skill, fam.name), "no shipped policy"))
             cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]

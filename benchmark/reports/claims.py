@@ -8,7 +8,8 @@ turn-and-shoot but solves shoot-goalie; the learned skills are slower (a sign), 
 average (a size, judged on its own); the policies trained in simulation transfer to real robots
 (6/7, 33/36, 11/12). Its open-angle conjecture (§IV-B, §V): the deterministic policy
 shoots to one side, fails once the goalie learns to block that side, and a stochastic policy
-would learn the open angle (``benchmark.reports.open_angle``).
+would learn the open angle (``benchmark.reports.open_angle``). Its case for primitives (§I,
+§V): they compose into a complex skill (``benchmark.reports.composition``).
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.registry import families
+from baselines.registry import families, is_learned, is_play
 from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
+from benchmark.core.paths import split_run_name
 from benchmark.core.stats import (
     stratified_bootstrap_mean,
     stratified_mean_of_means,
@@ -330,6 +332,35 @@ def stochastic_open_angle(root: Path) -> dict | None:
     }
 
 
+def primitives_compose(root: Path) -> dict | None:
+    """The paper's case for primitives (§I, §V): play-best (its primitives chosen on validation
+    seeds) against the end-to-end learner on attack, paired; left out until both have files."""
+    play = _side(root, "attack", "default", "play-best")
+    learners = [
+        s
+        for s in sides(root, "attack", "default")
+        if not is_play(split_run_name(s.name.removesuffix(" (pooled)"))[0])
+        and is_learned(split_run_name(s.name.removesuffix(" (pooled)"))[0])
+    ]
+    pooled = [s for s in learners if s.pooled]
+    e2e = pooled[0] if pooled else (learners[0] if len(learners) == 1 else None)
+    if play is None or e2e is None:
+        return None
+    c = compare(play, e2e)
+    better = HOLDS if c["difference"] > 0 else FAILS
+    verdict = UNSURE if c["mcnemar_p"] >= SIGNIFICANCE else better
+    return {
+        "claim": "primitive skills compose into a more complex skill (better than learning it "
+        "end to end)",
+        "measured": f"attack: play-best {c['a_rate']:.3f} vs {e2e.name} {c['b_rate']:.3f}: "
+        f"{c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / "
+        f"{c['only_b']} discordant, p = {c['mcnemar_p']:.2g}",
+        "test": "play-best minus the end-to-end learner (same budget as its primitives "
+        f"together), paired over the 500 episodes; exact McNemar at p < {SIGNIFICANCE}",
+        "verdict": verdict,
+    }
+
+
 CLAIMS = (
     learned_at_least_handcoded,
     tuning_improves,
@@ -340,6 +371,7 @@ CLAIMS = (
     one_side,
     fails_when_blocked,
     stochastic_open_angle,
+    primitives_compose,
 )
 
 

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from baselines.registry import controller_names, families  # noqa: E402
+from baselines.registry import controller_names, families, never_plays  # noqa: E402
 from benchmark.core.atomic import write_atomic  # noqa: E402
 from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
@@ -151,8 +151,9 @@ def training_figures(root: Path = RESULTS_DIR) -> list[Path]:
 
 
 def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
-    fig, axes = plt.subplots(2, len(SKILLS), figsize=(11, 5), sharex="col", squeeze=False)
-    for col, skill in enumerate(SKILLS):
+    skills = [s for s in SKILLS if never_plays(family, s) is None]  # the skills it can train
+    fig, axes = plt.subplots(2, len(skills), figsize=(11, 5), sharex="col", squeeze=False)
+    for col, skill in enumerate(skills):
         top, bottom = axes[0, col], axes[1, col]
         seeds = shipped_seeds(family, skill, root)
         for seed in seeds:
@@ -178,11 +179,13 @@ def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
 def renderings(
     root: Path = RESULTS_DIR, controller: str = "handcoded", seed: int = 0
 ) -> list[Path]:
-    """A PNG of the start and a GIF of one episode per skill, under ``controller``."""
+    """A PNG of the start and a GIF of one episode per skill, under ``controller`` (the
+    hand-coded one: each skill's row's, the hand-coded play for attack)."""
     written = []
     for skill in SKILLS:
-        png = root / "renders" / f"{skill}_{controller}.png"
-        gif = root / "renders" / f"{skill}_{controller}.gif"
-        render_episode(skill, controller, PROFILE, seed, png=png, gif=gif, frame_every=2)
+        name = SKILLS[skill].rows[0].handcoded if controller == "handcoded" else controller
+        png = root / "renders" / f"{skill}_{name}.png"
+        gif = root / "renders" / f"{skill}_{name}.gif"
+        render_episode(skill, name, PROFILE, seed, png=png, gif=gif, frame_every=2)
         written += [png, gif]
     return written

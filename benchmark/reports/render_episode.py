@@ -20,6 +20,8 @@ from benchmark.sim.render import (
 from benchmark.skills import skill_class
 
 STROBE_EVERY_S = 0.25  # ours: a ghost of the robot every quarter second in the strobe image
+# a play's stages in the strobe image, in the order they first act: blue, magenta, red
+STAGE_RGBS = ((30, 80, 230), (220, 40, 220), (230, 30, 30))
 
 
 def render_episode(
@@ -46,7 +48,14 @@ def render_episode(
     ctrl.reset(seed)
     dt = env.sim_params.timing.control_dt_s
     scenes: list[Scene] = [scene_of(env.world)]
-    env.on_world_step = lambda: scenes.append(scene_of(env.world))
+    # a play names the stage that chose each action: the strobe colours its ghosts by it
+    stages: list[str | None] = [getattr(ctrl, "stage", None)]
+
+    def record() -> None:
+        scenes.append(scene_of(env.world))
+        stages.append(getattr(ctrl, "stage", None))
+
+    env.on_world_step = record
     while True:
         obs, reward, terminated, truncated, info = env.step(ctrl.act(obs))
         if terminated or truncated:
@@ -57,6 +66,9 @@ def render_episode(
     view = zoomed_view(scenes, env.sim_params, params, goal=env.shoots)
     if png is not None:
         every = max(1, round(STROBE_EVERY_S / dt))
+        marked = stages[0] is not None
+        named = list(dict.fromkeys(s for s in stages if s is not None))
+        colours = {s: STAGE_RGBS[i % len(STAGE_RGBS)] for i, s in enumerate(named)}
         save_png(
             draw_scenes(
                 env.sim_params,
@@ -66,6 +78,8 @@ def render_episode(
                 title=title,
                 ghosts=scenes[:-1:every],
                 trail=[s.ball for s in scenes],
+                ghost_rgbs=[colours[s] for s in stages[:-1:every]] if marked else None,
+                legend=list(colours.items()) if marked else (),
             ),
             png,
         )

@@ -19,6 +19,7 @@ from benchmark.core.paper import TABLE1 as PAPER_TABLE1
 from benchmark.core.paths import RESULTS_DIR
 from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
+from benchmark.reports.composition import composition_tables
 from benchmark.reports.notes import (
     PROFILE,
     family_notes,
@@ -132,6 +133,9 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     angle = open_angle_tables(root)
     if angle is not None:
         extra |= {root / "open_angle.csv": angle[0], root / "open_angle.md": angle[1]}
+    composed = composition_tables(root)
+    if composed is not None:
+        extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
     return {
         **extra,
         root / "transfer.csv": tr_csv,

@@ -114,10 +114,14 @@ def draw_scenes(
     title: str | None = None,
     ghosts: Sequence[Scene] = (),
     trail: Sequence[tuple[float, float]] = (),
+    ghost_rgbs: Sequence[tuple[int, int, int]] | None = None,
+    legend: Sequence[tuple[str, tuple[int, int, int]]] = (),
 ) -> np.ndarray:
     """An RGB image (H, W, 3, uint8) of one scene, +x to the right, +y up.
 
-    ``ghosts`` are earlier robot poses drawn as outlines (a strobe), ``trail`` the ball's path.
+    ``ghosts`` are earlier robot poses drawn as outlines (a strobe), each in its colour of
+    ``ghost_rgbs`` if given (a play's stage), ``trail`` the ball's path; ``legend`` names
+    colours in the bottom-left corner.
     """
     f, s = sim.field, view.pixels_per_m
     width, height = view.size_px()
@@ -166,8 +170,8 @@ def draw_scenes(
         else:
             d.polygon(points, outline=rgb)
 
-    for ghost in ghosts:
-        robot(ghost.robot, params.robot_rgb, filled=False)
+    for i, ghost in enumerate(ghosts):
+        robot(ghost.robot, params.robot_rgb if ghost_rgbs is None else ghost_rgbs[i], False)
     if len(trail) > 1:
         d.line([px(*p) for p in trail], fill=params.trail_rgb, width=max(1, round(0.01 * s)))
     if scene.goalie is not None:
@@ -176,6 +180,11 @@ def draw_scenes(
     bx, by = px(*scene.ball)
     br = max(2.0, sim.ball.radius_m * s)
     d.ellipse([bx - br, by - br, bx + br, by + br], fill=params.ball_rgb, outline=(0, 0, 0))
+    size = params.title_px - 8
+    for i, (label, rgb) in enumerate(legend):
+        y = height + top - (len(legend) - i) * (size + 4) - 4
+        d.rectangle([6, y, 6 + size, y + size], fill=rgb, outline=(0, 0, 0))
+        d.text((12 + size, y - 1), label, fill=(255, 255, 255), font=_font(size))
     if title:
         d.rectangle([0, 0, width, top - 1], fill=(20, 20, 20))
         d.text((6, 3), title, fill=(255, 255, 255), font=_font(top - 8))

@@ -1,8 +1,9 @@
-"""The paper's three skills as Gymnasium environments, their specs, demonstrations and batched
-stepping. ``register_skill`` is the one line a new skill needs; an installed package can also
-offer skills through the entry-point group ``ssl_benchmark.skills`` (each a ``SkillSpec``).
-``rollout`` plays a controller's episodes on them, single or batched. The skills know no
-controller: they see actions in and give observations out.
+"""The paper's three skills and ours (shoot-moving-goalie, attack) as Gymnasium environments,
+their specs, demonstrations and batched stepping. ``register_skill`` is the one line a new
+skill needs; an installed package can also offer skills through the entry-point group
+``ssl_benchmark.skills`` (each a ``SkillSpec``). ``rollout`` plays a controller's episodes on
+them, single or batched. The skills know no controller: they see actions in and give
+observations out.
 
 May import: ``benchmark.core`` and ``benchmark.sim``.
 """
@@ -11,7 +12,8 @@ from importlib.metadata import entry_points
 
 import gymnasium
 
-from benchmark.skills import go_to_ball, shoot_goalie, shoot_moving_goalie, turn_and_shoot
+from benchmark.skills import attack, go_to_ball, shoot_goalie, shoot_moving_goalie, turn_and_shoot
+from benchmark.skills.attack import AttackEnv, AttackParams
 from benchmark.skills.base import SkillParams, SSLSkillEnv
 from benchmark.skills.go_to_ball import GoToBallEnv, go_to_ball_distance_reward
 from benchmark.skills.registry import SKILLS, skill_class, skill_spec
@@ -43,13 +45,15 @@ def unregister_skill(name: str) -> None:
 
 SKILL_ENTRY_POINTS = "ssl_benchmark.skills"
 
-for _module in (go_to_ball, turn_and_shoot, shoot_goalie, shoot_moving_goalie):
+for _module in (go_to_ball, turn_and_shoot, shoot_goalie, shoot_moving_goalie, attack):
     register_skill(_module.SPEC)
 for _entry in entry_points(group=SKILL_ENTRY_POINTS):
     register_skill(_entry.load())
 
 __all__ = [
     "SKILLS",
+    "AttackEnv",
+    "AttackParams",
     "GoToBallEnv",
     "SSLSkillEnv",
     "MovingGoalieParams",

@@ -9,6 +9,8 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.core import paper
+from benchmark.sim.messages import Measurement
+from benchmark.sim.params import FieldParams
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
 from benchmark.skills.observations import (
     GO_TO_BALL_BOUNDS,
@@ -26,6 +28,64 @@ def go_to_ball_distance_reward(distance_m: float, bearing_rad: float) -> float:
     return (
         _GAUSS_PEAK * math.exp(-0.5 * (distance_m * distance_m + bearing_rad * bearing_rad)) - 2.0
     )
+
+
+def go_to_ball_features(m: Measurement, field: FieldParams) -> list[float]:
+    """Go-to-ball's 14 observations (``GoToBallObs``) of a measurement, robot frame: the one
+    computation its environment and any composed task (``SSL/Attack-v0``) share."""
+    c, s = math.cos(m.heading), math.sin(m.heading)
+    hx, hy = field.half_length_m, field.half_width_m
+    dx, dy = m.ball_x - m.robot_x, m.ball_y - m.robot_y
+    # Closest points of the lines, relative to the robot: (0, +-hy - y) and (+-hx - x, 0).
+    top, bottom = hy - m.robot_y, -hy - m.robot_y
+    left, right = -hx - m.robot_x, hx - m.robot_x
+    return [
+        c * dx + s * dy,
+        -s * dx + c * dy,
+        c * m.robot_vx + s * m.robot_vy,
+        -s * m.robot_vx + c * m.robot_vy,
+        m.robot_omega,
+        math.hypot(dx, dy),
+        s * top,
+        c * top,
+        s * bottom,
+        c * bottom,
+        c * left,
+        -s * left,
+        c * right,
+        -s * right,
+    ]
+
+
+def place_robot_and_ball(
+    env: SSLSkillEnv, demo: bool = False, ball_clear_of: tuple[float, float, float] | None = None
+) -> None:
+    """Go-to-ball's start in ``env``'s world: the robot uniform on the field at least the spawn
+    margin inside the lines, heading uniform; the ball at rest at a uniform distance and bearing
+    (straight ahead for a demonstration), inside the field and, if ``ball_clear_of`` = (x, y,
+    gap m) is given, more than the gap from that point (a goalie). Redrawn until it fits."""
+    f, k, world = env.field, env.skill, env.world
+    hx, hy = f.half_length_m, f.half_width_m
+    x = env._uniform(-hx + k.spawn_margin_m, hx - k.spawn_margin_m)
+    y = env._uniform(-hy + k.spawn_margin_m, hy - k.spawn_margin_m)
+    heading = env._uniform(-math.pi, math.pi)
+    world.place_robot(x, y, heading)
+    ball_margin = env.sim_params.ball.radius_m
+    while True:
+        d = env._uniform(k.ball_distance_min_m, k.ball_distance_max_m)
+        bearing = 0.0 if demo else env._uniform(0.0, TWO_PI)
+        bx = x + d * math.cos(heading + bearing)
+        by = y + d * math.sin(heading + bearing)
+        inside = abs(bx) <= hx - ball_margin and abs(by) <= hy - ball_margin
+        if inside and (
+            ball_clear_of is None
+            or math.hypot(bx - ball_clear_of[0], by - ball_clear_of[1]) > ball_clear_of[2]
+        ):
+            break
+        if demo:
+            heading = env._uniform(-math.pi, math.pi)
+            world.place_robot(x, y, heading)
+    world.place_ball(bx, by)
 
 
 class GoToBallEnv(SSLSkillEnv):
@@ -91,53 +151,10 @@ class GoToBallEnv(SSLSkillEnv):
         self.observation_space = spaces.Box(*GO_TO_BALL_BOUNDS, dtype=np.float32)
 
     def _place(self, options: dict[str, Any]) -> None:
-        f, k = self.field, self.skill
-        hx, hy = f.half_length_m, f.half_width_m
-        x = self._uniform(-hx + k.spawn_margin_m, hx - k.spawn_margin_m)
-        y = self._uniform(-hy + k.spawn_margin_m, hy - k.spawn_margin_m)
-        heading = self._uniform(-math.pi, math.pi)
-        self.world.place_robot(x, y, heading)
-        ball_margin = self.sim_params.ball.radius_m
-        while True:
-            d = self._uniform(k.ball_distance_min_m, k.ball_distance_max_m)
-            bearing = 0.0 if options.get("demo") else self._uniform(0.0, TWO_PI)
-            bx = x + d * math.cos(heading + bearing)
-            by = y + d * math.sin(heading + bearing)
-            if abs(bx) <= hx - ball_margin and abs(by) <= hy - ball_margin:
-                break
-            if options.get("demo"):
-                heading = self._uniform(-math.pi, math.pi)
-                self.world.place_robot(x, y, heading)
-        self.world.place_ball(bx, by)
+        place_robot_and_ball(self, bool(options.get("demo")))
 
     def _observe(self) -> np.ndarray:
-        m = self.world.observe()
-        c, s = math.cos(m.heading), math.sin(m.heading)
-        hx, hy = self.field.half_length_m, self.field.half_width_m
-        dx, dy = m.ball_x - m.robot_x, m.ball_y - m.robot_y
-        # Closest points of the lines, relative to the robot: (0, +-hy - y) and (+-hx - x, 0).
-        top, bottom = hy - m.robot_y, -hy - m.robot_y
-        left, right = -hx - m.robot_x, hx - m.robot_x
-        bx, by = c * dx + s * dy, -s * dx + c * dy
-        return np.array(
-            [
-                bx,
-                by,
-                c * m.robot_vx + s * m.robot_vy,
-                -s * m.robot_vx + c * m.robot_vy,
-                m.robot_omega,
-                math.hypot(dx, dy),
-                s * top,
-                c * top,
-                s * bottom,
-                c * bottom,
-                c * left,
-                -s * left,
-                c * right,
-                -s * right,
-            ],
-            dtype=np.float32,
-        )
+        return np.array(go_to_ball_features(self.world.observe(), self.field), dtype=np.float32)
 
     def _act(self, a: list[float]):
         sx, sy, sw = self._scale

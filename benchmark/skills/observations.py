@@ -1,4 +1,4 @@
-"""Named observation indices of the three skills, shared by the environments (which build the
+"""Named observation indices of the skills, shared by the environments (which build the
 vectors in this order) and by the controllers that read them, and each dimension's physical
 scale (a skill's ``SkillSpec`` holds both)."""
 
@@ -65,6 +65,63 @@ class ShootGoalieObs(IntEnum):
     GOALIE_RIGHT_EDGE_COS = 15
 
 
+class AttackObs(IntEnum):
+    """``SSL/Attack-v0``: go-to-ball's fourteen, then the shooting skills' fields go-to-ball
+    lacks (the ball's velocity, the goal and the goalie; robot frame)."""
+
+    BALL_X = 0
+    BALL_Y = 1
+    VEL_X = 2
+    VEL_Y = 3
+    OMEGA = 4
+    BALL_DISTANCE = 5
+    TOP_LINE_X = 6
+    TOP_LINE_Y = 7
+    BOTTOM_LINE_X = 8
+    BOTTOM_LINE_Y = 9
+    LEFT_LINE_X = 10
+    LEFT_LINE_Y = 11
+    RIGHT_LINE_X = 12
+    RIGHT_LINE_Y = 13
+    BALL_VX = 14
+    BALL_VY = 15
+    GOAL_DISTANCE = 16
+    LEFT_POST_SIN = 17
+    LEFT_POST_COS = 18
+    RIGHT_POST_SIN = 19
+    RIGHT_POST_COS = 20
+    GOALIE_SIN = 21
+    GOALIE_COS = 22
+    GOALIE_LEFT_EDGE_SIN = 23
+    GOALIE_LEFT_EDGE_COS = 24
+    GOALIE_RIGHT_EDGE_SIN = 25
+    GOALIE_RIGHT_EDGE_COS = 26
+
+
+# Where each primitive's observation lies in the attack's, in the primitive's order: the ball's
+# position and the turn rate are the same computation in both (robot frame), so they are kept
+# once. ``attack_obs[..., ATTACK_VIEWS[skill]]`` is that skill's observation, value for value.
+_SHOOTING_VIEW = (
+    AttackObs.BALL_X,
+    AttackObs.BALL_Y,
+    AttackObs.BALL_VX,
+    AttackObs.BALL_VY,
+    AttackObs.OMEGA,
+    AttackObs.GOAL_DISTANCE,
+    AttackObs.LEFT_POST_SIN,
+    AttackObs.LEFT_POST_COS,
+    AttackObs.RIGHT_POST_SIN,
+    AttackObs.RIGHT_POST_COS,
+)
+ATTACK_VIEWS: dict[str, tuple[int, ...]] = {
+    "go-to-ball": tuple(int(i) for i in GoToBallObs),
+    "turn-and-shoot": tuple(int(i) for i in _SHOOTING_VIEW),
+    "shoot-goalie": tuple(int(i) for i in _SHOOTING_VIEW) + tuple(range(21, 27)),
+}
+# The shooting skills' indices (ShootGoalieObs) that go-to-ball's observation lacks, in order.
+ATTACK_SHOOTING_EXTRA = (2, 3, *range(5, 16))
+
+
 # The physical range each observation spans, in the observation order of each environment (see
 # its docstring): dividing by it makes every input of order one (CMA-ES's normalisation, and
 # TD3's with obs_scale = physical).
@@ -88,6 +145,7 @@ GO_TO_BALL_SCALES = (
 )
 TURN_AND_SHOOT_SCALES = (*_SHOOTING, *[1.0] * 4)  # (sin, cos) of the post angles
 SHOOT_GOALIE_SCALES = (*_SHOOTING, *[1.0] * 10)  # and of the goalie's centre and edges
+ATTACK_SCALES = (*GO_TO_BALL_SCALES, *(SHOOT_GOALIE_SCALES[i] for i in ATTACK_SHOOTING_EXTRA))
 
 
 # Each observation's bounds, the observation spaces' (and the docstrings' Min / Max): what the
@@ -123,6 +181,10 @@ GO_TO_BALL_BOUNDS = _bounds(
 )
 TURN_AND_SHOOT_BOUNDS = _bounds([*_SHOOTING_BOUNDS, *[(-1.0, 1.0)] * 4])
 SHOOT_GOALIE_BOUNDS = _bounds([*_SHOOTING_BOUNDS, *[(-1.0, 1.0)] * 10])
+ATTACK_BOUNDS = tuple(
+    np.concatenate([go, shoot[list(ATTACK_SHOOTING_EXTRA)]])
+    for go, shoot in zip(GO_TO_BALL_BOUNDS, SHOOT_GOALIE_BOUNDS, strict=True)
+)
 
 
 def float32_columns(columns: Sequence) -> np.ndarray:

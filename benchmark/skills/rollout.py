@@ -76,10 +76,11 @@ def run_episodes(
 ) -> list[dict]:
     """Play (episode index, seed) pairs; one record per episode, in the order given.
 
-    A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``.
-    A controller without ``batchable = True`` has memory: it plays one episode at a time and
-    is reset with each episode's seed. ``env_options`` go to the skill's constructor; the
-    reference worlds play them (a BatchedWorld has one fixed scene layout).
+    A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``,
+    and whatever a controller with memory's ``episode_notes()`` (optional) gives at the
+    episode's end. A controller without ``batchable = True`` has memory: it plays one episode
+    at a time and is reset with each episode's seed. ``env_options`` go to the skill's
+    constructor; the reference worlds play them (a BatchedWorld has one fixed scene layout).
     """
     env_cls = skill_class(skill)
     batchable = getattr(controller, "batchable", False)
@@ -95,6 +96,9 @@ def run_episodes(
         return play_on_batched_world(
             skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch
         )
+    # a controller with memory may note what it did in each episode (a play: the stage that
+    # ended it), the records' extra fields
+    notes = None if batchable else getattr(controller, "episode_notes", None)
     envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
@@ -129,6 +133,8 @@ def run_episodes(
                     info.get("crossing_y"),
                     info["end_reason"],
                 )
+                if notes is not None:  # one episode at a time: the notes are this one's
+                    records[slot["episode"]].update(notes())
                 start(k)
     return [records[i] for i, _ in episodes]
 

@@ -10,6 +10,7 @@ from gymnasium import spaces
 
 from benchmark.core import paper
 from benchmark.core.errors import BadInput
+from benchmark.sim.messages import Measurement
 from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import (
     SHOOT_GOALIE_BOUNDS,
@@ -19,6 +20,22 @@ from benchmark.skills.observations import (
 )
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
+
+
+def goalie_features(
+    m: Measurement, goalie_x_m: float, goalie_y_m: float, goalie_radius_m: float
+) -> list[float]:
+    """Shoot-goalie's six goalie observations (``ShootGoalieObs`` 10-15) of a measurement: the
+    (sin, cos) of the goalie centre's angle from the heading and of its silhouette's two edges,
+    for a goalie seen at (``goalie_x_m``, ``goalie_y_m``); shared with any composed task."""
+    dx, dy = goalie_x_m - m.robot_x, goalie_y_m - m.robot_y
+    centre = math.atan2(dy, dx) - m.heading
+    half = math.asin(min(1.0, goalie_radius_m / math.hypot(dx, dy)))
+    features = []
+    for angle in (centre, centre + half, centre - half):
+        angle = wrap_angle(angle)
+        features += [math.sin(angle), math.cos(angle)]
+    return features
 
 
 class ShootGoalieEnv(ShootingEnv):
@@ -116,14 +133,8 @@ class ShootGoalieEnv(ShootingEnv):
 
     def _observe(self) -> np.ndarray:
         m = self.world.observe()
-        features = self._goal_features(m)
-        dx, dy = self._goalie_x - m.robot_x, self._goalie_y_seen() - m.robot_y
-        centre = math.atan2(dy, dx) - m.heading
-        half = math.asin(min(1.0, self._goalie_r / math.hypot(dx, dy)))
-        for angle in (centre, centre + half, centre - half):
-            angle = wrap_angle(angle)
-            features += [math.sin(angle), math.cos(angle)]
-        return np.array(features, dtype=np.float32)
+        goalie = goalie_features(m, self._goalie_x, self._goalie_y_seen(), self._goalie_r)
+        return np.array(self._goal_features(m) + goalie, dtype=np.float32)
 
     def _act(self, a: list[float]):
         kick = a[1] * self._max_kick if a[1] > 0.0 else 0.0

@@ -8,9 +8,33 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.sim.messages import Measurement
+from benchmark.sim.params import FieldParams
 from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle, wrap_angles
 from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
 from benchmark.skills.observations import float32_columns
+
+
+def goal_features(m: Measurement, field: FieldParams) -> list[float]:
+    """Turn-and-shoot's 10 observations (``TurnAndShootObs``) of a measurement, robot frame:
+    the one computation the shooting environments and any composed task share."""
+    c, s = math.cos(m.heading), math.sin(m.heading)
+    dx, dy = m.ball_x - m.robot_x, m.ball_y - m.robot_y
+    gx, gh = field.half_length_m, field.goal_half_width_m
+    left = wrap_angle(math.atan2(gh - m.robot_y, gx - m.robot_x) - m.heading)
+    right = wrap_angle(math.atan2(-gh - m.robot_y, gx - m.robot_x) - m.heading)
+    return [
+        c * dx + s * dy,
+        -s * dx + c * dy,
+        c * m.ball_vx + s * m.ball_vy,
+        -s * m.ball_vx + c * m.ball_vy,
+        m.robot_omega,
+        math.hypot(gx - m.robot_x, m.robot_y),
+        math.sin(left),
+        math.cos(left),
+        math.sin(right),
+        math.cos(right),
+    ]
 
 
 class ShootingEnv(SSLSkillEnv):
@@ -39,25 +63,8 @@ class ShootingEnv(SSLSkillEnv):
     def _start_heading(self, x: float, y: float, options: dict[str, Any]) -> float:
         raise NotImplementedError
 
-    def _goal_features(self, m) -> list[float]:
-        """Turn-and-shoot's 10 features from a measurement (robot frame)."""
-        c, s = math.cos(m.heading), math.sin(m.heading)
-        dx, dy = m.ball_x - m.robot_x, m.ball_y - m.robot_y
-        gx, gh = self.field.half_length_m, self.field.goal_half_width_m
-        left = wrap_angle(math.atan2(gh - m.robot_y, gx - m.robot_x) - m.heading)
-        right = wrap_angle(math.atan2(-gh - m.robot_y, gx - m.robot_x) - m.heading)
-        return [
-            c * dx + s * dy,
-            -s * dx + c * dy,
-            c * m.ball_vx + s * m.ball_vy,
-            -s * m.ball_vx + c * m.ball_vy,
-            m.robot_omega,
-            math.hypot(gx - m.robot_x, m.robot_y),
-            math.sin(left),
-            math.cos(left),
-            math.sin(right),
-            math.cos(right),
-        ]
+    def _goal_features(self, m: Measurement) -> list[float]:
+        return goal_features(m, self.field)
 
     def _observe(self) -> np.ndarray:
         return np.array(self._goal_features(self.world.observe()), dtype=np.float32)
@@ -89,6 +96,11 @@ class ShootingEnv(SSLSkillEnv):
             w.command(0.0, 0.0, 0.0)
             self._world_step()
             wait_steps -= 1
+        return self._fly(kick_reward)
+
+    def _fly(self, kick_reward: float):
+        """Play a kicked ball out to its outcome, the robot commanded still."""
+        w, k = self.world, self.skill
         hx, hy = self.field.half_length_m, self.field.half_width_m
         w.command(0.0, 0.0, 0.0)
         while True:

@@ -1,0 +1,150 @@
+"""Plays: the primitive skills composed into ``attack`` (``baselines.plays.play``), one family per
+source of primitives.
+
+- ``play-handcoded``: the hand-coded first guesses;
+- ``play-<family>`` (``ddpg``, ``td3``, ``cmaes``): each cell ``play-<family>-seed<K>`` takes
+  that family's shipped runs of training seed K, one per primitive;
+- ``play-best``: each primitive from the controller that scored best on it on validation seeds
+  (never the evaluation seeds), as ``python -m benchmark composition --choose`` recorded in
+  ``results/composition/play_best.csv``.
+
+Any controller, outside ones included, can stand in for a primitive:
+``play_of({"go-to-ball": ..., "turn-and-shoot": ..., "shoot-goalie": ...})``, each value a
+controller object (``baselines.registry.make_controller`` builds one from a name).
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+from baselines.base import Controller
+from baselines.family import Family
+from baselines.plays.play import PRIMITIVES, STAGES, Play, PlayParams
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import PLAY_BEST_PATH, split_run_name
+
+PRIMITIVE_SKILLS = tuple(PRIMITIVES.values())
+"""The skills a play composes, in stage order."""
+PLAYED_FAMILIES = ("ddpg", "td3", "cmaes")
+"""The learned families whose shipped runs make a play each."""
+
+
+class AttackPlay(Play):
+    """A ``Play`` that notes, at each episode's end, the stage that ended it, how often it went
+    back to go-to-ball and how many decisions each stage took (the per-episode records' extra
+    columns, which ``results/composition.md`` reads)."""
+
+    def episode_notes(self) -> dict[str, object]:
+        return {
+            "stage": self.stage,
+            "returns": self.returns,
+            **{f"steps_{s.replace('-', '_')}": self.stage_steps[s] for s in STAGES},
+        }
+
+
+def play_of(primitives: Mapping[str, Controller], params: PlayParams | None = None) -> AttackPlay:
+    """The attack play of these controllers (skill name -> controller)."""
+    missing = [s for s in PRIMITIVE_SKILLS if s not in primitives]
+    if missing:
+        raise BadInput(f"a play needs a controller for {', '.join(missing)}")
+    return AttackPlay({s: primitives[s] for s in PRIMITIVE_SKILLS}, params or PlayParams())
+
+
+def read_best_choice(path: Path = PLAY_BEST_PATH) -> dict[str, str]:
+    """The controller (a cell name: ``handcoded``, ``td3-seed2``) chosen for each primitive."""
+    if not path.is_file():
+        raise BadInput(
+            f"no play-best choice at {path}; run: python -m benchmark composition --choose"
+        )
+    with path.open(newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("chosen") == "True"]
+    chosen = {r["skill"]: r["controller"] for r in rows}
+    if sorted(chosen) != sorted(PRIMITIVE_SKILLS) or len(rows) != len(PRIMITIVE_SKILLS):
+        raise BadInput(f"{path}: not one chosen controller per primitive ({', '.join(chosen)})")
+    return chosen
+
+
+def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
+    """The play families, whose primitives ``make_controller(name, skill, training_seed=...)``
+    (the registry's) builds: a play is made of registered controllers, and the registry
+    registers the plays, so it hands its factory in rather than being imported here."""
+
+    def cells(chosen: Mapping[str, str]) -> AttackPlay:
+        primitives = {}
+        for skill, cell in chosen.items():
+            name, seed = split_run_name(cell)
+            primitives[skill] = make_controller(name, skill, training_seed=seed)
+        return play_of(primitives)
+
+    def handcoded(skill: str, **_) -> AttackPlay:
+        return cells(dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"))
+
+    def of_family(family: str):
+        def make(skill: str, policy: str | None = None, training_seed: int | None = None):
+            if policy is not None:
+                raise BadInput(f"play-{family} takes a training seed, not a policy file")
+            if training_seed is None:
+                raise BadInput(
+                    f"play-{family} needs a training seed (its cells: play-{family}-seedK)"
+                )
+            return cells(_parts_of(family)(training_seed))
+
+        return make
+
+    def best(skill: str, **_) -> AttackPlay:
+        return cells(read_best_choice())
+
+    return (
+        Family(
+            name="play-handcoded",
+            make=handcoded,
+            about="attack: the hand-coded primitives composed into a play (ours)",
+            skills=("attack",),
+            protocol=True,
+            composes=PRIMITIVE_SKILLS,
+            parts=lambda _seed: dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"),
+        ),
+        *(
+            Family(
+                name=f"play-{family}",
+                make=of_family(family),
+                about=f"attack: {family}'s shipped runs of one training seed composed (ours)",
+                learned=True,
+                skills=("attack",),
+                runs_of=family,
+                composes=PRIMITIVE_SKILLS,
+                parts=_parts_of(family),
+            )
+            for family in PLAYED_FAMILIES
+        ),
+        Family(
+            name="play-best",
+            make=best,
+            about="attack: each primitive from the controller best on it on validation seeds "
+            "(ours)",
+            skills=("attack",),
+            protocol=True,
+            composes=PRIMITIVE_SKILLS,
+            parts=lambda _seed: read_best_choice(),
+        ),
+    )
+
+
+def _parts_of(family: str):
+    def parts(training_seed: int | None) -> dict[str, str]:
+        return {s: f"{family}-seed{training_seed}" for s in PRIMITIVE_SKILLS}
+
+    return parts
+
+
+__all__ = [
+    "PLAYED_FAMILIES",
+    "PRIMITIVE_SKILLS",
+    "AttackPlay",
+    "Play",
+    "families",
+    "play_of",
+    "read_best_choice",
+]

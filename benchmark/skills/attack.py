@@ -1,0 +1,172 @@
+"""``SSL/Attack-v0``: fetch a resting ball and score past the static goalie (ours; the paper's
+three primitives composed into one task, §I and §V)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from benchmark.core.config import bounded, check_ranges
+from benchmark.core.paper import PaperRow
+from benchmark.skills.base import SkillParams
+from benchmark.skills.go_to_ball import go_to_ball_features, place_robot_and_ball
+from benchmark.skills.observations import (
+    ATTACK_BOUNDS,
+    ATTACK_SCALES,
+    ATTACK_SHOOTING_EXTRA,
+    AttackObs,
+)
+from benchmark.skills.shoot_goalie import ShootGoalieEnv, goalie_features
+from benchmark.skills.shooting import goal_features
+from benchmark.skills.spec import SkillSpec
+
+
+@dataclass(frozen=True)
+class AttackParams:
+    """The attack's own settings (ours; the rest are its primitives')."""
+
+    time_limit_s: float = bounded(30.0, gt=0.0)
+    """the sum of its primitives' limits: go-to-ball's, turn-and-shoot's and shoot-goalie's
+    10 s each (design §4), so that a play of the three has each one's whole time"""
+    dribble: float = bounded(1.0, ge=0.0, le=1.0)
+    """the dribbler's strength, always on: shoot-goalie's convention (its action has no
+    dribbler component, and a dribbler that is on catches the ball go-to-ball reaches)"""
+    ball_clear_of_goalie_m: float = bounded(0.05, ge=0.0)
+    """a starting ball lies at least this far from the goalie's silhouette (ours: the spawn
+    of go-to-ball can put the ball inside the goalie, near the goal line)"""
+
+
+class AttackEnv(ShootGoalieEnv):
+    """Attack: go to a resting ball, take it, turn and score past a static goalie (ours).
+
+    ## Description
+    Go-to-ball's start (the robot anywhere on the field, the ball at rest near it) with
+    shoot-goalie's static goalie in the middle of the +x goal. The robot may drive and turn
+    (go-to-ball's command) with its dribbler always on, and kick. It must score as
+    shoot-goalie scores: the three primitives in one episode. A kick fires only when it
+    reaches the robot (through the profile's latency) with the ball on the dribbler; once it
+    fires the robot has no further say and the shot is played out, as in the shooting skills.
+
+    ## Action Space
+    ``Box(-1, 1, (4,))``: (vx, vy, omega, kick). The velocity command as go-to-ball's
+    (robot frame, scaled by 2.5 m/s, 2.5 m/s, 10 rad/s); a kick is sent when a > 0, at
+    a x 6.5 m/s, as shoot-goalie's.
+
+    ## Observation Space
+    ``Box(low, high, (27,))``, robot frame, from the profile's noisy vision; indices are named in
+    ``benchmark.skills.observations.AttackObs``. It is the union of the primitives' fields:
+    go-to-ball's fourteen, then the shooting skills' that go-to-ball lacks.
+    ``ATTACK_VIEWS[skill]`` picks each primitive's own observation out of it, computed by the
+    same code as in that primitive's environment (``go_to_ball_features``,
+    ``goal_features``, ``goalie_features``).
+
+    | Num   | Observation                                        | Min   | Max  | Unit  |
+    |-------|----------------------------------------------------|-------|------|-------|
+    | 0-13  | go-to-ball's 0-13 (ball, own velocity, turn rate, ball distance, the lines) | | | |
+    | 14    | ball velocity x                                    | -10   | 10   | m/s   |
+    | 15    | ball velocity y                                    | -10   | 10   | m/s   |
+    | 16    | robot distance to the goal-line centre (6, 0)      | 0     | 16   | m     |
+    | 17-18 | sin, cos of the left post's angle from the heading | -1    | 1    |       |
+    | 19-20 | sin, cos of the right post's angle                 | -1    | 1    |       |
+    | 21-22 | sin, cos of the goalie centre's angle              | -1    | 1    |       |
+    | 23-24 | sin, cos of the goalie's left edge angle           | -1    | 1    |       |
+    | 25-26 | sin, cos of the goalie's right edge angle          | -1    | 1    |       |
+
+    ## Rewards
+    Shoot-goalie's: +1 on success, -1 on failure (out of the field, blocked, missed, stopped,
+    out of time), 0 otherwise. The task is its success; a learner gets demonstrations (of
+    ``play-handcoded``) rather than a shaped reward.
+
+    ## Starting State
+    Go-to-ball's: the robot uniform on the field at least 0.3 m inside the lines, heading
+    uniform, at rest; the ball at rest at a uniform distance in [0.5, 2.5] m and uniform bearing,
+    inside the field and at least 0.05 m from the goalie. The goalie stands at (6, 0).
+
+    ## Episode End
+    Success: a kicked ball crosses the goal line inside the goal with shoot-goalie's clearance
+    from the goalie. Failure: the ball leaves the field before a kick (a goal needs a kick),
+    or a kicked ball misses, is blocked, passes too close to the goalie, leaves the field or
+    stops. Truncated at 30 s (reward -1), also when a kicked ball is still rolling then.
+    ``end_reason`` is one of ``success``, ``out_of_field``, ``missed``, ``blocked``,
+    ``too_close_to_goalie``, ``ball_stopped``, ``timeout``. ``info`` holds ``success``,
+    ``time_s`` and ``crossing_y`` as shoot-goalie's, and ``end_reason`` and ``is_success`` at the
+    last step. Stepping after the end raises ``gymnasium.error.ResetNeeded``.
+
+    ## Arguments
+    ``gymnasium.make("SSL/Attack-v0", profile="default", render_mode=None)``: as
+    ``SSL/GoToBall-v0``; ``attack_params`` an ``AttackParams``.
+
+    ## Version History
+    * v0: the initial version (ours).
+    """
+
+    kick_index = 3
+    one_step_decisions = False  # a kick that fires plays its shot out
+    plays_on_batched_world = False  # BatchedWorld decisions exist for the primitives only
+    harness_world = "reference"
+
+    def __init__(
+        self,
+        profile: str = "default",
+        render_mode: str | None = None,
+        attack_params: AttackParams | None = None,
+        skill_params: SkillParams | None = None,
+    ):
+        params = attack_params or AttackParams()
+        check_ranges(params)
+        skill = dataclasses.replace(skill_params or SkillParams(), time_limit_s=params.time_limit_s)
+        super().__init__(profile, render_mode, skill_params=skill)
+        self.attack_params = params
+        r = self.sim_params.robot
+        self._scale = (r.max_speed_mps, r.max_speed_mps, r.max_omega_radps)
+        self.action_space = spaces.Box(-1.0, 1.0, (4,), np.float32)
+        self.observation_space = spaces.Box(*ATTACK_BOUNDS, dtype=np.float32)
+
+    def _place(self, options: dict[str, Any]) -> None:
+        clear = self.attack_params.ball_clear_of_goalie_m
+        gap = self._goalie_r + self.sim_params.ball.radius_m + clear
+        place_robot_and_ball(self, ball_clear_of=(self._goalie_x, self.goalie_y_m, gap))
+        self.world.place_goalie(self.goalie_y_m)
+
+    def _observe(self) -> np.ndarray:
+        m = self.world.observe()
+        shooting = goal_features(m, self.field)
+        shooting += goalie_features(m, self._goalie_x, self.goalie_y_m, self._goalie_r)
+        extra = [shooting[i] for i in ATTACK_SHOOTING_EXTRA]
+        return np.array(go_to_ball_features(m, self.field) + extra, dtype=np.float32)
+
+    def _act(self, a: list[float]):
+        w = self.world
+        sx, sy, sw = self._scale
+        kick = a[3] * self._max_kick if a[3] > 0.0 else 0.0
+        w.command(a[0] * sx, a[1] * sy, a[2] * sw, self.attack_params.dribble, kick)
+        # a ball pushed against the goalie while the robot fetches it is not a blocked shot: only
+        # a touch from the step the kick fires in (at the step's start) on counts
+        w.ball_touched_goalie = False
+        self._world_step()
+        if w.kicked:
+            return self._fly(0.0)
+        bx, by = w.ball_position()
+        if abs(bx) > self.field.half_length_m or abs(by) > self.field.half_width_m:
+            return self._outcome(None, "out_of_field", None)
+        return 0.0, False, None, None, False
+
+    def batch_decisions(self, world):
+        raise NotImplementedError("attack plays on the reference worlds only")
+
+
+SPEC = SkillSpec(
+    name="attack",
+    env_id="SSL/Attack-v0",
+    env=AttackEnv,
+    observation=AttackObs,
+    actions=("vx", "vy", "omega", "kick"),
+    obs_scales=ATTACK_SCALES,
+    demo_action=None,  # demonstrations are play-handcoded's episodes
+    # ours: one row, whose hand-coded controller is the hand-coded play
+    paper_rows=(PaperRow("attack", "play-handcoded"),),
+)
