@@ -50,7 +50,6 @@ LONGEST_FIRST = (
     "test_a_killed_sweep_resumes_to_the_same_policy",  # slow tier
     "test_the_same_plan_runs_on_a_local_ray",  # slow tier
     "test_the_ci_check_finds_the_committed_record_whole",  # slow tier
-    "test_td3_same_seed_same_weights_and_kill_resume_ends_the_same",
     "test_no_tunnelling_through_posts_walls_or_goalie",
     "test_shooting_episodes_on_the_batched_world_are_their_environments_episodes",
     "test_a_bad_checkpoint_is_an_error_and_stays_as_it_was",
@@ -62,8 +61,15 @@ LONGEST_FIRST = (
 # sweep runs, and most instances of the sweeps over every committed file, shipped actor and
 # threshold cell, of which the fast tier keeps a spot check (``SPOT_CHECKED``).
 SLOW = {
-    # trainings end to end (each trainer's same-seed and kill-resume checks stay fast in TD3's)
+    # trainings end to end: every test of a finished short run (the module fixtures of
+    # test_ddpg, test_td3 and test_sac train one, 15-25 s each); the learners' own pieces
+    # (n-step targets, truncation, noise, the NumPy actor) stay fast
     "test_a_short_go_to_ball_training_clearly_beats_the_random_controller",
+    "test_td3_same_seed_same_weights_and_kill_resume_ends_the_same",
+    "test_the_numpy_controller_equals_the_torch_actor",
+    "test_a_bad_checkpoint_is_an_error_and_stays_as_it_was",
+    "test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones",
+    "test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds",
     "test_sac_same_seed_same_weights_and_kill_resume_ends_the_same",
     "test_same_seed_same_weights_and_another_seed_differs",
     "test_kill_and_resume_ends_with_the_same_weights",
@@ -72,6 +78,12 @@ SLOW = {
     "test_a_short_run_improves_fitness_on_go_to_ball",
     "test_a_batched_world_run_equals_the_reference_run",
     "test_the_two_modes_are_the_mean_and_draws_seeded_per_episode",  # SAC's, unshipped
+    # a trainer's bad input, end to end through its command line (each one a short training or
+    # a torch start), and a short shipped run through every aggregate
+    "test_a_kick_option_the_skill_cannot_take_is_a_one_line_error",
+    "test_cli_rejects_zero_steps_and_an_unknown_skill",
+    "test_physical_input_scaling_reaches_the_shipped_controller",
+    "test_a_short_shipped_run_stays_out_of_every_aggregate",
     # sweeps of several runs, and Ray
     "test_a_killed_sweep_resumes_to_the_same_policy",
     "test_the_same_plan_runs_on_a_local_ray",
