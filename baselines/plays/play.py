@@ -25,10 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.base import Controller
+from baselines.handcoded.common import ROBOT  # the robot's speed limit: attack's velocity scale
 from benchmark.core.config import bounded, check_ranges
 from benchmark.skills.observations import ATTACK_VIEWS, AttackObs
 
-MAX_SPEED_MPS = 2.5  # the robot's speed limit (design §2), the attack's velocity scale
 STAGES = ("go-to-ball", "turn", "shoot")
 """The attack play's stages, in order."""
 PRIMITIVES = {"go-to-ball": "go-to-ball", "turn": "turn-and-shoot", "shoot": "shoot-goalie"}
@@ -128,7 +128,7 @@ class Play:
         p = self.params
         if float(obs[AttackObs.BALL_DISTANCE]) > p.capture_distance_m:
             return vx, vy
-        cap = p.capture_speed_mps / MAX_SPEED_MPS
+        cap = p.capture_speed_mps / ROBOT.max_speed_mps
         speed = math.hypot(vx, vy)
         scale = min(1.0, cap / speed) if speed > 0.0 else 1.0
         return vx * scale, vy * scale
@@ -141,7 +141,7 @@ class Play:
             return 0.0, 0.0
         p = self.params
         keep = max(0.0, 1.0 - p.hold_brake_mps2 * p.decision_period_s / speed)
-        return keep * vx / MAX_SPEED_MPS, keep * vy / MAX_SPEED_MPS
+        return keep * vx / ROBOT.max_speed_mps, keep * vy / ROBOT.max_speed_mps
 
     def _next_stage(self, obs: np.ndarray) -> str:
         held = self.held(obs)

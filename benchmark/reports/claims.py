@@ -336,11 +336,11 @@ def primitives_compose(root: Path) -> dict | None:
     """The paper's case for primitives (§I, §V): play-best (its primitives chosen on validation
     seeds) against the end-to-end learner on attack, paired; left out until both have files."""
     play = _side(root, "attack", "default", "play-best")
+    family_of = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0]  # noqa: E731
     learners = [
         s
         for s in sides(root, "attack", "default")
-        if not is_play(split_run_name(s.name.removesuffix(" (pooled)"))[0])
-        and is_learned(split_run_name(s.name.removesuffix(" (pooled)"))[0])
+        if is_learned(family_of(s)) and not is_play(family_of(s))
     ]
     pooled = [s for s in learners if s.pooled]
     e2e = pooled[0] if pooled else (learners[0] if len(learners) == 1 else None)

@@ -92,20 +92,22 @@ def play_rows(root: Path, profile: str) -> list[dict]:
     return rows
 
 
-def _part_files(root: Path, profile: str, fam: Family, seed: int | None) -> list[pd.DataFrame]:
-    """Its primitives' per-episode files (an empty list if one is missing)."""
+def _part_files(
+    root: Path, profile: str, fam: Family, seed: int | None
+) -> tuple[dict[str, str], list[pd.DataFrame]]:
+    """Its primitives (skill -> cell) and their per-episode files (none if one is missing)."""
     try:
-        parts = fam.parts(seed)
+        parts = dict(fam.parts(seed))
     except BadInput:
-        return []
+        return {}, []
     found = []
     for skill, cell in parts.items():
         path = root / "episodes" / profile / skill / f"{cell}.csv"
         df = _protocol_file(root, path) if path.is_file() else None
         if df is None:
-            return []
+            return parts, []
         found.append(df)
-    return found
+    return parts, found
 
 
 def _play_row(
@@ -135,15 +137,15 @@ def _play_row(
         "difference_ci95_low": math.nan,
         "difference_ci95_high": math.nan,
     }
-    parts = _part_files(root, profile, fam, seed)
-    if parts:
-        rates = [float(p["success"].mean()) for p in parts]
+    parts, files = _part_files(root, profile, fam, seed)
+    if files:
+        rates = [float(f["success"].mean()) for f in files]
         product = float(np.prod(rates))
         d_low, d_high = product_difference_interval(
-            success, [p["success"].to_numpy(bool) for p in parts]
+            success, [f["success"].to_numpy(bool) for f in files]
         )
         row.update(
-            parts=" · ".join(f"{s}: {c}" for s, c in fam.parts(seed).items()),
+            parts=" · ".join(f"{s}: {c}" for s, c in parts.items()),
             **{f"part_rate_{i}": r for i, r in enumerate(rates, 1)},
             product=product,
             difference=k / n - product,
