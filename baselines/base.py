@@ -12,7 +12,9 @@ environments clip anything outside). The protocol:
   machine) leaves it False and plays one episode at a time;
 - ``episode_notes()`` (optional, a controller with memory) answers, at an episode's end, a dict
   of what it did (a play: the stage that ended the episode), which the harness keeps as extra
-  columns of the per-episode records.
+  columns of the per-episode records;
+- ``name`` (optional, an outside controller) names its table row and files in place of its
+  ``module:factory`` (``baselines.registry.declared_name`` says which names are taken).
 """
 
 from __future__ import annotations

@@ -13,6 +13,7 @@ ones) through the entry-point group ``ssl_benchmark.families``, each entry a ``F
 from __future__ import annotations
 
 import importlib
+import re
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -104,6 +105,29 @@ def is_outside(name: str) -> bool:
     return name not in _FAMILIES and (":" in name or name in outside_names())
 
 
+# A declared row name is a file name on every OS, and cannot be read back as a learned run.
+_ROW_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
+
+def declared_name(controller: object, reference: str) -> str | None:
+    """The table row an outside controller declares (its optional ``name``), checked, or None.
+
+    The name must be file-safe (letters, digits, ``_ . -``; at most 64), hold no ``-seed``, and
+    be neither a registered family nor an entry point: it names the controller's per-episode
+    files, and ``reproduce-tables`` finds ``reference`` again from them."""
+    name = getattr(controller, "name", None)
+    if name is None or name == reference:
+        return None
+    if not isinstance(name, str) or not _ROW_NAME.fullmatch(name) or "-seed" in name:
+        raise BadInput(
+            f"{reference}: its name {name!r} must be 1-64 letters, digits, '_', '.' or '-' "
+            "(starting with a letter or digit) without '-seed'"
+        )
+    if name in _FAMILIES or name in outside_names():
+        raise BadInput(f"{reference}: its name {name!r} is already a controller's")
+    return name
+
+
 def _outside_factory(name: str):
     if ":" in name:
         module, _, attr = name.partition(":")
@@ -142,6 +166,7 @@ def make_controller(
             raise BadInput(f"--controller {name}: {factory!r} is not callable")
         controller = factory(skill)
         check_controller(controller, skill, name)
+        declared_name(controller, name)  # a bad row name fails before any episode
         return controller
     entry = _FAMILIES[name]
     if not entry.has_skill(skill):

@@ -229,3 +229,56 @@ def test_an_outside_controllers_files_are_named_without_a_colon(tmp_path):
     shutil.copy(REPO / "results" / "episodes" / "default" / "go-to-ball" / "random.csv", path)
     assert controllers_with_files(tmp_path, "default") == ["mypkg.ctl:make"]
     assert cell_files(tmp_path, "go-to-ball", "mypkg.ctl:make") == [(None, path)]
+
+
+NAMED = (
+    "import numpy as np\n"
+    "class Still:\n"
+    "    batchable = True\n"
+    "    name = {name!r}\n"
+    "    def reset(self, seed=None): pass\n"
+    "    def act(self, obs): return np.zeros((*np.shape(obs)[:-1], 2), np.float32)\n"
+    "def make(skill): return Still()\n"
+)
+
+
+def test_an_outside_controller_declares_its_row_and_reproduce_finds_it_again(tmp_path, monkeypatch):
+    from benchmark.protocol.harness import Cell, make_cell_controller
+    from benchmark.protocol.reproduce import _cells
+    from benchmark.protocol.store import controllers_with_files, declared_reference
+
+    (tmp_path / "mine.py").write_text(NAMED.format(name="still-bot"))
+    argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "mine:make", "--episodes", "4"]
+    proc = bench(tmp_path, None, *argv)
+    assert proc.returncode == 0, proc.stderr
+    path = tmp_path / "scratch" / "episodes" / "default" / "shoot-goalie" / "still-bot.csv"
+    assert path.is_file() and "shoot-goalie/still-bot:" in proc.stdout
+    assert controllers_with_files(tmp_path / "scratch", "default") == ["still-bot"]
+    assert declared_reference(path) == "mine:make"
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cells = dict(_cells(tmp_path / "scratch"))
+    named = Cell("shoot-goalie", "mine:make", row="still-bot")
+    assert named in cells and cells[named] is None  # runnable, under its declared row
+    assert named.episodes_path(tmp_path).name == "still-bot.csv"
+    (tmp_path / "mine.py").write_text(NAMED.format(name="renamed"))
+    monkeypatch.delitem(sys.modules, "mine", raising=False)
+    with pytest.raises(BadInput, match="declares the name 'renamed'; its files are 'still-bot'"):
+        make_cell_controller(named)
+
+
+@pytest.mark.parametrize(
+    "name, why",
+    [
+        ("a:b", "must be 1-64 letters"),
+        ("ddpg-seed1", "without '-seed'"),
+        ("ddpg", "is already a controller's"),
+        (7, "must be 1-64 letters"),
+    ],
+)
+def test_a_bad_declared_name_is_a_one_line_error_before_any_episode(tmp_path, name, why):
+    (tmp_path / "mine.py").write_text(NAMED.format(name=name))
+    argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "mine:make", "--episodes", "4"]
+    proc = bench(tmp_path, None, *argv)
+    assert proc.returncode == 2 and why in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not (tmp_path / "scratch").exists()

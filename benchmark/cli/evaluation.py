@@ -49,12 +49,13 @@ def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto")
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
-    from benchmark.protocol.harness import Cell, make_cell_controller
+    from benchmark.protocol.harness import Cell, make_cell_controller, named_cell
     from benchmark.skills import skill_class
 
     check_counts(args)
     check_writable_file(args.out, "--out")
     cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
+    cell = named_cell(cell)  # an outside controller's declared row names its file
     controller = make_cell_controller(cell)  # a bad controller, option or policy fails here
     batches = getattr(controller, "batchable", False) and getattr(
         skill_class(args.skill), "plays_on_batched_world", False

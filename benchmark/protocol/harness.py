@@ -15,19 +15,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from threadpoolctl import threadpool_limits
 
 from baselines.base import Controller, check_controller
-from baselines.registry import make_controller
+from baselines.registry import declared_name, is_outside, make_controller
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import RESULTS_DIR, file_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.core.workers import fork_pool
+from benchmark.protocol.store import REFERENCE_COLUMN
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.rollout import (
@@ -50,16 +51,20 @@ BATCHED_WORLD_BATCH = 125
 
 @dataclass(frozen=True)
 class Cell:
-    """One (skill, controller) trial; learned families add their training seed."""
+    """One (skill, controller) trial; learned families add their training seed, and an outside
+    controller the row name it declares (``baselines.registry.declared_name``)."""
 
     skill: str
     controller: str
     profile: str = "default"
     training_seed: int | None = None
     policy: str | None = None
+    row: str | None = None
 
     @property
     def name(self) -> str:
+        if self.row is not None:
+            return self.row
         if self.training_seed is None:
             return self.controller
         return f"{self.controller}-seed{self.training_seed}"
@@ -69,9 +74,24 @@ class Cell:
 
 
 def make_cell_controller(cell: Cell) -> Controller:
-    return make_controller(
+    """The cell's controller; BadInput if an outside one declares another row than the cell's."""
+    controller = make_controller(
         cell.controller, cell.skill, policy=cell.policy, training_seed=cell.training_seed
     )
+    if is_outside(cell.controller):
+        declared = declared_name(controller, cell.controller)
+        if declared != cell.row:
+            now = f"declares the name {declared!r}" if declared else "declares no name"
+            raise BadInput(f"{cell.controller} {now}; its files are {cell.name!r}'s")
+    return controller
+
+
+def named_cell(cell: Cell) -> Cell:
+    """``cell`` with the row name its outside controller declares (itself otherwise)."""
+    if not is_outside(cell.controller):
+        return cell
+    controller = make_controller(cell.controller, cell.skill)
+    return replace(cell, row=declared_name(controller, cell.controller))
 
 
 # The controller a forked worker plays: set before the pool forks, so that any controller
@@ -164,7 +184,7 @@ def evaluate(
 ) -> list[dict]:
     """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
     controller = make_cell_controller(cell)  # a bad controller or policy fails before any work
-    return play(
+    records = play(
         controller,
         cell.skill,
         cell.profile,
@@ -174,6 +194,10 @@ def evaluate(
         label or f"{cell.skill}/{cell.name}",
         world,
     )
+    if cell.row is not None:
+        for record in records:
+            record[REFERENCE_COLUMN] = cell.controller
+    return records
 
 
 @dataclass(frozen=True)

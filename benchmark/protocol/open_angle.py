@@ -33,7 +33,7 @@ from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.paths import RESULTS_DIR, controller_name, split_run_name
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.protocol.harness import Cell, make_cell_controller, play, write_records
-from benchmark.protocol.store import read_episodes
+from benchmark.protocol.store import declared_reference, read_episodes
 from benchmark.sim.params import BallParams, FieldParams, RobotParams
 from benchmark.skills.base import SkillParams
 from benchmark.skills.shoot_moving_goalie import MovingGoalieParams
@@ -78,9 +78,13 @@ class Shooter:
     skill: str
     cell: str
     """``handcoded``, ``ddpg-seed2``, ...: the default file's name"""
+    reference: str | None = None
+    """the outside controller behind a declared row name (``store.declared_reference``)"""
 
     @property
     def controller(self) -> Cell:
+        if self.reference is not None:
+            return Cell(self.skill, self.reference, row=self.cell)
         family, seed = split_run_name(controller_name(self.cell))
         return Cell(self.skill, family, training_seed=seed)
 
@@ -109,7 +113,7 @@ def shooters(root: Path = RESULTS_DIR) -> list[Shooter]:
     for skill in SHOOTING_SKILLS:
         for path in sorted((root / "episodes" / "default" / skill).glob("*.csv")):
             if split_run_name(path.stem)[0] not in NOT_SHOOTERS:
-                out.append(Shooter(skill, path.stem))
+                out.append(Shooter(skill, path.stem, declared_reference(path)))
     return out
 
 

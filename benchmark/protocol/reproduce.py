@@ -5,12 +5,13 @@ resolves; on the default profile (Tables II, III) and the reality-gap profile.""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
-from baselines.registry import families, is_outside, make_controller
+from baselines.registry import families, is_outside
 from benchmark.core.errors import BadInput
-from benchmark.protocol.harness import Cell
-from benchmark.protocol.store import cell_files, controllers_with_files
+from benchmark.protocol.harness import Cell, make_cell_controller
+from benchmark.protocol.store import cell_files, controllers_with_files, declared_reference
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 from benchmark.skills import SKILLS
 
@@ -18,16 +19,14 @@ from benchmark.skills import SKILLS
 def available_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
     return [
-        (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
-        for profile in TABLE_PROFILES
-        for c, why in _cells(root)
+        (replace(c, profile=profile), why) for profile in TABLE_PROFILES for c, why in _cells(root)
     ]
 
 
 def perturbation_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
     """The same cells on each single-perturbation profile (what breaks each controller)."""
     return [
-        (Cell(c.skill, c.controller, profile, c.training_seed, c.policy), why)
+        (replace(c, profile=profile), why)
         for profile in PERTURBATION_PROFILES
         for c, why in _cells(root)
     ]
@@ -35,7 +34,7 @@ def perturbation_cells(root: Path | None = None) -> list[tuple[Cell, str | None]
 
 def _runnable(cell: Cell) -> str | None:
     try:
-        make_controller(cell.controller, cell.skill)
+        make_cell_controller(cell)
     except BadInput as err:
         return str(err)
     return None
@@ -44,22 +43,14 @@ def _runnable(cell: Cell) -> str | None:
 def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
     # the paper's grid: each skill's rows, each with its hand-coded controller (Tables II, III)
     plain = dict.fromkeys(
-        (spec.name, row.handcoded) for spec in SKILLS.values() for row in spec.rows
+        Cell(spec.name, row.handcoded) for spec in SKILLS.values() for row in spec.rows
     )
     for fam in families():
         if fam.protocol:
-            plain.update(dict.fromkeys((s, fam.name) for s in SKILLS if fam.has_skill(s)))
+            plain.update(dict.fromkeys(Cell(s, fam.name) for s in SKILLS if fam.has_skill(s)))
     if root is not None:  # an outside controller's cells: where it has a file already
-        for c in sorted({c for p in TABLE_PROFILES for c in controllers_with_files(root, p)}):
-            if is_outside(c):
-                plain.update(
-                    dict.fromkeys(
-                        (s, c)
-                        for s in SKILLS
-                        if any(cell_files(root, s, c, p) for p in TABLE_PROFILES)
-                    )
-                )
-    cells = [(Cell(s, c), _runnable(Cell(s, c))) for s, c in plain]
+        plain.update(dict.fromkeys(_outside_cells(root)))
+    cells = [(cell, _runnable(cell)) for cell in plain]
     for fam in families():
         if not fam.learned:
             continue
@@ -71,6 +62,24 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
                 cells.append((Cell(skill, fam.name), "no shipped policy"))
             cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]
     return cells
+
+
+def _outside_cells(root: Path) -> list[Cell]:
+    """A cell per skill an outside controller has a file of: a file named by its
+    ``module:factory`` or entry point, or by the row name it declared (the file records which
+    controller that is)."""
+    out = []
+    for c in sorted({c for p in TABLE_PROFILES for c in controllers_with_files(root, p)}):
+        for skill in SKILLS:
+            files = [f for p in TABLE_PROFILES for _, f in cell_files(root, skill, c, p)]
+            if not files:
+                continue
+            reference = declared_reference(files[0])
+            if reference is not None:
+                out.append(Cell(skill, reference, row=c))
+            elif is_outside(c):
+                out.append(Cell(skill, c))
+    return out
 
 
 def stale_episode_files(root: Path, written: list[Path]) -> list[Path]:

@@ -18,6 +18,10 @@ from benchmark.core.paths import controller_name, file_name, policy_dir, split_r
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.training.runs import SHIPPED
 
+# the column naming the outside controller (``module:factory``) behind a declared row name
+# (``baselines.registry.declared_name``): how ``reproduce-tables`` finds it again
+REFERENCE_COLUMN = "controller"
+
 
 def read_episodes(path: Path) -> pd.DataFrame:
     """A per-episode file; BadInput if it lacks the columns the tables read."""
@@ -46,6 +50,20 @@ def cell_files(
         if suffix.isdigit():
             seeded.append((int(suffix), p))
     return sorted(seeded)
+
+
+def declared_reference(path: Path) -> str | None:
+    """The outside controller a per-episode file under a declared row name records, or None."""
+    with path.open() as f:
+        header = f.readline().rstrip("\n").split(",")
+    if REFERENCE_COLUMN not in header:
+        return None
+    references = set(pd.read_csv(path, usecols=[REFERENCE_COLUMN])[REFERENCE_COLUMN])
+    if len(references) != 1:
+        raise BadInput(
+            f"{path}: its {REFERENCE_COLUMN!r} column names {len(references)} controllers"
+        )
+    return str(references.pop())
 
 
 def protocol_cell(root: Path, skill: str, controller: str, profile: str) -> pd.DataFrame | None:
