@@ -198,6 +198,7 @@ for _family in (
         "scripted",
         lambda skill, **_: ScriptedController(skill),
         about="the paper's demonstration action, always (skills with demonstrations)",
+        skills=tuple(name for name, spec in SKILLS.items() if spec.demo_action is not None),
     ),
 ):
     register(_family)

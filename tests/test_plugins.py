@@ -218,6 +218,16 @@ def test_every_registered_family_has_help_and_a_unique_name():
     assert all(f.about for f in families())
 
 
+def test_a_non_learned_family_makes_a_controller_for_every_skill_it_is_said_to_play():
+    from baselines.registry import make_controller, never_plays
+
+    for fam in families():
+        if not fam.learned:
+            for skill in SKILLS:
+                if never_plays(fam.name, skill) is None:
+                    make_controller(fam.name, skill)  # e.g. scripted: demonstration skills only
+
+
 def test_an_outside_controllers_files_are_named_without_a_colon(tmp_path):
     from benchmark.protocol.harness import Cell
     from benchmark.protocol.store import cell_files, controllers_with_files
