@@ -277,6 +277,19 @@ def test_an_outside_controller_declares_its_row_and_reproduce_finds_it_again(tmp
         make_cell_controller(named)
 
 
+def test_evaluate_makes_an_outside_controller_once(tmp_path):
+    """Its name and its episodes come from one object: a factory may load a model."""
+    factory = NAMED.format(name="still-bot").replace(
+        "def make(skill): return Still()",
+        "def make(skill):\n    print('made', flush=True)\n    return Still()",
+    )
+    (tmp_path / "mine.py").write_text(factory)
+    argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "mine:make", "--episodes", "4"]
+    proc = bench(tmp_path, None, *argv)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines().count("made") == 1
+
+
 @pytest.mark.parametrize(
     "name, why",
     [

@@ -15,6 +15,7 @@ from baselines.sac.config import SacConfig
 from baselines.sac.learner import GaussianActor, SacLearner
 from baselines.sac.policy import SampledPolicy, load_sac_actor
 from baselines.sac.train import SAC
+from baselines.td3.actor_file import read_actor_file
 from baselines.td3.policy import ActorPolicy
 from baselines.td3.train import train
 from benchmark.core.errors import BadInput
@@ -41,8 +42,7 @@ SMALL_SAC = SacConfig(
 
 
 def snapshot(run: Path, step: int = 400) -> dict[str, np.ndarray]:
-    with np.load(run / "snapshots" / f"step{step:08d}.npz") as data:
-        return {k: data[k] for k in data.files}
+    return read_actor_file(run / "snapshots" / f"step{step:08d}.npz")
 
 
 @pytest.fixture(scope="module")

@@ -21,6 +21,7 @@ from baselines.cmaes.policy import load_policy
 from baselines.handcoded import make_handcoded
 from baselines.registry import family
 from baselines.sac.policy import load_sac_actor
+from baselines.td3.actor_file import read_actor_file
 from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
 
@@ -214,9 +215,9 @@ def test_a_shipped_sac_actors_draws_are_their_reference_bit_for_bit(path):
         return (h - mean) / np.sqrt(var + 1e-5) * w[f"ln{n}.weight"] + w[f"ln{n}.bias"]
 
     h = layer(layer(x.astype(np.float64), 1), 2)
-    with np.load(path) as data:
-        head = {k: data[k].astype(np.float64) for k in ("log_std.weight", "log_std.bias")}
-        bounds = data["log_std_bounds"].astype(np.float64)
+    data = read_actor_file(path)
+    head = {k: data[k].astype(np.float64) for k in ("log_std.weight", "log_std.bias")}
+    bounds = data["log_std_bounds"].astype(np.float64)
     mean = split_sum(h, w["out.weight"]) + w["out.bias"]
     log_std = np.clip(split_sum(h, head["log_std.weight"]) + head["log_std.bias"], *bounds)
     u = mean + np.vectorize(math.exp)(log_std) * eps

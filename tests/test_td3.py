@@ -17,6 +17,7 @@ import baselines.td3.train as trainer
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
 from baselines.registry import make_controller
+from baselines.td3.actor_file import read_actor_file
 from baselines.td3.config import Td3Config
 from baselines.td3.learner import Learner
 from baselines.td3.networks import Critic
@@ -152,9 +153,8 @@ def test_the_shipped_actor_kicks_as_its_run_trained(tmp_path, small_td3_run):
     raw = continuous.act(obs)
     np.testing.assert_array_equal(policy.act(obs), sent_action(raw, 2, "full"))
     # An actor written before the option existed (no "kick" entry) kicks as it outputs.
-    with np.load(run / "actor.npz") as data:
-        old = {k: data[k] for k in data.files if k != "kick"}
-    np.savez(tmp_path / "old.npz", **old)
+    old = {k: v for k, v in read_actor_file(run / "actor.npz").items() if k != "kick"}
+    np.savez(tmp_path / "old.npz", **old)  # the format before byte planes, too
     assert load_actor(tmp_path / "old.npz", "turn-and-shoot").kick == "continuous"
     assert make_controller("td3", "turn-and-shoot", policy=str(run / "actor.npz")).kick == "full"
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines.td3.actor_file import read_actor_file
 from baselines.td3.policy import COMPUTE, ActorPolicy, actor_features, load_actor, sent_action
 from benchmark.core.errors import BadInput
 
@@ -63,8 +64,7 @@ def load_sac_actor(path: str | Path, skill: str, mode: str = "mean") -> ActorPol
         return policy
     if mode not in MODES:
         raise BadInput(f"a SAC controller acts in mode {' or '.join(MODES)}, not {mode!r}")
-    with np.load(Path(path), allow_pickle=False) as data:
-        weights = {k: data[k] for k in data.files}
+    weights = read_actor_file(Path(path))  # load_actor has read it whole: it reads
     try:
         return SampledPolicy(skill, weights, policy.kick, policy.obs_scale)
     except ValueError as err:

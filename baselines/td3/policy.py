@@ -1,8 +1,8 @@
 """The DDPG and TD3 families' controller: the trained actor as a NumPy forward pass (no torch).
 
 The actor (paper §IV-A): two hidden layers of 300 and 400 units, each a linear layer, ReLU,
-then layer normalisation; a tanh output. Its weights ship as ``actor.npz``; evaluation is
-deterministic (no exploration noise) and batched.
+then layer normalisation; a tanh output. Its weights ship as ``actor.npz`` (``actor_file``);
+evaluation is deterministic (no exploration noise) and batched.
 
 The same on every CPU: a matrix product's summation order is the BLAS kernel's, and the kernel
 is chosen by the CPU (AVX-512 or AVX2 on x86-64, NEON on arm64). In float32 two orders differ
@@ -18,10 +18,13 @@ costs about 1.6x float32's time per forward pass.
 
 from __future__ import annotations
 
+import lzma
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from baselines.td3.actor_file import read_actor_file
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_spec
 
@@ -140,16 +143,15 @@ def load_actor(path: str | Path, skill: str) -> ActorPolicy:
     if not path.is_file():
         raise BadInput(f"no DDPG actor at {path}")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            weights = {k: data[k] for k in data.files}
-            trained_for = str(data["skill"]) if "skill" in data.files else None
-            # Actors written before the kick option existed kicked as they output.
-            kick = str(data["kick"]) if "kick" in data.files else "continuous"
-            obs_scale = data["obs_scale"] if "obs_scale" in data.files else None
+        weights = read_actor_file(path)
+        trained_for = str(weights["skill"]) if "skill" in weights else None
+        # Actors written before the kick option existed kicked as they output.
+        kick = str(weights["kick"]) if "kick" in weights else "continuous"
+        obs_scale = weights.get("obs_scale")
         if trained_for is not None and trained_for != skill:
             raise BadInput(f"{path}: a {trained_for} actor, not {skill}")
         return ActorPolicy(skill, weights, kick, obs_scale)
     except BadInput:
         raise
-    except (ValueError, KeyError, OSError, EOFError) as err:
+    except (ValueError, KeyError, OSError, EOFError, zipfile.BadZipFile, lzma.LZMAError) as err:
         raise BadInput(f"{path}: corrupt DDPG actor ({err})") from None

@@ -29,6 +29,7 @@ import numpy as np
 import torch
 
 from baselines import registry
+from baselines.td3.actor_file import write_actor_file
 from baselines.td3.config import Td3Config
 from baselines.td3.diagnostics import critic_diagnostics, probe_states, write_diagnostics
 from baselines.td3.learner import Learner
@@ -94,7 +95,7 @@ def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> No
     meta = {"skill": np.array(config.skill), "kick": np.array(config.kick)}
     if (scale := input_scale(config)) is not None:
         meta["obs_scale"] = scale
-    write_atomic(path, lambda p: np.savez_compressed(p, step=np.array(step), **meta, **arrays))
+    write_atomic(path, lambda p: write_actor_file(p, {"step": np.array(step), **meta, **arrays}))
 
 
 def train(

@@ -29,13 +29,16 @@ from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
 from benchmark.core.seeds import PROTOCOL_EPISODES
 
 
-def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto") -> str:
-    """Evaluate one cell, write its per-episode file, and say how it went."""
+def _run_cell(
+    cell, episodes: int, workers: int, out: Path, world: str = "auto", controller=None
+) -> str:
+    """Evaluate one cell (with its controller, if made already), write its per-episode file,
+    and say how it went."""
     from benchmark.protocol.harness import evaluate, write_records
     from benchmark.skills.rollout import summarise
 
     start = time.perf_counter()
-    records = evaluate(cell, episodes, workers, world=world)
+    records = evaluate(cell, episodes, workers, world=world, controller=controller)
     wall = time.perf_counter() - start
     write_records(records, out)
     s = summarise(records)
@@ -49,14 +52,14 @@ def _run_cell(cell, episodes: int, workers: int, out: Path, world: str = "auto")
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
-    from benchmark.protocol.harness import Cell, make_cell_controller, named_cell
+    from benchmark.protocol.harness import Cell, named_cell
     from benchmark.skills import skill_class
 
     check_counts(args)
     check_writable_file(args.out, "--out")
     cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
-    cell = named_cell(cell)  # an outside controller's declared row names its file
-    controller = make_cell_controller(cell)  # a bad controller, option or policy fails here
+    # a bad controller, option or policy fails here; an outside one's declared row names its file
+    cell, controller = named_cell(cell)
     batches = getattr(controller, "batchable", False) and getattr(
         skill_class(args.skill), "plays_on_batched_world", False
     )
@@ -67,7 +70,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
         )
     protocol = args.episodes == PROTOCOL_EPISODES and args.policy is None
     out = Path(args.out) if args.out else cell.episodes_path(output_root(protocol))
-    print(_run_cell(cell, args.episodes, args.workers, out, args.world))
+    print(_run_cell(cell, args.episodes, args.workers, out, args.world, controller))
     if not args.out and not protocol:
         why = "a policy file" if args.policy else plural(args.episodes, "episode")
         print(

@@ -86,12 +86,15 @@ def make_cell_controller(cell: Cell) -> Controller:
     return controller
 
 
-def named_cell(cell: Cell) -> Cell:
-    """``cell`` with the row name its outside controller declares (itself otherwise)."""
-    if not is_outside(cell.controller):
-        return cell
-    controller = make_controller(cell.controller, cell.skill)
-    return replace(cell, row=declared_name(controller, cell.controller))
+def named_cell(cell: Cell) -> tuple[Cell, Controller]:
+    """``cell`` with the row name its outside controller declares (itself otherwise), and the
+    controller, made once: an outside factory may be costly (a model to load)."""
+    controller = make_controller(
+        cell.controller, cell.skill, policy=cell.policy, training_seed=cell.training_seed
+    )
+    if is_outside(cell.controller):
+        cell = replace(cell, row=declared_name(controller, cell.controller))
+    return cell, controller
 
 
 # The controller a forked worker plays: set before the pool forks, so that any controller
@@ -181,9 +184,12 @@ def evaluate(
     seeds: Sequence[int] | None = None,
     label: str | None = None,
     world: str = "auto",
+    controller: Controller | None = None,
 ) -> list[dict]:
-    """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes."""
-    controller = make_cell_controller(cell)  # a bad controller or policy fails before any work
+    """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes; its
+    controller is made here, unless ``named_cell`` made it already."""
+    if controller is None:
+        controller = make_cell_controller(cell)  # a bad controller or policy fails before work
     records = play(
         controller,
         cell.skill,
