@@ -11,9 +11,8 @@ from typing import Any
 
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.seeds import eval_seeds
-from benchmark.skills.rollout import run_episodes
 from benchmark.training.runs import CURVE
-from benchmark.training.snapshots import snapshot_files
+from benchmark.training.snapshots import play_one_threaded, snapshot_files
 
 CURVE_HEADER = ["step", "episodes", "successes", "success_rate"]
 
@@ -31,7 +30,7 @@ def write_curve(
     episodes = list(enumerate(eval_seeds(curve_episodes)))
     rows = []
     for path in snapshot_files(run) if episodes else []:
-        records = run_episodes(skill, profile, load(path), episodes)
+        records = play_one_threaded(skill, profile, load(path), episodes)
         k = sum(bool(r["success"]) for r in records)
         step = int(path.stem.removeprefix("step"))
         rows.append([step, len(records), k, f"{k / len(records):.4f}"])
