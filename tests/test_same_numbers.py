@@ -19,9 +19,9 @@ import pytest
 from baselines.base import RandomController
 from baselines.cmaes.policy import load_policy
 from baselines.handcoded import make_handcoded
-from baselines.registry import family
+from baselines.registry import family, make_controller
 from baselines.sac.policy import load_sac_actor
-from baselines.td3.actor_file import read_actor_file
+from baselines.td3.actor_file import is_packed, read_actor_file
 from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
 
@@ -44,7 +44,9 @@ def observations(skill: str) -> np.ndarray:
     """5,000 observations met in episodes (the hand-coded skill, and random actions for the
     states it never visits), then 5,000 random ones of the observations' physical ranges."""
     env = skill_class(skill)()
-    controllers = [make_handcoded(skill), RandomController(skill)]
+    # the skill's hand-coded row (the hand-coded play for attack)
+    handcoded = make_controller(skill_spec(skill).rows[0].handcoded, skill)
+    controllers = [handcoded, RandomController(skill)]
     seen, episode = [], 0
     while len(seen) < OBSERVATIONS // 2:
         controller = controllers[episode % 2]
@@ -117,6 +119,12 @@ def test_every_shipped_policy_is_found():
         r / name for r in runs for name in ("actor.npz", "policy.json") if (r / name).is_file()
     }
     assert len(ACTORS) >= 36 and len(LINEAR) >= 18
+
+
+def test_every_shipped_actor_is_stored_as_byte_planes():
+    """The repository's format (``baselines/td3/actor_file.py``): an actor of a run trained
+    before it is repacked (``repack_actor_file``) before it ships, or the budget is spent."""
+    assert [p for p in ACTORS if not is_packed(p)] == []
 
 
 @pytest.mark.parametrize("path", ACTORS, ids=lambda p: "/".join(p.parts[-4:-1]))
