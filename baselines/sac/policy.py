@@ -64,7 +64,7 @@ def load_sac_actor(path: str | Path, skill: str, mode: str = "mean") -> ActorPol
         return policy
     if mode not in MODES:
         raise BadInput(f"a SAC controller acts in mode {' or '.join(MODES)}, not {mode!r}")
-    weights = read_actor_file(Path(path))  # load_actor has read it whole: it reads
+    weights = read_actor_file(Path(path))  # the log-std head, which load_actor leaves out
     try:
         return SampledPolicy(skill, weights, policy.kick, policy.obs_scale)
     except ValueError as err:
