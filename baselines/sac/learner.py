@@ -74,9 +74,10 @@ class SacLearner(CriticReadout):
         self.target_entropy = (
             -float(act_dim) if config.target_entropy is None else config.target_entropy
         )
-        self.actor_opt = torch.optim.Adam(self._actor_params, config.actor_lr)
-        self.critic_opt = torch.optim.Adam(self._critic_params, config.critic_lr)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], config.alpha_lr)
+        # fused: one kernel per optimiser step instead of a loop of small ones (as TD3's)
+        self.actor_opt = torch.optim.Adam(self._actor_params, config.actor_lr, fused=True)
+        self.critic_opt = torch.optim.Adam(self._critic_params, config.critic_lr, fused=True)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], config.alpha_lr, fused=True)
         self.tau = config.tau
         self.generator = torch.Generator().manual_seed(config.seed)
         self._online = list(self._critic_params)
@@ -100,6 +101,16 @@ class SacLearner(CriticReadout):
     def _min_q(self, critics: list[Critic], obs: torch.Tensor, action: torch.Tensor):
         return torch.stack([c(obs, action) for c in critics]).amin(0)
 
+    def _min_q_of_actions(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """min_i Q_i(s, a) differentiable in ``a`` only: each critic's observation part is
+        taken without a graph (the actor's gradient never flows through it), the same values
+        as ``_min_q`` bit for bit at a fraction of its bookkeeping."""
+        with torch.no_grad():
+            parts = [c.observation_part(obs) for c in self.critics]
+        return torch.stack(
+            [c.head(p, action) for c, p in zip(self.critics, parts, strict=True)]
+        ).amin(0)
+
     def update(self, batch: tuple[np.ndarray, ...]) -> None:
         """One step of the critics, then the actor, then the temperature, then the targets."""
         obs, action, reward, next_obs, discount = (torch.from_numpy(b) for b in batch)
@@ -115,7 +126,7 @@ class SacLearner(CriticReadout):
         self.critic_opt.step()
 
         pi_action, logp = self.actor.sample(obs, self.generator)
-        actor_loss = (alpha * logp - self._min_q(self.critics, obs, pi_action)).mean()
+        actor_loss = (alpha * logp - self._min_q_of_actions(obs, pi_action)).mean()
         grads = torch.autograd.grad(actor_loss, self._actor_params)
         for p, g in zip(self._actor_params, grads, strict=True):
             p.grad = g

@@ -57,7 +57,9 @@ from benchmark.training.runs import (
 )
 from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot
 
-LOG_HEADER = ["episode", "step", "return", "success", "length", "end_reason", "wall_s"]
+LOG_HEADER = [
+    "episode", "step", "return", "success", "length", "end_reason", "wall_s", "cpu_s"
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,14 @@ def input_scale(config: Td3Config) -> np.ndarray | None:
     if config.obs_scale == "raw":
         return None
     return np.asarray(skill_spec(config.skill).obs_scales, np.float32)
+
+
+def run_clock(rows: list[dict[str, Any]]) -> tuple[float, float]:
+    """(wall, CPU) seconds the run's log had reached: 0 for a new run, and for a log written
+    before cpu_s was kept (whose wall_s restarted with each process) nothing to add to."""
+    if not rows or not rows[-1].get("cpu_s"):
+        return 0.0, 0.0
+    return float(rows[-1]["wall_s"]), float(rows[-1]["cpu_s"])
 
 
 def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> None:
@@ -135,6 +145,8 @@ def train(
         buffer.load(state["buffer"])
         rng.bit_generator.state = state["rng"]
         counters, rows = state["counters"], state["rows"]
+        for row in rows:  # a checkpoint from before cpu_s was logged
+            row.setdefault("cpu_s", "")
         diagnostics = state["diagnostics"]
         write_log(run, LOG_HEADER, rows)
         write_diagnostics(run, diagnostics)
@@ -168,7 +180,12 @@ def train(
         piped_lines=show,
     )
     progress.enabled &= show
-    start = time.perf_counter()
+    # wall_s and cpu_s count the run's training so far over every process that trained it
+    # (a resumed run adds its own to what the checkpoint's log reached), so that a run's
+    # compute is what its processes spent, not the calendar time between them; a killed
+    # process's time after its last checkpoint is redone, and not counted twice.
+    wall_before, cpu_before = run_clock(rows)
+    start, cpu_start = time.perf_counter(), time.process_time()
     obs = seen(env.reset(seed=episode_seed())[0])
     noise.reset()
     episode: list[tuple] = []
@@ -214,7 +231,8 @@ def train(
                     "success": bool(info["success"]),
                     "length": len(episode),
                     "end_reason": info["end_reason"],
-                    "wall_s": f"{time.perf_counter() - start:.1f}",
+                    "wall_s": f"{wall_before + time.perf_counter() - start:.1f}",
+                    "cpu_s": f"{cpu_before + time.process_time() - cpu_start:.1f}",
                 }
             )
             episode, ep_return = [], 0.0
@@ -244,6 +262,7 @@ def train(
     progress.close()
     write_log(run, LOG_HEADER, rows)
     write_diagnostics(run, diagnostics)
+    wall_s, cpu_s = run_clock(rows)
 
     def load(path: Path):
         return algorithm.load_actor(path, config.skill)
@@ -252,7 +271,13 @@ def train(
         run, config.skill, config.profile, load, config.validation_episodes, show
     )["chosen"]
     write_curve(run, config.skill, config.profile, load, config.curve_episodes, show)
-    return {"steps": counters["step"], "episodes": counters["episode"], "chosen": chosen}
+    return {
+        "steps": counters["step"],
+        "episodes": counters["episode"],
+        "chosen": chosen,
+        "wall_s": wall_s,
+        "cpu_s": cpu_s,
+    }
 
 
 def train_run(
@@ -269,5 +294,7 @@ def train_run(
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
         f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
-        f"most successful snapshot on {config.validation_episodes} training-seed episodes)"
+        f"most successful snapshot on {config.validation_episodes} training-seed episodes); "
+        f"trained in {result['wall_s']:.0f} s ({result['steps'] / max(result['wall_s'], 1e-9):.1f}"
+        f" steps/s, {result['cpu_s']:.0f} CPU s, validation and curve not counted)"
     )
