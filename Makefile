@@ -39,7 +39,8 @@ tune-handcoded: $(STAMP)
 	$(PY) -m benchmark tune-handcoded
 
 # The protocol as one sweep: every registered learned family (python -m benchmark families
-# --learned) x its skills x seeds 1-3, each run resumed if interrupted and skipped if finished,
+# --learned) x its skills x seeds 1-5 (cmaes-dr and TD3's attack 1-3: PROTOCOL_FEWER_SEEDS in
+# benchmark/protocol/plans.py says why), each run resumed if interrupted and skipped if finished,
 # as many side by side as the cores allow. train-FAMILY is one family's share; ship and
 # ship-FAMILY copy the finished runs into results/policies/, verified.
 LEARNED := $(shell $(PY) -m benchmark families --learned 2>/dev/null || echo cmaes ddpg td3)

@@ -58,6 +58,14 @@ def test_the_readme_results_block_is_the_committed_table_ii():
     assert block.group(1).strip() == table.strip()
 
 
+def test_the_protocol_compute_block_is_the_committed_compute_table():
+    page = (REPO / "docs" / "protocol.md").read_text()
+    block = re.search(r"<!-- compute: compute.md -->\n(.*?)<!-- /compute -->", page, re.S)
+    assert block, "docs/protocol.md has no compute block"
+    table = (REPO / "results/compute.md").read_text().split("\n\n", 2)[2]
+    assert block.group(1).strip() == table.strip()
+
+
 def test_the_docs_name_many_commands():
     assert {span.split()[0] for _, span, _ in _command_spans()} >= {"evaluate", "train", "sweep"}
 

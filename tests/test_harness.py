@@ -271,10 +271,11 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
 
 
-# The budget: the project's 15 MB (issue 14). The protocol with the open-angle issue's runs
-# would be 45 MLP runs at 0.475 MB an actor, about 23 MB: it does not fit, so SAC's runs stay
-# out of results/ (they are in git history) until the team decides what ships.
-POLICIES_BUDGET_BYTES = 15_000_000
+# The budget, decided in the five-seeds issue (38), replacing issue 14's 15 MB: about 78 MLP
+# actors (DDPG, TD3, td3-dr and SAC on their skills x 5 seeds, and TD3's three attack runs) at
+# about 0.45 MB each as byte planes is about 35 MB, plus CMA-ES and the JSON, CSV and xz files.
+POLICIES_BUDGET_BYTES = 40_000_000
+ACTOR_FILE_BUDGET_BYTES = 600_000  # one MLP actor as byte planes is 0.43-0.44 MB
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
@@ -291,6 +292,18 @@ def test_the_shipped_policies_fit_the_repository_budget():
     assert sum(p.stat().st_size for p in shipped.rglob("*") if p.is_file()) <= POLICIES_BUDGET_BYTES
     assert not list(shipped.rglob("snapshots"))
     assert not list(shipped.rglob("log.csv"))  # logs ship as log.csv.xz
+
+
+def test_every_shipped_actor_file_is_within_its_own_budget():
+    """A format regression (an actor shipped without byte planes, or with its optimiser) shows
+    on the file, not only on the total."""
+    from baselines.td3.actor_file import is_packed
+
+    actors = sorted((REPO / "results").rglob("actor.npz"))
+    assert len(actors) >= 27
+    for path in actors:
+        assert path.stat().st_size <= ACTOR_FILE_BUDGET_BYTES, path
+        assert is_packed(path), path
 
 
 def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_path):

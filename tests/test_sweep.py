@@ -49,11 +49,16 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
     path.write_text('families = ["td3"]\nseeds = [4]\n[overrides.td3]\ncritics = 2\n')
     assert plan_runs(load_plan(path))[0].folder == "runs/td3/go-to-ball/seed4"  # TD3's default
     protocol = plan_runs(Plan())
-    # each learned family x the skills it trains x seeds 1-3; shoot-moving-goalie is ours, for
+    # each learned family x the skills it trains x seeds 1-5; shoot-moving-goalie is ours, for
     # DDPG, TD3 and SAC only (CMA-ES has no step size for it, td3-dr keeps the paper's three);
-    # attack (ours) for TD3 only, the composition issue's end-to-end learner
-    skills = {"ddpg": 4, "cmaes": 3, "cmaes-dr": 3, "td3": 5, "td3-dr": 3, "sac": 4}
-    assert Counter(r.family for r in protocol) == {f: 3 * n for f, n in skills.items()}
+    # attack (ours) for TD3 only, the composition issue's end-to-end learner. cmaes-dr and
+    # TD3's attack stay at seeds 1-3 (PROTOCOL_FEWER_SEEDS says why)
+    skills = {"ddpg": 4, "cmaes": 3, "td3": 4, "td3-dr": 3, "sac": 4}
+    expected = {f: 5 * n for f, n in skills.items()} | {"cmaes-dr": 3 * 3}
+    expected["td3"] += 3
+    assert Counter(r.family for r in protocol) == expected
+    assert len(protocol) == 102
+    assert {r.seed for r in protocol if (r.family, r.skill) == ("td3", "attack")} == {1, 2, 3}
     assert protocol[0].folder == "runs/ddpg/go-to-ball/seed1"
     for text, why in (
         (
@@ -70,6 +75,8 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
         ("seeds = 4", "seeds must be a list of whole numbers"),
         ("overrides = 5", "overrides must be a table of tables"),
         ("seeds = [1, 1]", "seeds names one twice"),
+        ("[fewer_seeds]\nsac = 2", "fewer_seeds.sac must be a list"),
+        ('[fewer_seeds]\n"sac/kick-off" = [1]', "not a learned family or family/skill"),
         ('skills = ["go-to-ball", "go-to-ball"]', "skills names one twice"),
         ('families = ["cmaes"]\n[overrides.cmaes]\ngenerations = 2.5', "generations must be int"),
         ('families = ["td3"]\n[overrides.td3]\nkick = 1', "kick must be None or str"),
@@ -77,6 +84,23 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
         path.write_text(text)
         with pytest.raises(BadInput, match=why):
             plan_runs(load_plan(path))
+
+
+def test_fewer_seeds_keeps_a_family_or_one_of_its_skills_to_some_seeds(tmp_path):
+    path = tmp_path / "plan.toml"
+    path.write_text(
+        'families = ["td3", "ddpg"]\nskills = ["turn-and-shoot", "shoot-goalie"]\n'
+        'seeds = [1, 2, 3]\n[fewer_seeds]\n"td3/shoot-goalie" = [2, 9]\nddpg = [3]\n'
+    )
+    runs = {(r.family, r.skill, r.seed) for r in plan_runs(load_plan(path))}
+    assert runs == {
+        *(("td3", "turn-and-shoot", k) for k in (1, 2, 3)),
+        ("td3", "shoot-goalie", 2),  # 9 is not among the plan's seeds
+        ("ddpg", "turn-and-shoot", 3),
+        ("ddpg", "shoot-goalie", 3),
+    }
+    path.write_text('families = ["td3"]\nskills = ["shoot-goalie"]\nseeds = [4, 5]\n')
+    assert len(plan_runs(load_plan(path))) == 2  # a plan file's exceptions are its own
 
 
 def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):

@@ -23,10 +23,14 @@ TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
 
 def write_tables(root: Path) -> None:
+    from benchmark.reports.doc_blocks import sync_doc_blocks
     from benchmark.reports.report import write_tables
 
     for path in write_tables(root):
         print(f"wrote {path}")
+    if root.resolve() == RESULTS_DIR.resolve():  # the record's own: the docs quote it
+        for path in sync_doc_blocks(RESULTS_DIR.parent):
+            print(f"wrote {path}")
 
 
 def write_figures(root: Path, renders: bool) -> None:

@@ -6,6 +6,7 @@ Each command's handler imports what it needs when it runs, so that ``--help`` st
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -18,6 +19,7 @@ from benchmark.cli.common import (
     check_counts,
     check_writable_folder,
     output_root,
+    plural,
 )
 from benchmark.core.paths import RESULTS_DIR
 
@@ -95,6 +97,7 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.core.paths import policy_dir, run_dir
     from benchmark.protocol.shipping import ship_run
+    from benchmark.training.runs import SHIPPED
 
     fam = family(args.family)
     if args.seed < 0:
@@ -105,6 +108,47 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
     for path in written:
         print(f"wrote {path}")
+    if args.no_cells:
+        return
+    if not json.loads((dest / SHIPPED).read_text()).get("protocol", True):
+        print("not played: a run that is not the protocol's has no cells of the record")
+        return
+    publish_shipped([(fam.name, args.skill, args.seed)], args.workers)
+
+
+def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
+    """Play each newly shipped run's own cells on the protocol, record it in metadata.json,
+    then write the tables and figures once; a run whose cells need the full regeneration (a
+    primitive of the plays) is named, with what to run."""
+    from benchmark.cli.reports import write_figures, write_tables
+    from benchmark.protocol.provenance import METADATA
+    from benchmark.protocol.run_cells import PlayBestChanges, play_run_cells, record_shipped_run
+    from benchmark.reports.transfer import perturbation_figure
+
+    if not runs:
+        return
+    if not (RESULTS_DIR / METADATA).is_file():
+        print(
+            f"not played: {RESULTS_DIR} holds no {METADATA} (the record reproduce-tables "
+            "writes); the shipped runs' cells wait for make reproduce-tables"
+        )
+        return
+    start = time.perf_counter()
+    played = 0
+    for name, skill, seed in runs:
+        try:
+            play_run_cells(name, skill, seed, workers, RESULTS_DIR)
+        except PlayBestChanges as err:
+            print(f"not played: {err}")
+            continue
+        print(f"wrote {record_shipped_run(name, skill, seed, RESULTS_DIR)}")
+        played += 1
+    if played:
+        write_tables(RESULTS_DIR)
+        write_figures(RESULTS_DIR, renders=False)
+        print(f"wrote {perturbation_figure(RESULTS_DIR, RESULTS_DIR / 'fig_perturbations.png')}")
+    wall = time.perf_counter() - start
+    print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -137,7 +181,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         failed = [f"{run.label} ({r['error']})" for run, r in results if r["status"] == "failed"]
         print(f"sweep {plan.name} took {time.perf_counter() - start:.0f} s")
     if args.ship or args.ship_only:
-        failed += ship_finished(plan, ROOT)
+        shipped: list[tuple[str, str, int]] = []
+        failed += ship_finished(plan, ROOT, shipped=shipped)
+        publish_shipped(shipped, workers=2)
     for line in failed:
         print(f"error: {line}", file=sys.stderr)
     return 1 if failed else 0
@@ -205,13 +251,20 @@ def add(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="ship a run whose config is not the protocol's (every table marks its cells)",
     )
+    p.add_argument(
+        "--no-cells",
+        action="store_true",
+        help="copy the run only; its cells wait for reproduce-tables (check fails until then)",
+    )
+    add_workers(p)
     p.set_defaults(func=_cmd_ship)
 
     p = sub.add_parser(
         "sweep",
         help="train a plan of runs (default: the protocol) on a local pool or a Ray cluster",
         description="Trains every run of the plan not yet finished (resuming interrupted ones) "
-        "into runs/; default plan: every registered learned family x its skills x seeds 1-3. "
+        "into runs/; default plan: every registered learned family x its skills x seeds 1-5 "
+        "(cmaes-dr and TD3's attack runs 1-3). "
         "Nothing is shipped unless --ship.",
     )
     p.add_argument("--plan", default=None, help="a plan file (TOML); default: the protocol")

@@ -37,9 +37,27 @@ from baselines.registry import family, learned_families
 from benchmark.core.errors import BadInput
 from benchmark.skills import SKILLS
 
-PROTOCOL_SEEDS = (1, 2, 3)
+PROTOCOL_SEEDS = (1, 2, 3, 4, 5)
+# Where the protocol trains fewer seeds (issue 38), keyed "family" or "family/skill":
+PROTOCOL_FEWER_SEEDS = {
+    # up to 5,165 s a run on 2 cores, and 0 on two of its three skills at seeds 1-3
+    "cmaes-dr": (1, 2, 3),
+    # TD3 end to end on attack learned nothing at seeds 1-3 (never past 1/200 on validation);
+    # two more runs would cost about 5 hours of a core
+    "td3/attack": (1, 2, 3),
+}
 ABLATION_PLAN = Path(__file__).parent / "plans" / "ablation.toml"
-PLAN_KEYS = {"name", "families", "skills", "seeds", "overrides", "tuning", "variants", "ship_to"}
+PLAN_KEYS = {
+    "name",
+    "families",
+    "skills",
+    "seeds",
+    "fewer_seeds",
+    "overrides",
+    "tuning",
+    "variants",
+    "ship_to",
+}
 
 
 @dataclass(frozen=True)
@@ -64,6 +82,12 @@ class Plan:
     skills: tuple[str, ...] = ()
     """skills (empty: every skill each family has)"""
     seeds: tuple[int, ...] = PROTOCOL_SEEDS
+    fewer_seeds: dict[str, tuple[int, ...]] = field(
+        default_factory=lambda: dict(PROTOCOL_FEWER_SEEDS)
+    )
+    """the seeds a family (key ``family``) or one of its skills (``family/skill``) trains
+    instead of ``seeds``: only those of them that ``seeds`` also lists (a plan file's are its
+    own, none by default)"""
     overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
     """config fields per family, as the family's ``train`` flags take them"""
     tuning: bool = True
@@ -96,6 +120,7 @@ PLAN_TYPES = {
     "families": (list, "a list of family names"),
     "skills": (list, "a list of skill names"),
     "seeds": (list, "a list of whole numbers"),
+    "fewer_seeds": (dict, 'a table of seed lists ("family" or "family/skill" = [1, 2, 3])'),
     "overrides": (dict, "a table of tables, one per family"),
     "tuning": (bool, "true or false"),
     "variants": (list, "an array of tables ([[variants]])"),
@@ -122,6 +147,11 @@ def _checked_keys(path: Path, data: dict[str, Any]) -> None:
         raise BadInput(f"{path}: seeds must be whole numbers >= 0, got {seeds!r}")
     if len(set(seeds)) != len(seeds):
         raise BadInput(f"{path}: seeds names one twice: {seeds!r} (each seed is one run folder)")
+    for key, listed in data.get("fewer_seeds", {}).items():
+        if not isinstance(listed, list) or not all(
+            isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in listed
+        ):
+            raise BadInput(f"{path}: fewer_seeds.{key} must be a list of whole numbers >= 0")
     if not all(isinstance(v, dict) for v in data.get("overrides", {}).values()):
         raise BadInput(f"{path}: overrides must be {PLAN_TYPES['overrides'][1]}")
 
@@ -152,6 +182,7 @@ def load_plan(path: Path) -> Plan:
         families=tuple(data.get("families", ())),
         skills=tuple(data.get("skills", ())),
         seeds=tuple(data.get("seeds", PROTOCOL_SEEDS)),
+        fewer_seeds={k: tuple(v) for k, v in data.get("fewer_seeds", {}).items()},
         overrides={k: dict(v) for k, v in data.get("overrides", {}).items()},
         tuning=data.get("tuning", False),
         variants=tuple(variants),
@@ -201,6 +232,10 @@ def plan_runs(plan: Plan) -> list[Run]:
     for name in plan.overrides:
         if name not in {f.name for f in fams}:
             raise BadInput(f"overrides for {name}, which the plan does not train")
+    for key in plan.fewer_seeds:
+        name, _, skill = key.partition("/")
+        if name not in {f.name for f in learned_families()} or (skill and skill not in SKILLS):
+            raise BadInput(f"fewer_seeds.{key}: not a learned family or family/skill")
     runs = []
     for fam in fams:
         overrides = plan.overrides.get(fam.name, {})
@@ -210,12 +245,20 @@ def plan_runs(plan: Plan) -> list[Run]:
             for skill in skills:
                 if not fam.has_skill(skill):
                     raise BadInput(f"{fam.name} has no controller for {skill}")
+                if seed not in seeds_of(plan, fam.name, skill):
+                    continue
                 fam.config(skill=skill, seed=seed, **overrides).resolved()  # fails here, not later
                 changed = non_default(fam, skill, seed, overrides)
                 suffix = f"-{config_hash(changed)}" if changed else ""
                 folder = f"runs/{fam.name}/{skill}/seed{seed}{suffix}"
                 runs.append(Run(fam.name, skill, seed, overrides, folder))
     return runs
+
+
+def seeds_of(plan: Plan, name: str, skill: str) -> tuple[int, ...]:
+    """The seeds the plan trains of one family's skill (``fewer_seeds``, most specific first)."""
+    fewer = plan.fewer_seeds.get(f"{name}/{skill}", plan.fewer_seeds.get(name))
+    return plan.seeds if fewer is None else tuple(s for s in plan.seeds if s in fewer)
 
 
 def _check_trains(fam: Family) -> None:

@@ -17,6 +17,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from baselines.registry import learned_families
@@ -98,16 +99,30 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _wall_s(folder: Path) -> float | None:
+def training_compute(folder: Path) -> dict[str, float | None]:
+    """What a run's processes spent training, from its log: ``training_wall_s`` (the sum of
+    its processes' segments) and ``training_cpu_s`` (None where the log did not keep it: an
+    unknown, never a guess). CMA-ES logs each generation's own time; an actor-critic log its
+    run's elapsed time, which before ``cpu_s`` was logged restarted with every resumed process
+    (so each segment's last value counts once, instead of every row's)."""
     log = log_path(folder)
+    unknown: dict[str, float | None] = {"training_wall_s": None, "training_cpu_s": None}
     if not log.is_file():
-        return None
+        return unknown
     df = pd.read_csv(log)
     if "wall_s" not in df or not len(df):
-        return None
-    # DDPG and TD3 log the run's elapsed time, CMA-ES each generation's own.
-    wall = df["wall_s"]
-    return round(float(wall.iloc[-1] if wall.is_monotonic_increasing else wall.sum()), 1)
+        return unknown
+    wall = df["wall_s"].to_numpy(dtype=float)
+    if "generation" in df:
+        return {"training_wall_s": round(float(wall.sum()), 1), "training_cpu_s": None}
+    if "cpu_s" in df and df["cpu_s"].notna().all():
+        cpu = df["cpu_s"].to_numpy(dtype=float)
+        return {"training_wall_s": round(float(wall[-1]), 1), "training_cpu_s": float(cpu[-1])}
+    restarts = np.flatnonzero(wall[1:] < wall[:-1])
+    return {
+        "training_wall_s": round(float(wall[restarts].sum() + wall[-1]), 1),
+        "training_cpu_s": None,
+    }
 
 
 def shipped_policies(results: Path) -> list[dict[str, Any]]:
@@ -123,7 +138,7 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
                     "training_seed": seed,
                     "path": str((folder / fam.policy_file).relative_to(results)),
                     "sha256": sha256(folder / fam.policy_file),
-                    "training_wall_s": _wall_s(folder),
+                    **training_compute(folder),
                 }
                 if fam.describe_run is not None:
                     said = fam.describe_run(folder)
@@ -148,17 +163,22 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
     return out
 
 
+def machine() -> dict[str, Any]:
+    """The machine the numbers were made on: CPU, SIMD level, cores, platform."""
+    return {
+        "cpu": _cpu_model(),
+        "simd": _simd(),
+        "cores": os.cpu_count(),
+        "platform": platform.platform(),
+    }
+
+
 def metadata(results: Path, commands: dict[str, float], git: dict[str, Any]) -> dict[str, Any]:
     return {
         "git": git,
         "python": sys.version.split()[0],
         "packages": {name: _version(name) for name in PACKAGES},
-        "machine": {
-            "cpu": _cpu_model(),
-            "simd": _simd(),
-            "cores": os.cpu_count(),
-            "platform": platform.platform(),
-        },
+        "machine": machine(),
         "date": datetime.now(UTC).isoformat(timespec="seconds"),
         "commands_wall_s": {name: round(s, 1) for name, s in commands.items()},
         "protocol": {

@@ -222,10 +222,13 @@ def ship_tuning(root: Path, out=print) -> list[str]:
     return []
 
 
-def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
+def ship_finished(
+    plan: Plan, root: Path = ROOT, out=print, shipped: list[tuple[str, str, int]] | None = None
+) -> list[str]:
     """Ship every finished protocol run of the plan not yet shipped (verified). A run whose
     overrides change its config is not the protocol's: it is named with the command that
-    ships it by hand, marked, instead. The runs that could not ship, with why."""
+    ships it by hand, marked, instead. The runs that could not ship, with why; each run
+    shipped into results/policies/ is appended to ``shipped`` (family, skill, seed)."""
     refused = ship_tuning(root, out) if plan.tuning else []
     counts = {"shipped": 0, "already shipped": 0, "not finished": 0, "not the protocol": 0}
     for run in plan_runs(plan):
@@ -255,6 +258,8 @@ def ship_finished(plan: Plan, root: Path = ROOT, out=print) -> list[str]:
             ):
                 out(f"wrote {path}")
             counts["shipped"] += 1
+            if shipped is not None and run.ship_to is None:
+                shipped.append((fam.name, run.skill, run.seed))
         except BadInput as err:
             refused.append(f"{run.label}: {err}")
     out(f"ship {plan.name}: " + ", ".join(f"{n} {what}" for what, n in counts.items()))

@@ -20,6 +20,7 @@ from benchmark.core.paths import RESULTS_DIR
 from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
 from benchmark.reports.composition import composition_tables
+from benchmark.reports.compute import compute_tables
 from benchmark.reports.notes import (
     PROFILE,
     family_notes,
@@ -136,8 +137,11 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     composed = composition_tables(root)
     if composed is not None:
         extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
+    compute_csv, compute_md = compute_tables(root)
     return {
         **extra,
+        root / "compute.csv": compute_csv,
+        root / "compute.md": compute_md,
         root / "transfer.csv": tr_csv,
         root / "transfer.md": tr_md,
         root / "comparisons.csv": cmp_csv,

@@ -1,0 +1,125 @@
+"""The cells one shipped run adds to the record, played on the protocol when it ships, so that a
+new run does not wait for a full ``make reproduce-tables``.
+
+A run of family F, skill S, training seed K owns:
+
+- its cell (and those of every family that plays F's runs in another mode: ``sac-sampled``) on
+  the table profiles (default, reality-gap) and on each single perturbation;
+- for a shooting skill, its open-angle replays (``benchmark.protocol.open_angle``);
+- for a primitive a play is made of (DDPG, TD3 and CMA-ES on the paper's three skills), the
+  play cells it completes and play-best's choice, which weighs every such run.
+
+Each of these cells depends on its own controller and seeds only, so playing them alone writes
+the bytes a full regeneration writes (``make reproduce-tables`` stays the check of that).
+A primitive of the plays is refused here (``PlayBestChanges``): play-best's choice, made again
+over every candidate by ``make composition``, may change with it, and with it every play-best
+cell. (ours: the plays' own cells are not worth a second path while that one is needed.)
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from baselines.registry import families, family
+from benchmark.core.atomic import write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.seeds import PROTOCOL_EPISODES
+from benchmark.protocol.harness import Cell, evaluate, write_records
+from benchmark.protocol.open_angle import SHOOTING_SKILLS, Shooter, play_replays, write_replays
+from benchmark.protocol.provenance import METADATA, machine, shipped_policies
+from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
+
+SHIP_PROFILES = (*TABLE_PROFILES, *PERTURBATION_PROFILES)
+
+
+class PlayBestChanges(BadInput):
+    """A run that play-best's choice would weigh: its choice is made again by ``composition``."""
+
+
+@dataclass(frozen=True)
+class RunCells:
+    """What one run adds: its cells on every profile, its shooters, and the plays it completes."""
+
+    cells: tuple[Cell, ...]
+    shooters: tuple[Shooter, ...]
+
+
+def run_cells(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> RunCells:
+    """The cells of the shipped run ``name`` ``skill`` seed ``seed`` (shipped under ``root``)."""
+    fam = family(name)
+    if seed not in fam.shipped_seeds(skill, root):
+        raise BadInput(f"{name} {skill} seed {seed} is not shipped under {root}")
+    modes = [f for f in families() if f.learned and not f.composes and f.runs_family == name]
+    plays = [f for f in families() if f.composes and f.runs_of == name and skill in f.composes]
+    if plays:
+        # play-best takes, per primitive, the best on validation of every shipped run of the
+        # families the plays are made of: this run is one of its candidates
+        raise PlayBestChanges(
+            f"{name} {skill} seed {seed} is one of play-best's candidates: play its cells with "
+            "python -m benchmark composition and reproduce-tables instead"
+        )
+    cells: list[Cell] = []
+    for profile in SHIP_PROFILES:
+        cells += [Cell(skill, f.name, profile, seed) for f in modes if f.has_skill(skill)]
+    shooters = ()
+    if skill in SHOOTING_SKILLS:
+        shooters = tuple(Shooter(skill, f.run_name(seed)) for f in modes if f.has_skill(skill))
+    return RunCells(tuple(cells), shooters)
+
+
+def play_run_cells(
+    name: str,
+    skill: str,
+    seed: int,
+    workers: int = 2,
+    root: Path = RESULTS_DIR,
+    out: Callable[[str], None] = print,
+) -> list[Path]:
+    """Play a shipped run's cells on the protocol's 500 evaluation episodes, then its open-angle
+    replays; the per-episode files written, in order."""
+    todo = run_cells(name, skill, seed, root)
+    written = []
+    for cell in todo.cells:
+        records = evaluate(cell, PROTOCOL_EPISODES, workers)
+        path = cell.episodes_path(root)
+        write_records(records, path)
+        k = sum(r["success"] for r in records)
+        out(f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{len(records)} -> {path}")
+        written.append(path)
+    replays = []
+    for shooter in todo.shooters:
+        goalie_y, best, reactive = play_replays(shooter, PROTOCOL_EPISODES, workers, root)
+        replays.append((shooter, goalie_y, best, reactive))
+        out(f"open angle {shooter.skill}/{shooter.cell}: y* = {goalie_y:+.2f} m")
+    if replays:
+        written += write_replays(replays, root)
+    return written
+
+
+def record_shipped_run(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+    """Add the run's policy to ``metadata.json`` (replacing an entry of the same path), with
+    the machine its cells were played on, so that ``check`` holds it as any other; every other
+    entry's training compute is read again from its log (``training_compute``)."""
+    path = root / METADATA
+    if not path.is_file():
+        raise BadInput(f"no {path}: run make reproduce-tables first")
+    try:
+        data = json.loads(path.read_text())
+        recorded = {p["path"]: p for p in data["policies"]}
+    except (ValueError, KeyError, TypeError) as err:
+        raise BadInput(f"{path}: corrupt metadata ({err})") from None
+    policies = []
+    for entry in shipped_policies(root):
+        if (entry["family"], entry["skill"], entry.get("training_seed")) == (name, skill, seed):
+            policies.append({**entry, "cells_played_by": "ship", "cells_machine": machine()})
+        elif entry["path"] in recorded:
+            compute = {k: entry[k] for k in ("training_wall_s", "training_cpu_s") if k in entry}
+            policies.append({**recorded[entry["path"]], **compute})
+        # a shipped policy metadata.json has never seen stays out: check names it
+    data["policies"] = policies
+    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+    return path

@@ -1,0 +1,111 @@
+"""What the shipped runs cost to train (``results/compute.{csv,md}``, and docs/protocol.md's
+copy of it): per family and skill, the runs, and per run the episodes, environment steps,
+compute time and CPU seconds, each read from the runs' shipped logs
+(``provenance.training_compute``). CMA-ES counts episodes (64,000 a run); its log keeps no
+steps and no CPU time. A figure a log does not hold is "unknown", never a guess."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from baselines.registry import learned_families
+from benchmark.core.atomic import csv_text
+from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
+from benchmark.protocol.provenance import training_compute
+from benchmark.skills import SKILLS
+from benchmark.training.runs import log_path
+
+HEADER = [
+    "family",
+    "skill",
+    "runs",
+    "episodes_per_run",
+    "env_steps_per_run",
+    "wall_s_per_run",
+    "cpu_s_per_run",
+    "steps_per_s",
+    "runs_with_cpu_s",
+]
+
+
+def run_compute(folder: Path) -> dict[str, float | None]:
+    """One shipped run: its episodes, steps (None for CMA-ES), wall and CPU seconds."""
+    df = pd.read_csv(log_path(folder))
+    if "generation" in df:
+        episodes, steps = float(df["evaluations"].iloc[-1]), None
+    else:
+        episodes, steps = float(len(df)), float(df["step"].iloc[-1])
+    return {"episodes": episodes, "steps": steps, **training_compute(folder)}
+
+
+def _mean(values: list[float | None]) -> float | None:
+    known = [v for v in values if v is not None]
+    return float(np.mean(known)) if known and len(known) == len(values) else None
+
+
+def compute_rows(root: Path = RESULTS_DIR) -> list[dict]:
+    rows = []
+    for fam in learned_families():
+        for skill in SKILLS:
+            runs = [run_compute(policy_dir(fam.name, skill, k, root)) for k in
+                    shipped_seeds(fam.name, skill, root)]  # fmt: skip
+            if not runs:
+                continue
+            steps = _mean([r["steps"] for r in runs])
+            wall = _mean([r["training_wall_s"] for r in runs])
+            with_cpu = [r["training_cpu_s"] for r in runs if r["training_cpu_s"] is not None]
+            rows.append(
+                {
+                    "family": fam.name,
+                    "skill": skill,
+                    "runs": len(runs),
+                    "episodes_per_run": _mean([r["episodes"] for r in runs]),
+                    "env_steps_per_run": steps,
+                    "wall_s_per_run": wall,
+                    # the mean over the runs whose logs kept it
+                    "cpu_s_per_run": float(np.mean(with_cpu)) if with_cpu else None,
+                    "steps_per_s": steps / wall if steps is not None and wall else None,
+                    "runs_with_cpu_s": len(with_cpu),
+                }
+            )
+    return rows
+
+
+def _shown(value: float | None, digits: int = 0) -> str:
+    return "unknown" if value is None else f"{value:,.{digits}f}"
+
+
+def compute_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
+    rows = compute_rows(root)
+    csv = csv_text(HEADER, ([_csv(r[h]) for h in HEADER] for r in rows))
+    md = [
+        "# What the shipped runs cost to train",
+        "",
+        "Per run, the mean over a cell's shipped runs, from their logs: compute is the time "
+        "the run's processes spent training, summed over a resumed run's processes (validation "
+        "and the curve not counted); CPU seconds only where the log kept them (runs trained "
+        "from issue 38 on), their mean over those runs. CMA-ES counts episodes; its log keeps "
+        "no steps.",
+        "",
+        "| family | skill | runs | episodes | env steps | compute (s) | CPU (s) | steps/s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        cpu = _shown(r["cpu_s_per_run"])
+        if r["runs_with_cpu_s"] and r["runs_with_cpu_s"] < r["runs"]:
+            cpu += f" ({r['runs_with_cpu_s']} of {r['runs']})"
+        md.append(
+            f"| {r['family']} | {r['skill']} | {r['runs']} | {_shown(r['episodes_per_run'])} | "
+            f"{_shown(r['env_steps_per_run'])} | {_shown(r['wall_s_per_run'])} | {cpu} | "
+            f"{_shown(r['steps_per_s'], 1)} |"
+        )
+    return csv, "\n".join(md) + "\n"
+
+
+def _csv(value) -> str:
+    if value is None:
+        return ""
+    return f"{value:.1f}" if isinstance(value, float) else str(value)

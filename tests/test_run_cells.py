@@ -1,0 +1,81 @@
+"""A shipped run's own cells (what ship plays), its record in metadata.json, and the compute
+read from run logs."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from benchmark.core.errors import BadInput
+from benchmark.protocol.provenance import training_compute, write_metadata
+from benchmark.protocol.run_cells import PlayBestChanges, record_shipped_run, run_cells
+from benchmark.reports.compute import compute_rows
+from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS = REPO / "results"
+
+
+def test_a_sac_run_owns_both_modes_on_every_profile_and_its_open_angle_replays():
+    owned = run_cells("sac", "shoot-goalie", 1, RESULTS)
+    profiles = (*TABLE_PROFILES, *PERTURBATION_PROFILES)
+    assert len(profiles) == 9
+    assert [(c.profile, c.name) for c in owned.cells] == [
+        (p, name) for p in profiles for name in ("sac-seed1", "sac-sampled-seed1")
+    ]
+    assert [(s.skill, s.cell) for s in owned.shooters] == [
+        ("shoot-goalie", "sac-seed1"),
+        ("shoot-goalie", "sac-sampled-seed1"),
+    ]
+    assert run_cells("sac", "turn-and-shoot", 1, RESULTS).shooters == ()
+
+
+def test_a_primitive_of_the_plays_is_left_to_the_full_regeneration_and_unshipped_runs_refused():
+    with pytest.raises(PlayBestChanges, match="play-best"):
+        run_cells("ddpg", "go-to-ball", 1, RESULTS)
+    with pytest.raises(BadInput, match="not shipped"):
+        run_cells("td3", "turn-and-shoot", 99, RESULTS)
+
+
+def write_log(folder: Path, header: str, rows: list[str]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "log.csv").write_text(header + "\n" + "\n".join(rows) + "\n")
+
+
+def test_compute_counts_each_process_once_and_cpu_only_where_logged(tmp_path):
+    head = "episode,step,return,success,length,end_reason,wall_s"
+    # a run resumed once, before cpu_s: its second process's clock restarted at 0
+    rows = ["1,10,0,False,10,t,50.0", "2,20,0,False,10,t,100.0", "3,30,0,False,10,t,20.0"]
+    write_log(tmp_path / "old", head, [*rows, "4,40,0,False,10,t,60.0"])
+    assert training_compute(tmp_path / "old") == {"training_wall_s": 160.0, "training_cpu_s": None}
+    rows = ["1,10,0,False,10,t,50.0,40.0", "2,20,0,False,10,t,130.0,99.5"]
+    write_log(tmp_path / "new", head + ",cpu_s", rows)
+    assert training_compute(tmp_path / "new") == {"training_wall_s": 130.0, "training_cpu_s": 99.5}
+    write_log(tmp_path / "cma", "generation,evaluations,wall_s", ["0,64,1.5", "1,128,2.0"])
+    assert training_compute(tmp_path / "cma") == {"training_wall_s": 3.5, "training_cpu_s": None}
+    assert training_compute(tmp_path / "none") == {"training_wall_s": None, "training_cpu_s": None}
+
+
+def test_the_committed_compute_table_mends_the_resumed_runs():
+    rows = {(r["family"], r["skill"]): r for r in compute_rows(RESULTS)}
+    attack = rows[("td3", "attack")]
+    assert attack["runs"] == 3 and attack["wall_s_per_run"] < 3_000  # was 170,000 s a run
+    assert rows[("cmaes", "go-to-ball")]["episodes_per_run"] == 64_000
+    assert rows[("cmaes", "go-to-ball")]["env_steps_per_run"] is None  # its log keeps none
+
+
+def test_a_shipped_run_is_recorded_in_metadata_and_check_holds_it(tmp_path):
+    from benchmark.protocol.provenance import policy_hash_problems
+
+    part = "policies/cmaes/go-to-ball/seed"
+    shutil.copytree(RESULTS / f"{part}1", tmp_path / f"{part}1")
+    write_metadata(tmp_path, {}, {"commit": None, "dirty": None})
+    shutil.copytree(RESULTS / f"{part}2", tmp_path / f"{part}2")
+    assert any("not recorded" in p for p in policy_hash_problems(tmp_path))
+    record_shipped_run("cmaes", "go-to-ball", 2, tmp_path)
+    assert policy_hash_problems(tmp_path) == []
+    entries = json.loads((tmp_path / "metadata.json").read_text())["policies"]
+    assert [e["training_seed"] for e in entries] == [1, 2]
+    assert entries[1]["cells_played_by"] == "ship" and "cpu" in entries[1]["cells_machine"]
+    assert "cells_played_by" not in entries[0]
