@@ -42,25 +42,41 @@ def ours_steps_per_s(steps: int) -> float:
         return steps / (time.perf_counter() - start)
 
 
-def ours_update_ms(updates: int = 300) -> float:
-    config = DdpgConfig(skill=SKILL).resolved()
-    learner = Learner(config, 14, 3)
-    buffer = ReplayBuffer(5000, 14, 3)
+def update_ms(family: str, skill: str = "shoot-goalie", updates: int = 300) -> float:
+    """One update of a family's learner (DDPG, TD3 or SAC) on one thread, batch 64, in ms: the
+    best of 5 blocks of ``updates`` from a buffer of random transitions."""
+    from baselines.sac.config import SacConfig
+    from baselines.sac.learner import SacLearner
+    from baselines.td3.config import Td3Config
+    from benchmark.skills import skill_class
+
+    config_cls, learner_cls = {
+        "ddpg": (DdpgConfig, Learner),
+        "td3": (Td3Config, Learner),
+        "sac": (SacConfig, SacLearner),
+    }[family]
+    env = skill_class(skill)()
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    learner = learner_cls(config_cls(skill=skill).resolved(), obs_dim, act_dim)
+    buffer = ReplayBuffer(5000, obs_dim, act_dim)
     rng = np.random.default_rng(0)
     n = 2000
     buffer.add(
-        rng.normal(size=(n, 14)),
-        rng.uniform(-1, 1, (n, 3)),
+        rng.normal(size=(n, obs_dim)),
+        rng.uniform(-1, 1, (n, act_dim)),
         np.zeros(n),
-        rng.normal(size=(n, 14)),
+        rng.normal(size=(n, obs_dim)),
         np.full(n, 0.99),
     )
     for _ in range(20):
         learner.update(buffer.sample(rng, 64))
-    start = time.perf_counter()
-    for _ in range(updates):
-        learner.update(buffer.sample(rng, 64))
-    return (time.perf_counter() - start) / updates * 1000
+    blocks = []
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(updates):
+            learner.update(buffer.sample(rng, 64))
+        blocks.append((time.perf_counter() - start) / updates * 1000)
+    return min(blocks)
 
 
 def sb3_steps_per_s(steps: int) -> float:
@@ -110,15 +126,18 @@ def run_bench_train(steps: int = 2000, repeats: int = 3) -> str:
     for _ in range(repeats):
         ours.append(ours_steps_per_s(steps))
         sb3.append(sb3_steps_per_s(steps))
-    update_ms = ours_update_ms()
+    updates = {name: update_ms(name) for name in ("ddpg", "td3", "sac")}
     return "\n".join(
         [
             f"DDPG training on {SKILL}, one thread, {steps} steps per run, one update per step, "
             f"best of {repeats} runs:",
-            f"  ours: {max(ours):8.1f} env-steps/s  (runs: {_runs(ours)}; one update alone: "
-            f"{update_ms:.2f} ms)",
+            f"  ours: {max(ours):8.1f} env-steps/s  (runs: {_runs(ours)})",
             f"  SB3:  {max(sb3):8.1f} env-steps/s  (runs: {_runs(sb3)})",
             f"  ratio ours / SB3: {max(ours) / max(sb3):.2f}x",
+            "One update alone (shoot-goalie's config, batch 64, best of 5 x 300): "
+            + ", ".join(f"{name} {ms:.2f} ms" for name, ms in updates.items())
+            + f"; TD3 / DDPG {updates['td3'] / updates['ddpg']:.2f}x, "
+            f"SAC / DDPG {updates['sac'] / updates['ddpg']:.2f}x",
         ]
     )
 
