@@ -225,6 +225,7 @@ def test_bad_batched_input():
         batch.command(np.array([[0, 0, 0, 0, -1.0]] * 2))
 
 
+@pytest.mark.slow
 def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     # The protocol's 500 evaluation episodes come out the same, record for record.
     from baselines.registry import make_controller
@@ -294,6 +295,9 @@ def both_worlds(skill: str, profile: str, controller, n: int):
 
 @pytest.mark.parametrize("profile", ["ideal", "reality-gap"])
 @pytest.mark.parametrize("skill", sorted(SHOOTING))
+@pytest.mark.spot_check(
+    key=lambda item: 0 if item.callspec.id == "turn-and-shoot-reality-gap" else None
+)
 def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(skill, profile):
     # Turns, lost balls, kicks through the latency, lost kick commands (reality-gap) and shots
     # to their end, in shared spaces with resets all around: record for record the same.
@@ -308,6 +312,7 @@ def test_shooting_episodes_on_the_batched_world_are_their_environments_episodes(
 
 @pytest.mark.parametrize("per_space", [1, SCENES_PER_SPACE, 31])
 @pytest.mark.parametrize("skill", sorted(SHOOTING))
+@pytest.mark.spot_check(key=lambda item: 0)
 def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space, monkeypatch):
     # Its shots reach the goal fast and need the finer substeps: in a shared space each
     # shooting scene moves into a space of its own then, so no space-mate's numbers change, at

@@ -86,6 +86,7 @@ def test_gif_durations_keep_real_time():
         ],
     ],
 )
+@pytest.mark.spot_check(key=lambda item: int(item.callspec.id.removeprefix("argv")) % 3)
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
     (tmp_path / "c.json").write_text("{corrupt")
     (tmp_path / "bogus.json").write_text('{"params": {"bogus": 1}}')

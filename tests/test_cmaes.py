@@ -117,6 +117,7 @@ def test_fitness_seeds_are_shared_and_in_the_training_range():
     assert all(0 <= s < TRAIN_VALIDATION_BASE for g in seeds for s in g)
 
 
+@pytest.mark.slow
 def test_a_short_run_improves_fitness_on_go_to_ball(tmp_path):
     config = CmaesConfig(
         skill="go-to-ball",
@@ -250,6 +251,7 @@ def test_ship_refuses_a_run_of_another_skill_seed_a_corrupt_policy_and_a_short_r
     assert not (tmp_path / "results" / "policies").exists()  # nothing was copied
 
 
+@pytest.mark.slow
 def test_a_short_shipped_run_stays_out_of_every_aggregate(tmp_path, finished_run):
     """train short -> ship --allow-short -> evaluate -> tables: the seed's own row is marked,
     and the family's headline cell, its interval, the comparisons and the claims are those of
@@ -372,6 +374,7 @@ def test_candidates_on_a_batched_world_play_the_reference_episodes(skill):
     np.testing.assert_array_equal(batched["success"], reference["success"])
 
 
+@pytest.mark.slow
 def test_a_batched_world_run_equals_the_reference_run(tmp_path):
     # One scene per space is its World bit for bit (tests/test_batched.py), so the whole run is
     # the reference run (measured over 100 generations of go-to-ball seed 1: docs/families.md).

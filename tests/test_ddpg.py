@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, rooted
+from conftest import benchmark_cli, rooted, trainer_fixture
 
 import baselines.td3.train as ddpg_train
 import benchmark.training.snapshots as snapshots
@@ -51,7 +51,7 @@ SMALL = DdpgConfig(
 )
 
 
-@pytest.fixture(scope="module")
+@trainer_fixture
 def small_run(tmp_path_factory) -> Path:
     """One finished SMALL run, shared by the tests that only read it (or copy it first)."""
     run = tmp_path_factory.mktemp("ddpg") / "run"
@@ -182,6 +182,7 @@ def weights(run):
     return {k: v.copy() for k, v in actor.w.items()}
 
 
+@pytest.mark.slow
 def test_same_seed_same_weights_and_another_seed_differs(tmp_path, small_run):
     train(SMALL, tmp_path / "b", show=False)
     train(replace(SMALL, seed=4), tmp_path / "c", show=False)
@@ -194,6 +195,7 @@ def test_same_seed_same_weights_and_another_seed_differs(tmp_path, small_run):
     ]
 
 
+@pytest.mark.slow
 def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
     tmp_path, monkeypatch, small_run
 ):
@@ -224,6 +226,7 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
     assert min(played[0]) >= TRAIN_VALIDATION_BASE  # never an evaluation or training seed
 
 
+@pytest.mark.slow
 def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch, small_run):
     save = ddpg_train.save_checkpoint
 
@@ -242,6 +245,7 @@ def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch, small
     assert all((whole[k] == resumed[k]).all() for k in whole)
 
 
+@pytest.mark.slow
 def test_the_numpy_controller_equals_the_torch_actor(small_run):
     policy = load_actor(small_run / "actor.npz", "turn-and-shoot")
     actor = Actor(10, 3)
@@ -256,6 +260,7 @@ def test_the_numpy_controller_equals_the_torch_actor(small_run):
 
 
 @pytest.mark.parametrize("case", ["corrupt", "truncated", "other-config", "no-checkpoint"])
+@pytest.mark.slow
 def test_a_bad_checkpoint_is_an_error_and_stays_as_it_was(case, tmp_path, small_run):
     run = copy_of(small_run, tmp_path / "run")
     path = run / CHECKPOINT
@@ -273,6 +278,7 @@ def test_a_bad_checkpoint_is_an_error_and_stays_as_it_was(case, tmp_path, small_
     assert (path.read_bytes() if path.exists() else None) == before
 
 
+@pytest.mark.slow
 def test_cli_rejects_zero_steps_and_an_unknown_skill(tmp_path):
     for argv in (
         ["train", "ddpg", "--skill", "go-to-ball", "--total-steps", "0"],
@@ -308,6 +314,7 @@ def test_table1_matches_the_paper():
     assert "| buffer_size | 1,000,000 | 450,000 | 100,000 |" in md
 
 
+@pytest.mark.slow
 def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, small_run):
     from baselines.ddpg import SHIPPED_FILES
     from benchmark.reports.curves import write_curves
@@ -385,6 +392,7 @@ def test_one_update_takes_both_gradients_before_either_network_moves():
     )
 
 
+@pytest.mark.slow
 def test_a_short_go_to_ball_training_clearly_beats_the_random_controller(tmp_path):
     # 10,000 steps with faster learning rates than the paper's, in about 40 s. Measured on these
     # 100 episodes: 12 successes, the random controller 0 (8,000 steps gave 4 and 11 for

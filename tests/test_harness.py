@@ -218,7 +218,26 @@ COMMITTED = sorted((REPO / "results" / "episodes").glob("default/*/*.csv")) + so
 COMMITTED += sorted((REPO / "results" / "episodes").glob("gap-*/shoot-goalie/*seed1.csv"))
 
 
+def _family_of(item) -> str:
+    """What a parametrized file instance is of: its controller family, from its id."""
+    ident = item.callspec.id
+    stem = ident.rsplit("/", 1)[-1].removesuffix(".csv")
+    return stem.rsplit("-seed", 1)[0] if "-seed" in stem else stem
+
+
+def committed_key(item) -> tuple:
+    """One per controller family on default (the learned plays counting as one: theirs are
+    the primitives' policies, spot-checked on their own skills), one per skill on every other
+    profile."""
+    parts = item.callspec.id.split("/")  # results/episodes/<profile>/<skill>/<cell>.csv
+    profile, skill, family = parts[-3], parts[-2], _family_of(item)
+    if family.startswith("play-") and "-seed" in parts[-1]:
+        family = "play-learned"
+    return ("default", family) if profile == "default" else (profile, skill)
+
+
 @pytest.mark.parametrize("path", COMMITTED, ids=[str(p.relative_to(REPO)) for p in COMMITTED])
+@pytest.mark.spot_check(key=committed_key)
 def test_committed_episodes_match_the_code(path, monkeypatch):
     """The shipped per-episode files are what the current code produces (first 10 episodes:
     a change to the physics or a controller moves nearly every trajectory)."""
@@ -360,6 +379,7 @@ print(evaluate(controller, "go-to-ball", episodes=6, workers=2).summary.episodes
 
 
 @pytest.mark.parametrize("how", ["command line", "python api"])
+@pytest.mark.spot_check(key=lambda item: 0 if "python" in item.callspec.id else None)
 def test_a_batchable_torch_controller_never_hangs_the_forked_workers(tmp_path, how):
     """A torch MLP run on a batch in the parent, then two forked workers that call torch again:
     the workers' OpenMP runtime waited forever on threads the fork did not copy."""
@@ -444,6 +464,7 @@ SHIPPED_THRESHOLDS = load_thresholds(REPO / "results" / "thresholds.toml")
 
 
 @pytest.mark.parametrize("threshold", SHIPPED_THRESHOLDS, ids=lambda t: f"{t.skill}/{t.name}")
+@pytest.mark.spot_check(key=lambda item: 0)
 def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
     """``python -m benchmark check``, one test per threshold so that the suite's workers share
     them: ``make test`` (and so CI) fails when a shipped cell drops under its floor."""
@@ -451,6 +472,7 @@ def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
     assert ok, line
 
 
+@pytest.mark.slow
 def test_the_ci_check_finds_the_committed_record_whole():
     """The rest of ``check``: every per-episode file of the protocol, every shipped policy its
     recorded hash, every table what its files give."""

@@ -163,6 +163,7 @@ def test_the_protocol_is_checked_before_any_episode():
         benchmark.evaluate(Closure(), "dribble", episodes=2)
 
 
+@pytest.mark.slow
 def test_the_stable_baselines3_example_evaluates_through_the_command_line(tmp_path):
     env = {**rooted(tmp_path), "SB3_MODEL": str(tmp_path / "model.zip")}
     example = REPO / "examples" / "sb3_controller.py"

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from conftest import trainer_fixture
 
 import baselines.td3.train as trainer
 from baselines.registry import family, make_controller
@@ -45,7 +46,7 @@ def snapshot(run: Path, step: int = 400) -> dict[str, np.ndarray]:
     return read_actor_file(run / "snapshots" / f"step{step:08d}.npz")
 
 
-@pytest.fixture(scope="module")
+@trainer_fixture
 def small_sac_run(tmp_path_factory) -> Path:
     run = tmp_path_factory.mktemp("sac") / "run"
     train(SMALL_SAC, run, show=False, algorithm=SAC)
@@ -85,6 +86,7 @@ def test_an_update_moves_the_temperature_toward_the_target_entropy():
     assert learner.alpha < before
 
 
+@pytest.mark.slow
 def test_sac_same_seed_same_weights_and_kill_resume_ends_the_same(
     tmp_path, monkeypatch, small_sac_run
 ):
@@ -111,6 +113,7 @@ def test_sac_same_seed_same_weights_and_kill_resume_ends_the_same(
     assert all(np.array_equal(a[k], resumed[k]) for k in a)
 
 
+@pytest.mark.slow
 def test_the_two_modes_are_the_mean_and_draws_seeded_per_episode(small_sac_run):
     actor = small_sac_run / "actor.npz"
     mean = make_controller("sac", "turn-and-shoot", policy=str(actor))

@@ -128,6 +128,7 @@ def test_every_shipped_actor_is_stored_as_byte_planes():
 
 
 @pytest.mark.parametrize("path", ACTORS, ids=lambda p: "/".join(p.parts[-4:-1]))
+@pytest.mark.spot_check(key=lambda item: item.callspec.id.split("/")[0])
 def test_a_shipped_actor_is_its_reference_bit_for_bit(path):
     """On all 10,000 observations against split sums; on the first 1,000 against einsum too
     (NumPy's loops are slow: 1.5 s for 10,000)."""
@@ -168,6 +169,7 @@ def _ln(w, i):
 
 
 @pytest.mark.parametrize("path", LINEAR, ids=lambda p: "/".join(p.parts[-4:-1]))
+@pytest.mark.spot_check(key=lambda item: 0)
 def test_a_shipped_linear_policy_is_its_reference_bit_for_bit(path):
     """CMA-ES's einsum and NumPy tanh in float64, against the products summed in reverse
     order by NumPy's pairwise sum (another order) and the C library's tanh per action."""
@@ -191,6 +193,7 @@ def _one_ulp_off(f):
 
 
 @pytest.mark.parametrize("skill", [s for s in SKILLS if family("handcoded").has_skill(s)])
+@pytest.mark.spot_check(key=lambda item: 0)
 def test_the_hand_coded_skills_do_not_turn_on_a_last_bit(skill, monkeypatch):
     """The hand-coded skills are float64 elementwise arithmetic (no matrix product) rounded to
     float32 actions; their one transcendental function, arctan2, one ulp off changes nothing."""

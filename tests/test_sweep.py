@@ -103,6 +103,7 @@ def test_fewer_seeds_keeps_a_family_or_one_of_its_skills_to_some_seeds(tmp_path)
     assert len(plan_runs(load_plan(path))) == 2  # a plan file's exceptions are its own
 
 
+@pytest.mark.slow
 def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):
     lines = []
     results = sweep(TINY_PLAN, tmp_path, out=lines.append)
@@ -130,6 +131,7 @@ def test_an_override_equal_to_the_default_is_the_protocol_run():
     assert plan_runs(same)[0].folder == plan_runs(plan)[0].folder == "runs/td3/turn-and-shoot/seed1"
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_to_the_same_policy(tmp_path):
     plan = tmp_path / "plan.toml"
     slow = {**TINY, "total_steps": 500, "snapshot_every": 250, "checkpoint_every": 100}
@@ -157,6 +159,7 @@ def test_a_killed_sweep_resumes_to_the_same_policy(tmp_path):
     assert (killed / run.folder / "actor.npz").read_bytes() == same
 
 
+@pytest.mark.slow
 def test_a_failing_run_is_named_and_the_others_go_on(tmp_path):
     first, _ = plan_runs(TINY_PLAN)
     (tmp_path / first.folder).mkdir(parents=True)
@@ -174,6 +177,7 @@ def test_a_failing_run_is_named_and_the_others_go_on(tmp_path):
     assert proc.returncode == 2 and proc.stderr.startswith("error:")
 
 
+@pytest.mark.slow
 def test_the_same_plan_runs_on_a_local_ray(tmp_path):
     ray = pytest.importorskip("ray")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, _node_ip_address="127.0.0.1")

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, rooted
+from conftest import benchmark_cli, rooted, trainer_fixture
 
 import baselines.td3.train as trainer
 from baselines.ddpg import load_actor
@@ -144,6 +144,7 @@ def test_full_kicks_send_any_positive_kick_at_full_speed():
     np.testing.assert_array_equal(sent_action(raw[0], 2, "full"), full[0])
 
 
+@pytest.mark.slow
 def test_the_shipped_actor_kicks_as_its_run_trained(tmp_path, small_td3_run):
     run = small_td3_run
     policy = load_actor(run / "actor.npz", "turn-and-shoot")
@@ -168,7 +169,7 @@ def test_a_kick_cut_by_the_time_limit_ends_the_return_only_when_declared():
     assert return_ends(True, False, hold, 2, "bootstrap")
 
 
-@pytest.fixture(scope="module")
+@trainer_fixture
 def small_td3_run(tmp_path_factory) -> Path:
     """One finished SMALL_TD3 run, shared by the tests that only read it."""
     run = tmp_path_factory.mktemp("td3") / "run"
@@ -176,6 +177,7 @@ def small_td3_run(tmp_path_factory) -> Path:
     return run
 
 
+@pytest.mark.slow
 def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
     tmp_path, monkeypatch, small_td3_run
 ):
@@ -200,6 +202,7 @@ def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
     assert (tmp_path / "killed" / "diagnostics.csv").read_text() == diagnostics
 
 
+@pytest.mark.slow
 def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path, small_td3_run):
     """The same seed without diagnostics: the same weights (so also: same seed, same run)."""
     train(replace(SMALL_TD3, diagnostics_every=10_000), tmp_path / "b", show=False)
@@ -216,6 +219,7 @@ def test_critic_diagnostics_are_logged_and_never_change_the_training(tmp_path, s
         assert -1.0 <= float(r["actor_kick"]) <= 1.0
 
 
+@pytest.mark.slow
 def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
     with pytest.raises(BadInput, match="has no kick"):
         DdpgConfig(skill="go-to-ball", kick="full").resolved()
@@ -333,6 +337,7 @@ def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
     assert "**20000 steps" in md
 
 
+@pytest.mark.slow
 def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
     from baselines.td3.networks import Actor
     from benchmark.skills import skill_spec
