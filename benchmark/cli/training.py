@@ -123,6 +123,7 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     from benchmark.cli.reports import write_figures, write_tables
     from benchmark.protocol.provenance import METADATA
     from benchmark.protocol.run_cells import PlayBestChanges, play_run_cells, record_shipped_run
+    from benchmark.reports.curves import write_curves
     from benchmark.reports.transfer import perturbation_figure
 
     if not runs:
@@ -146,6 +147,8 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     if played:
         write_tables(RESULTS_DIR)
         write_figures(RESULTS_DIR, renders=False)
+        for path in write_curves(RESULTS_DIR):  # Fig. 4 gathers the shipped runs' curves
+            print(f"wrote {path}")
         print(f"wrote {perturbation_figure(RESULTS_DIR, RESULTS_DIR / 'fig_perturbations.png')}")
     wall = time.perf_counter() - start
     print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
