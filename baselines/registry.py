@@ -39,11 +39,6 @@ def register(family: Family) -> None:
     _FAMILIES[family.name] = family
 
 
-def unregister(name: str) -> None:
-    """Forget a registered family (a test's toy family)."""
-    del _FAMILIES[name]
-
-
 def families() -> list[Family]:
     """Every registered family, in registration order (the tables' column order)."""
     return list(_FAMILIES.values())

@@ -111,9 +111,3 @@ def table1_number(name: str, skill: str) -> float | int:
         text = text[skill]
     plain = text.replace(",", "")
     return int(plain) if plain.isdigit() else float(plain)
-
-
-def trained_success(skill: str) -> float | None:
-    """The paper's DDPG success on a skill (Table II)."""
-    rows = PAPER_SKILLS[skill].rows if skill in PAPER_SKILLS else ()
-    return rows[0].success.get(TRAINED) if rows else None

@@ -30,7 +30,7 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
 from benchmark.core.stats import product_difference_interval, wilson_interval
 from benchmark.protocol.store import cell_files, file_problem, read_episodes
-from benchmark.reports.comparisons import Side, compare, sides
+from benchmark.reports.comparisons import compare, sides
 from benchmark.reports.tables import fmt, fmt_significant
 from benchmark.sim.params import TABLE_PROFILES
 
@@ -183,11 +183,6 @@ def end_to_end_rows(root: Path, profile: str) -> list[dict]:
                     }
                 )
     return rows
-
-
-def best_play(root: Path, profile: str = "default") -> Side | None:
-    """play-best's side on ``profile``, if it has a protocol file."""
-    return next((s for s in sides(root, "attack", profile) if s.name == "play-best"), None)
 
 
 def _cell(v: object, h: str) -> str:

@@ -7,7 +7,6 @@ complete parameter set of a named profile; the simulator never reads a literal o
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from dataclasses import field as dc_field
 
@@ -71,10 +70,6 @@ class RobotParams:
     elasticity: float = 0.5  # grSim-like: ball-robot restitution (ball's own is 1)
     friction: float = 0.3  # ours: surface friction of the robot's shell
     arc_vertices: int = 16  # ours: polygon approximation of the round back
-
-    @property
-    def front_half_width_m(self) -> float:
-        return math.sqrt(self.radius_m**2 - self.front_m**2)
 
 
 @dataclass(frozen=True)

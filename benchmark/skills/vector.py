@@ -92,13 +92,6 @@ class SSLVectorEnv(VectorEnv):
         self._needs_reset[:] = False
         return self._obs.copy(), infos
 
-    def reset_env(self, i: int, seed: int | None = None, options: dict | None = None):
-        """Reset sub-environment ``i`` alone (with its own seed): (observation, info). It
-        steps on with the others at the next ``step``, without an autoreset."""
-        self._obs[i], info = self.envs[i].reset(seed=seed, options=options)
-        self._needs_reset[i] = False
-        return self._obs[i].copy(), info
-
     def step(self, actions):
         actions = np.asarray(actions)
         if actions.shape != self.action_space.shape:
