@@ -16,10 +16,14 @@ import numpy as np
 import torch
 
 from baselines.ddpg.config import DdpgConfig
+from baselines.sac.config import SacConfig
+from baselines.sac.learner import SacLearner
+from baselines.td3.config import Td3Config
 from baselines.td3.learner import Learner
 from baselines.td3.replay import ReplayBuffer
 from baselines.td3.train import train
 from benchmark.core.errors import BadInput
+from benchmark.skills import skill_class
 
 SKILL = "go-to-ball"
 
@@ -45,11 +49,6 @@ def ours_steps_per_s(steps: int) -> float:
 def update_ms(family: str, skill: str = "shoot-goalie", updates: int = 300) -> float:
     """One update of a family's learner (DDPG, TD3 or SAC) on one thread, batch 64, in ms: the
     best of 5 blocks of ``updates`` from a buffer of random transitions."""
-    from baselines.sac.config import SacConfig
-    from baselines.sac.learner import SacLearner
-    from baselines.td3.config import Td3Config
-    from benchmark.skills import skill_class
-
     config_cls, learner_cls = {
         "ddpg": (DdpgConfig, Learner),
         "td3": (Td3Config, Learner),
