@@ -70,3 +70,60 @@ def test_stratified_bootstraps_on_known_runs():
     one = [np.ones(500)] * 3
     assert stratified_bootstrap_mean(one) == (1.0, 1.0)
     assert stratified_mean_of_means([np.full(10, 2.0), np.full(20, 4.0)]) == (3.0, 3.0)
+
+
+def test_iqm_cuts_a_quarter_from_each_end_as_rliable_does():
+    from scipy.stats import trim_mean
+
+    from benchmark.core.stats import iqm
+
+    assert iqm(np.arange(1, 9)) == 4.5  # (3 + 4 + 5 + 6) / 4
+    assert iqm([0.2, 0.9, 0.4]) == pytest.approx(0.5)  # three runs: nothing cut, the mean
+    assert iqm([0.0, 0.1, 0.5, 0.6, 1.0]) == pytest.approx(0.4)  # five: one cut from each end
+    values = np.random.default_rng(3).random(17)
+    assert iqm(values) == pytest.approx(trim_mean(values, 0.25))
+    assert math.isnan(iqm([]))
+
+
+def test_probability_of_improvement_worked_by_hand():
+    """rliable's P(X > Y): x = (0.9, 0.8, 0.7) against y = (0.8, 0.6, 0.5). 0.9 beats all
+    three (3), 0.8 beats two and ties one (2.5), 0.7 beats two (2): 7.5 of 9 pairs."""
+    from benchmark.core.stats import mean_probability_of_improvement, probability_of_improvement
+
+    x, y = np.array([0.9, 0.8, 0.7]), np.array([0.8, 0.6, 0.5])
+    assert probability_of_improvement(x, y) == pytest.approx(7.5 / 9)
+    assert probability_of_improvement(y, x) == pytest.approx(1.5 / 9)
+    assert probability_of_improvement(x, x) == 0.5
+    point, low, high = mean_probability_of_improvement([(x, y), (y, x)])
+    assert point == pytest.approx(0.5)  # averaged over the two tasks
+    assert low <= point <= high
+    assert mean_probability_of_improvement([(x, y)], seed=1) == mean_probability_of_improvement(
+        [(x, y)], seed=1
+    )
+
+
+def test_run_level_intervals_resample_runs_and_the_iqm_of_five_drops_the_extremes():
+    from benchmark.core.stats import iqm, run_level_interval, stratified_bootstrap_mean
+
+    runs = [np.r_[np.ones(k), np.zeros(50 - k)] for k in (45, 20, 5)]
+    assert run_level_interval(runs, "mean") == stratified_bootstrap_mean(runs)
+    # with three runs the IQM cuts nothing: the same resamples, the same interval
+    assert run_level_interval(runs, "iqm") == run_level_interval(runs, "mean")
+    # five runs: the IQM cuts one run at each end of every resample
+    five = [np.full(20, v) for v in (0.0, 0.8, 0.8, 0.8, 1.0)]
+    low, high = run_level_interval(five, "iqm")
+    assert iqm([0.0, 0.8, 0.8, 0.8, 1.0]) == pytest.approx(0.8)
+    assert low <= 0.8 <= high
+    assert (low, high) != run_level_interval(five, "mean")
+    assert run_level_interval([np.full(20, 0.8)] * 5, "iqm") == pytest.approx((0.8, 0.8))
+    with pytest.raises(ValueError, match="mean or iqm"):
+        run_level_interval(runs, "median")
+
+
+def test_a_performance_profile_counts_runs_above_each_threshold():
+    from benchmark.core.stats import performance_profile
+
+    profile, low, high = performance_profile(np.array([0.1, 0.5, 0.9]), np.array([0.0, 0.5, 1]))
+    assert profile.tolist() == pytest.approx([1.0, 1 / 3, 0.0])  # strictly above tau
+    assert np.all(low <= profile) and np.all(profile <= high)
+    assert (low[0], high[0], low[2], high[2]) == (1.0, 1.0, 0.0, 0.0)

@@ -87,20 +87,7 @@ def stratified_bootstrap_mean(
     mean over runs of each run's mean (a run drawn twice counts its one resample twice).
     Percentile interval; ``runs`` holds each run's per-episode
     scores (e.g. 0/1 successes)."""
-    if not runs:
-        return math.nan, math.nan
-    rng = np.random.default_rng(seed)
-    scores = [np.asarray(r, dtype=float) for r in runs]
-    k = len(scores)
-    picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
-    run_means = np.empty((BOOTSTRAP_RESAMPLES, k))
-    for j, run in enumerate(scores):  # every run's resampled means, drawn once
-        draws = run[rng.integers(0, run.size, (BOOTSTRAP_RESAMPLES, run.size))].mean(axis=1)
-        run_means[:, j] = draws
-    stats = np.take_along_axis(run_means, picked, axis=1).mean(axis=1)
-    alpha = (1 - confidence) / 2
-    low, high = np.quantile(stats, [alpha, 1 - alpha])
-    return float(low), float(high)
+    return run_level_interval(runs, "mean", confidence, seed)
 
 
 def stratified_mean_of_means(
@@ -150,3 +137,103 @@ def product_difference_interval(
     alpha = (1 - confidence) / 2
     low, high = np.quantile(stats, [alpha, 1 - alpha])
     return float(low), float(high)
+
+
+# -- run-level statistics (Agarwal et al., NeurIPS 2021, after rliable's definitions) -------
+
+
+def iqm(values: np.ndarray) -> float:
+    """The interquartile mean: the mean of the middle half, a quarter cut from each end
+    (``scipy.stats.trim_mean(values, 0.25)``, rliable's definition; with fewer than four values
+    nothing is cut, and it is the mean); nan for none."""
+    v = np.sort(np.asarray(values, dtype=float).ravel())
+    if v.size == 0:
+        return math.nan
+    cut = int(0.25 * v.size)
+    return float(v[cut : v.size - cut].mean())
+
+
+def run_level_interval(
+    runs: list[np.ndarray],
+    statistic: str = "mean",
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float]:
+    """Interval of a statistic (``mean`` or ``iqm``) of a family's run scores: a stratified
+    bootstrap in which each resample draws the runs with replacement and each drawn run's
+    episodes with replacement, the statistic taken over the resample's run means. Percentile
+    interval; ``runs`` holds each run's per-episode scores (e.g. 0/1 successes)."""
+    if statistic not in ("mean", "iqm"):
+        raise ValueError(f"statistic must be mean or iqm, got {statistic!r}")
+    if not runs:
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+    scores = [np.asarray(r, dtype=float) for r in runs]
+    k = len(scores)
+    picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
+    run_means = np.empty((BOOTSTRAP_RESAMPLES, k))
+    for j, run in enumerate(scores):  # every run's resampled means, drawn once
+        draws = run[rng.integers(0, run.size, (BOOTSTRAP_RESAMPLES, run.size))].mean(axis=1)
+        run_means[:, j] = draws
+    resampled = np.take_along_axis(run_means, picked, axis=1)
+    if statistic == "mean":
+        stats = resampled.mean(axis=1)
+    else:
+        cut = int(0.25 * k)
+        stats = np.sort(resampled, axis=1)[:, cut : k - cut].mean(axis=1)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(stats, [alpha, 1 - alpha])
+    return float(low), float(high)
+
+
+def probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """P(X > Y) over runs (rliable's): the chance that a run of X scores above a run of Y, a
+    tie counting half, i.e. the Mann-Whitney U statistic over ``len(x) * len(y)``."""
+    a, b = np.asarray(x, dtype=float)[:, None], np.asarray(y, dtype=float)[None, :]
+    if a.size == 0 or b.size == 0:
+        return math.nan
+    return float(((a > b) + 0.5 * (a == b)).mean())
+
+
+def mean_probability_of_improvement(
+    tasks: list[tuple[np.ndarray, np.ndarray]],
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float, float]:
+    """P(X > Y) averaged over tasks (skills), each task's (X runs, Y runs) scores, with a
+    percentile bootstrap interval that redraws each side's runs within each task."""
+    if not tasks:
+        return math.nan, math.nan, math.nan
+    point = float(np.mean([probability_of_improvement(x, y) for x, y in tasks]))
+    rng = np.random.default_rng(seed)
+    per_task = []
+    for x, y in tasks:
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        xs = x[rng.integers(0, x.size, (BOOTSTRAP_RESAMPLES, x.size))]
+        ys = y[rng.integers(0, y.size, (BOOTSTRAP_RESAMPLES, y.size))]
+        wins = (xs[:, :, None] > ys[:, None, :]) + 0.5 * (xs[:, :, None] == ys[:, None, :])
+        per_task.append(wins.mean(axis=(1, 2)))
+    stats = np.mean(per_task, axis=0)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(stats, [alpha, 1 - alpha])
+    return point, float(low), float(high)
+
+
+def performance_profile(
+    run_scores: np.ndarray,
+    taus: np.ndarray,
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The fraction of runs scoring above each threshold tau (rliable's run-score
+    distribution), with a percentile bootstrap band that redraws the runs: (profile, low,
+    high), one value per tau."""
+    scores = np.asarray(run_scores, dtype=float)
+    taus = np.asarray(taus, dtype=float)
+    profile = (scores[:, None] > taus[None, :]).mean(axis=0)
+    rng = np.random.default_rng(seed)
+    drawn = scores[rng.integers(0, scores.size, (BOOTSTRAP_RESAMPLES, scores.size))]
+    curves = (drawn[:, :, None] > taus[None, None, :]).mean(axis=1)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(curves, [alpha, 1 - alpha], axis=0)
+    return profile, low, high
