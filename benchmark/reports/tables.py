@@ -24,7 +24,13 @@ from baselines.family import Family
 from baselines.registry import families, never_plays
 from benchmark.core.atomic import csv_text
 from benchmark.core.paper import PaperRow
-from benchmark.core.stats import mean_std, stratified_bootstrap_mean, wilson_interval
+from benchmark.core.stats import (
+    iqm,
+    mean_std,
+    run_level_interval,
+    stratified_bootstrap_mean,
+    wilson_interval,
+)
 from benchmark.protocol.store import (
     cell_files,
     controllers_with_files,
@@ -130,6 +136,8 @@ def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
         rates, sizes = [float(r.mean()) for r in runs], [r.size for r in runs]
         mean = float(np.mean(rates))
         lo, hi = stratified_bootstrap_mean(runs)
+        middle = iqm(rates)  # the interquartile mean over runs (rliable's IQM)
+        iqm_lo, iqm_hi = run_level_interval(runs, "iqm")
         fields = {
             "episodes": sum(sizes),
             "success_rate": fmt(mean),
@@ -137,14 +145,31 @@ def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
             "ci95_high": fmt(hi),
             "seeds_min": fmt(min(rates)),
             "seeds_max": fmt(max(rates)),
+            "iqm": fmt(middle),
+            "iqm_ci95_low": fmt(iqm_lo),
+            "iqm_ci95_high": fmt(iqm_hi),
         }
+        # with fewer than four runs the IQM cuts nothing: it is the mean, and not repeated
+        shown_iqm = f", IQM {middle:.3f} [{iqm_lo:.3f}, {iqm_hi:.3f}]" if len(rates) >= 4 else ""
         text = (
-            f"{mean:.3f} [{lo:.3f}, {hi:.3f}] over {len(rates)} seeds (range {min(rates):.3f}–"
-            f"{max(rates):.3f}; n = {min(sizes)} each)"
+            f"{mean:.3f} [{lo:.3f}, {hi:.3f}] over {len(rates)} seeds{shown_iqm} (range "
+            f"{min(rates):.3f}–{max(rates):.3f}; n = {min(sizes)} each)"
         )
         return fields, text
 
     return Measure(SUCCESS_HEADER, paper, of_file, pooled, per_seed=True)
+
+
+FEW_SUCCESSES = 10  # ours: a mean time from fewer successes than this is marked
+
+
+def _few(n: int) -> str:
+    return f" (fewer than {FEW_SUCCESSES} successes)" if n < FEW_SUCCESSES else ""
+
+
+def _std(std: float) -> str:
+    """A sample std, or "—" for a single success (it has none)."""
+    return "—" if np.isnan(std) else f"{std:.2f}"
 
 
 def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]) -> Measure:
@@ -161,7 +186,9 @@ def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]
         times = df.loc[df["success"], "time_s"].to_numpy()
         mean, std = mean_std(times)
         fields = {"successes": len(times), "time_mean_s": fmt(mean, 3), "time_std_s": fmt(std, 3)}
-        return fields, "no success" if not len(times) else f"{mean:.2f} ± {std:.2f}", times
+        if not len(times):
+            return fields, "no success", times
+        return fields, f"{mean:.2f} ± {_std(std)}, n = {len(times)}{_few(len(times))}", times
 
     def pooled(runs: list[np.ndarray]) -> tuple[dict[str, Any], str]:
         """Mean ± std over every successful episode of every seed."""
@@ -172,7 +199,11 @@ def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]
         if not len(times):
             text = f"no success over {len(runs)} seeds"
         else:
-            text = f"{mean:.2f} ± {std:.2f} over {len(runs)} seeds' successes"
+            per_seed = " / ".join("—" if not len(t) else f"{t.mean():.2f}" for t in runs)
+            text = (
+                f"{mean:.2f} ± {_std(std)} over {len(runs)} seeds' {len(times)} successes"
+                f"{_few(len(times))} (each seed's mean: {per_seed})"
+            )
             if with_success < len(runs):
                 text += f" ({with_success} of {len(runs)} seeds succeeded)"
         return fields, text
@@ -193,6 +224,9 @@ SUCCESS_HEADER = [
     "ci95_high",
     "seeds_min",
     "seeds_max",
+    "iqm",
+    "iqm_ci95_low",
+    "iqm_ci95_high",
     "paper",
     "status",
 ]
