@@ -127,3 +127,26 @@ def test_a_performance_profile_counts_runs_above_each_threshold():
     assert profile.tolist() == pytest.approx([1.0, 1 / 3, 0.0])  # strictly above tau
     assert np.all(low <= profile) and np.all(profile <= high)
     assert (low[0], high[0], low[2], high[2]) == (1.0, 1.0, 0.0, 0.0)
+
+
+def test_aggregate_across_skills_worked_by_hand():
+    """Two tasks: runs scoring 1 and 0 on one, 0.5 on the other. The mean over tasks of the
+    task means is 0.5; the IQM of the three pooled run scores cuts nothing (0.5)."""
+    from benchmark.core.stats import aggregate_interval
+    from benchmark.reports.aggregate import aggregate_rows, improvement_rows
+
+    tasks = [[np.ones(10), np.zeros(10)], [np.full(10, 0.5)]]
+    assert aggregate_interval(tasks, "mean")[0] == 0.5
+    assert aggregate_interval(tasks, "iqm")[0] == 0.5
+    runs = {
+        "a": {
+            s: [np.ones(4), np.ones(4)] for s in ("go-to-ball", "turn-and-shoot", "shoot-goalie")
+        },
+        "b": {s: [np.zeros(4), np.ones(4)] for s in ("go-to-ball", "turn-and-shoot")},
+    }
+    rows = {(r["family"], r["skills"], r["statistic"]): r["value"] for r in aggregate_rows(runs)}
+    assert rows[("a", "primitives", "mean")] == 1.0
+    assert not any(f == "b" and s == "primitives" for f, s, _ in rows)  # b lacks shoot-goalie
+    assert rows[("b", "go-to-ball turn-and-shoot", "iqm")] == 0.5
+    (pair,) = improvement_rows(runs)
+    assert pair["p_x_beats_y"] == 0.75  # per skill: a's two runs tie b's good one, beat its bad

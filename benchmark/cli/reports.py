@@ -34,10 +34,14 @@ def write_tables(root: Path) -> None:
 
 
 def write_figures(root: Path, renders: bool) -> None:
+    from benchmark.reports.aggregate import profiles_figure
     from benchmark.reports.figures import fig5_goal_line, renderings, training_figures
     from benchmark.reports.open_angle import open_angle_figure
 
     print(f"wrote {fig5_goal_line(root)}")
+    profiles = profiles_figure(root)
+    if profiles is not None:
+        print(f"wrote {profiles}")
     angle = open_angle_figure(root)
     if angle is not None:
         print(f"wrote {angle}")

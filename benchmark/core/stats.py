@@ -237,3 +237,42 @@ def performance_profile(
     alpha = (1 - confidence) / 2
     low, high = np.quantile(curves, [alpha, 1 - alpha], axis=0)
     return profile, low, high
+
+
+def aggregate_interval(
+    tasks: list[list[np.ndarray]],
+    statistic: str = "mean",
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float, float]:
+    """A family's score across tasks (skills), rliable's way: ``mean`` is the mean over tasks
+    of each task's mean run score, ``iqm`` the IQM of every run score of every task pooled.
+    ``tasks`` holds each task's runs, each run its per-episode scores. (point, low, high), the
+    interval a stratified bootstrap: within each task its runs drawn with replacement, and
+    each drawn run's episodes."""
+    if statistic not in ("mean", "iqm"):
+        raise ValueError(f"statistic must be mean or iqm, got {statistic!r}")
+    if not tasks or any(not runs for runs in tasks):
+        return math.nan, math.nan, math.nan
+
+    def score(run_means: list[np.ndarray]) -> np.ndarray:
+        """The statistic of each resample (rows) from each task's run means."""
+        if statistic == "mean":
+            return np.mean([m.mean(axis=-1) for m in run_means], axis=0)
+        pooled = np.sort(np.concatenate(run_means, axis=-1), axis=-1)
+        cut = int(0.25 * pooled.shape[-1])
+        return pooled[..., cut : pooled.shape[-1] - cut].mean(axis=-1)
+
+    point = float(score([np.array([np.mean(r) for r in runs]) for runs in tasks]))
+    rng = np.random.default_rng(seed)
+    resampled = []
+    for runs in tasks:
+        scores = [np.asarray(r, dtype=float) for r in runs]
+        k = len(scores)
+        means = np.column_stack(
+            [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
+        )
+        resampled.append(np.take_along_axis(means, rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k)), 1))
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(score(resampled), [alpha, 1 - alpha])
+    return point, float(low), float(high)

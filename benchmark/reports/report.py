@@ -17,6 +17,7 @@ from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.config import field_docs
 from benchmark.core.paper import TABLE1 as PAPER_TABLE1
 from benchmark.core.paths import RESULTS_DIR
+from benchmark.reports.aggregate import aggregate_tables
 from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
 from benchmark.reports.composition import composition_tables
@@ -138,6 +139,9 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     if composed is not None:
         extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
     compute_csv, compute_md = compute_tables(root)
+    aggregated = aggregate_tables(root)
+    if aggregated is not None:
+        extra |= {root / "aggregate.csv": aggregated[0], root / "aggregate.md": aggregated[1]}
     return {
         **extra,
         root / "compute.csv": compute_csv,
