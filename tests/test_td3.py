@@ -399,6 +399,8 @@ def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_pat
         ("turn-and-shoot", "td3-dr"): (460, 455),
         ("turn-and-shoot", "cmaes"): (0, 0),
         ("turn-and-shoot", "cmaes-dr"): (0, 0),
+        ("shoot-goalie", "cmaes"): (100, 10),
+        ("shoot-goalie", "cmaes-dr"): (0, 15),  # gains on reality-gap from 0: no drop to judge
     }
     for (skill, family), (default, gap) in cells.items():
         for seed in (1, 2):
@@ -416,4 +418,6 @@ def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_pat
     both_zero = rows["| turn-and-shoot", "cmaes-dr vs cmaes"]
     assert both_zero.count("cannot separate (both 0 on default)") == 2
     assert " met" not in both_zero
+    never = rows["| shoot-goalie", "cmaes-dr vs cmaes"]
+    assert "NOT met; drop" in never and "cannot separate (0 on default: no rate" in never
     assert "per seed (default → reality-gap): 1: 0.940 → 0.600" in shoot

@@ -29,6 +29,7 @@ from benchmark.core.stats import (
 from benchmark.protocol.plans import PROTOCOL_SEEDS
 from benchmark.reports.comparisons import Side, compare, sides
 from benchmark.reports.open_angle import open_angle_rows
+from benchmark.reports.tables import p_text
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below
@@ -80,7 +81,7 @@ def learned_at_least_handcoded(root: Path) -> dict | None:
         positive |= significant and c["difference"] > 0
         parts.append(
             f"{skill}: {c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, "
-            f"p = {c['mcnemar_p']:.2g} (paper {row.success[TRAINED]} vs {row.success[HANDCODED]})"
+            f"{p_text(c['mcnemar_p'])} (paper {row.success[TRAINED]} vs {row.success[HANDCODED]})"
         )
     verdict = FAILS if negative else HOLDS
     return {
@@ -105,7 +106,7 @@ def tuning_improves(root: Path) -> dict | None:
         "claim": "fine-tuning improves the hand-coded turn-and-shoot",
         "measured": f"{c['a_rate']:.3f} vs {c['b_rate']:.3f}: {c['difference']:+.3f} "
         f"{_ci(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / {c['only_b']} discordant, "
-        f"p = {c['mcnemar_p']:.2g} (paper {rows[1].success[HANDCODED]} vs "
+        f"{p_text(c['mcnemar_p'])} (paper {rows[1].success[HANDCODED]} vs "
         f"{rows[0].success[HANDCODED]})",
         "test": f"fine-tuned minus first guess, paired; exact McNemar at p < {SIGNIFICANCE}",
         "verdict": verdict,
@@ -275,7 +276,7 @@ def _best_response_part(r: dict) -> str:
         (
             f"{r['controller']}: {r['default_rate']:.3f} -> {r['best_response_rate']:.3f} "
             f"[{low:.3f}, {high:.3f}] against a goalie at its y*, {r['difference']:+.3f} "
-            f"{_ci(r['ci95_low'], r['ci95_high'])}, p = {r['mcnemar_p']:.2g}"
+            f"{_ci(r['ci95_low'], r['ci95_high'])}, {p_text(r['mcnemar_p'])}"
         ),
         low,
         high,
@@ -354,7 +355,7 @@ def primitives_compose(root: Path) -> dict | None:
         "end to end)",
         "measured": f"attack: play-best {c['a_rate']:.3f} vs {e2e.name} {c['b_rate']:.3f}: "
         f"{c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / "
-        f"{c['only_b']} discordant, p = {c['mcnemar_p']:.2g}",
+        f"{c['only_b']} discordant, {p_text(c['mcnemar_p'])}",
         "test": "play-best minus the end-to-end learner (same budget as its primitives "
         f"together), paired over the 500 episodes; exact McNemar at p < {SIGNIFICANCE}",
         "verdict": verdict,

@@ -14,6 +14,7 @@ from benchmark.core.paper import PAPER_SKILLS
 from benchmark.core.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.core.stats import mcnemar_exact
 from benchmark.protocol.store import cell_files, file_problem, protocol_cell, read_episodes
+from benchmark.reports.tables import p_text
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
 
@@ -53,7 +54,7 @@ def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     return (
         f"Fine-tuned vs first-guess turn-and-shoot, paired over the {len(tuned)} episodes: "
         f"{only_tuned} episodes only the tuned one solved, {only_first} only the first guess; "
-        f"exact McNemar p = {p:.2g}: they {verdict}."
+        f"exact McNemar {p_text(p)}: they {verdict}."
     )
 
 

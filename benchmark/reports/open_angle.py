@@ -47,7 +47,7 @@ from benchmark.protocol.open_angle import (  # noqa: E402
     shooters,
 )
 from benchmark.protocol.store import file_problem, read_episodes  # noqa: E402
-from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
+from benchmark.reports.tables import fmt, fmt_significant, p_text  # noqa: E402
 
 HEADER = [
     "skill",
@@ -213,7 +213,7 @@ def _md_row(r: dict) -> str:
     if "difference" in r:
         best = (
             f"{r['best_response_rate']:.3f}: {r['difference']:+.3f} "
-            f"[{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}], p = {r['mcnemar_p']:.2g}"
+            f"[{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}], {p_text(r['mcnemar_p'])}"
         )
     reactive = "replay missing"
     if "reactive_rate" in r:

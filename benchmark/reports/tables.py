@@ -89,6 +89,12 @@ def fmt_significant(x: float | None) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.6g}"
 
 
+def p_text(p: float) -> str:
+    """ "p = 1.5e-97"; a p-value that underflowed to 0 (below the smallest double) is
+    "p < 1e-300", never "p = 0"."""
+    return "p < 1e-300" if p == 0 else f"p = {p:.2g}"
+
+
 def _mark(problem: str | None) -> str:
     return "" if problem is None else f" **not the protocol: {problem}**"
 

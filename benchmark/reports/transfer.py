@@ -157,7 +157,7 @@ def _robust_verdict(mine: dict, theirs: dict) -> str:
     """The two targets of a robust family against its original. "No worse" is one-sided: on
     `default` it may be better by any margin, and lose at most ``DEFAULT_TOLERANCE``. Two
     families that both never succeed on `default` have no rate to compare and none to drop
-    from: "cannot separate", never "met"."""
+    from: "cannot separate", never "met"; nor has one that never succeeds a drop to judge."""
     difference = mine["default_rate"] - theirs["default_rate"]
     if mine["default_rate"] == 0 and theirs["default_rate"] == 0:
         default = drop = "cannot separate (both 0 on default)"
@@ -165,6 +165,8 @@ def _robust_verdict(mine: dict, theirs: dict) -> str:
         # the bounds included (rates are counts / 500: no rounding may decide)
         default = "met" if difference >= -DEFAULT_TOLERANCE - 1e-9 else "NOT met"
         drop = "met" if mine["drop"] <= DROP_FRACTION * theirs["drop"] + 1e-9 else "NOT met"
+        if mine["default_rate"] == 0:  # a family that never succeeds has nothing to lose
+            drop = "cannot separate (0 on default: no rate to drop from)"
     return (
         f"default {difference:+.3f} (target ≥ −{DEFAULT_TOLERANCE}): {default}; "
         f"drop {mine['drop']:+.3f} vs {theirs['drop']:+.3f} (target ≤ {DROP_FRACTION:g}×): "
