@@ -46,7 +46,8 @@ PACKAGES = ("numpy", "pymunk", "gymnasium", "torch", "cma", "pandas", "matplotli
 
 
 def git_state(repo: Path = ROOT) -> dict[str, Any]:
-    """The commit checked out and whether the tree differs from it (None outside git)."""
+    """The commit checked out, whether the tracked tree differs from it, and which files do
+    (None outside git): a record made from uncommitted code says what was uncommitted."""
 
     def git(*args: str) -> str | None:
         try:
@@ -56,8 +57,12 @@ def git_state(repo: Path = ROOT) -> dict[str, Any]:
         return out.stdout.strip() if out.returncode == 0 else None
 
     commit = git("rev-parse", "HEAD")
-    status = git("status", "--porcelain") if commit else None
-    return {"commit": commit, "dirty": None if status is None else bool(status)}
+    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
+    if status is None:
+        return {"commit": commit, "dirty": None}
+    # what differed from the commit: the code that made the record, if it was not committed
+    changed = sorted(line.split(maxsplit=1)[1] for line in status.splitlines() if line.strip())
+    return {"commit": commit, "dirty": bool(changed), "uncommitted": changed}
 
 
 def _cpu_model() -> str:
