@@ -6,6 +6,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 
 import benchmark  # noqa: F401  (registers the skills)
@@ -121,22 +122,67 @@ def test_the_rows_count_what_the_files_hold():
     )
 
 
+def _expected_verdict(follows: list[bool]) -> str:
+    from benchmark.reports import claims
+
+    k, n = sum(follows), len(follows)
+    return claims.HOLDS if k == n else claims.FAILS if k == 0 else f"holds for {k} of {n} runs"
+
+
 def test_the_open_angle_claims_follow_their_declared_tests():
+    """Run by run: each DDPG run's exact binomial test, Holm-corrected across the runs, and
+    the verdict says for how many runs the claim holds (scipy's binomtest, worked here)."""
+    from scipy.stats import binomtest
+
     from benchmark.reports import claims
 
     rows = [r for r in open_angle_rows(RESULTS) if r["skill"] == "shoot-goalie"]
     ddpg = [r for r in rows if r["controller"].startswith("ddpg-seed")]
+
+    def holm_follow(ps: list[float]) -> list[bool]:
+        order = sorted(range(len(ps)), key=lambda i: ps[i])
+        out, running = [False] * len(ps), 0.0
+        for rank, i in enumerate(order):
+            running = max(running, min(1.0, (len(ps) - rank) * ps[i]))
+            out[i] = running < claims.SIGNIFICANCE
+        return out
+
     larger = [max(r["left"], r["right"]) for r in ddpg]
-    lows = [claims.wilson_interval(k, r["goals"]) for k, r in zip(larger, ddpg, strict=True)]
+    ps = [
+        binomtest(k, r["goals"], claims.ONE_SIDE_FROM, alternative="greater").pvalue
+        for k, r in zip(larger, ddpg, strict=True)
+    ]
     one_side = claims.one_side(RESULTS)
-    if all(low >= claims.ONE_SIDE_FROM for low, _ in lows):
-        assert one_side["verdict"] == claims.HOLDS
-    elif any(high < claims.ONE_SIDE_FROM for _, high in lows):
-        assert one_side["verdict"] == claims.FAILS
+    assert one_side["verdict"] == _expected_verdict(holm_follow(ps))
+    ps = [
+        binomtest(r["best_response_successes"], r["episodes"], 0.5, alternative="less").pvalue
+        for r in ddpg
+    ]
     blocked = claims.fails_when_blocked(RESULTS)
-    rates = [claims.wilson_interval(r["best_response_successes"], r["episodes"]) for r in ddpg]
-    if any(low >= claims.FAILS_BELOW for low, _ in rates):
-        assert blocked["verdict"] == claims.FAILS
-    elif all(high < claims.FAILS_BELOW for _, high in rates):
-        assert blocked["verdict"] == claims.HOLDS
+    assert blocked["verdict"] == _expected_verdict(holm_follow(ps))
     assert all(f"{r['controller']}:" in blocked["measured"] for r in ddpg)
+    assert f"of {len(ddpg)} runs" in blocked["measured"]
+
+
+def test_a_family_claim_pairs_run_with_run_not_one_run_with_three():
+    """One hand-coded run against three runs of a family: the old pooled test paired each
+    hand-coded episode with three runs' (1,500 pairs), the run-level one pairs it once per
+    run and decides on the runs' spread. Three runs each losing the same 10 of 500: the pooled
+    McNemar counts 30 discordant pairs, each run's own test 10."""
+    from benchmark.core.stats import mcnemar_exact
+    from benchmark.reports.claims import _holm_runs, _runs_minus
+    from benchmark.reports.comparisons import Side, compare
+
+    base = np.ones(500, bool)
+    worse = base.copy()
+    worse[:10] = False  # 10 of 500 lost
+    hand = Side("handcoded", (pd.DataFrame({"success": base, "time_s": 1.0}),))
+    runs = tuple(pd.DataFrame({"success": worse, "time_s": 1.0}) for _ in range(3))
+    family = Side("ddpg (pooled)", runs, pooled=True, seeds=(1, 2, 3))
+    pooled_p = compare(family, hand)["mcnemar_p"]
+    assert pooled_p == pytest.approx(mcnemar_exact(0, 30))  # 1.9e-9: three runs as 1,500 pairs
+    one_run_p = mcnemar_exact(0, 10)  # 0.002: each run against the hand-coded run once
+    assert pooled_p < one_run_p / 1e5
+    assert [d.mean() for d in _runs_minus(family, hand)] == pytest.approx([-0.02] * 3)
+    # Holm across the three: 3 x 0.002, each run still significantly worse on its own
+    assert _holm_runs(family, hand) == (["ddpg-seed1", "ddpg-seed2", "ddpg-seed3"], [])

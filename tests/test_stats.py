@@ -150,3 +150,13 @@ def test_aggregate_across_skills_worked_by_hand():
     assert rows[("b", "go-to-ball turn-and-shoot", "iqm")] == 0.5
     (pair,) = improvement_rows(runs)
     assert pair["p_x_beats_y"] == 0.75  # per skill: a's two runs tie b's good one, beat its bad
+
+
+def test_holm_adjusts_step_down_worked_by_hand():
+    from benchmark.core.stats import binomial_tail, holm_adjusted
+
+    # sorted 0.01, 0.02, 0.04 times 3, 2, 1: 0.03, 0.04, 0.04 (monotone), given order kept
+    assert holm_adjusted([0.04, 0.01, 0.02]) == pytest.approx([0.04, 0.03, 0.04])
+    assert holm_adjusted([0.5, 0.6]) == pytest.approx([1.0, 1.0])
+    assert binomial_tail(10, 10, 0.5, "greater") == pytest.approx(0.5**10)
+    assert binomial_tail(0, 3, 0.5, "less") == pytest.approx(0.125)

@@ -276,3 +276,27 @@ def aggregate_interval(
     alpha = (1 - confidence) / 2
     low, high = np.quantile(score(resampled), [alpha, 1 - alpha])
     return point, float(low), float(high)
+
+
+def holm_adjusted(pvalues: list[float]) -> list[float]:
+    """Holm's step-down adjusted p-values, in the order given: the i-th smallest p times
+    (m - i), made monotone and capped at 1. A test rejects at level a when its adjusted p < a."""
+    p = np.asarray(pvalues, dtype=float)
+    m = p.size
+    order = np.argsort(p, kind="stable")
+    adjusted = np.empty(m)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        adjusted[i] = running
+    return adjusted.tolist()
+
+
+def binomial_tail(k: int, n: int, rate: float, alternative: str) -> float:
+    """Exact one-sided binomial p-value of ``k`` successes in ``n`` against ``rate``:
+    ``greater`` P(X >= k), ``less`` P(X <= k)."""
+    if not 0 <= k <= n or n == 0:
+        raise ValueError(f"need 0 <= k <= n and n > 0, got {k}/{n}")
+    from scipy.stats import binomtest  # as mcnemar_exact
+
+    return float(binomtest(k, n, rate, alternative=alternative).pvalue)

@@ -14,22 +14,27 @@ would learn the open angle (``benchmark.reports.open_angle``). Its case for prim
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
 from baselines.registry import families, is_learned, is_play
 from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
-from benchmark.core.paths import split_run_name
+from benchmark.core.paths import policy_dir, split_run_name
 from benchmark.core.stats import (
+    binomial_tail,
+    holm_adjusted,
+    mcnemar_exact,
+    run_level_interval,
     stratified_bootstrap_mean,
     stratified_mean_of_means,
     wilson_interval,
 )
-from benchmark.protocol.plans import PROTOCOL_SEEDS
 from benchmark.reports.comparisons import Side, compare, sides
 from benchmark.reports.open_angle import open_angle_rows
 from benchmark.reports.tables import p_text
+from benchmark.training.runs import VALIDATION
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below
@@ -65,8 +70,35 @@ def _family_rate(side: Side) -> tuple[float, float, float]:
     return float(np.mean([r.mean() for r in runs])), low, high
 
 
+def _runs_minus(a: Side, b: Side) -> list[np.ndarray]:
+    """Each run of ``a`` minus ``b``'s one run, episode by episode (the same evaluation seeds):
+    run paired with run, so that each of ``b``'s episodes enters each pair once."""
+    base = b.runs[0]["success"].to_numpy(float)
+    return [r["success"].to_numpy(float) - base for r in a.runs]
+
+
+def _holm_runs(a: Side, b: Side) -> tuple[list[str], list[str]]:
+    """The runs of ``a`` significantly worse and better than ``b``'s run: each run's exact
+    McNemar against it, Holm-corrected across the runs."""
+    diffs = _runs_minus(a, b)
+    ps = [mcnemar_exact(int((d > 0).sum()), int((d < 0).sum())) for d in diffs]
+    names = _run_names(a)
+    worse = [n for n, d, q in zip(names, diffs, holm_adjusted(ps), strict=True) if q <
+             SIGNIFICANCE and d.mean() < 0]  # fmt: skip
+    better = [n for n, d, q in zip(names, diffs, holm_adjusted(ps), strict=True) if q <
+              SIGNIFICANCE and d.mean() > 0]  # fmt: skip
+    return worse, better
+
+
+def _run_names(side: Side) -> list[str]:
+    family = split_run_name(side.name.removesuffix(" (pooled)"))[0]
+    return [f"{family}-seed{k}" for k in side.seeds] if side.seeds else [side.name]
+
+
 def learned_at_least_handcoded(root: Path) -> dict | None:
-    parts, negative, positive = [], False, False
+    """A claim about the algorithm: decided on its runs (each minus the hand-coded skill on the
+    same episodes), never on their episodes pooled."""
+    parts, negative = [], False
     for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
         a, b = (
@@ -75,21 +107,26 @@ def learned_at_least_handcoded(root: Path) -> dict | None:
         )
         if a is None or b is None:
             return None
-        c = compare(a, b)
-        significant = c["mcnemar_p"] < SIGNIFICANCE
-        negative |= significant and c["difference"] < 0
-        positive |= significant and c["difference"] > 0
+        diffs = _runs_minus(a, b)
+        mean = float(np.mean([d.mean() for d in diffs]))
+        low, high = run_level_interval(diffs, "mean")
+        negative |= high < 0
+        worse, _ = _holm_runs(a, b)
+        shown = f" ({', '.join(worse)})" if worse else ""
         parts.append(
-            f"{skill}: {c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, "
-            f"{p_text(c['mcnemar_p'])} (paper {row.success[TRAINED]} vs {row.success[HANDCODED]})"
+            f"{skill}: {mean:+.3f} {_ci(low, high)} over {len(diffs)} runs, "
+            f"{len(worse)} of {len(diffs)} runs significantly worse{shown} (paper "
+            f"{row.success[TRAINED]} vs {row.success[HANDCODED]})"
         )
-    verdict = FAILS if negative else HOLDS
     return {
         "claim": "DDPG succeeds at least as often as the hand-coded skills, on every skill",
         "measured": "; ".join(parts),
-        "test": "DDPG (3 seeds pooled) minus hand-coded, paired over the 500 episodes; exact "
-        f"McNemar; does not hold if any skill is significantly worse (p < {SIGNIFICANCE})",
-        "verdict": verdict,
+        "test": "each DDPG run minus hand-coded on the same 500 episodes, run paired with run; "
+        "the mean over runs with a 95 % stratified bootstrap over runs and episodes: does not "
+        "hold if that interval lies below 0 on any skill. Each run's exact McNemar, "
+        f"Holm-corrected across the runs (p < {SIGNIFICANCE}), counts the runs significantly "
+        "worse; no test pools one run's episodes with several runs'",
+        "verdict": FAILS if negative else HOLDS,
     }
 
 
@@ -246,15 +283,26 @@ def _larger_side(r: dict) -> tuple[float, float, float]:
     return 1 - r["left_share"], 1 - r["left_ci95_high"], 1 - r["left_ci95_low"]
 
 
+def _runs_verdict(names: list[str], follows: list[bool]) -> tuple[str, str]:
+    """(verdict, which runs do not follow) of a claim about a policy, run by run."""
+    k, n = sum(follows), len(follows)
+    others = [name for name, ok in zip(names, follows, strict=True) if not ok]
+    verdict = HOLDS if k == n else FAILS if k == 0 else f"holds for {k} of {n} runs"
+    return verdict, (f" (not {', '.join(others)})" if others else "")
+
+
 def one_side(root: Path) -> dict | None:
+    """A claim about a policy: each DDPG run tested on its own, Holm-corrected across runs."""
     runs, _ = _shooter_rows(root, _paper_ddpg())
     if not runs or any(r["goals"] == 0 for r in runs):
         return None
     sides_ = [_larger_side(r) for r in runs]
-    verdicts = [
-        HOLDS if low >= ONE_SIDE_FROM else FAILS if high < ONE_SIDE_FROM else UNSURE
-        for _, low, high in sides_
+    ps = [
+        binomial_tail(max(r["left"], r["right"]), r["goals"], ONE_SIDE_FROM, "greater")
+        for r in runs
     ]
+    follows = [q < SIGNIFICANCE for q in holm_adjusted(ps)]
+    verdict, others = _runs_verdict([r["controller"] for r in runs], follows)
     parts = [
         f"{r['controller']}: {r['left']} left / {r['right']} right, larger side {share:.3f} "
         f"[{low:.3f}, {high:.3f}]"
@@ -262,11 +310,11 @@ def one_side(root: Path) -> dict | None:
     ]
     return {
         "claim": "the deterministic policy shoots to one side (§IV-B, Fig. 5: 498 of 500 goals)",
-        "measured": "; ".join(parts),
-        "test": "each DDPG run's goals on shoot-goalie by side; a run is one-sided when the 95 % "
-        f"Wilson interval of its larger side's share lies at or above {ONE_SIDE_FROM}; holds if "
-        "every run is, does not hold if any run's interval lies below",
-        "verdict": FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS,
+        "measured": f"{sum(follows)} of {len(runs)} runs one-sided{others}. " + "; ".join(parts),
+        "test": "each DDPG run's goals on shoot-goalie by side; a run is one-sided when an exact "
+        f"binomial test rejects a larger-side share <= {ONE_SIDE_FROM} (Holm-corrected across "
+        f"the runs, p < {SIGNIFICANCE}); holds if every run is, does not hold if none is",
+        "verdict": verdict,
     }
 
 
@@ -287,106 +335,182 @@ def fails_when_blocked(root: Path) -> dict | None:
     runs, _ = _shooter_rows(root, _paper_ddpg())
     if not runs or any("difference" not in r for r in runs):
         return None
-    parts, verdicts = [], []
+    parts = []
     for r in runs:
-        text, low, high = _best_response_part(r)
+        text, _, _ = _best_response_part(r)
         parts.append(text + f" (y* {r['goalie_y_m']:+.2f} m)")
-        verdicts.append(HOLDS if high < FAILS_BELOW else FAILS if low >= FAILS_BELOW else UNSURE)
+    ps = [
+        binomial_tail(r["best_response_successes"], r["episodes"], FAILS_BELOW, "less")
+        for r in runs
+    ]
+    follows = [q < SIGNIFICANCE for q in holm_adjusted(ps)]
+    verdict, others = _runs_verdict([r["controller"] for r in runs], follows)
     return {
         "claim": "the deterministic policy fails once the goalie learns to block its side (§IV-B)",
-        "measured": "; ".join(parts),
+        "measured": f"{sum(follows)} of {len(runs)} runs fail{others}. " + "; ".join(parts),
         "test": "each DDPG run's 500 evaluation episodes replayed with the goalie standing where "
         "it would have blocked the most of that run's goals (results/open_angle.md), paired "
-        f"with its default cell; fails = 95 % Wilson interval below {FAILS_BELOW}; holds if "
-        "every run fails, does not hold if any run's interval lies at or above",
-        "verdict": FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS,
-    }
-
-
-def stochastic_open_angle(root: Path) -> dict | None:
-    stochastic = next((f.name for f in families() if f.stochastic), None)
-    if stochastic is None:
-        return None
-    runs, pooled = _shooter_rows(root, stochastic)
-    pooled = pooled or (runs[0] if len(runs) == 1 else None)  # one run so far: that run
-    _, ddpg = _shooter_rows(root, _paper_ddpg())
-    if pooled is None or "difference" not in pooled or ddpg is None or "difference" not in ddpg:
-        return None
-    lo, hi = OPEN_ANGLE_SHARE
-    share_ok = lo <= pooled["left_ci95_low"] and pooled["left_ci95_high"] <= hi
-    share_out = pooled["left_ci95_high"] < lo or pooled["left_ci95_low"] > hi
-    drop_ok = pooled["ci95_low"] >= -OPEN_ANGLE_DROP
-    drop_out = pooled["ci95_high"] < -OPEN_ANGLE_DROP
-    verdict = HOLDS if share_ok and drop_ok else FAILS if share_out or drop_out else UNSURE
-    return {
-        "claim": "a stochastic policy learns the open angle: both sides, and nothing for a "
-        "goalie to learn (§V)",
-        "measured": f"{pooled['controller']} ({len(runs)} of {len(PROTOCOL_SEEDS)} runs): "
-        f"left share {pooled['left_share']:.3f} "
-        f"[{pooled['left_ci95_low']:.3f}, {pooled['left_ci95_high']:.3f}], "
-        f"{_best_response_part(pooled)[0]}; beside the paper's DDPG, "
-        f"{_best_response_part(ddpg)[0]}",
-        "test": f"its runs pooled: the left share's 95 % Wilson interval inside [{lo}, {hi}], and "
-        f"the paired difference against each run's best-response goalie above -{OPEN_ANGLE_DROP} "
-        "(95 % bootstrap interval); does not hold if either lies wholly outside",
+        f"with its default cell; a run fails when an exact binomial test rejects a success "
+        f"rate >= {FAILS_BELOW} against that goalie (Holm-corrected across the runs, "
+        f"p < {SIGNIFICANCE}); holds if every run fails, does not hold if none does",
         "verdict": verdict,
     }
 
 
+def _open_angle_summary(runs: list[dict]) -> str:
+    """A family's shooters over its runs: mean left share, loss to the best response and
+    success against the reactive goalie."""
+    reactive = [r["reactive_rate"] for r in runs if r.get("reactive_rate") is not None]
+    shown = f", against the reactive goalie {np.mean(reactive):.3f}" if reactive else ""
+    larger = np.mean([_larger_side(r)[0] for r in runs])
+    return (
+        f"larger side {larger:.3f}, against its best response "
+        f"{np.mean([r['difference'] for r in runs]):+.3f}{shown} (means over {len(runs)} runs)"
+    )
+
+
+def stochastic_open_angle(root: Path) -> dict | None:
+    """A claim about a policy, run by run: each run of the stochastic mode must shoot to both
+    sides and lose at most OPEN_ANGLE_DROP to its best-response goalie."""
+    stochastic = next((f.name for f in families() if f.stochastic), None)
+    if stochastic is None:
+        return None
+    runs, _ = _shooter_rows(root, stochastic)
+    if not runs or any("difference" not in r for r in runs):
+        return None
+    lo, hi = OPEN_ANGLE_SHARE
+    follows, fails = [], []
+    for r in runs:
+        share_ok = lo <= r["left_ci95_low"] and r["left_ci95_high"] <= hi
+        share_out = r["left_ci95_high"] < lo or r["left_ci95_low"] > hi
+        drop_ok, drop_out = r["ci95_low"] >= -OPEN_ANGLE_DROP, r["ci95_high"] < -OPEN_ANGLE_DROP
+        follows.append(share_ok and drop_ok)
+        fails.append(share_out or drop_out)
+    verdict, others = _runs_verdict([r["controller"] for r in runs], follows)
+    if not all(follows) and not all(fails):
+        verdict = verdict if any(follows) else UNSURE
+    beside = []
+    mean_mode = next((f.runs_family for f in families() if f.name == stochastic), None)
+    for name in dict.fromkeys([mean_mode, *(f.name for f in families() if f.learned)]):
+        if name in (None, stochastic):
+            continue
+        theirs, _ = _shooter_rows(root, name)
+        if theirs and all("difference" in r and r["goals"] for r in theirs):
+            beside.append(f"{name}: {_open_angle_summary(theirs)}")
+    return {
+        "claim": "a stochastic policy learns the open angle: both sides, and nothing for a "
+        "goalie to learn (§V)",
+        "measured": f"{stochastic}: {sum(follows)} of {len(runs)} runs do{others}: "
+        f"{_open_angle_summary(runs)}. Beside it, " + "; ".join(beside),
+        "test": f"each run of {stochastic} on its own: the left share's 95 % Wilson interval "
+        f"inside [{lo}, {hi}], and the paired difference against its best-response goalie "
+        f"above -{OPEN_ANGLE_DROP} (95 % bootstrap interval); does not hold if every run lies "
+        "wholly outside on either",
+        "verdict": verdict,
+    }
+
+
+LEARNED_NOTHING_BELOW = 0.01  # ours: a run whose best validation snapshot scores under 1 %
+
+
+def _best_validation(root: Path, name: str) -> tuple[int, int] | None:
+    """A shipped run's best snapshot on its validation episodes (successes, episodes)."""
+    family, seed = split_run_name(name)
+    path = policy_dir(family, "attack", seed, root) / VALIDATION
+    if seed is None or not path.is_file():
+        return None
+    record = json.loads(path.read_text())
+    return max(record["successes"].values()), record["episodes"]
+
+
+def _learned(root: Path, runs: list[Side]) -> str:
+    """Whether the end-to-end runs learned anything, from their best validation snapshots."""
+    best = {s.name: _best_validation(root, s.name) for s in runs}
+    shown = ", ".join(f"{n} {b[0]}/{b[1]}" if b else f"{n} unknown" for n, b in best.items())
+    known = [b for b in best.values() if b is not None]
+    if len(known) == len(best) and all(k / n < LEARNED_NOTHING_BELOW for k, n in known):
+        return f"every run learned nothing (best validation snapshot under 1 %: {shown})"
+    return f"best validation snapshots: {shown}"
+
+
 def primitives_compose(root: Path) -> dict | None:
     """The paper's case for primitives (§I, §V): play-best (its primitives chosen on validation
-    seeds) against the end-to-end learner on attack, paired; left out until both have files."""
+    seeds) against the end-to-end learner on attack, a claim about the learner decided on its
+    runs (each paired with play-best's run); left out until both have files."""
     play = _side(root, "attack", "default", "play-best")
     family_of = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0]  # noqa: E731
     learners = [
         s
         for s in sides(root, "attack", "default")
-        if is_learned(family_of(s)) and not is_play(family_of(s))
+        if is_learned(family_of(s)) and not is_play(family_of(s)) and not s.pooled
     ]
-    pooled = [s for s in learners if s.pooled]
-    e2e = pooled[0] if pooled else (learners[0] if len(learners) == 1 else None)
-    if play is None or e2e is None:
+    if play is None or not learners:
         return None
-    c = compare(play, e2e)
-    better = HOLDS if c["difference"] > 0 else FAILS
-    verdict = UNSURE if c["mcnemar_p"] >= SIGNIFICANCE else better
+    e2e = family_of(learners[0])
+    runs = [s for s in learners if family_of(s) == e2e]
+    diffs = [s.runs[0]["success"].to_numpy(float) - play.runs[0]["success"].to_numpy(float)
+             for s in runs]  # fmt: skip
+    gain = -float(np.mean([d.mean() for d in diffs]))
+    low, high = (-h for h in reversed(run_level_interval(diffs, "mean")))
+    ps = [mcnemar_exact(int((d < 0).sum()), int((d > 0).sum())) for d in diffs]
+    beaten = [s.name for s, d, q in zip(runs, diffs, holm_adjusted(ps), strict=True)
+              if q < SIGNIFICANCE and d.mean() < 0]  # fmt: skip
+    learned = _learned(root, runs)
+    verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
     return {
         "claim": "primitive skills compose into a more complex skill (better than learning it "
         "end to end)",
-        "measured": f"attack: play-best {c['a_rate']:.3f} vs {e2e.name} {c['b_rate']:.3f}: "
-        f"{c['difference']:+.3f} {_ci(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / "
-        f"{c['only_b']} discordant, {p_text(c['mcnemar_p'])}",
-        "test": "play-best minus the end-to-end learner (same budget as its primitives "
-        f"together), paired over the 500 episodes; exact McNemar at p < {SIGNIFICANCE}",
+        "measured": f"attack: play-best {play.runs[0]['success'].mean():.3f} (its primitives "
+        f"chosen on their own validation episodes) minus each {e2e} run: {gain:+.3f} "
+        f"{_ci(low, high)} over {len(runs)} runs; play-best beats {len(beaten)} of {len(runs)} "
+        f"runs (Holm). The end-to-end learner, with the budget of its primitives together: "
+        f"{learned}",
+        "test": f"play-best minus each {e2e} run on the same 500 episodes, run paired with run; "
+        "the mean over runs with a 95 % stratified bootstrap over runs and episodes: holds if "
+        "it lies above 0, does not hold if below; each run's exact McNemar, Holm-corrected "
+        f"(p < {SIGNIFICANCE})",
         "verdict": verdict,
     }
 
 
-CLAIMS = (
+CONCLUSIONS = (
     learned_at_least_handcoded,
     tuning_improves,
     cmaes_pattern,
     learned_slower,
     learned_slower_by,
     transfer,
-    one_side,
-    fails_when_blocked,
-    stochastic_open_angle,
-    primitives_compose,
+)
+"""the paper's conclusions (abstract and §IV)"""
+CONJECTURES = (one_side, fails_when_blocked, stochastic_open_angle, primitives_compose)
+"""its conjectures and future work: the open angle (§IV-B, §V), stochastic policies (§V), and
+composition (§I, §V)"""
+CLAIMS = (*CONCLUSIONS, *CONJECTURES)
+SECTIONS = (
+    ("The paper's conclusions", CONCLUSIONS),
+    ("The paper's conjectures and future work", CONJECTURES),
+)
+OWN_FINDINGS = (
+    "The benchmark's own findings are reported where they are measured, not as claims: the "
+    "kick ablation (`ablation_turn_and_shoot.md`), transfer and the randomised worlds "
+    "(`transfer.md`, `perturbations.md`), and the families across skills (`aggregate.md`)."
 )
 
 
 def claims_table(root: Path) -> str:
-    rows = [row for claim in CLAIMS if (row := claim(root)) is not None]
     md = [
         "# Which of the paper's claims hold",
         "",
-        "Each conclusion of the paper, our measured figures (95 % intervals in brackets), the "
-        "test, and the verdict, computed from `results/episodes/` (`python -m benchmark "
-        "tables`). A claim whose cells are missing is left out.",
-        "",
-        "| claim | measured | test | verdict |",
-        "|---|---|---|---|",
-        *(f"| {r['claim']} | {r['measured']} | {r['test']} | **{r['verdict']}** |" for r in rows),
+        "Our measured figures (95 % intervals in brackets), the test, and the verdict, "
+        "computed from `results/episodes/` (`python -m benchmark tables`). A claim about an "
+        "algorithm is decided on its runs; a claim about a policy run by run, and its verdict "
+        "says for how many. A claim whose cells are missing is left out.",
     ]
+    for title, claims in SECTIONS:
+        rows = [row for claim in claims if (row := claim(root)) is not None]
+        md += ["", f"## {title}", "", "| claim | measured | test | verdict |", "|---|---|---|---|"]
+        md += [
+            f"| {r['claim']} | {r['measured']} | {r['test']} | **{r['verdict']}** |" for r in rows
+        ]
+    md += ["", "## The benchmark's own findings", "", OWN_FINDINGS]
     return "\n".join(md) + "\n"

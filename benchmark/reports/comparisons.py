@@ -56,6 +56,8 @@ class Side:
     name: str
     runs: tuple[pd.DataFrame, ...]
     pooled: bool = False
+    seeds: tuple[int, ...] = ()
+    """a pooled side's training seeds, one per run"""
 
 
 def sides(root: Path, skill: str, profile: str) -> list[Side]:
@@ -71,9 +73,14 @@ def sides(root: Path, skill: str, profile: str) -> list[Side]:
         single.append(Side(controller_name(path.stem), (df,)))
         family, seed = split_run_name(path.stem)
         if seed is not None and is_learned(family):
-            by_family.setdefault(family, []).append(df)
+            by_family.setdefault(family, []).append((seed, df))
     pooled = [
-        Side(f"{family} (pooled)", tuple(runs), pooled=True)
+        Side(
+            f"{family} (pooled)",
+            tuple(df for _, df in runs),
+            pooled=True,
+            seeds=tuple(k for k, _ in runs),
+        )
         for family, runs in by_family.items()
         if len(runs) > 1
     ]
