@@ -246,5 +246,5 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     assert lines[-1] == "sweep tiny: 2 runs, 2 to go, 2 at once (dry run: nothing trained)"
     argv = [sys.executable, "-m", "benchmark", "sweep", "--family", "cmaes", "--dry-run"]
     proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
-    assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 9, proc.stdout
+    assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 15, proc.stdout  # 3 x 5
     assert list(tmp_path.iterdir()) == []

@@ -33,11 +33,14 @@ HEADER = [
 
 def run_compute(folder: Path) -> dict[str, float | None]:
     """One shipped run: its episodes, steps (None for CMA-ES), wall and CPU seconds."""
+    if not log_path(folder).is_file():
+        return {"episodes": None, "steps": None, **training_compute(folder)}
     df = pd.read_csv(log_path(folder))
     if "generation" in df:
         episodes, steps = float(df["evaluations"].iloc[-1]), None
-    else:
-        episodes, steps = float(len(df)), float(df["step"].iloc[-1])
+    else:  # a row per episode; a family whose log keeps no steps (a plug-in's) has none
+        episodes = float(len(df))
+        steps = float(df["step"].iloc[-1]) if "step" in df and len(df) else None
     return {"episodes": episodes, "steps": steps, **training_compute(folder)}
 
 
