@@ -123,7 +123,7 @@ def test_the_rows_count_what_the_files_hold():
 
 
 def _expected_verdict(follows: list[bool]) -> str:
-    from benchmark.reports import claims
+    from benchmark.reports import conjectures as claims
 
     k, n = sum(follows), len(follows)
     return claims.HOLDS if k == n else claims.FAILS if k == 0 else f"holds for {k} of {n} runs"
@@ -134,7 +134,7 @@ def test_the_open_angle_claims_follow_their_declared_tests():
     the verdict says for how many runs the claim holds (scipy's binomtest, worked here)."""
     from scipy.stats import binomtest
 
-    from benchmark.reports import claims
+    from benchmark.reports import conjectures as claims
 
     rows = [r for r in open_angle_rows(RESULTS) if r["skill"] == "shoot-goalie"]
     ddpg = [r for r in rows if r["controller"].startswith("ddpg-seed")]
@@ -170,8 +170,8 @@ def test_a_family_claim_pairs_run_with_run_not_one_run_with_three():
     run and decides on the runs' spread. Three runs each losing the same 10 of 500: the pooled
     McNemar counts 30 discordant pairs, each run's own test 10."""
     from benchmark.core.stats import mcnemar_exact
-    from benchmark.reports.claims import _holm_runs, _runs_minus
     from benchmark.reports.comparisons import Side, compare
+    from benchmark.reports.verdicts import holm_runs, runs_minus
 
     base = np.ones(500, bool)
     worse = base.copy()
@@ -183,6 +183,6 @@ def test_a_family_claim_pairs_run_with_run_not_one_run_with_three():
     assert pooled_p == pytest.approx(mcnemar_exact(0, 30))  # 1.9e-9: three runs as 1,500 pairs
     one_run_p = mcnemar_exact(0, 10)  # 0.002: each run against the hand-coded run once
     assert pooled_p < one_run_p / 1e5
-    assert [d.mean() for d in _runs_minus(family, hand)] == pytest.approx([-0.02] * 3)
+    assert [d.mean() for d in runs_minus(family, hand)] == pytest.approx([-0.02] * 3)
     # Holm across the three: 3 x 0.002, each run still significantly worse on its own
-    assert _holm_runs(family, hand) == (["ddpg-seed1", "ddpg-seed2", "ddpg-seed3"], [])
+    assert holm_runs(family, hand) == (["ddpg-seed1", "ddpg-seed2", "ddpg-seed3"], [])
