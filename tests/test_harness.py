@@ -285,6 +285,15 @@ def test_reproduce_reports_per_episode_files_it_did_not_rebuild(tmp_path):
     assert [p.name for p in stale] == ["cmaes-seed1.csv", "handcoded-tuned.csv"]
 
 
+def test_the_committed_floors_are_the_rule_applied_to_the_committed_files():
+    """Every eligible cell has its floor, at the rule's value, and no other cell one: the file
+    is what ``python -m benchmark thresholds`` writes (nothing typed by hand)."""
+    from benchmark.reports.thresholds import floor_of, thresholds_text
+
+    assert (REPO / "results" / "thresholds.toml").read_text() == thresholds_text(REPO / "results")
+    assert floor_of(200, 200) == 0.96 and floor_of(190, 200) == 0.89 and floor_of(0, 200) == 0.0
+
+
 def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     cells = load_thresholds(write_toml(tmp_path / "t.toml", "[go-to-ball]\ncmaes-seed2 = 0.5\n"))
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]

@@ -117,8 +117,24 @@ def _cmd_demos(args: argparse.Namespace) -> None:
     )
 
 
+def _cmd_thresholds(args: argparse.Namespace) -> None:
+    from benchmark.core.atomic import write_text_atomic
+    from benchmark.reports.thresholds import thresholds_text
+
+    path = RESULTS_DIR / "thresholds.toml"
+    write_text_atomic(path, thresholds_text(RESULTS_DIR))
+    print(f"wrote {path}")
+
+
 def add(sub: argparse._SubParsersAction) -> None:
     """The reports commands."""
+    p = sub.add_parser(
+        "thresholds",
+        help="the check's floors, from the committed per-episode files under one rule",
+        description="Writes results/thresholds.toml: a floor for every default cell whose first "
+        "200 episodes succeed at least 0.10 of the time (reports/thresholds.py states the rule).",
+    )
+    p.set_defaults(func=_cmd_thresholds)
     p = sub.add_parser(
         "tables",
         help="Tables II and III and the reality-gap table from the per-episode files",

@@ -1,0 +1,67 @@
+"""``results/thresholds.toml``, the CI check's floors, computed from the committed per-episode
+files under one rule (``python -m benchmark thresholds``), never typed: every default cell
+whose first ``CHECK_EPISODES`` evaluation episodes (what ``check`` plays again) succeed at
+least ``ELIGIBLE_FROM`` of the time gets a floor at the lower end of the 99 % Wilson interval of
+that rate, rounded down to 0.01. A fresh check replays those episodes bit for bit, so the
+floor trips on a regression and leaves room for a changed-but-equivalent model; a cell below
+``ELIGIBLE_FROM`` gets none (a floor near 0 could hardly fail). The random controller, the
+floor of every table, and cells that are not the protocol's are left out."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from benchmark.core.paths import RESULTS_DIR, split_run_name
+from benchmark.core.stats import wilson_interval
+from benchmark.protocol.store import declared_reference, file_problem, read_episodes
+from benchmark.reports.check import CHECK_EPISODES
+from benchmark.skills import SKILLS
+
+ELIGIBLE_FROM = 0.10
+Z99 = 2.5758293035489004  # two-sided 99 % normal quantile
+NOT_CHECKED = ("random",)
+
+
+def floor_of(successes: int, n: int) -> float:
+    """The rule: the 99 % Wilson interval's lower end, rounded down to 0.01."""
+    low, _ = wilson_interval(successes, n, z=Z99)
+    return math.floor(low * 100 + 1e-9) / 100
+
+
+def floors(root: Path = RESULTS_DIR) -> dict[str, list[tuple[str, float, int, int]]]:
+    """skill -> [(cell, floor, successes, episodes)] for every eligible default cell."""
+    out: dict[str, list[tuple[str, float, int, int]]] = {}
+    for skill in SKILLS:
+        for path in sorted((root / "episodes" / "default" / skill).glob("*.csv")):
+            family, _ = split_run_name(path.stem)
+            if family in NOT_CHECKED or declared_reference(path) is not None:
+                continue
+            df = read_episodes(path)
+            if file_problem(root, path, df) is not None:
+                continue
+            first = df["success"].to_numpy(bool)[:CHECK_EPISODES]
+            k, n = int(first.sum()), len(first)
+            if k / n >= ELIGIBLE_FROM:
+                out.setdefault(skill, []).append((path.stem, floor_of(k, n), k, n))
+    return out
+
+
+def thresholds_text(root: Path = RESULTS_DIR) -> str:
+    lines = [
+        "# Minimum success rate per (skill, controller), checked by `python -m benchmark check`",
+        "# (and so by the tests and CI) on fresh runs of the first 200 evaluation episodes,",
+        "# default profile. Written by `python -m benchmark thresholds` from the committed",
+        "# per-episode files, under one rule: every cell whose first 200 episodes succeed at",
+        f"# least {ELIGIBLE_FROM:.2f} of the time has a floor at the lower end of the 99 % Wilson",
+        "# interval of that rate, rounded down to 0.01; the others have none (a floor near 0",
+        "# could hardly fail); the random controller is the tables' floor and is not checked.",
+        "# A learned family's run is named <family>-seed<K>.",
+    ]
+    for skill, cells in floors(root).items():
+        lines += ["", f"[{skill}]"]
+        width = max(len(cell) for cell, *_ in cells)
+        for cell, floor, k, n in cells:
+            setting = f"{cell:<{width}} = {floor:.2f}"
+            lines.append(f"{setting}  # measured {k / n:.3f} ({k}/{n})")
+    return "\n".join(lines) + "\n"
