@@ -121,9 +121,11 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     then write the tables and figures once; a run whose cells need the full regeneration (a
     primitive of the plays) is named, with what to run."""
     from benchmark.cli.reports import write_figures, write_tables
+    from benchmark.core.atomic import write_text_atomic
     from benchmark.protocol.provenance import METADATA
     from benchmark.protocol.run_cells import PlayBestChanges, play_run_cells, record_shipped_run
     from benchmark.reports.curves import write_curves
+    from benchmark.reports.thresholds import thresholds_text
     from benchmark.reports.transfer import perturbation_figure
 
     if not runs:
@@ -149,6 +151,9 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
         write_figures(RESULTS_DIR, renders=False)
         for path in write_curves(RESULTS_DIR):  # Fig. 4 gathers the shipped runs' curves
             print(f"wrote {path}")
+        floors = RESULTS_DIR / "thresholds.toml"  # the check's floors follow the new cells
+        write_text_atomic(floors, thresholds_text(RESULTS_DIR))
+        print(f"wrote {floors}")
         print(f"wrote {perturbation_figure(RESULTS_DIR, RESULTS_DIR / 'fig_perturbations.png')}")
     wall = time.perf_counter() - start
     print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
