@@ -6,9 +6,11 @@ Gymnasium 1.x has no plugin discovery, so where the package may not have been im
 spawned subprocess), name the module in the id: ``gymnasium.make("benchmark:SSL/GoToBall-v0")``.
 
 ``from benchmark import evaluate`` gives the harness for any controller
-(``benchmark.protocol.harness.evaluate_controller``), and ``from benchmark import BadInput``
-the error it raises for bad input (a controller factory may raise it too, for a skill it does
-not play: the command line then prints it as one line).
+(``benchmark.protocol.harness.evaluate_controller``; ``training_seed=K`` plays a learned
+family's shipped run), ``from benchmark import load_controller`` a shipped policy in one line
+(``load_controller("td3", "turn-and-shoot", training_seed=1)``), and
+``from benchmark import BadInput`` the error it raises for bad input (a controller factory may
+raise it too, for a skill it does not play: the command line then prints it as one line).
 
 The folders are the architecture. Layers, from the bottom up: core, sim, skills, training,
 baselines, protocol, reports, bench, cli. Each imports only from layers below it
@@ -20,7 +22,7 @@ the protocol plays episodes, the reports read ``results/`` only and the command 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)
 from benchmark.core.errors import BadInput
 
-__all__ = ["BadInput", "evaluate"]
+__all__ = ["BadInput", "evaluate", "load_controller"]
 
 __version__ = "0.1.0"
 
@@ -32,4 +34,8 @@ def __getattr__(name: str):
         from benchmark.protocol.harness import evaluate_controller
 
         return evaluate_controller
+    if name == "load_controller":
+        from benchmark.protocol.harness import load_controller
+
+        return load_controller
     raise AttributeError(f"module 'benchmark' has no attribute {name!r}")

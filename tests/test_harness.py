@@ -500,3 +500,20 @@ def test_the_python_api_says_what_is_wrong_with_its_seeds_in_one_line():
             evaluate("handcoded", "go-to-ball", workers=1, **kwargs)
     result = evaluate("handcoded", "go-to-ball", workers=1, seeds=[5, 6, 7])
     assert [r["seed"] for r in result.records] == [5, 6, 7]
+
+
+def test_a_shipped_policy_loads_in_one_line_and_a_missing_seed_names_the_shipped_ones():
+    import benchmark
+
+    controller = benchmark.load_controller("td3", "turn-and-shoot", training_seed=2)
+    ours = benchmark.evaluate("td3", "turn-and-shoot", episodes=4, workers=1, training_seed=2)
+    again = benchmark.evaluate(controller, "turn-and-shoot", episodes=4, workers=1)
+    assert records_to_csv(ours.records) == records_to_csv(again.records)
+    with pytest.raises(
+        benchmark.BadInput, match=r"no shipped turn-and-shoot run of seed 99 \(shipped: 1, 2, 3"
+    ):
+        benchmark.load_controller("td3", "turn-and-shoot", training_seed=99)
+    with pytest.raises(benchmark.BadInput, match="needs a training seed"):
+        benchmark.evaluate("ddpg", "go-to-ball", episodes=2, workers=1)
+    with pytest.raises(benchmark.BadInput, match="give the family's name"):
+        benchmark.evaluate(controller, "turn-and-shoot", episodes=2, training_seed=1)

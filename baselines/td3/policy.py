@@ -141,7 +141,7 @@ def load_actor(path: str | Path, skill: str) -> ActorPolicy:
     """An ``actor.npz`` written by the trainer; BadInput for anything else."""
     path = Path(path)
     if not path.is_file():
-        raise BadInput(f"no DDPG actor at {path}")
+        raise BadInput(f"no actor file at {path}")
     try:
         weights = read_actor_file(path)
         trained_for = str(weights["skill"]) if "skill" in weights else None
@@ -154,4 +154,4 @@ def load_actor(path: str | Path, skill: str) -> ActorPolicy:
     except BadInput:
         raise
     except (ValueError, KeyError, OSError, EOFError, zipfile.BadZipFile, lzma.LZMAError) as err:
-        raise BadInput(f"{path}: corrupt DDPG actor ({err})") from None
+        raise BadInput(f"{path}: not an actor file ({type(err).__name__})") from None

@@ -84,6 +84,15 @@ def learned_policy_file(
     """A learned family's policy: the given file, or the shipped run of a training seed."""
     if policy is not None:
         return Path(policy)
+    seeds = ", ".join(map(str, shipped_seeds(family, skill))) or "none yet"
     if training_seed is None:
-        raise BadInput(f"{family} needs --training-seed K (a shipped run) or --policy FILE")
-    return policy_dir(family, skill, training_seed) / filename
+        raise BadInput(
+            f"{family} {skill} needs a training seed (--training-seed K, or training_seed=K "
+            f"in the API; shipped: {seeds}) or a policy file"
+        )
+    path = policy_dir(family, skill, training_seed) / filename
+    if not path.is_file():
+        raise BadInput(
+            f"{family} has no shipped {skill} run of seed {training_seed} (shipped: {seeds})"
+        )
+    return path

@@ -228,9 +228,11 @@ def evaluate_controller(
     profile: str = "default",
     workers: int = 2,
     seeds: Sequence[int] | None = None,
+    training_seed: int | None = None,
 ) -> Evaluation:
     """Evaluate any controller on a skill: an object following ``baselines.base.Controller``,
-    or a name (a registered family, ``package.module:factory``, an entry point).
+    or a name (a registered family, ``package.module:factory``, an entry point); a learned
+    family's name with ``training_seed`` plays its shipped run of that seed.
 
     ``episodes`` on the evaluation seeds (the protocol's 500 by default), or one episode per
     seed of ``seeds`` (``episodes``, if given too, must not exceed them: the first that many
@@ -244,7 +246,9 @@ def evaluate_controller(
     if episodes is None:
         episodes = len(seeds) if seeds is not None else PROTOCOL_EPISODES
     if isinstance(controller, str):
-        controller = make_controller(controller, skill)
+        controller = make_controller(controller, skill, training_seed=training_seed)
+    elif training_seed is not None:
+        raise BadInput("training_seed names a shipped run of a family: give the family's name")
     else:
         skill_spec(skill)  # an unknown skill fails here, in one line
         check_controller(controller, skill, type(controller).__name__)
@@ -252,6 +256,16 @@ def evaluate_controller(
         raise BadInput(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     records = play(controller, skill, profile, episodes, workers, seeds)
     return Evaluation(skill, profile, records, summarise(records))
+
+
+def load_controller(
+    name: str, skill: str, training_seed: int | None = None, policy: str | None = None
+) -> Controller:
+    """A controller by name, ready to play: ``load_controller("td3", "turn-and-shoot",
+    training_seed=1)`` is TD3's shipped run of seed 1 (``policy``: a policy file instead).
+    A learned family without a shipped run of that seed is a one-line ``BadInput`` naming
+    the seeds it has. ``from benchmark import load_controller`` is this function."""
+    return make_controller(name, skill, policy=policy, training_seed=training_seed)
 
 
 def records_to_csv(records: list[dict]) -> str:
