@@ -517,3 +517,41 @@ def test_a_shipped_policy_loads_in_one_line_and_a_missing_seed_names_the_shipped
         benchmark.evaluate("ddpg", "go-to-ball", episodes=2, workers=1)
     with pytest.raises(benchmark.BadInput, match="give the family's name"):
         benchmark.evaluate(controller, "turn-and-shoot", episodes=2, training_seed=1)
+
+
+class ConstantController:
+    """Always the same action: NaN, or one outside [-1, 1]."""
+
+    batchable = True
+
+    def __init__(self, value: float, after_steps: int = 0):
+        self.value, self.after, self.calls = value, after_steps, 0
+
+    def reset(self, seed=None):
+        pass
+
+    def act(self, obs):
+        if obs.ndim == 1:  # the harness's shape check, before any episode
+            return np.zeros(3, np.float32)
+        self.calls += 1
+        value = self.value if self.calls > self.after else 0.0
+        return np.full((len(obs), 3), value, np.float32)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_non_finite_action_is_one_line_naming_the_episode_seed_and_step(workers):
+    import benchmark
+
+    why = r"non-finite action at episode seed \d+, step \d+: \[nan"
+    with pytest.raises(benchmark.BadInput, match=why):
+        benchmark.evaluate(ConstantController(np.nan, 2), "go-to-ball", episodes=4, workers=workers)
+
+
+def test_an_action_outside_its_bounds_is_clipped_with_one_warning():
+    import benchmark
+
+    with pytest.warns(UserWarning, match=r"outside \[-1, 1\] are clipped") as caught:
+        wide = benchmark.evaluate(ConstantController(7.0), "go-to-ball", episodes=3, workers=1)
+    assert len(caught) == 1
+    edge = benchmark.evaluate(ConstantController(1.0), "go-to-ball", episodes=3, workers=1)
+    assert records_to_csv(wide.records) == records_to_csv(edge.records)  # clipped to 1

@@ -14,12 +14,14 @@ batched one as a declared option, ``--world batched``).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from benchmark.core.errors import BadInput
 from benchmark.core.stats import wilson_interval
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class
@@ -62,6 +64,29 @@ def kept_envs(
             env.randomise(Randomisation(), randomise_seed)
         envs.append(env)
     return envs[:n]
+
+
+def checked_actions(skill: str, actions, slots: list[dict], clipped: list[bool]) -> np.ndarray:
+    """The controller's actions for these episodes (one row per slot), refused in one line when
+    one is NaN or infinite (naming its episode seed and step), and warned of once per call when
+    one lies outside [-1, 1]: the environments clip it there, in training as in evaluation."""
+    rows = np.asarray(actions, dtype=np.float64)
+    if rows.ndim == 1:
+        rows = rows[None]
+    bad = ~np.isfinite(rows).all(axis=tuple(range(1, rows.ndim)))
+    if bad.any():
+        slot = slots[int(bad.nonzero()[0][0])]
+        raise BadInput(
+            f"{skill}: the controller returned a non-finite action at episode seed "
+            f"{slot['seed']}, step {slot['steps'] + 1}: {rows[int(bad.nonzero()[0][0])].tolist()}"
+        )
+    if not clipped[0] and (np.abs(rows) > 1.0).any():
+        clipped[0] = True
+        warnings.warn(
+            f"{skill}: the controller's actions outside [-1, 1] are clipped to it",
+            stacklevel=3,
+        )
+    return rows
 
 
 def run_episodes(
@@ -117,9 +142,11 @@ def run_episodes(
 
     for k in range(len(envs)):
         start(k)
+    clipped = [False]
     while any(s is not None for s in slots):
         active = [k for k, s in enumerate(slots) if s is not None]
         actions = controller.act(obs[active]) if batchable else [controller.act(obs[active[0]])]
+        checked_actions(skill, actions, [slots[k] for k in active], clipped)
         for a, k in zip(actions, active, strict=True):
             obs[k], reward, terminated, truncated, info = envs[k].step(a)
             slot = slots[k]
@@ -184,12 +211,12 @@ def play_on_batched_world(
 
     for k in range(n):
         start(k)
+    clipped = [False]
     while running.any():
         deciding = (running & decisions.deciding).nonzero()[0]
         if len(deciding):
             actions = np.asarray(act(episode_of[deciding], obs[deciding]), dtype=np.float64)
-            if not np.isfinite(actions).all():
-                raise ValueError(f"{skill}: actions must be finite, got {actions}")
+            checked_actions(skill, actions, [slots[k] for k in deciding], clipped)
             decisions.decide(deciding, clip_actions(actions))
         world.step(running)
         d = decisions.after_step(running.nonzero()[0])
