@@ -22,7 +22,7 @@ the protocol plays episodes, the reports read ``results/`` only and the command 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)
 from benchmark.core.errors import BadInput
 
-__all__ = ["BadInput", "evaluate", "load_controller"]
+__all__ = ["BadInput", "compare", "evaluate", "load_controller"]
 
 __version__ = "0.1.0"
 
@@ -34,6 +34,10 @@ def __getattr__(name: str):
         from benchmark.protocol.harness import evaluate_controller
 
         return evaluate_controller
+    if name == "compare":
+        from benchmark.reports.scorecard import compare
+
+        return compare
     if name == "load_controller":
         from benchmark.protocol.harness import load_controller
 

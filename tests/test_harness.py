@@ -555,3 +555,23 @@ def test_an_action_outside_its_bounds_is_clipped_with_one_warning():
     assert len(caught) == 1
     edge = benchmark.evaluate(ConstantController(1.0), "go-to-ball", episodes=3, workers=1)
     assert records_to_csv(wide.records) == records_to_csv(edge.records)  # clipped to 1
+
+
+def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(tmp_path):
+    import benchmark
+
+    results = REPO / "results"
+    before = {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()}
+    card = benchmark.compare(
+        "handcoded", ["go-to-ball"], tmp_path / "mine", episodes=6, workers=1, name="mine"
+    )
+    assert card == tmp_path / "mine" / "scorecard.md"
+    assert (tmp_path / "mine" / "scorecard.png").is_file()
+    assert (tmp_path / "mine" / "episodes" / "reality-gap" / "go-to-ball" / "mine.csv").is_file()
+    text = card.read_text()
+    assert "## go-to-ball, default" in text and "| ddpg | 3 |" in text
+    # against itself on the same six episodes: no difference
+    assert "| handcoded | 1 | +0.000 [+0.000, +0.000] | 0 / 0 |" in text
+    assert {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()} == before
+    with pytest.raises(benchmark.BadInput, match="inside the committed record"):
+        benchmark.compare("handcoded", ["go-to-ball"], results / "mine", episodes=2)

@@ -27,6 +27,7 @@ from benchmark.cli.reports import write_figures, write_tables
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
 from benchmark.core.seeds import PROTOCOL_EPISODES
+from benchmark.skills import SKILLS
 
 
 def _run_cell(
@@ -77,6 +78,22 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
             f"({why}: not the {PROTOCOL_EPISODES}-episode protocol of a named cell, so written "
             f"to {SCRATCH_DIR}/, not {RESULTS_DIR}/)"
         )
+
+
+def _cmd_compare(args: argparse.Namespace) -> None:
+    from benchmark.reports.scorecard import compare
+
+    check_counts(args)
+    path = compare(
+        args.controller,
+        args.skill,
+        Path(args.record),
+        name=args.name,
+        episodes=args.episodes,
+        workers=args.workers,
+        root=RESULTS_DIR,
+    )
+    print(f"wrote {path} and {path.with_suffix('.png')} (results/ was only read)")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -253,6 +270,24 @@ def add(sub: argparse._SubParsersAction) -> None:
         "--out", default=None, help="CSV path (default: results/episodes/... or scratch/...)"
     )
     p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser(
+        "compare",
+        help="your controller against every shipped family, into a record of your own",
+        description="Plays the controller on the evaluation episodes (default and reality-gap) "
+        "into --record (default scratch/record/), then writes scorecard.{md,png} there: per run "
+        "of every shipped family, the paired difference and McNemar; across runs, the mean "
+        "difference with its interval over runs. The committed results/ is only read.",
+    )
+    p.add_argument("--controller", required=True, help=CONTROLLER_HELP)
+    p.add_argument(
+        "--skill", nargs="+", required=True, choices=list(SKILLS), help="the skills to compare on"
+    )
+    p.add_argument("--record", default=str(SCRATCH_DIR / "record"), help="your record's folder")
+    p.add_argument("--name", default=None, help="its name in the scorecard (default: its own)")
+    p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
+    add_workers(p)
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser(
         "reproduce-tables",

@@ -1,0 +1,201 @@
+"""Your controller against the record, without touching it (``python -m benchmark compare``,
+``benchmark.compare``): the controller plays the protocol's evaluation episodes into a record
+of your own (default ``scratch/record/``), and a scorecard pairs it with every shipped family
+on the same episodes, read from the committed ``results/`` (read-only):
+
+- per run of each family: the paired difference in success (yours minus the run's) with its
+  95 % bootstrap interval, and the exact McNemar p on the discordant episodes;
+- across each family's runs: the mean of those per-run differences with a 95 % stratified
+  bootstrap interval over runs and episodes (issue 40's run-level statistics), and for how
+  many runs yours is significantly better or worse (Holm-corrected across the runs);
+
+on the default and reality-gap profiles. Written as ``scorecard.md`` and ``scorecard.png``
+beside your per-episode files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from baselines.registry import families  # noqa: E402
+from benchmark.core.atomic import write_atomic, write_text_atomic  # noqa: E402
+from benchmark.core.errors import BadInput  # noqa: E402
+from benchmark.core.paths import RESULTS_DIR, file_name  # noqa: E402
+from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
+from benchmark.core.stats import (  # noqa: E402
+    holm_adjusted,
+    mcnemar_exact,
+    paired_mean_interval,
+    run_level_interval,
+)
+from benchmark.protocol.harness import Evaluation, evaluate_controller  # noqa: E402
+from benchmark.protocol.store import cell_files, file_problem, read_episodes  # noqa: E402
+from benchmark.reports.tables import p_text  # noqa: E402
+from benchmark.sim.params import TABLE_PROFILES  # noqa: E402
+
+SIGNIFICANCE = 0.05
+
+
+@dataclass(frozen=True)
+class Opponent:
+    """A shipped family's protocol runs (or a controller's one run) on one profile and skill."""
+
+    name: str
+    runs: tuple[tuple[str, np.ndarray], ...]
+    """(cell name, per-episode successes) per run"""
+
+
+def opponents(root: Path, skill: str, profile: str) -> list[Opponent]:
+    """Every registered family with protocol files of the skill in the committed record."""
+    out = []
+    for fam in families():
+        runs = []
+        for seed, path in cell_files(root, skill, fam.name, profile):
+            df = read_episodes(path)
+            if file_problem(root, path, df) is None:
+                runs.append((path.stem if seed is not None else fam.name, df))
+        if runs:
+            out.append(Opponent(fam.name, tuple((n, d["success"].to_numpy(bool)) for n, d in runs)))
+    return out
+
+
+def score_rows(mine: np.ndarray, skill: str, profile: str, root: Path) -> list[dict]:
+    """One row per opponent: its per-run comparisons and the run-level summary."""
+    rows = []
+    for opp in opponents(root, skill, profile):
+        # the evaluation seeds are one sequence: n episodes pair with a file's first n
+        if any(len(s) < len(mine) for _, s in opp.runs):
+            continue
+        theirs_runs = [(n, s[: len(mine)]) for n, s in opp.runs]
+        diffs = [mine.astype(float) - s.astype(float) for _, s in theirs_runs]
+        ps = [mcnemar_exact(int((d > 0).sum()), int((d < 0).sum())) for d in diffs]
+        adjusted = holm_adjusted(ps)
+        per_run = []
+        for (name, theirs), d, p in zip(theirs_runs, diffs, ps, strict=True):
+            low, high = paired_mean_interval(d)
+            per_run.append((name, float(theirs.mean()), float(d.mean()), low, high, p))
+        low, high = run_level_interval(diffs, "mean")
+        better = sum(
+            1 for d, q in zip(diffs, adjusted, strict=True) if q < SIGNIFICANCE and d.mean() > 0
+        )
+        worse = sum(
+            1 for d, q in zip(diffs, adjusted, strict=True) if q < SIGNIFICANCE and d.mean() < 0
+        )
+        rows.append(
+            {
+                "skill": skill,
+                "profile": profile,
+                "opponent": opp.name,
+                "runs": len(diffs),
+                "difference": float(np.mean([d.mean() for d in diffs])),
+                "ci95_low": low,
+                "ci95_high": high,
+                "better": better,
+                "worse": worse,
+                "per_run": per_run,
+            }
+        )
+    return rows
+
+
+def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -> str:
+    md = [
+        f"# {name} against the record",
+        "",
+        "Each of its evaluations beside every shipped family on the same evaluation episodes "
+        "(the committed `results/`, read-only). Difference: yours minus theirs, in success "
+        "rate. Across runs: the mean of the per-run differences with a 95 % stratified "
+        "bootstrap interval over runs and episodes, and how many runs yours beats or loses to "
+        f"(exact McNemar, Holm-corrected across the runs, p < {SIGNIFICANCE}).",
+    ]
+    for ev in evaluations:
+        s = ev.summary
+        md += [
+            "",
+            f"## {ev.skill}, {ev.profile}: {s.success_rate:.3f} [{s.ci95[0]:.3f}, {s.ci95[1]:.3f}]"
+            f" over {s.episodes} episodes",
+            "",
+            "| against | runs | across runs | better / worse | per run |",
+            "|---|---|---|---|---|",
+        ]
+        for r in (r for r in rows if (r["skill"], r["profile"]) == (ev.skill, ev.profile)):
+            per_run = "; ".join(
+                f"{n} {rate:.3f}: {d:+.3f} [{lo:+.3f}, {hi:+.3f}], {p_text(p)}"
+                for n, rate, d, lo, hi, p in r["per_run"]
+            )
+            md.append(
+                f"| {r['opponent']} | {r['runs']} | {r['difference']:+.3f} "
+                f"[{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | {r['better']} / {r['worse']} "
+                f"| {per_run} |"
+            )
+    return "\n".join(md) + "\n"
+
+
+def scorecard_figure(name: str, rows: list[dict], path: Path) -> Path:
+    """Per skill and profile, the across-runs difference against each family, with its interval."""
+    panels = list(dict.fromkeys((r["skill"], r["profile"]) for r in rows))
+    fig, axes = plt.subplots(1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)), 4.2),
+                             squeeze=False)  # fmt: skip
+    for ax, (skill, profile) in zip(axes[0], panels, strict=False):
+        mine = [r for r in rows if (r["skill"], r["profile"]) == (skill, profile)]
+        y = np.arange(len(mine))
+        centre = np.array([r["difference"] for r in mine])
+        err = np.array(
+            [[c - r["ci95_low"], r["ci95_high"] - c] for c, r in zip(centre, mine, strict=True)]
+        ).T
+        ax.errorbar(centre, y, xerr=err, fmt="o", capsize=3)
+        ax.axvline(0, color="grey", lw=0.8)
+        ax.set_yticks(y, [f"{r['opponent']} ({r['runs']})" for r in mine], fontsize=8)
+        ax.set_xlim(-1.05, 1.05)
+        ax.set_title(f"{skill}, {profile}", fontsize=10)
+        ax.set_xlabel(f"{name} minus theirs (success)", fontsize=9)
+    fig.tight_layout()
+    write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
+    plt.close(fig)
+    return path
+
+
+def compare(
+    controller,
+    skills: list[str],
+    record: Path = Path("scratch/record"),
+    name: str | None = None,
+    episodes: int = PROTOCOL_EPISODES,
+    workers: int = 2,
+    profiles: tuple[str, ...] = TABLE_PROFILES,
+    root: Path = RESULTS_DIR,
+) -> Path:
+    """Play ``controller`` (an object, a name, or finished ``Evaluation``s) on each skill and
+    profile into ``record``, write its scorecard there, and return the scorecard's path.
+    ``root`` (the committed record) is only read."""
+    record = Path(record)
+    if record.resolve() == root.resolve() or root.resolve() in record.resolve().parents:
+        raise BadInput(f"--record {record} is inside the committed record {root}: choose another")
+    if not skills:
+        raise BadInput("name at least one skill to compare on")
+    name = (
+        name
+        or getattr(controller, "name", None)
+        or (controller if isinstance(controller, str) else type(controller).__name__)
+    )
+    evaluations = []
+    for skill in skills:
+        for profile in profiles:
+            ev = evaluate_controller(controller, skill, episodes, profile, workers)
+            ev.to_csv(record / "episodes" / profile / skill / f"{file_name(str(name))}.csv")
+            evaluations.append(ev)
+    rows = []
+    for ev in evaluations:
+        mine = pd.DataFrame(ev.records)["success"].to_numpy(bool)
+        rows += score_rows(mine, ev.skill, ev.profile, root)
+    path = record / "scorecard.md"
+    write_text_atomic(path, scorecard_text(str(name), evaluations, rows))
+    scorecard_figure(str(name), rows, record / "scorecard.png")
+    return path
