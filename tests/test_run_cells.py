@@ -79,3 +79,18 @@ def test_a_shipped_run_is_recorded_in_metadata_and_check_holds_it(tmp_path):
     assert [e["training_seed"] for e in entries] == [1, 2]
     assert entries[1]["cells_played_by"] == "ship" and "cpu" in entries[1]["cells_machine"]
     assert "cells_played_by" not in entries[0]
+
+
+def test_every_shipped_run_has_its_card_and_the_card_is_its_files():
+    from benchmark.core.paths import shipped_seeds
+    from benchmark.reports.cards import CARD, cards
+
+    written = cards(RESULTS)
+    runs = [p for p in (RESULTS / "policies").glob("*/*/seed*") if p.is_dir()]
+    assert {p / CARD for p in runs} == set(written)
+    for path, text in written.items():
+        assert path.read_text() == text, path
+    card = (RESULTS / "policies" / "sac" / "shoot-goalie" / "seed1" / CARD).read_text()
+    assert 'load_controller("sac", "shoot-goalie", training_seed=1)' in card
+    assert "| sac-sampled | reality-gap |" in card
+    assert shipped_seeds("sac", "shoot-goalie", RESULTS)[0] == 1

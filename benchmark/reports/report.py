@@ -18,6 +18,7 @@ from benchmark.core.config import field_docs
 from benchmark.core.paper import TABLE1 as PAPER_TABLE1
 from benchmark.core.paths import RESULTS_DIR
 from benchmark.reports.aggregate import aggregate_tables
+from benchmark.reports.cards import cards
 from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
 from benchmark.reports.composition import composition_tables
@@ -144,6 +145,7 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
         extra |= {root / "aggregate.csv": aggregated[0], root / "aggregate.md": aggregated[1]}
     return {
         **extra,
+        **cards(root),
         root / "compute.csv": compute_csv,
         root / "compute.md": compute_md,
         root / "transfer.csv": tr_csv,

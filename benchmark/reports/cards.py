@@ -1,0 +1,114 @@
+"""A card per shipped run (``results/policies/<family>/<skill>/seed<K>/README.md``), as RL Zoo
+and the Hugging Face model cards give a shipped agent: what it is, its budget and compute, its
+rates with intervals on default and reality-gap (every mode that plays its runs), how to load
+it in one line, and its learning curve. Written by ``tables`` from the run's own files and the
+committed per-episode files, so ``check`` holds every card to them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from baselines.registry import families, learned_families
+from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
+from benchmark.core.stats import wilson_interval
+from benchmark.protocol.provenance import training_compute
+from benchmark.protocol.store import cell_files, file_problem, read_episodes, shipped_problem
+from benchmark.sim.params import TABLE_PROFILES
+from benchmark.skills import SKILLS
+from benchmark.training.runs import CURVE, VALIDATION
+
+CARD = "README.md"
+
+
+def _rates(root: Path, skill: str, seed: int, modes: list[str]) -> list[str]:
+    lines = []
+    for mode in modes:
+        for profile in TABLE_PROFILES:
+            files = [p for k, p in cell_files(root, skill, mode, profile) if k == seed]
+            if not files:
+                continue
+            df = read_episodes(files[0])
+            k, n = int(df["success"].sum()), len(df)
+            lo, hi = wilson_interval(k, n)
+            mark = "" if file_problem(root, files[0], df) is None else " (not the protocol's)"
+            lines.append(f"| {mode} | {profile} | {k / n:.3f} [{lo:.3f}, {hi:.3f}] | {n}{mark} |")
+    return lines
+
+
+def card_text(root: Path, name: str, skill: str, seed: int) -> str:
+    fam = next(f for f in families() if f.name == name)
+    folder = policy_dir(name, skill, seed, root)
+    said = fam.describe_run(folder) if fam.describe_run is not None else None
+    modes = [f.name for f in families() if f.learned and not f.composes and f.runs_family == name]
+    compute = training_compute(folder)
+    wall, cpu = compute["training_wall_s"], compute["training_cpu_s"]
+    md = [
+        f"# {name} · {skill} · training seed {seed}",
+        "",
+        f"{fam.about}. "
+        + (
+            "A shipped run of the benchmark's protocol"
+            if (problem := shipped_problem(folder)) is None
+            else f"A shipped run that is not the protocol's: {problem}"
+        )
+        + "; its files are this folder's (`config.json` or `policy.json` hold its config).",
+        "",
+        "```python",
+        "from benchmark import load_controller",
+        f'controller = load_controller("{name}", "{skill}", training_seed={seed})',
+        "```",
+        "",
+        f"    python -m benchmark evaluate --skill {skill} --controller {name} "
+        f"--training-seed {seed}",
+        "",
+        "## Training",
+        "",
+    ]
+    if said is not None:
+        budget = said.config.get(fam.budget_field) if fam.budget_field else None
+        md.append(f"- budget: {budget:,} {said.unit}; ran {said.done:,}" if budget else
+                  f"- ran {said.done:,} {said.unit}")  # fmt: skip
+    md.append(
+        "- compute: "
+        + ("unknown" if wall is None else f"{wall:,.0f} s of its processes' time")
+        + ("" if cpu is None else f", {cpu:,.0f} CPU s")
+    )
+    if (folder / VALIDATION).is_file():
+        record = json.loads((folder / VALIDATION).read_text())
+        best = record["successes"][record["chosen"]]
+        md.append(
+            f"- its actor: `{record['chosen']}`, the snapshot that succeeded most on "
+            f"{record['episodes']} validation episodes ({best} of them)"
+        )
+    md += [
+        "",
+        "## Success on the 500 evaluation episodes",
+        "",
+        "| mode | profile | success [95 % Wilson] | episodes |",
+        "|---|---|---|---|",
+        *_rates(root, skill, seed, modes),
+    ]
+    if (folder / CURVE).is_file():
+        curve = pd.read_csv(folder / CURVE)
+        md += [
+            "",
+            "## Learning curve (each snapshot on the first 100 evaluation episodes)",
+            "",
+            "| step | success |",
+            "|---|---|",
+            *(f"| {int(r.step):,} | {r.success_rate:.2f} |" for r in curve.itertuples()),
+        ]
+    return "\n".join(md) + "\n"
+
+
+def cards(root: Path = RESULTS_DIR) -> dict[Path, str]:
+    """Every shipped run's card, by path."""
+    return {
+        policy_dir(fam.name, skill, seed, root) / CARD: card_text(root, fam.name, skill, seed)
+        for fam in learned_families()
+        for skill in SKILLS
+        for seed in shipped_seeds(fam.name, skill, root)
+    }
