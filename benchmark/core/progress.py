@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import sys
 import time
+from collections import deque
+
+REDRAW_S = 0.25  # ours: a terminal bar redraws at most four times a second
+WARMUP_S = 5.0  # ours: no ETA before this much of the session (imports, demonstrations)
+WINDOW_S = 60.0  # ours: the rate is that of the last minute, so a phase change shows soon
 
 
 def _clock(seconds: float) -> str:
@@ -15,9 +20,11 @@ def _clock(seconds: float) -> str:
 class Progress:
     """``label [####    ] done/total rate unit/s ETA mm:ss  status`` on stderr.
 
-    On a terminal the line redraws itself; when stderr is piped (a log file) a long command
-    may ask for a plain line at every tenth of the way instead (``piped_lines=True``).
-    ``done`` may start above zero (a resumed run); the rate counts this session's work only.
+    On a terminal the line redraws itself, at most every ``REDRAW_S``; when stderr is piped (a
+    log file) a long command may ask for a plain line at every tenth of the way instead
+    (``piped_lines=True``). ``done`` may start above zero (a resumed run); the rate counts this
+    session's work only, over the last ``WINDOW_S``, and there is no ETA before ``WARMUP_S``
+    (a training's first steps, without updates, run many times faster than the rest).
     """
 
     def __init__(
@@ -29,20 +36,31 @@ class Progress:
         self.enabled = sys.stderr.isatty()
         self.piped_lines = piped_lines and not self.enabled
         self._next_line = done + max(1, total // 10)
+        self._samples: deque[tuple[float, int]] = deque([(self.start, done)])
+        self._drawn = 0.0
 
     def line(self, status: str = "") -> str:
-        elapsed = max(time.perf_counter() - self.start, 1e-9)
-        rate = (self.done - self._first) / elapsed
-        eta = (self.total - self.done) / rate if rate > 0 else 0.0
+        now = time.perf_counter()
+        self._samples.append((now, self.done))
+        while len(self._samples) > 2 and now - self._samples[1][0] > WINDOW_S:
+            self._samples.popleft()
+        t0, d0 = self._samples[0]
+        rate = (self.done - d0) / max(now - t0, 1e-9)
+        warm = now - self.start >= WARMUP_S and rate > 0
+        eta = _clock((self.total - self.done) / rate) if warm else "--:--"
+        shown = f"{rate:.1f} {self.unit}/s" if warm else "warming up"
         bar = "#" * round(30 * self.done / max(self.total, 1))
         return (
-            f"{self.label} [{bar:<30}] {self.done}/{self.total} {rate:.1f} {self.unit}/s "
-            f"ETA {_clock(eta)} {status}"
+            f"{self.label} [{bar:<30}] {self.done}/{self.total} {shown} ETA {eta} {status}"
         ).rstrip()
 
     def advance(self, n: int, status: str = "") -> None:
         self.done += n
         if self.enabled:
+            now = time.perf_counter()
+            if now - self._drawn < REDRAW_S and self.done < self.total:
+                return
+            self._drawn = now
             sys.stderr.write(f"\r{self.line(status)}\x1b[K")
             sys.stderr.flush()
         elif self.piped_lines and (self.done >= self._next_line or self.done >= self.total):
