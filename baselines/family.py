@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.base import Controller
+from benchmark.core.errors import BadInput
 from benchmark.core.paths import RESULTS_DIR, shipped_seeds
 
 
@@ -154,7 +155,16 @@ class Family:
         if self.trainer is None:
             raise TypeError(f"{self.name} is not a learned family")
         module, _, function = self.trainer.partition(":")
-        return getattr(importlib.import_module(module), function)(config, run, resume, workers)
+        try:
+            trainer = getattr(importlib.import_module(module), function)
+        except ModuleNotFoundError as err:
+            if err.name != "torch":
+                raise
+            # evaluation needs no torch; training an actor-critic does (the train extra)
+            raise BadInput(
+                f"training {self.name} needs torch: pip install -e '.[train]' (or make install)"
+            ) from None
+        return trainer(config, run, resume, workers)
 
 
 def robust_variant(

@@ -575,3 +575,27 @@ def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(t
     assert {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()} == before
     with pytest.raises(benchmark.BadInput, match="inside the committed record"):
         benchmark.compare("handcoded", ["go-to-ball"], results / "mine", episodes=2)
+
+
+def test_every_learned_family_evaluates_without_torch_and_training_says_what_it_needs(tmp_path):
+    """torch is the train extra: a shipped policy of each kind plays with torch absent (a
+    subprocess where importing it fails), and a training asks for the extra in one line."""
+    code = (
+        "import sys; sys.modules['torch'] = None\n"
+        "import benchmark\n"
+        "for name, skill in (('td3', 'turn-and-shoot'), ('sac-sampled', 'shoot-goalie'),\n"
+        "                    ('cmaes', 'go-to-ball'), ('play-td3', 'attack')):\n"
+        "    e = benchmark.evaluate(name, skill, episodes=2, workers=1, training_seed=1)\n"
+        "    print(name, e.summary.episodes)\n"
+        "from benchmark.cli.main import main\n"
+        "sys.exit(main(['train', 'ddpg', '--skill', 'go-to-ball', '--total-steps', '10',\n"
+        f"              '--out', {str(tmp_path / 'run')!r}]))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=300
+    )
+    assert proc.stdout.split("\n")[:4] == ["td3 2", "sac-sampled 2", "cmaes 2", "play-td3 2"]
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        "error: training ddpg needs torch: pip install -e '.[train]' (or make install)"
+    )
