@@ -5,11 +5,12 @@ import json
 import shutil
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from benchmark.core.errors import BadInput
 from benchmark.protocol.provenance import training_compute, write_metadata
-from benchmark.protocol.run_cells import PlayBestChanges, record_shipped_run, run_cells
+from benchmark.protocol.run_cells import play_best_cells, record_shipped_run, run_cells
 from benchmark.reports.compute import compute_rows
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 
@@ -31,9 +32,21 @@ def test_a_sac_run_owns_both_modes_on_every_profile_and_its_open_angle_replays()
     assert run_cells("sac", "turn-and-shoot", 1, RESULTS).shooters == ()
 
 
-def test_a_primitive_of_the_plays_is_left_to_the_full_regeneration_and_unshipped_runs_refused():
-    with pytest.raises(PlayBestChanges, match="play-best"):
-        run_cells("ddpg", "go-to-ball", 1, RESULTS)
+def test_a_primitive_of_the_plays_owns_the_play_it_completes_and_weighs_on_play_best(tmp_path):
+    owned = run_cells("ddpg", "go-to-ball", 1, RESULTS)
+    assert owned.rechoose  # a candidate of play-best's choice
+    assert [(c.skill, c.name) for c in owned.cells if c.profile == "gap-kick"] == [
+        ("go-to-ball", "ddpg-seed1"),
+        ("attack", "play-ddpg-seed1"),  # seed 1 of all three primitives is shipped
+    ]
+    assert not run_cells("sac", "shoot-goalie", 1, RESULTS).rechoose
+    # the committed choice again: no play-best cell; another: every profile's
+    committed = pd.read_csv(RESULTS / "composition" / "play_best.csv").to_dict("records")
+    assert play_best_cells(committed, RESULTS / "composition" / "play_best.csv") == []
+    moved = [dict(r, chosen=not r["chosen"]) if r["skill"] == "shoot-goalie" and
+             r["controller"] in ("ddpg-seed2", "ddpg-seed1") else r for r in committed]  # fmt: skip
+    cells = play_best_cells(moved, RESULTS / "composition" / "play_best.csv")
+    assert {(c.skill, c.name) for c in cells} == {("attack", "play-best")} and len(cells) == 9
     with pytest.raises(BadInput, match="not shipped"):
         run_cells("td3", "turn-and-shoot", 99, RESULTS)
 

@@ -117,13 +117,12 @@ def _cmd_ship(args: argparse.Namespace) -> None:
 
 
 def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
-    """Play each newly shipped run's own cells on the protocol, record it in metadata.json,
-    then write the tables and figures once; a run whose cells need the full regeneration (a
-    primitive of the plays) is named, with what to run."""
+    """Play each newly shipped run's own cells on the protocol (``run_cells``), record it in
+    metadata.json, then write the tables, figures and the check's floors once."""
     from benchmark.cli.reports import write_figures, write_tables
     from benchmark.core.atomic import write_text_atomic
     from benchmark.protocol.provenance import METADATA
-    from benchmark.protocol.run_cells import PlayBestChanges, play_run_cells, record_shipped_run
+    from benchmark.protocol.run_cells import play_run_cells, record_shipped_run
     from benchmark.reports.curves import write_curves
     from benchmark.reports.thresholds import thresholds_text
     from benchmark.reports.transfer import perturbation_figure
@@ -139,11 +138,7 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     start = time.perf_counter()
     played = 0
     for name, skill, seed in runs:
-        try:
-            play_run_cells(name, skill, seed, workers, RESULTS_DIR)
-        except PlayBestChanges as err:
-            print(f"not played: {err}")
-            continue
+        play_run_cells(name, skill, seed, workers, RESULTS_DIR)
         print(f"wrote {record_shipped_run(name, skill, seed, RESULTS_DIR)}")
         played += 1
     if played:

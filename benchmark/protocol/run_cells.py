@@ -6,14 +6,14 @@ A run of family F, skill S, training seed K owns:
 - its cell (and those of every family that plays F's runs in another mode: ``sac-sampled``) on
   the table profiles (default, reality-gap) and on each single perturbation;
 - for a shooting skill, its open-angle replays (``benchmark.protocol.open_angle``);
-- for a primitive a play is made of (DDPG, TD3 and CMA-ES on the paper's three skills), the
-  play cells it completes and play-best's choice, which weighs every such run.
+- for a primitive the plays are made of (DDPG, TD3 and CMA-ES on the paper's three skills):
+  ``play-F-seedK`` on every profile once seed K of all three primitives is shipped, and
+  play-best's choice made again over every candidate (``composition.choose_best``, on
+  validation seeds), with play-best's cells played again when the choice moves.
 
-Each of these cells depends on its own controller and seeds only, so playing them alone writes
-the bytes a full regeneration writes (``make reproduce-tables`` stays the check of that).
-A primitive of the plays is refused here (``PlayBestChanges``): play-best's choice, made again
-over every candidate by ``make composition``, may change with it, and with it every play-best
-cell. (ours: the plays' own cells are not worth a second path while that one is needed.)
+Each of these cells depends on its own controller and seeds only (play-best on its choice),
+so playing them alone writes the bytes a full regeneration writes (``make reproduce-tables``
+stays the check of that).
 """
 
 from __future__ import annotations
@@ -23,21 +23,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
+
 from baselines.registry import families, family
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import PLAY_BEST_PATH, RESULTS_DIR
 from benchmark.core.seeds import PROTOCOL_EPISODES
+from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
 from benchmark.protocol.harness import Cell, evaluate, write_records
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, Shooter, play_replays, write_replays
 from benchmark.protocol.provenance import METADATA, machine, shipped_policies
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 
 SHIP_PROFILES = (*TABLE_PROFILES, *PERTURBATION_PROFILES)
-
-
-class PlayBestChanges(BadInput):
-    """A run that play-best's choice would weigh: its choice is made again by ``composition``."""
+PLAY_BEST = "play-best"  # the play whose primitives are chosen on validation (``composition``)
 
 
 @dataclass(frozen=True)
@@ -46,6 +46,8 @@ class RunCells:
 
     cells: tuple[Cell, ...]
     shooters: tuple[Shooter, ...]
+    rechoose: bool = False
+    """a candidate of play-best's: its choice is made again, and its cells played if it moves"""
 
 
 def run_cells(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> RunCells:
@@ -54,21 +56,39 @@ def run_cells(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> Run
     if seed not in fam.shipped_seeds(skill, root):
         raise BadInput(f"{name} {skill} seed {seed} is not shipped under {root}")
     modes = [f for f in families() if f.learned and not f.composes and f.runs_family == name]
+    # the plays made of this family's runs: a play of seed K is there once seed K of every
+    # primitive it composes is shipped, and this run may be the last of them
     plays = [f for f in families() if f.composes and f.runs_of == name and skill in f.composes]
-    if plays:
-        # play-best takes, per primitive, the best on validation of every shipped run of the
-        # families the plays are made of: this run is one of its candidates
-        raise PlayBestChanges(
-            f"{name} {skill} seed {seed} is one of play-best's candidates: play its cells with "
-            "python -m benchmark composition and reproduce-tables instead"
-        )
     cells: list[Cell] = []
     for profile in SHIP_PROFILES:
         cells += [Cell(skill, f.name, profile, seed) for f in modes if f.has_skill(skill)]
+        for play in plays:
+            (played,) = play.skills
+            if seed in play.shipped_seeds(played, root):
+                cells.append(Cell(played, play.name, profile, seed))
     shooters = ()
     if skill in SHOOTING_SKILLS:
         shooters = tuple(Shooter(skill, f.run_name(seed)) for f in modes if f.has_skill(skill))
-    return RunCells(tuple(cells), shooters)
+    # play-best takes, per primitive, the best on validation of every shipped run of the
+    # families the plays are made of: this run is one of its candidates
+    return RunCells(tuple(cells), shooters, rechoose=bool(plays))
+
+
+def play_best_cells(choice: list[dict], path: Path = PLAY_BEST_PATH) -> list[Cell]:
+    """play-best's cells on every profile when ``choice`` (``choose_best``'s rows) takes
+    another primitive than the committed one; none when it takes the same ones."""
+    chosen = {(r["skill"], r["controller"]) for r in choice if r["chosen"]}
+    before = set()
+    if path.is_file():
+        df = pd.read_csv(path)
+        before = {(r.skill, r.controller) for r in df.itertuples() if bool(r.chosen)}
+    if chosen == before:
+        return []
+    best = next(
+        f for f in families() if f.composes and f.runs_of is None and f.name != "play-handcoded"
+    )
+    (played,) = best.skills
+    return [Cell(played, best.name, profile) for profile in SHIP_PROFILES]
 
 
 def play_run_cells(
@@ -82,8 +102,14 @@ def play_run_cells(
     """Play a shipped run's cells on the protocol's 500 evaluation episodes, then its open-angle
     replays; the per-episode files written, in order."""
     todo = run_cells(name, skill, seed, root)
+    cells = list(todo.cells)
+    if todo.rechoose:
+        choice = choose_best(VALIDATION_EPISODES, workers)
+        cells += play_best_cells(choice, root / PLAY_BEST_PATH.relative_to(RESULTS_DIR))
+        path = write_choice(choice, root / PLAY_BEST_PATH.relative_to(RESULTS_DIR))
+        out(f"play-best's choice made again over {len(choice)} candidates -> {path}")
     written = []
-    for cell in todo.cells:
+    for cell in cells:
         records = evaluate(cell, PROTOCOL_EPISODES, workers)
         path = cell.episodes_path(root)
         write_records(records, path)
