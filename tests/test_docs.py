@@ -151,3 +151,14 @@ def test_every_committed_figure_fits_a_screen():
     for name, image in images:
         width, height = image.size
         assert width <= SCREEN_PX[0] and height <= SCREEN_PX[1], (name, width, height)
+
+
+def test_the_env_table_lists_every_registered_id():
+    import gymnasium as gym
+
+    import benchmark  # noqa: F401  (registers the ids)
+
+    table = (REPO / "docs" / "extending.md").read_text()
+    ids = {k for k in gym.registry if k.startswith("SSL/")}
+    assert ids and all(f"| `{i}`" in table for i in ids), sorted(ids)
+    assert all(i in benchmark.__doc__ for i in ids)
