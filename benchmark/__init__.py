@@ -1,7 +1,8 @@
 """SSL primitive-skills benchmark: a pymunk SSL field, three skills, and their evaluation.
 
 Importing the package registers ``SSL/GoToBall-v0``, ``SSL/TurnAndShoot-v0``,
-``SSL/ShootGoalie-v0``, ``SSL/ShootMovingGoalie-v0`` and ``SSL/Attack-v0`` with Gymnasium, each with ``SSLVectorEnv`` as its vector entry point.
+``SSL/ShootGoalie-v0``, ``SSL/ShootMovingGoalie-v0`` and ``SSL/Attack-v0`` with Gymnasium,
+each with ``SSLVectorEnv`` as its vector entry point.
 Gymnasium 1.x has no plugin discovery, so where the package may not have been imported (a
 spawned subprocess), name the module in the id: ``gymnasium.make("benchmark:SSL/GoToBall-v0")``.
 
