@@ -83,10 +83,8 @@ composition: $(STAMP)
 # The plotting notebook, run top to bottom with its outputs saved into it (its kernel and
 # runner, nbclient and ipykernel, are the notebook extra that install installs).
 notebook: $(STAMP)
-	$(PY) -c "import nbformat, nbclient; nb = nbformat.read('notebooks/results.ipynb', 4); \
-	nbclient.NotebookClient(nb, timeout=600, kernel_name='python3', \
-	resources={'metadata': {'path': 'notebooks'}}).execute(); \
-	nbformat.write(nb, 'notebooks/results.ipynb'); print('wrote notebooks/results.ipynb')"
+	$(PY) -c "from pathlib import Path; from benchmark.reports.notebook import run_notebook; \
+	print('wrote', run_notebook(Path('.').resolve()))"
 
 curves: $(STAMP)
 	$(PY) -m benchmark curves

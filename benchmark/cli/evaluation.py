@@ -99,6 +99,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from benchmark.protocol.provenance import git_state, write_metadata
     from benchmark.protocol.reproduce import available_cells, stale_episode_files
+    from benchmark.reports.notebook import run_notebook
 
     check_counts(args)
     git = git_state()  # before this run rewrites anything
@@ -122,6 +123,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
         )
     write_tables(root)
     write_figures(root, renders=not args.no_renders)
+    if root == RESULTS_DIR and (notebook := run_notebook(RESULTS_DIR.parent)) is not None:
+        print(f"wrote {notebook}")  # what the notebook shows is the record's
     wall = time.perf_counter() - start
     print(f"wrote {write_metadata(root, {'reproduce-tables': wall}, git)}")
     print(f"reproduce-tables took {wall:.1f} s")

@@ -124,6 +124,7 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     from benchmark.protocol.provenance import METADATA
     from benchmark.protocol.run_cells import play_run_cells, record_shipped_run
     from benchmark.reports.curves import write_curves
+    from benchmark.reports.notebook import run_notebook
     from benchmark.reports.thresholds import thresholds_text
     from benchmark.reports.transfer import perturbation_figure
 
@@ -149,6 +150,10 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
         floors = RESULTS_DIR / "thresholds.toml"  # the check's floors follow the new cells
         write_text_atomic(floors, thresholds_text(RESULTS_DIR))
         print(f"wrote {floors}")
+        notebook = run_notebook(RESULTS_DIR.parent)
+        print(
+            f"wrote {notebook}" if notebook else "notebook not run (pip install -e '.[notebook]')"
+        )
         print(f"wrote {perturbation_figure(RESULTS_DIR, RESULTS_DIR / 'fig_perturbations.png')}")
     wall = time.perf_counter() - start
     print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
