@@ -32,6 +32,7 @@ from benchmark.protocol.ablation import (  # noqa: E402
     variant_name,
 )
 from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
+from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.training.runs import CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
 
 HEADER = [
@@ -138,8 +139,7 @@ def _curves_md(runs: list[tuple[str, str, int, Path]]) -> list[str]:
     )
     heads = [str(int(s.removeprefix("step").removesuffix(".npz"))) for s in steps]
     md = [
-        "| variant | seed | " + " | ".join(f"{int(h):,}" for h in heads) + " | chosen |",
-        "|---|---|" + "---|" * (len(heads) + 1),
+        *md_header(["variant", "seed", *(f"{int(h):,}" for h in heads), "chosen"]),
     ]
     for family, kick, seed, run in runs:
         validation = json.loads((run / VALIDATION).read_text())
@@ -166,9 +166,18 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
         "critic); TD3 adds clipped double-Q and target policy smoothing "
         "(`results/table1_td3_hyperparameters.md`). 95 % Wilson intervals.",
         "",
-        "| variant | seed | success [95 % CI] | validation (chosen) | time to success s | "
-        "failures mostly | actor kick (aimed) | full kick preferred (aimed) |",
-        "|---|---|---|---|---|---|---|---|",
+        *md_header(
+            [
+                "variant",
+                "seed",
+                "success [95 % CI]",
+                "validation (chosen)",
+                "time to success s",
+                "failures mostly",
+                "actor kick (aimed)",
+                "full kick preferred (aimed)",
+            ]
+        ),
     ]
     for r in rows:
         success = (
@@ -185,8 +194,7 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
             f"{r['final_actor_kick_aimed']} | {r['final_full_kick_preferred_aimed']} |"
         )
     md += ["", "Per variant, over its seeds:", ""]
-    md += ["| variant | seeds | mean success | range | validation successes (sum) |"]
-    md += ["|---|---|---|---|---|"]
+    md += md_header(["variant", "seeds", "mean success", "range", "validation successes (sum)"])
     for family, kick in VARIANTS:
         part = [r for r in rows if (r["family"], r["kick"]) == (family, kick)]
         rates = [float(r["success_rate"]) for r in part if "success_rate" in r]

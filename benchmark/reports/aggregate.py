@@ -26,6 +26,7 @@ from benchmark.core.stats import (  # noqa: E402
     performance_profile,
 )
 from benchmark.protocol.store import cell_files, file_problem, read_episodes  # noqa: E402
+from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
@@ -127,8 +128,7 @@ def aggregate_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
         "bootstrap intervals that redraw each skill's runs and their episodes. With three runs "
         "a skill, a family's interval is wide: it resamples three runs.",
         "",
-        "| family | skills | runs | mean | IQM |",
-        "|---|---|---|---|---|",
+        *md_header(["family", "skills", "runs", "mean", "IQM"]),
     ]
     by_key: dict[tuple[str, str], dict[str, dict]] = {}
     for r in rows:
@@ -146,8 +146,7 @@ def aggregate_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
         "counts half), averaged over the primitives both have runs of, with a 95 % bootstrap "
         "interval over each side's runs. 0.5 is no difference.",
         "",
-        "| X | Y | skills | P(X > Y) |",
-        "|---|---|---|---|",
+        *md_header(["X", "Y", "skills", "P(X > Y)"]),
     ]
     for p in pairs:
         shown = f"{p['p_x_beats_y']:.2f} [{p['ci95_low']:.2f}, {p['ci95_high']:.2f}]"

@@ -16,6 +16,7 @@ from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.store import cell_files, file_problem, read_episodes, shipped_problem
+from benchmark.reports.markdown import md_header
 from benchmark.sim.params import TABLE_PROFILES
 from benchmark.skills import SKILLS
 from benchmark.training.runs import CURVE, VALIDATION
@@ -87,8 +88,7 @@ def card_text(root: Path, name: str, skill: str, seed: int) -> str:
         "",
         "## Success on the 500 evaluation episodes",
         "",
-        "| mode | profile | success [95 % Wilson] | episodes |",
-        "|---|---|---|---|",
+        *md_header(["mode", "profile", "success [95 % Wilson]", "episodes"]),
         *_rates(root, skill, seed, modes),
     ]
     if (folder / CURVE).is_file():
@@ -97,8 +97,7 @@ def card_text(root: Path, name: str, skill: str, seed: int) -> str:
             "",
             "## Learning curve (each snapshot on the first 100 evaluation episodes)",
             "",
-            "| step | success |",
-            "|---|---|",
+            *md_header(["step", "success"]),
             *(f"| {int(r.step):,} | {r.success_rate:.2f} |" for r in curve.itertuples()),
         ]
     return "\n".join(md) + "\n"

@@ -27,6 +27,7 @@ from benchmark.reports.conjectures import (
     primitives_compose,
     stochastic_open_angle,
 )
+from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import p_text
 from benchmark.reports.verdicts import (
     FAILS,
@@ -248,7 +249,7 @@ def claims_table(root: Path) -> str:
     ]
     for title, claims in SECTIONS:
         rows = [row for claim in claims if (row := claim(root)) is not None]
-        md += ["", f"## {title}", "", "| claim | measured | test | verdict |", "|---|---|---|---|"]
+        md += ["", f"## {title}", "", *md_header(["claim", "measured", "test", "verdict"])]
         md += [
             f"| {r['claim']} | {r['measured']} | {r['test']} | **{r['verdict']}** |" for r in rows
         ]

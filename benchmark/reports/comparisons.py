@@ -25,6 +25,7 @@ from benchmark.core.atomic import csv_text
 from benchmark.core.paths import controller_name, split_run_name
 from benchmark.core.stats import mcnemar_exact, paired_mean_interval
 from benchmark.protocol.store import file_problem, read_episodes
+from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import fmt, fmt_significant
 from benchmark.sim.params import TABLE_PROFILES
 
@@ -190,9 +191,18 @@ def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
                 "",
                 f"## {skill} ({profile})",
                 "",
-                "| A | B | A rate | B rate | difference [95 %] | only A / only B | McNemar p "
-                "| Δt s [95 %] (n) |",
-                "|---|---|---|---|---|---|---|---|",
+                *md_header(
+                    [
+                        "A",
+                        "B",
+                        "A rate",
+                        "B rate",
+                        "difference [95 %]",
+                        "only A / only B",
+                        "McNemar p",
+                        "Δt s [95 %] (n)",
+                    ]
+                ),
             ]
             for r in shown:
                 dt = (

@@ -31,6 +31,7 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.stats import product_difference_interval, wilson_interval
 from benchmark.protocol.store import cell_files, file_problem, read_episodes
 from benchmark.reports.comparisons import compare, sides
+from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import fmt, fmt_significant
 from benchmark.sim.params import TABLE_PROFILES
 
@@ -225,9 +226,18 @@ def composition_tables(root: Path) -> tuple[str, str] | None:
             "",
             f"## {profile}",
             "",
-            "| play | success [95 %] | time s | failed in go-to-ball / turn / shoot | back (mean) "
-            "| primitives' rates | product | difference [95 %] |",
-            "|---|---|---|---|---|---|---|---|",
+            *md_header(
+                [
+                    "play",
+                    "success [95 %]",
+                    "time s",
+                    "failed in go-to-ball / turn / shoot",
+                    "back (mean)",
+                    "primitives' rates",
+                    "product",
+                    "difference [95 %]",
+                ]
+            ),
         ]
         for r in shown:
             rates = (
@@ -267,9 +277,18 @@ def composition_tables(root: Path) -> tuple[str, str] | None:
             "Each run (and the family pooled) paired with each play on the same episodes; exact "
             "McNemar.",
             "",
-            "| profile | end to end | play | E2E rate | play rate | difference [95 %] | only E2E / "
-            "only play | McNemar p |",
-            "|---|---|---|---|---|---|---|---|",
+            *md_header(
+                [
+                    "profile",
+                    "end to end",
+                    "play",
+                    "E2E rate",
+                    "play rate",
+                    "difference [95 %]",
+                    "only E2E / only play",
+                    "McNemar p",
+                ]
+            ),
         ]
         for r in e2e:
             md.append(

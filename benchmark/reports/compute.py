@@ -15,9 +15,20 @@ from baselines.registry import learned_families
 from benchmark.core.atomic import csv_text
 from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
 from benchmark.protocol.provenance import training_compute
+from benchmark.reports.markdown import md_header
 from benchmark.skills import SKILLS
 from benchmark.training.runs import log_path
 
+MD_COLUMNS = [
+    "family",
+    "skill",
+    "runs",
+    "episodes",
+    "env steps",
+    "compute (s)",
+    "CPU (s)",
+    "steps/s",
+]
 HEADER = [
     "family",
     "skill",
@@ -93,8 +104,18 @@ def compute_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
         "from issue 38 on), their mean over those runs. CMA-ES counts episodes; its log keeps "
         "no steps.",
         "",
-        "| family | skill | runs | episodes | env steps | compute (s) | CPU (s) | steps/s |",
-        "|---|---|---|---|---|---|---|---|",
+        *md_header(
+            [
+                "family",
+                "skill",
+                "runs",
+                "episodes",
+                "env steps",
+                "compute (s)",
+                "CPU (s)",
+                "steps/s",
+            ]
+        ),
     ]
     for r in rows:
         cpu = _shown(r["cpu_s_per_run"])

@@ -47,6 +47,7 @@ from benchmark.protocol.open_angle import (  # noqa: E402
     shooters,
 )
 from benchmark.protocol.store import file_problem, read_episodes  # noqa: E402
+from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt, fmt_significant, p_text  # noqa: E402
 
 HEADER = [
@@ -260,9 +261,19 @@ def open_angle_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
             "",
             f"## {skill} (default cell: {default})",
             "",
-            "| controller | left / right | left share | entropy | y\\* (m) | blocked | default "
-            "| best response: rate, difference | reactive |",
-            "|---|---|---|---|---|---|---|---|---|",
+            *md_header(
+                [
+                    "controller",
+                    "left / right",
+                    "left share",
+                    "entropy",
+                    "y\\* (m)",
+                    "blocked",
+                    "default",
+                    "best response: rate, difference",
+                    "reactive",
+                ]
+            ),
             *(_md_row(r) for r in mine),
         ]
     return _csv(rows), "\n".join(md) + "\n"

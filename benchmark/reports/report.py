@@ -23,6 +23,7 @@ from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
 from benchmark.reports.composition import composition_tables
 from benchmark.reports.compute import compute_tables
+from benchmark.reports.markdown import md_header
 from benchmark.reports.notes import (
     PROFILE,
     family_notes,
@@ -196,8 +197,7 @@ def table1(config_cls: type, title: str, about: str) -> tuple[str, str]:
         "",
         about,
         "",
-        "| hyperparameter | " + " | ".join(skills) + " | paper | meaning |",
-        "|---|" + "---|" * (len(skills) + 2),
+        *md_header(["hyperparameter", *skills, "paper", "meaning"]),
     ]
     for f in dataclasses.fields(config_cls):
         if f.name in ("skill", "seed", "profile"):

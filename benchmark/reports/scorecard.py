@@ -37,6 +37,7 @@ from benchmark.core.stats import (  # noqa: E402
 )
 from benchmark.protocol.harness import Evaluation, evaluate_controller  # noqa: E402
 from benchmark.protocol.store import cell_files, file_problem, read_episodes  # noqa: E402
+from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import p_text  # noqa: E402
 from benchmark.sim.params import TABLE_PROFILES  # noqa: E402
 
@@ -122,8 +123,7 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
             f"## {ev.skill}, {ev.profile}: {s.success_rate:.3f} [{s.ci95[0]:.3f}, {s.ci95[1]:.3f}]"
             f" over {s.episodes} episodes",
             "",
-            "| against | runs | across runs | better / worse | per run |",
-            "|---|---|---|---|---|",
+            *md_header(["against", "runs", "across runs", "better / worse", "per run"]),
         ]
         for r in (r for r in rows if (r["skill"], r["profile"]) == (ev.skill, ev.profile)):
             per_run = "; ".join(

@@ -37,6 +37,7 @@ from benchmark.protocol.store import (
     file_problem,
     read_episodes,
 )
+from benchmark.reports.markdown import md_header
 from benchmark.skills import SKILLS
 
 NOT_AVAILABLE = "not available: no per-episode file"
@@ -342,8 +343,7 @@ def build_table(
     md = [
         f"# {title}",
         "",
-        "| skill | " + " | ".join(c.heading for c in columns) + " |",
-        "|---|" + "---|" * len(columns),
+        *md_header(["skill", *(c.heading for c in columns)]),
     ]
     for row in rows:
         cells = " | ".join(md_cells[row.label, c.heading] for c in columns)
@@ -353,8 +353,7 @@ def build_table(
             "",
             "Per training seed (95 % Wilson intervals):",
             "",
-            "| skill | family | training seed | success rate |",
-            "|---|---|---|---|",
+            *md_header(["skill", "family", "training seed", "success rate"]),
             *per_seed,
         ]
     others = other_controllers(root, profile, columns)
@@ -363,8 +362,7 @@ def build_table(
             "",
             "Other controllers (not in the paper; the random one is the floor):",
             "",
-            "| controller | " + " | ".join(SKILLS) + " |",
-            "|---|" + "---|" * len(SKILLS),
+            *md_header(["controller", *SKILLS]),
         ]
         for ctrl in others:
             texts = []

@@ -22,6 +22,7 @@ from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
 from benchmark.core.paths import split_run_name  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
+from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
 from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
@@ -123,9 +124,17 @@ def transfer_tables(root: Path) -> tuple[str, str]:
         "learned family: its runs pooled, each paired with itself), exact McNemar p; mean time "
         "to success on each profile. Nothing is trained or tuned on `reality-gap`.",
         "",
-        "| skill | controller | default | reality-gap | drop [95 %] | McNemar p | time s "
-        "default → reality-gap |",
-        "|---|---|---|---|---|---|---|",
+        *md_header(
+            [
+                "skill",
+                "controller",
+                "default",
+                "reality-gap",
+                "drop [95 %]",
+                "McNemar p",
+                "time s default → reality-gap",
+            ]
+        ),
     ]
     for r in rows:
         md.append(
@@ -138,8 +147,7 @@ def transfer_tables(root: Path) -> tuple[str, str]:
         "",
         "The paper's trained policies on real robots (§IV-C), with 95 % Wilson intervals:",
         "",
-        "| skill | real robots | 95 % |",
-        "|---|---|---|",
+        *md_header(["skill", "real robots", "95 %"]),
     ]
     for spec in SKILLS.values():
         if spec.real_robot:
@@ -214,8 +222,9 @@ def _robust_section(root: Path, rows: list[dict]) -> list[str]:
         f"{DROP_FRACTION:g}× its reality-gap drop; the hand-coded turn-and-shoot ≥ 0.95 on "
         "`reality-gap`.",
         "",
-        "| skill | family vs original | default | reality-gap | against the targets |",
-        "|---|---|---|---|---|",
+        *md_header(
+            ["skill", "family vs original", "default", "reality-gap", "against the targets"]
+        ),
         *lines,
     ]
 
@@ -251,8 +260,7 @@ def perturbation_tables(root: Path) -> tuple[str, str] | None:
             "",
             f"## {skill}",
             "",
-            "| controller | default | " + " | ".join(PERTURBATION_PROFILES) + " |",
-            "|---|---|" + "---|" * len(PERTURBATION_PROFILES),
+            *md_header(["controller", "default", *PERTURBATION_PROFILES]),
         ]
         for name in names:
             by = {r["profile"]: r for r in part if r["controller"] == name}
