@@ -12,6 +12,8 @@ family's shipped runs in ``results/policies/``.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 from benchmark.core.paths import RESULTS_DIR, policy_dir
@@ -20,13 +22,32 @@ from benchmark.protocol.harness import Cell, evaluate, write_records
 from benchmark.protocol.plans import ABLATION_PLAN, load_plan
 from benchmark.training.runs import ACTOR, CONFIG
 
-PLAN = load_plan(ABLATION_PLAN)
-(SKILL,) = PLAN.skills
-SEEDS = PLAN.seeds
-VARIANTS = tuple((v.family, v.name) for v in PLAN.variants)  # (family, kick)
-(BUDGET_STEPS,) = {v.overrides["total_steps"] for v in PLAN.variants}  # every run's steps
-ABLATION_DIR = Path(PLAN.ship_to)  # under results/
-assert all(v.overrides["kick"] == v.name for v in PLAN.variants), "a variant is named by its kick"
+
+@dataclass(frozen=True)
+class AblationDesign:
+    """What the ablation's plan declares, as its runs and tables read it."""
+
+    skill: str
+    seeds: tuple[int, ...]
+    variants: tuple[tuple[str, str], ...]
+    """(family, kick) per variant"""
+    budget_steps: int
+    """every run's steps"""
+    folder: Path
+    """where its runs ship, under results/"""
+
+
+@cache
+def ablation_design() -> AblationDesign:
+    """The plan, parsed when first asked for (not at import) and checked: one skill, one
+    budget, and each variant named by its kick."""
+    plan = load_plan(ABLATION_PLAN)
+    (skill,) = plan.skills
+    (budget,) = {v.overrides["total_steps"] for v in plan.variants}
+    if not all(v.overrides["kick"] == v.name for v in plan.variants):
+        raise ValueError(f"{ABLATION_PLAN}: a variant is named by its kick")
+    variants = tuple((v.family, v.name) for v in plan.variants)
+    return AblationDesign(skill, plan.seeds, variants, budget, Path(plan.ship_to))
 
 
 def variant_name(family: str, kick: str) -> str:
@@ -35,10 +56,10 @@ def variant_name(family: str, kick: str) -> str:
 
 def ablation_run_dir(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
     """Where a variant's shipped run of one seed lives (see the module docstring)."""
-    own = root / ABLATION_DIR / variant_name(family, kick) / f"seed{seed}"
+    own = root / ablation_design().folder / variant_name(family, kick) / f"seed{seed}"
     if own.is_dir():
         return own
-    shipped = policy_dir(family, SKILL, seed, root)
+    shipped = policy_dir(family, ablation_design().skill, seed, root)
     config = shipped / CONFIG
     if config.is_file() and json.loads(config.read_text()).get("kick") == kick:
         return shipped
@@ -46,14 +67,20 @@ def ablation_run_dir(family: str, kick: str, seed: int, root: Path = RESULTS_DIR
 
 
 def episodes_path(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
-    return root / ABLATION_DIR / "episodes" / f"{variant_name(family, kick)}-seed{seed}.csv"
+    return (
+        root
+        / ablation_design().folder
+        / "episodes"
+        / f"{variant_name(family, kick)}-seed{seed}.csv"
+    )
 
 
 def shipped_runs(root: Path = RESULTS_DIR) -> list[tuple[str, str, int, Path]]:
     """(family, kick, seed, run folder) of every ablation run that is shipped."""
     runs = []
-    for family, kick in VARIANTS:
-        for seed in SEEDS:
+    design = ablation_design()
+    for family, kick in design.variants:
+        for seed in design.seeds:
             run = ablation_run_dir(family, kick, seed, root)
             if (run / ACTOR).is_file():
                 runs.append((family, kick, seed, run))
@@ -66,7 +93,7 @@ def evaluate_ablation(
     """Every shipped ablation run's actor on the evaluation episodes: (episodes file, records)."""
     out = []
     for family, kick, seed, run in shipped_runs(root):
-        cell = Cell(SKILL, family, policy=str(run / ACTOR))
+        cell = Cell(ablation_design().skill, family, policy=str(run / ACTOR))
         label = f"ablation {variant_name(family, kick)} seed {seed}"
         records = evaluate(cell, episodes, workers, label=label)
         out.append((episodes_path(family, kick, seed, root), records))

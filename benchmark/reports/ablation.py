@@ -24,9 +24,7 @@ from benchmark.core.paths import RESULTS_DIR  # noqa: E402
 from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.ablation import (  # noqa: E402
-    BUDGET_STEPS,
-    SKILL,
-    VARIANTS,
+    ablation_design,
     episodes_path,
     shipped_runs,
     variant_name,
@@ -74,7 +72,7 @@ def _final_aimed(run: Path) -> tuple[str, str]:
 def _run_row(family: str, kick: str, seed: int, run: Path, root: Path) -> dict:
     config = json.loads((run / CONFIG).read_text())
     validation = json.loads((run / VALIDATION).read_text())
-    if config.get("kick") != kick or config.get("skill") != SKILL:
+    if config.get("kick") != kick or config.get("skill") != ablation_design().skill:
         raise RunError(f"{run}: a {config.get('kick')}-kick {config.get('skill')} run, not {kick}")
     chosen = validation["chosen"]
     row = {
@@ -89,8 +87,10 @@ def _run_row(family: str, kick: str, seed: int, run: Path, root: Path) -> dict:
     }
     row["final_actor_kick_aimed"], row["final_full_kick_preferred_aimed"] = _final_aimed(run)
     problems = []
-    if config["total_steps"] != BUDGET_STEPS:
-        problems.append(f"{config['total_steps']} steps, not the ablation's {BUDGET_STEPS}")
+    if config["total_steps"] != ablation_design().budget_steps:
+        problems.append(
+            f"{config['total_steps']} steps, not the ablation's {ablation_design().budget_steps}"
+        )
     path = episodes_path(family, kick, seed, root)
     if not path.is_file():
         problems.append("not evaluated: run make ablation")
@@ -158,10 +158,10 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
     md = [
         "# Ablation: turn-and-shoot, {DDPG, TD3} x {continuous, full} kicks",
         "",
-        f"Every run trains {BUDGET_STEPS:,} steps (`default` profile) and ships the snapshot "
-        "that succeeded most on the 200 training-side validation episodes (never evaluation "
-        f"seeds); that actor then plays the {PROTOCOL_EPISODES} evaluation episodes. "
-        "`continuous` sends the actor's kick output as it is (a kick of a x 6.5 m/s when "
+        f"Every run trains {ablation_design().budget_steps:,} steps (`default` profile) and "
+        "ships the snapshot that succeeded most on the 200 training-side validation episodes "
+        f"(never evaluation seeds); that actor then plays the {PROTOCOL_EPISODES} evaluation "
+        "episodes. `continuous` sends the actor's kick output as it is (a kick of a x 6.5 m/s when "
         "a > 0), `full` any a > 0 as a full-speed kick. DDPG is the paper's algorithm (one "
         "critic); TD3 adds clipped double-Q and target policy smoothing "
         "(`results/table1_td3_hyperparameters.md`). 95 % Wilson intervals.",
@@ -195,7 +195,7 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
         )
     md += ["", "Per variant, over its seeds:", ""]
     md += md_header(["variant", "seeds", "mean success", "range", "validation successes (sum)"])
-    for family, kick in VARIANTS:
+    for family, kick in ablation_design().variants:
         part = [r for r in rows if (r["family"], r["kick"]) == (family, kick)]
         rates = [float(r["success_rate"]) for r in part if "success_rate" in r]
         if not part:
@@ -233,7 +233,7 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
 
 def ablation_files(root: Path = RESULTS_DIR) -> dict[Path, str]:
     csv_out, md = ablation_tables(root)
-    stem = root / f"ablation_{SKILL.replace('-', '_')}"
+    stem = root / f"ablation_{ablation_design().skill.replace('-', '_')}"
     return {stem.with_suffix(".csv"): csv_out, stem.with_suffix(".md"): md}
 
 
@@ -241,8 +241,8 @@ def plot_validation_curves(root: Path, path: Path) -> None:
     """Each ablation run's validation curve, one panel per variant (the chosen snapshot
     ringed)."""
     runs = shipped_runs(root)
-    fig, axes = plt.subplots(1, len(VARIANTS), figsize=(13, 3.2), sharey=True)
-    for ax, (family, kick) in zip(axes, VARIANTS, strict=True):
+    fig, axes = plt.subplots(1, len(ablation_design().variants), figsize=(13, 3.2), sharey=True)
+    for ax, (family, kick) in zip(axes, ablation_design().variants, strict=True):
         for fam, kk, seed, run in runs:
             if (fam, kk) != (family, kick):
                 continue
@@ -273,7 +273,7 @@ def write_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
     files = ablation_files(root)
     for path, text in files.items():
         write_text_atomic(path, text)
-    png = root / f"ablation_{SKILL.replace('-', '_')}.png"
+    png = root / f"ablation_{ablation_design().skill.replace('-', '_')}.png"
     plot_validation_curves(root, png)
     return [*files, png]
 
