@@ -28,6 +28,7 @@ ENTRY_POINT_GROUP = "ssl_benchmark.controllers"
 FAMILY_ENTRY_POINTS = "ssl_benchmark.families"
 
 _FAMILIES: dict[str, Family] = {}
+_ENTRY_POINTS_LOADED = False
 
 
 def register(family: Family) -> None:
@@ -39,32 +40,43 @@ def register(family: Family) -> None:
     _FAMILIES[family.name] = family
 
 
+def _registered() -> dict[str, Family]:
+    """The registered families: the built-in ones, and on first use the entry points' (an
+    outside package's families load when the registry is first asked, not at import)."""
+    global _ENTRY_POINTS_LOADED
+    if not _ENTRY_POINTS_LOADED:
+        _ENTRY_POINTS_LOADED = True
+        for entry in entry_points(group=FAMILY_ENTRY_POINTS):
+            register(entry.load())
+    return _FAMILIES
+
+
 def families() -> list[Family]:
     """Every registered family, in registration order (the tables' column order)."""
-    return list(_FAMILIES.values())
+    return list(_registered().values())
 
 
 def learned_families() -> list[Family]:
     """The families that train and ship runs of their own (not one that plays another's)."""
-    return [f for f in _FAMILIES.values() if f.trains]
+    return [f for f in _registered().values() if f.trains]
 
 
 def family(name: str) -> Family:
-    if name not in _FAMILIES:
-        raise BadInput(f"unknown family {name!r}; choose one of {', '.join(_FAMILIES)}")
-    return _FAMILIES[name]
+    if name not in _registered():
+        raise BadInput(f"unknown family {name!r}; choose one of {', '.join(_registered())}")
+    return _registered()[name]
 
 
 def never_plays(name: str, skill: str) -> str | None:
     """Why a registered family can never have a cell of ``skill`` (no controller for it, or,
     for a learned one, no config its runs could train with), or None: it can, or the name is
     not a registered family (an outside controller says for itself, when it is made)."""
-    fam = _FAMILIES.get(name)
+    fam = _registered().get(name)
     if fam is None:
         return None
     if not fam.has_skill(skill):
         return f"{name} has no controller for {skill}"
-    trains = _FAMILIES.get(fam.runs_family)
+    trains = _registered().get(fam.runs_family)
     if fam.composes:  # a play: its runs are those of the skills it composes
         return None
     if fam.learned and trains is not None and trains.config is not None:
@@ -78,11 +90,11 @@ def never_plays(name: str, skill: str) -> str | None:
 
 
 def controller_names() -> list[str]:
-    return list(_FAMILIES)
+    return list(_registered())
 
 
 def is_learned(name: str) -> bool:
-    return name in _FAMILIES and _FAMILIES[name].learned
+    return name in _registered() and _registered()[name].learned
 
 
 def outside_names() -> list[str]:
@@ -92,12 +104,12 @@ def outside_names() -> list[str]:
 
 def is_play(name: str) -> bool:
     """Whether ``name`` is a play: a family composed of other skills' controllers."""
-    return name in _FAMILIES and bool(_FAMILIES[name].composes)
+    return name in _registered() and bool(_registered()[name].composes)
 
 
 def is_outside(name: str) -> bool:
     """Whether ``name`` is an outside controller (``module:factory`` or an entry point)."""
-    return name not in _FAMILIES and (":" in name or name in outside_names())
+    return name not in _registered() and (":" in name or name in outside_names())
 
 
 # A declared row name is a file name on every OS, and cannot be read back as a learned run.
@@ -118,7 +130,7 @@ def declared_name(controller: object, reference: str) -> str | None:
             f"{reference}: its name {name!r} must be 1-64 letters, digits, '_', '.' or '-' "
             "(starting with a letter or digit) without '-seed'"
         )
-    if name in _FAMILIES or name in outside_names():
+    if name in _registered() or name in outside_names():
         raise BadInput(f"{reference}: its name {name!r} is already a controller's")
     return name
 
@@ -137,7 +149,7 @@ def _outside_factory(name: str):
         return factory
     found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
     if not found:
-        known = [*_FAMILIES, *outside_names()]
+        known = [*_registered(), *outside_names()]
         raise BadInput(
             f"unknown controller {name!r}; choose one of {', '.join(known)}, or give "
             "package.module:factory"
@@ -153,7 +165,7 @@ def make_controller(
         raise BadInput(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
     if training_seed is not None and training_seed < 0:
         raise BadInput(f"--training-seed must be >= 0, got {training_seed}")
-    if name not in _FAMILIES:
+    if name not in _registered():
         factory = _outside_factory(name)
         if policy is not None or training_seed is not None:
             raise BadInput(f"--policy and --training-seed do not apply to {name}")
@@ -163,7 +175,7 @@ def make_controller(
         check_controller(controller, skill, name)
         declared_name(controller, name)  # a bad row name fails before any episode
         return controller
-    entry = _FAMILIES[name]
+    entry = _registered()[name]
     if not entry.has_skill(skill):
         raise BadInput(f"{name} has no controller for {skill}; it has {', '.join(entry.skills)}")
     if policy is not None and not entry.takes_policy:
@@ -197,5 +209,3 @@ for _family in (
     ),
 ):
     register(_family)
-for _entry in entry_points(group=FAMILY_ENTRY_POINTS):
-    register(_entry.load())
