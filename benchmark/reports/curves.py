@@ -46,33 +46,37 @@ def shipped_curves(root: Path = RESULTS_DIR) -> list[dict]:
 
 
 def plot_curves(rows: list[dict], path: Path) -> None:
+    """One panel per (family, skill) that has shipped curves: a row per family, its skills
+    left to right; the seeds, their range and their mean; steps in thousands."""
     df = pd.DataFrame(rows, columns=HEADER)
     labels = curve_families()
+    shown = {f: [s for s in SKILLS if ((df["family"] == f) & (df["skill"] == s)).any()]
+             for f in labels}  # fmt: skip
+    shown = {f: skills for f, skills in shown.items() if skills}
+    cols = max((len(s) for s in shown.values()), default=1)
     fig, axes = plt.subplots(
-        len(labels), len(SKILLS), figsize=(12, 3.2 * len(labels)), squeeze=False
-    )
-    panels = [
-        (f, s, ax)
-        for f, line in zip(labels, axes, strict=True)
-        for s, ax in zip(SKILLS, line, strict=True)
-    ]
-    for family, skill, ax in panels:
-        part = df[(df["family"] == family) & (df["skill"] == skill)].astype({"success_rate": float})
-        if part.empty:
-            ax.text(0.5, 0.5, "no shipped run", ha="center", transform=ax.transAxes)
-        for seed, run in part.groupby("training_seed"):
-            ax.plot(run["step"], run["success_rate"], lw=0.8, alpha=0.6, label=f"seed {seed}")
-        if not part.empty:
+        max(1, len(shown)), cols, figsize=(2.6 * cols + 1.2, 3.0 * max(1, len(shown))),
+        squeeze=False,
+    )  # fmt: skip
+    for line, (family, skills) in zip(axes, shown.items(), strict=False):
+        for ax, skill in zip(line, skills, strict=False):
+            part = df[(df["family"] == family) & (df["skill"] == skill)]
+            part = part.astype({"success_rate": float})
+            for seed, run in part.groupby("training_seed"):
+                ax.plot(run["step"] / 1000, run["success_rate"], lw=0.8, alpha=0.6,
+                        label=f"seed {seed}")  # fmt: skip
             by_step = part.groupby("step")["success_rate"]
-            steps = np.asarray(by_step.mean().index)
+            steps = np.asarray(by_step.mean().index) / 1000
             ax.fill_between(steps, by_step.min(), by_step.max(), alpha=0.2, label="range")
             ax.plot(steps, by_step.mean(), color="k", lw=1.6, label="mean")
-            ax.legend(fontsize=7)
-        ax.set_title(f"{labels[family]}: {skill}", fontsize=9)
-        ax.set_xlabel("training steps")
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(3, 3))
-        ax.set_ylabel(f"success over {CURVE_EPISODES} episodes")
-        ax.set_ylim(-0.02, 1.02)
+            ax.legend(fontsize=6, loc="best")
+            ax.set_title(f"{labels[family]}\n{skill}", fontsize=8)
+            ax.set_xlabel("training steps (thousands)", fontsize=8)
+            ax.set_ylabel(f"success over {CURVE_EPISODES} episodes", fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.set_ylim(-0.02, 1.02)
+        for ax in line[len(skills) :]:
+            ax.axis("off")
     fig.suptitle("Fig. 4: training curves (every snapshot on 100 evaluation episodes)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
