@@ -279,6 +279,9 @@ def open_angle_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
     return _csv(rows), "\n".join(md) + "\n"
 
 
+MAX_HEIGHT_IN = 10.6  # at 110 dpi, 1,166 px: within a 1920 x 1200 screen
+
+
 def open_angle_figure(root: Path = RESULTS_DIR, path: Path | None = None) -> Path | None:
     """Each shooter's left share (Wilson interval) and its success on its default cell, against
     its best-response goalie and against the reactive goalie; None before any replay."""
@@ -286,7 +289,11 @@ def open_angle_figure(root: Path = RESULTS_DIR, path: Path | None = None) -> Pat
         return None
     path = path or root / "fig_open_angle.png"
     rows = [r for r in open_angle_rows(root) if not r.get("problem")]
-    fig, (share_ax, rate_ax) = plt.subplots(1, 2, figsize=(10, 0.28 * len(rows) + 1.6), sharey=True)
+    # a row a shooter, 0.28 in each, until the figure would pass a 1200 px screen: then the
+    # rows (and their labels) shrink to fit it
+    height = min(0.28 * len(rows) + 1.6, MAX_HEIGHT_IN)
+    label_size = min(7.0, 7.0 * (MAX_HEIGHT_IN - 1.6) / (0.28 * max(len(rows), 1)))
+    fig, (share_ax, rate_ax) = plt.subplots(1, 2, figsize=(10, height), sharey=True)
     labels = [f"{r['skill'].replace('shoot-', '')}: {r['controller']}" for r in rows]
     ys = np.arange(len(rows))[::-1]
     for y, r in zip(ys, rows, strict=True):
@@ -314,7 +321,7 @@ def open_angle_figure(root: Path = RESULTS_DIR, path: Path | None = None) -> Pat
     rate_ax.set_xlim(-0.02, 1.02)
     rate_ax.set_xlabel("success rate (500 episodes)")
     rate_ax.legend(fontsize=7, loc="lower left")
-    share_ax.set_yticks(ys, labels, fontsize=7)
+    share_ax.set_yticks(ys, labels, fontsize=label_size)
     for ax in (share_ax, rate_ax):
         ax.grid(axis="x", lw=0.3)
     fig.suptitle("The open angle: one-sidedness and success against a goalie that watched")
