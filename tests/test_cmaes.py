@@ -394,3 +394,16 @@ def test_a_batched_world_run_equals_the_reference_run(tmp_path):
 def test_a_batched_world_cannot_randomise():
     with pytest.raises(BadInput, match="cannot randomise"):
         replace(SMALL, randomise=True, world="batched").resolved()
+
+
+def test_resume_before_the_first_checkpoint_starts_over_and_says_so(tmp_path, capsys):
+    """A run killed before its first checkpoint leaves a folder with nothing to resume: --resume
+    starts it over (the same run a fresh start trains), never a refusal."""
+    folder = tmp_path / "early"
+    folder.mkdir()
+    (folder / "config.json").write_text("{}")  # what a killed start may leave
+    train(SMALL, folder, resume=True, show=False, workers=1)
+    assert "no checkpoint yet" in capsys.readouterr().out
+    fresh = tmp_path / "fresh"
+    train(SMALL, fresh, show=False, workers=1)
+    assert (folder / POLICY).read_bytes() == (fresh / POLICY).read_bytes()

@@ -30,6 +30,7 @@ from benchmark.skills import skill_spec
 from benchmark.skills.rollout import kept_envs, play_on_batched_world
 from benchmark.training.runs import (
     POLICY,
+    has_checkpoint,
     load_checkpoint,
     prepare_new_run,
     save_checkpoint,
@@ -213,6 +214,7 @@ def train(
     """Run (or resume) a training into the folder ``run``; returns the shipped policy's summary."""
     config = config.resolved()
     key = asdict(config)
+    resume = has_checkpoint(run, resume)
     if resume:
         state = load_checkpoint(run, config.family, key)
         write_log(run, LOG_HEADER, state["rows"])  # drop rows logged after the checkpoint

@@ -50,6 +50,7 @@ from benchmark.skills.demonstrations import generate_demonstrations, record_cont
 from benchmark.training.learning_curve import write_curve
 from benchmark.training.runs import (
     CONFIG,
+    has_checkpoint,
     load_checkpoint,
     prepare_new_run,
     save_checkpoint,
@@ -139,6 +140,7 @@ def train(
     counters = {"step": 0, "episode": 0}
     rows: list[dict[str, Any]] = []
     diagnostics: list[dict[str, Any]] = []
+    resume = has_checkpoint(run, resume)
     if resume:
         state = load_checkpoint(run, family, key)
         learner.load(state["learner"])

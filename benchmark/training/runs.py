@@ -93,6 +93,15 @@ def compress_log(source: Path, dest: Path) -> Path:
     return dest
 
 
+def has_checkpoint(run: Path, resume: bool) -> bool:
+    """Whether ``--resume`` resumes: a run killed before its first checkpoint has nothing to
+    resume from, so it starts over (and says so) instead of being refused."""
+    if resume and not (run / CHECKPOINT).is_file():
+        print(f"{run}: no checkpoint yet (stopped before its first): starting it over", flush=True)
+        return False
+    return resume
+
+
 def prepare_new_run(run: Path) -> None:
     """Refuse to start over a run folder that already holds a checkpoint or a policy."""
     if run.exists() and not run.is_dir():
