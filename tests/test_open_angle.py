@@ -179,10 +179,13 @@ def test_a_family_claim_pairs_run_with_run_not_one_run_with_three():
     hand = Side("handcoded", (pd.DataFrame({"success": base, "time_s": 1.0}),))
     runs = tuple(pd.DataFrame({"success": worse, "time_s": 1.0}) for _ in range(3))
     family = Side("ddpg (pooled)", runs, pooled=True, seeds=(1, 2, 3))
-    pooled_p = compare(family, hand)["mcnemar_p"]
-    assert pooled_p == pytest.approx(mcnemar_exact(0, 30))  # 1.9e-9: three runs as 1,500 pairs
+    pooled = compare(family, hand)
+    assert pooled["only_b"] == 30  # the old pooled test's discordant pairs: three runs x 10
+    old_p = mcnemar_exact(0, 30)  # 1.9e-9: three runs counted as 1,500 pairs
     one_run_p = mcnemar_exact(0, 10)  # 0.002: each run against the hand-coded run once
-    assert pooled_p < one_run_p / 1e5
+    assert old_p < one_run_p / 1e5
+    # the comparison of a pooled side gives no stacked p: its run pairs, Holm-corrected
+    assert math.isnan(pooled["mcnemar_p"]) and pooled["run_pairs_differ"] == "3 of 3"
     assert [d.mean() for d in runs_minus(family, hand)] == pytest.approx([-0.02] * 3)
     # Holm across the three: 3 x 0.002, each run still significantly worse on its own
     assert holm_runs(family, hand) == (["ddpg-seed1", "ddpg-seed2", "ddpg-seed3"], [])

@@ -160,3 +160,18 @@ def test_holm_adjusts_step_down_worked_by_hand():
     assert holm_adjusted([0.5, 0.6]) == pytest.approx([1.0, 1.0])
     assert binomial_tail(10, 10, 0.5, "greater") == pytest.approx(0.5**10)
     assert binomial_tail(0, 3, 0.5, "less") == pytest.approx(0.125)
+
+
+def test_two_families_are_compared_over_their_runs_each_side_on_its_own():
+    """A side of one run counts as one run: its interval is as wide as that of three runs of
+    the same rates, and far wider than the 1,500 stacked pairs of the old pooled interval."""
+    from benchmark.core.stats import paired_mean_interval, two_family_interval
+
+    runs = [np.r_[np.ones(k), np.zeros(500 - k)] for k in (450, 250, 50)]
+    one = [np.r_[np.ones(400), np.zeros(100)]]
+    low, high = two_family_interval(runs, one)
+    assert low < 0.5 - 0.8 < high  # the runs' mean 0.5 minus 0.8: -0.3, inside
+    stacked = paired_mean_interval(np.concatenate([r - one[0] for r in runs]))
+    assert (high - low) > 5 * (stacked[1] - stacked[0])
+    assert two_family_interval(runs, one) == two_family_interval(runs, one)
+    assert math.isnan(two_family_interval([], one)[0])

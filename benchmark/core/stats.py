@@ -300,3 +300,31 @@ def binomial_tail(k: int, n: int, rate: float, alternative: str) -> float:
     from scipy.stats import binomtest  # as mcnemar_exact
 
     return float(binomtest(k, n, rate, alternative=alternative).pvalue)
+
+
+def two_family_interval(
+    a_runs: list[np.ndarray],
+    b_runs: list[np.ndarray],
+    confidence: float = 0.95,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float]:
+    """Interval of (mean of A's run means) - (mean of B's run means): each side's runs drawn
+    with replacement on their own, and each drawn run's episodes, so that a side with one run
+    counts as one run however many runs the other has. Percentile bootstrap."""
+    if not a_runs or not b_runs:
+        return math.nan, math.nan
+    rng = np.random.default_rng(seed)
+
+    def resampled(runs: list[np.ndarray]) -> np.ndarray:
+        scores = [np.asarray(r, dtype=float) for r in runs]
+        k = len(scores)
+        means = np.column_stack(
+            [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
+        )
+        picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
+        return np.take_along_axis(means, picked, axis=1).mean(axis=1)
+
+    stats = resampled(a_runs) - resampled(b_runs)
+    alpha = (1 - confidence) / 2
+    low, high = np.quantile(stats, [alpha, 1 - alpha])
+    return float(low), float(high)

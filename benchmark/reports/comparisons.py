@@ -23,7 +23,12 @@ import pandas as pd
 from baselines.registry import is_learned
 from benchmark.core.atomic import csv_text
 from benchmark.core.paths import controller_name, split_run_name
-from benchmark.core.stats import mcnemar_exact, paired_mean_interval
+from benchmark.core.stats import (
+    holm_adjusted,
+    mcnemar_exact,
+    paired_mean_interval,
+    two_family_interval,
+)
 from benchmark.protocol.store import file_problem, read_episodes
 from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import fmt, fmt_significant
@@ -43,6 +48,7 @@ HEADER = [
     "only_a",
     "only_b",
     "mcnemar_p",
+    "run_pairs_differ",
     "both_solved",
     "time_difference_s",
     "time_ci95_low",
@@ -106,8 +112,22 @@ def compare(a: Side, b: Side, matched: bool = False) -> dict:
         both = sa & sb
         times.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
     d, t = np.concatenate(diffs), np.concatenate(times)
-    low, high = paired_mean_interval(d)
     t_low, t_high = paired_mean_interval(t)
+    pooled = not matched and (a.pooled or b.pooled)
+    if pooled:
+        # a pooled side is runs, not episodes: each run pair's own McNemar, Holm-corrected
+        # across the pairs, and an interval that redraws each side's runs on its own; no
+        # single p stacks one run's episodes with several runs' (it overstated the evidence)
+        low, high = two_family_interval(
+            [x["success"].to_numpy(float) for x in a.runs],
+            [y["success"].to_numpy(float) for y in b.runs],
+        )
+        ps = [mcnemar_exact(int((e > 0).sum()), int((e < 0).sum())) for e in diffs]
+        differ = sum(q < 0.05 for q in holm_adjusted(ps))
+        p_value, run_pairs = math.nan, f"{differ} of {len(diffs)}"
+    else:
+        low, high = paired_mean_interval(d)
+        p_value, run_pairs = mcnemar_exact(only_a, only_b), ""
     rate = lambda side: float(np.mean([r["success"].mean() for r in side.runs]))  # noqa: E731
     return {
         "a": a.name,
@@ -120,7 +140,8 @@ def compare(a: Side, b: Side, matched: bool = False) -> dict:
         "ci95_high": high,
         "only_a": only_a,
         "only_b": only_b,
-        "mcnemar_p": mcnemar_exact(only_a, only_b),
+        "mcnemar_p": p_value,
+        "run_pairs_differ": run_pairs,
         "both_solved": t.size,
         "time_difference_s": float(t.mean()) if t.size else math.nan,
         "time_ci95_low": t_low,
@@ -152,6 +173,13 @@ def _p(p: float) -> str:
     return f"{p:.2g}" if p < 0.001 else f"{p:.3f}"
 
 
+def _shown_p(r: dict) -> str:
+    """A single-run pair's McNemar p; a pooled pair's count of run pairs that differ."""
+    if r["run_pairs_differ"]:
+        return f"{r['run_pairs_differ']} run pairs differ"
+    return _p(r["mcnemar_p"])
+
+
 def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
     """(csv of every pair, markdown of the pairs between non-seed sides)."""
     rows = comparisons(root, skills)
@@ -171,9 +199,11 @@ def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
         "Difference = success rate of A minus B, with a 95 % percentile bootstrap interval over "
         "the paired episodes; McNemar = exact two-sided p from the episodes only one side "
         "solved; Δt = mean time of A minus B over the episodes both solved (s), bootstrap "
-        "interval. A pooled family pairs each of its runs with each run of the other side and "
-        "stacks the pairs (its n counts them; its p treats them as independent, which "
-        "overstates the evidence a little).",
+        "interval. A pooled family is its runs: its difference is the mean of its runs' rates "
+        "minus the other side's, with an interval that redraws each side's runs (and their "
+        "episodes) on its own, and in place of one p, how many of its run pairs differ "
+        "(each pair's exact McNemar, Holm-corrected across the pairs, p < 0.05); its only A / "
+        "only B count the episodes over all its run pairs.",
     ]
     for profile in TABLE_PROFILES:
         for skill in skills:
@@ -214,6 +244,6 @@ def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
                 md.append(
                     f"| {r['a']} | {r['b']} | {r['a_rate']:.3f} | {r['b_rate']:.3f} | "
                     f"{r['difference']:+.3f} [{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | "
-                    f"{r['only_a']} / {r['only_b']} | {_p(r['mcnemar_p'])} | {dt} |"
+                    f"{r['only_a']} / {r['only_b']} | {_shown_p(r)} | {dt} |"
                 )
     return csv_out, "\n".join(md) + "\n"

@@ -68,6 +68,7 @@ E2E_HEADER = [
     "only_end_to_end",
     "only_play",
     "mcnemar_p",
+    "run_pairs_differ",
 ]
 
 
@@ -181,6 +182,7 @@ def end_to_end_rows(root: Path, profile: str) -> list[dict]:
                         "only_end_to_end": c["only_a"],
                         "only_play": c["only_b"],
                         "mcnemar_p": c["mcnemar_p"],
+                        "run_pairs_differ": c["run_pairs_differ"],
                     }
                 )
     return rows
@@ -295,6 +297,10 @@ def composition_tables(root: Path) -> tuple[str, str] | None:
                 f"| {r['profile']} | {r['end_to_end']} | {r['play']} | {r['end_to_end_rate']:.3f}"
                 f" | {r['play_rate']:.3f} | {r['difference']:+.3f} [{r['ci95_low']:+.3f}, "
                 f"{r['ci95_high']:+.3f}] | {r['only_end_to_end']} / {r['only_play']} | "
-                f"{fmt_significant(r['mcnemar_p'])} |"
+                + (
+                    f"{r['run_pairs_differ']} run pairs differ |"
+                    if r["run_pairs_differ"]
+                    else f"{fmt_significant(r['mcnemar_p'])} |"
+                )
             )
     return out, "\n".join(md) + "\n"
