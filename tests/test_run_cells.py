@@ -107,3 +107,14 @@ def test_every_shipped_run_has_its_card_and_the_card_is_its_files():
     assert 'load_controller("sac", "shoot-goalie", training_seed=1)' in card
     assert "| sac-sampled | reality-gap |" in card
     assert shipped_seeds("sac", "shoot-goalie", RESULTS)[0] == 1
+
+
+def test_every_shipped_run_has_its_shipped_record():
+    import json
+
+    runs = [p for p in (RESULTS / "policies").glob("*/*/seed*") if p.is_dir()]
+    assert runs
+    for run in runs:
+        record = json.loads((run / "shipped.json").read_text())
+        assert (record["family"], record["skill"]) == run.parts[-3:-1], run
+        assert record["training_seed"] == int(run.name.removeprefix("seed"))

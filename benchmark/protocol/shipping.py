@@ -10,13 +10,14 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import lzma
 from pathlib import Path
 from typing import Any
 
 from baselines.family import Family
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.training.runs import SHIPPED, RunError, copy_run
+from benchmark.training.runs import LOG, SHIPPED, SHIPPED_LOG, RunError, copy_run
 
 
 def sha256(path: Path) -> str:
@@ -89,6 +90,36 @@ def verify_run(
         except BadInput as err:
             raise RunError(f"{run}: its policy does not load ({err})") from None
     record["sha256"] = {name: sha256(run / name) for name in fam.shipped_files}
+    return record
+
+
+def backfilled_record(fam: Family, folder: Path, skill: str, seed: int, source: str) -> dict:
+    """The ``shipped.json`` of a run shipped before ship wrote one: what ``verify_run`` records,
+    read from the shipped folder itself (its log from ``log.csv.xz``), and ``backfilled``
+    saying from what; its sha256 are of the files as they are shipped now (an actor repacked as
+    byte planes is not the bytes its run wrote, only the same arrays)."""
+    record: dict[str, Any] = {"family": fam.name, "skill": skill, "training_seed": seed}
+    if fam.describe_run is not None:
+        said = fam.describe_run(folder)
+        differs = protocol_differences(fam, skill, seed, said.config)
+        record.update(
+            protocol=not differs,
+            differs={k: {"run": a, "protocol": b} for k, (a, b) in differs.items()},
+            config=said.config,
+            done=said.done,
+            unit=said.unit,
+        )
+    digests = {}
+    for name in fam.shipped_files:
+        path = folder / name
+        if name == LOG and not path.is_file() and (folder / SHIPPED_LOG).is_file():
+            digests[name] = hashlib.sha256(
+                lzma.decompress((folder / SHIPPED_LOG).read_bytes())
+            ).hexdigest()
+        elif path.is_file():
+            digests[name] = sha256(path)
+    record["sha256"] = digests
+    record["backfilled"] = source
     return record
 
 
