@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import tempfile
 import time
+from contextlib import ExitStack
+from dataclasses import dataclass, field
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import torch
 
+import baselines.td3.train as td3_train
 from baselines.ddpg.config import DdpgConfig
 from baselines.sac.config import SacConfig
 from baselines.sac.learner import SacLearner
@@ -24,11 +28,35 @@ from baselines.td3.replay import ReplayBuffer
 from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_class
+from benchmark.training.learning_curve import write_curve
+from benchmark.training.snapshots import choose_snapshot
 
 SKILL = "go-to-ball"
 
 
-def ours_steps_per_s(steps: int) -> float:
+@dataclass
+class LoopTimes:
+    """Where one of our training runs spends its time (seconds)."""
+
+    loop_s: float = 0.0
+    """from the end of the first environment step to the end of the training loop"""
+    steps: int = 0
+    """the steps the loop timed (every step but the warm-up one)"""
+    parts: dict[str, float] = field(default_factory=dict)
+    """inside the loop: update, acting, environment, buffer"""
+    validation_s: float = 0.0
+    curve_s: float = 0.0
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.steps / self.loop_s if self.loop_s else float("nan")
+
+
+def ours_timed(steps: int) -> LoopTimes:
+    """One DDPG run of ``steps``, its loop timed apart from what surrounds it (building the
+    learner, the first step, the validation choice and the curve after it), and inside it
+    each part of a step: the bench wraps the learner's, environment's and buffer's methods
+    (``unittest.mock``), which adds a few microseconds a call to both the loop and its parts."""
     config = DdpgConfig(
         skill=SKILL,
         total_steps=steps,
@@ -38,12 +66,60 @@ def ours_steps_per_s(steps: int) -> float:
         buffer_size=max(steps, 1000) + 1_000,
         snapshot_every=10 * steps,
         checkpoint_every=10 * steps,
-        validation_episodes=1,  # choosing among snapshots is not training
+        validation_episodes=20,  # a short validation: its time is reported on its own
+        curve_episodes=20,
     )
-    with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
+    times = LoopTimes(parts=dict.fromkeys(("update", "acting", "environment", "buffer"), 0.0))
+    clock = {"first": None, "end": None, "steps": 0}
+
+    def timed(key: str, fn):
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                if clock["first"] is not None and clock["end"] is None:
+                    times.parts[key] += time.perf_counter() - start
+
+        return wrapper
+
+    env_step = skill_class(SKILL).step
+
+    def step(self, action):
+        out = timed("environment", env_step)(self, action)
+        clock["steps"] += 1
+        if clock["first"] is None:
+            clock["first"] = time.perf_counter()  # the warm-up step ends: the clock starts
+        return out
+
+    def ended(key: str, fn):
+        def wrapper(*args, **kwargs):
+            if clock["end"] is None:
+                clock["end"] = time.perf_counter()
+            start = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                setattr(times, key, getattr(times, key) + time.perf_counter() - start)
+
+        return wrapper
+
+    patches = [
+        mock.patch.object(skill_class(SKILL), "step", step),
+        mock.patch.object(Learner, "update", timed("update", Learner.update)),
+        mock.patch.object(Learner, "explore", timed("acting", Learner.explore)),
+        mock.patch.object(ReplayBuffer, "sample", timed("buffer", ReplayBuffer.sample)),
+        mock.patch.object(ReplayBuffer, "add", timed("buffer", ReplayBuffer.add)),
+        mock.patch.object(td3_train, "choose_snapshot", ended("validation_s", choose_snapshot)),
+        mock.patch.object(td3_train, "write_curve", ended("curve_s", write_curve)),
+    ]
+    with tempfile.TemporaryDirectory() as tmp, ExitStack() as stack:
+        for patch in patches:
+            stack.enter_context(patch)
         train(config, Path(tmp) / "run", show=False)
-        return steps / (time.perf_counter() - start)
+    times.loop_s = clock["end"] - clock["first"]
+    times.steps = steps - 1
+    return times
 
 
 def update_ms(family: str, skill: str = "shoot-goalie", updates: int = 300) -> float:
@@ -109,9 +185,10 @@ def sb3_steps_per_s(steps: int) -> float:
         device="cpu",
         seed=0,
     )
+    model.learn(total_timesteps=1)  # the warm-up step, as ours: setup is not training
     start = time.perf_counter()
-    model.learn(total_timesteps=steps)
-    return steps / (time.perf_counter() - start)
+    model.learn(total_timesteps=steps - 1, reset_num_timesteps=False)
+    return (steps - 1) / (time.perf_counter() - start)
 
 
 def run_bench_train(steps: int = 2000, repeats: int = 3) -> str:
@@ -119,20 +196,32 @@ def run_bench_train(steps: int = 2000, repeats: int = 3) -> str:
     hits both (as ``bench-sim``'s best of 3)."""
     torch.set_num_threads(1)
     # The first optimiser imports torch._dynamo (about 1.4 s): pay it before either timing.
-    # SB3's clock starts after its model is built; ours includes building the learner.
+    # Both clocks start after the first environment step and stop when the loop ends (ours
+    # after its validation choice and curve too, reported apart).
     torch.optim.Adam([torch.zeros(1, requires_grad=True)])
-    ours, sb3 = [], []
+    ours: list[LoopTimes] = []
+    sb3 = []
     for _ in range(repeats):
-        ours.append(ours_steps_per_s(steps))
+        ours.append(ours_timed(steps))
         sb3.append(sb3_steps_per_s(steps))
+    best = max(ours, key=lambda t: t.steps_per_s)
+    rates = [t.steps_per_s for t in ours]
+    per_step = {k: v / best.steps * 1000 for k, v in best.parts.items()}
+    other = best.loop_s / best.steps * 1000 - sum(per_step.values())
     updates = {name: update_ms(name) for name in ("ddpg", "td3", "sac")}
     return "\n".join(
         [
             f"DDPG training on {SKILL}, one thread, {steps} steps per run, one update per step, "
-            f"best of {repeats} runs:",
-            f"  ours: {max(ours):8.1f} env-steps/s  (runs: {_runs(ours)})",
+            f"best of {repeats} runs; the loop alone, after one warm-up step each:",
+            f"  ours: {max(rates):8.1f} env-steps/s  (runs: {_runs(rates)})",
             f"  SB3:  {max(sb3):8.1f} env-steps/s  (runs: {_runs(sb3)})",
-            f"  ratio ours / SB3: {max(ours) / max(sb3):.2f}x",
+            f"  ratio ours / SB3: {max(rates) / max(sb3):.2f}x",
+            "  where a step of ours goes (ms): "
+            + ", ".join(f"{k} {v:.2f}" for k, v in per_step.items())
+            + f", the rest {other:.2f}",
+            f"  after our loop (not in the rate): validation {best.validation_s:.1f} s, "
+            f"curve {best.curve_s:.1f} s (20 episodes a snapshot here; the protocol's 200 and "
+            "100)",
             "One update alone (shoot-goalie's config, batch 64, best of 5 x 300): "
             + ", ".join(f"{name} {ms:.2f} ms" for name, ms in updates.items())
             + f"; TD3 / DDPG {updates['td3'] / updates['ddpg']:.2f}x, "
