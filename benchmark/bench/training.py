@@ -70,7 +70,7 @@ def ours_timed(steps: int) -> LoopTimes:
         curve_episodes=20,
     )
     times = LoopTimes(parts=dict.fromkeys(("update", "acting", "environment", "buffer"), 0.0))
-    clock = {"first": None, "end": None, "steps": 0}
+    clock = {"first": None, "end": None, "acted": False}
 
     def timed(key: str, fn):
         def wrapper(*args, **kwargs):
@@ -87,10 +87,16 @@ def ours_timed(steps: int) -> LoopTimes:
 
     def step(self, action):
         out = timed("environment", env_step)(self, action)
-        clock["steps"] += 1
-        if clock["first"] is None:
-            clock["first"] = time.perf_counter()  # the warm-up step ends: the clock starts
+        if clock["first"] is None and clock["acted"]:
+            # the loop's first step (the demonstrations' come before it) ends: the clock starts
+            clock["first"] = time.perf_counter()
         return out
+
+    explore = timed("acting", Learner.explore)
+
+    def acting(self, obs, noise):
+        clock["acted"] = True
+        return explore(self, obs, noise)
 
     def ended(key: str, fn):
         def wrapper(*args, **kwargs):
@@ -107,7 +113,7 @@ def ours_timed(steps: int) -> LoopTimes:
     patches = [
         mock.patch.object(skill_class(SKILL), "step", step),
         mock.patch.object(Learner, "update", timed("update", Learner.update)),
-        mock.patch.object(Learner, "explore", timed("acting", Learner.explore)),
+        mock.patch.object(Learner, "explore", acting),
         mock.patch.object(ReplayBuffer, "sample", timed("buffer", ReplayBuffer.sample)),
         mock.patch.object(ReplayBuffer, "add", timed("buffer", ReplayBuffer.add)),
         mock.patch.object(td3_train, "choose_snapshot", ended("validation_s", choose_snapshot)),
