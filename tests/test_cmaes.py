@@ -167,15 +167,15 @@ SMALL_FLAGS = [
 
 @pytest.mark.parametrize(
     "case",
-    ["no-checkpoint", "corrupt", "truncated", "other-config", "other-skill", "zero-generations"],
+    ["corrupt", "truncated", "other-config", "other-skill", "zero-generations"],
 )
 def test_bad_training_input_is_one_line_and_overwrites_nothing(case, tmp_path, finished_run):
+    """(--resume with no checkpoint at all starts the run over: the test below.)"""
     folder = tmp_path / "run"
-    if case != "no-checkpoint":
-        folder.mkdir()
-        data = (finished_run / CHECKPOINT).read_bytes()
-        data = {"corrupt": b"not a pickle", "truncated": data[: len(data) // 2]}.get(case, data)
-        (folder / CHECKPOINT).write_bytes(data)
+    folder.mkdir()
+    data = (finished_run / CHECKPOINT).read_bytes()
+    data = {"corrupt": b"not a pickle", "truncated": data[: len(data) // 2]}.get(case, data)
+    (folder / CHECKPOINT).write_bytes(data)
     argv = [*TRAIN, *SMALL_FLAGS, "--resume", "--out", str(folder)]
     if case == "other-config":
         argv[argv.index("--population") + 1] = "6"

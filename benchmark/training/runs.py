@@ -95,8 +95,10 @@ def compress_log(source: Path, dest: Path) -> Path:
 
 def has_checkpoint(run: Path, resume: bool) -> bool:
     """Whether ``--resume`` resumes: a run killed before its first checkpoint has nothing to
-    resume from, so it starts over (and says so) instead of being refused."""
-    if resume and not (run / CHECKPOINT).is_file():
+    resume from, so it starts over (and says so) instead of being refused; a folder holding a
+    policy but no checkpoint is not such a run, and stays refused."""
+    finished = any((run / name).exists() for name in (POLICY, ACTOR))
+    if resume and not (run / CHECKPOINT).is_file() and not finished:
         print(f"{run}: no checkpoint yet (stopped before its first): starting it over", flush=True)
         return False
     return resume
