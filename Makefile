@@ -4,16 +4,27 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-slow test-all lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
+.PHONY: install lock test test-slow test-all lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
 	ship-ablation ablation open-angle composition notebook curves table1 tables figures check clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[train,dev,ray,notebook]'
+	$(PY) -m pip install --quiet -c requirements.lock -e '.[train,dev,ray,notebook]'
 	touch $(STAMP)
 
 install: $(STAMP)
+
+# The lock: every installed package's exact version, from a fresh resolution of pyproject's
+# ranges; prints what changed. Commit it with the record it reproduces.
+lock:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook]'
+	(head -2 requirements.lock; .venv-lock/bin/python -m pip freeze --exclude-editable | \
+		grep -v '^-e\|ssl-skills-benchmark\|^#' | LC_ALL=C sort -f) > requirements.lock.new
+	diff requirements.lock requirements.lock.new || true
+	mv requirements.lock.new requirements.lock && rm -rf .venv-lock
 
 # Lint, formatting, then the fast tier of the tests (within 3 minutes on 2 cores), the
 # threshold check among them as a spot check (a test a threshold cell, so that the two workers

@@ -599,3 +599,33 @@ def test_every_learned_family_evaluates_without_torch_and_training_says_what_it_
     assert proc.stderr.strip() == (
         "error: training ddpg needs torch: pip install -e '.[train]' (or make install)"
     )
+
+
+def test_the_installed_versions_are_the_locks_and_the_records():
+    """make install installs requirements.lock's exact versions: here, where the record is
+    checked, every package runs at its locked version, and those that shape the numbers at
+    the version metadata.json recorded (check says so plainly otherwise)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from benchmark.protocol.provenance import version_differences
+    from benchmark.reports.check import recorded_versions
+
+    locked = [
+        line.split("==")
+        for line in (REPO / "requirements.lock").read_text().splitlines()
+        if line and not line.startswith("#")
+    ]
+    assert len(locked) > 50
+    wrong = []
+    for name, want in locked:
+        try:
+            got = version(name)
+        except PackageNotFoundError:
+            got = None
+        if got != want:
+            wrong.append(f"{name} {got} (lock {want})")
+    assert wrong == []
+    assert version_differences(recorded_versions(REPO / "results")) == []
+    assert version_differences({"numpy": "0.0.1"}) == [
+        f"numpy {version('numpy')}, the record's 0.0.1"
+    ]

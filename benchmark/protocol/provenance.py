@@ -168,6 +168,16 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
     return out
 
 
+def version_differences(recorded: dict[str, str | None]) -> list[str]:
+    """The packages that shape the numbers whose installed version is not the one a record
+    was made with ("numpy 2.4.6, the record's 2.3.0"); none when they all agree."""
+    return [
+        f"{name} {_version(name)}, the record's {want}"
+        for name, want in recorded.items()
+        if want is not None and _version(name) != want
+    ]
+
+
 def machine() -> dict[str, Any]:
     """The machine the numbers were made on: CPU, SIMD level, cores, platform."""
     return {

@@ -3,6 +3,7 @@ committed tables against the committed per-episode files."""
 
 from __future__ import annotations
 
+import json
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +13,7 @@ from benchmark.core.paths import RESULTS_DIR, split_run_name
 from benchmark.core.seeds import eval_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.harness import Cell, evaluate
-from benchmark.protocol.provenance import policy_hash_problems
+from benchmark.protocol.provenance import METADATA, policy_hash_problems, version_differences
 from benchmark.protocol.store import non_protocol_files
 from benchmark.reports.ablation import stale_ablation_tables
 from benchmark.reports.report import stale_tables
@@ -110,4 +111,19 @@ def run_check(
     """(all passed, report lines): every threshold, then the record's own problems."""
     results = [threshold_line(t, episodes, workers) for t in load_thresholds(thresholds_path)]
     problems = record_problems(root)
-    return all(ok for ok, _ in results) and not problems, [line for _, line in results] + problems
+    lines = [line for _, line in results] + problems
+    differ = version_differences(recorded_versions(root))
+    if differ:  # said plainly, not failed: a floor still holds or not on these versions
+        lines.append("note: installed versions differ from the record's: " + "; ".join(differ))
+    return all(ok for ok, _ in results) and not problems, lines
+
+
+def recorded_versions(root: Path) -> dict[str, str | None]:
+    """The package versions ``metadata.json`` says the record was made with."""
+    path = root / METADATA
+    if not path.is_file():
+        return {}
+    try:
+        return dict(json.loads(path.read_text()).get("packages", {}))
+    except (ValueError, TypeError, AttributeError):
+        return {}
