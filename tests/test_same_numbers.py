@@ -204,6 +204,7 @@ def test_the_hand_coded_skills_do_not_turn_on_a_last_bit(skill, monkeypatch):
 
 
 @pytest.mark.parametrize("path", SAC_ACTORS, ids=lambda p: "/".join(p.parts[-3:-1]))
+@pytest.mark.spot_check(key=lambda item: 0)  # 5-7 s each: one in the fast tier, the rest slow
 def test_a_shipped_sac_actors_draws_are_their_reference_bit_for_bit(path):
     """sac-sampled: tanh(mean + exp(log_std) eps) with split sums, and exp and tanh from the C
     library, on the same draws, bit-equal to the controller's on 2,000 observations."""
