@@ -55,6 +55,17 @@ def _why_not_finished(fam: Family, run: Path, missing: list[str]) -> str:
     return f"{run} is not a finished run (missing {', '.join(missing)})"
 
 
+def _run_fields(said, differs: dict) -> dict[str, Any]:
+    """What ``shipped.json`` says of a run's own record: protocol or not, how, and how far."""
+    return {
+        "protocol": not differs,
+        "differs": {k: {"run": a, "protocol": b} for k, (a, b) in differs.items()},
+        "config": said.config,
+        "done": said.done,
+        "unit": said.unit,
+    }
+
+
 def verify_run(
     fam: Family, run: Path, skill: str, seed: int, allow_short: bool = False
 ) -> dict[str, Any]:
@@ -77,13 +88,7 @@ def verify_run(
         if differs and not allow_short:
             shown = ", ".join(f"{k} {a} (protocol {b})" for k, (a, b) in differs.items())
             raise RunError(f"{run} is not the protocol's run ({shown}); pass --allow-short")
-        record.update(
-            protocol=not differs,
-            differs={k: {"run": a, "protocol": b} for k, (a, b) in differs.items()},
-            config=said.config,
-            done=said.done,
-            unit=said.unit,
-        )
+        record.update(_run_fields(said, differs))
     if fam.policy_file is not None:
         try:
             fam.make(skill, policy=str(run / fam.policy_file))
@@ -102,13 +107,7 @@ def backfilled_record(fam: Family, folder: Path, skill: str, seed: int, source: 
     if fam.describe_run is not None:
         said = fam.describe_run(folder)
         differs = protocol_differences(fam, skill, seed, said.config)
-        record.update(
-            protocol=not differs,
-            differs={k: {"run": a, "protocol": b} for k, (a, b) in differs.items()},
-            config=said.config,
-            done=said.done,
-            unit=said.unit,
-        )
+        record.update(_run_fields(said, differs))
     digests = {}
     for name in fam.shipped_files:
         path = folder / name

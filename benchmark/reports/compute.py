@@ -104,18 +104,7 @@ def compute_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
         "from issue 38 on), their mean over those runs. CMA-ES counts episodes; its log keeps "
         "no steps.",
         "",
-        *md_header(
-            [
-                "family",
-                "skill",
-                "runs",
-                "episodes",
-                "env steps",
-                "compute (s)",
-                "CPU (s)",
-                "steps/s",
-            ]
-        ),
+        *md_header(MD_COLUMNS),
     ]
     for r in rows:
         cpu = _shown(r["cpu_s_per_run"])
