@@ -16,6 +16,7 @@ from baselines.registry import family, make_controller
 from benchmark.core.errors import BadInput
 from benchmark.core.stats import product_difference_interval
 from benchmark.protocol.harness import play, records_to_csv
+from benchmark.protocol.record import Record
 from benchmark.reports.composition import composition_tables, play_rows
 from benchmark.skills import AttackEnv, skill_class
 from benchmark.skills.observations import ATTACK_VIEWS, AttackObs
@@ -262,7 +263,7 @@ def test_the_composition_report_reads_the_plays_and_their_primitives_files(tmp_p
     _episodes([True] * 360 + [False] * 140, stages).to_csv(
         folder / "attack" / "play-handcoded.csv", index=False
     )
-    (row,) = play_rows(root, "default")
+    (row,) = play_rows(Record.load(root), "default")
     assert row["play"] == "play-handcoded" and row["success_rate"] == 0.72
     assert row["product"] == pytest.approx(0.72) and row["difference"] == pytest.approx(0.0)
     assert (row["failed_in_go_to_ball"], row["failed_in_turn"], row["failed_in_shoot"]) == (
@@ -272,5 +273,5 @@ def test_the_composition_report_reads_the_plays_and_their_primitives_files(tmp_p
     )
     assert row["returned_episodes"] == 40
     assert row["difference_ci95_low"] < 0 < row["difference_ci95_high"]
-    csv_text, md = composition_tables(root)
+    csv_text, md = composition_tables(Record.load(root))
     assert "| play-handcoded | 0.720 [" in md and "No end-to-end learner" in md

@@ -29,6 +29,7 @@ from baselines.td3.replay import (
 from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
+from benchmark.protocol.record import Record
 from benchmark.skills.demonstrations import generate_demonstrations
 from benchmark.skills.rollout import run_episodes
 from benchmark.training.runs import CHECKPOINT, RunError, load_checkpoint
@@ -328,7 +329,7 @@ def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, sm
     ]
     dest = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed3"
     copy_run(small_run, dest, SHIPPED_FILES)
-    csv_path, png_path = write_curves(tmp_path / "results")
+    csv_path, png_path = write_curves(Record.load(tmp_path / "results"))
     lines = csv_path.read_text().splitlines()
     assert lines[0] == "family,skill,training_seed,step,episodes,successes,success_rate"
     assert [line.split(",")[3:] for line in lines[1:]] == [line.split(",") for line in curve[1:]]

@@ -16,6 +16,7 @@ from baselines.registry import make_controller, register
 from benchmark.core.paths import split_run_name
 from benchmark.core.seeds import EVAL_SEED_BASE, eval_seeds
 from benchmark.protocol.harness import Cell, evaluate, records_to_csv, write_records
+from benchmark.protocol.record import Record
 from benchmark.protocol.store import read_episodes
 from benchmark.reports.check import load_thresholds, record_problems, run_check, threshold_line
 from benchmark.reports.report import build_tables, stale_tables, write_tables
@@ -87,7 +88,7 @@ def test_cell_twice_gives_identical_csv_whatever_the_workers(skill):
 def test_tables_from_episode_files(tmp_path):
     records = evaluate(Cell("shoot-goalie", "handcoded"), 40, workers=1)
     write_records(records, Cell("shoot-goalie", "handcoded").episodes_path(tmp_path))
-    tables = build_tables(tmp_path)
+    tables = build_tables(Record.load(tmp_path))
     t2 = tables[tmp_path / "table2_success.csv"].splitlines()
     successes = sum(r["success"] for r in records)
     row = next(line for line in t2 if line.startswith("shoot-goalie,shoot-goalie,hand-coded"))
@@ -97,9 +98,9 @@ def test_tables_from_episode_files(tmp_path):
     assert "not available" in next(line for line in t2 if ",trained," in line)
     md = tables[tmp_path / "table2_success.md"]
     assert "not yet available (paper 0.999)" in md
-    assert stale_tables(tmp_path)  # nothing written yet
-    write_tables(tmp_path)
-    assert stale_tables(tmp_path) == []
+    assert stale_tables(Record.load(tmp_path))  # nothing written yet
+    write_tables(Record.load(tmp_path))
+    assert stale_tables(Record.load(tmp_path)) == []
 
 
 def write_toml(path, text):
@@ -113,7 +114,7 @@ def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
     rate = sum(r["success"] for r in records) / 20
     above, below = rate + 0.05, rate - 0.05
     assert 0.0 < below < rate < above <= 1.0
-    write_tables(tmp_path)
+    write_tables(Record.load(tmp_path))
     high = write_toml(tmp_path / "high.toml", f"[go-to-ball]\nddpg-seed1 = {above}\n")
     low = write_toml(tmp_path / "low.toml", f"[go-to-ball]\nddpg-seed1 = {below}\n")
     ok, lines = run_check(high, episodes=20, workers=1, root=tmp_path)
@@ -123,7 +124,7 @@ def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
 
 
 def test_check_fails_when_a_table_disagrees_with_its_episodes(tmp_path):
-    write_tables(tmp_path)
+    write_tables(Record.load(tmp_path))
     thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
     table = tmp_path / "table2_success.md"
     table.write_text(table.read_text().replace("paper 1.0", "paper 1.1"))
@@ -267,7 +268,7 @@ def test_a_short_evaluate_never_touches_the_committed_file(tmp_path):
 def test_check_fails_on_a_committed_file_that_is_not_the_protocol(tmp_path):
     records = evaluate(Cell("go-to-ball", "handcoded"), 10, workers=1)
     write_records(records, Cell("go-to-ball", "handcoded").episodes_path(tmp_path))
-    write_tables(tmp_path)  # even with tables that agree with it
+    write_tables(Record.load(tmp_path))  # even with tables that agree with it
     thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
     ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
     assert not ok
@@ -290,7 +291,9 @@ def test_the_committed_floors_are_the_rule_applied_to_the_committed_files():
     is what ``python -m benchmark thresholds`` writes (nothing typed by hand)."""
     from benchmark.reports.thresholds import floor_of, thresholds_text
 
-    assert (REPO / "results" / "thresholds.toml").read_text() == thresholds_text(REPO / "results")
+    assert (REPO / "results" / "thresholds.toml").read_text() == thresholds_text(
+        Record.load(REPO / "results")
+    )
     assert floor_of(200, 200) == 0.96 and floor_of(190, 200) == 0.89 and floor_of(0, 200) == 0.0
 
 
@@ -339,7 +342,7 @@ def test_check_fails_when_a_shipped_policy_differs_from_its_recorded_hash(tmp_pa
 
     shipped = tmp_path / "policies" / "cmaes" / "go-to-ball" / "seed1"
     shutil.copytree(REPO / "results" / "policies" / "cmaes" / "go-to-ball" / "seed1", shipped)
-    write_tables(tmp_path)
+    write_tables(Record.load(tmp_path))
     thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")
     ok, lines = run_check(thresholds, episodes=5, workers=1, root=tmp_path)
     assert not ok and any("no " in line and "metadata.json" in line for line in lines)
@@ -367,13 +370,13 @@ def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
     ):
         write_records(tuned, folder / "handcoded-tuned.csv")
         write_records(first, folder / "handcoded.csv")
-        row = tuning_improves(tmp_path)
+        row = tuning_improves(Record.load(tmp_path))
         assert row["verdict"] == verdict and counts in row["measured"]
     write_records(solved, folder / "handcoded.csv")
     write_records(
         [dict(r, success=r["episode"] != 7) for r in records], folder / "handcoded-tuned.csv"
     )
-    assert tuning_improves(tmp_path)["verdict"] == UNSURE  # 1 discordant episode
+    assert tuning_improves(Record.load(tmp_path))["verdict"] == UNSURE  # 1 discordant episode
 
 
 TORCH_IN_THE_PARENT = """
@@ -449,7 +452,7 @@ def test_the_time_claim_is_judged_on_its_size_apart_from_its_sign(tmp_path, time
         folder = tmp_path / "episodes" / "default" / skill
         _timed_episodes(folder / f"{row.handcoded}.csv", 1.0)
         _timed_episodes(folder / "ddpg-seed1.csv", 1.0 + gap_s, spread_s=0.2)
-    sign, by = learned_slower(tmp_path), learned_slower_by(tmp_path)
+    sign, by = learned_slower(Record.load(tmp_path)), learned_slower_by(Record.load(tmp_path))
     assert sign["verdict"] == "holds" and "slower than the hand-coded" in sign["claim"]
     assert by["verdict"] == size and "by 0.29 s" in by["claim"]
 
@@ -463,7 +466,7 @@ def test_a_tiny_p_value_reads_back_from_the_comparisons_csv(tmp_path):
     folder = tmp_path / "episodes" / "default" / "go-to-ball"
     _timed_episodes(folder / "handcoded.csv", 1.0, successes=500)
     _timed_episodes(folder / "random.csv", 1.0, successes=440)  # 60 discordant: p ~ 1.7e-18
-    csv_text, _ = comparisons_tables(tmp_path, ["go-to-ball"])
+    csv_text, _ = comparisons_tables(Record.load(tmp_path), ["go-to-ball"])
     (tmp_path / "c.csv").write_text(csv_text)
     p = pd.read_csv(tmp_path / "c.csv")["mcnemar_p"].iloc[0]
     assert p == pytest.approx(mcnemar_exact(60, 0), rel=1e-6) and p < 1e-17
@@ -485,7 +488,7 @@ def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
 def test_the_ci_check_finds_the_committed_record_whole():
     """The rest of ``check``: every per-episode file of the protocol, every shipped policy its
     recorded hash, every table what its files give."""
-    assert record_problems(REPO / "results") == []
+    assert record_problems(Record.load(REPO / "results")) == []
 
 
 def test_the_python_api_says_what_is_wrong_with_its_seeds_in_one_line():
@@ -629,3 +632,33 @@ def test_the_installed_versions_are_the_locks_and_the_records():
     assert version_differences({"numpy": "0.0.1"}) == [
         f"numpy {version('numpy')}, the record's 0.0.1"
     ]
+
+
+def test_the_tables_read_each_per_episode_file_once(tmp_path, monkeypatch):
+    """The record is loaded once and every report asks it: no report opens a per-episode
+    file itself, and none is read twice."""
+    import pandas as pd
+
+    cells = [
+        "default/turn-and-shoot/handcoded.csv",
+        "default/turn-and-shoot/handcoded-tuned.csv",
+        "default/shoot-goalie/handcoded.csv",
+        "default/shoot-goalie/random.csv",
+        "reality-gap/shoot-goalie/handcoded.csv",
+        "reality-gap/turn-and-shoot/handcoded-tuned.csv",
+    ]
+    for cell in cells:
+        (tmp_path / "episodes" / cell).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(REPO / "results" / "episodes" / cell, tmp_path / "episodes" / cell)
+    opened: dict[Path, int] = {}
+    read_csv = pd.read_csv
+
+    def counted(path, *args, **kwargs):
+        opened[Path(path)] = opened.get(Path(path), 0) + 1
+        return read_csv(path, *args, **kwargs)
+
+    monkeypatch.setattr(pd, "read_csv", counted)
+    tables = build_tables(Record.load(tmp_path))
+    assert "0.9" in tables[tmp_path / "table2_success.md"]  # the cells were read and shown
+    episodes = {p: n for p, n in opened.items() if "episodes" in p.parts}
+    assert episodes == {tmp_path / "episodes" / cell: 1 for cell in cells}

@@ -21,6 +21,7 @@ from benchmark.protocol.open_angle import (
     blocked_counts,
     recorded_goalie_y,
 )
+from benchmark.protocol.record import Record
 from benchmark.reports.open_angle import open_angle_rows
 
 REPO = Path(__file__).resolve().parents[1]
@@ -104,7 +105,7 @@ def test_the_committed_replays_are_what_the_code_plays(skill, cell):
 def test_the_rows_count_what_the_files_hold():
     from benchmark.protocol.store import read_episodes
 
-    rows = {(r["skill"], r["controller"]): r for r in open_angle_rows(RESULTS)}
+    rows = {(r["skill"], r["controller"]): r for r in open_angle_rows(Record.load(RESULTS))}
     runs = [rows[("shoot-goalie", f"ddpg-seed{k}")] for k in (1, 2, 3)]
     for k, row in enumerate(runs, start=1):
         shooter = Shooter("shoot-goalie", f"ddpg-seed{k}")
@@ -136,7 +137,7 @@ def test_the_open_angle_claims_follow_their_declared_tests():
 
     from benchmark.reports import conjectures as claims
 
-    rows = [r for r in open_angle_rows(RESULTS) if r["skill"] == "shoot-goalie"]
+    rows = [r for r in open_angle_rows(Record.load(RESULTS)) if r["skill"] == "shoot-goalie"]
     ddpg = [r for r in rows if r["controller"].startswith("ddpg-seed")]
 
     def holm_follow(ps: list[float]) -> list[bool]:
@@ -152,13 +153,13 @@ def test_the_open_angle_claims_follow_their_declared_tests():
         binomtest(k, r["goals"], claims.ONE_SIDE_FROM, alternative="greater").pvalue
         for k, r in zip(larger, ddpg, strict=True)
     ]
-    one_side = claims.one_side(RESULTS)
+    one_side = claims.one_side(Record.load(RESULTS))
     assert one_side["verdict"] == _expected_verdict(holm_follow(ps))
     ps = [
         binomtest(r["best_response_successes"], r["episodes"], 0.5, alternative="less").pvalue
         for r in ddpg
     ]
-    blocked = claims.fails_when_blocked(RESULTS)
+    blocked = claims.fails_when_blocked(Record.load(RESULTS))
     assert blocked["verdict"] == _expected_verdict(holm_follow(ps))
     assert all(f"{r['controller']}:" in blocked["measured"] for r in ddpg)
     assert f"of {len(ddpg)} runs" in blocked["measured"]

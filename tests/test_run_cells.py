@@ -10,6 +10,7 @@ import pytest
 
 from benchmark.core.errors import BadInput
 from benchmark.protocol.provenance import training_compute, write_metadata
+from benchmark.protocol.record import Record
 from benchmark.protocol.run_cells import play_best_cells, record_shipped_run, run_cells
 from benchmark.reports.compute import compute_rows
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
@@ -71,7 +72,7 @@ def test_compute_counts_each_process_once_and_cpu_only_where_logged(tmp_path):
 
 
 def test_the_committed_compute_table_mends_the_resumed_runs():
-    rows = {(r["family"], r["skill"]): r for r in compute_rows(RESULTS)}
+    rows = {(r["family"], r["skill"]): r for r in compute_rows(Record.load(RESULTS))}
     attack = rows[("td3", "attack")]
     assert attack["runs"] == 3 and attack["wall_s_per_run"] < 3_000  # was 170,000 s a run
     assert rows[("cmaes", "go-to-ball")]["episodes_per_run"] == 64_000
@@ -98,7 +99,7 @@ def test_every_shipped_run_has_its_card_and_the_card_is_its_files():
     from benchmark.core.paths import shipped_seeds
     from benchmark.reports.cards import CARD, cards
 
-    written = cards(RESULTS)
+    written = cards(Record.load(RESULTS))
     runs = [p for p in (RESULTS / "policies").glob("*/*/seed*") if p.is_dir()]
     assert {p / CARD for p in runs} == set(written)
     for path, text in written.items():

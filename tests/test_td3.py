@@ -29,6 +29,7 @@ from benchmark.core.errors import BadInput
 from benchmark.core.seeds import eval_seeds
 from benchmark.protocol.harness import records_to_csv
 from benchmark.protocol.plans import ABLATION_PLAN, load_plan, plan_runs
+from benchmark.protocol.record import Record
 from benchmark.protocol.sweep import is_done
 from benchmark.training.runs import load_checkpoint
 
@@ -407,7 +408,7 @@ def test_the_transfer_table_holds_each_robust_family_against_its_targets(tmp_pat
             for profile, wins in (("default", default), ("reality-gap", gap)):
                 path = root / "episodes" / profile / skill / f"{family}-seed{seed}.csv"
                 fake_episodes(path, wins)
-    _, md = transfer_tables(root)
+    _, md = transfer_tables(Record.load(root))
     section = md[md.index("## The robust families") :]
     rows = {tuple(line.split(" | ")[:2]): line for line in section.splitlines() if " vs " in line}
     shoot = rows["| shoot-goalie", "td3-dr vs td3"]

@@ -98,6 +98,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from benchmark.protocol.provenance import git_state, write_metadata
+    from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells, stale_episode_files
     from benchmark.reports.notebook import run_notebook
 
@@ -121,8 +122,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
             "were not rebuilt by this run (their controller or policy is gone); "
             "delete them or restore what they came from"
         )
-    write_tables(root)
-    write_figures(root, renders=not args.no_renders)
+    record = Record.load(root)
+    write_tables(record)
+    write_figures(record, renders=not args.no_renders)
     if root == RESULTS_DIR and (notebook := run_notebook(RESULTS_DIR.parent)) is not None:
         print(f"wrote {notebook}")  # what the notebook shows is the record's
     wall = time.perf_counter() - start
@@ -131,6 +133,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
 
 
 def _cmd_perturbations(args: argparse.Namespace) -> None:
+    from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import perturbation_cells
     from benchmark.reports.transfer import perturbation_figure
 
@@ -153,8 +156,9 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
             continue
         print(_run_cell(cell, args.episodes, args.workers, cell.episodes_path(root)))
     if protocol:
-        write_tables(root)
-        print(f"wrote {perturbation_figure(root, root / 'fig_perturbations.png')}")
+        record = Record.load(root)
+        write_tables(record)
+        print(f"wrote {perturbation_figure(record, root / 'fig_perturbations.png')}")
     print(f"perturbations took {time.perf_counter() - start:.1f} s")
 
 
@@ -184,17 +188,20 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
 
 def _cmd_open_angle(args: argparse.Namespace) -> None:
     from benchmark.protocol.open_angle import play_replays, shooters, write_replays
+    from benchmark.protocol.record import Record
     from benchmark.reports.open_angle import measure, open_angle_figure, open_angle_tables
 
     check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
     root = output_root(protocol, plural(args.episodes, "episode"))
-    todo = shooters(RESULTS_DIR)
+    committed = Record.load(RESULTS_DIR)
+    todo = shooters(committed)
     if not todo:
         raise UsageError("no shoot-goalie or shoot-moving-goalie cell has a default file yet")
     if args.missing:
-        ready = {m.shooter for m in measure(RESULTS_DIR) if m.best_response is not None}
-        ready &= {m.shooter for m in measure(RESULTS_DIR) if m.reactive is not None}
+        measured = measure(committed)
+        ready = {m.shooter for m in measured if m.best_response is not None}
+        ready &= {m.shooter for m in measured if m.reactive is not None}
         todo = [s for s in todo if s not in ready]
     start = time.perf_counter()
     results = []
@@ -205,17 +212,19 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
     for path in write_replays(results, root):
         print(f"wrote {path}")
     if protocol:
-        csv, md = open_angle_tables(root)
+        record = Record.load(root)
+        csv, md = open_angle_tables(record)
         for name, text in (("open_angle.csv", csv), ("open_angle.md", md)):
             write_text_atomic(root / name, text)
             print(f"wrote {root / name}")
-        print(f"wrote {open_angle_figure(root)}")
+        print(f"wrote {open_angle_figure(record)}")
     print(f"open-angle took {time.perf_counter() - start:.1f} s")
 
 
 def _cmd_composition(args: argparse.Namespace) -> None:
     from baselines.registry import is_play
     from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
+    from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells
 
     check_counts(args)
@@ -240,7 +249,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
             continue
         print(_run_cell(cell, args.episodes, args.workers, out))
     if protocol:
-        write_tables(root)
+        write_tables(Record.load(root))
     print(f"composition took {time.perf_counter() - start:.1f} s")
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from benchmark.cli.common import (
     CONTROLLER_HELP,
@@ -19,53 +20,61 @@ from benchmark.cli.common import (
 )
 from benchmark.core.paths import RESULTS_DIR
 
+if TYPE_CHECKING:
+    from benchmark.protocol.record import Record
+
 TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
 
-def write_tables(root: Path) -> None:
+def write_tables(record: Record) -> None:
     from benchmark.reports.doc_blocks import sync_doc_blocks
     from benchmark.reports.report import write_tables
 
-    for path in write_tables(root):
+    for path in write_tables(record):
         print(f"wrote {path}")
-    if root.resolve() == RESULTS_DIR.resolve():  # the record's own: the docs quote it
+    if record.root.resolve() == RESULTS_DIR.resolve():  # the record's own: the docs quote it
         for path in sync_doc_blocks(RESULTS_DIR.parent):
             print(f"wrote {path}")
 
 
-def write_figures(root: Path, renders: bool) -> None:
+def write_figures(record: Record, renders: bool) -> None:
     from benchmark.reports.aggregate import profiles_figure
     from benchmark.reports.figures import fig5_goal_line, renderings, training_figures
     from benchmark.reports.open_angle import open_angle_figure
 
-    print(f"wrote {fig5_goal_line(root)}")
-    profiles = profiles_figure(root)
+    print(f"wrote {fig5_goal_line(record)}")
+    profiles = profiles_figure(record)
     if profiles is not None:
         print(f"wrote {profiles}")
-    angle = open_angle_figure(root)
+    angle = open_angle_figure(record)
     if angle is not None:
         print(f"wrote {angle}")
-    for path in training_figures(root):
+    for path in training_figures(record):
         print(f"wrote {path}")
     if renders:
-        for path in renderings(root):
+        for path in renderings(record.root):
             print(f"wrote {path}")
 
 
 def _cmd_tables(args: argparse.Namespace) -> None:
-    write_tables(RESULTS_DIR)
+    from benchmark.protocol.record import Record
+
+    write_tables(Record.load(RESULTS_DIR))
     for name in TABLE_FILES:
         print(Path(RESULTS_DIR, name).read_text())
 
 
 def _cmd_figures(args: argparse.Namespace) -> None:
-    write_figures(RESULTS_DIR, renders=not args.no_renders)
+    from benchmark.protocol.record import Record
+
+    write_figures(Record.load(RESULTS_DIR), renders=not args.no_renders)
 
 
 def _cmd_curves(args: argparse.Namespace) -> None:
+    from benchmark.protocol.record import Record
     from benchmark.reports.curves import write_curves
 
-    for path in write_curves(RESULTS_DIR):
+    for path in write_curves(Record.load(RESULTS_DIR)):
         print(f"wrote {path}")
 
 
@@ -119,10 +128,11 @@ def _cmd_demos(args: argparse.Namespace) -> None:
 
 def _cmd_thresholds(args: argparse.Namespace) -> None:
     from benchmark.core.atomic import write_text_atomic
+    from benchmark.protocol.record import Record
     from benchmark.reports.thresholds import thresholds_text
 
     path = RESULTS_DIR / "thresholds.toml"
-    write_text_atomic(path, thresholds_text(RESULTS_DIR))
+    write_text_atomic(path, thresholds_text(Record.load(RESULTS_DIR)))
     print(f"wrote {path}")
 
 

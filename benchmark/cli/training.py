@@ -122,6 +122,7 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     from benchmark.cli.reports import write_figures, write_tables
     from benchmark.core.atomic import write_text_atomic
     from benchmark.protocol.provenance import METADATA
+    from benchmark.protocol.record import Record
     from benchmark.protocol.run_cells import play_run_cells, record_shipped_run
     from benchmark.reports.curves import write_curves
     from benchmark.reports.notebook import run_notebook
@@ -143,18 +144,19 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
         print(f"wrote {record_shipped_run(name, skill, seed, RESULTS_DIR)}")
         played += 1
     if played:
-        write_tables(RESULTS_DIR)
-        write_figures(RESULTS_DIR, renders=False)
-        for path in write_curves(RESULTS_DIR):  # Fig. 4 gathers the shipped runs' curves
+        record = Record.load(RESULTS_DIR)  # after the cells it plays: the record they make
+        write_tables(record)
+        write_figures(record, renders=False)
+        for path in write_curves(record):  # Fig. 4 gathers the shipped runs' curves
             print(f"wrote {path}")
         floors = RESULTS_DIR / "thresholds.toml"  # the check's floors follow the new cells
-        write_text_atomic(floors, thresholds_text(RESULTS_DIR))
+        write_text_atomic(floors, thresholds_text(record))
         print(f"wrote {floors}")
         notebook = run_notebook(RESULTS_DIR.parent)
         print(
             f"wrote {notebook}" if notebook else "notebook not run (pip install -e '.[notebook]')"
         )
-        print(f"wrote {perturbation_figure(RESULTS_DIR, RESULTS_DIR / 'fig_perturbations.png')}")
+        print(f"wrote {perturbation_figure(record, RESULTS_DIR / 'fig_perturbations.png')}")
     wall = time.perf_counter() - start
     print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
 

@@ -33,7 +33,8 @@ from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.paths import RESULTS_DIR, controller_name, split_run_name
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.protocol.harness import Cell, make_cell_controller, play, write_records
-from benchmark.protocol.store import declared_reference, read_episodes
+from benchmark.protocol.record import Record
+from benchmark.protocol.store import read_episodes
 from benchmark.sim.params import BallParams, FieldParams, RobotParams
 from benchmark.skills.base import SkillParams
 from benchmark.skills.shoot_moving_goalie import MovingGoalieParams
@@ -107,13 +108,13 @@ class Shooter:
         return df.loc[df["success"], "crossing_y"].to_numpy(dtype=float)
 
 
-def shooters(root: Path = RESULTS_DIR) -> list[Shooter]:
+def shooters(record: Record) -> list[Shooter]:
     """Every shooter with a committed default file of the shooting skills."""
     out = []
     for skill in SHOOTING_SKILLS:
-        for path in sorted((root / "episodes" / "default" / skill).glob("*.csv")):
+        for path in record.files(record.root / "episodes" / "default" / skill):
             if split_run_name(path.stem)[0] not in NOT_SHOOTERS:
-                out.append(Shooter(skill, path.stem, declared_reference(path)))
+                out.append(Shooter(skill, path.stem, record.declared_reference(path)))
     return out
 
 

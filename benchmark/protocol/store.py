@@ -90,16 +90,6 @@ def protocol_problem(df: pd.DataFrame) -> str | None:
     return None
 
 
-def non_protocol_files(root: Path) -> list[tuple[Path, str]]:
-    """Per-episode files under ``root`` that are not a run of the evaluation protocol."""
-    out = []
-    for path in sorted((root / "episodes").glob("*/*/*.csv")):
-        problem = protocol_problem(read_episodes(path))
-        if problem:
-            out.append((path, problem))
-    return out
-
-
 def file_problem(root: Path, path: Path, df: pd.DataFrame) -> str | None:
     """Why a per-episode file under ``root`` is not the protocol's, or None: its episodes
     (``protocol_problem``) or, for a learned run, its shipped run (``shipped_problem``). What

@@ -19,13 +19,12 @@ import numpy as np  # noqa: E402
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
 from benchmark.core.paper import PAPER_SKILLS  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     aggregate_interval,
     mean_probability_of_improvement,
     performance_profile,
 )
-from benchmark.protocol.store import cell_files, file_problem, read_episodes  # noqa: E402
+from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
@@ -37,7 +36,7 @@ AGGREGATE_HEADER = ["family", "skills", "statistic", "value", "ci95_low", "ci95_
 IMPROVEMENT_HEADER = ["family_x", "family_y", "skills", "p_x_beats_y", "ci95_low", "ci95_high"]
 
 
-def family_runs(root: Path = RESULTS_DIR, profile: str = "default") -> dict[str, dict]:
+def family_runs(record: Record, profile: str = "default") -> dict[str, dict]:
     """family -> skill -> [each protocol run's per-episode successes], for every learned family
     that plays runs of its own skills (the plays, made of other runs, aside)."""
     out: dict[str, dict[str, list[np.ndarray]]] = {}
@@ -46,9 +45,9 @@ def family_runs(root: Path = RESULTS_DIR, profile: str = "default") -> dict[str,
             continue
         for skill in SKILLS:
             runs = []
-            for seed, path in cell_files(root, skill, fam.name, profile):
-                df = read_episodes(path)
-                if seed is not None and file_problem(root, path, df) is None:
+            for seed, path in record.cell_files(skill, fam.name, profile):
+                df = record.episodes(path)
+                if seed is not None and record.problem(path) is None:
                     runs.append(df["success"].to_numpy(float))
             if runs:
                 out.setdefault(fam.name, {})[skill] = runs
@@ -106,9 +105,9 @@ def improvement_rows(runs: dict[str, dict]) -> list[dict]:
     return rows
 
 
-def aggregate_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
+def aggregate_tables(record: Record) -> tuple[str, str] | None:
     """(csv, markdown); None while no learned family has a run."""
-    runs = family_runs(root)
+    runs = family_runs(record)
     if not runs:
         return None
     rows, pairs = aggregate_rows(runs), improvement_rows(runs)
@@ -164,10 +163,10 @@ def _csv(value) -> str:
     return fmt(value) if isinstance(value, float) else str(value)
 
 
-def profiles_figure(root: Path = RESULTS_DIR) -> Path | None:
+def profiles_figure(record: Record) -> Path | None:
     """``fig_profiles.png``: per skill, each family's fraction of runs above each success
     rate tau, with its bootstrap band over runs."""
-    runs = family_runs(root)
+    runs = family_runs(record)
     skills = [s for s in SKILLS if any(s in by_skill for by_skill in runs.values())]
     if not skills:
         return None
@@ -194,7 +193,7 @@ def profiles_figure(root: Path = RESULTS_DIR) -> Path | None:
         ax.axis("off")
     fig.suptitle("Performance profiles over training runs (default profile, 500 episodes a run)")
     fig.tight_layout()
-    path = root / "fig_profiles.png"
+    path = record.root / "fig_profiles.png"
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
     plt.close(fig)
     return path

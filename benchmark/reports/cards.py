@@ -12,10 +12,11 @@ from pathlib import Path
 import pandas as pd
 
 from baselines.registry import families, learned_families
-from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
+from benchmark.core.paths import policy_dir, shipped_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.provenance import training_compute
-from benchmark.protocol.store import cell_files, file_problem, read_episodes, shipped_problem
+from benchmark.protocol.record import Record
+from benchmark.protocol.store import shipped_problem
 from benchmark.reports.markdown import md_header
 from benchmark.sim.params import TABLE_PROFILES
 from benchmark.skills import SKILLS
@@ -24,24 +25,24 @@ from benchmark.training.runs import CURVE, VALIDATION
 CARD = "README.md"
 
 
-def _rates(root: Path, skill: str, seed: int, modes: list[str]) -> list[str]:
+def _rates(record: Record, skill: str, seed: int, modes: list[str]) -> list[str]:
     lines = []
     for mode in modes:
         for profile in TABLE_PROFILES:
-            files = [p for k, p in cell_files(root, skill, mode, profile) if k == seed]
+            files = [p for k, p in record.cell_files(skill, mode, profile) if k == seed]
             if not files:
                 continue
-            df = read_episodes(files[0])
+            df = record.episodes(files[0])
             k, n = int(df["success"].sum()), len(df)
             lo, hi = wilson_interval(k, n)
-            mark = "" if file_problem(root, files[0], df) is None else " (not the protocol's)"
+            mark = "" if record.problem(files[0]) is None else " (not the protocol's)"
             lines.append(f"| {mode} | {profile} | {k / n:.3f} [{lo:.3f}, {hi:.3f}] | {n}{mark} |")
     return lines
 
 
-def card_text(root: Path, name: str, skill: str, seed: int) -> str:
+def card_text(record: Record, name: str, skill: str, seed: int) -> str:
     fam = next(f for f in families() if f.name == name)
-    folder = policy_dir(name, skill, seed, root)
+    folder = policy_dir(name, skill, seed, record.root)
     said = fam.describe_run(folder) if fam.describe_run is not None else None
     modes = [f.name for f in families() if f.learned and not f.composes and f.runs_family == name]
     compute = training_compute(folder)
@@ -78,18 +79,18 @@ def card_text(root: Path, name: str, skill: str, seed: int) -> str:
         + ("" if cpu is None else f", {cpu:,.0f} CPU s")
     )
     if (folder / VALIDATION).is_file():
-        record = json.loads((folder / VALIDATION).read_text())
-        best = record["successes"][record["chosen"]]
+        validation = json.loads((folder / VALIDATION).read_text())
+        best = validation["successes"][validation["chosen"]]
         md.append(
-            f"- its actor: `{record['chosen']}`, the snapshot that succeeded most on "
-            f"{record['episodes']} validation episodes ({best} of them)"
+            f"- its actor: `{validation['chosen']}`, the snapshot that succeeded most on "
+            f"{validation['episodes']} validation episodes ({best} of them)"
         )
     md += [
         "",
         "## Success on the 500 evaluation episodes",
         "",
         *md_header(["mode", "profile", "success [95 % Wilson]", "episodes"]),
-        *_rates(root, skill, seed, modes),
+        *_rates(record, skill, seed, modes),
     ]
     if (folder / CURVE).is_file():
         curve = pd.read_csv(folder / CURVE)
@@ -103,11 +104,13 @@ def card_text(root: Path, name: str, skill: str, seed: int) -> str:
     return "\n".join(md) + "\n"
 
 
-def cards(root: Path = RESULTS_DIR) -> dict[Path, str]:
+def cards(record: Record) -> dict[Path, str]:
     """Every shipped run's card, by path."""
     return {
-        policy_dir(fam.name, skill, seed, root) / CARD: card_text(root, fam.name, skill, seed)
+        policy_dir(fam.name, skill, seed, record.root) / CARD: card_text(
+            record, fam.name, skill, seed
+        )
         for fam in learned_families()
         for skill in SKILLS
-        for seed in shipped_seeds(fam.name, skill, root)
+        for seed in shipped_seeds(fam.name, skill, record.root)
     }

@@ -14,7 +14,7 @@ from benchmark.core.seeds import eval_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.harness import Cell, evaluate
 from benchmark.protocol.provenance import METADATA, policy_hash_problems, version_differences
-from benchmark.protocol.store import non_protocol_files
+from benchmark.protocol.record import Record
 from benchmark.reports.ablation import stale_ablation_tables
 from benchmark.reports.report import stale_tables
 from benchmark.skills import SKILLS
@@ -78,26 +78,26 @@ def threshold_line(
     )
 
 
-def record_problems(root: Path = RESULTS_DIR) -> list[str]:
+def record_problems(record: Record) -> list[str]:
     """The FAIL lines of the record itself: per-episode files not of the protocol, shipped
     policies that changed, tables that do not match the files they are computed from."""
     lines = [
         f"FAIL {path} is not a run of the protocol ({problem}); re-run it with 500 "
         "episodes or restore it: git checkout -- results/"
-        for path, problem in non_protocol_files(root)
+        for path, problem in record.non_protocol_files()
     ]
     lines += [
         f"FAIL {problem} (a shipped policy changed since reproduce-tables)"
-        for problem in policy_hash_problems(root)
+        for problem in policy_hash_problems(record.root)
     ]
     lines += [
         f"FAIL {path} does not match the shipped ablation runs; run: python -m benchmark ablation"
-        for path in stale_ablation_tables(root)
+        for path in stale_ablation_tables(record.root)
     ]
     lines += [
         f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables "
         "(after restoring any non-protocol per-episode file)"
-        for path in stale_tables(root)
+        for path in stale_tables(record)
     ]
     return lines
 
@@ -110,7 +110,7 @@ def run_check(
 ) -> tuple[bool, list[str]]:
     """(all passed, report lines): every threshold, then the record's own problems."""
     results = [threshold_line(t, episodes, workers) for t in load_thresholds(thresholds_path)]
-    problems = record_problems(root)
+    problems = record_problems(Record.load(root))
     lines = [line for _, line in results] + problems
     differ = version_differences(recorded_versions(root))
     if differ:  # said plainly, not failed: a floor still holds or not on these versions

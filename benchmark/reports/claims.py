@@ -14,12 +14,11 @@ would learn the open angle (``benchmark.reports.open_angle``). Its case for prim
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
 from benchmark.core.stats import run_level_interval, stratified_mean_of_means, wilson_interval
+from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import compare
 from benchmark.reports.conjectures import (
     fails_when_blocked,
@@ -45,15 +44,15 @@ from benchmark.reports.verdicts import (
 )
 
 
-def learned_at_least_handcoded(root: Path) -> dict | None:
+def learned_at_least_handcoded(record: Record) -> dict | None:
     """A claim about the algorithm: decided on its runs (each minus the hand-coded skill on the
     same episodes), never on their episodes pooled."""
     parts, negative = [], False
     for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
         a, b = (
-            family_side(root, skill, "default", TRAINED),
-            side_named(root, skill, "default", row.handcoded),
+            family_side(record, skill, "default", TRAINED),
+            side_named(record, skill, "default", row.handcoded),
         )
         if a is None or b is None:
             return None
@@ -80,9 +79,9 @@ def learned_at_least_handcoded(root: Path) -> dict | None:
     }
 
 
-def tuning_improves(root: Path) -> dict | None:
-    a = side_named(root, "turn-and-shoot", "default", "handcoded-tuned")
-    b = side_named(root, "turn-and-shoot", "default", "handcoded")
+def tuning_improves(record: Record) -> dict | None:
+    a = side_named(record, "turn-and-shoot", "default", "handcoded-tuned")
+    b = side_named(record, "turn-and-shoot", "default", "handcoded")
     if a is None or b is None:
         return None
     c = compare(a, b)
@@ -100,11 +99,11 @@ def tuning_improves(root: Path) -> dict | None:
     }
 
 
-def cmaes_pattern(root: Path) -> dict | None:
+def cmaes_pattern(record: Record) -> dict | None:
     expected = {"go-to-ball": "fails", "turn-and-shoot": "fails", "shoot-goalie": "solves"}
     parts, verdicts = [], []
     for skill, want in expected.items():
-        side = family_side(root, skill, "default", CMAES)
+        side = family_side(record, skill, "default", CMAES)
         if side is None:
             return None
         rate, low, high = family_rate(side)
@@ -129,15 +128,15 @@ def cmaes_pattern(root: Path) -> dict | None:
     }
 
 
-def _time_gaps(root: Path) -> tuple[list[str], float, float, float, float] | None:
+def _time_gaps(record: Record) -> tuple[list[str], float, float, float, float] | None:
     """(per-skill texts, the mean of the skills' paired DDPG-minus-hand-coded time gaps, its
     95 % interval, the paper's mean gap), over the episodes both solved."""
     groups, parts, paper_gaps = [], [], []
     for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
         a, b = (
-            family_side(root, skill, "default", TRAINED),
-            side_named(root, skill, "default", row.handcoded),
+            family_side(record, skill, "default", TRAINED),
+            side_named(record, skill, "default", row.handcoded),
         )
         if a is None or b is None:
             return None
@@ -160,9 +159,9 @@ TIME_TEST = (
 )
 
 
-def learned_slower(root: Path) -> dict | None:
+def learned_slower(record: Record) -> dict | None:
     """The sign of the paper's time claim: a claim that fixes a sign only."""
-    gaps = _time_gaps(root)
+    gaps = _time_gaps(record)
     if gaps is None:
         return None
     parts, mean, low, high, _ = gaps
@@ -174,9 +173,9 @@ def learned_slower(root: Path) -> dict | None:
     }
 
 
-def learned_slower_by(root: Path) -> dict | None:
+def learned_slower_by(record: Record) -> dict | None:
     """The size of the paper's time claim: its gap must lie inside our interval."""
-    gaps = _time_gaps(root)
+    gaps = _time_gaps(record)
     if gaps is None:
         return None
     parts, mean, low, high, paper_gap = gaps
@@ -189,10 +188,10 @@ def learned_slower_by(root: Path) -> dict | None:
     }
 
 
-def transfer(root: Path) -> dict | None:
+def transfer(record: Record) -> dict | None:
     parts, verdicts = [], []
     for skill, paper in PAPER_SKILLS.items():
-        side = family_side(root, skill, "reality-gap", TRAINED)
+        side = family_side(record, skill, "reality-gap", TRAINED)
         if side is None or paper.real_robot is None:
             return None
         rate, low, high = family_rate(side)
@@ -238,7 +237,7 @@ OWN_FINDINGS = (
 )
 
 
-def claims_table(root: Path) -> str:
+def claims_table(record: Record) -> str:
     md = [
         "# Which of the paper's claims hold",
         "",
@@ -248,7 +247,7 @@ def claims_table(root: Path) -> str:
         "says for how many. A claim whose cells are missing is left out.",
     ]
     for title, claims in SECTIONS:
-        rows = [row for claim in claims if (row := claim(root)) is not None]
+        rows = [row for claim in claims if (row := claim(record)) is not None]
         md += ["", f"## {title}", "", *md_header(["claim", "measured", "test", "verdict"])]
         md += [
             f"| {r['claim']} | {r['measured']} | {r['test']} | **{r['verdict']}** |" for r in rows

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -29,7 +28,7 @@ from benchmark.core.stats import (
     paired_mean_interval,
     two_family_interval,
 )
-from benchmark.protocol.store import file_problem, read_episodes
+from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import fmt, fmt_significant
 from benchmark.sim.params import TABLE_PROFILES
@@ -67,15 +66,15 @@ class Side:
     """a pooled side's training seeds, one per run"""
 
 
-def sides(root: Path, skill: str, profile: str) -> list[Side]:
+def sides(record: Record, skill: str, profile: str) -> list[Side]:
     """Every controller with protocol files for the skill: each run, then each learned
     family's runs pooled (where it has more than one). A file or a shipped run that is not
     the protocol's is no side (``store.file_problem``)."""
-    folder = root / "episodes" / profile / skill
+    folder = record.root / "episodes" / profile / skill
     single, by_family = [], {}
-    for path in sorted(folder.glob("*.csv")):
-        df = read_episodes(path)
-        if file_problem(root, path, df):
+    for path in record.files(folder):
+        df = record.episodes(path)
+        if record.problem(path):
             continue
         single.append(Side(controller_name(path.stem), (df,)))
         family, seed = split_run_name(path.stem)
@@ -157,11 +156,11 @@ def _related(a: Side, b: Side) -> bool:
     )
 
 
-def comparisons(root: Path, skills: list[str]) -> list[dict]:
+def comparisons(record: Record, skills: list[str]) -> list[dict]:
     rows = []
     for profile in TABLE_PROFILES:
         for skill in skills:
-            found = sides(root, skill, profile)
+            found = sides(record, skill, profile)
             for i, a in enumerate(found):
                 for b in found[i + 1 :]:
                     if not _related(a, b):
@@ -180,9 +179,9 @@ def _shown_p(r: dict) -> str:
     return _p(r["mcnemar_p"])
 
 
-def comparisons_tables(root: Path, skills: list[str]) -> tuple[str, str]:
+def comparisons_tables(record: Record, skills: list[str]) -> tuple[str, str]:
     """(csv of every pair, markdown of the pairs between non-seed sides)."""
-    rows = comparisons(root, skills)
+    rows = comparisons(record, skills)
 
     def cell(r: dict, h: str) -> str:
         v = r[h]

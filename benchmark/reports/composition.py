@@ -29,7 +29,7 @@ from benchmark.core.atomic import csv_text
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
 from benchmark.core.stats import product_difference_interval, wilson_interval
-from benchmark.protocol.store import cell_files, file_problem, read_episodes
+from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import compare, sides
 from benchmark.reports.markdown import md_header
 from benchmark.reports.tables import fmt, fmt_significant
@@ -76,26 +76,26 @@ def plays() -> list[Family]:
     return [f for f in families() if f.composes and f.parts is not None]
 
 
-def _protocol_file(root: Path, path: Path) -> pd.DataFrame | None:
-    df = read_episodes(path)
-    return None if file_problem(root, path, df) else df
+def _protocol_file(record: Record, path: Path) -> pd.DataFrame | None:
+    df = record.episodes(path)
+    return None if record.problem(path) else df
 
 
-def play_rows(root: Path, profile: str) -> list[dict]:
+def play_rows(record: Record, profile: str) -> list[dict]:
     """One row per play cell with a protocol file on ``profile`` (``HEADER``)."""
     rows = []
     for fam in plays():
         skill = fam.skills[0]
-        for seed, path in cell_files(root, skill, fam.name, profile):
-            df = _protocol_file(root, path)
+        for seed, path in record.cell_files(skill, fam.name, profile):
+            df = _protocol_file(record, path)
             if df is None:
                 continue
-            rows.append(_play_row(root, profile, fam, seed, path.stem, df))
+            rows.append(_play_row(record, profile, fam, seed, path.stem, df))
     return rows
 
 
 def _part_files(
-    root: Path, profile: str, fam: Family, seed: int | None
+    record: Record, profile: str, fam: Family, seed: int | None
 ) -> tuple[dict[str, str], list[pd.DataFrame]]:
     """Its primitives (skill -> cell) and their per-episode files (none if one is missing)."""
     try:
@@ -104,8 +104,8 @@ def _part_files(
         return {}, []
     found = []
     for skill, cell in parts.items():
-        path = root / "episodes" / profile / skill / f"{cell}.csv"
-        df = _protocol_file(root, path) if path.is_file() else None
+        path = record.root / "episodes" / profile / skill / f"{cell}.csv"
+        df = _protocol_file(record, path) if record.has(path) else None
         if df is None:
             return parts, []
         found.append(df)
@@ -113,7 +113,7 @@ def _part_files(
 
 
 def _play_row(
-    root: Path, profile: str, fam: Family, seed: int | None, name: str, df: pd.DataFrame
+    record: Record, profile: str, fam: Family, seed: int | None, name: str, df: pd.DataFrame
 ) -> dict:
     success = df["success"].to_numpy(bool)
     n, k = len(df), int(success.sum())
@@ -139,7 +139,7 @@ def _play_row(
         "difference_ci95_low": math.nan,
         "difference_ci95_high": math.nan,
     }
-    parts, files = _part_files(root, profile, fam, seed)
+    parts, files = _part_files(record, profile, fam, seed)
     if files:
         rates = [float(f["success"].mean()) for f in files]
         product = float(np.prod(rates))
@@ -157,12 +157,12 @@ def _play_row(
     return row
 
 
-def end_to_end_rows(root: Path, profile: str) -> list[dict]:
+def end_to_end_rows(record: Record, profile: str) -> list[dict]:
     """Each end-to-end learner's runs (and the family pooled) paired with each play."""
     play_names = {f.name for f in plays()}
     rows = []
     for skill in sorted({f.skills[0] for f in plays()}):
-        found = sides(root, skill, profile)
+        found = sides(record, skill, profile)
         is_play = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0] in play_names  # noqa: E731
         learned = [s for s in found if not is_play(s) and ("-seed" in s.name or s.pooled)]
         for e2e in learned:
@@ -196,13 +196,13 @@ def _cell(v: object, h: str) -> str:
     return fmt_significant(v) if h == "mcnemar_p" else fmt(v)
 
 
-def composition_tables(root: Path) -> tuple[str, str] | None:
+def composition_tables(record: Record) -> tuple[str, str] | None:
     """(csv, markdown) of ``results/composition``: the plays, then end to end against them;
     None while no play has a per-episode file."""
-    rows = [r for p in TABLE_PROFILES for r in play_rows(root, p)]
+    rows = [r for p in TABLE_PROFILES for r in play_rows(record, p)]
     if not rows:
         return None
-    e2e = [r for p in TABLE_PROFILES for r in end_to_end_rows(root, p)]
+    e2e = [r for p in TABLE_PROFILES for r in end_to_end_rows(record, p)]
     out = csv_text(HEADER, ([_cell(r[h], h) for h in HEADER] for r in rows))
     if e2e:
         out += "\n" + csv_text(E2E_HEADER, ([_cell(r[h], h) for h in E2E_HEADER] for r in e2e))

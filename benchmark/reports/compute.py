@@ -13,8 +13,9 @@ import pandas as pd
 
 from baselines.registry import learned_families
 from benchmark.core.atomic import csv_text
-from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds
+from benchmark.core.paths import policy_dir, shipped_seeds
 from benchmark.protocol.provenance import training_compute
+from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header
 from benchmark.skills import SKILLS
 from benchmark.training.runs import log_path
@@ -60,12 +61,12 @@ def _mean(values: list[float | None]) -> float | None:
     return float(np.mean(known)) if known and len(known) == len(values) else None
 
 
-def compute_rows(root: Path = RESULTS_DIR) -> list[dict]:
+def compute_rows(record: Record) -> list[dict]:
     rows = []
     for fam in learned_families():
         for skill in SKILLS:
-            runs = [run_compute(policy_dir(fam.name, skill, k, root)) for k in
-                    shipped_seeds(fam.name, skill, root)]  # fmt: skip
+            runs = [run_compute(policy_dir(fam.name, skill, k, record.root)) for k in
+                    shipped_seeds(fam.name, skill, record.root)]  # fmt: skip
             if not runs:
                 continue
             steps = _mean([r["steps"] for r in runs])
@@ -92,8 +93,8 @@ def _shown(value: float | None, digits: int = 0) -> str:
     return "unknown" if value is None else f"{value:,.{digits}f}"
 
 
-def compute_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
-    rows = compute_rows(root)
+def compute_tables(record: Record) -> tuple[str, str]:
+    rows = compute_rows(record)
     csv = csv_text(HEADER, ([_csv(r[h]) for h in HEADER] for r in rows))
     md = [
         "# What the shipped runs cost to train",

@@ -8,7 +8,6 @@ about composition, a claim about the end-to-end learner, on its runs."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from benchmark.core.stats import (
     run_level_interval,
     wilson_interval,
 )
+from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
 from benchmark.reports.open_angle import open_angle_rows
 from benchmark.reports.tables import p_text
@@ -45,9 +45,9 @@ def _paper_ddpg() -> str:
     return next(f.name for f in families() if f.shown.paper_column == TRAINED)
 
 
-def _shooter_rows(root: Path, family: str) -> tuple[list[dict], dict | None]:
+def _shooter_rows(record: Record, family: str) -> tuple[list[dict], dict | None]:
     """A family's shoot-goalie open-angle rows: its protocol runs, and its pooled row."""
-    rows = [r for r in open_angle_rows(root) if r["skill"] == "shoot-goalie"]
+    rows = [r for r in open_angle_rows(record) if r["skill"] == "shoot-goalie"]
     runs = [r for r in rows if r["controller"].startswith(f"{family}-seed") and not r["problem"]]
     pooled = next((r for r in rows if r["controller"] == f"{family} (pooled)"), None)
     return runs, pooled
@@ -60,9 +60,9 @@ def _larger_side(r: dict) -> tuple[float, float, float]:
     return 1 - r["left_share"], 1 - r["left_ci95_high"], 1 - r["left_ci95_low"]
 
 
-def one_side(root: Path) -> dict | None:
+def one_side(record: Record) -> dict | None:
     """A claim about a policy: each DDPG run tested on its own, Holm-corrected across runs."""
-    runs, _ = _shooter_rows(root, _paper_ddpg())
+    runs, _ = _shooter_rows(record, _paper_ddpg())
     if not runs or any(r["goals"] == 0 for r in runs):
         return None
     sides_ = [_larger_side(r) for r in runs]
@@ -100,8 +100,8 @@ def _best_response_part(r: dict) -> str:
     )
 
 
-def fails_when_blocked(root: Path) -> dict | None:
-    runs, _ = _shooter_rows(root, _paper_ddpg())
+def fails_when_blocked(record: Record) -> dict | None:
+    runs, _ = _shooter_rows(record, _paper_ddpg())
     if not runs or any("difference" not in r for r in runs):
         return None
     parts = []
@@ -138,13 +138,13 @@ def _open_angle_summary(runs: list[dict]) -> str:
     )
 
 
-def stochastic_open_angle(root: Path) -> dict | None:
+def stochastic_open_angle(record: Record) -> dict | None:
     """A claim about a policy, run by run: each run of the stochastic mode must shoot to both
     sides and lose at most OPEN_ANGLE_DROP to its best-response goalie."""
     stochastic = next((f.name for f in families() if f.stochastic), None)
     if stochastic is None:
         return None
-    runs, _ = _shooter_rows(root, stochastic)
+    runs, _ = _shooter_rows(record, stochastic)
     if not runs or any("difference" not in r for r in runs):
         return None
     lo, hi = OPEN_ANGLE_SHARE
@@ -163,7 +163,7 @@ def stochastic_open_angle(root: Path) -> dict | None:
     for name in dict.fromkeys([mean_mode, *(f.name for f in families() if f.learned)]):
         if name in (None, stochastic):
             continue
-        theirs, _ = _shooter_rows(root, name)
+        theirs, _ = _shooter_rows(record, name)
         if theirs and all("difference" in r and r["goals"] for r in theirs):
             beside.append(f"{name}: {_open_angle_summary(theirs)}")
     return {
@@ -182,19 +182,19 @@ def stochastic_open_angle(root: Path) -> dict | None:
 LEARNED_NOTHING_BELOW = 0.01  # ours: a run whose best validation snapshot scores under 1 %
 
 
-def _best_validation(root: Path, name: str) -> tuple[int, int] | None:
+def _best_validation(record: Record, name: str) -> tuple[int, int] | None:
     """A shipped run's best snapshot on its validation episodes (successes, episodes)."""
     family, seed = split_run_name(name)
-    path = policy_dir(family, "attack", seed, root) / VALIDATION
+    path = policy_dir(family, "attack", seed, record.root) / VALIDATION
     if seed is None or not path.is_file():
         return None
     record = json.loads(path.read_text())
     return max(record["successes"].values()), record["episodes"]
 
 
-def _learned(root: Path, runs: list[Side]) -> str:
+def _learned(record: Record, runs: list[Side]) -> str:
     """Whether the end-to-end runs learned anything, from their best validation snapshots."""
-    best = {s.name: _best_validation(root, s.name) for s in runs}
+    best = {s.name: _best_validation(record, s.name) for s in runs}
     shown = ", ".join(f"{n} {b[0]}/{b[1]}" if b else f"{n} unknown" for n, b in best.items())
     known = [b for b in best.values() if b is not None]
     if len(known) == len(best) and all(k / n < LEARNED_NOTHING_BELOW for k, n in known):
@@ -202,15 +202,15 @@ def _learned(root: Path, runs: list[Side]) -> str:
     return f"best validation snapshots: {shown}"
 
 
-def primitives_compose(root: Path) -> dict | None:
+def primitives_compose(record: Record) -> dict | None:
     """The paper's case for primitives (§I, §V): play-best (its primitives chosen on validation
     seeds) against the end-to-end learner on attack, a claim about the learner decided on its
     runs (each paired with play-best's run); left out until both have files."""
-    play = side_named(root, "attack", "default", "play-best")
+    play = side_named(record, "attack", "default", "play-best")
     family_of = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0]  # noqa: E731
     learners = [
         s
-        for s in sides(root, "attack", "default")
+        for s in sides(record, "attack", "default")
         if is_learned(family_of(s)) and not is_play(family_of(s)) and not s.pooled
     ]
     if play is None or not learners:
@@ -224,7 +224,7 @@ def primitives_compose(root: Path) -> dict | None:
     ps = [mcnemar_exact(int((d < 0).sum()), int((d > 0).sum())) for d in diffs]
     beaten = [s.name for s, d, q in zip(runs, diffs, holm_adjusted(ps), strict=True)
               if q < SIGNIFICANCE and d.mean() < 0]  # fmt: skip
-    learned = _learned(root, runs)
+    learned = _learned(record, runs)
     verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
     return {
         "claim": "primitive skills compose into a more complex skill (better than learning it "

@@ -19,7 +19,8 @@ import pandas as pd  # noqa: E402
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
 from benchmark.core.paper import CURVE_EPISODES  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
+from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
+from benchmark.protocol.record import Record
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.training.runs import CURVE  # noqa: E402
 
@@ -31,13 +32,13 @@ def curve_families() -> dict[str, str]:
     return {f.name: f.shown.curve_label for f in families() if f.shown.curve_label}
 
 
-def shipped_curves(root: Path = RESULTS_DIR) -> list[dict]:
+def shipped_curves(record: Record) -> list[dict]:
     """Every shipped run's curve rows, by family, skill and training seed."""
     rows = []
     for family in curve_families():
         for skill in SKILLS:
-            for seed in shipped_seeds(family, skill, root):
-                path = policy_dir(family, skill, seed, root) / CURVE
+            for seed in shipped_seeds(family, skill, record.root):
+                path = policy_dir(family, skill, seed, record.root) / CURVE
                 if not path.is_file():
                     continue
                 for r in pd.read_csv(path, dtype={"success_rate": str}).to_dict("records"):
@@ -83,9 +84,12 @@ def plot_curves(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_curves(root: Path = RESULTS_DIR) -> list[Path]:
-    rows = shipped_curves(root)
-    csv_path, png_path = root / "fig4_training_curves.csv", root / "fig4_training_curves.png"
+def write_curves(record: Record) -> list[Path]:
+    rows = shipped_curves(record)
+    csv_path, png_path = (
+        record.root / "fig4_training_curves.csv",
+        record.root / "fig4_training_curves.png",
+    )
     write_text_atomic(csv_path, csv_text(HEADER, ([r[h] for h in HEADER] for r in rows)))
     plot_curves(rows, png_path)
     return [csv_path, png_path]

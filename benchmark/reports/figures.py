@@ -14,9 +14,9 @@ import pandas as pd  # noqa: E402
 
 from baselines.registry import controller_names, families, never_plays  # noqa: E402
 from benchmark.core.atomic import write_atomic  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR, policy_dir, shipped_seeds  # noqa: E402
+from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
-from benchmark.protocol.store import cell_files, controllers_with_files, read_episodes  # noqa: E402
+from benchmark.protocol.record import Record
 from benchmark.reports.notes import PROFILE  # noqa: E402
 from benchmark.reports.render_episode import render_episode  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
@@ -35,18 +35,18 @@ def fig5_bins(half_mm: float, edge_mm: float, width_mm: float = BIN_MM) -> np.nd
     return np.concatenate([[-half_mm], inner, [half_mm]])
 
 
-def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
+def fig5_goal_line(record: Record, path: Path | None = None) -> Path:
     """Histograms of crossing positions (mm, -600..600) of every controller with shoot-goalie
     or shoot-moving-goalie files: a panel per (skill, controller), its training seeds as
     outlines side by side, each run's best-response goalie y* (``results/open_angle.md``)
     dashed in its colour."""
-    path = path or root / "fig5_goal_line.png"
+    path = path or record.root / "fig5_goal_line.png"
     field, robot, skill = FieldParams(), RobotParams(), SkillParams()
     half_mm = field.goal_half_width_m * 1000
     panels = []
     known = controller_names()
     order = sorted(
-        controllers_with_files(root, PROFILE),
+        record.controllers(PROFILE),
         key=lambda c: (known.index(c) if c in known else len(known), c),
     )
     columns = []
@@ -54,8 +54,8 @@ def fig5_goal_line(root: Path = RESULTS_DIR, path: Path | None = None) -> Path:
         panels = []
         for ctrl in order:
             series = []
-            for seed, file in cell_files(root, shooting, ctrl, PROFILE):
-                df = read_episodes(file)
+            for seed, file in record.cell_files(shooting, ctrl, PROFILE):
+                df = record.episodes(file)
                 ys = df.loc[df["success"], "crossing_y"].to_numpy(dtype=float)
                 name = ctrl if seed is None else f"seed {seed}"
                 best = best_response_y(ys) * 1000 if len(ys) else None
@@ -138,26 +138,26 @@ def _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key: bool)
     ax.legend(fontsize=6, loc="upper left", frameon=False)
 
 
-def training_figures(root: Path = RESULTS_DIR) -> list[Path]:
+def training_figures(record: Record) -> list[Path]:
     """Each family's training figure (``Family.training_figure``) from its shipped runs' logs:
     the generation's mean fitness and the share of its candidates' episodes that succeeded,
     against episodes played."""
     return [
-        _training_figure(root, fam.name, title, root / f"{stem}.png")
+        _training_figure(record, fam.name, title, record.root / f"{stem}.png")
         for fam in families()
         if fam.shown.training_figure
         for stem, title in [fam.shown.training_figure]
     ]
 
 
-def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
+def _training_figure(record: Record, family: str, title: str, path: Path) -> Path:
     skills = [s for s in SKILLS if never_plays(family, s) is None]  # the skills it can train
     fig, axes = plt.subplots(2, len(skills), figsize=(11, 5), sharex="col", squeeze=False)
     for col, skill in enumerate(skills):
         top, bottom = axes[0, col], axes[1, col]
-        seeds = shipped_seeds(family, skill, root)
+        seeds = shipped_seeds(family, skill, record.root)
         for seed in seeds:
-            log = pd.read_csv(log_path(policy_dir(family, skill, seed, root)))
+            log = pd.read_csv(log_path(policy_dir(family, skill, seed, record.root)))
             top.plot(log["evaluations"], log["fitness_mean"], lw=0.8, label=f"seed {seed}")
             bottom.plot(log["evaluations"], log["success_rate"], lw=0.8, label=f"seed {seed}")
         if not seeds:
@@ -176,9 +176,7 @@ def _training_figure(root: Path, family: str, title: str, path: Path) -> Path:
     return path
 
 
-def renderings(
-    root: Path = RESULTS_DIR, controller: str = "handcoded", seed: int = 0
-) -> list[Path]:
+def renderings(root: Path, controller: str = "handcoded", seed: int = 0) -> list[Path]:
     """A PNG of the start and a GIF of one episode per skill, under ``controller`` (the
     hand-coded one: each skill's row's, the hand-coded play for attack)."""
     written = []

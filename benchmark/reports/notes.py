@@ -6,14 +6,13 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 from baselines.family import Family
 from baselines.registry import families, make_controller
 from benchmark.core.paper import PAPER_SKILLS
 from benchmark.core.paths import RESULTS_DIR, TUNED_PARAMS_PATH
 from benchmark.core.stats import mcnemar_exact
-from benchmark.protocol.store import cell_files, file_problem, protocol_cell, read_episodes
+from benchmark.protocol.record import Record
 from benchmark.reports.tables import p_text
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
@@ -40,10 +39,10 @@ def held_turn_limit_radps(profile: str) -> tuple[float, float, float]:
     return math.sqrt(accel / offset), accel, offset
 
 
-def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+def tuning_gain(record: Record, profile: str = PROFILE) -> str:
     """Whether fine-tuning moved turn-and-shoot, by the paired test (``claims.md`` has more)."""
     cells = [
-        protocol_cell(root, "turn-and-shoot", c, profile) for c in ("handcoded-tuned", "handcoded")
+        record.protocol_cell("turn-and-shoot", c, profile) for c in ("handcoded-tuned", "handcoded")
     ]
     if any(df is None for df in cells):
         return ""
@@ -58,9 +57,9 @@ def tuning_gain(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
-def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+def first_guess_note(record: Record, profile: str = PROFILE) -> str:
     """Why our first-guess turn-and-shoot is far above the paper's."""
-    df = protocol_cell(root, "turn-and-shoot", "handcoded", profile)
+    df = record.protocol_cell("turn-and-shoot", "handcoded", profile)
     if df is None:
         return ""
     paper_rate = PAPER_SKILLS["turn-and-shoot"].rows[0].success["hand-coded"]
@@ -78,16 +77,16 @@ def first_guess_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
     )
 
 
-def explained_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+def explained_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     """A family's runs per skill, their usual failure and the family's own explanation."""
     parts = []
     for skill, why in fam.shown.explanations.items():
-        files = cell_files(root, skill, fam.name, profile)
+        files = record.cell_files(skill, fam.name, profile)
         if not files or files[0][0] is None:
             continue
         rates, reasons = [], []
         for seed, path in files:
-            df = read_episodes(path)
+            df = record.episodes(path)
             rates.append(f"seed {seed} {df['success'].mean():.3f}")
             reasons.append(f"seed {seed} mostly {df['end_reason'].mode().iloc[0]}")
         parts.append(f"{skill}: {', '.join(rates)} ({'; '.join(reasons)}): {why}.")
@@ -99,19 +98,19 @@ def explained_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE
     )
 
 
-def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     """Where a learned family's runs stand against their targets, from the episode files."""
     parts, met, missed = [], [], []
     for skill in SKILLS:
-        files = cell_files(root, skill, fam.name, profile)
+        files = record.cell_files(skill, fam.name, profile)
         if not files or files[0][0] is None or skill not in fam.shown.targets:
             continue
         runs, rates = [], []
         for seed, path in files:
-            df = read_episodes(path)
+            df = record.episodes(path)
             failures = df.loc[~df["success"].astype(bool), "end_reason"]
             why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
-            if file_problem(root, path, df):  # shown, but no target is met or missed by it
+            if record.problem(path):  # shown, but no target is met or missed by it
                 why += ", not the protocol"
             else:
                 rates.append(df["success"].mean())
@@ -141,27 +140,27 @@ def targets_note(fam: Family, root: Path = RESULTS_DIR, profile: str = PROFILE) 
     )
 
 
-def family_notes(root: Path = RESULTS_DIR, profile: str = PROFILE) -> list[str]:
+def family_notes(record: Record, profile: str = PROFILE) -> list[str]:
     """Every learned family's note: its targets, then its explanations (registration order
     with DDPG's first, as the paper reports it)."""
     notes = [
-        targets_note(f, root, profile)
+        targets_note(f, record, profile)
         for f in families()
         if f.shown.targets and f.shown.paper_column
     ]
-    notes += [explained_note(f, root, profile) for f in families() if f.shown.explanations]
+    notes += [explained_note(f, record, profile) for f in families() if f.shown.explanations]
     notes += [
-        targets_note(f, root, profile)
+        targets_note(f, record, profile)
         for f in families()
         if f.shown.targets and not f.shown.paper_column
     ]
     return notes
 
 
-def reality_gap_note(root: Path = RESULTS_DIR) -> str:
+def reality_gap_note(record: Record) -> str:
     """Why the fine-tuned turn-and-shoot collapses on the reality-gap profile."""
-    df = protocol_cell(root, "turn-and-shoot", "handcoded-tuned", "reality-gap")
-    params = root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    df = record.protocol_cell("turn-and-shoot", "handcoded-tuned", "reality-gap")
+    params = record.root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
     if df is None or not params.is_file():
         return ""
     cap = json.loads(params.read_text())["params"]["max_turn_radps"]
@@ -176,13 +175,13 @@ def reality_gap_note(root: Path = RESULTS_DIR) -> str:
     )
 
 
-def times_note(root: Path = RESULTS_DIR, profile: str = PROFILE) -> str:
+def times_note(record: Record, profile: str = PROFILE) -> str:
     """How our hand-coded times compare with the paper's, and the likely reason."""
     ratios = []
     for spec in SKILLS.values():
         for row in spec.paper_rows:
             paper_time = row.time_s.get("hand-coded")
-            df = protocol_cell(root, spec.name, row.handcoded, profile)
+            df = record.protocol_cell(spec.name, row.handcoded, profile)
             if df is None or paper_time is None:
                 continue
             ratios.append(df.loc[df["success"], "time_s"].mean() / paper_time[0])

@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR, split_run_name  # noqa: E402
+from benchmark.core.paths import split_run_name  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     binary_entropy_bits,
     mcnemar_exact,
@@ -46,7 +46,7 @@ from benchmark.protocol.open_angle import (  # noqa: E402
     recorded_goalie_y,
     shooters,
 )
-from benchmark.protocol.store import file_problem, read_episodes  # noqa: E402
+from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt, fmt_significant, p_text  # noqa: E402
 
@@ -88,23 +88,23 @@ class Measured:
     problem: str | None
 
 
-def _successes(path: Path) -> np.ndarray | None:
-    return read_episodes(path)["success"].to_numpy(bool) if path.is_file() else None
+def _successes(record: Record, path: Path) -> np.ndarray | None:
+    return record.episodes(path)["success"].to_numpy(bool) if record.has(path) else None
 
 
-def measure(root: Path = RESULTS_DIR) -> list[Measured]:
+def measure(record: Record) -> list[Measured]:
     """Every shooter's measurements; a replay played at another ``y*`` than its default file
     now gives (the file changed since) counts as missing."""
-    played = recorded_goalie_y(root)
+    played = recorded_goalie_y(record.root)
     out = []
-    for s in shooters(root):
-        default = read_episodes(s.default_path(root))
+    for s in shooters(record):
+        default = record.episodes(s.default_path(record.root))
         goals = default.loc[default["success"], "crossing_y"].to_numpy(float)
         y = best_response_y(goals)
-        best = _successes(s.best_response_path(root))
+        best = _successes(record, s.best_response_path(record.root))
         if played.get((s.skill, s.cell)) != y:
             best = None
-        problem = file_problem(root, s.default_path(root), default)
+        problem = record.problem(s.default_path(record.root))
         out.append(
             Measured(
                 s,
@@ -112,7 +112,7 @@ def measure(root: Path = RESULTS_DIR) -> list[Measured]:
                 y,
                 default["success"].to_numpy(bool),
                 best,
-                _successes(s.reactive_path(root)),
+                _successes(record, s.reactive_path(record.root)),
                 problem,
             )
         )
@@ -167,9 +167,14 @@ def _row(skill: str, name: str, group: list[Measured]) -> dict:
     return row
 
 
-def open_angle_rows(root: Path = RESULTS_DIR) -> list[dict]:
-    """A row per shooter, then per learned family with two runs or more (protocol runs only)."""
-    measured = measure(root)
+def open_angle_rows(record: Record) -> list[dict]:
+    """A row per shooter, then per learned family with two runs or more (protocol runs only).
+    The open-angle table, its figure and the claims share them: computed once per record."""
+    return [dict(r) for r in record.derived(_open_angle_rows)]
+
+
+def _open_angle_rows(record: Record) -> list[dict]:
+    measured = measure(record)
     rows = []
     for skill in SHOOTING_SKILLS:
         mine = [m for m in measured if m.shooter.skill == skill]
@@ -229,11 +234,11 @@ def _md_row(r: dict) -> str:
     )
 
 
-def open_angle_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
+def open_angle_tables(record: Record) -> tuple[str, str] | None:
     """(csv, markdown), or None before any replay is played."""
-    if not recorded_goalie_y(root):
+    if not recorded_goalie_y(record.root):
         return None
-    rows = open_angle_rows(root)
+    rows = open_angle_rows(record)
     md = [
         "# The open angle: how one-sided each shooter is, and what a goalie that watched it "
         "takes away",
@@ -282,13 +287,13 @@ def open_angle_tables(root: Path = RESULTS_DIR) -> tuple[str, str] | None:
 MAX_HEIGHT_IN = 10.6  # at 110 dpi, 1,166 px: within a 1920 x 1200 screen
 
 
-def open_angle_figure(root: Path = RESULTS_DIR, path: Path | None = None) -> Path | None:
+def open_angle_figure(record: Record, path: Path | None = None) -> Path | None:
     """Each shooter's left share (Wilson interval) and its success on its default cell, against
     its best-response goalie and against the reactive goalie; None before any replay."""
-    if not recorded_goalie_y(root):
+    if not recorded_goalie_y(record.root):
         return None
-    path = path or root / "fig_open_angle.png"
-    rows = [r for r in open_angle_rows(root) if not r.get("problem")]
+    path = path or record.root / "fig_open_angle.png"
+    rows = [r for r in open_angle_rows(record) if not r.get("problem")]
     # a row a shooter, 0.28 in each, until the figure would pass a 1200 px screen: then the
     # rows (and their labels) shrink to fit it
     height = min(0.28 * len(rows) + 1.6, MAX_HEIGHT_IN)

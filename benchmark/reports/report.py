@@ -16,7 +16,7 @@ from baselines.registry import families
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.config import field_docs
 from benchmark.core.paper import TABLE1 as PAPER_TABLE1
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.protocol.record import Record
 from benchmark.reports.aggregate import aggregate_tables
 from benchmark.reports.cards import cards
 from benchmark.reports.claims import claims_table
@@ -64,10 +64,10 @@ def _real_robot(row: Row, col: Column) -> str:
     return f"{k}/{n} = {k / n:.3f} on real robots"
 
 
-def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
+def table2(record: Record, profile: str = PROFILE) -> tuple[str, str]:
     """The paper's Table II: success rate per skill and family on the default profile."""
     return build_table(
-        root,
+        record,
         profile,
         success_measure(_paper_success),
         table_columns(),
@@ -81,18 +81,18 @@ def table2(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             "between controllers: `comparisons.md`; the paper's claims: `claims.md`. The "
             "fine-tuned row's learned columns repeat the turn-and-shoot runs, as the paper's "
             "table does.",
-            tuning_gain(root, profile),
-            first_guess_note(root, profile),
-            *family_notes(root, profile),
+            tuning_gain(record, profile),
+            first_guess_note(record, profile),
+            *family_notes(record, profile),
         ],
     )
 
 
-def table_reality_gap(root: Path = RESULTS_DIR) -> tuple[str, str]:
+def table_reality_gap(record: Record) -> tuple[str, str]:
     """The §IV-C stand-in: every family on the reality-gap profile, beside the paper's
     real-robot runs of its trained policies."""
     return build_table(
-        root,
+        record,
         "reality-gap",
         success_measure(_real_robot),
         table_columns(),
@@ -101,15 +101,15 @@ def table_reality_gap(root: Path = RESULTS_DIR) -> tuple[str, str]:
             "The stand-in for the paper's real-robot runs (§IV-C); no policy is trained or "
             "tuned on this profile. 95 % Wilson intervals [low, high] over n episodes; the "
             "paper's real-robot result of its trained policies in parentheses.",
-            reality_gap_note(root),
+            reality_gap_note(record),
         ],
     )
 
 
-def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
+def table3(record: Record, profile: str = PROFILE) -> tuple[str, str]:
     """Time to success, mean and sample std over successful episodes: (csv, markdown)."""
     return build_table(
-        root,
+        record,
         profile,
         time_measure(_paper_time),
         table_columns(time=True),
@@ -118,42 +118,43 @@ def table3(root: Path = RESULTS_DIR, profile: str = PROFILE) -> tuple[str, str]:
             "Mean ± sample standard deviation over the successful episodes of the 500 (a "
             "learned family: over every seed's successful episodes), the paper's beside. The "
             "fine-tuned row's learned columns repeat the turn-and-shoot runs.",
-            times_note(root, profile),
+            times_note(record, profile),
         ],
     )
 
 
-def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
+def build_tables(record: Record) -> dict[Path, str]:
     """Every table file's path and content."""
-    t2_csv, t2_md = table2(root)
-    t3_csv, t3_md = table3(root)
-    rg_csv, rg_md = table_reality_gap(root)
-    cmp_csv, cmp_md = comparisons_tables(root, list(SKILLS))
-    tr_csv, tr_md = transfer_tables(root)
-    perturbed = perturbation_tables(root)
+    root = record.root
+    t2_csv, t2_md = table2(record)
+    t3_csv, t3_md = table3(record)
+    rg_csv, rg_md = table_reality_gap(record)
+    cmp_csv, cmp_md = comparisons_tables(record, list(SKILLS))
+    tr_csv, tr_md = transfer_tables(record)
+    perturbed = perturbation_tables(record)
     extra = {}
     if perturbed is not None:
         extra = {root / "perturbations.csv": perturbed[0], root / "perturbations.md": perturbed[1]}
-    angle = open_angle_tables(root)
+    angle = open_angle_tables(record)
     if angle is not None:
         extra |= {root / "open_angle.csv": angle[0], root / "open_angle.md": angle[1]}
-    composed = composition_tables(root)
+    composed = composition_tables(record)
     if composed is not None:
         extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
-    compute_csv, compute_md = compute_tables(root)
-    aggregated = aggregate_tables(root)
+    compute_csv, compute_md = compute_tables(record)
+    aggregated = aggregate_tables(record)
     if aggregated is not None:
         extra |= {root / "aggregate.csv": aggregated[0], root / "aggregate.md": aggregated[1]}
     return {
         **extra,
-        **cards(root),
+        **cards(record),
         root / "compute.csv": compute_csv,
         root / "compute.md": compute_md,
         root / "transfer.csv": tr_csv,
         root / "transfer.md": tr_md,
         root / "comparisons.csv": cmp_csv,
         root / "comparisons.md": cmp_md,
-        root / "claims.md": claims_table(root),
+        root / "claims.md": claims_table(record),
         root / "table2_success.csv": t2_csv,
         root / "table2_success.md": t2_md,
         root / "table3_time.csv": t3_csv,
@@ -163,16 +164,18 @@ def build_tables(root: Path = RESULTS_DIR) -> dict[Path, str]:
     }
 
 
-def write_tables(root: Path = RESULTS_DIR) -> list[Path]:
-    tables = build_tables(root)
+def write_tables(record: Record) -> list[Path]:
+    tables = build_tables(record)
     for path, text in tables.items():
         write_text_atomic(path, text)
     return list(tables)
 
 
-def stale_tables(root: Path = RESULTS_DIR) -> list[Path]:
+def stale_tables(record: Record) -> list[Path]:
     """The committed table files that differ from what the per-episode files give."""
-    return [p for p, text in build_tables(root).items() if not p.is_file() or p.read_text() != text]
+    return [
+        p for p, text in build_tables(record).items() if not p.is_file() or p.read_text() != text
+    ]
 
 
 # -- Table I: each learned family that declares one -------------------------------------------
@@ -220,14 +223,17 @@ def table1(config_cls: type, title: str, about: str) -> tuple[str, str]:
     return csv_text(header, ([r.get(h, "") for h in header] for r in rows)), "\n".join(md) + "\n"
 
 
-def write_table1(root: Path = RESULTS_DIR) -> list[Path]:
+def write_table1(root: Path) -> list[Path]:
     paths = []
     for fam in families():
         if fam.shown.table1 is None:
             continue
         stem, title, about = fam.shown.table1
         csv_out, md = table1(fam.config, title, about)
-        for path, text in ((root / f"{stem}.csv", csv_out), (root / f"{stem}.md", md)):
+        for path, text in (
+            (root / f"{stem}.csv", csv_out),
+            (root / f"{stem}.md", md),
+        ):
             write_text_atomic(path, text)
             paths.append(path)
     return paths

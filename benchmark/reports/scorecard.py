@@ -36,7 +36,7 @@ from benchmark.core.stats import (  # noqa: E402
     run_level_interval,
 )
 from benchmark.protocol.harness import Evaluation, evaluate_controller  # noqa: E402
-from benchmark.protocol.store import cell_files, file_problem, read_episodes  # noqa: E402
+from benchmark.protocol.record import Record  # noqa: E402
 from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import p_text  # noqa: E402
 from benchmark.sim.params import TABLE_PROFILES  # noqa: E402
@@ -53,24 +53,24 @@ class Opponent:
     """(cell name, per-episode successes) per run"""
 
 
-def opponents(root: Path, skill: str, profile: str) -> list[Opponent]:
+def opponents(committed: Record, skill: str, profile: str) -> list[Opponent]:
     """Every registered family with protocol files of the skill in the committed record."""
     out = []
     for fam in families():
         runs = []
-        for seed, path in cell_files(root, skill, fam.name, profile):
-            df = read_episodes(path)
-            if file_problem(root, path, df) is None:
+        for seed, path in committed.cell_files(skill, fam.name, profile):
+            df = committed.episodes(path)
+            if committed.problem(path) is None:
                 runs.append((path.stem if seed is not None else fam.name, df))
         if runs:
             out.append(Opponent(fam.name, tuple((n, d["success"].to_numpy(bool)) for n, d in runs)))
     return out
 
 
-def score_rows(mine: np.ndarray, skill: str, profile: str, root: Path) -> list[dict]:
+def score_rows(mine: np.ndarray, skill: str, profile: str, committed: Record) -> list[dict]:
     """One row per opponent: its per-run comparisons and the run-level summary."""
     rows = []
-    for opp in opponents(root, skill, profile):
+    for opp in opponents(committed, skill, profile):
         # the evaluation seeds are one sequence: n episodes pair with a file's first n
         if any(len(s) < len(mine) for _, s in opp.runs):
             continue
@@ -192,9 +192,10 @@ def compare(
             ev.to_csv(record / "episodes" / profile / skill / f"{file_name(str(name))}.csv")
             evaluations.append(ev)
     rows = []
+    committed = Record.load(root)
     for ev in evaluations:
         mine = pd.DataFrame(ev.records)["success"].to_numpy(bool)
-        rows += score_rows(mine, ev.skill, ev.profile, root)
+        rows += score_rows(mine, ev.skill, ev.profile, committed)
     path = record / "scorecard.md"
     write_text_atomic(path, scorecard_text(str(name), evaluations, rows))
     scorecard_figure(str(name), rows, record / "scorecard.png")

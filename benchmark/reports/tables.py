@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -31,12 +30,7 @@ from benchmark.core.stats import (
     stratified_bootstrap_mean,
     wilson_interval,
 )
-from benchmark.protocol.store import (
-    cell_files,
-    controllers_with_files,
-    file_problem,
-    read_episodes,
-)
+from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header
 from benchmark.skills import SKILLS
 
@@ -253,7 +247,7 @@ TIME_HEADER = [
 
 
 def _cell(
-    root: Path,
+    record: Record,
     profile: str,
     measure: Measure,
     base: dict[str, Any],
@@ -262,7 +256,7 @@ def _cell(
     ref_text: str,
 ) -> tuple[list[dict[str, Any]], str, list[tuple[int, str]]]:
     """(csv rows, markdown text, (seed, text) per training seed) of one cell."""
-    files = cell_files(root, skill, controller, profile)
+    files = record.cell_files(skill, controller, profile)
     if not files:
         never = never_plays(controller, skill)
         if never is not None:
@@ -271,8 +265,8 @@ def _cell(
     rows, values, seeds, left_out = [], [], [], []
     text = ""
     for seed, path in files:
-        df = read_episodes(path)
-        problem = file_problem(root, path, df)
+        df = record.episodes(path)
+        problem = record.problem(path)
         fields, text, value = measure.of_file(df)
         if problem is None:
             values.append(value)
@@ -303,17 +297,19 @@ def _cell(
     return rows, f"{pooled_text} ({ref_text})", seeds
 
 
-def other_controllers(root: Path, profile: str, columns: list[Column] | None = None) -> list[str]:
+def other_controllers(
+    record: Record, profile: str, columns: list[Column] | None = None
+) -> list[str]:
     """Controllers with per-episode files that are neither a column (of ``columns``, default
     Table II's) nor a row's hand-coded controller: the random floor, outside controllers,
     families without a column there (CMA-ES in Table III, which has no CMA-ES column)."""
     columns = table_columns() if columns is None else columns
     shown = {c.family.name for c in columns} | {r.handcoded for r in table_rows()}
-    return [c for c in controllers_with_files(root, profile) if c not in shown]
+    return [c for c in record.controllers(profile) if c not in shown]
 
 
 def build_table(
-    root: Path,
+    record: Record,
     profile: str,
     measure: Measure,
     columns: list[Column],
@@ -335,7 +331,7 @@ def build_table(
                 **paper_fields,
             }
             out, md_cells[row.label, col.heading], seeds = _cell(
-                root, profile, measure, base, row.skill, ctrl, ref_text
+                record, profile, measure, base, row.skill, ctrl, ref_text
             )
             csv_rows += out
             if measure.per_seed and row.label == row.skill:
@@ -356,7 +352,7 @@ def build_table(
             *md_header(["skill", "family", "training seed", "success rate"]),
             *per_seed,
         ]
-    others = other_controllers(root, profile, columns)
+    others = other_controllers(record, profile, columns)
     if others:
         md += [
             "",
@@ -368,7 +364,9 @@ def build_table(
             texts = []
             for skill in SKILLS:
                 base = {"row": skill, "skill": skill, "family": "other", "controller": ctrl}
-                out, text, _ = _cell(root, profile, measure, base, skill, ctrl, "not in the paper")
+                out, text, _ = _cell(
+                    record, profile, measure, base, skill, ctrl, "not in the paper"
+                )
                 csv_rows += out
                 texts.append(text.removesuffix(" (not in the paper)"))
             md.append(f"| {ctrl} | " + " | ".join(texts) + " |")

@@ -10,11 +10,10 @@ floor of every table, and cells that are not the protocol's are left out."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
-from benchmark.core.paths import RESULTS_DIR, split_run_name
+from benchmark.core.paths import split_run_name
 from benchmark.core.stats import wilson_interval
-from benchmark.protocol.store import declared_reference, file_problem, read_episodes
+from benchmark.protocol.record import Record
 from benchmark.reports.check import CHECK_EPISODES
 from benchmark.skills import SKILLS
 
@@ -29,16 +28,16 @@ def floor_of(successes: int, n: int) -> float:
     return math.floor(low * 100 + 1e-9) / 100
 
 
-def floors(root: Path = RESULTS_DIR) -> dict[str, list[tuple[str, float, int, int]]]:
+def floors(record: Record) -> dict[str, list[tuple[str, float, int, int]]]:
     """skill -> [(cell, floor, successes, episodes)] for every eligible default cell."""
     out: dict[str, list[tuple[str, float, int, int]]] = {}
     for skill in SKILLS:
-        for path in sorted((root / "episodes" / "default" / skill).glob("*.csv")):
+        for path in record.files(record.root / "episodes" / "default" / skill):
             family, _ = split_run_name(path.stem)
-            if family in NOT_CHECKED or declared_reference(path) is not None:
+            if family in NOT_CHECKED or record.declared_reference(path) is not None:
                 continue
-            df = read_episodes(path)
-            if file_problem(root, path, df) is not None:
+            df = record.episodes(path)
+            if record.problem(path) is not None:
                 continue
             first = df["success"].to_numpy(bool)[:CHECK_EPISODES]
             k, n = int(first.sum()), len(first)
@@ -47,7 +46,7 @@ def floors(root: Path = RESULTS_DIR) -> dict[str, list[tuple[str, float, int, in
     return out
 
 
-def thresholds_text(root: Path = RESULTS_DIR) -> str:
+def thresholds_text(record: Record) -> str:
     lines = [
         "# Minimum success rate per (skill, controller), checked by `python -m benchmark check`",
         "# (and so by the tests and CI) on fresh runs of the first 200 evaluation episodes,",
@@ -58,7 +57,7 @@ def thresholds_text(root: Path = RESULTS_DIR) -> str:
         "# could hardly fail); the random controller is the tables' floor and is not checked.",
         "# A learned family's run is named <family>-seed<K>.",
     ]
-    for skill, cells in floors(root).items():
+    for skill, cells in floors(record).items():
         lines += ["", f"[{skill}]"]
         width = max(len(cell) for cell, *_ in cells)
         for cell, floor, k, n in cells:

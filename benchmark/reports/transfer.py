@@ -21,6 +21,7 @@ from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
 from benchmark.core.paths import split_run_name  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
+from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
 from benchmark.reports.markdown import md_header  # noqa: E402
 from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
@@ -50,9 +51,9 @@ HEADER = [
 ]
 
 
-def controllers(root: Path, skill: str, profile: str) -> dict[str, Side]:
+def controllers(record: Record, skill: str, profile: str) -> dict[str, Side]:
     """Non-learned cells and learned families pooled (a family with one run: that run)."""
-    found = sides(root, skill, profile)
+    found = sides(record, skill, profile)
     pooled = {s.name.removesuffix(" (pooled)") for s in found if s.pooled}
     out = {}
     for s in found:
@@ -69,13 +70,13 @@ def _mean_time(side: Side) -> float:
     return float(times.mean()) if times.size else float("nan")
 
 
-def drops(root: Path, profiles: tuple[str, ...]) -> list[dict]:
+def drops(record: Record, profiles: tuple[str, ...]) -> list[dict]:
     """Each controller's drop from ``default`` to each profile it has files for."""
     rows = []
     for skill in SKILLS:
-        base = controllers(root, skill, "default")
+        base = controllers(record, skill, "default")
         for profile in profiles:
-            other = controllers(root, skill, profile)
+            other = controllers(record, skill, profile)
             for name, side in base.items():
                 if name not in other or len(other[name].runs) != len(side.runs):
                     continue
@@ -112,10 +113,10 @@ def _csv(rows: list[dict]) -> str:
     return csv_text(HEADER, ([cell(r, h) for h in HEADER] for r in rows))
 
 
-def transfer_tables(root: Path) -> tuple[str, str]:
+def transfer_tables(record: Record) -> tuple[str, str]:
     """(csv, markdown): default beside reality-gap for every controller, and the paper's
     real-robot counts with their Wilson intervals."""
-    rows = drops(root, ("reality-gap",))
+    rows = drops(record, ("reality-gap",))
     md = [
         "# Transfer: default beside reality-gap",
         "",
@@ -142,7 +143,7 @@ def transfer_tables(root: Path) -> tuple[str, str]:
             f"{r['drop']:+.3f} [{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | "
             f"{r['mcnemar_p']:.2g} | {_time(r['default_time_s'])} → {_time(r['time_s'])} |"
         )
-    md += _robust_section(root, rows)
+    md += _robust_section(record, rows)
     md += [
         "",
         "The paper's trained policies on real robots (§IV-C), with 95 % Wilson intervals:",
@@ -182,7 +183,7 @@ def _robust_verdict(mine: dict, theirs: dict) -> str:
     )
 
 
-def _robust_section(root: Path, rows: list[dict]) -> list[str]:
+def _robust_section(record: Record, rows: list[dict]) -> list[str]:
     """Each robust family against its original and the issue's targets, skill by skill, with
     the per-seed figures of the learned ones."""
     by = {(r["skill"], r["controller"].removesuffix(" (pooled)")): r for r in rows}
@@ -207,7 +208,7 @@ def _robust_section(root: Path, rows: list[dict]) -> list[str]:
                 f"{theirs['default_rate']:.3f} | {mine['rate']:.3f} / {theirs['rate']:.3f} | "
                 f"{verdict} |"
             )
-            seeds = _per_seed(root, skill, fam.name)
+            seeds = _per_seed(record, skill, fam.name)
             if seeds:
                 lines[-1] = lines[-1][:-2] + f"; per seed (default → reality-gap): {seeds} |"
     if not lines:
@@ -229,9 +230,9 @@ def _robust_section(root: Path, rows: list[dict]) -> list[str]:
     ]
 
 
-def _per_seed(root: Path, skill: str, family: str) -> str:
-    base = {s.name: s for s in sides(root, skill, "default")}
-    gap = {s.name: s for s in sides(root, skill, "reality-gap")}
+def _per_seed(record: Record, skill: str, family: str) -> str:
+    base = {s.name: s for s in sides(record, skill, "default")}
+    gap = {s.name: s for s in sides(record, skill, "reality-gap")}
     out = []
     for name in sorted(base):
         fam, seed = split_run_name(name)
@@ -240,9 +241,9 @@ def _per_seed(root: Path, skill: str, family: str) -> str:
     return ", ".join(out)
 
 
-def perturbation_tables(root: Path) -> tuple[str, str] | None:
+def perturbation_tables(record: Record) -> tuple[str, str] | None:
     """(csv, markdown) of the drop per perturbation per controller; None before any file."""
-    rows = drops(root, PERTURBATION_PROFILES)
+    rows = drops(record, PERTURBATION_PROFILES)
     if not rows:
         return None
     md = [
@@ -279,8 +280,8 @@ def perturbation_tables(root: Path) -> tuple[str, str] | None:
     return _csv(rows), "\n".join(md) + "\n"
 
 
-def perturbation_figure(root: Path, path: Path) -> Path | None:
-    rows = drops(root, PERTURBATION_PROFILES)
+def perturbation_figure(record: Record, path: Path) -> Path | None:
+    rows = drops(record, PERTURBATION_PROFILES)
     if not rows:
         return None
     skills = [s for s in SKILLS if any(r["skill"] == s for r in rows)]

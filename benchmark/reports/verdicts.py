@@ -4,13 +4,12 @@ another side's run, the runs that differ (Holm), and a verdict read run by run."
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from baselines.registry import families
 from benchmark.core.paths import split_run_name
 from benchmark.core.stats import holm_adjusted, mcnemar_exact, stratified_bootstrap_mean
+from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
@@ -22,18 +21,18 @@ OPEN_ANGLE_SHARE = (0.35, 0.65)  # the open-angle issue's: a left share this eve
 OPEN_ANGLE_DROP = 0.05  # the open-angle issue's: at most this much lost to the best response
 
 
-def side_named(root: Path, skill: str, profile: str, name: str) -> Side | None:
-    return next((s for s in sides(root, skill, profile) if s.name == name), None)
+def side_named(record: Record, skill: str, profile: str, name: str) -> Side | None:
+    return next((s for s in sides(record, skill, profile) if s.name == name), None)
 
 
-def family_side(root: Path, skill: str, profile: str, paper_column: str) -> Side | None:
+def family_side(record: Record, skill: str, profile: str, paper_column: str) -> Side | None:
     """The runs of the family that reproduces one of the paper's columns (``TRAINED``,
     ``CMAES``), pooled, or its one run."""
     family = next(f.name for f in families() if f.shown.paper_column == paper_column)
-    pooled = side_named(root, skill, profile, f"{family} (pooled)")
+    pooled = side_named(record, skill, profile, f"{family} (pooled)")
     if pooled is not None:
         return pooled
-    runs = [s for s in sides(root, skill, profile) if s.name.startswith(f"{family}-seed")]
+    runs = [s for s in sides(record, skill, profile) if s.name.startswith(f"{family}-seed")]
     return runs[0] if len(runs) == 1 else None
 
 
