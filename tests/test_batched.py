@@ -241,7 +241,7 @@ def test_the_hand_coded_go_to_ball_plays_the_same_500_episodes_on_both_worlds():
     assert sum(r["success"] for r in got) >= 490
 
 
-def test_a_learned_go_to_ball_batch_is_the_references_bit_for_bit(monkeypatch):
+def test_a_learned_go_to_ball_batch_is_the_references_bit_for_bit():
     # A space a scene (the harness's layout) never moves a scene, so each is its World. Where
     # shared spaces part from the reference is a property of one chaotic trajectory, not of
     # the code, and is not pinned here (the pushing test above holds the mechanism).
@@ -253,7 +253,6 @@ def test_a_learned_go_to_ball_batch_is_the_references_bit_for_bit(monkeypatch):
     controller = make_controller("ddpg", "go-to-ball", training_seed=3)
     episodes = list(enumerate(eval_seeds(32)))
     ref = rollout.run_episodes("go-to-ball", "default", controller, episodes)
-    monkeypatch.setattr(rollout, "_BATCHED", {})
     got = rollout.run_episodes("go-to-ball", "default", controller, episodes, world="batched")
     assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
 
@@ -328,7 +327,7 @@ def test_hand_coded_shots_are_the_references_record_for_record(skill, per_space,
     assert sum(r["success"] for r in got) >= 150
 
 
-def test_a_kept_batched_world_plays_the_next_call_as_a_new_world_would(monkeypatch):
+def test_a_kept_batched_world_plays_the_next_call_as_a_new_world_would():
     # run_episodes keeps its BatchedWorld for the next call of the same size: scenes that
     # ended in spaces of their own, joints re-ordered and all, must not reach the next call.
     from baselines.registry import make_controller
@@ -339,17 +338,22 @@ def test_a_kept_batched_world_plays_the_next_call_as_a_new_world_would(monkeypat
     controller = make_controller("handcoded", "shoot-goalie")  # its shots move out
     episodes = list(enumerate(eval_seeds(60)))
 
-    def play(part):
+    def play(part, worlds):
         return rollout.run_episodes(
-            "shoot-goalie", "reality-gap", controller, part, batch=16, world="batched"
+            "shoot-goalie",
+            "reality-gap",
+            controller,
+            part,
+            batch=16,
+            world="batched",
+            worlds=worlds,
         )
 
-    monkeypatch.setattr(rollout, "_BATCHED", {})
-    play(episodes[:30])
-    kept = play(episodes[30:])
-    assert len(rollout._BATCHED) == 1
-    rollout._BATCHED.clear()
-    fresh = play(episodes[30:])
+    worlds = rollout.Worlds()
+    play(episodes[:30], worlds)
+    kept = play(episodes[30:], worlds)
+    assert len(worlds._batched) == 1
+    fresh = play(episodes[30:], rollout.Worlds())
     assert all(same_record(a, b) for a, b in zip(kept, fresh, strict=True))
     assert 0 < sum(r["success"] for r in kept) < len(kept)
 

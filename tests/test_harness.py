@@ -62,15 +62,15 @@ def test_cells_are_paired_on_the_evaluation_seeds():
 
 @pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot", "shoot-goalie"])
 def test_a_kept_environment_plays_each_episode_as_a_new_one_would(skill):
-    # run_episodes keeps its environments for the next call (one process's cells reuse them)
+    # a Worlds keeps its environments for the next call (a run of cells reuses them)
     controller = make_controller("handcoded", skill)
     episodes = list(enumerate(eval_seeds(12)))
-    rollout._ENVS.clear()
-    kept = run_episodes(skill, "reality-gap", controller, episodes, batch=1)  # one env, 12 episodes
-    assert len(rollout._ENVS[(skill, "reality-gap", None, ())]) == 1
+    worlds = rollout.Worlds()
+    kept = run_episodes(skill, "reality-gap", controller, episodes, batch=1, worlds=worlds)
+    assert len(worlds.envs(skill, "reality-gap", 1)) == 1
+    assert worlds.envs(skill, "reality-gap", 1)[0] is worlds.envs(skill, "reality-gap", 1)[0]
     fresh = []
     for episode in episodes:
-        rollout._ENVS.clear()
         fresh += run_episodes(skill, "reality-gap", controller, [episode], batch=1)
     assert len({r["end_reason"] for r in kept}) > 1 or any(r["success"] for r in kept)
     assert records_to_csv(kept) == records_to_csv(fresh)

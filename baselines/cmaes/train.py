@@ -25,9 +25,9 @@ from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
-from benchmark.core.workers import fork_pool
+from benchmark.core.workers import fork_pool, worker_context
 from benchmark.skills import skill_spec
-from benchmark.skills.rollout import kept_envs, play_on_batched_world
+from benchmark.skills.rollout import Worlds, play_on_batched_world
 from benchmark.training.runs import (
     POLICY,
     has_checkpoint,
@@ -69,8 +69,10 @@ def play_candidates(
     seeds: np.ndarray,
     randomise_seed: int | None = None,
     world: str = "reference",
+    worlds: Worlds | None = None,
 ) -> dict[str, np.ndarray | float]:
-    """Every candidate (row of ``thetas``) plays every seed, all episodes in lockstep.
+    """Every candidate (row of ``thetas``) plays every seed, all episodes in lockstep, on
+    ``worlds``' environments (a training keeps one across its generations).
 
     Returns ``returns`` and ``success`` of shape (candidates, seeds), and the seconds spent in
     the simulator (``sim_s``) and in the policy (``policy_s``).
@@ -80,9 +82,10 @@ def play_candidates(
     w, b = unflatten(skill, thetas)
     w, b = np.repeat(w, e, axis=0), np.repeat(b, e, axis=0)
     scales = np.asarray(skill_spec(skill).obs_scales)
+    worlds = Worlds() if worlds is None else worlds
     if world == "batched":
-        return _play_on_batched_world(skill, profile, w, b, scales, seeds)
-    envs = kept_envs(skill, profile, n, randomise_seed)  # reused across generations
+        return _play_on_batched_world(skill, profile, w, b, scales, seeds, worlds)
+    envs = worlds.envs(skill, profile, n, randomise_seed)
     obs = np.stack([envs[k].reset(seed=int(seeds[k % e]))[0] for k in range(n)])
     returns = np.zeros(n)
     success = np.zeros(n, dtype=bool)
@@ -111,7 +114,7 @@ def play_candidates(
     }
 
 
-def _play_on_batched_world(skill, profile, w, b, scales, seeds) -> dict:
+def _play_on_batched_world(skill, profile, w, b, scales, seeds, worlds: Worlds) -> dict:
     """``play`` with episode k (candidate k // e, seed k % e; ``w`` and ``b`` one row per
     episode) as a scene of a BatchedWorld."""
     e = len(seeds)
@@ -126,7 +129,7 @@ def _play_on_batched_world(skill, profile, w, b, scales, seeds) -> dict:
 
     start = time.perf_counter()
     episodes = [(k, int(seeds[k % e])) for k in range(len(w))]
-    records = play_on_batched_world(skill, profile, act, episodes, batch=len(episodes))
+    records = play_on_batched_world(skill, profile, act, episodes, len(episodes), worlds)
     total_s = time.perf_counter() - start
     return {
         "returns": np.array([r["return"] for r in records]).reshape(-1, e),
@@ -137,7 +140,7 @@ def _play_on_batched_world(skill, profile, w, b, scales, seeds) -> dict:
 
 
 def _play_job(args: tuple) -> dict:
-    return play_candidates(*args)
+    return play_candidates(*args, worlds=worker_context())
 
 
 def play_all(
@@ -149,10 +152,13 @@ def play_all(
     seeds: np.ndarray,
     randomise_seed: int | None = None,
     world: str = "reference",
+    worlds: Worlds | None = None,
 ) -> dict:
-    """``play`` split by candidates over the pool's workers (same numbers for any split)."""
+    """``play`` split by candidates over the pool's workers (same numbers for any split); the
+    pool's workers play on their own copies of the worlds it was made with, and without a pool
+    ``worlds`` plays."""
     if pool is None:
-        return play_candidates(skill, profile, thetas, seeds, randomise_seed, world)
+        return play_candidates(skill, profile, thetas, seeds, randomise_seed, world, worlds)
     parts = np.array_split(np.arange(len(thetas)), workers)
     jobs = [(skill, profile, thetas[p], seeds, randomise_seed, world) for p in parts if p.size]
     results = pool.map(_play_job, jobs)
@@ -230,7 +236,8 @@ def train(
         piped_lines=show,
     )
     progress.enabled &= show
-    pool = fork_pool(workers) if workers > 1 else None
+    worlds = Worlds()  # the training's environments, reused across its generations
+    pool = fork_pool(workers, worlds) if workers > 1 else None
     try:
         while state["generation"] < config.generations:
             g = state["generation"]
@@ -238,9 +245,17 @@ def train(
             thetas = np.asarray(es.ask())
             cma_s = time.perf_counter() - start
             seeds = generation_seeds(config, g)
-            worlds = config.seed if config.randomise else None  # validation never randomises
+            randomised = config.seed if config.randomise else None  # validation never does
             played = play_all(
-                pool, workers, config.skill, config.profile, thetas, seeds, worlds, config.world
+                pool,
+                workers,
+                config.skill,
+                config.profile,
+                thetas,
+                seeds,
+                randomised,
+                config.world,
+                worlds,
             )
             fitness = played["returns"].mean(axis=1)
             t = time.perf_counter()

@@ -18,8 +18,8 @@ from baselines.handcoded.turn_and_shoot import FIRST_GUESS, TurnAndShootHandcode
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.paths import SWEEP_PATH, TUNED_PARAMS_PATH
 from benchmark.core.seeds import TUNE_SEED_BASE
-from benchmark.core.workers import fork_pool
-from benchmark.skills.rollout import run_episodes, summarise
+from benchmark.core.workers import fork_pool, worker_context
+from benchmark.skills.rollout import Worlds, run_episodes, summarise
 
 ROBUST_TUNING_SEED = 0  # ours: the randomised worlds' seed beside each tuning episode's
 
@@ -54,10 +54,15 @@ def candidates(config: SweepConfig):
 def _score(args) -> tuple[int, int, float]:
     index, params, config = args
     seeds = [(i, TUNE_SEED_BASE + i) for i in range(config.episodes)]
-    worlds = ROBUST_TUNING_SEED if config.randomise else None
+    randomised = ROBUST_TUNING_SEED if config.randomise else None
     controller = TurnAndShootHandcoded(params)
     records = run_episodes(
-        "turn-and-shoot", config.profile, controller, seeds, randomise_seed=worlds
+        "turn-and-shoot",
+        config.profile,
+        controller,
+        seeds,
+        randomise_seed=randomised,
+        worlds=worker_context(),  # the worker's environments, kept across its candidates
     )
     s = summarise(records)
     return index, s.successes, s.mean_time_s
@@ -74,7 +79,7 @@ def threshold_sweep(
     cands = list(candidates(config))
     tasks = [(i, p, config) for i, p in enumerate(cands)]
     results = {}
-    with fork_pool(workers) as pool:
+    with fork_pool(workers, Worlds()) as pool:
         for index, k, mean_time in pool.imap_unordered(_score, tasks, chunksize=4):
             results[index] = (k, mean_time)
             if progress:

@@ -31,15 +31,21 @@ from benchmark.skills import SKILLS
 
 
 def _run_cell(
-    cell, episodes: int, workers: int, out: Path, world: str = "auto", controller=None
+    cell,
+    episodes: int,
+    workers: int,
+    out: Path,
+    world: str = "auto",
+    controller=None,
+    worlds=None,
 ) -> str:
-    """Evaluate one cell (with its controller, if made already), write its per-episode file,
-    and say how it went."""
+    """Evaluate one cell (with its controller, if made already; on ``worlds``, ``play``'s),
+    write its per-episode file, and say how it went."""
     from benchmark.protocol.harness import evaluate, write_records
     from benchmark.skills.rollout import summarise
 
     start = time.perf_counter()
-    records = evaluate(cell, episodes, workers, world=world, controller=controller)
+    records = evaluate(cell, episodes, workers, world=world, controller=controller, worlds=worlds)
     wall = time.perf_counter() - start
     write_records(records, out)
     s = summarise(records)
@@ -101,6 +107,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells, stale_episode_files
     from benchmark.reports.notebook import run_notebook
+    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     git = git_state()  # before this run rewrites anything
@@ -108,12 +115,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     root = output_root(protocol, plural(args.episodes, "episode"))
     start = time.perf_counter()
     written = []
+    worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in available_cells(RESULTS_DIR):
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
         out = cell.episodes_path(root)
-        print(_run_cell(cell, args.episodes, args.workers, out, args.world))
+        print(_run_cell(cell, args.episodes, args.workers, out, args.world, worlds=worlds))
         written.append(out)
     stale = stale_episode_files(root, written)
     if stale:
@@ -136,6 +144,7 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import perturbation_cells
     from benchmark.reports.transfer import perturbation_figure
+    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
@@ -150,11 +159,13 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
         cells = [(c, why) for c, why in cells if c.controller in args.family]
     if args.missing:
         cells = [(c, why) for c, why in cells if not c.episodes_path(root).is_file()]
+    worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in cells:
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
-        print(_run_cell(cell, args.episodes, args.workers, cell.episodes_path(root)))
+        out = cell.episodes_path(root)
+        print(_run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
     if protocol:
         record = Record.load(root)
         write_tables(record)
@@ -226,6 +237,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
     from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells
+    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
@@ -240,6 +252,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
             )
         print(f"wrote {write_choice(rows)}")
     cells = [(c, why) for c, why in available_cells(RESULTS_DIR) if is_play(c.controller)]
+    worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in cells:
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
@@ -247,7 +260,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
         out = cell.episodes_path(root)
         if args.missing and out.is_file():
             continue
-        print(_run_cell(cell, args.episodes, args.workers, out))
+        print(_run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
     if protocol:
         write_tables(Record.load(root))
     print(f"composition took {time.perf_counter() - start:.1f} s")

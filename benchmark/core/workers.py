@@ -25,6 +25,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import sys
 from multiprocessing.pool import Pool
+from typing import Any
 
 from threadpoolctl import threadpool_limits
 
@@ -37,6 +38,23 @@ def one_thread() -> None:
         torch.set_num_threads(1)
 
 
-def fork_pool(workers: int) -> Pool:
-    """``workers`` forked processes, each limited to one thread before its first task."""
-    return mp.get_context("fork").Pool(workers, initializer=one_thread)
+# A worker's context: set by the pool's initializer in each forked worker, never in the parent.
+_worker_context: Any = None
+
+
+def _start_worker(context: Any) -> None:
+    global _worker_context
+    one_thread()
+    _worker_context = context
+
+
+def fork_pool(workers: int, context: Any = None) -> Pool:
+    """``workers`` forked processes, each limited to one thread before its first task and
+    holding ``context`` (what the parent hands its workers: a controller, its worlds), which
+    the fork inherits without pickling it and a task reads with ``worker_context()``."""
+    return mp.get_context("fork").Pool(workers, initializer=_start_worker, initargs=(context,))
+
+
+def worker_context() -> Any:
+    """The context of the pool this worker belongs to (``fork_pool``)."""
+    return _worker_context

@@ -27,7 +27,7 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import RESULTS_DIR, file_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
-from benchmark.core.workers import fork_pool
+from benchmark.core.workers import fork_pool, worker_context
 from benchmark.protocol.store import REFERENCE_COLUMN
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
@@ -35,7 +35,7 @@ from benchmark.skills.rollout import (
     BATCH,
     WORLD_CHOICES,
     Summary,
-    kept_batched_world,
+    Worlds,
     run_episodes,
     summarise,
 )
@@ -97,20 +97,38 @@ def named_cell(cell: Cell) -> tuple[Cell, Controller]:
     return cell, controller
 
 
-# The controller a forked worker plays: set before the pool forks, so that any controller
-# object (a closure, a Stable-Baselines3 model) reaches the workers without being pickled.
-_CONTROLLER: tuple[str, str, Controller, str, dict] | None = None
+@dataclass(frozen=True)
+class PlayContext:
+    """What one ``play`` hands the processes that play its chunks: the forked workers inherit
+    it (``fork_pool``), so that any controller object (a closure, a Stable-Baselines3 model)
+    reaches them without being pickled, and each keeps its own copy of the worlds."""
+
+    skill: str
+    profile: str
+    controller: Controller
+    world: str
+    env_options: dict
+    worlds: Worlds
+
+    def run_chunk(self, chunk: list[tuple[int, int]]) -> list[dict]:
+        batch = BATCHED_WORLD_BATCH if self.world == "batched" else BATCH
+        # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
+        # matrix products) only fights them for the cores, 5x slower when they are busy.
+        with threadpool_limits(1, user_api="blas"):
+            return run_episodes(
+                self.skill,
+                self.profile,
+                self.controller,
+                chunk,
+                batch=batch,
+                world=self.world,
+                env_options=self.env_options,
+                worlds=self.worlds,
+            )
 
 
-def _run_chunk(chunk: list[tuple[int, int]]) -> list[dict]:
-    skill, profile, controller, world, options = _CONTROLLER
-    batch = BATCHED_WORLD_BATCH if world == "batched" else BATCH
-    # The workers are the parallelism: a multi-threaded BLAS inside each (a DDPG actor's
-    # matrix products) only fights them for the cores, 5x slower when they are busy.
-    with threadpool_limits(1, user_api="blas"):
-        return run_episodes(
-            skill, profile, controller, chunk, batch=batch, world=world, env_options=options
-        )
+def _run_chunk_in_worker(chunk: list[tuple[int, int]]) -> list[dict]:
+    return worker_context().run_chunk(chunk)
 
 
 def harness_world(skill: str, controller: Controller, world: str = "auto") -> str:
@@ -136,12 +154,13 @@ def play(
     label: str | None = None,
     world: str = "auto",
     env_options: dict | None = None,
+    worlds: Worlds | None = None,
 ) -> list[dict]:
     """The records of ``n_episodes`` of a controller on the evaluation seeds (or the given
     ones), played by ``workers`` forked processes on ``world`` (``WORLD_CHOICES``; the records
     are the same on each); sorted by episode. ``env_options`` (the skill's constructor's, e.g.
-    ``{"goalie_y_m": 0.2}``) play on the reference worlds."""
-    global _CONTROLLER
+    ``{"goalie_y_m": 0.2}``) play on the reference worlds. ``worlds``: the environments to
+    reuse (a caller playing many cells keeps one ``Worlds``); new ones if not given."""
     if n_episodes < 1:
         raise BadInput(f"episodes must be >= 1, got {n_episodes}")
     if workers < 1:
@@ -155,24 +174,22 @@ def play(
     world = "reference" if env_options else harness_world(skill, controller, world)
     size = CHUNK if world == "reference" else math.ceil(len(pairs) / workers)
     chunks = [pairs[i : i + size] for i in range(0, len(pairs), size)]
+    worlds = Worlds() if worlds is None else worlds
     if world == "batched" and getattr(skill_class(skill), "plays_on_batched_world", False):
-        # built here, once for all the cells of this skill and profile: forked workers share it
-        kept_batched_world(skill, profile, min(BATCHED_WORLD_BATCH, size))
+        # built here, before the fork: the workers inherit it (and the next cells reuse it)
+        worlds.batched(skill, profile, min(BATCHED_WORLD_BATCH, size))
+    context = PlayContext(skill, profile, controller, world, env_options or {}, worlds)
     progress = Progress(len(pairs), label or skill)
     records: list[dict] = []
-    _CONTROLLER = (skill, profile, controller, world, env_options or {})
-    try:
-        if workers == 1 or len(chunks) == 1:
-            for chunk in chunks:
-                records += _run_chunk(chunk)
-                progress.advance(len(chunk))
-        else:
-            with fork_pool(workers) as pool:
-                for part in pool.imap_unordered(_run_chunk, chunks):
-                    records += part
-                    progress.advance(len(part))
-    finally:
-        _CONTROLLER = None
+    if workers == 1 or len(chunks) == 1:
+        for chunk in chunks:
+            records += context.run_chunk(chunk)
+            progress.advance(len(chunk))
+    else:
+        with fork_pool(workers, context) as pool:
+            for part in pool.imap_unordered(_run_chunk_in_worker, chunks):
+                records += part
+                progress.advance(len(part))
     progress.close()
     return sorted(records, key=lambda r: r["episode"])
 
@@ -185,9 +202,10 @@ def evaluate(
     label: str | None = None,
     world: str = "auto",
     controller: Controller | None = None,
+    worlds: Worlds | None = None,
 ) -> list[dict]:
     """Run a cell on the evaluation seeds (or the given ones) with ``workers`` processes; its
-    controller is made here, unless ``named_cell`` made it already."""
+    controller is made here, unless ``named_cell`` made it already. ``worlds``: ``play``'s."""
     if controller is None:
         controller = make_cell_controller(cell)  # a bad controller or policy fails before work
     records = play(
@@ -199,6 +217,7 @@ def evaluate(
         seeds,
         label or f"{cell.skill}/{cell.name}",
         world,
+        worlds=worlds,
     )
     if cell.row is not None:
         for record in records:

@@ -35,6 +35,7 @@ from benchmark.protocol.harness import Cell, evaluate, write_records
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, Shooter, play_replays, write_replays
 from benchmark.protocol.provenance import METADATA, machine, shipped_policies
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
+from benchmark.skills.rollout import Worlds
 
 SHIP_PROFILES = (*TABLE_PROFILES, *PERTURBATION_PROFILES)
 PLAY_BEST = "play-best"  # the play whose primitives are chosen on validation (``composition``)
@@ -109,8 +110,9 @@ def play_run_cells(
         path = write_choice(choice, root / PLAY_BEST_PATH.relative_to(RESULTS_DIR))
         out(f"play-best's choice made again over {len(choice)} candidates -> {path}")
     written = []
+    worlds = Worlds()  # one for every cell: a batched world is built once
     for cell in cells:
-        records = evaluate(cell, PROTOCOL_EPISODES, workers)
+        records = evaluate(cell, PROTOCOL_EPISODES, workers, worlds=worlds)
         path = cell.episodes_path(root)
         write_records(records, path)
         k = sum(r["success"] for r in records)

@@ -35,35 +35,52 @@ WORLDS = ("reference", "batched")
 WORLD_CHOICES = ("auto", *WORLDS)  # auto: each skill's harness_world
 
 
-# Per process: environments kept for the next call, by skill, profile, the training seed
-# their worlds are randomised from (None: the profile's own) and their constructor's options.
-# Building one costs about one and a half resets, and the harness's chunks would otherwise
-# build one per episode; a reset with a seed rebuilds the world and reseeds everything, so a
-# kept environment plays as a new one.
-_ENVS: dict[tuple[str, str, int | None, tuple], list] = {}
-# ... and the BatchedWorlds with their scenes' environments, by skill, profile and batch size
-_BATCHED: dict[tuple[str, str, int], tuple[list, object]] = {}
+class Worlds:
+    """The environments and BatchedWorlds a run of plays reuses, owned by whoever plays them
+    (a harness play and its workers, a CMA-ES training, a tuning) and gone with it.
 
+    Building an environment costs about one and a half resets, and the harness's chunks would
+    otherwise build one per episode; a reset with a seed rebuilds the world and reseeds
+    everything, so a kept environment plays as a new one, and a kept BatchedWorld's scenes are
+    each reset before they run again. A forked worker inherits its parent's ``Worlds`` and
+    keeps its own copy from there.
+    """
 
-def kept_envs(
-    skill: str,
-    profile: str,
-    n: int,
-    randomise_seed: int | None = None,
-    env_options: dict[str, Any] | None = None,
-) -> list:
-    """``n`` environments of a skill on a profile (randomised from ``randomise_seed``, if
-    given; built with the skill's ``env_options``, e.g. shoot-goalie's ``goalie_y_m``), the
-    process's kept ones first."""
-    options = env_options or {}
-    key = skill, profile, randomise_seed, tuple(sorted(options.items()))
-    envs = _ENVS.setdefault(key, [])
-    while len(envs) < n:
-        env = skill_class(skill)(profile=profile, **options)
-        if randomise_seed is not None:  # tunings and trainings only, never the harness
-            env.randomise(Randomisation(), randomise_seed)
-        envs.append(env)
-    return envs[:n]
+    def __init__(self) -> None:
+        # by skill, profile, the training seed their worlds are randomised from (None: the
+        # profile's own) and their constructor's options
+        self._envs: dict[tuple[str, str, int | None, tuple], list] = {}
+        # BatchedWorlds with their scenes' environments, by skill, profile and scenes
+        self._batched: dict[tuple[str, str, int, int], tuple[list, object]] = {}
+
+    def envs(
+        self,
+        skill: str,
+        profile: str,
+        n: int,
+        randomise_seed: int | None = None,
+        env_options: dict[str, Any] | None = None,
+    ) -> list:
+        """``n`` environments of a skill on a profile (randomised from ``randomise_seed``, if
+        given; built with the skill's ``env_options``, e.g. shoot-goalie's ``goalie_y_m``),
+        the kept ones first."""
+        options = env_options or {}
+        key = skill, profile, randomise_seed, tuple(sorted(options.items()))
+        envs = self._envs.setdefault(key, [])
+        while len(envs) < n:
+            env = skill_class(skill)(profile=profile, **options)
+            if randomise_seed is not None:  # tunings and trainings only, never the harness
+                env.randomise(Randomisation(), randomise_seed)
+            envs.append(env)
+        return envs[:n]
+
+    def batched(self, skill: str, profile: str, n: int) -> tuple[list, object]:
+        """The BatchedWorld of ``n`` scenes (and its environments) for a skill and profile,
+        built on first use (~3 ms a scene)."""
+        key = skill, profile, n, BATCHED_SCENES_PER_SPACE
+        if key not in self._batched:
+            self._batched[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)
+        return self._batched[key]
 
 
 def checked_actions(skill: str, actions, slots: list[dict], clipped: list[bool]) -> np.ndarray:
@@ -98,8 +115,10 @@ def run_episodes(
     randomise_seed: int | None = None,
     world: str = "reference",
     env_options: dict[str, Any] | None = None,
+    worlds: Worlds | None = None,
 ) -> list[dict]:
-    """Play (episode index, seed) pairs; one record per episode, in the order given.
+    """Play (episode index, seed) pairs; one record per episode, in the order given, on
+    ``worlds``' environments (new ones if not given).
 
     A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``,
     and whatever a controller with memory's ``episode_notes()`` (optional) gives at the
@@ -111,6 +130,7 @@ def run_episodes(
     batchable = getattr(controller, "batchable", False)
     if not batchable:
         batch = 1
+    worlds = Worlds() if worlds is None else worlds
     if world not in WORLDS:
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
     if env_options and world == "batched":
@@ -119,12 +139,12 @@ def run_episodes(
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
         return play_on_batched_world(
-            skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch
+            skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch, worlds
         )
     # a controller with memory may note what it did in each episode (a play: the stage that
     # ended it), the records' extra fields
     notes = None if batchable else getattr(controller, "episode_notes", None)
-    envs = kept_envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
+    envs = worlds.envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)
@@ -166,30 +186,20 @@ def run_episodes(
     return [records[i] for i, _ in episodes]
 
 
-def kept_batched_world(skill: str, profile: str, n: int) -> tuple[list, object]:
-    """The per-process BatchedWorld of ``n`` scenes (and its environments) for a skill and
-    profile, built on first use (~3 ms a scene) and kept for the next call: every scene is
-    reset before it runs again. A process that builds it before forking workers hands it to
-    all of them (``benchmark.protocol.harness``)."""
-    key = skill, profile, n, BATCHED_SCENES_PER_SPACE
-    if key not in _BATCHED:
-        _BATCHED[key] = batched_envs(skill, n, profile, BATCHED_SCENES_PER_SPACE)
-    return _BATCHED[key]
-
-
 def play_on_batched_world(
     skill: str,
     profile: str,
     act: Callable[[np.ndarray, np.ndarray], np.ndarray],
     episodes: Sequence[tuple[int, int]],
     batch: int = BATCH,
+    worlds: Worlds | None = None,
 ) -> list[dict]:
     """``run_episodes`` on a BatchedWorld of ``batch`` scenes: each world step, the scenes that
     take a decision ask ``act(episode indices, observations)`` for their actions (one row per
     index; the indices are those of ``episodes``, so a caller can give each episode its own
     policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``)."""
     n = min(batch, len(episodes))
-    envs, world = kept_batched_world(skill, profile, n)
+    envs, world = (Worlds() if worlds is None else worlds).batched(skill, profile, n)
     decisions = envs[0].batch_decisions(world)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))

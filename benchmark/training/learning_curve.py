@@ -11,6 +11,7 @@ from typing import Any
 
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.seeds import eval_seeds
+from benchmark.skills.rollout import Worlds
 from benchmark.training.runs import CURVE
 from benchmark.training.snapshots import play_one_threaded, snapshot_files
 
@@ -29,8 +30,9 @@ def write_curve(
     episodes, into ``curve.csv``; no episodes, no points."""
     episodes = list(enumerate(eval_seeds(curve_episodes)))
     rows = []
+    worlds = Worlds()  # every snapshot plays on the same environments
     for path in snapshot_files(run) if episodes else []:
-        records = play_one_threaded(skill, profile, load(path), episodes)
+        records = play_one_threaded(skill, profile, load(path), episodes, worlds)
         k = sum(bool(r["success"]) for r in records)
         step = int(path.stem.removeprefix("step"))
         rows.append([step, len(records), k, f"{k / len(records):.4f}"])

@@ -13,20 +13,22 @@ from threadpoolctl import threadpool_limits
 
 from benchmark.core.atomic import write_atomic, write_text_atomic
 from benchmark.core.seeds import train_validation_seeds
-from benchmark.skills.rollout import run_episodes
+from benchmark.skills.rollout import Worlds, run_episodes
 from benchmark.training.runs import ACTOR, VALIDATION
 
 SNAPSHOTS = "snapshots"
 
 
-def play_one_threaded(skill: str, profile: str, controller, episodes) -> list[dict]:
+def play_one_threaded(
+    skill: str, profile: str, controller, episodes, worlds: Worlds | None = None
+) -> list[dict]:
     """``run_episodes`` with BLAS on one thread, as the harness plays: a run validates beside
     other runs, and a second BLAS thread only fights them for the cores (an actor's block is
     32 rows). Measured: two TD3 attack runs validating side by side, each with OpenBLAS's
     default of 2 threads, spent as much CPU in the BLAS threads as in their main threads. The
     records are the same either way (the actor computes in float64, ``baselines/td3/policy``)."""
     with threadpool_limits(1, user_api="blas"):
-        return run_episodes(skill, profile, controller, episodes)
+        return run_episodes(skill, profile, controller, episodes, worlds=worlds)
 
 
 def snapshot_files(run: Path) -> list[Path]:
@@ -47,8 +49,9 @@ def choose_snapshot(
     ``validation.json`` and returned."""
     episodes = list(enumerate(train_validation_seeds(validation_episodes)))
     successes = {}
+    worlds = Worlds()  # every snapshot plays on the same environments
     for path in snapshot_files(run):
-        records = play_one_threaded(skill, profile, load(path), episodes)
+        records = play_one_threaded(skill, profile, load(path), episodes, worlds)
         successes[path.name] = sum(bool(r["success"]) for r in records)
         if show:
             print(f"validation: {path.name} {successes[path.name]}/{len(episodes)}", flush=True)
