@@ -16,7 +16,7 @@ from typing import Any
 
 from baselines.base import Controller
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR, shipped_seeds
+from benchmark.core.paths import shipped_seeds
 
 
 @dataclass(frozen=True)
@@ -137,7 +137,7 @@ class Family:
         """The cell name of one of its runs: ``ddpg-seed2``; a non-learned family's name."""
         return self.name if training_seed is None else f"{self.name}-seed{training_seed}"
 
-    def shipped_seeds(self, skill: str, root: Path = RESULTS_DIR) -> list[int]:
+    def shipped_seeds(self, skill: str, root: Path) -> list[int]:
         """The training seeds of the shipped runs a cell of ``skill`` can play, ascending: its
         runs family's of that skill or, for a play, those shipped for every skill it composes."""
         if self.composes:

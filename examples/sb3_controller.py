@@ -21,7 +21,7 @@ from pathlib import Path
 import gymnasium
 from stable_baselines3 import PPO
 
-from benchmark.core.paths import SCRATCH_DIR
+from benchmark.core.paths import scratch_dir
 from benchmark.skills import skill_spec
 
 
@@ -41,7 +41,7 @@ class SB3Controller:
 
 
 def model_path(skill: str) -> Path:
-    return Path(os.environ.get("SB3_MODEL", SCRATCH_DIR / f"sb3_ppo_{skill}.zip"))
+    return Path(os.environ.get("SB3_MODEL", scratch_dir() / f"sb3_ppo_{skill}.zip"))
 
 
 def make(skill: str) -> SB3Controller:

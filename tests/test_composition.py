@@ -178,13 +178,15 @@ def test_near_the_ball_the_play_caps_the_approach_and_with_it_held_brakes_gently
 
 
 def test_a_play_needs_every_primitive_and_its_cells_their_seed():
+    from benchmark.core.paths import results_dir
+
     with pytest.raises(BadInput, match="shoot-goalie"):
         play_of({s: make_controller("handcoded", s) for s in ("go-to-ball", "turn-and-shoot")})
     with pytest.raises(BadInput, match="training seed"):
         make_controller("play-td3", "attack")
     with pytest.raises(BadInput, match="no controller for go-to-ball"):
         make_controller("play-handcoded", "go-to-ball")
-    assert family("play-ddpg").shipped_seeds("attack") == [1, 2, 3]
+    assert family("play-ddpg").shipped_seeds("attack", results_dir()) == [1, 2, 3]
 
 
 def test_play_best_reads_its_choice_and_says_how_to_make_one(tmp_path):

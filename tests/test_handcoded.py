@@ -85,11 +85,11 @@ def test_tuned_file_is_standard_json(tmp_path):
 
 
 def test_the_robust_thresholds_were_tuned_over_randomised_worlds_and_load():
-    from benchmark.core.paths import ROBUST_PARAMS_PATH
+    from benchmark.core.paths import ROBUST_PARAMS, results_dir
 
-    record = json.loads(ROBUST_PARAMS_PATH.read_text())
+    record = json.loads((results_dir() / ROBUST_PARAMS).read_text())
     assert record["randomised_worlds"] is True and "--robust" in record["command"]
     controller = make_controller("handcoded-robust", "turn-and-shoot")
-    assert controller.params == load_params(ROBUST_PARAMS_PATH)
+    assert controller.params == load_params(results_dir() / ROBUST_PARAMS)
     with pytest.raises(ValueError, match="handcoded-robust has no controller for go-to-ball"):
         make_controller("handcoded-robust", "go-to-ball")

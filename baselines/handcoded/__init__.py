@@ -15,7 +15,7 @@ from baselines.handcoded.turn_and_shoot import (
 )
 from benchmark.core.errors import BadInput
 from benchmark.core.paper import HANDCODED
-from benchmark.core.paths import ROBUST_PARAMS_PATH, TUNED_PARAMS_PATH
+from benchmark.core.paths import ROBUST_PARAMS, TUNED_PARAMS, results_dir
 
 _FIRST_GUESSES = {
     "go-to-ball": GoToBallHandcoded,
@@ -35,14 +35,14 @@ def make_handcoded_robust(skill: str, policy: str | None = None, **_):
     """The thresholds tuned over randomised worlds (turn-and-shoot, like the fine-tuned one)."""
     if skill != "turn-and-shoot":
         raise BadInput(f"handcoded-robust exists for turn-and-shoot only, not {skill}")
-    return TurnAndShootHandcoded(load_params(policy or ROBUST_PARAMS_PATH))
+    return TurnAndShootHandcoded(load_params(policy or results_dir() / ROBUST_PARAMS))
 
 
 def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
     """The fine-tuned variant exists for turn-and-shoot only (paper Table II)."""
     if skill != "turn-and-shoot":
         raise BadInput(f"handcoded-tuned exists for turn-and-shoot only, not {skill}")
-    return TurnAndShootHandcoded(load_params(policy or TUNED_PARAMS_PATH))
+    return TurnAndShootHandcoded(load_params(policy or results_dir() / TUNED_PARAMS))
 
 
 FAMILIES = (

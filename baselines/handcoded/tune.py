@@ -16,7 +16,6 @@ from pathlib import Path
 
 from baselines.handcoded.turn_and_shoot import FIRST_GUESS, TurnAndShootHandcoded, save_params
 from benchmark.core.atomic import csv_text, write_text_atomic
-from benchmark.core.paths import SWEEP_PATH, TUNED_PARAMS_PATH
 from benchmark.core.seeds import TUNE_SEED_BASE
 from benchmark.core.workers import fork_pool, worker_context
 from benchmark.skills.rollout import Worlds, run_episodes, summarise
@@ -71,8 +70,9 @@ def _score(args) -> tuple[int, int, float]:
 def threshold_sweep(
     config: SweepConfig = SweepConfig(),
     workers: int = 2,
-    sweep_path: Path = SWEEP_PATH,
-    params_path: Path = TUNED_PARAMS_PATH,
+    *,
+    sweep_path: Path,
+    params_path: Path,
     progress=None,
 ) -> tuple[dict, list]:
     """Run the sweep, write its record and the chosen thresholds; return (choice, all rows)."""

@@ -23,7 +23,7 @@ from baselines.base import Controller
 from baselines.family import Family
 from baselines.plays.play import PRIMITIVES, STAGES, Play, PlayParams
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import PLAY_BEST_PATH, split_run_name
+from benchmark.core.paths import PLAY_BEST_CHOICE, results_dir, split_run_name
 
 PRIMITIVE_SKILLS = tuple(PRIMITIVES.values())
 """The skills a play composes, in stage order."""
@@ -52,7 +52,7 @@ def play_of(primitives: Mapping[str, Controller], params: PlayParams | None = No
     return AttackPlay({s: primitives[s] for s in PRIMITIVE_SKILLS}, params or PlayParams())
 
 
-def read_best_choice(path: Path = PLAY_BEST_PATH) -> dict[str, str]:
+def read_best_choice(path: Path) -> dict[str, str]:
     """The controller (a cell name: ``handcoded``, ``td3-seed2``) chosen for each primitive."""
     if not path.is_file():
         raise BadInput(
@@ -94,7 +94,7 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
         return make
 
     def best(skill: str, **_) -> AttackPlay:
-        return cells(read_best_choice())
+        return cells(read_best_choice(results_dir() / PLAY_BEST_CHOICE))
 
     return (
         Family(
@@ -127,7 +127,7 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             skills=("attack",),
             protocol=True,
             composes=PRIMITIVE_SKILLS,
-            parts=lambda _seed: read_best_choice(),
+            parts=lambda _seed: read_best_choice(results_dir() / PLAY_BEST_CHOICE),
         ),
     )
 

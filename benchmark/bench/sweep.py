@@ -8,7 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import results_dir
 from benchmark.protocol.plans import Plan
 from benchmark.protocol.provenance import shipped_policies
 from benchmark.protocol.sweep import sweep
@@ -41,7 +41,7 @@ def run_bench_sweep(runs: int = 4, steps: int = 3_000) -> str:
             if failed:
                 raise RuntimeError(f"bench run failed: {failed[0]}")
     (one, one_wall), (many, many_wall) = sorted(walls.items())
-    recorded = sum(p.get("training_wall_s") or 0 for p in shipped_policies(RESULTS_DIR))
+    recorded = sum(p.get("training_wall_s") or 0 for p in shipped_policies(results_dir()))
     lines = [
         f"{runs} DDPG runs of {steps:,} steps: one at a time {one_wall:.1f} s, "
         f"{many} at a time {many_wall:.1f} s: {one_wall / many_wall:.2f}x",

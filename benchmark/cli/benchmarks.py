@@ -9,7 +9,7 @@ import argparse
 from benchmark.cli.common import (
     UsageError,
 )
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import results_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 
@@ -49,7 +49,7 @@ def _cmd_bench_world(args: argparse.Namespace) -> None:
     skills = batchable_skills()
     cells = [
         c
-        for c, why_not in available_cells(RESULTS_DIR)
+        for c, why_not in available_cells(results_dir())
         if why_not is None
         and c.skill in skills
         and c.profile == args.profile

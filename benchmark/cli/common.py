@@ -8,7 +8,7 @@ import argparse
 from pathlib import Path
 
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR
+from benchmark.core.paths import results_dir, scratch_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
@@ -21,10 +21,10 @@ def output_root(protocol: bool, what: str | None = None) -> Path:
     """results/ for a run of the full protocol, scratch/ for anything else (saying so when
     ``what`` names the run: "40 episodes", "a policy file")."""
     if protocol:
-        return RESULTS_DIR
+        return results_dir()
     if what is not None:
-        print(f"{what} is not the protocol: everything goes to {SCRATCH_DIR}/")
-    return SCRATCH_DIR
+        print(f"{what} is not the protocol: everything goes to {scratch_dir()}/")
+    return scratch_dir()
 
 
 def plural(n: int, word: str) -> str:

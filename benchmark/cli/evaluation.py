@@ -25,7 +25,7 @@ from benchmark.cli.common import (
 )
 from benchmark.cli.reports import write_figures, write_tables
 from benchmark.core.atomic import write_text_atomic
-from benchmark.core.paths import RESULTS_DIR, SCRATCH_DIR, THRESHOLDS_PATH
+from benchmark.core.paths import THRESHOLDS, results_dir, scratch_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.skills import SKILLS
 
@@ -82,7 +82,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
         why = "a policy file" if args.policy else plural(args.episodes, "episode")
         print(
             f"({why}: not the {PROTOCOL_EPISODES}-episode protocol of a named cell, so written "
-            f"to {SCRATCH_DIR}/, not {RESULTS_DIR}/)"
+            f"to {scratch_dir()}/, not {results_dir()}/)"
         )
 
 
@@ -97,7 +97,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
         name=args.name,
         episodes=args.episodes,
         workers=args.workers,
-        root=RESULTS_DIR,
+        root=results_dir(),
     )
     print(f"wrote {path} and {path.with_suffix('.png')} (results/ was only read)")
 
@@ -116,7 +116,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     written = []
     worlds = Worlds()  # one for every cell: a batched world is built once
-    for cell, why_not in available_cells(RESULTS_DIR):
+    for cell, why_not in available_cells(results_dir()):
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
@@ -133,7 +133,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     record = Record.load(root)
     write_tables(record)
     write_figures(record, renders=not args.no_renders)
-    if root == RESULTS_DIR and (notebook := run_notebook(RESULTS_DIR.parent)) is not None:
+    if root == results_dir() and (notebook := run_notebook(results_dir().parent)) is not None:
         print(f"wrote {notebook}")  # what the notebook shows is the record's
     wall = time.perf_counter() - start
     print(f"wrote {write_metadata(root, {'reproduce-tables': wall}, git)}")
@@ -150,7 +150,7 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
     protocol = args.episodes == PROTOCOL_EPISODES
     root = output_root(protocol, plural(args.episodes, "episode"))
     start = time.perf_counter()
-    cells = perturbation_cells(RESULTS_DIR)
+    cells = perturbation_cells(results_dir())
     if args.family:
         known = {c.controller for c, _ in cells}
         unknown = sorted(set(args.family) - known)
@@ -182,18 +182,18 @@ def _cmd_ablation(args: argparse.Namespace) -> None:
     from benchmark.reports.ablation import write_ablation_tables
 
     check_counts(args)
-    if not shipped_runs(RESULTS_DIR):
+    if not shipped_runs(results_dir()):
         raise UsageError("no ablation run is shipped (make train-ablation ship-ablation)")
     protocol = args.episodes == PROTOCOL_EPISODES
     root = output_root(protocol)
-    results = evaluate_ablation(RESULTS_DIR, args.episodes, args.workers)
+    results = evaluate_ablation(results_dir(), args.episodes, args.workers)
     if not protocol:
-        results = [(root / path.relative_to(RESULTS_DIR), records) for path, records in results]
+        results = [(root / path.relative_to(results_dir()), records) for path, records in results]
         print(f"{args.episodes} episodes is not the protocol: episode files go to {root}/")
     for path in write_ablation_episodes(results):
         print(f"wrote {path}")
     if protocol:
-        for path in write_ablation_tables(RESULTS_DIR):
+        for path in write_ablation_tables(results_dir()):
             print(f"wrote {path}")
 
 
@@ -205,7 +205,7 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
     check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
     root = output_root(protocol, plural(args.episodes, "episode"))
-    committed = Record.load(RESULTS_DIR)
+    committed = Record.load(results_dir())
     todo = shooters(committed)
     if not todo:
         raise UsageError("no shoot-goalie or shoot-moving-goalie cell has a default file yet")
@@ -217,7 +217,7 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     results = []
     for shooter in todo:
-        goalie_y, best, reactive = play_replays(shooter, args.episodes, args.workers)
+        goalie_y, best, reactive = play_replays(shooter, results_dir(), args.episodes, args.workers)
         results.append((shooter, goalie_y, best, reactive))
         print(f"{shooter.skill}/{shooter.cell}: y* = {goalie_y:+.2f} m")
     for path in write_replays(results, root):
@@ -234,6 +234,7 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
 
 def _cmd_composition(args: argparse.Namespace) -> None:
     from baselines.registry import is_play
+    from benchmark.core.paths import PLAY_BEST_CHOICE
     from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells
@@ -244,14 +245,14 @@ def _cmd_composition(args: argparse.Namespace) -> None:
     root = output_root(protocol, plural(args.episodes, "episode"))
     start = time.perf_counter()
     if protocol and not args.missing:
-        rows = choose_best(VALIDATION_EPISODES, args.workers)
+        rows = choose_best(results_dir(), VALIDATION_EPISODES, args.workers)
         for r in (r for r in rows if r["chosen"]):
             print(
                 f"play-best takes {r['skill']} from {r['controller']} "
                 f"({r['successes']}/{r['validation_episodes']} validation episodes)"
             )
-        print(f"wrote {write_choice(rows)}")
-    cells = [(c, why) for c, why in available_cells(RESULTS_DIR) if is_play(c.controller)]
+        print(f"wrote {write_choice(rows, results_dir() / PLAY_BEST_CHOICE)}")
+    cells = [(c, why) for c, why in available_cells(results_dir()) if is_play(c.controller)]
     worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in cells:
         if why_not:
@@ -270,7 +271,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from benchmark.reports.check import run_check
 
     check_counts(args)
-    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers)
+    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers, root=results_dir())
     print("\n".join(lines))
     print("threshold check passed" if ok else "threshold check FAILED")
     return 0 if ok else 1
@@ -308,7 +309,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--skill", nargs="+", required=True, choices=list(SKILLS), help="the skills to compare on"
     )
-    p.add_argument("--record", default=str(SCRATCH_DIR / "record"), help="your record's folder")
+    p.add_argument("--record", default=str(scratch_dir() / "record"), help="your record's folder")
     p.add_argument("--name", default=None, help="its name in the scorecard (default: its own)")
     p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
     add_workers(p)
@@ -395,7 +396,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_composition)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
-    p.add_argument("--thresholds", default=str(THRESHOLDS_PATH), help="thresholds file")
+    p.add_argument("--thresholds", default=str(results_dir() / THRESHOLDS), help="thresholds file")
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per cell")
     add_workers(p)
     p.set_defaults(func=_cmd_check)

@@ -18,7 +18,7 @@ from benchmark.cli.common import (
     check_writable_file,
     plural,
 )
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import results_dir
 
 if TYPE_CHECKING:
     from benchmark.protocol.record import Record
@@ -32,8 +32,8 @@ def write_tables(record: Record) -> None:
 
     for path in write_tables(record):
         print(f"wrote {path}")
-    if record.root.resolve() == RESULTS_DIR.resolve():  # the record's own: the docs quote it
-        for path in sync_doc_blocks(RESULTS_DIR.parent):
+    if record.root.resolve() == results_dir().resolve():  # the record's own: the docs quote it
+        for path in sync_doc_blocks(results_dir().parent):
             print(f"wrote {path}")
 
 
@@ -59,29 +59,29 @@ def write_figures(record: Record, renders: bool) -> None:
 def _cmd_tables(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
 
-    write_tables(Record.load(RESULTS_DIR))
+    write_tables(Record.load(results_dir()))
     for name in TABLE_FILES:
-        print(Path(RESULTS_DIR, name).read_text())
+        print(Path(results_dir(), name).read_text())
 
 
 def _cmd_figures(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
 
-    write_figures(Record.load(RESULTS_DIR), renders=not args.no_renders)
+    write_figures(Record.load(results_dir()), renders=not args.no_renders)
 
 
 def _cmd_curves(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.reports.curves import write_curves
 
-    for path in write_curves(Record.load(RESULTS_DIR)):
+    for path in write_curves(Record.load(results_dir())):
         print(f"wrote {path}")
 
 
 def _cmd_table1(args: argparse.Namespace) -> None:
     from benchmark.reports.report import write_table1
 
-    for path in write_table1(RESULTS_DIR):
+    for path in write_table1(results_dir()):
         print(f"wrote {path}")
         if path.suffix == ".md":
             print(path.read_text())
@@ -131,8 +131,8 @@ def _cmd_thresholds(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.reports.thresholds import thresholds_text
 
-    path = RESULTS_DIR / "thresholds.toml"
-    write_text_atomic(path, thresholds_text(Record.load(RESULTS_DIR)))
+    path = results_dir() / "thresholds.toml"
+    write_text_atomic(path, thresholds_text(Record.load(results_dir())))
     print(f"wrote {path}")
 
 

@@ -21,38 +21,32 @@ from benchmark.cli.common import (
     output_root,
     plural,
 )
-from benchmark.core.paths import RESULTS_DIR
+from benchmark.core.paths import results_dir
 
 TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
 
 def _cmd_tune(args: argparse.Namespace) -> None:
     from baselines.handcoded.tune import SweepConfig, candidates, threshold_sweep
-    from benchmark.core.paths import (
-        ROBUST_PARAMS_PATH,
-        ROBUST_SWEEP_PATH,
-        SWEEP_PATH,
-        TUNED_PARAMS_PATH,
-    )
+    from benchmark.core.paths import ROBUST_PARAMS, ROBUST_SWEEP, TUNED_PARAMS, TUNING_SWEEP
     from benchmark.core.progress import Progress
 
     check_counts(args)
     config = SweepConfig(episodes=args.episodes, randomise=args.robust)
-    record, params = (
-        (ROBUST_SWEEP_PATH, ROBUST_PARAMS_PATH) if args.robust else (SWEEP_PATH, TUNED_PARAMS_PATH)
-    )
+    record, params = (ROBUST_SWEEP, ROBUST_PARAMS) if args.robust else (TUNING_SWEEP, TUNED_PARAMS)
     root = output_root(args.episodes == SweepConfig().episodes)
-    sweep_path = root / record.relative_to(RESULTS_DIR)
-    params_path = root / params.relative_to(RESULTS_DIR)
+    sweep_path, params_path = root / record, root / params
     if args.out:  # a sweep's run folder: shipped into results/ as its own step
         check_writable_folder(Path(args.out), "--out")
         sweep_path, params_path = (
-            Path(args.out) / SWEEP_PATH.name,
-            Path(args.out) / TUNED_PARAMS_PATH.name,
+            Path(args.out) / TUNING_SWEEP.name,
+            Path(args.out) / TUNED_PARAMS.name,
         )
     total = len(list(candidates(config)))
     progress = Progress(total, "tune-handcoded", unit="candidates", piped_lines=True)
-    choice, rows = threshold_sweep(config, args.workers, sweep_path, params_path, progress=progress)
+    choice, rows = threshold_sweep(
+        config, args.workers, sweep_path=sweep_path, params_path=params_path, progress=progress
+    )
     progress.close()
     print(
         f"{len(rows)} candidates x {config.episodes} tuning episodes; "
@@ -66,11 +60,11 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 def _cmd_train(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.core.config import config_overrides
-    from benchmark.core.paths import run_dir
+    from benchmark.core.paths import run_dir, runs_dir
 
     fam = family(args.family)
     config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
-    run = Path(args.out) if args.out else run_dir(fam.name, config.skill, config.seed)
+    run = Path(args.out) if args.out else run_dir(fam.name, config.skill, config.seed, runs_dir())
     check_writable_folder(run, "--out")
     workers = getattr(args, "workers", 1)
     if workers < 1:
@@ -95,15 +89,15 @@ def _differs_from_protocol(fam, config) -> bool:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
-    from benchmark.core.paths import policy_dir, run_dir
+    from benchmark.core.paths import policy_dir, run_dir, runs_dir
     from benchmark.protocol.shipping import ship_run
     from benchmark.training.runs import SHIPPED
 
     fam = family(args.family)
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
-    run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed)
-    dest = policy_dir(fam.name, args.skill, args.seed)
+    run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed, runs_dir())
+    dest = policy_dir(fam.name, args.skill, args.seed, results_dir())
     allow_short = args.allow_short
     written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
     for path in written:
@@ -131,38 +125,38 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
 
     if not runs:
         return
-    if not (RESULTS_DIR / METADATA).is_file():
+    if not (results_dir() / METADATA).is_file():
         print(
-            f"not played: {RESULTS_DIR} holds no {METADATA} (the record reproduce-tables "
+            f"not played: {results_dir()} holds no {METADATA} (the record reproduce-tables "
             "writes); the shipped runs' cells wait for make reproduce-tables"
         )
         return
     start = time.perf_counter()
     played = 0
     for name, skill, seed in runs:
-        play_run_cells(name, skill, seed, workers, RESULTS_DIR)
-        print(f"wrote {record_shipped_run(name, skill, seed, RESULTS_DIR)}")
+        play_run_cells(name, skill, seed, results_dir(), workers)
+        print(f"wrote {record_shipped_run(name, skill, seed, results_dir())}")
         played += 1
     if played:
-        record = Record.load(RESULTS_DIR)  # after the cells it plays: the record they make
+        record = Record.load(results_dir())  # after the cells it plays: the record they make
         write_tables(record)
         write_figures(record, renders=False)
         for path in write_curves(record):  # Fig. 4 gathers the shipped runs' curves
             print(f"wrote {path}")
-        floors = RESULTS_DIR / "thresholds.toml"  # the check's floors follow the new cells
+        floors = results_dir() / "thresholds.toml"  # the check's floors follow the new cells
         write_text_atomic(floors, thresholds_text(record))
         print(f"wrote {floors}")
-        notebook = run_notebook(RESULTS_DIR.parent)
+        notebook = run_notebook(results_dir().parent)
         print(
             f"wrote {notebook}" if notebook else "notebook not run (pip install -e '.[notebook]')"
         )
-        print(f"wrote {perturbation_figure(record, RESULTS_DIR / 'fig_perturbations.png')}")
+        print(f"wrote {perturbation_figure(record, results_dir() / 'fig_perturbations.png')}")
     wall = time.perf_counter() - start
     print(f"played the cells of {plural(played, 'shipped run')} in {wall:.0f} s")
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from benchmark.core.paths import ROOT
+    from benchmark.core.paths import repository_root
     from benchmark.protocol.plans import Plan, load_plan
     from benchmark.protocol.sweep import dry_run, ship_finished, sweep
 
@@ -182,17 +176,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.dry_run:
         if args.ship or args.ship_only:
             raise UsageError("--dry-run trains and ships nothing: drop --ship / --ship-only")
-        print("\n".join(dry_run(plan, ROOT, args.slots)))
+        print("\n".join(dry_run(plan, repository_root(), args.slots)))
         return 0
     failed = []
     if not args.ship_only:
         start = time.perf_counter()
-        results = sweep(plan, ROOT, args.backend, args.address, args.slots)
+        results = sweep(plan, repository_root(), args.backend, args.address, args.slots)
         failed = [f"{run.label} ({r['error']})" for run, r in results if r["status"] == "failed"]
         print(f"sweep {plan.name} took {time.perf_counter() - start:.0f} s")
     if args.ship or args.ship_only:
         shipped: list[tuple[str, str, int]] = []
-        failed += ship_finished(plan, ROOT, shipped=shipped)
+        failed += ship_finished(plan, repository_root(), shipped=shipped)
         publish_shipped(shipped, workers=2)
     for line in failed:
         print(f"error: {line}", file=sys.stderr)

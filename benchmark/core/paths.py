@@ -25,25 +25,37 @@ def repository_root() -> Path:
     return Path.cwd()
 
 
-ROOT = repository_root()
-RESULTS_DIR = ROOT / "results"
-TUNED_PARAMS_PATH = RESULTS_DIR / "policies" / "handcoded-tuned" / "turn-and-shoot.json"
-SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_sweep.csv"
-ROBUST_PARAMS_PATH = RESULTS_DIR / "policies" / "handcoded-robust" / "turn-and-shoot.json"
-ROBUST_SWEEP_PATH = RESULTS_DIR / "tuning" / "turn-and-shoot_robust_sweep.csv"
-SCRATCH_DIR = ROOT / "scratch"  # short or non-protocol runs; never read by the tables
-RUNS_DIR = ROOT / "runs"  # training runs; shipping one into results/ is an explicit step
-THRESHOLDS_PATH = RESULTS_DIR / "thresholds.toml"
+def results_dir() -> Path:
+    """The shipped record: ``results/`` under the root, resolved when asked."""
+    return repository_root() / "results"
+
+
+def scratch_dir() -> Path:
+    """Short or non-protocol runs; never read by the tables."""
+    return repository_root() / "scratch"
+
+
+def runs_dir() -> Path:
+    """Training runs; shipping one into results/ is an explicit step."""
+    return repository_root() / "runs"
+
+
+# Files of a results root, relative to it
+TUNED_PARAMS = Path("policies/handcoded-tuned/turn-and-shoot.json")
+TUNING_SWEEP = Path("tuning/turn-and-shoot_sweep.csv")
+ROBUST_PARAMS = Path("policies/handcoded-robust/turn-and-shoot.json")
+ROBUST_SWEEP = Path("tuning/turn-and-shoot_robust_sweep.csv")
+THRESHOLDS = Path("thresholds.toml")
 # play-best's primitives, chosen on validation seeds (python -m benchmark composition --choose)
-PLAY_BEST_PATH = RESULTS_DIR / "composition" / "play_best.csv"
+PLAY_BEST_CHOICE = Path("composition/play_best.csv")
 
 
-def policy_dir(family: str, skill: str, training_seed: int, root: Path = RESULTS_DIR) -> Path:
+def policy_dir(family: str, skill: str, training_seed: int, root: Path) -> Path:
     """Where a learned family's shipped run of one skill and training seed lives."""
     return root / "policies" / family / skill / f"seed{training_seed}"
 
 
-def shipped_seeds(family: str, skill: str, root: Path = RESULTS_DIR) -> list[int]:
+def shipped_seeds(family: str, skill: str, root: Path) -> list[int]:
     """The training seeds of a family's shipped runs of a skill, ascending."""
     folder = root / "policies" / family / skill
     seeds = []
@@ -54,7 +66,7 @@ def shipped_seeds(family: str, skill: str, root: Path = RESULTS_DIR) -> list[int
     return sorted(seeds)
 
 
-def run_dir(family: str, skill: str, training_seed: int, root: Path = RUNS_DIR) -> Path:
+def run_dir(family: str, skill: str, training_seed: int, root: Path) -> Path:
     """The default folder of a training run."""
     return root / family / skill / f"seed{training_seed}"
 
@@ -84,13 +96,14 @@ def learned_policy_file(
     """A learned family's policy: the given file, or the shipped run of a training seed."""
     if policy is not None:
         return Path(policy)
-    seeds = ", ".join(map(str, shipped_seeds(family, skill))) or "none yet"
+    results = results_dir()
+    seeds = ", ".join(map(str, shipped_seeds(family, skill, results))) or "none yet"
     if training_seed is None:
         raise BadInput(
             f"{family} {skill} needs a training seed (--training-seed K, or training_seed=K "
             f"in the API; shipped: {seeds}) or a policy file"
         )
-    path = policy_dir(family, skill, training_seed) / filename
+    path = policy_dir(family, skill, training_seed, results) / filename
     if not path.is_file():
         raise BadInput(
             f"{family} has no shipped {skill} run of seed {training_seed} (shipped: {seeds})"

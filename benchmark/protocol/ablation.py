@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from benchmark.core.paths import RESULTS_DIR, policy_dir
+from benchmark.core.paths import policy_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.protocol.harness import Cell, evaluate, write_records
 from benchmark.protocol.plans import ABLATION_PLAN, load_plan
@@ -54,7 +54,7 @@ def variant_name(family: str, kick: str) -> str:
     return f"{family}-{kick}"
 
 
-def ablation_run_dir(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+def ablation_run_dir(family: str, kick: str, seed: int, root: Path) -> Path:
     """Where a variant's shipped run of one seed lives (see the module docstring)."""
     own = root / ablation_design().folder / variant_name(family, kick) / f"seed{seed}"
     if own.is_dir():
@@ -66,7 +66,7 @@ def ablation_run_dir(family: str, kick: str, seed: int, root: Path = RESULTS_DIR
     return own
 
 
-def episodes_path(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+def episodes_path(family: str, kick: str, seed: int, root: Path) -> Path:
     return (
         root
         / ablation_design().folder
@@ -75,7 +75,7 @@ def episodes_path(family: str, kick: str, seed: int, root: Path = RESULTS_DIR) -
     )
 
 
-def shipped_runs(root: Path = RESULTS_DIR) -> list[tuple[str, str, int, Path]]:
+def shipped_runs(root: Path) -> list[tuple[str, str, int, Path]]:
     """(family, kick, seed, run folder) of every ablation run that is shipped."""
     runs = []
     design = ablation_design()
@@ -88,7 +88,7 @@ def shipped_runs(root: Path = RESULTS_DIR) -> list[tuple[str, str, int, Path]]:
 
 
 def evaluate_ablation(
-    root: Path = RESULTS_DIR, episodes: int = PROTOCOL_EPISODES, workers: int = 2
+    root: Path, episodes: int = PROTOCOL_EPISODES, workers: int = 2
 ) -> list[tuple[Path, list[dict]]]:
     """Every shipped ablation run's actor on the evaluation episodes: (episodes file, records)."""
     out = []

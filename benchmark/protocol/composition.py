@@ -13,7 +13,6 @@ from pathlib import Path
 
 from baselines.registry import families
 from benchmark.core.atomic import csv_text, write_text_atomic
-from benchmark.core.paths import PLAY_BEST_PATH
 from benchmark.core.seeds import train_validation_seeds
 from benchmark.protocol.harness import Cell, evaluate
 
@@ -29,24 +28,24 @@ def composed_skills() -> tuple[str, ...]:
     return found.pop()
 
 
-def candidates(skill: str) -> list[Cell]:
+def candidates(skill: str, root: Path) -> list[Cell]:
     """The controllers play-best may take for a primitive: hand-coded, then every shipped run
     of each family whose runs make a play."""
     played = [f.runs_of for f in families() if f.composes and f.runs_of]
     cells = [Cell(skill, "handcoded")]
     for fam in (f for f in families() if f.name in played):
-        cells += [Cell(skill, fam.name, training_seed=k) for k in fam.shipped_seeds(skill)]
+        cells += [Cell(skill, fam.name, training_seed=k) for k in fam.shipped_seeds(skill, root)]
     return cells
 
 
-def choose_best(episodes: int = VALIDATION_EPISODES, workers: int = 2) -> list[dict]:
+def choose_best(root: Path, episodes: int = VALIDATION_EPISODES, workers: int = 2) -> list[dict]:
     """Every candidate's successes on the validation seeds, and which one each primitive
     takes (one row per candidate)."""
     seeds = train_validation_seeds(episodes)
     rows = []
     for skill in composed_skills():
         scored = []
-        for cell in candidates(skill):
+        for cell in candidates(skill, root):
             records = evaluate(cell, episodes, workers, seeds=seeds, label=f"{skill}/{cell.name}")
             scored.append((cell.name, sum(r["success"] for r in records)))
         best = max(range(len(scored)), key=lambda i: (scored[i][1], -i))
@@ -63,6 +62,6 @@ def choose_best(episodes: int = VALIDATION_EPISODES, workers: int = 2) -> list[d
     return rows
 
 
-def write_choice(rows: list[dict], path: Path = PLAY_BEST_PATH) -> Path:
+def write_choice(rows: list[dict], path: Path) -> Path:
     write_text_atomic(path, csv_text(HEADER, ([r[h] for h in HEADER] for r in rows)))
     return path

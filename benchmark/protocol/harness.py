@@ -24,7 +24,7 @@ from baselines.base import Controller, check_controller
 from baselines.registry import declared_name, is_outside, make_controller
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR, file_name
+from benchmark.core.paths import file_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import PROTOCOL_EPISODES, eval_seeds
 from benchmark.core.workers import fork_pool, worker_context
@@ -69,7 +69,7 @@ class Cell:
             return self.controller
         return f"{self.controller}-seed{self.training_seed}"
 
-    def episodes_path(self, root: Path = RESULTS_DIR) -> Path:
+    def episodes_path(self, root: Path) -> Path:
         return root / "episodes" / self.profile / self.skill / f"{file_name(self.name)}.csv"
 
 

@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from benchmark.core.atomic import csv_text, write_text_atomic
-from benchmark.core.paths import RESULTS_DIR, controller_name, split_run_name
+from benchmark.core.paths import controller_name, split_run_name
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.protocol.harness import Cell, make_cell_controller, play, write_records
 from benchmark.protocol.record import Record
@@ -89,21 +89,21 @@ class Shooter:
         family, seed = split_run_name(controller_name(self.cell))
         return Cell(self.skill, family, training_seed=seed)
 
-    def default_path(self, root: Path = RESULTS_DIR) -> Path:
+    def default_path(self, root: Path) -> Path:
         return root / "episodes" / "default" / self.skill / f"{self.cell}.csv"
 
-    def best_response_path(self, root: Path = RESULTS_DIR) -> Path:
+    def best_response_path(self, root: Path) -> Path:
         folder = root / OPEN_ANGLE_DIR / "episodes" / "best-response" / self.skill
         return folder / f"{self.cell}.csv"
 
-    def reactive_path(self, root: Path = RESULTS_DIR) -> Path:
+    def reactive_path(self, root: Path) -> Path:
         """A shoot-goalie shooter's replay against the reactive goalie; a shoot-moving-goalie
         shooter's default file is its reactive cell."""
         if self.skill == REACTIVE_SKILL:
             return self.default_path(root)
         return root / OPEN_ANGLE_DIR / "episodes" / "reactive" / f"{self.cell}.csv"
 
-    def goals_y_m(self, root: Path = RESULTS_DIR) -> np.ndarray:
+    def goals_y_m(self, root: Path) -> np.ndarray:
         df = read_episodes(self.default_path(root))
         return df.loc[df["success"], "crossing_y"].to_numpy(dtype=float)
 
@@ -119,7 +119,7 @@ def shooters(record: Record) -> list[Shooter]:
 
 
 def play_replays(
-    shooter: Shooter, episodes: int = PROTOCOL_EPISODES, workers: int = 2, root: Path = RESULTS_DIR
+    shooter: Shooter, root: Path, episodes: int = PROTOCOL_EPISODES, workers: int = 2
 ) -> tuple[float, list[dict], list[dict] | None]:
     """``y*`` and the shooter's episodes against the goalie standing there, then (for a
     shoot-goalie shooter) against the reactive goalie; None where its default file is that."""
@@ -162,7 +162,7 @@ def write_replays(
     return [*written, table]
 
 
-def recorded_goalie_y(root: Path = RESULTS_DIR) -> dict[tuple[str, str], float]:
+def recorded_goalie_y(root: Path) -> dict[tuple[str, str], float]:
     """(skill, cell) -> the ``y*`` its best-response replay was played at."""
     table = root / OPEN_ANGLE_DIR / BEST_RESPONSE_FILE
     if not table.is_file():

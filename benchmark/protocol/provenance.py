@@ -24,11 +24,10 @@ from baselines.registry import learned_families
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import (
-    RESULTS_DIR,
-    ROBUST_PARAMS_PATH,
-    ROOT,
-    TUNED_PARAMS_PATH,
+    ROBUST_PARAMS,
+    TUNED_PARAMS,
     policy_dir,
+    repository_root,
     shipped_seeds,
 )
 from benchmark.core.seeds import (
@@ -45,9 +44,11 @@ METADATA = "metadata.json"
 PACKAGES = ("numpy", "pymunk", "gymnasium", "torch", "cma", "pandas", "matplotlib")
 
 
-def git_state(repo: Path = ROOT) -> dict[str, Any]:
+def git_state(repo: Path | None = None) -> dict[str, Any]:
     """The commit checked out, whether the tracked tree differs from it, and which files do
-    (None outside git): a record made from uncommitted code says what was uncommitted."""
+    (None outside git): a record made from uncommitted code says what was uncommitted.
+    ``repo``: the repository (default: the root, ``paths.repository_root``)."""
+    repo = repository_root() if repo is None else repo
 
     def git(*args: str) -> str | None:
         try:
@@ -152,10 +153,10 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
                     entry[said.unit] = said.done
                 out.append(entry)
     for family, path in (
-        ("handcoded-tuned", TUNED_PARAMS_PATH),
-        ("handcoded-robust", ROBUST_PARAMS_PATH),
+        ("handcoded-tuned", TUNED_PARAMS),
+        ("handcoded-robust", ROBUST_PARAMS),
     ):
-        tuned = results / path.relative_to(RESULTS_DIR)
+        tuned = results / path
         if tuned.is_file():
             out.append(
                 {

@@ -16,14 +16,14 @@ from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 from benchmark.skills import SKILLS
 
 
-def available_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
+def available_cells(root: Path) -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
     return [
         (replace(c, profile=profile), why) for profile in TABLE_PROFILES for c, why in _cells(root)
     ]
 
 
-def perturbation_cells(root: Path | None = None) -> list[tuple[Cell, str | None]]:
+def perturbation_cells(root: Path) -> list[tuple[Cell, str | None]]:
     """The same cells on each single-perturbation profile (what breaks each controller)."""
     return [
         (replace(c, profile=profile), why)
@@ -40,7 +40,7 @@ def _runnable(cell: Cell) -> str | None:
     return None
 
 
-def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
+def _cells(root: Path) -> list[tuple[Cell, str | None]]:
     # the paper's grid: each skill's rows, each with its hand-coded controller (Tables II, III)
     plain = dict.fromkeys(
         Cell(spec.name, row.handcoded) for spec in SKILLS.values() for row in spec.rows
@@ -48,8 +48,7 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
     for fam in families():
         if fam.protocol:
             plain.update(dict.fromkeys(Cell(s, fam.name) for s in SKILLS if fam.has_skill(s)))
-    if root is not None:  # an outside controller's cells: where it has a file already
-        plain.update(dict.fromkeys(_outside_cells(root)))
+    plain.update(dict.fromkeys(_outside_cells(root)))  # outside controllers' files there
     cells = [(cell, _runnable(cell)) for cell in plain]
     for fam in families():
         if not fam.learned:
@@ -57,7 +56,7 @@ def _cells(root: Path | None) -> list[tuple[Cell, str | None]]:
         for skill in SKILLS:
             if fam.composes and not fam.has_skill(skill):
                 continue  # a play is made of other skills' runs; it plays its own skill only
-            seeds = fam.shipped_seeds(skill)
+            seeds = fam.shipped_seeds(skill, root)
             if not seeds:
                 cells.append((Cell(skill, fam.name), "no shipped policy"))
             cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]

@@ -28,7 +28,7 @@ import pandas as pd
 from baselines.registry import families, family
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import PLAY_BEST_PATH, RESULTS_DIR
+from benchmark.core.paths import PLAY_BEST_CHOICE
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
 from benchmark.protocol.harness import Cell, evaluate, write_records
@@ -51,7 +51,7 @@ class RunCells:
     """a candidate of play-best's: its choice is made again, and its cells played if it moves"""
 
 
-def run_cells(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> RunCells:
+def run_cells(name: str, skill: str, seed: int, root: Path) -> RunCells:
     """The cells of the shipped run ``name`` ``skill`` seed ``seed`` (shipped under ``root``)."""
     fam = family(name)
     if seed not in fam.shipped_seeds(skill, root):
@@ -75,7 +75,7 @@ def run_cells(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> Run
     return RunCells(tuple(cells), shooters, rechoose=bool(plays))
 
 
-def play_best_cells(choice: list[dict], path: Path = PLAY_BEST_PATH) -> list[Cell]:
+def play_best_cells(choice: list[dict], path: Path) -> list[Cell]:
     """play-best's cells on every profile when ``choice`` (``choose_best``'s rows) takes
     another primitive than the committed one; none when it takes the same ones."""
     chosen = {(r["skill"], r["controller"]) for r in choice if r["chosen"]}
@@ -96,8 +96,8 @@ def play_run_cells(
     name: str,
     skill: str,
     seed: int,
+    root: Path,
     workers: int = 2,
-    root: Path = RESULTS_DIR,
     out: Callable[[str], None] = print,
 ) -> list[Path]:
     """Play a shipped run's cells on the protocol's 500 evaluation episodes, then its open-angle
@@ -105,9 +105,9 @@ def play_run_cells(
     todo = run_cells(name, skill, seed, root)
     cells = list(todo.cells)
     if todo.rechoose:
-        choice = choose_best(VALIDATION_EPISODES, workers)
-        cells += play_best_cells(choice, root / PLAY_BEST_PATH.relative_to(RESULTS_DIR))
-        path = write_choice(choice, root / PLAY_BEST_PATH.relative_to(RESULTS_DIR))
+        choice = choose_best(root, VALIDATION_EPISODES, workers)
+        cells += play_best_cells(choice, root / PLAY_BEST_CHOICE)
+        path = write_choice(choice, root / PLAY_BEST_CHOICE)
         out(f"play-best's choice made again over {len(choice)} candidates -> {path}")
     written = []
     worlds = Worlds()  # one for every cell: a batched world is built once
@@ -120,7 +120,7 @@ def play_run_cells(
         written.append(path)
     replays = []
     for shooter in todo.shooters:
-        goalie_y, best, reactive = play_replays(shooter, PROTOCOL_EPISODES, workers, root)
+        goalie_y, best, reactive = play_replays(shooter, root, PROTOCOL_EPISODES, workers)
         replays.append((shooter, goalie_y, best, reactive))
         out(f"open angle {shooter.skill}/{shooter.cell}: y* = {goalie_y:+.2f} m")
     if replays:
@@ -128,7 +128,7 @@ def play_run_cells(
     return written
 
 
-def record_shipped_run(name: str, skill: str, seed: int, root: Path = RESULTS_DIR) -> Path:
+def record_shipped_run(name: str, skill: str, seed: int, root: Path) -> Path:
     """Add the run's policy to ``metadata.json`` (replacing an entry of the same path), with
     the machine its cells were played on, so that ``check`` holds it as any other; every other
     entry's training compute is read again from its log (``training_compute``)."""

@@ -24,7 +24,7 @@ from baselines.family import Family
 from baselines.registry import family, make_controller
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR, ROOT, SWEEP_PATH, TUNED_PARAMS_PATH, policy_dir
+from benchmark.core.paths import TUNED_PARAMS, TUNING_SWEEP, policy_dir
 from benchmark.protocol.plans import Plan, Run, non_default, plan_runs
 from benchmark.protocol.shipping import ship_run
 from benchmark.training.runs import CHECKPOINT
@@ -123,7 +123,7 @@ def _ray(runs: list[Run], root: str, address: str | None, start, report) -> None
 
 def sweep(
     plan: Plan,
-    root: Path = ROOT,
+    root: Path,
     backend: str = "local",
     address: str | None = None,
     slots: int | None = None,
@@ -163,7 +163,7 @@ def sweep(
     return [(r, by_folder.get(r.folder, {"status": "finished"})) for r in runs]
 
 
-def dry_run(plan: Plan, root: Path = ROOT, slots: int | None = None) -> list[str]:
+def dry_run(plan: Plan, root: Path, slots: int | None = None) -> list[str]:
     """What ``sweep`` would do, trained nothing: each run with its folder and state, and the
     slots the runs to go would share."""
     runs = plan_runs(plan)
@@ -195,9 +195,9 @@ def tune(root: Path) -> str:
     """The hand-coded threshold sweep into ``runs/handcoded-tuned/`` (both its cores), unless
     it has run or its result is shipped."""
     folder = root / TUNING_FOLDER
-    if (root / "results" / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)).is_file():
+    if (root / "results" / TUNED_PARAMS).is_file():
         return "shipped"
-    if (folder / TUNED_PARAMS_PATH.name).is_file():
+    if (folder / TUNED_PARAMS.name).is_file():
         return "finished"
     cmd = [sys.executable, "-m", "benchmark", "tune-handcoded", "--out", str(folder)]
     proc = subprocess.run(cmd, env={**os.environ, "SSL_BENCH_ROOT": str(root)}, cwd=root)
@@ -207,15 +207,15 @@ def tune(root: Path) -> str:
 def ship_tuning(root: Path, out=print) -> list[str]:
     """Ship a finished tuning (its thresholds must load as the fine-tuned controller)."""
     folder = root / TUNING_FOLDER
-    params = root / "results" / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
-    record = root / "results" / SWEEP_PATH.relative_to(RESULTS_DIR)
-    if params.is_file() or not (folder / TUNED_PARAMS_PATH.name).is_file():
+    params = root / "results" / TUNED_PARAMS
+    record = root / "results" / TUNING_SWEEP
+    if params.is_file() or not (folder / TUNED_PARAMS.name).is_file():
         return []
     try:
         make_controller("handcoded-tuned", "turn-and-shoot", policy=str(folder / params.name))
     except BadInput as err:
         return [f"hand-coded tuning: {err}"]
-    for source, dest in ((folder / SWEEP_PATH.name, record), (folder / params.name, params)):
+    for source, dest in ((folder / TUNING_SWEEP.name, record), (folder / params.name, params)):
         text = source.read_text()
         write_text_atomic(dest, text)
         out(f"wrote {dest}")
@@ -223,7 +223,7 @@ def ship_tuning(root: Path, out=print) -> list[str]:
 
 
 def ship_finished(
-    plan: Plan, root: Path = ROOT, out=print, shipped: list[tuple[str, str, int]] | None = None
+    plan: Plan, root: Path, out=print, shipped: list[tuple[str, str, int]] | None = None
 ) -> list[str]:
     """Ship every finished protocol run of the plan not yet shipped (verified). A run whose
     overrides change its config is not the protocol's: it is named with the command that

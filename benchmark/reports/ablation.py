@@ -20,7 +20,6 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR  # noqa: E402
 from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.ablation import (  # noqa: E402
@@ -151,7 +150,7 @@ def _curves_md(runs: list[tuple[str, str, int, Path]]) -> list[str]:
     return md
 
 
-def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
+def ablation_tables(root: Path) -> tuple[str, str]:
     """(csv, markdown) of the ablation, from the shipped runs and their per-episode files."""
     runs = shipped_runs(root)
     rows = [_run_row(family, kick, seed, run, root) for family, kick, seed, run in runs]
@@ -231,7 +230,7 @@ def ablation_tables(root: Path = RESULTS_DIR) -> tuple[str, str]:
     return csv_text(HEADER, csv_rows), "\n".join(md) + "\n"
 
 
-def ablation_files(root: Path = RESULTS_DIR) -> dict[Path, str]:
+def ablation_files(root: Path) -> dict[Path, str]:
     csv_out, md = ablation_tables(root)
     stem = root / f"ablation_{ablation_design().skill.replace('-', '_')}"
     return {stem.with_suffix(".csv"): csv_out, stem.with_suffix(".md"): md}
@@ -269,7 +268,7 @@ def plot_validation_curves(root: Path, path: Path) -> None:
     plt.close(fig)
 
 
-def write_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
+def write_ablation_tables(root: Path) -> list[Path]:
     files = ablation_files(root)
     for path, text in files.items():
         write_text_atomic(path, text)
@@ -278,7 +277,7 @@ def write_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
     return [*files, png]
 
 
-def stale_ablation_tables(root: Path = RESULTS_DIR) -> list[Path]:
+def stale_ablation_tables(root: Path) -> list[Path]:
     """Committed ablation tables that differ from what the shipped runs and files give."""
     if not shipped_runs(root):
         return []

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import RESULTS_DIR, split_run_name
+from benchmark.core.paths import split_run_name
 from benchmark.core.seeds import eval_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.harness import Cell, evaluate
@@ -106,7 +106,8 @@ def run_check(
     thresholds_path: Path,
     episodes: int = CHECK_EPISODES,
     workers: int = 2,
-    root: Path = RESULTS_DIR,
+    *,
+    root: Path,
 ) -> tuple[bool, list[str]]:
     """(all passed, report lines): every threshold, then the record's own problems."""
     results = [threshold_line(t, episodes, workers) for t in load_thresholds(thresholds_path)]

@@ -10,7 +10,7 @@ import math
 from baselines.family import Family
 from baselines.registry import families, make_controller
 from benchmark.core.paper import PAPER_SKILLS
-from benchmark.core.paths import RESULTS_DIR, TUNED_PARAMS_PATH
+from benchmark.core.paths import TUNED_PARAMS
 from benchmark.core.stats import mcnemar_exact
 from benchmark.protocol.record import Record
 from benchmark.reports.tables import p_text
@@ -160,7 +160,7 @@ def family_notes(record: Record, profile: str = PROFILE) -> list[str]:
 def reality_gap_note(record: Record) -> str:
     """Why the fine-tuned turn-and-shoot collapses on the reality-gap profile."""
     df = record.protocol_cell("turn-and-shoot", "handcoded-tuned", "reality-gap")
-    params = record.root / TUNED_PARAMS_PATH.relative_to(RESULTS_DIR)
+    params = record.root / TUNED_PARAMS
     if df is None or not params.is_file():
         return ""
     cap = json.loads(params.read_text())["params"]["max_turn_radps"]

@@ -27,7 +27,7 @@ import pandas as pd  # noqa: E402
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import write_atomic, write_text_atomic  # noqa: E402
 from benchmark.core.errors import BadInput  # noqa: E402
-from benchmark.core.paths import RESULTS_DIR, file_name  # noqa: E402
+from benchmark.core.paths import file_name, results_dir  # noqa: E402
 from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     holm_adjusted,
@@ -170,11 +170,12 @@ def compare(
     episodes: int = PROTOCOL_EPISODES,
     workers: int = 2,
     profiles: tuple[str, ...] = TABLE_PROFILES,
-    root: Path = RESULTS_DIR,
+    root: Path | None = None,
 ) -> Path:
     """Play ``controller`` (an object, a name, or finished ``Evaluation``s) on each skill and
     profile into ``record``, write its scorecard there, and return the scorecard's path.
-    ``root`` (the committed record) is only read."""
+    ``root`` (the committed record, by default the repository's results/) is only read."""
+    root = results_dir() if root is None else root
     record = Path(record)
     if record.resolve() == root.resolve() or root.resolve() in record.resolve().parents:
         raise BadInput(f"--record {record} is inside the committed record {root}: choose another")
