@@ -1,6 +1,12 @@
 """Shared test helpers."""
 
+import importlib
 import os
+import subprocess
+import sys
+import tempfile
+import traceback
+import warnings
 from pathlib import Path
 
 # pytest-xdist runs one test process per core: a thread pool of two inside each (torch's,
@@ -23,20 +29,77 @@ def rooted(root: Path) -> dict[str, str]:
     return {**os.environ, "SSL_BENCH_ROOT": str(root)}
 
 
-from cli_runner import Zygote  # noqa: E402
-
-_ZYGOTE = Zygote()
+OURS = ("benchmark", "baselines", "examples")
 
 
-def benchmark_cli(argv, cwd: Path, env: dict[str, str]):
-    """``python -m benchmark *argv`` in ``cwd`` with ``env``, as a forked process of a zygote
-    that has the heavy imports done (``tests/cli_runner.py``): a ``CompletedProcess`` with
-    text stdout and stderr. A few tests keep a true ``subprocess.run`` as smoke tests."""
-    return _ZYGOTE.run(list(argv), env, cwd)
+def benchmark_cli(argv, cwd: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
+    """``python -m benchmark *argv`` in ``cwd`` with ``env``, as ``main(argv)`` in a fork of this
+    test process: its imports are done, and nothing of ours is fixed at import (the root, from
+    ``env``'s ``SSL_BENCH_ROOT``, is resolved when the command asks), so the command runs as
+    a fresh process would. The fork keeps what the command changes (a plug-in's families and
+    skills registered, modules imported, the environment) out of the tests. A
+    ``CompletedProcess`` with text stdout and stderr; a few tests keep a true
+    ``subprocess.run`` as smoke tests."""
+    with tempfile.TemporaryDirectory() as folder:
+        out, err = Path(folder, "out"), Path(folder, "err")
+        pid = os.fork()
+        if pid == 0:
+            _run_in_child([str(a) for a in argv], Path(cwd), env, out, err)
+        _, status = os.waitpid(pid, 0)
+        code = os.waitstatus_to_exitcode(status)
+        stdout, stderr = out.read_text(), err.read_text()
+    args = [sys.executable, "-m", "benchmark", *map(str, argv)]
+    return subprocess.CompletedProcess(args, code, stdout, stderr)
 
 
-def pytest_sessionfinish(session, exitstatus):
-    _ZYGOTE.close()
+def _run_in_child(argv: list[str], cwd: Path, env: dict[str, str], out: Path, err: Path) -> None:
+    code = 1
+    try:
+        os.environ.clear()
+        os.environ.update(env)
+        os.chdir(cwd)
+        extra = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+        sys.path[:] = [str(cwd), *extra, *sys.path]  # as ``python -m`` has it
+        importlib.invalidate_caches()
+        # ours afresh, as a new process imports them (a test may have registered a family in
+        # this one), and nothing of the tests' or of a folder a test made (a plug-in, mine.py)
+        installed = tuple(str(Path(p).resolve()) for p in {sys.prefix, sys.base_prefix})
+        for name, module in list(sys.modules.items()):
+            where = getattr(module, "__file__", None)
+            ours = name.split(".")[0] in OURS
+            if ours or (where and not str(Path(where).resolve()).startswith(installed)):
+                del sys.modules[name]
+        os.dup2(os.open(os.devnull, os.O_RDONLY), 0)  # as CI runs: no standard input
+        for fd, path in ((1, out), (2, err)):
+            os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), fd)
+        sys.stdin = open(0, closefd=False)  # noqa: SIM115
+        sys.stdout = open(1, "w", buffering=1, closefd=False)  # noqa: SIM115
+        sys.stderr = open(2, "w", buffering=1, closefd=False)  # noqa: SIM115
+        sys.argv = ["benchmark", *argv]
+        # warnings print to stderr as in a fresh process, not into pytest's record of them
+        warnings.resetwarnings()
+        warnings.simplefilter("default")
+        for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning):
+            warnings.simplefilter("ignore", category)
+        warnings.showwarning = _print_warning
+        from benchmark.cli.main import main
+
+        try:
+            code = main(argv)
+        except SystemExit as stop:  # argparse's usage errors
+            code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+            if not isinstance(stop.code, int | None):
+                print(stop.code, file=sys.stderr)
+    except BaseException:
+        traceback.print_exc()
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+
+
+def _print_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 # The longest tests of each tier, measured on a 2-core machine (the 10,000-step training
