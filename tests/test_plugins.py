@@ -85,7 +85,7 @@ def test_a_bool_flag_and_a_bad_one(tmp_path, installed):
 def test_an_entry_point_controller_evaluates_and_lands_among_the_other_controllers(
     tmp_path, installed
 ):
-    argv = ["evaluate", "--skill", "toy-reach", "--controller", "mypkg-ctl"]
+    argv = ["evaluate", "--skill", "toy-reach", "--controller", "mypkg-ctl", "--into-results"]
     proc = bench(tmp_path, installed, *argv)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "results" / "episodes" / "default" / "toy-reach" / "mypkg-ctl.csv").is_file()
@@ -306,3 +306,33 @@ def test_a_bad_declared_name_is_a_one_line_error_before_any_episode(tmp_path, na
     proc = bench(tmp_path, None, *argv)
     assert proc.returncode == 2 and why in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1 and not (tmp_path / "scratch").exists()
+
+
+KICKER = (
+    "import numpy as np\n"
+    "class Kicker:\n"
+    "    batchable = True\n"
+    "    def reset(self, seed=None): pass\n"
+    "    def act(self, obs):\n"
+    "        return np.tile(np.array([0.0, 1.0], np.float32), (*np.shape(obs)[:-1], 1))\n"
+    "def make(skill): return Kicker()\n"
+)
+
+
+def test_an_outside_controllers_protocol_run_goes_to_its_own_record(tmp_path):
+    """500 episodes of an outside controller are the protocol, but the committed record is
+    only read: they land in the user's record unless contributed with --into-results."""
+    (tmp_path / "kicker.py").write_text(KICKER)
+    argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "kicker:make"]
+    cell = Path("episodes", "default", "shoot-goalie", "kicker+make.csv")
+    proc = bench(tmp_path, None, *argv)
+    assert proc.returncode == 0, proc.stderr
+    mine = tmp_path / "scratch" / "record" / cell
+    assert len(mine.read_text().splitlines()) == 501 and "--into-results" in proc.stdout
+    assert not (tmp_path / "results" / cell).exists()
+    proc = bench(tmp_path, None, *argv, "--into-results")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "results" / cell).read_bytes() == mine.read_bytes()
+    argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "handcoded", "--into-results"]
+    proc = bench(tmp_path, None, *argv)
+    assert proc.returncode == 2 and "--into-results contributes" in proc.stderr, proc.stderr

@@ -59,6 +59,7 @@ def _run_cell(
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
+    from baselines.registry import is_outside
     from benchmark.protocol.harness import Cell, named_cell
     from benchmark.skills import skill_class
 
@@ -76,8 +77,23 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
             "only (a controller with memory, or a skill without a BatchedWorld); use --world auto"
         )
     protocol = args.episodes == PROTOCOL_EPISODES and args.policy is None
-    out = Path(args.out) if args.out else cell.episodes_path(output_root(protocol))
+    outside = is_outside(args.controller)
+    if args.into_results and not (protocol and outside):
+        raise UsageError(
+            "--into-results contributes an outside controller's 500-episode run to results/; "
+            "a registered controller's protocol run goes there already"
+        )
+    if protocol and outside and not args.into_results:
+        root = scratch_dir() / "record"  # yours: the committed record is only read
+    else:
+        root = output_root(protocol)
+    out = Path(args.out) if args.out else cell.episodes_path(root)
     print(_run_cell(cell, args.episodes, args.workers, out, args.world, controller))
+    if not args.out and protocol and outside and not args.into_results:
+        print(
+            f"(an outside controller: written to your record, {root}/, which compare reads; "
+            "--into-results contributes it to results/)"
+        )
     if not args.out and not protocol:
         why = "a policy file" if args.policy else plural(args.episodes, "episode")
         print(
@@ -282,8 +298,9 @@ def add(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "evaluate",
         help="run a (skill, controller) cell on the evaluation seeds",
-        description="One cell on the evaluation seeds. 500 episodes of a named cell write "
-        "results/episodes/PROFILE/SKILL/CONTROLLER.csv; other runs write to scratch/.",
+        description="One cell on the evaluation seeds. 500 episodes of a registered cell write "
+        "results/episodes/PROFILE/SKILL/CONTROLLER.csv; an outside controller's go to your "
+        "record, scratch/record/ (--into-results: to results/); other runs to scratch/.",
     )
     add_skill(p)
     p.add_argument("--controller", required=True, help=CONTROLLER_HELP)
@@ -294,6 +311,12 @@ def add(sub: argparse._SubParsersAction) -> None:
     add_world(p)
     p.add_argument(
         "--out", default=None, help="CSV path (default: results/episodes/... or scratch/...)"
+    )
+    p.add_argument(
+        "--into-results",
+        action="store_true",
+        help="an outside controller's 500-episode run into the committed results/ (a "
+        "contribution to the record); by default it goes to your record, scratch/record/",
     )
     p.set_defaults(func=_cmd_evaluate)
 
