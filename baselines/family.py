@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,37 +34,6 @@ class RunRecord:
     """steps or generations it completed"""
     unit: str
     """what ``done`` counts (``steps``, ``generations``)"""
-
-
-@dataclass(frozen=True)
-class Shown:
-    """How the reports show a family: its columns, notes, targets, Table I and figures. A family
-    without any is listed among the other controllers below the paper's grid."""
-
-    column: str | None = None
-    """its column heading in Tables II and the reality-gap table (None: listed among the other
-    controllers below the paper's grid)"""
-    time_column: bool = False
-    """whether Table III has a column for it"""
-    row_controller: bool = False
-    """its column shows each row's own controller (the hand-coded column: the paper's
-    fine-tuned row is a second hand-coded controller)"""
-    paper_column: str | None = None
-    """the paper's name of the family it reproduces (``benchmark.core.paper``: ``trained``...)"""
-    note_label: str = ""
-    """how the Table II note names it (learned families)"""
-    targets: Mapping[str, float] = field(default_factory=dict)
-    """the success its runs aimed for per skill, on every training seed (its issue's)"""
-    explanations: Mapping[str, str] = field(default_factory=dict)
-    """why its runs land where they do per skill (the Table II note)"""
-    table1: tuple[str, str, str] | None = None
-    """(file stem, title, about) of its hyperparameter table from ``config`` beside the paper's
-    Table I"""
-    curve_label: str | None = None
-    """its Fig. 4 row's label (a family that ships actor snapshots)"""
-    training_figure: tuple[str, str] | None = None
-    """(file stem, title) of a figure of its shipped runs' ``log.csv``, whose columns
-    ``evaluations``, ``fitness_mean`` and ``success_rate`` are plotted (CMA-ES's generations)"""
 
 
 @dataclass(frozen=True)
@@ -103,7 +72,6 @@ class Family:
     """the config field that sets a run's length (``total_steps``, ``generations``)"""
     protocol: bool = False
     """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
-    shown: Shown = field(default_factory=lambda: Shown())
     """how the tables, notes and figures show it (nothing: it lists among the other controllers)"""
     runs_of: str | None = None
     """the learned family whose shipped runs this one plays in another mode (``sac-sampled``
@@ -174,5 +142,5 @@ def robust_variant(
     its own name, config and controller, shown as none of the original's columns, targets or
     notes (it lists among the other controllers; ``results/transfer.md`` holds the two)."""
     return dataclasses.replace(
-        base, name=name, make=make, about=about, config=config, shown=Shown(), robust_of=base.name
+        base, name=name, make=make, about=about, config=config, robust_of=base.name
     )

@@ -17,6 +17,7 @@ import re
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
+from typing import Any
 
 from baselines import cmaes, ddpg, handcoded, plays, sac, td3
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
@@ -28,16 +29,27 @@ ENTRY_POINT_GROUP = "ssl_benchmark.controllers"
 FAMILY_ENTRY_POINTS = "ssl_benchmark.families"
 
 _FAMILIES: dict[str, Family] = {}
+_SHOWN: dict[str, Any] = {}
 _ENTRY_POINTS_LOADED = False
 
 
-def register(family: Family) -> None:
-    """Make a family known to the command line, the harness, the tables and the check."""
+def register(family: Family, shown: Any = None) -> None:
+    """Make a family known to the command line, the harness, the tables and the check;
+    ``shown`` (a ``benchmark.reports.presentation.Shown``) is how the reports show it, kept
+    here for them and never read below them."""
     if family.name in _FAMILIES and _FAMILIES[family.name] != family:
         raise ValueError(f"family {family.name!r} is already registered")
     if ":" in family.name or "-seed" in family.name:
         raise ValueError(f"family name {family.name!r} may hold neither ':' nor '-seed'")
     _FAMILIES[family.name] = family
+    if shown is not None:
+        _SHOWN[family.name] = shown
+
+
+def presentation(name: str) -> Any:
+    """What a family's registration said of how the reports show it, or None."""
+    _registered()
+    return _SHOWN.get(name)
 
 
 def _registered() -> dict[str, Family]:
@@ -47,7 +59,8 @@ def _registered() -> dict[str, Family]:
     if not _ENTRY_POINTS_LOADED:
         _ENTRY_POINTS_LOADED = True
         for entry in entry_points(group=FAMILY_ENTRY_POINTS):
-            register(entry.load())
+            loaded = entry.load()  # a Family, or a (Family, Shown) pair
+            register(*loaded) if isinstance(loaded, tuple) else register(loaded)
     return _FAMILIES
 
 

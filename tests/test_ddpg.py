@@ -302,9 +302,10 @@ def test_evaluation_workers_never_import_torch():
 
 def test_table1_matches_the_paper():
     from baselines.ddpg import FAMILY
+    from benchmark.reports.presentation import shown
     from benchmark.reports.report import table1
 
-    _, title, about = FAMILY.shown.table1
+    _, title, about = shown(FAMILY).table1
     csv_text, md = table1(FAMILY.config, title, about)
     rows = {line.split(",")[0]: line.split(",") for line in csv_text.splitlines()[1:]}
     assert rows["critic_lr"][1:4] == ["0.001"] * 3 and rows["actor_lr"][1:4] == ["0.0001"] * 3

@@ -28,7 +28,7 @@ ENTRY_POINTS = """\
 toy-reach = toy_plugin:SPEC
 
 [ssl_benchmark.families]
-toy = toy_plugin:FAMILY
+toy = toy_plugin:REGISTERED
 
 [ssl_benchmark.controllers]
 mypkg-ctl = toy_plugin:make_outside

@@ -10,9 +10,8 @@ from pathlib import Path
 
 from baselines.cmaes.config import CmaesConfig, CmaesDrConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
-from baselines.family import Family, RunRecord, Shown, robust_variant
+from baselines.family import Family, RunRecord, robust_variant
 from benchmark.core.errors import BadInput
-from benchmark.core.paper import CMAES, CMAES_SIGMA0
 from benchmark.core.paths import learned_policy_file
 from benchmark.training.runs import LOG, POLICY, read_log_text
 
@@ -49,26 +48,6 @@ FAMILY = Family(
     policy_file=POLICY,
     describe_run=describe_run,
     budget_field="generations",
-    shown=Shown(
-        column="CMA-ES",
-        paper_column=CMAES,
-        note_label="CMA-ES",
-        training_figure=(
-            "fig_cmaes_training",
-            "CMA-ES training (16 candidates per generation, per-generation log)",
-        ),
-        explanations={
-            "go-to-ball": "a linear map of the robot-frame ball position already steers at the "
-            "ball and turns the dribbler to it; a seed that stays low has settled in a local "
-            "optimum",
-            "turn-and-shoot": "holding the ball until the time limit returns 0, more than "
-            "nearly every kick (the kick reward is negative unless the shot is aimed inside the "
-            "posts), so the search settles on never kicking",
-            "shoot-goalie": "every failure returns -1, so from x0 = 0 with sigma "
-            f"{CMAES_SIGMA0['shoot-goalie']:g} the landscape is flat until a candidate happens to "
-            "turn off the goalie and kick hard; a seed that never finds it drifts",
-        },
-    ),
 )
 
 

@@ -5,10 +5,9 @@ is that package's NumPy actor (``baselines.td3.policy``)."""
 from __future__ import annotations
 
 from baselines.ddpg.config import DdpgConfig
-from baselines.family import Family, Shown
+from baselines.family import Family
 from baselines.td3 import SHIPPED_FILES, describe_run
 from baselines.td3.policy import ActorPolicy, load_actor
-from benchmark.core.paper import TRAINED
 from benchmark.core.paths import learned_policy_file
 from benchmark.training.runs import ACTOR
 
@@ -30,21 +29,6 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
-    shown=Shown(
-        column="trained",
-        time_column=True,
-        paper_column=TRAINED,
-        note_label="DDPG (the paper's: {paper})",
-        # The paper's 0.999 / 0.878 / 0.99 within noise, on every training seed (its issue's).
-        targets={"go-to-ball": 0.99, "turn-and-shoot": 0.85, "shoot-goalie": 0.97},
-        table1=(
-            "table1_hyperparameters",
-            "Table I: DDPG hyperparameters",
-            "Our per-skill DDPG training configs (`baselines/ddpg/config.py`); the paper's Table I "
-            "value where it gives one, else the value is ours (its reason in the last column).",
-        ),
-        curve_label="DDPG (the paper's)",
-    ),
 )
 
 __all__ = [

@@ -1,6 +1,6 @@
 """Hand-coded STP skills, as a strong SSL team would write them. They read observations only."""
 
-from baselines.family import Family, Shown
+from baselines.family import Family
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
 from baselines.handcoded.shoot_goalie import (
     ShootGoalieHandcoded,
@@ -14,7 +14,6 @@ from baselines.handcoded.turn_and_shoot import (
     load_params,
 )
 from benchmark.core.errors import BadInput
-from benchmark.core.paper import HANDCODED
 from benchmark.core.paths import ROBUST_PARAMS, TUNED_PARAMS, results_dir
 
 _FIRST_GUESSES = {
@@ -51,12 +50,6 @@ FAMILIES = (
         make=make_handcoded,
         about="hand-coded STP skills (first guess)",
         skills=tuple(_FIRST_GUESSES),
-        shown=Shown(
-            column="hand-coded",
-            time_column=True,
-            row_controller=True,
-            paper_column=HANDCODED,
-        ),
         protocol=True,
     ),
     Family(

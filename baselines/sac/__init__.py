@@ -6,7 +6,7 @@ episode (``policy``)."""
 
 from __future__ import annotations
 
-from baselines.family import Family, Shown
+from baselines.family import Family
 from baselines.sac.config import SacConfig
 from baselines.sac.policy import load_sac_actor
 from baselines.td3 import SHIPPED_FILES, describe_run
@@ -37,12 +37,6 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
-    shown=Shown(
-        note_label="SAC (ours: mean action)",
-        # the paper's DDPG on every skill and seed (its issue's)
-        targets={"go-to-ball": 0.999, "turn-and-shoot": 0.878, "shoot-goalie": 0.99},
-        curve_label="SAC (ours, not in the paper)",
-    ),
 )
 
 SAMPLED_FAMILY = Family(

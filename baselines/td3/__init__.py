@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from baselines.family import Family, RunRecord, Shown, robust_variant
+from baselines.family import Family, RunRecord, robust_variant
 from baselines.td3.config import Td3Config, Td3DrConfig
 from baselines.td3.policy import load_actor
 from benchmark.core.errors import BadInput
@@ -56,21 +56,6 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
-    shown=Shown(
-        column=LABEL,
-        time_column=True,
-        note_label="TD3 (ours: clipped double-Q, target smoothing, full-speed kicks; see "
-        "ablation_turn_and_shoot.md)",
-        # Past the paper on turn-and-shoot, on every training seed (its issue's).
-        targets={"go-to-ball": 0.99, "turn-and-shoot": 0.90, "shoot-goalie": 0.97},
-        table1=(
-            "table1_td3_hyperparameters",
-            "Table I for TD3 (ours, not in the paper)",
-            "Our per-skill TD3 training configs (`baselines/td3/config.py`): DDPG's trainer and "
-            "Table I values, with TD3's options on (the reason for each in the last column).",
-        ),
-        curve_label="TD3 (ours, not in the paper)",
-    ),
 )
 
 

@@ -5,6 +5,7 @@ rule for where a run's files go (``output_root``: results/ for the protocol, scr
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
 from benchmark.core.errors import BadInput
@@ -147,4 +148,32 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         help="a learned family's training seed: its shipped run in results/policies/",
+    )
+
+
+def run_cell(
+    cell,
+    episodes: int,
+    workers: int,
+    out: Path,
+    world: str = "auto",
+    controller=None,
+    worlds=None,
+) -> str:
+    """Evaluate one cell (with its controller, if made already; on ``worlds``, ``play``'s),
+    write its per-episode file, and say how it went."""
+    from benchmark.protocol.harness import evaluate, write_records
+    from benchmark.skills.rollout import summarise
+
+    start = time.perf_counter()
+    records = evaluate(cell, episodes, workers, world=world, controller=controller, worlds=worlds)
+    wall = time.perf_counter() - start
+    write_records(records, out)
+    s = summarise(records)
+    n, k, mean_time = s.episodes, s.successes, s.mean_time_s
+    timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
+    return (
+        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
+        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, "
+        f"{plural(workers, 'worker')}) -> {out}"
     )

@@ -22,40 +22,13 @@ from benchmark.cli.common import (
     check_writable_file,
     output_root,
     plural,
+    run_cell,
 )
 from benchmark.cli.reports import write_figures, write_tables
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.paths import THRESHOLDS, results_dir, scratch_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.skills import SKILLS
-
-
-def _run_cell(
-    cell,
-    episodes: int,
-    workers: int,
-    out: Path,
-    world: str = "auto",
-    controller=None,
-    worlds=None,
-) -> str:
-    """Evaluate one cell (with its controller, if made already; on ``worlds``, ``play``'s),
-    write its per-episode file, and say how it went."""
-    from benchmark.protocol.harness import evaluate, write_records
-    from benchmark.skills.rollout import summarise
-
-    start = time.perf_counter()
-    records = evaluate(cell, episodes, workers, world=world, controller=controller, worlds=worlds)
-    wall = time.perf_counter() - start
-    write_records(records, out)
-    s = summarise(records)
-    n, k, mean_time = s.episodes, s.successes, s.mean_time_s
-    timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
-    return (
-        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
-        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, "
-        f"{plural(workers, 'worker')}) -> {out}"
-    )
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
@@ -88,7 +61,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     else:
         root = output_root(protocol)
     out = Path(args.out) if args.out else cell.episodes_path(root)
-    print(_run_cell(cell, args.episodes, args.workers, out, args.world, controller))
+    print(run_cell(cell, args.episodes, args.workers, out, args.world, controller))
     if not args.out and protocol and outside and not args.into_results:
         print(
             f"(an outside controller: written to your record, {root}/, which compare reads; "
@@ -137,7 +110,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
         out = cell.episodes_path(root)
-        print(_run_cell(cell, args.episodes, args.workers, out, args.world, worlds=worlds))
+        print(run_cell(cell, args.episodes, args.workers, out, args.world, worlds=worlds))
         written.append(out)
     stale = stale_episode_files(root, written)
     if stale:
@@ -181,7 +154,7 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
             continue
         out = cell.episodes_path(root)
-        print(_run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
+        print(run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
     if protocol:
         record = Record.load(root)
         write_tables(record)
@@ -277,7 +250,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
         out = cell.episodes_path(root)
         if args.missing and out.is_file():
             continue
-        print(_run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
+        print(run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
     if protocol:
         write_tables(Record.load(root))
     print(f"composition took {time.perf_counter() - start:.1f} s")

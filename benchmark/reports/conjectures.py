@@ -24,6 +24,7 @@ from benchmark.core.stats import (
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
 from benchmark.reports.open_angle import open_angle_rows
+from benchmark.reports.presentation import shown
 from benchmark.reports.tables import p_text
 from benchmark.reports.verdicts import (
     FAILS,
@@ -42,7 +43,7 @@ from benchmark.training.runs import VALIDATION
 
 
 def _paper_ddpg() -> str:
-    return next(f.name for f in families() if f.shown.paper_column == TRAINED)
+    return next(f.name for f in families() if shown(f).paper_column == TRAINED)
 
 
 def _shooter_rows(record: Record, family: str) -> tuple[list[dict], dict | None]:

@@ -21,6 +21,7 @@ from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # n
 from benchmark.core.paper import CURVE_EPISODES  # noqa: E402
 from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.record import Record
+from benchmark.reports.presentation import shown
 from benchmark.skills import SKILLS  # noqa: E402
 from benchmark.training.runs import CURVE  # noqa: E402
 
@@ -29,7 +30,7 @@ HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "
 
 def curve_families() -> dict[str, str]:
     """Family name -> its Fig. 4 label, for every registered family with one."""
-    return {f.name: f.shown.curve_label for f in families() if f.shown.curve_label}
+    return {f.name: shown(f).curve_label for f in families() if shown(f).curve_label}
 
 
 def shipped_curves(record: Record) -> list[dict]:

@@ -18,6 +18,7 @@ from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
 from benchmark.protocol.record import Record
 from benchmark.reports.notes import PROFILE  # noqa: E402
+from benchmark.reports.presentation import shown
 from benchmark.reports.render_episode import render_episode  # noqa: E402
 from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
@@ -145,8 +146,8 @@ def training_figures(record: Record) -> list[Path]:
     return [
         _training_figure(record, fam.name, title, record.root / f"{stem}.png")
         for fam in families()
-        if fam.shown.training_figure
-        for stem, title in [fam.shown.training_figure]
+        if shown(fam).training_figure
+        for stem, title in [shown(fam).training_figure]
     ]
 
 

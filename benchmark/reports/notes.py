@@ -13,6 +13,7 @@ from benchmark.core.paper import PAPER_SKILLS
 from benchmark.core.paths import TUNED_PARAMS
 from benchmark.core.stats import mcnemar_exact
 from benchmark.protocol.record import Record
+from benchmark.reports.presentation import shown
 from benchmark.reports.tables import p_text
 from benchmark.sim import make_params
 from benchmark.skills import SKILLS
@@ -23,7 +24,7 @@ PROFILE = "default"
 def _paper_values(fam: Family) -> str:
     """The paper's success of a family on its skills, as ``0.999 / 0.878 / 0.99``."""
     values = [
-        PAPER_SKILLS[s].rows[0].success.get(fam.shown.paper_column)
+        PAPER_SKILLS[s].rows[0].success.get(shown(fam).paper_column)
         for s in SKILLS
         if s in PAPER_SKILLS
     ]
@@ -80,7 +81,7 @@ def first_guess_note(record: Record, profile: str = PROFILE) -> str:
 def explained_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     """A family's runs per skill, their usual failure and the family's own explanation."""
     parts = []
-    for skill, why in fam.shown.explanations.items():
+    for skill, why in shown(fam).explanations.items():
         files = record.cell_files(skill, fam.name, profile)
         if not files or files[0][0] is None:
             continue
@@ -93,7 +94,7 @@ def explained_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     if not parts:
         return ""
     return (
-        f"{fam.shown.note_label} against the paper's {_paper_values(fam)}, same states, actions "
+        f"{shown(fam).note_label} against the paper's {_paper_values(fam)}, same states, actions "
         "and rewards as DDPG, not tuned toward the paper: " + " ".join(parts)
     )
 
@@ -103,7 +104,7 @@ def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     parts, met, missed = [], [], []
     for skill in SKILLS:
         files = record.cell_files(skill, fam.name, profile)
-        if not files or files[0][0] is None or skill not in fam.shown.targets:
+        if not files or files[0][0] is None or skill not in shown(fam).targets:
             continue
         runs, rates = [], []
         for seed, path in files:
@@ -118,19 +119,19 @@ def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
         parts.append(f"{skill}: {', '.join(runs)}.")
         if not rates:
             continue
-        target = fam.shown.targets[skill]
+        target = shown(fam).targets[skill]
         (met if min(rates) >= target else missed).append(f"{skill} (>= {target})")
     if not parts:
         return ""
     steps = [
-        f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in fam.shown.targets
+        f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in shown(fam).targets
     ]
     verdict = []
     if met:
         verdict.append(f"every seed reaches its target for {', '.join(met)}")
     if missed:
         verdict.append(f"not every seed does for {', '.join(missed)}")
-    label = fam.shown.note_label.format(paper=_paper_values(fam))
+    label = shown(fam).note_label.format(paper=_paper_values(fam))
     return (
         f"{label} after {' / '.join(steps)} training steps per run: "
         + " ".join(parts)
@@ -146,13 +147,13 @@ def family_notes(record: Record, profile: str = PROFILE) -> list[str]:
     notes = [
         targets_note(f, record, profile)
         for f in families()
-        if f.shown.targets and f.shown.paper_column
+        if shown(f).targets and shown(f).paper_column
     ]
-    notes += [explained_note(f, record, profile) for f in families() if f.shown.explanations]
+    notes += [explained_note(f, record, profile) for f in families() if shown(f).explanations]
     notes += [
         targets_note(f, record, profile)
         for f in families()
-        if f.shown.targets and not f.shown.paper_column
+        if shown(f).targets and not shown(f).paper_column
     ]
     return notes
 

@@ -33,6 +33,7 @@ from benchmark.reports.notes import (
     tuning_gain,
 )
 from benchmark.reports.open_angle import open_angle_tables
+from benchmark.reports.presentation import shown
 from benchmark.reports.tables import (
     Column,
     Row,
@@ -48,17 +49,17 @@ __all__ = ["PROFILE", "build_tables", "stale_tables", "table1", "write_table1", 
 
 
 def _paper_success(row: Row, col: Column) -> str:
-    value = row.paper.success.get(col.family.shown.paper_column)
+    value = row.paper.success.get(shown(col.family).paper_column)
     return "" if value is None else str(value)
 
 
 def _paper_time(row: Row, col: Column) -> tuple[float, float] | None:
-    return row.paper.time_s.get(col.family.shown.paper_column)
+    return row.paper.time_s.get(shown(col.family).paper_column)
 
 
 def _real_robot(row: Row, col: Column) -> str:
     runs = SKILLS[row.skill].real_robot
-    if col.family.shown.paper_column != "trained" or runs is None:
+    if shown(col.family).paper_column != "trained" or runs is None:
         return ""
     k, n = runs
     return f"{k}/{n} = {k / n:.3f} on real robots"
@@ -226,9 +227,9 @@ def table1(config_cls: type, title: str, about: str) -> tuple[str, str]:
 def write_table1(root: Path) -> list[Path]:
     paths = []
     for fam in families():
-        if fam.shown.table1 is None:
+        if shown(fam).table1 is None:
             continue
-        stem, title, about = fam.shown.table1
+        stem, title, about = shown(fam).table1
         csv_out, md = table1(fam.config, title, about)
         for path, text in (
             (root / f"{stem}.csv", csv_out),

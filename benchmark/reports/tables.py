@@ -32,6 +32,7 @@ from benchmark.core.stats import (
 )
 from benchmark.protocol.record import Record
 from benchmark.reports.markdown import md_header
+from benchmark.reports.presentation import shown
 from benchmark.skills import SKILLS
 
 NOT_AVAILABLE = "not available: no per-episode file"
@@ -57,7 +58,7 @@ class Column:
     family: Family
 
     def controller(self, row: Row) -> str:
-        return row.handcoded if self.family.shown.row_controller else self.family.name
+        return row.handcoded if shown(self.family).row_controller else self.family.name
 
 
 def table_rows() -> list[Row]:
@@ -68,9 +69,9 @@ def table_rows() -> list[Row]:
 def table_columns(time: bool = False) -> list[Column]:
     """The registered families with a column (``time``: those with a Table III column)."""
     return [
-        Column(f.shown.column, f)
+        Column(shown(f).column, f)
         for f in families()
-        if f.shown.column and (f.shown.time_column or not time)
+        if shown(f).column and (shown(f).time_column or not time)
     ]
 
 

@@ -11,6 +11,7 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.stats import holm_adjusted, mcnemar_exact, stratified_bootstrap_mean
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
+from benchmark.reports.presentation import shown
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
 SIGNIFICANCE = 0.05  # ours: the level of every test below
@@ -28,7 +29,7 @@ def side_named(record: Record, skill: str, profile: str, name: str) -> Side | No
 def family_side(record: Record, skill: str, profile: str, paper_column: str) -> Side | None:
     """The runs of the family that reproduces one of the paper's columns (``TRAINED``,
     ``CMAES``), pooled, or its one run."""
-    family = next(f.name for f in families() if f.shown.paper_column == paper_column)
+    family = next(f.name for f in families() if shown(f).paper_column == paper_column)
     pooled = side_named(record, skill, profile, f"{family} (pooled)")
     if pooled is not None:
         return pooled

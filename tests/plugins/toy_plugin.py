@@ -12,10 +12,11 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from baselines.family import Family, Shown
+from baselines.family import Family
 from benchmark.core.config import bounded
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import learned_policy_file
+from benchmark.reports.presentation import Shown
 from benchmark.skills import SkillSpec, skill_class
 
 POLICY = "gain.json"
@@ -125,10 +126,9 @@ FAMILY = Family(
     config=ToyConfig,
     trainer="toy_plugin:train_run",
     shipped_files=(POLICY, "log.csv"),
-    shown=Shown(
-        column="toy",
-    ),
 )
+# what its entry point names: the family, and its column in the tables (benchmark.reports)
+REGISTERED = (FAMILY, Shown(column="toy"))
 
 
 def make_outside(skill: str):
