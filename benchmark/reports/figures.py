@@ -72,7 +72,7 @@ def fig5_goal_line(record: Record, path: Path | None = None) -> Path:
         rows,
         len(columns),
         # panels shrink past 9 rows, so that the figure stays within a 1200 px screen
-        figsize=(6.2 * len(columns), min(1.2, 10.8 / rows) * rows + 0.9),
+        figsize=(8.0 * len(columns), min(1.2, 10.8 / rows) * rows + 0.9),
         squeeze=False,
     )
     for col, panels in enumerate(columns):
@@ -136,7 +136,10 @@ def _goal_line_panel(ax, title, series, half_mm, robot, skill, field, key: bool)
     ax.set_xlim(-half_mm - 2 * post_mm, half_mm + 2 * post_mm)
     ax.set_ylabel("shots per bin", fontsize=8)
     ax.set_title(title, fontsize=9, loc="left")
-    ax.legend(fontsize=6, loc="upper left", frameon=False)
+    # beside the panel, never on its bars (a seed's shots can fill any part of the mouth)
+    ax.legend(
+        fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, frameon=False
+    )
 
 
 def training_figures(record: Record) -> list[Path]:
