@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +58,9 @@ class Family:
     trainer: str | None = None
     """``module:function`` of its trainer, ``function(config, run, resume, workers) -> str``
     (the line the command prints); imported only when training, so that torch loads late"""
+    trainer_options: Mapping[str, Any] = field(default_factory=dict)
+    """keyword arguments its trainer takes besides those (the registry hands the actor-critic
+    trainer its demonstrator: a trainer never looks controllers up itself)"""
     cores_per_run: int = 1
     """processes one training run keeps busy (``train-protocol`` runs cores / this at once)"""
     shipped_files: tuple[str, ...] = ()
@@ -132,7 +135,7 @@ class Family:
             raise BadInput(
                 f"training {self.name} needs torch: pip install -e '.[train]' (or make install)"
             ) from None
-        return trainer(config, run, resume, workers)
+        return trainer(config, run, resume, workers, **self.trainer_options)
 
 
 def robust_variant(

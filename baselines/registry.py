@@ -12,6 +12,7 @@ ones) through the entry-point group ``ssl_benchmark.families``, each entry a ``F
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import re
 import sys
@@ -198,14 +199,25 @@ def make_controller(
     return entry.make(skill, policy=policy, training_seed=training_seed)
 
 
+def demonstrator(skill: str) -> Controller:
+    """The skill's hand-coded controller (its first table row's: the hand-coded play for
+    attack), whose episodes are an actor-critic run's demonstrations under ``demo_source =
+    handcoded``: handed to the trainer here, so that it never looks a controller up."""
+    return make_controller(SKILLS[skill].rows[0].handcoded, skill)
+
+
+def _demonstrated(family: Family) -> Family:
+    return dataclasses.replace(family, trainer_options={"demonstrator": demonstrator})
+
+
 for _family in (
     *handcoded.FAMILIES,
-    ddpg.FAMILY,
+    _demonstrated(ddpg.FAMILY),
     cmaes.FAMILY,
     cmaes.DR_FAMILY,
-    td3.FAMILY,
-    td3.DR_FAMILY,
-    sac.FAMILY,
+    _demonstrated(td3.FAMILY),
+    _demonstrated(td3.DR_FAMILY),
+    _demonstrated(sac.FAMILY),
     sac.SAMPLED_FAMILY,
     *plays.families(make_controller),
     Family(

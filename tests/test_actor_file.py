@@ -1,12 +1,12 @@
 """The actor file's byte planes: lossless, deterministic, and readable beside the older
-format (``baselines/td3/actor_file.py``)."""
+format (``baselines/actor_critic/actor_file.py``)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from baselines.td3.actor_file import (
+from baselines.actor_critic.actor_file import (
     is_packed,
     read_actor_file,
     repack_actor_file,

@@ -13,20 +13,20 @@ import pytest
 import torch
 from conftest import benchmark_cli, rooted, trainer_fixture
 
-import baselines.td3.train as ddpg_train
+import baselines.actor_critic.train as ddpg_train
 import benchmark.training.snapshots as snapshots
-from baselines.base import RandomController
-from baselines.ddpg import load_actor
-from baselines.ddpg.config import DdpgConfig
-from baselines.td3.learner import td_target
-from baselines.td3.networks import Actor, Critic
-from baselines.td3.replay import (
+from baselines.actor_critic.learner import td_target
+from baselines.actor_critic.networks import Actor, Critic
+from baselines.actor_critic.replay import (
     OUNoise,
     ReplayBuffer,
     demonstration_transitions,
     n_step_transitions,
 )
-from baselines.td3.train import train
+from baselines.actor_critic.train import train
+from baselines.base import RandomController
+from baselines.ddpg import load_actor
+from baselines.ddpg.config import DdpgConfig
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import EVAL_SEED_BASE, TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.protocol.record import Record
@@ -338,7 +338,7 @@ def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, sm
 
 
 def test_an_actors_answer_for_a_row_does_not_depend_on_the_rest_of_the_batch():
-    from baselines.td3.policy import ActorPolicy
+    from baselines.actor_critic.policy import ActorPolicy
 
     torch.manual_seed(0)
     actor = Actor(14, 3)

@@ -328,7 +328,7 @@ def test_the_shipped_policies_fit_the_repository_budget():
 def test_every_shipped_actor_file_is_within_its_own_budget():
     """A format regression (an actor shipped without byte planes, or with its optimiser) shows
     on the file, not only on the total."""
-    from baselines.td3.actor_file import is_packed
+    from baselines.actor_critic.actor_file import is_packed
 
     actors = sorted((REPO / "results").rglob("actor.npz"))
     assert len(actors) >= 27

@@ -132,7 +132,7 @@ def test_torch_stays_in_the_trainers():
         for p in modules("benchmark") + modules("baselines")
     }
     torch_users = {m for m, deps in top.items() if "torch" in {d.split(".")[0] for d in deps}}
-    assert {"baselines.td3.learner", "baselines.sac.learner"} <= torch_users  # it can fail
+    assert {"baselines.actor_critic.learner", "baselines.sac.learner"} <= torch_users  # it can fail
     loaded, frontier = set(), {"baselines.registry", "benchmark.protocol.harness", "benchmark.cli"}
     while frontier:
         loaded |= frontier
@@ -157,3 +157,38 @@ def test_no_module_is_longer_than_one_person_holds():
         if (n := len(p.read_text().splitlines())) > 420
     }
     assert set(long) <= set(LONG_MODULES), long
+
+
+# Inside baselines/, the interface first, then each family's folder after what it builds on: the
+# shared actor-critic trainer below DDPG, TD3 and SAC, the plays above the hand-coded skills,
+# and the registry, which gathers them all, last.
+BASELINES_ORDER = (
+    "base",
+    "family",
+    "handcoded",
+    "actor_critic",
+    "cmaes",
+    "ddpg",
+    "td3",
+    "sac",
+    "plays",
+    "registry",
+)
+
+
+def _baselines_part(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if parts[0] == "baselines" and len(parts) > 1 else None
+
+
+@pytest.mark.parametrize("module", sorted(m for m in OURS if _baselines_part(m)))
+def test_the_folders_inside_baselines_import_downward_only(module):
+    here = _baselines_part(module)
+    assert here in BASELINES_ORDER, f"{module}: give baselines/{here} its place in the order"
+    rank = BASELINES_ORDER.index(here)
+    above = {
+        m
+        for m in GRAPH[module]
+        if (there := _baselines_part(m)) and there != here and BASELINES_ORDER.index(there) > rank
+    }
+    assert not above, f"{module} imports a folder above its own: {above}"

@@ -10,15 +10,15 @@ import pytest
 import torch
 from conftest import trainer_fixture
 
-import baselines.td3.train as trainer
+import baselines.actor_critic.train as trainer
+from baselines.actor_critic.actor_file import read_actor_file
+from baselines.actor_critic.policy import ActorPolicy
+from baselines.actor_critic.train import train
 from baselines.registry import family, make_controller
 from baselines.sac.config import SacConfig
 from baselines.sac.learner import GaussianActor, SacLearner
 from baselines.sac.policy import SampledPolicy, load_sac_actor
 from baselines.sac.train import SAC
-from baselines.td3.actor_file import read_actor_file
-from baselines.td3.policy import ActorPolicy
-from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import Plan, plan_runs
 from benchmark.training.runs import load_checkpoint

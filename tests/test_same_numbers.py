@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.actor_critic.actor_file import is_packed, read_actor_file
+from baselines.actor_critic.policy import ActorPolicy, load_actor, sent_action
 from baselines.base import RandomController
 from baselines.cmaes.policy import load_policy
 from baselines.handcoded import make_handcoded
 from baselines.registry import family, make_controller
 from baselines.sac.policy import load_sac_actor
-from baselines.td3.actor_file import is_packed, read_actor_file
-from baselines.td3.policy import ActorPolicy, load_actor, sent_action
 from benchmark.skills import SKILLS, skill_class, skill_spec
 
 REPO = Path(__file__).resolve().parents[1]
@@ -122,7 +122,7 @@ def test_every_shipped_policy_is_found():
 
 
 def test_every_shipped_actor_is_stored_as_byte_planes():
-    """The repository's format (``baselines/td3/actor_file.py``): an actor of a run trained
+    """The repository's format (``baselines/actor_critic/actor_file.py``): an actor of a run trained
     before it is repacked (``repack_actor_file``) before it ships, or the budget is spent."""
     assert [p for p in ACTORS if not is_packed(p)] == []
 

@@ -13,17 +13,17 @@ import pytest
 import torch
 from conftest import benchmark_cli, rooted, trainer_fixture
 
-import baselines.td3.train as trainer
+import baselines.actor_critic.train as trainer
+from baselines.actor_critic.actor_file import read_actor_file
+from baselines.actor_critic.learner import Learner
+from baselines.actor_critic.networks import Critic
+from baselines.actor_critic.policy import ActorPolicy, sent_action
+from baselines.actor_critic.replay import return_ends
+from baselines.actor_critic.train import train
 from baselines.ddpg import load_actor
 from baselines.ddpg.config import DdpgConfig
 from baselines.registry import make_controller
-from baselines.td3.actor_file import read_actor_file
 from baselines.td3.config import Td3Config
-from baselines.td3.learner import Learner
-from baselines.td3.networks import Critic
-from baselines.td3.policy import ActorPolicy, sent_action
-from baselines.td3.replay import return_ends
-from baselines.td3.train import train
 from benchmark.core.config import field_docs
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import eval_seeds
@@ -340,7 +340,7 @@ def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):
 
 @pytest.mark.slow
 def test_physical_input_scaling_reaches_the_shipped_controller(tmp_path):
-    from baselines.td3.networks import Actor
+    from baselines.actor_critic.networks import Actor
     from benchmark.skills import skill_spec
 
     run = tmp_path / "run"

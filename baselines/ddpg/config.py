@@ -1,6 +1,6 @@
-"""The paper's DDPG (§III-B, Table I) as a config of the actor-critic trainer: TD3's config
-(``baselines/td3/config.py``) with one critic, no target smoothing and no delay, as
-Stable-Baselines3 defines DDPG, and the paper's per-skill values.
+"""The paper's DDPG (§III-B, Table I) as a config of the actor-critic trainer: its config
+(``baselines/actor_critic/config.py``, whose defaults are TD3's) with one critic, no target
+smoothing and no delay, as Stable-Baselines3 defines DDPG, and the paper's per-skill values.
 
 Kept apart from the trainer so that the command line can list the flags without torch.
 """
@@ -10,12 +10,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from baselines.td3.config import KICKS, OURS, PAPER, SHOTS_IN_FLIGHT, Td3Config
+from baselines.actor_critic.config import (
+    KICKS,
+    OURS,
+    PAPER,
+    SHOTS_IN_FLIGHT,
+    ActorCriticConfig,
+)
 from benchmark.core.config import bounded
 
 
 @dataclass(frozen=True)
-class DdpgConfig(Td3Config):
+class DdpgConfig(ActorCriticConfig):
     """DDPG as the paper trains it; every field is also a ``train ddpg`` flag. The fields below
     are where it differs from TD3; their defaults are the paper's DDPG."""
 

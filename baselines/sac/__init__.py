@@ -6,23 +6,21 @@ episode (``policy``)."""
 
 from __future__ import annotations
 
+from baselines.actor_critic import SHIPPED_FILES, describe_run, shipped_actor
 from baselines.family import Family
 from baselines.sac.config import SacConfig
 from baselines.sac.policy import load_sac_actor
-from baselines.td3 import SHIPPED_FILES, describe_run
-from benchmark.core.paths import learned_policy_file
 from benchmark.training.runs import ACTOR
 
-
-def make_sac(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-    """A shipped run's mean action by training seed, or an actor file."""
-    return load_sac_actor(learned_policy_file("sac", skill, ACTOR, policy, training_seed), skill)
+make_sac = shipped_actor("sac", load_sac_actor)  # its mean action
 
 
-def make_sac_sampled(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-    """The same runs drawing from their policies, one generator per episode seed."""
-    path = learned_policy_file("sac", skill, ACTOR, policy, training_seed)
+def _load_sampled(path, skill: str):
+    """A SAC actor drawing from its policy, one generator per episode seed."""
     return load_sac_actor(path, skill, mode="sampled")
+
+
+make_sac_sampled = shipped_actor("sac", _load_sampled)  # the same runs, sampling
 
 
 FAMILY = Family(

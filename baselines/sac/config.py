@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from baselines.td3.config import KICKS, PAPER, SHOTS_IN_FLIGHT, TD3_OURS, Td3Config
+from baselines.actor_critic.config import KICKS, PAPER, SHOTS_IN_FLIGHT, ActorCriticConfig
+from baselines.td3.config import TD3_OURS
 from benchmark.core.config import bounded
 
 # Ours per skill: TD3's values; the shooting skills kick full, as TD3's ablation chose.
@@ -19,7 +20,7 @@ SAC_OURS = {skill: dict(values) for skill, values in TD3_OURS.items()}
 
 
 @dataclass(frozen=True)
-class SacConfig(Td3Config):
+class SacConfig(ActorCriticConfig):
     """SAC from demonstrations; every field is also a ``train sac`` flag. The fields below are
     where it differs from TD3; the target smoothing and delay fields are unused (SAC's target
     is the entropy-regularised value of a sampled action, and its actor steps every update)."""

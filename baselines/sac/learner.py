@@ -1,6 +1,6 @@
 """Soft Actor-Critic's networks and update (Haarnoja et al. 2018, "Soft Actor-Critic
 Algorithms and Applications": twin critics, a tanh-squashed Gaussian actor and automatic
-entropy tuning), behind the interface the TD3 loop drives (``baselines.td3.train``)."""
+entropy tuning), behind the interface the TD3 loop drives (``baselines.actor_critic.train``)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from baselines.actor_critic.learner import CriticReadout, td_target
+from baselines.actor_critic.networks import Critic, final_layer
 from baselines.sac.config import SacConfig
-from baselines.td3.learner import CriticReadout, td_target
-from baselines.td3.networks import Critic, final_layer
 
 
 class GaussianActor(nn.Module):

@@ -1,5 +1,5 @@
 """The SAC family's controllers, NumPy only (no torch): the mean action (the actor of
-``baselines.td3.policy``: the mean head is named as TD3's action layer) and a draw from the
+``baselines.actor_critic.policy``: the mean head is named as TD3's action layer) and a draw from the
 policy.
 
 A draw is tanh(mean + std x eps) with eps from a generator seeded by the episode's seed, so an
@@ -13,8 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.td3.actor_file import read_actor_file
-from baselines.td3.policy import COMPUTE, ActorPolicy, actor_features, load_actor, sent_action
+from baselines.actor_critic.actor_file import read_actor_file
+from baselines.actor_critic.policy import (
+    COMPUTE,
+    ActorPolicy,
+    actor_features,
+    load_actor,
+    sent_action,
+)
 from benchmark.core.errors import BadInput
 
 SAMPLE_STREAM = 7  # the draws' generator: the episode's seed and this stream number

@@ -18,14 +18,14 @@ from unittest import mock
 import numpy as np
 import torch
 
-import baselines.td3.train as td3_train
+import baselines.actor_critic.train as td3_train
+from baselines.actor_critic.learner import Learner
+from baselines.actor_critic.replay import ReplayBuffer
+from baselines.actor_critic.train import train
 from baselines.ddpg.config import DdpgConfig
 from baselines.sac.config import SacConfig
 from baselines.sac.learner import SacLearner
 from baselines.td3.config import Td3Config
-from baselines.td3.learner import Learner
-from baselines.td3.replay import ReplayBuffer
-from baselines.td3.train import train
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_class
 from benchmark.training.learning_curve import write_curve

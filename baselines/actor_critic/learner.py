@@ -9,8 +9,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from baselines.td3.config import Td3Config
-from baselines.td3.networks import Actor, Critic
+from baselines.actor_critic.config import ActorCriticConfig
+from baselines.actor_critic.networks import Actor, Critic
 
 
 def td_target(reward, discount, next_q):
@@ -45,7 +45,7 @@ class Learner(CriticReadout):
     update, guided by the first critic.
     """
 
-    def __init__(self, config: Td3Config, obs_dim: int, act_dim: int):
+    def __init__(self, config: ActorCriticConfig, obs_dim: int, act_dim: int):
         torch.manual_seed(config.seed)
         # The construction order keeps a one-critic learner's initial weights as they were.
         self.actor, self.critic = Actor(obs_dim, act_dim), Critic(obs_dim, act_dim)

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from baselines.td3.learner import Learner
+from baselines.actor_critic.learner import Learner
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.seeds import train_validation_seeds
 from benchmark.skills import skill_class, skill_spec

@@ -28,13 +28,12 @@ from typing import Any
 import numpy as np
 import torch
 
-from baselines import registry
-from baselines.td3.actor_file import write_actor_file
-from baselines.td3.config import Td3Config
-from baselines.td3.diagnostics import critic_diagnostics, probe_states, write_diagnostics
-from baselines.td3.learner import Learner
-from baselines.td3.policy import load_actor, sent_action
-from baselines.td3.replay import (
+from baselines.actor_critic.actor_file import write_actor_file
+from baselines.actor_critic.config import ActorCriticConfig
+from baselines.actor_critic.diagnostics import critic_diagnostics, probe_states, write_diagnostics
+from baselines.actor_critic.learner import Learner
+from baselines.actor_critic.policy import load_actor, sent_action
+from baselines.actor_critic.replay import (
     OUNoise,
     ReplayBuffer,
     demonstration_transitions,
@@ -42,6 +41,7 @@ from baselines.td3.replay import (
     return_ends,
 )
 from benchmark.core.atomic import write_atomic, write_text_atomic
+from benchmark.core.errors import BadInput
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.sim.randomisation import Randomisation
@@ -78,13 +78,7 @@ TD3 = Algorithm(Learner, load_actor)
 EARLY_CHECKPOINT_STEPS = 2_000  # ours: a run's first checkpoint, at most this many steps in
 
 
-def handcoded_controller(skill: str):
-    """The skill's hand-coded controller (its first table row's: the hand-coded play for
-    attack), the demonstrator of ``demo_source = handcoded``."""
-    return registry.make_controller(skill_spec(skill).rows[0].handcoded, skill)
-
-
-def input_scale(config: Td3Config) -> np.ndarray | None:
+def input_scale(config: ActorCriticConfig) -> np.ndarray | None:
     """What the networks divide each observation by (None: they read it raw)."""
     if config.obs_scale == "raw":
         return None
@@ -99,7 +93,7 @@ def run_clock(rows: list[dict[str, Any]]) -> tuple[float, float]:
     return float(rows[-1]["wall_s"]), float(rows[-1]["cpu_s"])
 
 
-def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> None:
+def save_actor(path: Path, learner: Learner, config: ActorCriticConfig, step: int) -> None:
     """The actor's weights with what a controller needs to act as in training (skill, kick,
     the input scale)."""
     arrays = learner.actor_arrays()
@@ -110,13 +104,16 @@ def save_actor(path: Path, learner: Learner, config: Td3Config, step: int) -> No
 
 
 def train(
-    config: Td3Config,
+    config: ActorCriticConfig,
     run: Path,
     resume: bool = False,
     show: bool = True,
     algorithm: Algorithm = TD3,
+    demonstrator: Callable[[str], Any] | None = None,
 ) -> dict[str, Any]:
-    """Run (or resume) a training into the folder ``run``."""
+    """Run (or resume) a training into the folder ``run``; ``demonstrator(skill)`` is the
+    controller whose episodes are the demonstrations of ``demo_source = handcoded`` (the
+    registry's hand-coded one, ``Family.trainer_options``)."""
     torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
     config = config.resolved()
     key = asdict(config)
@@ -159,9 +156,14 @@ def train(
             if config.demo_source == "paper":
                 demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
             else:
+                if demonstrator is None:
+                    raise BadInput(
+                        f"demo_source = handcoded needs a demonstrator: train it as a family "
+                        f"(python -m benchmark train {config.family} --skill {config.skill})"
+                    )
                 demos = record_controller(
                     config.skill,
-                    handcoded_controller(config.skill),
+                    demonstrator(config.skill),
                     config.demonstrations,
                     config.profile,
                 )
@@ -283,16 +285,17 @@ def train(
 
 
 def train_run(
-    config: Td3Config,
+    config: ActorCriticConfig,
     run: Path,
     resume: bool = False,
     workers: int = 1,
     algorithm: Algorithm = TD3,
+    demonstrator: Callable[[str], Any] | None = None,
 ) -> str:
     """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
     thread (``workers`` is unused), its summary line."""
     config = config.resolved()
-    result = train(config, run, resume=resume, algorithm=algorithm)
+    result = train(config, run, resume=resume, algorithm=algorithm, demonstrator=demonstrator)
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
         f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.td3.actor_file import read_actor_file
+from baselines.actor_critic.actor_file import read_actor_file
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_spec
 

@@ -1,0 +1,52 @@
+"""The actor-critic trainer DDPG, TD3, td3-dr and SAC share: networks (``networks``), replay and
+n-step returns (``replay``), the learner's update (``learner``), critic diagnostics
+(``diagnostics``) and the loop (``train``), the only modules that import torch; the config they
+share (``config``); and the NumPy actor their shipped runs play (``policy``, ``actor_file``).
+Each family is a config of it (``baselines/{ddpg,td3,sac}``), SAC with a learner of its own.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from baselines.actor_critic.policy import load_actor
+from baselines.family import RunRecord
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import learned_policy_file
+from benchmark.training.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
+
+SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
+
+
+def describe_run(run: Path) -> RunRecord:
+    """A DDPG or TD3 run's record of itself: ``config.json`` (its resolved config and family)
+    and ``validation.json`` (the snapshots it trained to, chosen among at the end)."""
+    try:
+        config = json.loads((run / CONFIG).read_text())
+        validation = json.loads((run / VALIDATION).read_text())
+        steps = max(
+            int(name.removeprefix("step").split(".")[0]) for name in validation["successes"]
+        )
+        return RunRecord(
+            config.get("family"), config["skill"], config["seed"], config, steps, "steps"
+        )
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise BadInput(
+            f"{run}: not a finished DDPG/TD3 run ({type(err).__name__}: {err})"
+        ) from None
+
+
+def shipped_actor(family: str, load: Callable = load_actor) -> Callable:
+    """A family's controller factory: ``load`` of a shipped run's actor by training seed, or
+    of an actor file."""
+
+    def make(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
+        return load(learned_policy_file(family, skill, ACTOR, policy, training_seed), skill)
+
+    make.__doc__ = f"A shipped {family} actor by training seed, or an actor file."
+    return make
+
+
+__all__ = ["SHIPPED_FILES", "describe_run", "shipped_actor"]
