@@ -37,6 +37,19 @@ class RunRecord:
 
 
 @dataclass(frozen=True)
+class Composition:
+    """What a play is made of: the primitives it switches between, and which cells they are."""
+
+    skills: tuple[str, ...]
+    """the skills whose shipped runs (of ``Family.runs_of``, one training seed) each of its
+    cells plays together: a seed is there when all of them are shipped"""
+    parts: Callable[[int | None], Mapping[str, str]]
+    """its primitives as cells (skill -> ``handcoded``, ``td3-seed2``) for one of its cells
+    (the training seed, None for a play without seeds): the composition report reads their
+    per-episode files beside the play's"""
+
+
+@dataclass(frozen=True)
 class Family:
     """A controller family: how to build its controller and, if it learns, train and ship it."""
 
@@ -75,24 +88,12 @@ class Family:
     """the config field that sets a run's length (``total_steps``, ``generations``)"""
     protocol: bool = False
     """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
-    """how the tables, notes and figures show it (nothing: it lists among the other controllers)"""
     runs_of: str | None = None
     """the learned family whose shipped runs this one plays in another mode (``sac-sampled``
     plays ``sac``'s): it is never trained or shipped itself, and its cells are named by those
     runs' training seeds"""
-    robust_of: str | None = None
-    """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
-    two against the transfer issue's targets)"""
-    composes: tuple[str, ...] = ()
-    """the skills whose shipped runs (of ``runs_of``, one training seed) each of its cells plays
-    together (a play, ``baselines.plays``): a seed is there when all of them are shipped"""
-    parts: Callable[[int | None], Mapping[str, str]] | None = None
-    """a play's primitives as cells (skill -> ``handcoded``, ``td3-seed2``) for one of its
-    cells (the training seed, None for a play without seeds): the composition report reads
-    their per-episode files beside the play's"""
-    stochastic: bool = False
-    """its actions are draws from a policy, seeded per episode (the stochastic policy of the
-    paper's open-angle conjecture, ``benchmark.reports.claims``)"""
+    composition: Composition | None = None
+    """what a play (``baselines.plays``) is made of; None for any other family"""
 
     @property
     def trains(self) -> bool:
@@ -111,9 +112,9 @@ class Family:
     def shipped_seeds(self, skill: str, root: Path) -> list[int]:
         """The training seeds of the shipped runs a cell of ``skill`` can play, ascending: its
         runs family's of that skill or, for a play, those shipped for every skill it composes."""
-        if self.composes:
+        if self.composition:
             common = set.intersection(
-                *(set(shipped_seeds(self.runs_family, s, root)) for s in self.composes)
+                *(set(shipped_seeds(self.runs_family, s, root)) for s in self.composition.skills)
             )
             return sorted(common)
         return shipped_seeds(self.runs_family, skill, root)
@@ -142,8 +143,6 @@ def robust_variant(
     base: Family, name: str, make: Callable[..., Controller], about: str, config: type
 ) -> Family:
     """A family's twin trained over randomised worlds: the same trainer and shipped files under
-    its own name, config and controller, shown as none of the original's columns, targets or
-    notes (it lists among the other controllers; ``results/transfer.md`` holds the two)."""
-    return dataclasses.replace(
-        base, name=name, make=make, about=about, config=config, robust_of=base.name
-    )
+    its own name, config and controller (the reports pair the two:
+    ``benchmark.reports.presentation``)."""
+    return dataclasses.replace(base, name=name, make=make, about=about, config=config)

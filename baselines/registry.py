@@ -91,7 +91,7 @@ def never_plays(name: str, skill: str) -> str | None:
     if not fam.has_skill(skill):
         return f"{name} has no controller for {skill}"
     trains = _registered().get(fam.runs_family)
-    if fam.composes:  # a play: its runs are those of the skills it composes
+    if fam.composition:  # a play: its runs are those of the skills it composes
         return None
     if fam.learned and trains is not None and trains.config is not None:
         if not trains.has_skill(skill):
@@ -118,7 +118,7 @@ def outside_names() -> list[str]:
 
 def is_play(name: str) -> bool:
     """Whether ``name`` is a play: a family composed of other skills' controllers."""
-    return name in _registered() and bool(_registered()[name].composes)
+    return name in _registered() and bool(_registered()[name].composition)
 
 
 def is_outside(name: str) -> bool:

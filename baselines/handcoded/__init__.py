@@ -66,7 +66,6 @@ FAMILIES = (
         takes_policy=True,
         skills=("turn-and-shoot",),
         protocol=True,
-        robust_of="handcoded-tuned",
     ),
 )
 

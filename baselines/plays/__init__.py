@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from baselines.base import Controller
-from baselines.family import Family
+from baselines.family import Composition, Family
 from baselines.plays.play import PRIMITIVES, STAGES, Play, PlayParams
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import PLAY_BEST_CHOICE, results_dir, split_run_name
@@ -103,8 +103,9 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             about="attack: the hand-coded primitives composed into a play (ours)",
             skills=("attack",),
             protocol=True,
-            composes=PRIMITIVE_SKILLS,
-            parts=lambda _seed: dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"),
+            composition=Composition(
+                PRIMITIVE_SKILLS, lambda _seed: dict.fromkeys(PRIMITIVE_SKILLS, "handcoded")
+            ),
         ),
         *(
             Family(
@@ -114,8 +115,7 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
                 learned=True,
                 skills=("attack",),
                 runs_of=family,
-                composes=PRIMITIVE_SKILLS,
-                parts=_parts_of(family),
+                composition=Composition(PRIMITIVE_SKILLS, _parts_of(family)),
             )
             for family in PLAYED_FAMILIES
         ),
@@ -126,8 +126,9 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             "(ours)",
             skills=("attack",),
             protocol=True,
-            composes=PRIMITIVE_SKILLS,
-            parts=lambda _seed: read_best_choice(results_dir() / PLAY_BEST_CHOICE),
+            composition=Composition(
+                PRIMITIVE_SKILLS, lambda _seed: read_best_choice(results_dir() / PLAY_BEST_CHOICE)
+            ),
         ),
     )
 

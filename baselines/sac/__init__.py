@@ -44,7 +44,6 @@ SAMPLED_FAMILY = Family(
     learned=True,
     takes_policy=True,
     runs_of="sac",
-    stochastic=True,
 )
 
 __all__ = ["FAMILY", "SAMPLED_FAMILY", "SacConfig", "make_sac", "make_sac_sampled"]

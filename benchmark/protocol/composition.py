@@ -3,7 +3,7 @@ on validation seeds (the trainers' held-out block, never the evaluation seeds), 
 ``results/composition/play_best.csv`` for ``play-best`` to read.
 
 The candidates are the hand-coded controller and every shipped run of each family a play is
-made of (``Family.composes`` with ``runs_of``); a tie goes to the first in that order (the
+made of (``Family.composition`` with ``runs_of``); a tie goes to the first in that order (the
 hand-coded one, then the families in registration order, seeds ascending).
 """
 
@@ -22,7 +22,7 @@ HEADER = ["skill", "controller", "validation_episodes", "successes", "chosen"]
 
 def composed_skills() -> tuple[str, ...]:
     """The primitives the registered plays compose (every play composes the same ones)."""
-    found = {f.composes for f in families() if f.composes}
+    found = {f.composition.skills for f in families() if f.composition}
     if len(found) != 1:
         raise ValueError(f"the plays compose different skills: {sorted(found)}")
     return found.pop()
@@ -31,7 +31,7 @@ def composed_skills() -> tuple[str, ...]:
 def candidates(skill: str, root: Path) -> list[Cell]:
     """The controllers play-best may take for a primitive: hand-coded, then every shipped run
     of each family whose runs make a play."""
-    played = [f.runs_of for f in families() if f.composes and f.runs_of]
+    played = [f.runs_of for f in families() if f.composition and f.runs_of]
     cells = [Cell(skill, "handcoded")]
     for fam in (f for f in families() if f.name in played):
         cells += [Cell(skill, fam.name, training_seed=k) for k in fam.shipped_seeds(skill, root)]

@@ -54,7 +54,7 @@ def _cells(root: Path) -> list[tuple[Cell, str | None]]:
         if not fam.learned:
             continue
         for skill in SKILLS:
-            if fam.composes and not fam.has_skill(skill):
+            if fam.composition and not fam.has_skill(skill):
                 continue  # a play is made of other skills' runs; it plays its own skill only
             seeds = fam.shipped_seeds(skill, root)
             if not seeds:

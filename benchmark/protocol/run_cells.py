@@ -56,10 +56,14 @@ def run_cells(name: str, skill: str, seed: int, root: Path) -> RunCells:
     fam = family(name)
     if seed not in fam.shipped_seeds(skill, root):
         raise BadInput(f"{name} {skill} seed {seed} is not shipped under {root}")
-    modes = [f for f in families() if f.learned and not f.composes and f.runs_family == name]
+    modes = [f for f in families() if f.learned and not f.composition and f.runs_family == name]
     # the plays made of this family's runs: a play of seed K is there once seed K of every
     # primitive it composes is shipped, and this run may be the last of them
-    plays = [f for f in families() if f.composes and f.runs_of == name and skill in f.composes]
+    plays = [
+        f
+        for f in families()
+        if f.composition and f.runs_of == name and skill in f.composition.skills
+    ]
     cells: list[Cell] = []
     for profile in SHIP_PROFILES:
         cells += [Cell(skill, f.name, profile, seed) for f in modes if f.has_skill(skill)]
@@ -86,7 +90,7 @@ def play_best_cells(choice: list[dict], path: Path) -> list[Cell]:
     if chosen == before:
         return []
     best = next(
-        f for f in families() if f.composes and f.runs_of is None and f.name != "play-handcoded"
+        f for f in families() if f.composition and f.runs_of is None and f.name != "play-handcoded"
     )
     (played,) = best.skills
     return [Cell(played, best.name, profile) for profile in SHIP_PROFILES]

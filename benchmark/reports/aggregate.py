@@ -41,7 +41,7 @@ def family_runs(record: Record, profile: str = "default") -> dict[str, dict]:
     that plays runs of its own skills (the plays, made of other runs, aside)."""
     out: dict[str, dict[str, list[np.ndarray]]] = {}
     for fam in families():
-        if not fam.learned or fam.composes:
+        if not fam.learned or fam.composition:
             continue
         for skill in SKILLS:
             runs = []

@@ -44,7 +44,9 @@ def card_text(record: Record, name: str, skill: str, seed: int) -> str:
     fam = next(f for f in families() if f.name == name)
     folder = policy_dir(name, skill, seed, record.root)
     said = fam.describe_run(folder) if fam.describe_run is not None else None
-    modes = [f.name for f in families() if f.learned and not f.composes and f.runs_family == name]
+    modes = [
+        f.name for f in families() if f.learned and not f.composition and f.runs_family == name
+    ]
     compute = training_compute(folder)
     wall, cpu = compute["training_wall_s"], compute["training_cpu_s"]
     md = [

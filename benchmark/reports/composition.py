@@ -1,13 +1,13 @@
 """Primitive skills composed into a play (``results/composition.{csv,md}``), from the
 per-episode files only.
 
-For every play cell (a family with ``composes``: ``play-handcoded``, ``play-best``,
+For every play cell (a family with a ``composition``: ``play-handcoded``, ``play-best``,
 ``play-<family>-seed<K>``) on each table profile: its success with a Wilson interval and mean
 time to success; where its failures ended (the play's stage in the last decision: go-to-ball,
 turn or shoot) and how often it went back to go-to-ball after losing the ball (the records'
 ``stage`` and ``returns`` columns, the play's episode notes); and beside it the product of
 its primitives' success rates on their own skills (the same profile's files of the cells its
-``Family.parts`` names), the rate independent hand-overs would give, with the difference and
+``Composition.parts`` names), the rate independent hand-overs would give, with the difference and
 its bootstrap interval (the four samples resampled each on its own).
 
 An end-to-end learner is any learned family with files of the play's skill that is not a play;
@@ -73,7 +73,7 @@ E2E_HEADER = [
 
 
 def plays() -> list[Family]:
-    return [f for f in families() if f.composes and f.parts is not None]
+    return [f for f in families() if f.composition]
 
 
 def _protocol_file(record: Record, path: Path) -> pd.DataFrame | None:
@@ -99,7 +99,7 @@ def _part_files(
 ) -> tuple[dict[str, str], list[pd.DataFrame]]:
     """Its primitives (skill -> cell) and their per-episode files (none if one is missing)."""
     try:
-        parts = dict(fam.parts(seed))
+        parts = dict(fam.composition.parts(seed))
     except BadInput:
         return {}, []
     found = []

@@ -142,7 +142,7 @@ def _open_angle_summary(runs: list[dict]) -> str:
 def stochastic_open_angle(record: Record) -> dict | None:
     """A claim about a policy, run by run: each run of the stochastic mode must shoot to both
     sides and lose at most OPEN_ANGLE_DROP to its best-response goalie."""
-    stochastic = next((f.name for f in families() if f.stochastic), None)
+    stochastic = next((f.name for f in families() if shown(f).stochastic), None)
     if stochastic is None:
         return None
     runs, _ = _shooter_rows(record, stochastic)

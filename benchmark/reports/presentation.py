@@ -44,6 +44,12 @@ class Shown:
     training_figure: tuple[str, str] | None = None
     """(file stem, title) of a figure of its shipped runs' ``log.csv``, whose columns
     ``evaluations``, ``fitness_mean`` and ``success_rate`` are plotted (CMA-ES's generations)"""
+    robust_of: str | None = None
+    """the family this one is the randomised-worlds twin of (``results/transfer.md`` holds the
+    two against the transfer issue's targets)"""
+    stochastic: bool = False
+    """its actions are draws from a policy, seeded per episode: the stochastic policy of the
+    paper's open-angle conjecture (``benchmark.reports.conjectures``)"""
 
 
 def shown(family: Family) -> Shown:
@@ -121,4 +127,9 @@ def _ours() -> dict[str, Shown]:
                 "happens to turn off the goalie and kick hard; a seed that never finds it drifts",
             },
         ),
+        # the randomised-worlds twins, each beside its original in results/transfer.md
+        "handcoded-robust": Shown(robust_of="handcoded-tuned"),
+        "td3-dr": Shown(robust_of="td3"),
+        "cmaes-dr": Shown(robust_of="cmaes"),
+        "sac-sampled": Shown(stochastic=True),
     }

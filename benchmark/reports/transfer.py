@@ -24,6 +24,7 @@ from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
 from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.presentation import shown
 from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
 from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
@@ -189,10 +190,10 @@ def _robust_section(record: Record, rows: list[dict]) -> list[str]:
     by = {(r["skill"], r["controller"].removesuffix(" (pooled)")): r for r in rows}
     lines = []
     for fam in families():
-        if fam.robust_of is None:
+        if shown(fam).robust_of is None:
             continue
         for skill in SKILLS:
-            mine, theirs = by.get((skill, fam.name)), by.get((skill, fam.robust_of))
+            mine, theirs = by.get((skill, fam.name)), by.get((skill, shown(fam).robust_of))
             if mine is None or theirs is None:
                 continue
             floor = REALITY_GAP_FLOORS.get((fam.name, skill))
@@ -204,7 +205,7 @@ def _robust_section(record: Record, rows: list[dict]) -> list[str]:
             else:
                 verdict = _robust_verdict(mine, theirs)
             lines.append(
-                f"| {skill} | {fam.name} vs {fam.robust_of} | {mine['default_rate']:.3f} / "
+                f"| {skill} | {fam.name} vs {shown(fam).robust_of} | {mine['default_rate']:.3f} / "
                 f"{theirs['default_rate']:.3f} | {mine['rate']:.3f} / {theirs['rate']:.3f} | "
                 f"{verdict} |"
             )

@@ -26,7 +26,8 @@ def play_one_threaded(
     other runs, and a second BLAS thread only fights them for the cores (an actor's block is
     32 rows). Measured: two TD3 attack runs validating side by side, each with OpenBLAS's
     default of 2 threads, spent as much CPU in the BLAS threads as in their main threads. The
-    records are the same either way (the actor computes in float64, ``baselines/actor_critic/policy``)."""
+    records are the same either way (the actor computes in float64:
+    ``baselines/actor_critic/policy``)."""
     with threadpool_limits(1, user_api="blas"):
         return run_episodes(skill, profile, controller, episodes, worlds=worlds)
 
