@@ -16,6 +16,7 @@ import dataclasses
 import importlib
 import re
 import sys
+from collections.abc import Mapping
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
@@ -197,6 +198,12 @@ def make_controller(
     if training_seed is not None and not entry.learned:
         raise BadInput(f"--training-seed does not apply to {name}: it is not a learned family")
     return entry.make(skill, policy=policy, training_seed=training_seed)
+
+
+def composed_play(chosen: Mapping[str, str]) -> Controller:
+    """The attack play of these cells (skill -> ``handcoded``, ``td3-seed2``): what a play
+    family builds, for a choice of primitives that is not one yet (``protocol.composition``)."""
+    return plays.composed(make_controller, chosen)
 
 
 def demonstrator(skill: str) -> Controller:

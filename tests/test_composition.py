@@ -277,3 +277,74 @@ def test_the_composition_report_reads_the_plays_and_their_primitives_files(tmp_p
     assert row["difference_ci95_low"] < 0 < row["difference_ci95_high"]
     csv_text, md = composition_tables(Record.load(root))
     assert "| play-handcoded | 0.720 [" in md and "No end-to-end learner" in md
+
+
+def test_play_best_on_play_climbs_one_primitive_at_a_time(monkeypatch, tmp_path):
+    """Each primitive's candidates are scored by the play they make, on attack's validation
+    episodes, the others held at the choice so far; a tie keeps the first (hand-coded) one,
+    and the last row scores play-best's play on the same episodes."""
+    from benchmark.protocol import composition
+    from benchmark.protocol.harness import Cell
+
+    monkeypatch.setattr(
+        composition,
+        "candidates",
+        lambda skill, root: [Cell(skill, "handcoded"), Cell(skill, "random")],
+    )
+    skills = composition.composed_skills()
+    handcoded = dict.fromkeys(skills, "handcoded")
+    rows = composition.choose_on_play(tmp_path, handcoded, episodes=6, workers=1)
+    assert [r["skill"] for r in rows] == [s for s in skills for _ in range(2)] + ["attack"]
+    for skill in skills:
+        (chosen,) = [r for r in rows if r["skill"] == skill and r["chosen"]]
+        assert chosen["controller"] == "handcoded"  # random primitives score no more
+    all_handcoded = rows[0]["successes"]
+    assert all_handcoded > 0 and rows[1]["successes"] == 0  # a random go-to-ball fetches none
+    assert rows[-1] == {
+        "skill": "attack",
+        "controller": "play-best: handcoded + handcoded + handcoded",
+        "validation_episodes": 6,
+        "successes": all_handcoded,
+        "chosen": False,
+    }
+    path = composition.write_choice(rows, tmp_path / "play_best_on_play.csv")
+    assert read_best_choice(path) == handcoded  # the play family reads what was chosen
+
+
+def test_the_composition_claim_takes_the_play_chosen_better_on_validation(tmp_path):
+    from benchmark.protocol.composition import HEADER, write_choice
+    from benchmark.reports.conjectures import better_chosen_play
+
+    skills = ("go-to-ball", "turn-and-shoot", "shoot-goalie")
+    best = {"go-to-ball": "handcoded", "turn-and-shoot": "handcoded", "shoot-goalie": "ddpg-seed2"}
+    rows = [
+        {"skill": s, "controller": c, "validation_episodes": 200, "successes": 0, "chosen": True}
+        for s, c in best.items()
+    ]
+    write_choice(rows, tmp_path / "composition" / "play_best.csv")
+
+    def on_play(final: int, scored: int, of: dict[str, str]) -> None:
+        stages = [
+            {"skill": s, "controller": "handcoded", "validation_episodes": 200,
+             "successes": final, "chosen": True}
+            for s in skills
+        ]  # fmt: skip
+        named = "play-best: " + " + ".join(of[s] for s in skills)
+        last = {"skill": "attack", "controller": named, "validation_episodes": 200,
+                "successes": scored, "chosen": False}  # fmt: skip
+        write_choice([*stages, last], tmp_path / "composition" / "play_best_on_play.csv")
+
+    assert better_chosen_play(Record.load(tmp_path))[0] == "play-best"  # no choice yet
+    on_play(180, 44, best)
+    assert better_chosen_play(Record.load(tmp_path))[0] == "play-best"  # not played yet
+    cell = tmp_path / "episodes" / "default" / "attack" / "play-best-on-play.csv"
+    cell.parent.mkdir(parents=True)
+    cell.write_text("episode,seed,success,time_s\n0,0,True,1.0\n")
+    name, why = better_chosen_play(Record.load(tmp_path))
+    assert name == "play-best-on-play" and "play-best-on-play 180, play-best 44" in why
+    on_play(44, 44, best)
+    assert better_chosen_play(Record.load(tmp_path))[0] == "play-best"  # a tie: play-best
+    on_play(180, 44, {**best, "shoot-goalie": "td3-seed1"})  # scored another play-best
+    name, why = better_chosen_play(Record.load(tmp_path))
+    assert name == "play-best" and "changed since" in why
+    assert HEADER == ["skill", "controller", "validation_episodes", "successes", "chosen"]

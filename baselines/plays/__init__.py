@@ -6,7 +6,9 @@ source of primitives.
   that family's shipped runs of training seed K, one per primitive;
 - ``play-best``: each primitive from the controller that scored best on it on validation seeds
   (never the evaluation seeds), as ``python -m benchmark composition --choose`` recorded in
-  ``results/composition/play_best.csv``.
+  ``results/composition/play_best.csv``;
+- ``play-best-on-play``: each primitive from the controller that made the play itself best on
+  attack's validation seeds (``results/composition/play_best_on_play.csv``).
 
 Any controller, outside ones included, can stand in for a primitive:
 ``play_of({"go-to-ball": ..., "turn-and-shoot": ..., "shoot-goalie": ...})``, each value a
@@ -23,7 +25,12 @@ from baselines.base import Controller
 from baselines.family import Composition, Family
 from baselines.plays.play import PRIMITIVES, STAGES, Play, PlayParams
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import PLAY_BEST_CHOICE, results_dir, split_run_name
+from benchmark.core.paths import (
+    PLAY_BEST_CHOICE,
+    PLAY_BEST_ON_PLAY_CHOICE,
+    results_dir,
+    split_run_name,
+)
 
 PRIMITIVE_SKILLS = tuple(PRIMITIVES.values())
 """The skills a play composes, in stage order."""
@@ -66,17 +73,23 @@ def read_best_choice(path: Path) -> dict[str, str]:
     return chosen
 
 
+def composed(make_controller: Callable[..., Controller], chosen: Mapping[str, str]) -> AttackPlay:
+    """The play of these cells (skill -> ``handcoded``, ``td3-seed2``), each made by
+    ``make_controller(name, skill, training_seed=...)`` (the registry's)."""
+    primitives = {}
+    for skill, cell in chosen.items():
+        name, seed = split_run_name(cell)
+        primitives[skill] = make_controller(name, skill, training_seed=seed)
+    return play_of(primitives)
+
+
 def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
     """The play families, whose primitives ``make_controller(name, skill, training_seed=...)``
     (the registry's) builds: a play is made of registered controllers, and the registry
     registers the plays, so it hands its factory in rather than being imported here."""
 
     def cells(chosen: Mapping[str, str]) -> AttackPlay:
-        primitives = {}
-        for skill, cell in chosen.items():
-            name, seed = split_run_name(cell)
-            primitives[skill] = make_controller(name, skill, training_seed=seed)
-        return play_of(primitives)
+        return composed(make_controller, chosen)
 
     def handcoded(skill: str, **_) -> AttackPlay:
         return cells(dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"))
@@ -95,6 +108,9 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
 
     def best(skill: str, **_) -> AttackPlay:
         return cells(read_best_choice(results_dir() / PLAY_BEST_CHOICE))
+
+    def best_on_play(skill: str, **_) -> AttackPlay:
+        return cells(read_best_choice(results_dir() / PLAY_BEST_ON_PLAY_CHOICE))
 
     return (
         Family(
@@ -128,6 +144,18 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             protocol=True,
             composition=Composition(
                 PRIMITIVE_SKILLS, lambda _seed: read_best_choice(results_dir() / PLAY_BEST_CHOICE)
+            ),
+        ),
+        Family(
+            name="play-best-on-play",
+            make=best_on_play,
+            about="attack: the primitives that made the play best on attack's own validation "
+            "seeds (ours)",
+            skills=("attack",),
+            protocol=True,
+            composition=Composition(
+                PRIMITIVE_SKILLS,
+                lambda _seed: read_best_choice(results_dir() / PLAY_BEST_ON_PLAY_CHOICE),
             ),
         ),
     )

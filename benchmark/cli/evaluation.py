@@ -222,9 +222,15 @@ def _cmd_open_angle(args: argparse.Namespace) -> None:
 
 
 def _cmd_composition(args: argparse.Namespace) -> None:
+    from baselines.plays import read_best_choice
     from baselines.registry import is_play
-    from benchmark.core.paths import PLAY_BEST_CHOICE
-    from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
+    from benchmark.core.paths import PLAY_BEST_CHOICE, PLAY_BEST_ON_PLAY_CHOICE
+    from benchmark.protocol.composition import (
+        VALIDATION_EPISODES,
+        choose_best,
+        choose_on_play,
+        write_choice,
+    )
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells
     from benchmark.skills.rollout import Worlds
@@ -241,6 +247,16 @@ def _cmd_composition(args: argparse.Namespace) -> None:
                 f"({r['successes']}/{r['validation_episodes']} validation episodes)"
             )
         print(f"wrote {write_choice(rows, results_dir() / PLAY_BEST_CHOICE)}")
+    on_play = results_dir() / PLAY_BEST_ON_PLAY_CHOICE
+    if protocol and not (args.missing and on_play.is_file()):
+        best = read_best_choice(results_dir() / PLAY_BEST_CHOICE)
+        rows = choose_on_play(results_dir(), best, VALIDATION_EPISODES, args.workers)
+        for r in (r for r in rows if r["chosen"]):
+            print(
+                f"play-best-on-play takes {r['skill']} from {r['controller']} "
+                f"(the play {r['successes']}/{r['validation_episodes']} on attack's validation)"
+            )
+        print(f"wrote {write_choice(rows, on_play)}")
     cells = [(c, why) for c, why in available_cells(results_dir()) if is_play(c.controller)]
     worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in cells:
@@ -377,17 +393,19 @@ def add(sub: argparse._SubParsersAction) -> None:
         "composition",
         help="attack: the primitives composed into plays, each play's cells, the composition table",
         description="Chooses play-best's primitives on 200 validation episodes each "
-        "(results/composition/play_best.csv), plays every play cell (play-handcoded, "
-        "play-best, play-FAMILY-seedK) on the default and reality-gap profiles, then writes "
-        "the tables (results/composition.{csv,md} among them). A run of fewer episodes keeps "
-        "the committed choice and writes its files to scratch/.",
+        "(results/composition/play_best.csv) and play-best-on-play's on 200 of attack's own "
+        "(play_best_on_play.csv), plays every play cell (play-handcoded, play-best, "
+        "play-best-on-play, play-FAMILY-seedK) on the default and reality-gap profiles, then "
+        "writes the tables (results/composition.{csv,md} among them). A run of fewer episodes "
+        "keeps the committed choices and writes its files to scratch/.",
     )
     add_protocol_episodes(p, "episodes per cell", " and no table")
     add_workers(p)
     p.add_argument(
         "--missing",
         action="store_true",
-        help="keep the committed choice and play only the play cells without a per-episode file",
+        help="keep the committed choices (making only a missing one) and play only the play "
+        "cells without a per-episode file",
     )
     p.set_defaults(func=_cmd_composition)
 

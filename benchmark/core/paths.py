@@ -48,6 +48,8 @@ ROBUST_SWEEP = Path("tuning/turn-and-shoot_robust_sweep.csv")
 THRESHOLDS = Path("thresholds.toml")
 # play-best's primitives, chosen on validation seeds (python -m benchmark composition --choose)
 PLAY_BEST_CHOICE = Path("composition/play_best.csv")
+# play-best-on-play's, chosen on the play's own validation episodes (composition --choose)
+PLAY_BEST_ON_PLAY_CHOICE = Path("composition/play_best_on_play.csv")
 
 
 def policy_dir(family: str, skill: str, training_seed: int, root: Path) -> Path:

@@ -5,13 +5,21 @@ on validation seeds (the trainers' held-out block, never the evaluation seeds), 
 The candidates are the hand-coded controller and every shipped run of each family a play is
 made of (``Family.composition`` with ``runs_of``); a tie goes to the first in that order (the
 hand-coded one, then the families in registration order, seeds ascending).
+
+``play-best-on-play`` is chosen on the play itself instead (``choose_on_play``): one pass of
+coordinate ascent from the hand-coded play, a primitive at a time in stage order, each
+candidate scored by the play's successes on attack's own validation episodes (the same
+held-out seed block on the attack skill, never evaluation seeds). A full search is out of
+reach (10 candidates per primitive give 1,000 plays of 200 episodes); one pass plays 30, and
+says which combination each score is of. Its last row scores play-best's play on the same
+episodes, so that the composition claim can take the better chosen of the two on validation.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from baselines.registry import families
+from baselines.registry import composed_play, families
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.seeds import train_validation_seeds
 from benchmark.protocol.harness import Cell, evaluate
@@ -59,6 +67,58 @@ def choose_best(root: Path, episodes: int = VALIDATION_EPISODES, workers: int = 
             }
             for i, (name, k) in enumerate(scored)
         ]
+    return rows
+
+
+ATTACK = "attack"  # the skill the plays play
+PLAY_BEST_ON_PLAY = "play-best-on-play"
+
+
+def choose_on_play(
+    root: Path, play_best: dict[str, str], episodes: int = VALIDATION_EPISODES, workers: int = 2
+) -> list[dict]:
+    """play-best-on-play's choice (this module's docstring): a row per (primitive, candidate)
+    with the play's successes on attack's validation episodes, the chosen one marked, then a
+    row (skill ``attack``) of ``play_best``'s play (its cells per primitive) on them."""
+    seeds = train_validation_seeds(episodes)
+    skills = composed_skills()
+    scores: dict[tuple[str, ...], int] = {}
+
+    def score(choice: dict[str, str]) -> int:
+        key = tuple(choice[s] for s in skills)
+        if key not in scores:
+            label = f"{ATTACK}/" + " + ".join(key)
+            play = composed_play(choice)
+            cell = Cell(ATTACK, PLAY_BEST_ON_PLAY)
+            records = evaluate(cell, episodes, workers, seeds=seeds, label=label, controller=play)
+            scores[key] = sum(r["success"] for r in records)
+        return scores[key]
+
+    chosen = dict.fromkeys(skills, "handcoded")
+    rows = []
+    for skill in skills:
+        tried = [(c.name, score({**chosen, skill: c.name})) for c in candidates(skill, root)]
+        best = max(range(len(tried)), key=lambda i: (tried[i][1], -i))
+        chosen[skill] = tried[best][0]
+        rows += [
+            {
+                "skill": skill,
+                "controller": name,
+                "validation_episodes": episodes,
+                "successes": k,
+                "chosen": i == best,
+            }
+            for i, (name, k) in enumerate(tried)
+        ]
+    rows.append(
+        {
+            "skill": ATTACK,
+            "controller": "play-best: " + " + ".join(play_best[s] for s in skills),
+            "validation_episodes": episodes,
+            "successes": score(play_best),
+            "chosen": False,
+        }
+    )
     return rows
 
 

@@ -89,9 +89,7 @@ def play_best_cells(choice: list[dict], path: Path) -> list[Cell]:
         before = {(r.skill, r.controller) for r in df.itertuples() if bool(r.chosen)}
     if chosen == before:
         return []
-    best = next(
-        f for f in families() if f.composition and f.runs_of is None and f.name != "play-handcoded"
-    )
+    best = family(PLAY_BEST)
     (played,) = best.skills
     return [Cell(played, best.name, profile) for profile in SHIP_PROFILES]
 

@@ -7,13 +7,20 @@ about composition, a claim about the end-to-end learner, on its runs."""
 
 from __future__ import annotations
 
+import csv
 import json
+from pathlib import Path
 
 import numpy as np
 
 from baselines.registry import families, is_learned, is_play
 from benchmark.core.paper import TRAINED
-from benchmark.core.paths import policy_dir, split_run_name
+from benchmark.core.paths import (
+    PLAY_BEST_CHOICE,
+    PLAY_BEST_ON_PLAY_CHOICE,
+    policy_dir,
+    split_run_name,
+)
 from benchmark.core.stats import (
     binomial_tail,
     holm_adjusted,
@@ -203,11 +210,53 @@ def _learned(record: Record, runs: list[Side]) -> str:
     return f"best validation snapshots: {shown}"
 
 
+CHOSEN = {
+    "play-best": "its primitives chosen each on its own validation episodes",
+    "play-best-on-play": "its primitives chosen on the play's own validation episodes",
+}
+
+
+def _chosen_choice(path: Path) -> dict[str, str]:
+    """skill -> cell of a choice file's chosen rows (``protocol.composition.write_choice``)."""
+    with path.open(newline="") as f:
+        return {r["skill"]: r["controller"] for r in csv.DictReader(f) if r["chosen"] == "True"}
+
+
+def better_chosen_play(record: Record) -> tuple[str, str]:
+    """(play, why): which of play-best (primitives chosen each on its own validation) and
+    play-best-on-play (chosen on the play's, attack's validation) stands for composition: the
+    one whose play scored more on attack's validation episodes, play-best on a tie, and
+    play-best whenever the on-play choice is missing, unplayed or scored another play-best
+    than today's (both scores are in ``play_best_on_play.csv``)."""
+    on_play = record.root / PLAY_BEST_ON_PLAY_CHOICE
+    best_file = record.root / PLAY_BEST_CHOICE
+    played = record.cell_files("attack", "play-best-on-play", "default")
+    if not on_play.is_file() or not best_file.is_file() or not played:
+        return "play-best", "play-best-on-play has no choice or no file yet"
+    with on_play.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    stages = [r for r in rows if r["skill"] != "attack"]
+    final = next(r for r in reversed(stages) if r["chosen"] == "True")
+    scored = next(r for r in rows if r["skill"] == "attack")
+    best = _chosen_choice(best_file)
+    today = "play-best: " + " + ".join(best[r["skill"]] for r in stages if r["chosen"] == "True")
+    if scored["controller"] != today:
+        return "play-best", "play-best's primitives changed since play-best-on-play was chosen"
+    mine, theirs, n = (
+        int(final["successes"]),
+        int(scored["successes"]),
+        final["validation_episodes"],
+    )
+    why = f"on attack's {n} validation episodes play-best-on-play {mine}, play-best {theirs}"
+    return ("play-best-on-play" if mine > theirs else "play-best"), why
+
+
 def primitives_compose(record: Record) -> dict | None:
-    """The paper's case for primitives (§I, §V): play-best (its primitives chosen on validation
-    seeds) against the end-to-end learner on attack, a claim about the learner decided on its
-    runs (each paired with play-best's run); left out until both have files."""
-    play = side_named(record, "attack", "default", "play-best")
+    """The paper's case for primitives (§I, §V): the better chosen play (``better_chosen_play``)
+    against the end-to-end learner on attack, a claim about the learner decided on its runs
+    (each paired with the play's run); left out until both have files."""
+    name, why = better_chosen_play(record)
+    play = side_named(record, "attack", "default", name)
     family_of = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0]  # noqa: E731
     learners = [
         s
@@ -230,12 +279,12 @@ def primitives_compose(record: Record) -> dict | None:
     return {
         "claim": "primitive skills compose into a more complex skill (better than learning it "
         "end to end)",
-        "measured": f"attack: play-best {play.runs[0]['success'].mean():.3f} (its primitives "
-        f"chosen on their own validation episodes) minus each {e2e} run: {gain:+.3f} "
-        f"{ci_text(low, high)} over {len(runs)} runs; play-best beats {len(beaten)} of {len(runs)} "
+        "measured": f"attack: {name} {play.runs[0]['success'].mean():.3f} ({CHOSEN[name]}; "
+        f"the better chosen of the two plays: {why}) minus each {e2e} run: {gain:+.3f} "
+        f"{ci_text(low, high)} over {len(runs)} runs; {name} beats {len(beaten)} of {len(runs)} "
         f"runs (Holm). The end-to-end learner, with the budget of its primitives together: "
         f"{learned}",
-        "test": f"play-best minus each {e2e} run on the same 500 episodes, run paired with run; "
+        "test": f"{name} minus each {e2e} run on the same 500 episodes, run paired with run; "
         "the mean over runs with a 95 % stratified bootstrap over runs and episodes: holds if "
         "it lies above 0, does not hold if below; each run's exact McNemar, Holm-corrected "
         f"(p < {SIGNIFICANCE})",
