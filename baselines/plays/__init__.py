@@ -106,11 +106,20 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
 
         return make
 
-    def best(skill: str, **_) -> AttackPlay:
-        return cells(read_best_choice(results_dir() / PLAY_BEST_CHOICE))
+    def chosen_play(name: str, about: str, choice: Path) -> Family:
+        """A play whose primitives a choice file under results/ names (its chosen rows)."""
 
-    def best_on_play(skill: str, **_) -> AttackPlay:
-        return cells(read_best_choice(results_dir() / PLAY_BEST_ON_PLAY_CHOICE))
+        def parts(_seed: int | None = None) -> dict[str, str]:
+            return read_best_choice(results_dir() / choice)
+
+        return Family(
+            name=name,
+            make=lambda skill, **_: cells(parts()),
+            about=about,
+            skills=("attack",),
+            protocol=True,
+            composition=Composition(PRIMITIVE_SKILLS, parts),
+        )
 
     return (
         Family(
@@ -135,28 +144,16 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             )
             for family in PLAYED_FAMILIES
         ),
-        Family(
-            name="play-best",
-            make=best,
-            about="attack: each primitive from the controller best on it on validation seeds "
-            "(ours)",
-            skills=("attack",),
-            protocol=True,
-            composition=Composition(
-                PRIMITIVE_SKILLS, lambda _seed: read_best_choice(results_dir() / PLAY_BEST_CHOICE)
-            ),
+        chosen_play(
+            "play-best",
+            "attack: each primitive from the controller best on it on validation seeds (ours)",
+            PLAY_BEST_CHOICE,
         ),
-        Family(
-            name="play-best-on-play",
-            make=best_on_play,
-            about="attack: the primitives that made the play best on attack's own validation "
-            "seeds (ours)",
-            skills=("attack",),
-            protocol=True,
-            composition=Composition(
-                PRIMITIVE_SKILLS,
-                lambda _seed: read_best_choice(results_dir() / PLAY_BEST_ON_PLAY_CHOICE),
-            ),
+        chosen_play(
+            "play-best-on-play",
+            "attack: the primitives that made the play best on attack's own validation seeds "
+            "(ours)",
+            PLAY_BEST_ON_PLAY_CHOICE,
         ),
     )
 

@@ -56,18 +56,24 @@ def choose_best(root: Path, episodes: int = VALIDATION_EPISODES, workers: int = 
         for cell in candidates(skill, root):
             records = evaluate(cell, episodes, workers, seeds=seeds, label=f"{skill}/{cell.name}")
             scored.append((cell.name, sum(r["success"] for r in records)))
-        best = max(range(len(scored)), key=lambda i: (scored[i][1], -i))
-        rows += [
-            {
-                "skill": skill,
-                "controller": name,
-                "validation_episodes": episodes,
-                "successes": k,
-                "chosen": i == best,
-            }
-            for i, (name, k) in enumerate(scored)
-        ]
+        rows += _scored_rows(skill, scored, episodes)
     return rows
+
+
+def _scored_rows(skill: str, scored: list[tuple[str, int]], episodes: int) -> list[dict]:
+    """A primitive's rows of a choice: each (cell, successes), the most successful chosen (a
+    tie to the first)."""
+    best = max(range(len(scored)), key=lambda i: (scored[i][1], -i))
+    return [
+        {
+            "skill": skill,
+            "controller": name,
+            "validation_episodes": episodes,
+            "successes": k,
+            "chosen": i == best,
+        }
+        for i, (name, k) in enumerate(scored)
+    ]
 
 
 ATTACK = "attack"  # the skill the plays play
@@ -98,18 +104,9 @@ def choose_on_play(
     rows = []
     for skill in skills:
         tried = [(c.name, score({**chosen, skill: c.name})) for c in candidates(skill, root)]
-        best = max(range(len(tried)), key=lambda i: (tried[i][1], -i))
-        chosen[skill] = tried[best][0]
-        rows += [
-            {
-                "skill": skill,
-                "controller": name,
-                "validation_episodes": episodes,
-                "successes": k,
-                "chosen": i == best,
-            }
-            for i, (name, k) in enumerate(tried)
-        ]
+        stage = _scored_rows(skill, tried, episodes)
+        chosen[skill] = next(r["controller"] for r in stage if r["chosen"])
+        rows += stage
     rows.append(
         {
             "skill": ATTACK,
