@@ -175,3 +175,40 @@ def test_two_families_are_compared_over_their_runs_each_side_on_its_own():
     assert (high - low) > 5 * (stacked[1] - stacked[0])
     assert two_family_interval(runs, one) == two_family_interval(runs, one)
     assert math.isnan(two_family_interval([], one)[0])
+
+
+@pytest.mark.parametrize(
+    "n, kind", [(500, "paired successes"), (1500, "paired successes"), (37, "times"), (2, "times")]
+)
+def test_the_paired_interval_is_scipys_percentile_bootstrap_to_the_bit(n, kind):
+    from scipy.stats import bootstrap
+
+    from benchmark.core.stats import BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, paired_mean_interval
+
+    rng = np.random.default_rng(n)
+    for _ in range(10):
+        if kind == "times":
+            d = rng.normal(0.0, 1.5, n)
+        else:
+            d = rng.integers(0, 2, n) - rng.integers(0, 2, n).astype(float)
+        scipy = bootstrap(
+            (d,),
+            np.mean,
+            n_resamples=BOOTSTRAP_RESAMPLES,
+            method="percentile",
+            vectorized=True,
+            random_state=np.random.default_rng(BOOTSTRAP_SEED),
+        ).confidence_interval
+        assert paired_mean_interval(d) == (float(scipy.low), float(scipy.high))
+
+
+def test_a_memo_gives_each_side_its_numbers_wherever_it_is_compared():
+    from benchmark.core.stats import two_family_interval
+
+    rng = np.random.default_rng(3)
+    sides = [[rng.integers(0, 2, 500).astype(float) for _ in range(k)] for k in (3, 1, 2, 3)]
+    memo: dict = {}
+    for a in sides:
+        for b in sides:
+            assert two_family_interval(a, b, memo=memo) == two_family_interval(a, b)
+    assert len(memo) < 2 * len(sides) ** 2  # sides drawn from the same state were kept

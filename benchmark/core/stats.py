@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -49,33 +50,75 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
         raise ValueError("discordant counts must be >= 0")
     if only_a + only_b == 0:
         return 1.0
+    return _binomial_test_at_half(int(only_a), int(only_a + only_b))
+
+
+@functools.cache  # pure; the tables ask the same run pairs' counts many times over
+def _binomial_test_at_half(k: int, n: int) -> float:
     from scipy.stats import binomtest  # scipy loads with the reports, not with every layer
 
-    return float(binomtest(only_a, only_a + only_b, 0.5).pvalue)
+    return float(binomtest(k, n, 0.5).pvalue)
 
 
 def paired_mean_interval(
     differences: np.ndarray, confidence: float = 0.95, seed: int = BOOTSTRAP_SEED
 ) -> tuple[float, float]:
     """Percentile bootstrap interval of the mean of paired differences (one per episode);
-    (nan, nan) with fewer than two differences, the point itself when they are all equal."""
+    (nan, nan) with fewer than two differences, the point itself when they are all equal.
+
+    SciPy's ``stats.bootstrap(..., method="percentile", vectorized=True)`` to the bit (the
+    same draws, means and quantiles; ``tests/test_stats.py`` holds the two side by side),
+    without its per-call checks, and with each sample size's draws made once: they depend on
+    the seed and the size alone, and the tables ask thousands of intervals of 500 pairs."""
     d = np.asarray(differences, dtype=float)
     if d.size < 2:
         return math.nan, math.nan
     if np.all(d == d[0]):
         return float(d[0]), float(d[0])
-    from scipy.stats import bootstrap  # as above
+    if np.all(d == np.trunc(d)) and np.abs(d).max() * d.size < 2**53:
+        # whole numbers (paired successes) sum exactly in any order: each resample's sum is
+        # its draw counts times the values, one matrix product instead of a gather
+        sums = _resample_counts(seed, d.size, BOOTSTRAP_RESAMPLES) @ d
+        means = sums / d.size
+    else:
+        means = np.mean(d[_resample_indices(seed, d.size, BOOTSTRAP_RESAMPLES)], axis=-1)
+    return _percentile_interval(means, confidence)
 
-    res = bootstrap(
-        (d,),
-        np.mean,
-        confidence_level=confidence,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        method="percentile",
-        vectorized=True,
-        random_state=np.random.default_rng(seed),
-    )
-    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+@functools.lru_cache(maxsize=4)
+def _resample_indices(seed: int, n: int, resamples: int) -> np.ndarray:
+    """The indices ``stats.bootstrap`` draws for one sample of ``n``: ``(resamples, n)``."""
+    draws = np.random.default_rng(seed).integers(0, n, (resamples, n), dtype=np.int64)
+    draws.flags.writeable = False
+    return draws
+
+
+@functools.lru_cache(maxsize=4)
+def _resample_counts(seed: int, n: int, resamples: int) -> np.ndarray:
+    """How often each resample draws each index: ``(resamples, n)``, float64."""
+    draws = _resample_indices(seed, n, resamples)
+    rows = np.arange(resamples, dtype=np.int64)[:, None] * n
+    counts = np.bincount((draws + rows).ravel(), minlength=resamples * n)
+    counts = counts.reshape(resamples, n).astype(np.float64)
+    counts.flags.writeable = False
+    return counts
+
+
+def _percentile_interval(stats: np.ndarray, confidence: float) -> tuple[float, float]:
+    """``stats.bootstrap``'s percentile interval of its resampled statistics: SciPy's
+    ``stats.quantile`` (Hyndman and Fan's type 7, ``method="linear"``), step for step."""
+    y = np.sort(stats)
+    alpha = np.float64((1 - confidence) / 2)
+    p = np.array([alpha, 1 - alpha])
+    n = np.float64(y.size)
+    jg = p * n + (1 - p)
+    jp1 = jg // 1
+    j = jp1 - 1
+    g = jg % 1
+    g[j < 0] = 0
+    j, jp1 = np.clip(j, 0.0, n - 1), np.clip(jp1, 0.0, n - 1)
+    ci = (1 - g) * y[j.astype(np.int64)] + g * y[jp1.astype(np.int64)]
+    return float(ci[0]), float(ci[1])
 
 
 def stratified_bootstrap_mean(
@@ -307,24 +350,38 @@ def two_family_interval(
     b_runs: list[np.ndarray],
     confidence: float = 0.95,
     seed: int = BOOTSTRAP_SEED,
+    memo: dict | None = None,
 ) -> tuple[float, float]:
     """Interval of (mean of A's run means) - (mean of B's run means): each side's runs drawn
     with replacement on their own, and each drawn run's episodes, so that a side with one run
-    counts as one run however many runs the other has. Percentile bootstrap."""
+    counts as one run however many runs the other has. Percentile bootstrap.
+
+    ``memo`` (a dict the caller keeps across calls) keeps each side's resampled means by the
+    generator's state and the side's scores: a side compared with many others is resampled
+    once for each place it takes, with the same numbers."""
     if not a_runs or not b_runs:
         return math.nan, math.nan
     rng = np.random.default_rng(seed)
-
-    def resampled(runs: list[np.ndarray]) -> np.ndarray:
-        scores = [np.asarray(r, dtype=float) for r in runs]
-        k = len(scores)
-        means = np.column_stack(
-            [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
-        )
-        picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
-        return np.take_along_axis(means, picked, axis=1).mean(axis=1)
-
-    stats = resampled(a_runs) - resampled(b_runs)
+    memo = {} if memo is None else memo
+    stats = _resampled_run_means(a_runs, rng, memo) - _resampled_run_means(b_runs, rng, memo)
     alpha = (1 - confidence) / 2
     low, high = np.quantile(stats, [alpha, 1 - alpha])
     return float(low), float(high)
+
+
+def _resampled_run_means(runs: list[np.ndarray], rng: np.random.Generator, memo: dict):
+    """Each resample's mean of the drawn runs' resampled means; ``rng`` moves on as if they
+    had been drawn, from ``memo`` or not."""
+    scores = [np.asarray(r, dtype=float) for r in runs]
+    key = (repr(rng.bit_generator.state), tuple(s.tobytes() for s in scores))
+    if key in memo:
+        means, rng.bit_generator.state = memo[key]
+        return means
+    k = len(scores)
+    run_means = np.column_stack(
+        [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
+    )
+    picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
+    means = np.take_along_axis(run_means, picked, axis=1).mean(axis=1)
+    memo[key] = means, rng.bit_generator.state
+    return means

@@ -13,6 +13,7 @@ same seed's episode under another training seed, which it is not quite (say so b
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -65,6 +66,16 @@ class Side:
     seeds: tuple[int, ...] = ()
     """a pooled side's training seeds, one per run"""
 
+    @functools.cached_property
+    def successes(self) -> tuple[np.ndarray, ...]:
+        """Each run's per-episode successes (read once however often the side is compared)."""
+        return tuple(r["success"].to_numpy(bool) for r in self.runs)
+
+    @functools.cached_property
+    def times_s(self) -> tuple[np.ndarray, ...]:
+        """Each run's per-episode times."""
+        return tuple(r["time_s"].to_numpy() for r in self.runs)
+
 
 def sides(record: Record, skill: str, profile: str) -> list[Side]:
     """Every controller with protocol files for the skill: each run, then each learned
@@ -93,23 +104,25 @@ def sides(record: Record, skill: str, profile: str) -> list[Side]:
     return single + pooled
 
 
-def compare(a: Side, b: Side, matched: bool = False) -> dict:
+def compare(a: Side, b: Side, matched: bool = False, memo: dict | None = None) -> dict:
     """The paired figures of ``a`` against ``b`` (positive: ``a`` better or slower).
     ``matched``: the two sides hold the same runs (one controller on two profiles), paired run
-    with run rather than every run with every run."""
+    with run rather than every run with every run. ``memo``: ``two_family_interval``'s, kept
+    by a caller comparing many pairs."""
     diffs, times, only_a, only_b = [], [], 0, 0
+    runs_a, runs_b = range(len(a.runs)), range(len(b.runs))
     pairs = (
-        list(zip(a.runs, b.runs, strict=True))
+        list(zip(runs_a, runs_b, strict=True))
         if matched
-        else [(x, y) for x in a.runs for y in b.runs]
+        else [(i, j) for i in runs_a for j in runs_b]
     )
-    for x, y in pairs:
-        sa, sb = x["success"].to_numpy(bool), y["success"].to_numpy(bool)
+    for i, j in pairs:
+        sa, sb = a.successes[i], b.successes[j]
         diffs.append(sa.astype(int) - sb.astype(int))
         only_a += int(np.sum(sa & ~sb))
         only_b += int(np.sum(~sa & sb))
         both = sa & sb
-        times.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
+        times.append(a.times_s[i][both] - b.times_s[j][both])
     d, t = np.concatenate(diffs), np.concatenate(times)
     t_low, t_high = paired_mean_interval(t)
     pooled = not matched and (a.pooled or b.pooled)
@@ -118,8 +131,9 @@ def compare(a: Side, b: Side, matched: bool = False) -> dict:
         # across the pairs, and an interval that redraws each side's runs on its own; no
         # single p stacks one run's episodes with several runs' (it overstated the evidence)
         low, high = two_family_interval(
-            [x["success"].to_numpy(float) for x in a.runs],
-            [y["success"].to_numpy(float) for y in b.runs],
+            [x.astype(float) for x in a.successes],
+            [y.astype(float) for y in b.successes],
+            memo=memo,
         )
         ps = [mcnemar_exact(int((e > 0).sum()), int((e < 0).sum())) for e in diffs]
         differ = sum(q < 0.05 for q in holm_adjusted(ps))
@@ -127,7 +141,7 @@ def compare(a: Side, b: Side, matched: bool = False) -> dict:
     else:
         low, high = paired_mean_interval(d)
         p_value, run_pairs = mcnemar_exact(only_a, only_b), ""
-    rate = lambda side: float(np.mean([r["success"].mean() for r in side.runs]))  # noqa: E731
+    rate = lambda side: float(np.mean([s.mean() for s in side.successes]))  # noqa: E731
     return {
         "a": a.name,
         "b": b.name,
@@ -157,14 +171,16 @@ def _related(a: Side, b: Side) -> bool:
 
 
 def comparisons(record: Record, skills: list[str]) -> list[dict]:
-    rows = []
+    rows, memo = [], {}
     for profile in TABLE_PROFILES:
         for skill in skills:
             found = sides(record, skill, profile)
             for i, a in enumerate(found):
                 for b in found[i + 1 :]:
                     if not _related(a, b):
-                        rows.append({"profile": profile, "skill": skill, **compare(a, b)})
+                        rows.append(
+                            {"profile": profile, "skill": skill, **compare(a, b, memo=memo)}
+                        )
     return rows
 
 
