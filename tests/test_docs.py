@@ -162,3 +162,18 @@ def test_the_env_table_lists_every_registered_id():
     ids = {k for k in gym.registry if k.startswith("SSL/")}
     assert ids and all(f"| `{i}`" in table for i in ids), sorted(ids)
     assert all(i in benchmark.__doc__ for i in ids)
+
+
+def test_every_trained_family_shows_its_seed_1_run_on_the_field():
+    from baselines.registry import learned_families
+    from benchmark.skills import SKILLS
+
+    results = REPO / "results"
+    expected = {
+        f"{skill}_{fam.name}-seed1.gif"
+        for fam in learned_families()
+        for skill in SKILLS
+        if fam.has_skill(skill) and 1 in fam.shipped_seeds(skill, results)
+    }
+    assert len(expected) >= 20
+    assert {p.name for p in (results / "renders").glob("*-seed1.gif")} == expected

@@ -39,7 +39,12 @@ def write_tables(record: Record) -> None:
 
 def write_figures(record: Record, renders: bool) -> None:
     from benchmark.reports.aggregate import profiles_figure
-    from benchmark.reports.figures import fig5_goal_line, renderings, training_figures
+    from benchmark.reports.figures import (
+        fig5_goal_line,
+        learned_renderings,
+        renderings,
+        training_figures,
+    )
     from benchmark.reports.open_angle import open_angle_figure
 
     print(f"wrote {fig5_goal_line(record)}")
@@ -52,7 +57,7 @@ def write_figures(record: Record, renders: bool) -> None:
     for path in training_figures(record):
         print(f"wrote {path}")
     if renders:
-        for path in renderings(record.root):
+        for path in renderings(record.root) + learned_renderings(record.root):
             print(f"wrote {path}")
 
 

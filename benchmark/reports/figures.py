@@ -180,6 +180,24 @@ def _training_figure(record: Record, family: str, title: str, path: Path) -> Pat
     return path
 
 
+def learned_renderings(root: Path, seed: int = 0) -> list[Path]:
+    """A GIF of one episode (seed ``seed``) per trained family and skill, played by its
+    training seed 1 run where that is shipped: what a policy's numbers look like on the
+    field."""
+    from baselines.registry import learned_families
+
+    written = []
+    for fam in learned_families():
+        for skill in SKILLS:
+            if not fam.has_skill(skill) or 1 not in fam.shipped_seeds(skill, root):
+                continue
+            gif = root / "renders" / f"{skill}_{fam.name}-seed1.gif"
+            # every 4th frame (15 per second): a learned episode may run its whole time limit
+            render_episode(skill, fam.name, PROFILE, seed, gif=gif, frame_every=4, training_seed=1)
+            written.append(gif)
+    return written
+
+
 def renderings(root: Path, controller: str = "handcoded", seed: int = 0) -> list[Path]:
     """A PNG of the start and a GIF of one episode per skill, under ``controller`` (the
     hand-coded one: each skill's row's, the hand-coded play for attack)."""

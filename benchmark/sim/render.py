@@ -210,7 +210,15 @@ def gif_durations_ms(times_s: Sequence[float], pause_ms: int) -> list[int]:
 def save_gif(frames: Sequence[np.ndarray], path: str | Path, durations_ms: Sequence[int]) -> None:
     if not frames or len(durations_ms) != len(frames):
         raise ValueError("an animation needs one duration per frame, and at least one frame")
-    images = [Image.fromarray(f) for f in frames]
+    # One palette for the whole animation, the first frame's: the frames share their colours,
+    # and mapping onto a fixed palette costs ~3 ms a frame where quantising each on its own
+    # (what saving RGB frames does) costs ~40 ms.
+    first = Image.fromarray(frames[0]).quantize(
+        colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+    )
+    images = [first] + [
+        Image.fromarray(f).quantize(palette=first, dither=Image.Dither.NONE) for f in frames[1:]
+    ]
     write_atomic(
         path,
         lambda p: images[0].save(
