@@ -13,6 +13,12 @@ environments clip anything outside). The protocol:
 - ``episode_notes()`` (optional, a controller with memory) answers, at an episode's end, a dict
   of what it did (a play: the stage that ended the episode), which the harness keeps as extra
   columns of the per-episode records;
+- ``lanes(n)`` (optional, a controller with memory) answers an object that plays ``n``
+  episodes side by side, each lane with its own memory: ``reset(lane, seed)`` before each
+  episode, ``act(lanes, obs)`` with one observation row per lane, ``episode_notes(lane)`` at
+  its end; or None when it cannot. The harness then plays a batch of episodes as it does a
+  memoryless controller's (a play of memoryless primitives calls each primitive once per
+  decision, on the lanes in its stage), and every lane must play as the controller alone would;
 - ``name`` (optional, an outside controller) names its table row and files in place of its
   ``module:factory`` (``baselines.registry.declared_name`` says which names are taken).
 """

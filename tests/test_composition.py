@@ -166,6 +166,49 @@ def test_the_play_hands_over_on_its_rules_and_goes_back_when_the_ball_is_lost():
     assert sum(notes[k] for k in notes if k.startswith("steps_")) == 10
 
 
+class _Rows(_Fixed):
+    """A memoryless primitive that answers its action on every row and counts the blocks."""
+
+    batchable = True
+
+    def __init__(self, action):
+        super().__init__(action)
+        self.blocks = []
+
+    def act(self, obs):
+        if np.ndim(obs) == 1:
+            return self.action
+        self.blocks.append(len(obs))
+        return np.broadcast_to(self.action, (len(obs), len(self.action)))
+
+
+def test_a_plays_lanes_ask_each_stage_once_per_decision_and_keep_each_episode_apart():
+    prims = {
+        "go-to-ball": _Rows([0.9, 0.0, 0.1]),
+        "turn-and-shoot": _Rows([0.4, -1.0, 1.0]),
+        "shoot-goalie": _Rows([0.2, 1.0]),
+    }
+    lanes = play_of(prims).lanes(3)
+    alone = [play_of(prims) for _ in range(3)]
+    far, held = _obs(ball_x=1.0), _obs(aim=1.0)
+    for k in range(3):
+        lanes.reset(k, k)
+        alone[k].reset(k)
+    # lane 0 sees the ball held from the start, lane 1 far away, lane 2 only from step 3 on
+    script = [[held, far, far], [held, far, far], [held, far, held], [held, far, held]]
+    for step, rows in enumerate(script):
+        for prim in prims.values():
+            prim.blocks.clear()
+        actions = lanes.act([0, 1, 2], np.stack(rows))
+        expected = np.stack([alone[k].act(rows[k]) for k in range(3)])
+        np.testing.assert_array_equal(actions, expected)
+        if step == 3:  # lane 0 turns, lanes 1 and 2 still drive: one block each
+            assert prims["go-to-ball"].blocks[0] == 2 and prims["turn-and-shoot"].blocks[0] == 1
+    assert [lanes.episode_notes(k) for k in range(3)] == [a.episode_notes() for a in alone]
+    assert lanes.episode_notes(0)["steps_turn"] == 2  # held from the start: turns at step 2
+    assert play_of({**prims, "go-to-ball": _Fixed([0.9, 0.0, 0.1])}).lanes(3) is None
+
+
 def test_near_the_ball_the_play_caps_the_approach_and_with_it_held_brakes_gently():
     p, _ = _toy_play()
     p.reset(0)
@@ -216,6 +259,24 @@ def test_the_harness_keeps_a_plays_notes_and_plays_it_the_same_whatever_the_work
     assert header[-5:] == ["stage", "returns", "steps_go_to_ball", "steps_turn", "steps_shoot"]
     for r in one:
         assert r["steps"] == r["steps_go_to_ball"] + r["steps_turn"] + r["steps_shoot"]
+
+
+class _OneAtATime:
+    """A play without lanes: the harness plays it one episode at a time."""
+
+    batchable = False
+
+    def __init__(self, play):
+        self.reset, self.act, self.episode_notes = play.reset, play.act, play.episode_notes
+
+
+@pytest.mark.parametrize("name, seed", [("play-handcoded", None), ("play-td3", 1)])
+def test_a_play_on_lanes_gives_the_records_it_gives_one_episode_at_a_time(name, seed):
+    lanes = play(make_controller(name, "attack", training_seed=seed), "attack", "default", 6)
+    alone = play(
+        _OneAtATime(make_controller(name, "attack", training_seed=seed)), "attack", "default", 6
+    )
+    assert records_to_csv(lanes) == records_to_csv(alone)
 
 
 def test_the_product_interval_is_the_point_for_constant_samples_and_covers_it_otherwise():

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from baselines.base import Controller
 from baselines.family import Composition, Family
-from baselines.plays.play import PRIMITIVES, STAGES, Play, PlayParams
+from baselines.plays.play import PRIMITIVES, Play, PlayParams
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import (
     PLAY_BEST_CHOICE,
@@ -38,25 +38,12 @@ PLAYED_FAMILIES = ("ddpg", "td3", "cmaes")
 """The learned families whose shipped runs make a play each."""
 
 
-class AttackPlay(Play):
-    """A ``Play`` that notes, at each episode's end, the stage that ended it, how often it went
-    back to go-to-ball and how many decisions each stage took (the per-episode records' extra
-    columns, which ``results/composition.md`` reads)."""
-
-    def episode_notes(self) -> dict[str, object]:
-        return {
-            "stage": self.stage,
-            "returns": self.returns,
-            **{f"steps_{s.replace('-', '_')}": self.stage_steps[s] for s in STAGES},
-        }
-
-
-def play_of(primitives: Mapping[str, Controller], params: PlayParams | None = None) -> AttackPlay:
+def play_of(primitives: Mapping[str, Controller], params: PlayParams | None = None) -> Play:
     """The attack play of these controllers (skill name -> controller)."""
     missing = [s for s in PRIMITIVE_SKILLS if s not in primitives]
     if missing:
         raise BadInput(f"a play needs a controller for {', '.join(missing)}")
-    return AttackPlay({s: primitives[s] for s in PRIMITIVE_SKILLS}, params or PlayParams())
+    return Play({s: primitives[s] for s in PRIMITIVE_SKILLS}, params or PlayParams())
 
 
 def read_best_choice(path: Path) -> dict[str, str]:
@@ -73,7 +60,7 @@ def read_best_choice(path: Path) -> dict[str, str]:
     return chosen
 
 
-def composed(make_controller: Callable[..., Controller], chosen: Mapping[str, str]) -> AttackPlay:
+def composed(make_controller: Callable[..., Controller], chosen: Mapping[str, str]) -> Play:
     """The play of these cells (skill -> ``handcoded``, ``td3-seed2``), each made by
     ``make_controller(name, skill, training_seed=...)`` (the registry's)."""
     primitives = {}
@@ -88,10 +75,10 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
     (the registry's) builds: a play is made of registered controllers, and the registry
     registers the plays, so it hands its factory in rather than being imported here."""
 
-    def cells(chosen: Mapping[str, str]) -> AttackPlay:
+    def cells(chosen: Mapping[str, str]) -> Play:
         return composed(make_controller, chosen)
 
-    def handcoded(skill: str, **_) -> AttackPlay:
+    def handcoded(skill: str, **_) -> Play:
         return cells(dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"))
 
     def of_family(family: str):
@@ -168,7 +155,6 @@ def _parts_of(family: str):
 __all__ = [
     "PLAYED_FAMILIES",
     "PRIMITIVE_SKILLS",
-    "AttackPlay",
     "Play",
     "families",
     "play_of",

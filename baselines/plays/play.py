@@ -19,8 +19,8 @@ Every condition reads the attack's observation only.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -71,12 +71,35 @@ class PlayParams:
     """the time between two decisions (design §2: 60 Hz)"""
 
 
+@dataclass
+class PlayEpisode:
+    """One episode's place in the play: what ``episode_notes`` reports at its end."""
+
+    stage: str = STAGES[0]
+    """the stage that chose the last action"""
+    returns: int = 0
+    """how often the play went back to go-to-ball after losing the ball"""
+    stage_steps: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STAGES, 0))
+    """the decisions each stage took"""
+    run: int = 0
+    """decisions in a row that saw the ball held (> 0) or loose (< 0)"""
+
+    def notes(self) -> dict[str, object]:
+        return {
+            "stage": self.stage,
+            "returns": self.returns,
+            **{f"steps_{s.replace('-', '_')}": self.stage_steps[s] for s in STAGES},
+        }
+
+
 class Play:
-    """The attack play of three primitive controllers (``STAGES``), one episode at a time.
+    """The attack play of three primitive controllers (``STAGES``), one episode at a time; or,
+    through ``lanes(n)``, n episodes side by side when every primitive is memoryless.
 
     ``stage`` is the stage that chose the last action, ``returns`` how often the play has gone
     back to go-to-ball this episode after losing the ball, and ``stage_steps`` the decisions
-    each stage took: the composition report reads them after each episode.
+    each stage took: ``episode_notes`` gives them at each episode's end (the per-episode
+    records' extra columns, which ``results/composition.md`` reads).
     """
 
     batchable = False  # a state machine: it has memory
@@ -93,13 +116,32 @@ class Play:
         self._views = {s: np.asarray(ATTACK_VIEWS[s]) for s in PRIMITIVES.values()}
         self.reset()
 
+    @property
+    def stage(self) -> str:
+        return self.episode.stage
+
+    @property
+    def returns(self) -> int:
+        return self.episode.returns
+
+    @property
+    def stage_steps(self) -> dict[str, int]:
+        return self.episode.stage_steps
+
     def reset(self, seed: int | None = None) -> None:
-        self.stage = STAGES[0]
-        self.returns = 0
-        self.stage_steps = dict.fromkeys(STAGES, 0)
-        self._run = 0  # decisions in a row that saw the ball held (> 0) or loose (< 0)
+        self.episode = PlayEpisode()
         for controller in self.primitives.values():
             controller.reset(seed)
+
+    def episode_notes(self) -> dict[str, object]:
+        return self.episode.notes()
+
+    def lanes(self, n: int) -> PlayLanes | None:
+        """The play over ``n`` episodes side by side, or None if a primitive has memory (it
+        would need a copy per episode)."""
+        if not all(getattr(c, "batchable", False) for c in self.primitives.values()):
+            return None
+        return PlayLanes(self, n)
 
     def held(self, obs: np.ndarray) -> bool:
         """Whether the attack observation shows the ball on the dribbler."""
@@ -143,29 +185,74 @@ class Play:
         keep = max(0.0, 1.0 - p.hold_brake_mps2 * p.decision_period_s / speed)
         return keep * vx / ROBOT.max_speed_mps, keep * vy / ROBOT.max_speed_mps
 
-    def _next_stage(self, obs: np.ndarray) -> str:
+    def next_stage(self, episode: PlayEpisode, obs: np.ndarray) -> str:
+        """The stage that acts on ``obs`` (attack observation, float32), counted in
+        ``episode``."""
         held = self.held(obs)
-        self._run = max(self._run, 0) + 1 if held else min(self._run, 0) - 1
-        settled = abs(self._run) >= self.params.settle_steps
-        if self.stage == "go-to-ball":
-            return "turn" if held and settled else "go-to-ball"
-        if not held and settled:
-            self.returns += 1
-            return "go-to-ball"
-        if self.stage == "turn" and self.aimed(obs):
-            return "shoot"
-        return self.stage
+        episode.run = max(episode.run, 0) + 1 if held else min(episode.run, 0) - 1
+        settled = abs(episode.run) >= self.params.settle_steps
+        stage = episode.stage
+        if stage == "go-to-ball":
+            stage = "turn" if held and settled else "go-to-ball"
+        elif not held and settled:
+            episode.returns += 1
+            stage = "go-to-ball"
+        elif stage == "turn" and self.aimed(obs):
+            stage = "shoot"
+        episode.stage = stage
+        episode.stage_steps[stage] += 1
+        return stage
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        obs = np.asarray(obs, np.float32)
-        self.stage = self._next_stage(obs)
-        self.stage_steps[self.stage] += 1
-        skill = PRIMITIVES[self.stage]
-        a = np.asarray(self.primitives[skill].act(obs[self._views[skill]]), np.float32)
-        if self.stage == "go-to-ball":  # (vx, vy, omega): drive, no kick
+    def view(self, stage: str, obs: np.ndarray) -> np.ndarray:
+        """What the stage's primitive sees of attack observation(s)."""
+        return obs[..., self._views[PRIMITIVES[stage]]]
+
+    def widened(self, stage: str, obs: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """The attack's action for the stage's primitive action ``a`` (float32)."""
+        if stage == "go-to-ball":  # (vx, vy, omega): drive, no kick
             vx, vy = self._capturing(obs, float(a[0]), float(a[1]))
             return np.array([vx, vy, a[2], -1.0], np.float32)
         vx, vy = self._braking(obs)  # the shooting skills only turn: come to a stop
-        if self.stage == "turn":  # (omega, dribble, kick): turn, kick withheld
+        if stage == "turn":  # (omega, dribble, kick): turn, kick withheld
             return np.array([vx, vy, a[0], -1.0], np.float32)
         return np.array([vx, vy, a[0], a[1]], np.float32)  # (omega, kick)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, np.float32)
+        stage = self.next_stage(self.episode, obs)
+        primitive = self.primitives[PRIMITIVES[stage]]
+        return self.widened(
+            stage, obs, np.asarray(primitive.act(self.view(stage, obs)), np.float32)
+        )
+
+
+class PlayLanes:
+    """A play's ``n`` episodes side by side (memoryless primitives only): each lane keeps its
+    own ``PlayEpisode``, and each decision calls a stage's primitive once, on the block of
+    lanes in that stage. A primitive's answer to a row does not depend on the other rows of
+    its block (the batchable protocol), so every lane plays as ``Play`` plays it alone."""
+
+    def __init__(self, play: Play, n: int):
+        self.play = play
+        self.episodes = [PlayEpisode() for _ in range(n)]
+
+    def reset(self, lane: int, seed: int | None = None) -> None:
+        self.episodes[lane] = PlayEpisode()
+
+    def act(self, lanes: Sequence[int], obs: np.ndarray) -> np.ndarray:
+        """Actions (one row per lane in ``lanes``) for their attack observations."""
+        play, obs = self.play, np.asarray(obs, np.float32)
+        stages = [play.next_stage(self.episodes[k], row) for k, row in zip(lanes, obs, strict=True)]
+        out = np.empty((len(obs), 4), np.float32)
+        for stage in STAGES:
+            rows = [i for i, s in enumerate(stages) if s == stage]
+            if not rows:
+                continue
+            primitive = play.primitives[PRIMITIVES[stage]]
+            answers = np.asarray(primitive.act(play.view(stage, obs[rows])), np.float32)
+            for i, a in zip(rows, answers, strict=True):
+                out[i] = play.widened(stage, obs[i], a)
+        return out
+
+    def episode_notes(self, lane: int) -> dict[str, object]:
+        return self.episodes[lane].notes()

@@ -123,13 +123,19 @@ def run_episodes(
     A record holds ``episode, seed, steps, return, success, time_s, crossing_y, end_reason``,
     and whatever a controller with memory's ``episode_notes()`` (optional) gives at the
     episode's end. A controller without ``batchable = True`` has memory: it plays one episode
-    at a time and is reset with each episode's seed. ``env_options`` go to the skill's
-    constructor; the reference worlds play them (a BatchedWorld has one fixed scene layout).
+    at a time and is reset with each episode's seed, unless its ``lanes(n)`` (optional) gives
+    an object that plays ``n`` episodes side by side, each lane with its own memory (a play
+    of memoryless primitives). ``env_options`` go to the skill's constructor; the reference
+    worlds play them (a BatchedWorld has one fixed scene layout).
     """
     env_cls = skill_class(skill)
     batchable = getattr(controller, "batchable", False)
+    lanes = None
     if not batchable:
-        batch = 1
+        make_lanes = getattr(controller, "lanes", None)
+        lanes = make_lanes(min(batch, len(episodes))) if make_lanes and len(episodes) else None
+        if lanes is None:
+            batch = 1
     worlds = Worlds() if worlds is None else worlds
     if world not in WORLDS:
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
@@ -143,7 +149,7 @@ def run_episodes(
         )
     # a controller with memory may note what it did in each episode (a play: the stage that
     # ended it), the records' extra fields
-    notes = None if batchable else getattr(controller, "episode_notes", None)
+    notes = None if batchable or lanes else getattr(controller, "episode_notes", None)
     envs = worlds.envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
@@ -156,7 +162,9 @@ def run_episodes(
             return
         index, seed = pending.pop()
         obs[k], _ = envs[k].reset(seed=seed)
-        if batch == 1:
+        if lanes is not None:
+            lanes.reset(k, seed)
+        elif batch == 1:
             controller.reset(seed)
         slots[k] = _open_record(index, seed)
 
@@ -165,7 +173,12 @@ def run_episodes(
     clipped = [False]
     while any(s is not None for s in slots):
         active = [k for k, s in enumerate(slots) if s is not None]
-        actions = controller.act(obs[active]) if batchable else [controller.act(obs[active[0]])]
+        if batchable:
+            actions = controller.act(obs[active])
+        elif lanes is not None:
+            actions = lanes.act(active, obs[active])
+        else:
+            actions = [controller.act(obs[active[0]])]
         checked_actions(skill, actions, [slots[k] for k in active], clipped)
         for a, k in zip(actions, active, strict=True):
             obs[k], reward, terminated, truncated, info = envs[k].step(a)
@@ -180,7 +193,9 @@ def run_episodes(
                     info.get("crossing_y"),
                     info["end_reason"],
                 )
-                if notes is not None:  # one episode at a time: the notes are this one's
+                if lanes is not None:
+                    records[slot["episode"]].update(lanes.episode_notes(k))
+                elif notes is not None:  # one episode at a time: the notes are this one's
                     records[slot["episode"]].update(notes())
                 start(k)
     return [records[i] for i, _ in episodes]
