@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -c requirements.lock -e '.[train,dev,ray,notebook]'
+	$(PY) -m pip install --quiet -c requirements.lock -e '.[train,dev,ray,notebook,tensorboard]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -20,7 +20,7 @@ install: $(STAMP)
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install --quiet --upgrade pip
-	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook]'
+	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook,tensorboard]'
 	(head -2 requirements.lock; .venv-lock/bin/python -m pip freeze --exclude-editable | \
 		grep -v '^-e\|ssl-skills-benchmark\|^#' | LC_ALL=C sort -f) > requirements.lock.new
 	diff requirements.lock requirements.lock.new || true

@@ -74,6 +74,9 @@ class Family:
     trainer_options: Mapping[str, Any] = field(default_factory=dict)
     """keyword arguments its trainer takes besides those (the registry hands the actor-critic
     trainer its demonstrator: a trainer never looks controllers up itself)"""
+    tracks: bool = False
+    """its trainer takes ``tensorboard=FOLDER`` and logs the run there (``train ...
+    --tensorboard DIR``)"""
     cores_per_run: int = 1
     """processes one training run keeps busy (``train-protocol`` runs cores / this at once)"""
     shipped_files: tuple[str, ...] = ()
@@ -122,10 +125,23 @@ class Family:
     def has_skill(self, skill: str) -> bool:
         return self.skills is None or skill in self.skills
 
-    def train(self, config: Any, run: Path, resume: bool = False, workers: int = 1) -> str:
-        """Train one run into ``run`` (resuming its checkpoint if asked); its summary line."""
+    def train(
+        self,
+        config: Any,
+        run: Path,
+        resume: bool = False,
+        workers: int = 1,
+        tensorboard: Path | None = None,
+    ) -> str:
+        """Train one run into ``run`` (resuming its checkpoint if asked; logging it to the
+        ``tensorboard`` folder if given); its summary line."""
         if self.trainer is None:
             raise TypeError(f"{self.name} is not a learned family")
+        if tensorboard is not None and not self.tracks:
+            raise BadInput(f"{self.name} keeps no TensorBoard log: --tensorboard does not apply")
+        options = dict(self.trainer_options)
+        if tensorboard is not None:
+            options["tensorboard"] = tensorboard
         module, _, function = self.trainer.partition(":")
         try:
             trainer = getattr(importlib.import_module(module), function)
@@ -136,7 +152,7 @@ class Family:
             raise BadInput(
                 f"training {self.name} needs torch: pip install -e '.[train]' (or make install)"
             ) from None
-        return trainer(config, run, resume, workers, **self.trainer_options)
+        return trainer(config, run, resume, workers, **options)
 
 
 def robust_variant(

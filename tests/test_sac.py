@@ -2,6 +2,7 @@
 same run; killed and resumed, the same run), and its two controllers (the mean action, and
 draws seeded per episode)."""
 
+import json
 from dataclasses import asdict
 from pathlib import Path
 
@@ -140,3 +141,34 @@ def test_sac_sampled_plays_sacs_runs_and_is_never_trained():
     assert "sac-sampled" not in {r.family for r in plan_runs(Plan())}
     with pytest.raises(BadInput, match="plays sac.s runs"):
         plan_runs(Plan(families=("sac-sampled",)))
+
+
+@pytest.mark.slow
+def test_a_tensorboard_log_has_sb3s_tags_and_changes_no_weight(tmp_path, small_sac_run):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    train(SMALL_SAC, tmp_path / "run", show=False, algorithm=SAC, tensorboard=tmp_path / "tb")
+    a, tracked = snapshot(small_sac_run), snapshot(tmp_path / "run")
+    assert all(np.array_equal(a[k], tracked[k]) for k in a)
+    events = EventAccumulator(str(tmp_path / "tb"))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {
+        "rollout/ep_rew_mean",
+        "rollout/success_rate",
+        "train/actor_loss",
+        "train/critic_loss",
+        "train/ent_coef",
+        "train/entropy",
+        "eval/success_rate",
+    } <= tags
+    assert [e.step for e in events.Scalars("train/critic_loss")] == [200, 400]
+    assert [e.step for e in events.Scalars("eval/success_rate")] == [200, 400]
+    validation = json.loads((tmp_path / "run" / "validation.json").read_text())
+    assert [e.value for e in events.Scalars("eval/success_rate")] == pytest.approx(
+        [n / validation["episodes"] for _, n in sorted(validation["successes"].items())]
+    )
+    alpha = [e.value for e in events.Scalars("train/ent_coef")]
+    assert 0 < alpha[-1] < SMALL_SAC.initial_alpha  # the temperature falls (above)
+    with pytest.raises(BadInput, match="keeps no TensorBoard log"):
+        family("cmaes").train(None, tmp_path / "c", tensorboard=tmp_path / "tb2")

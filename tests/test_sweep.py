@@ -248,3 +248,17 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 15, proc.stdout  # 3 x 5
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_plans_tensorboard_folder_gives_each_tracking_run_its_own(tmp_path):
+    path = tmp_path / "tb.toml"
+    path.write_text(
+        'name = "tb"\nfamilies = ["sac", "cmaes"]\nskills = ["go-to-ball"]\nseeds = [4]\n'
+        'tensorboard = "runs/tensorboard"\n'
+    )
+    runs = {r.family: r for r in plan_runs(load_plan(path))}
+    assert runs["sac"].tensorboard == "runs/tensorboard/sac/go-to-ball/seed4"
+    assert runs["cmaes"].tensorboard is None  # CMA-ES keeps no TensorBoard log
+    path.write_text('name = "tb"\ntensorboard = 3\n')
+    with pytest.raises(BadInput, match="tensorboard must be a folder"):
+        load_plan(path)

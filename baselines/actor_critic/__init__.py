@@ -16,6 +16,7 @@ from baselines.family import RunRecord
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import learned_policy_file
 from benchmark.training.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
+from benchmark.training.snapshots import snapshot_step
 
 SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
 
@@ -26,9 +27,7 @@ def describe_run(run: Path) -> RunRecord:
     try:
         config = json.loads((run / CONFIG).read_text())
         validation = json.loads((run / VALIDATION).read_text())
-        steps = max(
-            int(name.removeprefix("step").split(".")[0]) for name in validation["successes"]
-        )
+        steps = max(snapshot_step(name) for name in validation["successes"])
         return RunRecord(
             config.get("family"), config["skill"], config["seed"], config, steps, "steps"
         )

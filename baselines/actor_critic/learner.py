@@ -94,11 +94,12 @@ class Learner(CriticReadout):
         values = [target(next_obs, next_action) for target in self.critic_targets]
         return values[0] if len(values) == 1 else torch.stack(values).amin(0)
 
-    def update(self, batch: tuple[np.ndarray, ...]) -> None:
+    def update(self, batch: tuple[np.ndarray, ...]) -> dict[str, float]:
         """One step of the critics and (every ``policy_delay``-th update) of the actor and the
         targets, each gradient taken before either network moves (as OpenAI Baselines' DDPG
         does): the actor's pass reuses the first critic's observation part and differentiates
-        through its action block only, a fifth of the matrix work."""
+        through its action block only, a fifth of the matrix work. Answers its losses (the
+        critics' per critic; the actor's when it stepped)."""
         obs, action, reward, next_obs, discount = (torch.from_numpy(b) for b in batch)
         with torch.no_grad():
             target = td_target(reward, discount, self.target_q(next_obs))
@@ -122,8 +123,12 @@ class Learner(CriticReadout):
         if actor_step:
             with torch.no_grad():
                 torch._foreach_lerp_(self._target, self._online, self.tau)
-        self.critic_loss_sum += float(critic_loss.detach()) / len(self.critics)
+        losses = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
+        if actor_step:
+            losses["actor_loss"] = float(actor_loss.detach())
+        self.critic_loss_sum += losses["critic_loss"]
         self.critic_loss_count += 1
+        return losses
 
     def state(self) -> dict[str, Any]:
         state = {

@@ -40,6 +40,7 @@ from baselines.actor_critic.replay import (
     n_step_transitions,
     return_ends,
 )
+from baselines.actor_critic.tracking import Tracker
 from benchmark.core.atomic import write_atomic, write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.progress import Progress
@@ -56,7 +57,7 @@ from benchmark.training.runs import (
     save_checkpoint,
     write_log,
 )
-from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot
+from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot, snapshot_step
 
 LOG_HEADER = [
     "episode", "step", "return", "success", "length", "end_reason", "wall_s", "cpu_s"
@@ -110,12 +111,16 @@ def train(
     show: bool = True,
     algorithm: Algorithm = TD3,
     demonstrator: Callable[[str], Any] | None = None,
+    tensorboard: Path | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) a training into the folder ``run``; ``demonstrator(skill)`` is the
     controller whose episodes are the demonstrations of ``demo_source = handcoded`` (the
-    registry's hand-coded one, ``Family.trainer_options``)."""
+    registry's hand-coded one, ``Family.trainer_options``); ``tensorboard``: a folder for its
+    TensorBoard log (``tracking``)."""
     torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
     config = config.resolved()
+    # first: a missing tensorboard package fails before anything is trained
+    tracker = Tracker(tensorboard, config.diagnostics_every)
     key = asdict(config)
     env = skill_class(config.skill)(profile=config.profile)
     if config.randomise:
@@ -208,9 +213,9 @@ def train(
         episode.append((obs, action, reward, next_obs))
         counters["step"] += 1
         ep_return += reward
-        if counters["step"] > config.learning_starts and buffer.count:
-            learner.update(buffer.sample(rng, config.batch_size))
         step = counters["step"]
+        if step > config.learning_starts and buffer.count:
+            tracker.update(step, learner.update(buffer.sample(rng, config.batch_size)))
         if step % config.snapshot_every == 0 or step == config.total_steps:
             save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config, step)
         if step % config.diagnostics_every == 0:
@@ -239,6 +244,7 @@ def train(
                     "cpu_s": f"{cpu_before + time.process_time() - cpu_start:.1f}",
                 }
             )
+            tracker.episode(step, ep_return, len(episode), bool(info["success"]))
             episode, ep_return = [], 0.0
             if step >= next_checkpoint or step >= config.total_steps:
                 # Between episodes: a resumed run starts the next episode exactly as this one.
@@ -271,9 +277,13 @@ def train(
     def load(path: Path):
         return algorithm.load_actor(path, config.skill)
 
+    def validated(snapshot: str, successes: int, episodes: int) -> None:
+        tracker.validated(snapshot_step(snapshot), successes / episodes)
+
     chosen = choose_snapshot(
-        run, config.skill, config.profile, load, config.validation_episodes, show
+        run, config.skill, config.profile, load, config.validation_episodes, show, validated
     )["chosen"]
+    tracker.close()
     write_curve(run, config.skill, config.profile, load, config.curve_episodes, show)
     return {
         "steps": counters["step"],
@@ -291,11 +301,19 @@ def train_run(
     workers: int = 1,
     algorithm: Algorithm = TD3,
     demonstrator: Callable[[str], Any] | None = None,
+    tensorboard: Path | None = None,
 ) -> str:
     """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
     thread (``workers`` is unused), its summary line."""
     config = config.resolved()
-    result = train(config, run, resume=resume, algorithm=algorithm, demonstrator=demonstrator)
+    result = train(
+        config,
+        run,
+        resume=resume,
+        algorithm=algorithm,
+        demonstrator=demonstrator,
+        tensorboard=tensorboard,
+    )
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
         f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "

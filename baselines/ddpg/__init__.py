@@ -21,6 +21,7 @@ FAMILY = Family(
     takes_policy=True,
     config=DdpgConfig,
     trainer="baselines.actor_critic.train:train_run",
+    tracks=True,
     shipped_files=SHIPPED_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,

@@ -31,6 +31,7 @@ FAMILY = Family(
     takes_policy=True,
     config=SacConfig,
     trainer="baselines.sac.train:train_run",
+    tracks=True,
     shipped_files=SHIPPED_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,

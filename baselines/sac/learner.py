@@ -111,8 +111,10 @@ class SacLearner(CriticReadout):
             [c.head(p, action) for c, p in zip(self.critics, parts, strict=True)]
         ).amin(0)
 
-    def update(self, batch: tuple[np.ndarray, ...]) -> None:
-        """One step of the critics, then the actor, then the temperature, then the targets."""
+    def update(self, batch: tuple[np.ndarray, ...]) -> dict[str, float]:
+        """One step of the critics, then the actor, then the temperature, then the targets;
+        answers the losses, the temperature this update used and the policy's entropy (the
+        batch's mean of -log pi)."""
         obs, action, reward, next_obs, discount = (torch.from_numpy(b) for b in batch)
         alpha = self.log_alpha.detach().exp()
         with torch.no_grad():
@@ -138,8 +140,16 @@ class SacLearner(CriticReadout):
         with torch.no_grad():
             torch._foreach_lerp_(self._target, self._online, self.tau)
         self.updates += 1
-        self.critic_loss_sum += float(critic_loss.detach()) / len(self.critics)
+        losses = {
+            "critic_loss": float(critic_loss.detach()) / len(self.critics),
+            "actor_loss": float(actor_loss.detach()),
+            "ent_coef": float(alpha),
+            "ent_coef_loss": float(alpha_loss.detach()),
+            "entropy": -float(logp.detach().mean()),
+        }
+        self.critic_loss_sum += losses["critic_loss"]
         self.critic_loss_count += 1
+        return losses
 
     def state(self) -> dict[str, Any]:
         return {

@@ -16,7 +16,20 @@ SAC = Algorithm(SacLearner, load_actor)
 
 
 def train_run(
-    config: SacConfig, run: Path, resume: bool = False, workers: int = 1, demonstrator=None
+    config: SacConfig,
+    run: Path,
+    resume: bool = False,
+    workers: int = 1,
+    demonstrator=None,
+    tensorboard: Path | None = None,
 ) -> str:
     """One SAC run on one thread (``Family.trainer``), its summary line."""
-    return td3_train_run(config, run, resume, workers, algorithm=SAC, demonstrator=demonstrator)
+    return td3_train_run(
+        config,
+        run,
+        resume,
+        workers,
+        algorithm=SAC,
+        demonstrator=demonstrator,
+        tensorboard=tensorboard,
+    )

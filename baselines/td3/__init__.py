@@ -19,6 +19,7 @@ FAMILY = Family(
     takes_policy=True,
     config=Td3Config,
     trainer="baselines.actor_critic.train:train_run",
+    tracks=True,
     shipped_files=SHIPPED_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,

@@ -69,7 +69,11 @@ def _cmd_train(args: argparse.Namespace) -> None:
     workers = getattr(args, "workers", 1)
     if workers < 1:
         raise UsageError(f"--workers must be >= 1, got {workers}")
-    print(fam.train(config, run, resume=args.resume, workers=workers))
+    tensorboard = getattr(args, "tensorboard", None)
+    tensorboard = Path(tensorboard) if tensorboard else None
+    if tensorboard is not None:
+        check_writable_folder(tensorboard, "--tensorboard")
+    print(fam.train(config, run, resume=args.resume, workers=workers, tensorboard=tensorboard))
     extra = f" --run {run}" if args.out else ""
     if _differs_from_protocol(fam, config):
         extra += " --allow-short"  # not the protocol's config: ship refuses it without
@@ -239,6 +243,13 @@ def add(sub: argparse._SubParsersAction) -> None:
         if fam.cores_per_run > 1:
             q.add_argument(
                 "--workers", type=int, default=fam.cores_per_run, help="worker processes"
+            )
+        if fam.tracks:
+            q.add_argument(
+                "--tensorboard",
+                default=None,
+                metavar="DIR",
+                help="log the run to TensorBoard in DIR (pip install -e '.[tensorboard]')",
             )
         q.set_defaults(func=_cmd_train)
 

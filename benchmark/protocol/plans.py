@@ -57,6 +57,7 @@ PLAN_KEYS = {
     "tuning",
     "variants",
     "ship_to",
+    "tensorboard",
 }
 
 
@@ -96,6 +97,9 @@ class Plan:
     """families with overrides of their own, instead of ``families`` and ``overrides``"""
     ship_to: str | None = None
     """where a variants plan's runs ship, under results/"""
+    tensorboard: str | None = None
+    """a folder (relative to the root) under which each run of a family that tracks logs to
+    TensorBoard, in ``<family>/<skill>/seed<K>`` as its run folder"""
 
 
 @dataclass(frozen=True)
@@ -108,6 +112,8 @@ class Run:
     """relative to the root: ``runs/<family>/<skill>/seed<K>[-<hash>]``"""
     ship_to: str | None = None
     """a variant's shipped folder relative to results/ (None: the protocol's policies/)"""
+    tensorboard: str | None = None
+    """its TensorBoard folder (relative to the root), if the plan keeps one"""
 
     @property
     def label(self) -> str:
@@ -125,6 +131,7 @@ PLAN_TYPES = {
     "tuning": (bool, "true or false"),
     "variants": (list, "an array of tables ([[variants]])"),
     "ship_to": (str, "a folder under results/"),
+    "tensorboard": (str, "a folder"),
 }
 
 
@@ -187,6 +194,7 @@ def load_plan(path: Path) -> Plan:
         tuning=data.get("tuning", False),
         variants=tuple(variants),
         ship_to=data.get("ship_to"),
+        tensorboard=data.get("tensorboard"),
     )
 
 
@@ -221,8 +229,20 @@ def _default_skills(fam: Family) -> tuple[str, ...]:
 
 def plan_runs(plan: Plan) -> list[Run]:
     """The plan's runs, each checked (family, skill, overrides in range) before any starts."""
-    if plan.variants:
-        return _variant_runs(plan)
+    runs = _variant_runs(plan) if plan.variants else _family_runs(plan)
+    if plan.tensorboard is None:
+        return runs
+    return [
+        dataclasses.replace(
+            r, tensorboard=str(Path(plan.tensorboard) / r.folder.removeprefix("runs/"))
+        )
+        if family(r.family).tracks
+        else r
+        for r in runs
+    ]
+
+
+def _family_runs(plan: Plan) -> list[Run]:
     fams = [family(n) for n in plan.families] if plan.families else learned_families()
     for fam in fams:
         _check_trains(fam)

@@ -80,6 +80,7 @@ def run_one(run: Run, root: str) -> dict[str, Any]:
     cmd = [sys.executable, "-m", "benchmark", "train", fam.name, "--skill", run.skill]
     cmd += ["--seed", str(run.seed), "--out", str(folder), *_flags(run.overrides)]
     cmd += ["--resume"] if resume else []
+    cmd += ["--tensorboard", run.tensorboard] if run.tensorboard else []
     env = {**os.environ, "SSL_BENCH_ROOT": root}
     start = time.perf_counter()
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=root)

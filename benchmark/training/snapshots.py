@@ -32,6 +32,11 @@ def play_one_threaded(
         return run_episodes(skill, profile, controller, episodes, worlds=worlds)
 
 
+def snapshot_step(name: str) -> int:
+    """The training step of a snapshot's file name (``step00010000.npz``: 10,000)."""
+    return int(name.removeprefix("step").split(".")[0])
+
+
 def snapshot_files(run: Path) -> list[Path]:
     """A run's actor snapshots, in step order (``snapshots/step00010000.npz``)."""
     return sorted((run / SNAPSHOTS).glob("step*.npz"))
@@ -44,10 +49,12 @@ def choose_snapshot(
     load: Callable[[Path], Any],
     validation_episodes: int,
     show: bool = True,
+    on_validated: Callable[[str, int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Play every snapshot (``load(path)`` is its controller) on the validation episodes; the
     most successful becomes ``actor.npz``. What was measured is written to
-    ``validation.json`` and returned."""
+    ``validation.json`` and returned; ``on_validated(name, successes, episodes)`` hears of
+    each snapshot as it is measured."""
     episodes = list(enumerate(train_validation_seeds(validation_episodes)))
     successes = {}
     worlds = Worlds()  # every snapshot plays on the same environments
@@ -56,6 +63,8 @@ def choose_snapshot(
         successes[path.name] = sum(bool(r["success"]) for r in records)
         if show:
             print(f"validation: {path.name} {successes[path.name]}/{len(episodes)}", flush=True)
+        if on_validated is not None:
+            on_validated(path.name, successes[path.name], len(episodes))
     chosen = max(successes, key=lambda name: (successes[name], name))
     data = (run / SNAPSHOTS / chosen).read_bytes()
     write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
