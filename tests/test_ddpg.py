@@ -202,7 +202,7 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
 ):
     played = []
 
-    def fake_episodes(skill, profile, controller, episodes, worlds=None):
+    def fake_episodes(skill, profile, controller, episodes, *_, worlds=None, **__):
         assert episodes[0][1] < EVAL_SEED_BASE  # the curve is measured after the choice
         played.append([seed for _, seed in episodes])
         wins = {200: 3, 400: 1}[len(played) * 200]  # the first snapshot is the better one
