@@ -10,7 +10,8 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -c requirements.lock -e '.[train,dev,ray,notebook,tensorboard]'
+	$(PY) -m pip install --quiet --require-hashes -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -21,9 +22,12 @@ lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install --quiet --upgrade pip
 	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook,tensorboard]'
-	(head -2 requirements.lock; .venv-lock/bin/python -m pip freeze --exclude-editable | \
-		grep -v '^-e\|ssl-skills-benchmark\|^#' | LC_ALL=C sort -f) > requirements.lock.new
-	diff requirements.lock requirements.lock.new || true
+	(head -2 requirements.lock; .venv-lock/bin/python -m pip freeze --all --exclude-editable | \
+		grep -v '^-e\|ssl-skills-benchmark\|^#\|^pip==' | LC_ALL=C sort -f) > requirements.lock.new
+	sed 's/ --hash.*//' requirements.lock > requirements.lock.old
+	diff requirements.lock.old requirements.lock.new || true
+	rm requirements.lock.old
+	.venv-lock/bin/python tools/hash_lock.py requirements.lock.new
 	mv requirements.lock.new requirements.lock && rm -rf .venv-lock
 
 # Lint, formatting, then the fast tier of the tests (within 3 minutes on 2 cores), the

@@ -613,11 +613,16 @@ def test_the_installed_versions_are_the_locks_and_the_records():
     from benchmark.protocol.provenance import version_differences
     from benchmark.reports.check import recorded_versions
 
-    locked = [
-        line.split("==")
+    lines = [
+        line.split()
         for line in (REPO / "requirements.lock").read_text().splitlines()
         if line and not line.startswith("#")
     ]
+    # every pin carries the sha256 of its files, which make install checks (--require-hashes)
+    assert all(
+        len(words) > 1 and all(w.startswith("--hash=sha256:") for w in words[1:]) for words in lines
+    )
+    locked = [words[0].split("==") for words in lines]
     assert len(locked) > 50
     wrong = []
     for name, want in locked:
