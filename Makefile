@@ -37,8 +37,8 @@ lock:
 # test-all is the two. --dist loadgroup: a trainer's test module stays on one worker, so that
 # its module fixture (a short training) is trained once (tests/conftest.py).
 test: $(STAMP)
-	$(PY) -m ruff check benchmark baselines tests examples
-	$(PY) -m ruff format --check benchmark baselines tests examples
+	$(PY) -m ruff check benchmark baselines tests examples tools
+	$(PY) -m ruff format --check benchmark baselines tests examples tools
 	$(PY) -m pytest -n 2 --dist loadgroup --durations=15 -m "not slow"
 
 test-slow: $(STAMP)
@@ -117,8 +117,8 @@ check: $(STAMP)
 	$(PY) -m benchmark check
 
 lint: $(STAMP)
-	$(PY) -m ruff check benchmark baselines tests examples
-	$(PY) -m ruff format --check benchmark baselines tests examples
+	$(PY) -m ruff check benchmark baselines tests examples tools
+	$(PY) -m ruff format --check benchmark baselines tests examples tools
 
 format: $(STAMP)
 	$(PY) -m ruff format benchmark baselines tests examples

@@ -9,8 +9,8 @@ runs reads ours:
   (the batch's mean of -log pi): the means of the updates since the last write, every
   ``diagnostics_every`` steps (as ``diagnostics.csv``), with ``time/fps`` (steps per second
   of this process);
-- ``eval/success_rate``: each snapshot's validation success, at its step, as the run's
-  validation measures it (after training: ``docs/families.md``).
+- ``eval/success_rate``: each snapshot's validation success, at its step, as the run measures
+  it (when it saves the snapshot: ``docs/families.md``).
 
 The x axis is the environment step. A resumed run appends to the same folder: the steps
 between its checkpoint and the kill appear twice, as they were trained twice. Logging reads

@@ -48,6 +48,7 @@ from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class, skill_spec
 from benchmark.skills.demonstrations import generate_demonstrations, record_controller
+from benchmark.skills.rollout import Worlds
 from benchmark.training.learning_curve import write_curve
 from benchmark.training.runs import (
     CONFIG,
@@ -57,7 +58,12 @@ from benchmark.training.runs import (
     save_checkpoint,
     write_log,
 )
-from benchmark.training.snapshots import SNAPSHOTS, choose_snapshot, snapshot_step
+from benchmark.training.snapshots import (
+    SNAPSHOTS,
+    choose_snapshot,
+    snapshot_step,
+    snapshot_successes,
+)
 
 LOG_HEADER = [
     "episode", "step", "return", "success", "length", "end_reason", "wall_s", "cpu_s"
@@ -142,6 +148,13 @@ def train(
     counters = {"step": 0, "episode": 0}
     rows: list[dict[str, Any]] = []
     diagnostics: list[dict[str, Any]] = []
+    validated: dict[str, int] = {}  # each snapshot's validation successes, by file name
+    validation_worlds = Worlds()
+    played = (config.skill, config.profile)
+
+    def load_snapshot(path: Path):
+        return algorithm.load_actor(path, config.skill)
+
     resume = has_checkpoint(run, resume)
     if resume:
         state = load_checkpoint(run, family, key)
@@ -152,6 +165,7 @@ def train(
         for row in rows:  # a checkpoint from before cpu_s was logged
             row.setdefault("cpu_s", "")
         diagnostics = state["diagnostics"]
+        validated = dict(state.get("validated", {}))  # a checkpoint from before: at the end
         write_log(run, LOG_HEADER, rows)
         write_diagnostics(run, diagnostics)
     else:
@@ -217,7 +231,20 @@ def train(
         if step > config.learning_starts and buffer.count:
             tracker.update(step, learner.update(buffer.sample(rng, config.batch_size)))
         if step % config.snapshot_every == 0 or step == config.total_steps:
-            save_actor(run / SNAPSHOTS / f"step{step:08d}.npz", learner, config, step)
+            # validated as it is saved (what validation.json and TensorBoard get), not after
+            # training: the same numbers, a few per cent of a run's time, seen while it trains
+            snapshot = run / SNAPSHOTS / f"step{step:08d}.npz"
+            save_actor(snapshot, learner, config, step)
+            validated[snapshot.name] = snapshot_successes(
+                snapshot, *played, load_snapshot, config.validation_episodes, validation_worlds
+            )
+            tracker.validated(step, validated[snapshot.name] / config.validation_episodes)
+            if show:
+                print(
+                    f"validation: {snapshot.name} {validated[snapshot.name]}/"
+                    f"{config.validation_episodes}",
+                    flush=True,
+                )
         if step % config.diagnostics_every == 0:
             diagnostics += critic_diagnostics(learner, probes, kick_index, step)
         if terminated or truncated:
@@ -255,6 +282,7 @@ def train(
                     "counters": dict(counters),
                     "rows": rows,
                     "diagnostics": diagnostics,
+                    "validated": dict(validated),
                 }
                 save_checkpoint(run, family, key, state)
                 write_log(run, LOG_HEADER, rows)
@@ -274,17 +302,21 @@ def train(
     write_diagnostics(run, diagnostics)
     wall_s, cpu_s = run_clock(rows)
 
-    def load(path: Path):
-        return algorithm.load_actor(path, config.skill)
-
-    def validated(snapshot: str, successes: int, episodes: int) -> None:
-        tracker.validated(snapshot_step(snapshot), successes / episodes)
-
-    chosen = choose_snapshot(
-        run, config.skill, config.profile, load, config.validation_episodes, show, validated
-    )["chosen"]
+    result = choose_snapshot(
+        run,
+        config.skill,
+        config.profile,
+        load_snapshot,
+        config.validation_episodes,
+        show,
+        validated,
+    )
+    for name, successes in result["successes"].items():
+        if name not in validated:  # validated after training (a run resumed from before)
+            tracker.validated(snapshot_step(name), successes / config.validation_episodes)
+    chosen = result["chosen"]
     tracker.close()
-    write_curve(run, config.skill, config.profile, load, config.curve_episodes, show)
+    write_curve(run, config.skill, config.profile, load_snapshot, config.curve_episodes, show)
     return {
         "steps": counters["step"],
         "episodes": counters["episode"],

@@ -29,7 +29,7 @@ from baselines.td3.config import Td3Config
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_class
 from benchmark.training.learning_curve import write_curve
-from benchmark.training.snapshots import choose_snapshot
+from benchmark.training.snapshots import choose_snapshot, snapshot_successes
 
 SKILL = "go-to-ball"
 
@@ -116,6 +116,10 @@ def ours_timed(steps: int) -> LoopTimes:
         mock.patch.object(Learner, "explore", acting),
         mock.patch.object(ReplayBuffer, "sample", timed("buffer", ReplayBuffer.sample)),
         mock.patch.object(ReplayBuffer, "add", timed("buffer", ReplayBuffer.add)),
+        # the one snapshot (the last step's) is validated as it is saved: the loop ends there
+        mock.patch.object(
+            td3_train, "snapshot_successes", ended("validation_s", snapshot_successes)
+        ),
         mock.patch.object(td3_train, "choose_snapshot", ended("validation_s", choose_snapshot)),
         mock.patch.object(td3_train, "write_curve", ended("curve_s", write_curve)),
     ]

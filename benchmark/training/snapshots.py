@@ -53,6 +53,15 @@ def snapshot_files(run: Path) -> list[Path]:
     return sorted((run / SNAPSHOTS).glob("step*.npz"))
 
 
+def snapshot_successes(
+    path: Path, skill: str, profile: str, load: Callable[[Path], Any], episodes: int, worlds
+) -> int:
+    """How many of the ``episodes`` validation episodes the snapshot at ``path`` wins."""
+    pairs = list(enumerate(train_validation_seeds(episodes)))
+    records = play_one_threaded(skill, profile, load(path), pairs, worlds)
+    return sum(bool(r["success"]) for r in records)
+
+
 def choose_snapshot(
     run: Path,
     skill: str,
@@ -60,25 +69,28 @@ def choose_snapshot(
     load: Callable[[Path], Any],
     validation_episodes: int,
     show: bool = True,
-    on_validated: Callable[[str, int, int], None] | None = None,
+    measured: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     """Play every snapshot (``load(path)`` is its controller) on the validation episodes; the
-    most successful becomes ``actor.npz``. What was measured is written to
-    ``validation.json`` and returned; ``on_validated(name, successes, episodes)`` hears of
-    each snapshot as it is measured."""
-    episodes = list(enumerate(train_validation_seeds(validation_episodes)))
+    most successful becomes ``actor.npz``. ``measured``: the successes of snapshots already
+    validated (a training validates each as it saves it), which are not played again. What
+    was measured is written to ``validation.json`` and returned."""
     successes = {}
     worlds = Worlds()  # every snapshot plays on the same environments
     for path in snapshot_files(run):
-        records = play_one_threaded(skill, profile, load(path), episodes, worlds)
-        successes[path.name] = sum(bool(r["success"]) for r in records)
+        if measured and path.name in measured:
+            successes[path.name] = measured[path.name]
+            continue
+        successes[path.name] = snapshot_successes(
+            path, skill, profile, load, validation_episodes, worlds
+        )
         if show:
-            print(f"validation: {path.name} {successes[path.name]}/{len(episodes)}", flush=True)
-        if on_validated is not None:
-            on_validated(path.name, successes[path.name], len(episodes))
+            print(
+                f"validation: {path.name} {successes[path.name]}/{validation_episodes}", flush=True
+            )
     chosen = max(successes, key=lambda name: (successes[name], name))
     data = (run / SNAPSHOTS / chosen).read_bytes()
     write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
-    result = {"episodes": len(episodes), "successes": successes, "chosen": chosen}
+    result = {"episodes": validation_episodes, "successes": successes, "chosen": chosen}
     write_text_atomic(run / VALIDATION, json.dumps(result, indent=1) + "\n")
     return result
