@@ -209,6 +209,7 @@ def train(
     # process's time after its last checkpoint is redone, and not counted twice.
     wall_before, cpu_before = run_clock(rows)
     start, cpu_start = time.perf_counter(), time.process_time()
+    validating = [0.0, 0.0]  # wall and CPU s this process spent validating: not training
     obs = seen(env.reset(seed=episode_seed())[0])
     noise.reset()
     episode: list[tuple] = []
@@ -235,9 +236,12 @@ def train(
             # training: the same numbers, a few per cent of a run's time, seen while it trains
             snapshot = run / SNAPSHOTS / f"step{step:08d}.npz"
             save_actor(snapshot, learner, config, step)
+            wall, cpu = time.perf_counter(), time.process_time()
             validated[snapshot.name] = snapshot_successes(
                 snapshot, *played, load_snapshot, config.validation_episodes, validation_worlds
             )
+            validating[0] += time.perf_counter() - wall
+            validating[1] += time.process_time() - cpu
             tracker.validated(step, validated[snapshot.name] / config.validation_episodes)
             if show:
                 print(
@@ -267,8 +271,8 @@ def train(
                     "success": bool(info["success"]),
                     "length": len(episode),
                     "end_reason": info["end_reason"],
-                    "wall_s": f"{wall_before + time.perf_counter() - start:.1f}",
-                    "cpu_s": f"{cpu_before + time.process_time() - cpu_start:.1f}",
+                    "wall_s": f"{wall_before + time.perf_counter() - start - validating[0]:.1f}",
+                    "cpu_s": f"{cpu_before + time.process_time() - cpu_start - validating[1]:.1f}",
                 }
             )
             tracker.episode(step, ep_return, len(episode), bool(info["success"]))
