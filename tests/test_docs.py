@@ -177,3 +177,10 @@ def test_every_trained_family_shows_its_seed_1_run_on_the_field():
     }
     assert len(expected) >= 20
     assert {p.name for p in (results / "renders").glob("*-seed1.gif")} == expected
+    # and each seed 1 run's card shows its GIF, by a link that resolves
+    linked = set()
+    for card in (results / "policies").glob("*/*/seed1/README.md"):
+        for target in re.findall(r"!\[[^]]*\]\(([^)]+\.gif)\)", card.read_text()):
+            assert (card.parent / target).resolve().is_file(), f"{card}: {target}"
+            linked.add(Path(target).name)
+    assert linked == expected

@@ -57,6 +57,12 @@ def policy_dir(family: str, skill: str, training_seed: int, root: Path) -> Path:
     return root / "policies" / family / skill / f"seed{training_seed}"
 
 
+def learned_render(family: str, skill: str) -> str:
+    """The GIF of a trained family's training seed 1 run on a skill, relative to a results
+    root (``figures`` draws it, the run's card shows it)."""
+    return f"renders/{skill}_{family}-seed1.gif"
+
+
 def shipped_seeds(family: str, skill: str, root: Path) -> list[int]:
     """The training seeds of a family's shipped runs of a skill, ascending."""
     folder = root / "policies" / family / skill

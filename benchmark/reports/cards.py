@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from baselines.registry import families, learned_families
-from benchmark.core.paths import policy_dir, shipped_seeds
+from benchmark.core.paths import learned_render, policy_dir, shipped_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.record import Record
@@ -94,6 +94,13 @@ def card_text(record: Record, name: str, skill: str, seed: int) -> str:
         *md_header(["mode", "profile", "success [95 % Wilson]", "episodes"]),
         *_rates(record, skill, seed, modes),
     ]
+    if seed == 1:  # figures draws one episode of each family's seed 1 run per skill
+        md += [
+            "",
+            "## On the field (episode seed 0, default profile)",
+            "",
+            f"![{name} {skill} seed 1](../../../../{learned_render(name, skill)})",
+        ]
     if (folder / CURVE).is_file():
         curve = pd.read_csv(folder / CURVE)
         md += [

@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 
 from baselines.registry import controller_names, families, never_plays  # noqa: E402
 from benchmark.core.atomic import write_atomic  # noqa: E402
-from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
+from benchmark.core.paths import learned_render, policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
 from benchmark.protocol.record import Record
 from benchmark.reports.notes import PROFILE  # noqa: E402
@@ -191,7 +191,7 @@ def learned_renderings(root: Path, seed: int = 0) -> list[Path]:
         for skill in SKILLS:
             if not fam.has_skill(skill) or 1 not in fam.shipped_seeds(skill, root):
                 continue
-            gif = root / "renders" / f"{skill}_{fam.name}-seed1.gif"
+            gif = root / learned_render(fam.name, skill)
             # every 4th frame (15 per second): a learned episode may run its whole time limit
             render_episode(skill, fam.name, PROFILE, seed, gif=gif, frame_every=4, training_seed=1)
             written.append(gif)
