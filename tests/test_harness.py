@@ -580,6 +580,29 @@ def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(t
         benchmark.compare("handcoded", ["go-to-ball"], results / "mine", episodes=2)
 
 
+def test_compare_names_a_factorys_controller_by_the_name_it_declares(tmp_path, monkeypatch):
+    import benchmark
+
+    (tmp_path / "namedctl.py").write_text(
+        "import numpy as np\n"
+        "class Still:\n"
+        "    name = 'still-robot'\n"
+        "    batchable = True\n"
+        "    def reset(self, seed=None):\n"
+        "        pass\n"
+        "    def act(self, obs):\n"
+        "        return np.zeros((*np.shape(obs)[:-1], 3), np.float32)\n"
+        "def make(skill):\n"
+        "    return Still()\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    card = benchmark.compare(
+        "namedctl:make", ["go-to-ball"], tmp_path / "mine", episodes=2, workers=1
+    )
+    assert card.read_text().startswith("# still-robot against the record")
+    assert (tmp_path / "mine" / "episodes" / "default" / "go-to-ball" / "still-robot.csv").is_file()
+
+
 def test_every_learned_family_evaluates_without_torch_and_training_says_what_it_needs(tmp_path):
     """torch is the train extra: a shipped policy of each kind plays with torch absent (a
     subprocess where importing it fails), and a training asks for the extra in one line."""

@@ -24,7 +24,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from baselines.registry import families  # noqa: E402
+from baselines.registry import (  # noqa: E402
+    declared_name,
+    families,
+    is_outside,
+    make_controller,
+)
 from benchmark.core.atomic import write_atomic, write_text_atomic  # noqa: E402
 from benchmark.core.errors import BadInput  # noqa: E402
 from benchmark.core.paths import file_name, results_dir  # noqa: E402
@@ -181,6 +186,9 @@ def compare(
         raise BadInput(f"--record {record} is inside the committed record {root}: choose another")
     if not skills:
         raise BadInput("name at least one skill to compare on")
+    if name is None and isinstance(controller, str) and is_outside(controller):
+        # a factory's controller may declare its row name, as evaluate and the tables read it
+        name = declared_name(make_controller(controller, skills[0]), controller)
     name = (
         name
         or getattr(controller, "name", None)
