@@ -16,6 +16,7 @@ import numpy as np
 from baselines.actor_critic.actor_file import read_actor_file
 from baselines.actor_critic.policy import (
     COMPUTE,
+    ROWS,
     ActorPolicy,
     actor_features,
     load_actor,
@@ -49,18 +50,64 @@ class SampledPolicy(ActorPolicy):
         self._rng = np.random.default_rng([0 if seed is None else seed, SAMPLE_STREAM])
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        single = np.ndim(obs) == 1
+        mean, log_std = self._heads(self._rows(obs))
+        eps = self._rng.standard_normal(mean.shape)
+        out = self._drawn(mean, log_std, eps)
+        return out[0] if single else out
+
+    def lanes(self, n: int) -> SampledLanes:
+        """``n`` episodes side by side, each drawing from its own generator."""
+        return SampledLanes(self, n)
+
+    def _rows(self, obs: np.ndarray) -> np.ndarray:
         x = np.asarray(obs, dtype=np.float32)
         if self.obs_scale is not None:
             x = (x / self.obs_scale).astype(np.float32)
-        single = x.ndim == 1
-        rows = (x[None] if single else x).astype(COMPUTE)
+        return (x[None] if x.ndim == 1 else x).astype(COMPUTE)
+
+    def _heads(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The mean and the clipped log standard deviation for rows of observations."""
         h = actor_features(self._w64, rows, lambda a, w_t: a @ w_t)
         mean = h @ self._w64["out.weight"] + self._w64["out.bias"]
         log_std = np.clip(h @ self._log_std["w_t"] + self._log_std["b"], *self._bounds)
-        eps = self._rng.standard_normal(mean.shape)
+        return mean, log_std
+
+    def _drawn(self, mean: np.ndarray, log_std: np.ndarray, eps: np.ndarray) -> np.ndarray:
         out = np.tanh(mean + np.exp(log_std) * eps).astype(np.float32)
-        out = sent_action(out, self._kick_index, self.kick)
-        return out[0] if single else out
+        return sent_action(out, self._kick_index, self.kick)
+
+
+class SampledLanes:
+    """A sampled SAC actor over ``n`` episodes side by side: each lane's generator is seeded
+    by its episode's seed, as ``SampledPolicy.reset`` seeds one, and draws that lane's noise
+    only; the heads run on the lanes' rows in blocks of ``ROWS`` (the deterministic actor's
+    block: in float64 its kernel's summation order changes no float32 action,
+    ``baselines/actor_critic/policy``), so each lane plays as the policy alone would."""
+
+    def __init__(self, policy: SampledPolicy, n: int):
+        self.policy = policy
+        self._rngs = [np.random.default_rng([0, SAMPLE_STREAM]) for _ in range(n)]
+
+    def reset(self, lane: int, seed: int | None = None) -> None:
+        self._rngs[lane] = np.random.default_rng([0 if seed is None else seed, SAMPLE_STREAM])
+
+    def act(self, lanes, obs: np.ndarray) -> np.ndarray:
+        policy, rows = self.policy, self.policy._rows(obs)
+        parts = []
+        for start in range(0, len(rows), ROWS):
+            block = np.zeros((ROWS, rows.shape[1]), COMPUTE)
+            part = rows[start : start + ROWS]
+            block[: len(part)] = part
+            mean, log_std = policy._heads(block)
+            parts.append((mean[: len(part)], log_std[: len(part)]))
+        mean = np.concatenate([m for m, _ in parts])
+        log_std = np.concatenate([s for _, s in parts])
+        eps = np.stack([self._rngs[k].standard_normal(mean.shape[1]) for k in lanes])
+        return policy._drawn(mean, log_std, eps)
+
+    def episode_notes(self, lane: int) -> dict[str, object]:
+        return {}
 
 
 def load_sac_actor(path: str | Path, skill: str, mode: str = "mean") -> ActorPolicy:
