@@ -110,17 +110,23 @@ class ActorPolicy:
         # decision at a time) goes alone: in float64 another kernel's summation order changes
         # no float32 action (the module docstring; tests/test_same_numbers.py holds the two
         # paths to each other), at a 32nd of the work.
-        size = 1 if single else ROWS
-        for start in range(0, len(rows), size):
-            block = np.zeros((size, rows.shape[1]), COMPUTE)
-            part = rows[start : start + size]
-            block[: len(part)] = part
-            out[start : start + len(part)] = self._forward(block)[: len(part)]
+        for start, n, block in padded_blocks(rows, 1 if single else ROWS):
+            out[start : start + n] = self._forward(block)[:n]
         out = sent_action(out, self._kick_index, self.kick)
         return out[0] if single else out
 
     def _forward(self, x: np.ndarray) -> np.ndarray:
         return actor_forward(self._w64, x, lambda a, w_t: a @ w_t).astype(np.float32)
+
+
+def padded_blocks(rows: np.ndarray, size: int):
+    """``rows`` in blocks of ``size`` (the last zero-padded), in the forward pass's precision:
+    (first row, rows in the block, block)."""
+    for start in range(0, len(rows), size):
+        part = rows[start : start + size]
+        block = np.zeros((size, rows.shape[1]), COMPUTE)
+        block[: len(part)] = part
+        yield start, len(part), block
 
 
 def actor_features(w: dict[str, np.ndarray], x: np.ndarray, product) -> np.ndarray:

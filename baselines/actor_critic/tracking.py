@@ -48,10 +48,6 @@ class Tracker:
         self._losses: dict[str, list[float]] = {}
         self._since = (time.perf_counter(), 0)
 
-    @property
-    def enabled(self) -> bool:
-        return self._writer is not None
-
     def episode(self, step: int, ret: float, length: int, success: bool) -> None:
         if self._writer is None:
             return

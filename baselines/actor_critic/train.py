@@ -150,7 +150,6 @@ def train(
     diagnostics: list[dict[str, Any]] = []
     validated: dict[str, int] = {}  # each snapshot's validation successes, by file name
     validation_worlds = Worlds()
-    played = (config.skill, config.profile)
 
     def load_snapshot(path: Path):
         return algorithm.load_actor(path, config.skill)
@@ -238,17 +237,17 @@ def train(
             save_actor(snapshot, learner, config, step)
             wall, cpu = time.perf_counter(), time.process_time()
             validated[snapshot.name] = snapshot_successes(
-                snapshot, *played, load_snapshot, config.validation_episodes, validation_worlds
+                snapshot,
+                config.skill,
+                config.profile,
+                load_snapshot,
+                config.validation_episodes,
+                validation_worlds,
+                show,
             )
             validating[0] += time.perf_counter() - wall
             validating[1] += time.process_time() - cpu
             tracker.validated(step, validated[snapshot.name] / config.validation_episodes)
-            if show:
-                print(
-                    f"validation: {snapshot.name} {validated[snapshot.name]}/"
-                    f"{config.validation_episodes}",
-                    flush=True,
-                )
         if step % config.diagnostics_every == 0:
             diagnostics += critic_diagnostics(learner, probes, kick_index, step)
         if terminated or truncated:

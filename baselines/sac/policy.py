@@ -20,6 +20,7 @@ from baselines.actor_critic.policy import (
     ActorPolicy,
     actor_features,
     load_actor,
+    padded_blocks,
     sent_action,
 )
 from benchmark.core.errors import BadInput
@@ -93,16 +94,12 @@ class SampledLanes:
         self._rngs[lane] = np.random.default_rng([0 if seed is None else seed, SAMPLE_STREAM])
 
     def act(self, lanes, obs: np.ndarray) -> np.ndarray:
-        policy, rows = self.policy, self.policy._rows(obs)
-        parts = []
-        for start in range(0, len(rows), ROWS):
-            block = np.zeros((ROWS, rows.shape[1]), COMPUTE)
-            part = rows[start : start + ROWS]
-            block[: len(part)] = part
+        policy, means, log_stds = self.policy, [], []
+        for _, n, block in padded_blocks(policy._rows(obs), ROWS):
             mean, log_std = policy._heads(block)
-            parts.append((mean[: len(part)], log_std[: len(part)]))
-        mean = np.concatenate([m for m, _ in parts])
-        log_std = np.concatenate([s for _, s in parts])
+            means.append(mean[:n])
+            log_stds.append(log_std[:n])
+        mean, log_std = np.concatenate(means), np.concatenate(log_stds)
         eps = np.stack([self._rngs[k].standard_normal(mean.shape[1]) for k in lanes])
         return policy._drawn(mean, log_std, eps)
 

@@ -13,7 +13,7 @@ from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.seeds import eval_seeds
 from benchmark.skills.rollout import Worlds
 from benchmark.training.runs import CURVE
-from benchmark.training.snapshots import play_one_threaded, snapshot_files
+from benchmark.training.snapshots import play_one_threaded, snapshot_files, snapshot_step
 
 CURVE_HEADER = ["step", "episodes", "successes", "success_rate"]
 
@@ -34,7 +34,7 @@ def write_curve(
     for path in snapshot_files(run) if episodes else []:
         records = play_one_threaded(skill, profile, load(path), episodes, worlds)
         k = sum(bool(r["success"]) for r in records)
-        step = int(path.stem.removeprefix("step"))
+        step = snapshot_step(path.name)
         rows.append([step, len(records), k, f"{k / len(records):.4f}"])
         if show:
             print(f"curve: {path.name} {k}/{len(records)} evaluation episodes", flush=True)

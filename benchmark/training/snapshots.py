@@ -54,12 +54,21 @@ def snapshot_files(run: Path) -> list[Path]:
 
 
 def snapshot_successes(
-    path: Path, skill: str, profile: str, load: Callable[[Path], Any], episodes: int, worlds
+    path: Path,
+    skill: str,
+    profile: str,
+    load: Callable[[Path], Any],
+    episodes: int,
+    worlds,
+    show: bool = False,
 ) -> int:
     """How many of the ``episodes`` validation episodes the snapshot at ``path`` wins."""
     pairs = list(enumerate(train_validation_seeds(episodes)))
     records = play_one_threaded(skill, profile, load(path), pairs, worlds)
-    return sum(bool(r["success"]) for r in records)
+    successes = sum(bool(r["success"]) for r in records)
+    if show:
+        print(f"validation: {path.name} {successes}/{episodes}", flush=True)
+    return successes
 
 
 def choose_snapshot(
@@ -82,12 +91,8 @@ def choose_snapshot(
             successes[path.name] = measured[path.name]
             continue
         successes[path.name] = snapshot_successes(
-            path, skill, profile, load, validation_episodes, worlds
+            path, skill, profile, load, validation_episodes, worlds, show
         )
-        if show:
-            print(
-                f"validation: {path.name} {successes[path.name]}/{validation_episodes}", flush=True
-            )
     chosen = max(successes, key=lambda name: (successes[name], name))
     data = (run / SNAPSHOTS / chosen).read_bytes()
     write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
