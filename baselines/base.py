@@ -62,6 +62,30 @@ class RandomController:
         shape = (*obs.shape[:-1], self._dim)
         return self._rng.uniform(-1.0, 1.0, shape).astype(np.float32)
 
+    def lanes(self, n: int) -> RandomLanes:
+        """``n`` episodes side by side, each drawing from its own generator."""
+        return RandomLanes(self._dim, n)
+
+
+class RandomLanes:
+    """Random actions for ``n`` episodes side by side: each lane's generator is seeded by its
+    episode's seed, as ``RandomController.reset`` seeds one, and draws that lane's action only,
+    so each lane plays the controller's episode alone."""
+
+    def __init__(self, action_dim: int, n: int):
+        self._dim = action_dim
+        self._rngs = [np.random.default_rng(0) for _ in range(n)]
+
+    def reset(self, lane: int, seed: int | None = None) -> None:
+        self._rngs[lane] = np.random.default_rng(seed)
+
+    def act(self, lanes, obs: np.ndarray) -> np.ndarray:
+        rows = [self._rngs[k].uniform(-1.0, 1.0, self._dim) for k in lanes]
+        return np.array(rows).astype(np.float32)
+
+    def episode_notes(self, lane: int) -> dict[str, object]:
+        return {}
+
 
 class ScriptedController:
     """The demonstration action, always (drive straight on; or full kick without turning)."""

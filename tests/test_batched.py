@@ -390,3 +390,56 @@ def test_the_joint_order_mirror_is_chipmunks_and_each_dribbler_comes_after_its_s
                 last = max(order.index(x) for x in batch._joints[i])
                 assert order.index(batch._dribblers[i]) > last
     assert (batch._space_of != batch._home).any()  # scenes moved out
+
+
+class _OneAtATime:
+    """A controller without lanes: it plays one episode at a time, on the reference worlds."""
+
+    batchable = False
+
+    def __init__(self, controller):
+        self.reset, self.act = controller.reset, controller.act
+        self.episode_notes = getattr(controller, "episode_notes", lambda: {})
+
+
+def alone_and_in_lanes(skill: str, profile: str, controller, n: int):
+    """A controller's episodes one at a time on the reference worlds, and in lanes on the
+    batched world."""
+    from benchmark.core.seeds import eval_seeds
+    from benchmark.skills.rollout import run_episodes
+
+    assert controller.lanes(3) is not None
+    episodes = list(enumerate(eval_seeds(n)))
+    alone = run_episodes(skill, profile, _OneAtATime(controller), episodes)
+    return alone, run_episodes(skill, profile, controller, episodes, world="batched")
+
+
+@pytest.mark.parametrize(
+    "profile", ["default", pytest.param("reality-gap", marks=pytest.mark.slow)]
+)
+def test_attack_episodes_on_the_batched_world_are_their_environments_episodes(profile):
+    # The hand-coded play's drives, captures, turns and shots through the latency (and, on
+    # reality-gap, lost commands) to every way a shot ends, and the random controller's
+    # timeouts: in lanes on the batched world, record for record the reference's.
+    from baselines.registry import make_controller
+    from benchmark.bench.world import same_record
+
+    ref, got = alone_and_in_lanes(
+        "attack", profile, make_controller("play-handcoded", "attack"), 40
+    )
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    assert {"success", "too_close_to_goalie", "out_of_field"} <= {r["end_reason"] for r in ref}
+    assert "stage" in got[0]  # the play's notes, from its lanes
+    ref, got = alone_and_in_lanes("attack", profile, make_controller("random", "attack"), 2)
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    assert "timeout" in {r["end_reason"] for r in ref}
+
+
+@pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot"])
+def test_the_random_controllers_lanes_play_its_episodes_one_at_a_time(skill):
+    from baselines.registry import make_controller
+    from benchmark.bench.world import same_record
+
+    alone, lanes = alone_and_in_lanes(skill, "default", make_controller("random", skill), 40)
+    assert all(same_record(a, b) for a, b in zip(alone, lanes, strict=True))
+    assert len({r["return"] for r in lanes}) == len(lanes)  # each lane its own draws

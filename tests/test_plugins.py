@@ -19,6 +19,7 @@ from baselines.registry import families, learned_families
 from benchmark.core.config import field_range
 from benchmark.core.errors import BadInput
 from benchmark.core.paper import CMAES_SIGMA0
+from benchmark.protocol.harness import records_to_csv
 from benchmark.skills import SKILLS
 
 REPO = Path(__file__).resolve().parents[1]
@@ -131,7 +132,9 @@ def test_evaluate_any_controller_object_returns_records_and_a_summary():
     assert s.episodes == 6 and s.successes == sum(r["success"] for r in result.records)
     assert 0.0 <= s.ci95[0] <= s.success_rate <= s.ci95[1] <= 1.0
     by_name = benchmark.evaluate("random", "turn-and-shoot", episodes=6, workers=1)
-    assert by_name.records == result.records  # a name or an object: the same episodes
+    # a name or an object: the same episodes (as files: a record's NaN, no goal-line crossing,
+    # is another object once a worker has sent it)
+    assert records_to_csv(by_name.records) == records_to_csv(result.records)
 
 
 class Closure:

@@ -235,3 +235,18 @@ def test_a_shipped_sac_actors_draws_are_their_reference_bit_for_bit(path):
     u = mean + np.vectorize(math.exp)(log_std) * eps
     want = np.vectorize(math.tanh)(u).astype(np.float32)
     assert np.array_equal(got, sent_action(want, policy._kick_index, policy.kick))
+
+
+def test_the_actors_layer_norm_is_numpys_mean_and_var_bit_for_bit():
+    # _layer_norm reuses its mean and deviations: the same operations, in the same order, as
+    # x.mean and x.var (what the shipped actors' episodes were recorded with)
+    from baselines.actor_critic.policy import LAYER_NORM_EPS, _layer_norm
+
+    rng = np.random.default_rng(0)
+    for rows, width in [(32, 300), (32, 400), (1, 400)]:
+        for _ in range(50):
+            x = np.maximum(rng.normal(size=(rows, width)) * rng.uniform(0.01, 100.0), 0.0)
+            weight, bias = rng.normal(size=width), rng.normal(size=width)
+            mean, var = x.mean(axis=-1, keepdims=True), x.var(axis=-1, keepdims=True)
+            expected = (x - mean) / np.sqrt(var + LAYER_NORM_EPS) * weight + bias
+            assert np.array_equal(_layer_norm(x, weight, bias), expected)

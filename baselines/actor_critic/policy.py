@@ -57,9 +57,12 @@ def sent_action(action: np.ndarray, kick_index: int | None, kick: str) -> np.nda
 
 
 def _layer_norm(x: np.ndarray, weight: np.ndarray, bias: np.ndarray) -> np.ndarray:
-    mean = x.mean(axis=-1, keepdims=True)
-    var = x.var(axis=-1, keepdims=True)
-    return (x - mean) / np.sqrt(var + LAYER_NORM_EPS) * weight + bias
+    # x.mean and x.var's arithmetic, step for step (NumPy's _methods), with the mean and the
+    # deviations computed once: a third of the layer's time at a 32-row block
+    n = x.shape[-1]
+    deviation = x - np.add.reduce(x, axis=-1, keepdims=True) / n
+    var = np.add.reduce(deviation * deviation, axis=-1, keepdims=True) / n
+    return deviation / np.sqrt(var + LAYER_NORM_EPS) * weight + bias
 
 
 class ActorPolicy:

@@ -19,8 +19,8 @@ Every condition reads the attack's observation only.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -71,27 +71,6 @@ class PlayParams:
     """the time between two decisions (design §2: 60 Hz)"""
 
 
-@dataclass
-class PlayEpisode:
-    """One episode's place in the play: what ``episode_notes`` reports at its end."""
-
-    stage: str = STAGES[0]
-    """the stage that chose the last action"""
-    returns: int = 0
-    """how often the play went back to go-to-ball after losing the ball"""
-    stage_steps: dict[str, int] = field(default_factory=lambda: dict.fromkeys(STAGES, 0))
-    """the decisions each stage took"""
-    run: int = 0
-    """decisions in a row that saw the ball held (> 0) or loose (< 0)"""
-
-    def notes(self) -> dict[str, object]:
-        return {
-            "stage": self.stage,
-            "returns": self.returns,
-            **{f"steps_{s.replace('-', '_')}": self.stage_steps[s] for s in STAGES},
-        }
-
-
 class Play:
     """The attack play of three primitive controllers (``STAGES``), one episode at a time; or,
     through ``lanes(n)``, n episodes side by side when every primitive is memoryless.
@@ -99,7 +78,8 @@ class Play:
     ``stage`` is the stage that chose the last action, ``returns`` how often the play has gone
     back to go-to-ball this episode after losing the ball, and ``stage_steps`` the decisions
     each stage took: ``episode_notes`` gives them at each episode's end (the per-episode
-    records' extra columns, which ``results/composition.md`` reads).
+    records' extra columns, which ``results/composition.md`` reads). The rules run over rows
+    of observations (``PlayLanes``); one episode is one lane of them.
     """
 
     batchable = False  # a state machine: it has memory
@@ -118,23 +98,23 @@ class Play:
 
     @property
     def stage(self) -> str:
-        return self.episode.stage
+        return STAGES[self._episode.stage[0]]
 
     @property
     def returns(self) -> int:
-        return self.episode.returns
+        return int(self._episode.returns[0])
 
     @property
     def stage_steps(self) -> dict[str, int]:
-        return self.episode.stage_steps
+        return self._episode.stage_steps_of(0)
 
     def reset(self, seed: int | None = None) -> None:
-        self.episode = PlayEpisode()
+        self._episode = PlayLanes(self, 1)
         for controller in self.primitives.values():
             controller.reset(seed)
 
     def episode_notes(self) -> dict[str, object]:
-        return self.episode.notes()
+        return self._episode.episode_notes(0)
 
     def lanes(self, n: int) -> PlayLanes | None:
         """The play over ``n`` episodes side by side, or None if a primitive has memory (it
@@ -143,116 +123,142 @@ class Play:
             return None
         return PlayLanes(self, n)
 
-    def held(self, obs: np.ndarray) -> bool:
-        """Whether the attack observation shows the ball on the dribbler."""
+    def held(self, obs: np.ndarray) -> np.ndarray:
+        """Whether each attack observation (rows) shows the ball on the dribbler."""
         p = self.params
-        ahead, side = float(obs[AttackObs.BALL_X]), float(obs[AttackObs.BALL_Y])
+        ahead = obs[:, AttackObs.BALL_X].astype(np.float64)
+        side = obs[:, AttackObs.BALL_Y].astype(np.float64)
+        distance = np.array(list(map(math.hypot, ahead.tolist(), side.tolist())))
+        return (ahead > 0.0) & (distance <= p.held_distance_m) & (np.abs(side) <= p.held_side_m)
+
+    def aimed(self, obs: np.ndarray) -> np.ndarray:
+        """Whether each attack observation (rows) shows the robot facing the goal's centre and
+        turning and driving slowly."""
+        p = self.params
+        sin_aim = (obs[:, AttackObs.LEFT_POST_SIN] + obs[:, AttackObs.RIGHT_POST_SIN]).tolist()
+        cos_aim = (obs[:, AttackObs.LEFT_POST_COS] + obs[:, AttackObs.RIGHT_POST_COS]).tolist()
+        aim = np.array(list(map(math.atan2, sin_aim, cos_aim)))  # the bisector of the posts
+        vx, vy = obs[:, AttackObs.VEL_X].tolist(), obs[:, AttackObs.VEL_Y].tolist()
+        speed = np.array(list(map(math.hypot, vx, vy)))
+        omega = np.abs(obs[:, AttackObs.OMEGA].astype(np.float64))
         return (
-            ahead > 0.0
-            and math.hypot(ahead, side) <= p.held_distance_m
-            and (abs(side) <= p.held_side_m)
+            (np.abs(aim) <= p.aimed_rad)
+            & (omega <= p.aimed_omega_radps)
+            & (speed <= p.aimed_speed_mps)
         )
 
-    def aimed(self, obs: np.ndarray) -> bool:
-        """Whether the robot faces the goal's centre and turns slowly (attack observation)."""
-        sin_aim = float(obs[AttackObs.LEFT_POST_SIN] + obs[AttackObs.RIGHT_POST_SIN])
-        cos_aim = float(obs[AttackObs.LEFT_POST_COS] + obs[AttackObs.RIGHT_POST_COS])
-        aim = math.atan2(sin_aim, cos_aim)  # the bisector of the posts: the goal's centre
-        speed = math.hypot(float(obs[AttackObs.VEL_X]), float(obs[AttackObs.VEL_Y]))
-        return (
-            abs(aim) <= self.params.aimed_rad
-            and abs(float(obs[AttackObs.OMEGA])) <= self.params.aimed_omega_radps
-            and speed <= self.params.aimed_speed_mps
-        )
-
-    def _capturing(self, obs: np.ndarray, vx: float, vy: float) -> tuple[float, float]:
-        """Go-to-ball's velocity command, capped near the ball."""
+    def _capturing(self, obs: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Go-to-ball's velocity commands (rows, float64), capped near the ball."""
         p = self.params
-        if float(obs[AttackObs.BALL_DISTANCE]) > p.capture_distance_m:
-            return vx, vy
-        cap = p.capture_speed_mps / ROBOT.max_speed_mps
-        speed = math.hypot(vx, vy)
-        scale = min(1.0, cap / speed) if speed > 0.0 else 1.0
-        return vx * scale, vy * scale
+        v = a[:, :2].astype(np.float64)
+        near = (
+            obs[:, AttackObs.BALL_DISTANCE].astype(np.float64) <= p.capture_distance_m
+        ).nonzero()[0]
+        if len(near):
+            cap = p.capture_speed_mps / ROBOT.max_speed_mps
+            speed = np.array(list(map(math.hypot, v[near, 0].tolist(), v[near, 1].tolist())))
+            moving = speed > 0.0
+            scale = np.ones(len(near))
+            scale[moving] = np.minimum(1.0, cap / speed[moving])
+            v[near] *= scale[:, None]
+        return v
 
-    def _braking(self, obs: np.ndarray) -> tuple[float, float]:
-        """The velocity command (robot frame, in [-1, 1]) that slows the robot gently."""
-        vx, vy = float(obs[AttackObs.VEL_X]), float(obs[AttackObs.VEL_Y])
-        speed = math.hypot(vx, vy)
-        if speed == 0.0:
-            return 0.0, 0.0
+    def _braking(self, obs: np.ndarray) -> np.ndarray:
+        """The velocity commands (rows, robot frame, in [-1, 1]) that slow the robot gently."""
         p = self.params
-        keep = max(0.0, 1.0 - p.hold_brake_mps2 * p.decision_period_s / speed)
-        return keep * vx / ROBOT.max_speed_mps, keep * vy / ROBOT.max_speed_mps
-
-    def next_stage(self, episode: PlayEpisode, obs: np.ndarray) -> str:
-        """The stage that acts on ``obs`` (attack observation, float32), counted in
-        ``episode``."""
-        held = self.held(obs)
-        episode.run = max(episode.run, 0) + 1 if held else min(episode.run, 0) - 1
-        settled = abs(episode.run) >= self.params.settle_steps
-        stage = episode.stage
-        if stage == "go-to-ball":
-            stage = "turn" if held and settled else "go-to-ball"
-        elif not held and settled:
-            episode.returns += 1
-            stage = "go-to-ball"
-        elif stage == "turn" and self.aimed(obs):
-            stage = "shoot"
-        episode.stage = stage
-        episode.stage_steps[stage] += 1
-        return stage
+        v = obs[:, [AttackObs.VEL_X, AttackObs.VEL_Y]].astype(np.float64)
+        speed = np.array(list(map(math.hypot, v[:, 0].tolist(), v[:, 1].tolist())))
+        out = np.zeros_like(v)
+        moving = speed > 0.0
+        keep = np.maximum(0.0, 1.0 - p.hold_brake_mps2 * p.decision_period_s / speed[moving])
+        out[moving] = keep[:, None] * v[moving] / ROBOT.max_speed_mps
+        return out
 
     def view(self, stage: str, obs: np.ndarray) -> np.ndarray:
         """What the stage's primitive sees of attack observation(s)."""
         return obs[..., self._views[PRIMITIVES[stage]]]
 
     def widened(self, stage: str, obs: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """The attack's action for the stage's primitive action ``a`` (float32)."""
+        """The attack's actions (rows, float32) for the stage's primitive actions ``a``."""
+        out = np.empty((len(a), 4), np.float32)
         if stage == "go-to-ball":  # (vx, vy, omega): drive, no kick
-            vx, vy = self._capturing(obs, float(a[0]), float(a[1]))
-            return np.array([vx, vy, a[2], -1.0], np.float32)
-        vx, vy = self._braking(obs)  # the shooting skills only turn: come to a stop
-        if stage == "turn":  # (omega, dribble, kick): turn, kick withheld
-            return np.array([vx, vy, a[0], -1.0], np.float32)
-        return np.array([vx, vy, a[0], a[1]], np.float32)  # (omega, kick)
+            out[:, :2] = self._capturing(obs, a)
+            out[:, 2] = a[:, 2]
+            out[:, 3] = -1.0
+            return out
+        out[:, :2] = self._braking(obs)  # the shooting skills only turn: come to a stop
+        out[:, 2] = a[:, 0]
+        out[:, 3] = -1.0 if stage == "turn" else a[:, 1]  # turn: (omega, dribble, kick) withheld
+        return out
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        obs = np.asarray(obs, np.float32)
-        stage = self.next_stage(self.episode, obs)
+        rows = np.asarray(obs, np.float32)[None]
+        stage = STAGES[self._episode.next_stages(np.zeros(1, np.intp), rows)[0]]
         primitive = self.primitives[PRIMITIVES[stage]]
-        return self.widened(
-            stage, obs, np.asarray(primitive.act(self.view(stage, obs)), np.float32)
-        )
+        answer = np.asarray(primitive.act(self.view(stage, rows[0])), np.float32)
+        return self.widened(stage, rows, answer[None])[0]
 
 
 class PlayLanes:
-    """A play's ``n`` episodes side by side (memoryless primitives only): each lane keeps its
-    own ``PlayEpisode``, and each decision calls a stage's primitive once, on the block of
-    lanes in that stage. A primitive's answer to a row does not depend on the other rows of
-    its block (the batchable protocol), so every lane plays as ``Play`` plays it alone."""
+    """A play's ``n`` episodes side by side: each lane keeps its own place in the play (the
+    stage that chose its last action, its returns to go-to-ball, each stage's decisions and the
+    decisions in a row that saw the ball held, > 0, or loose, < 0), and, with memoryless
+    primitives, each decision calls a stage's primitive once, on the block of lanes in that
+    stage. A primitive's answer to a row does not depend on the other rows of its block (the
+    batchable protocol), so every lane plays as ``Play`` plays it alone."""
 
     def __init__(self, play: Play, n: int):
         self.play = play
-        self.episodes = [PlayEpisode() for _ in range(n)]
+        self.stage = np.zeros(n, np.intp)  # index into STAGES
+        self.returns = np.zeros(n, np.int64)
+        self.stage_steps = np.zeros((n, len(STAGES)), np.int64)
+        self.run = np.zeros(n, np.int64)
 
     def reset(self, lane: int, seed: int | None = None) -> None:
-        self.episodes[lane] = PlayEpisode()
+        self.stage[lane] = self.returns[lane] = self.run[lane] = 0
+        self.stage_steps[lane] = 0
 
-    def act(self, lanes: Sequence[int], obs: np.ndarray) -> np.ndarray:
+    def next_stages(self, lanes: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """The stage (index into ``STAGES``) that acts on each lane's attack observation (rows,
+        float32), counted in the lanes."""
+        play = self.play
+        held = play.held(obs)
+        run = self.run[lanes]
+        run = np.where(held, np.maximum(run, 0) + 1, np.minimum(run, 0) - 1)
+        self.run[lanes] = run
+        settled = np.abs(run) >= play.params.settle_steps
+        stage = self.stage[lanes]
+        driving = stage == 0
+        lost = ~driving & ~held & settled
+        self.returns[lanes[lost]] += 1
+        stage = np.where(driving, np.where(held & settled, 1, 0), stage)
+        stage[lost] = 0
+        aiming = (stage == 1) & ~lost & ~driving
+        stage[aiming & play.aimed(obs)] = 2
+        self.stage[lanes] = stage
+        self.stage_steps[lanes, stage] += 1
+        return stage
+
+    def act(self, lanes, obs: np.ndarray) -> np.ndarray:
         """Actions (one row per lane in ``lanes``) for their attack observations."""
         play, obs = self.play, np.asarray(obs, np.float32)
-        stages = [play.next_stage(self.episodes[k], row) for k, row in zip(lanes, obs, strict=True)]
+        stages = self.next_stages(np.asarray(lanes, np.intp), obs)
         out = np.empty((len(obs), 4), np.float32)
-        for stage in STAGES:
-            rows = [i for i, s in enumerate(stages) if s == stage]
-            if not rows:
+        for k, stage in enumerate(STAGES):
+            rows = (stages == k).nonzero()[0]
+            if not len(rows):
                 continue
             primitive = play.primitives[PRIMITIVES[stage]]
             answers = np.asarray(primitive.act(play.view(stage, obs[rows])), np.float32)
-            for i, a in zip(rows, answers, strict=True):
-                out[i] = play.widened(stage, obs[i], a)
+            out[rows] = play.widened(stage, obs[rows], answers)
         return out
 
+    def stage_steps_of(self, lane: int) -> dict[str, int]:
+        return {s: int(n) for s, n in zip(STAGES, self.stage_steps[lane], strict=True)}
+
     def episode_notes(self, lane: int) -> dict[str, object]:
-        return self.episodes[lane].notes()
+        return {
+            "stage": STAGES[self.stage[lane]],
+            "returns": int(self.returns[lane]),
+            **{f"steps_{s.replace('-', '_')}": n for s, n in self.stage_steps_of(lane).items()},
+        }

@@ -136,8 +136,8 @@ def add_world(p: argparse.ArgumentParser) -> None:
         "--world",
         choices=WORLD_CHOICES,
         default="auto",
-        help="the worlds a memoryless controller's episodes play on; the records are the same "
-        "on each (auto: each skill's harness_world)",
+        help="the worlds a controller that plays batched (memoryless, or in lanes) plays on; the "
+        "records are the same on each (auto: each skill's harness_world)",
     )
 
 

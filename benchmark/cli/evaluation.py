@@ -35,13 +35,14 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     from baselines.registry import is_outside
     from benchmark.protocol.harness import Cell, named_cell
     from benchmark.skills import skill_class
+    from benchmark.skills.rollout import plays_batched
 
     check_counts(args)
     check_writable_file(args.out, "--out")
     cell = Cell(args.skill, args.controller, args.profile, args.training_seed, args.policy)
     # a bad controller, option or policy fails here; an outside one's declared row names its file
     cell, controller = named_cell(cell)
-    batches = getattr(controller, "batchable", False) and getattr(
+    batches = plays_batched(controller) and getattr(
         skill_class(args.skill), "plays_on_batched_world", False
     )
     if args.world == "batched" and not batches:

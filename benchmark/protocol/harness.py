@@ -36,6 +36,8 @@ from benchmark.skills.rollout import (
     WORLD_CHOICES,
     Summary,
     Worlds,
+    auto_world,
+    plays_batched,
     run_episodes,
     summarise,
 )
@@ -132,15 +134,13 @@ def _run_chunk_in_worker(chunk: list[tuple[int, int]]) -> list[dict]:
 
 
 def harness_world(skill: str, controller: Controller, world: str = "auto") -> str:
-    """The world the harness plays a cell on: for "auto", the skill's ``harness_world`` for a
-    memoryless controller (the batched world gives the reference's records, faster for that
-    skill) and the reference worlds for one with memory (which cannot play batched)."""
+    """The world the harness plays a cell on: for "auto", ``auto_world`` (the skill's
+    ``harness_world`` for a controller that plays batched: memoryless, or in lanes), and the
+    reference worlds for one with memory (which cannot play batched)."""
     if world not in WORLD_CHOICES:
         raise BadInput(f"--world must be one of {', '.join(WORLD_CHOICES)}, got {world!r}")
-    if not getattr(controller, "batchable", False):
-        return "reference"
-    if world == "auto":  # an outside skill need not say (benchmark.skills.base.SSLSkillEnv)
-        return getattr(skill_class(skill), "harness_world", "reference")
+    if world == "auto" or not plays_batched(controller):
+        return auto_world(skill, controller)
     return world
 
 

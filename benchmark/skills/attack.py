@@ -13,15 +13,21 @@ from gymnasium import spaces
 from benchmark.core.config import bounded, check_ranges
 from benchmark.core.paper import PaperRow
 from benchmark.skills.base import SkillParams
-from benchmark.skills.go_to_ball import go_to_ball_features, place_robot_and_ball
+from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
+from benchmark.skills.go_to_ball import (
+    batch_go_to_ball_features,
+    go_to_ball_features,
+    place_robot_and_ball,
+)
 from benchmark.skills.observations import (
     ATTACK_BOUNDS,
     ATTACK_SCALES,
     ATTACK_SHOOTING_EXTRA,
     AttackObs,
+    float32_columns,
 )
 from benchmark.skills.shoot_goalie import ShootGoalieEnv, goalie_features
-from benchmark.skills.shooting import goal_features
+from benchmark.skills.shooting import goal_features, shot_landings
 from benchmark.skills.spec import SkillSpec
 
 
@@ -106,8 +112,9 @@ class AttackEnv(ShootGoalieEnv):
 
     kick_index = 3
     one_step_decisions = False  # a kick that fires plays its shot out
-    plays_on_batched_world = False  # BatchedWorld decisions exist for the primitives only
-    harness_world = "reference"
+    plays_on_batched_world = True
+    # the faster (docs/performance.md): its episodes drive for seconds, as go-to-ball's do
+    harness_world = "batched"
 
     def __init__(
         self,
@@ -155,8 +162,84 @@ class AttackEnv(ShootGoalieEnv):
             return self._outcome(None, "out_of_field", None)
         return 0.0, False, None, None, False
 
-    def batch_decisions(self, world):
-        raise NotImplementedError("attack plays on the reference worlds only")
+    # -- the same decisions for many scenes of a BatchedWorld (benchmark.skills.batch) -------
+
+    def batch_decisions(self, world) -> AttackDecisions:
+        return AttackDecisions(self, world)
+
+    def batch_commands(self, a: np.ndarray) -> np.ndarray:
+        """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
+        sx, sy, sw = self._scale
+        out = np.empty((len(a), 5))
+        out[:, 0] = a[:, 0] * sx
+        out[:, 1] = a[:, 1] * sy
+        out[:, 2] = a[:, 2] * sw
+        out[:, 3] = self.attack_params.dribble
+        out[:, 4] = np.where(a[:, 3] > 0.0, a[:, 3] * self._max_kick, 0.0)
+        return out
+
+    def batch_observe(self, m: np.ndarray) -> np.ndarray:
+        """``_observe`` for measurement rows, bit for bit (its primitives' batch columns)."""
+        shooting = self.batch_goal_features(m) + self.batch_goalie_features(m)
+        extra = [shooting[i] for i in ATTACK_SHOOTING_EXTRA]
+        return float32_columns(batch_go_to_ball_features(m, self.field) + extra)
+
+
+class AttackDecisions(OneStepDecisions):
+    """``AttackEnv._act`` over many scenes: a decision is one world step until a kick fires
+    (sent through the latency, it does not stop the robot deciding); its scene is then busy
+    while the ball flies to its outcome, the robot commanded still (``_fly``'s checks, in its
+    order: ``shot_landings``)."""
+
+    def __init__(self, env: AttackEnv, world):
+        super().__init__(env, world)
+        self.flying = np.zeros(world.n, dtype=bool)
+
+    @property
+    def deciding(self) -> np.ndarray:
+        return ~self.flying
+
+    def start(self, scene: int) -> None:
+        self.flying[scene] = False
+
+    def decide(self, scenes: np.ndarray, actions: np.ndarray) -> None:
+        self.world.command(self.env.batch_commands(actions), scenes)
+        # as _act: only a touch from the step the kick fires in on counts as blocking
+        self.world.ball_touched_goalie[scenes] = False
+
+    def after_step(self, scenes: np.ndarray) -> Decided:
+        env, w = self.env, self.world
+        n = len(scenes)
+        late = w.time_s[scenes] >= env.skill.time_limit_s - 1e-9
+        deciding = ~self.flying[scenes]
+        kicked = deciding & w.kicked[scenes]
+        flying = self.flying[scenes] | kicked
+        landed, why, crossing_y = shot_landings(env, w, scenes, flying, late)
+        bx, by = w.state[scenes, 6], w.state[scenes, 7]
+        hx, hy = env.field.half_length_m, env.field.half_width_m
+        out = deciding & ~kicked & ((np.abs(bx) > hx) | (np.abs(by) > hy))
+        why[out] = "out_of_field"
+
+        reward = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        success = np.zeros(n, dtype=bool)
+        reason = np.full(n, "", dtype=object)
+        for j in (out | landed).nonzero()[0]:
+            kick_reward = None if out[j] else 0.0
+            y = None if np.isnan(crossing_y[j]) else float(crossing_y[j])
+            reward[j], terminated[j], reason[j], _, success[j] = env._outcome(
+                kick_reward, why[j], y
+            )
+
+        if kicked.any():  # _fly's command(0, 0, 0), in force while the ball flies
+            w.command(np.zeros((int(kicked.sum()), 5)), scenes[kicked])
+        self.flying[scenes[flying & ~landed]] = True
+        decided = (deciding & ~kicked) | landed
+        self.flying[scenes[landed]] = False
+        d = decided.nonzero()[0]
+        return limit_time(
+            env, w, scenes[d], reward[d], terminated[d], success[d], reason[d], crossing_y[d]
+        )
 
 
 SPEC = SkillSpec(

@@ -57,6 +57,34 @@ def go_to_ball_features(m: Measurement, field: FieldParams) -> list[float]:
     ]
 
 
+def batch_go_to_ball_features(m: np.ndarray, field: FieldParams) -> list:
+    """``go_to_ball_features``' 14 columns for measurement rows (``Measurement``'s fields), bit
+    for bit: NumPy's cos and sin round as math's do, its hypot does not (so math's)."""
+    heading = m[:, 2]
+    c, s = np.cos(heading), np.sin(heading)
+    hx, hy = field.half_length_m, field.half_width_m
+    dx, dy = m[:, 6] - m[:, 0], m[:, 7] - m[:, 1]
+    top, bottom = hy - m[:, 1], -hy - m[:, 1]
+    left, right = -hx - m[:, 0], hx - m[:, 0]
+    vx, vy = m[:, 3], m[:, 4]
+    return [
+        c * dx + s * dy,
+        -s * dx + c * dy,
+        c * vx + s * vy,
+        -s * vx + c * vy,
+        m[:, 5],
+        list(map(math.hypot, dx.tolist(), dy.tolist())),
+        s * top,
+        c * top,
+        s * bottom,
+        c * bottom,
+        c * left,
+        -s * left,
+        c * right,
+        -s * right,
+    ]
+
+
 def place_robot_and_ball(
     env: SSLSkillEnv, demo: bool = False, ball_clear_of: tuple[float, float, float] | None = None
 ) -> None:
@@ -203,31 +231,7 @@ class GoToBallEnv(SSLSkillEnv):
 
     def batch_observe(self, m: np.ndarray) -> np.ndarray:
         """Observations of measurement rows (``Measurement``'s fields)."""
-        heading = m[:, 2]
-        c, s = np.cos(heading), np.sin(heading)
-        hx, hy = self.field.half_length_m, self.field.half_width_m
-        dx, dy = m[:, 6] - m[:, 0], m[:, 7] - m[:, 1]
-        top, bottom = hy - m[:, 1], -hy - m[:, 1]
-        left, right = -hx - m[:, 0], hx - m[:, 0]
-        vx, vy = m[:, 3], m[:, 4]
-        distance = list(map(math.hypot, dx.tolist(), dy.tolist()))
-        columns = (
-            c * dx + s * dy,
-            -s * dx + c * dy,
-            c * vx + s * vy,
-            -s * vx + c * vy,
-            m[:, 5],
-            distance,
-            s * top,
-            c * top,
-            s * bottom,
-            c * bottom,
-            c * left,
-            -s * left,
-            c * right,
-            -s * right,
-        )
-        return float32_columns(columns)
+        return float32_columns(batch_go_to_ball_features(m, self.field))
 
 
 SPEC = SkillSpec(

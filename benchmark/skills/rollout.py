@@ -2,11 +2,12 @@
 threshold sweep and the trainers share. It knows skills and the controller protocol only.
 
 An episode depends on its seed only (each reset builds a fresh world; controllers that act on
-batches are memoryless), so the records are identical whatever the batch size. With
-``world="batched"`` a skill that plays on a ``BatchedWorld`` (``plays_on_batched_world``)
-plays a memoryless controller's batch as the scenes of one, one scene per space
-(``BATCHED_SCENES_PER_SPACE``): there each scene is its own World's bit for bit
-(``benchmark.sim.batched``), so the records are the reference's. Everything that writes
+batches are memoryless, or keep each episode's memory in a lane of its own), so the records are
+identical whatever the batch size. With ``world="batched"`` a skill that plays on a
+``BatchedWorld`` (``plays_on_batched_world``) plays a memoryless controller's batch, or a
+controller's lanes, as the scenes of one, one scene per space (``BATCHED_SCENES_PER_SPACE``):
+there each scene is its own World's bit for bit (``benchmark.sim.batched``), so the records
+are the reference's. Everything that writes
 results/, and every shipped training, uses the reference worlds (CMA-ES can train on the
 batched one as a declared option, ``--world batched``).
 """
@@ -83,6 +84,25 @@ class Worlds:
         return self._batched[key]
 
 
+def plays_batched(controller) -> bool:
+    """Whether a controller can play many episodes at once: memoryless (``batchable``), or with
+    ``lanes`` that keep each episode's memory apart (a play of memoryless primitives)."""
+    if getattr(controller, "batchable", False):
+        return True
+    make_lanes = getattr(controller, "lanes", None)
+    return make_lanes is not None and make_lanes(1) is not None
+
+
+def auto_world(skill: str, controller) -> str:
+    """The world a cell plays on by default: the skill's ``harness_world`` (the batched world
+    where it is the faster, with the reference's records bit for bit) for a controller that
+    plays batched, the reference worlds for one with memory."""
+    if not plays_batched(controller):
+        return "reference"
+    # an outside skill need not say (benchmark.skills.base.SSLSkillEnv)
+    return getattr(skill_class(skill), "harness_world", "reference")
+
+
 def checked_actions(skill: str, actions, slots: list[dict], clipped: list[bool]) -> np.ndarray:
     """The controller's actions for these episodes (one row per slot), refused in one line when
     one is NaN or infinite (naming its episode seed and step), and warned of once per call when
@@ -141,9 +161,12 @@ def run_episodes(
         raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {world!r}")
     if env_options and world == "batched":
         raise ValueError("env_options play on the reference worlds only")
-    if world == "batched" and batchable and getattr(env_cls, "plays_on_batched_world", False):
+    on_batched = getattr(env_cls, "plays_on_batched_world", False)
+    if world == "batched" and (batchable or lanes is not None) and on_batched:
         if randomise_seed is not None:
             raise ValueError("a BatchedWorld has one parameter set: it cannot randomise")
+        if lanes is not None:
+            return play_on_batched_world(skill, profile, None, episodes, batch, worlds, lanes)
         return play_on_batched_world(
             skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch, worlds
         )
@@ -204,15 +227,19 @@ def run_episodes(
 def play_on_batched_world(
     skill: str,
     profile: str,
-    act: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    act: Callable[[np.ndarray, np.ndarray], np.ndarray] | None,
     episodes: Sequence[tuple[int, int]],
     batch: int = BATCH,
     worlds: Worlds | None = None,
+    lanes=None,
 ) -> list[dict]:
     """``run_episodes`` on a BatchedWorld of ``batch`` scenes: each world step, the scenes that
     take a decision ask ``act(episode indices, observations)`` for their actions (one row per
     index; the indices are those of ``episodes``, so a caller can give each episode its own
-    policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``)."""
+    policy), the busy ones (a shot on its way) play on (``benchmark.skills.batch``). Or
+    ``lanes`` (a controller's ``lanes(n)`` for at least ``batch`` episodes) plays them instead
+    of ``act``: scene k is its lane k, reset with each episode's seed, and the lane's
+    ``episode_notes`` join the episode's record."""
     n = min(batch, len(episodes))
     envs, world = (Worlds() if worlds is None else worlds).batched(skill, profile, n)
     decisions = envs[0].batch_decisions(world)
@@ -222,6 +249,7 @@ def play_on_batched_world(
     running = np.zeros(n, dtype=bool)
     episode_of = np.zeros(n, dtype=np.intp)
     obs = np.zeros((n, *envs[0].observation_space.shape), np.float32)
+    ask = lanes.act if lanes is not None else lambda scenes, rows: act(episode_of[scenes], rows)
 
     def start(k: int) -> None:
         running[k] = bool(pending)
@@ -232,6 +260,8 @@ def play_on_batched_world(
         episode_of[k] = index
         obs[k], _ = envs[k].reset(seed=seed)
         decisions.start(k)
+        if lanes is not None:
+            lanes.reset(k, seed)
         slots[k] = _open_record(index, seed)
 
     for k in range(n):
@@ -240,7 +270,7 @@ def play_on_batched_world(
     while running.any():
         deciding = (running & decisions.deciding).nonzero()[0]
         if len(deciding):
-            actions = np.asarray(act(episode_of[deciding], obs[deciding]), dtype=np.float64)
+            actions = np.asarray(ask(deciding, obs[deciding]), dtype=np.float64)
             checked_actions(skill, actions, [slots[k] for k in deciding], clipped)
             decisions.decide(deciding, clip_actions(actions))
         world.step(running)
@@ -255,6 +285,8 @@ def play_on_batched_world(
                 records[slot["episode"]] = _close_record(
                     slot, d.success[j], world.time_s[k], d.crossing_y[j], d.end_reason[j]
                 )
+                if lanes is not None:
+                    records[slot["episode"]].update(lanes.episode_notes(k))
                 start(k)
     return [records[i] for i, _ in episodes]
 

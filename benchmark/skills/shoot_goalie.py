@@ -150,16 +150,20 @@ class ShootGoalieEnv(ShootingEnv):
 
     def batch_observe(self, m: np.ndarray) -> np.ndarray:
         """``_observe`` for measurement rows: math's atan2, hypot and asin, as there."""
-        features = self.batch_goal_features(m)
+        return float32_columns(self.batch_goal_features(m) + self.batch_goalie_features(m))
+
+    def batch_goalie_features(self, m: np.ndarray) -> list:
+        """``goalie_features``' six columns for measurement rows, the goalie where it is seen."""
         heading = m[:, 2]
         rows = list(zip(m[:, 0].tolist(), m[:, 1].tolist(), strict=True))
         gx, gy, r = self._goalie_x, self.goalie_y_m, self._goalie_r
         centre = np.array([math.atan2(gy - v, gx - u) for u, v in rows]) - heading
         half = np.array([math.asin(min(1.0, r / math.hypot(gx - u, gy - v))) for u, v in rows])
+        features = []
         for angle in (centre, centre + half, centre - half):
             angle = wrap_angles(angle)
             features += [np.sin(angle), np.cos(angle)]
-        return float32_columns(features)
+        return features
 
     def clears_goalie(self, crossing_y: float) -> bool:
         """The paper's rule: at least 0.10 m between the ball and each side of the goalie."""

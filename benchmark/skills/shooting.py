@@ -227,47 +227,17 @@ class ShotDecisions(OneStepDecisions):
             self.kick_reward[i] = env.kick_reward(x, y, vx, vy)
 
         flying = (phase == FLYING) | kicked
-        crossing = w.goal_crossing_y[scenes]
-        crossed = flying & ~np.isnan(crossing)
-        blocked = flying & ~crossed & w.ball_touched_goalie[scenes]
-        bx, by = w.state[scenes, 6], w.state[scenes, 7]
-        hx, hy = env.field.half_length_m, env.field.half_width_m
-        out = flying & ~crossed & ~blocked & ((np.abs(bx) > hx) | (np.abs(by) > hy))
-        rolling = flying & ~(crossed | blocked | out)
-        stopped = np.zeros(n, dtype=bool)
-        for j in rolling.nonzero()[0]:
-            vx, vy = w.state[scenes[j], 8:10].tolist()
-            stopped[j] = math.hypot(vx, vy) < k.ball_stopped_mps
-        timeout = rolling & ~stopped & late
-        landed = crossed | blocked | out | stopped | timeout
+        landed, why, crossing_y = shot_landings(env, w, scenes, flying, late)
 
         reward = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         success = np.zeros(n, dtype=bool)
         reason = np.full(n, "", dtype=object)
-        crossing_y = np.full(n, np.nan)
-        goal_half = env.field.goal_half_width_m
         for j in (lost | landed).nonzero()[0]:
-            if lost[j]:
-                kick_reward, why, y = None, "ball_lost", None
-            else:
-                kick_reward, y = float(self.kick_reward[scenes[j]]), None
-                if crossed[j]:
-                    y = float(crossing[j])
-                    why = "missed" if abs(y) > goal_half else env._goal_reason(y)
-                else:
-                    why = (
-                        "blocked"
-                        if blocked[j]
-                        else "out_of_field"
-                        if out[j]
-                        else "ball_stopped"
-                        if stopped[j]
-                        else "timeout"
-                    )
-            reward[j], terminated[j], reason[j], _, success[j] = env._outcome(kick_reward, why, y)
-            if y is not None:
-                crossing_y[j] = y
+            kick_reward = None if lost[j] else float(self.kick_reward[scenes[j]])
+            y = None if lost[j] or np.isnan(crossing_y[j]) else float(crossing_y[j])
+            outcome = env._outcome(kick_reward, "ball_lost" if lost[j] else why[j], y)
+            reward[j], terminated[j], reason[j], _, success[j] = outcome
 
         hold = scenes[still | (flying & ~landed)]
         if len(hold):  # _play_out_shot's command(0, 0, 0) before each of its world steps
@@ -280,3 +250,31 @@ class ShotDecisions(OneStepDecisions):
         return limit_time(
             env, w, scenes[d], reward[d], terminated[d], success[d], reason[d], crossing_y[d]
         )
+
+
+def shot_landings(env: ShootingEnv, w, scenes: np.ndarray, flying: np.ndarray, late: np.ndarray):
+    """How the kicked balls of ``scenes`` (``flying``, a mask over them) stand after a world
+    step, checked in ``ShootingEnv._fly``'s order: (landed mask, end reason per scene, "" where
+    none, crossing y m per scene, NaN where the ball crossed no goal line)."""
+    k, field = env.skill, env.field
+    crossing = w.goal_crossing_y[scenes]
+    crossed = flying & ~np.isnan(crossing)
+    blocked = flying & ~crossed & w.ball_touched_goalie[scenes]
+    bx, by = w.state[scenes, 6], w.state[scenes, 7]
+    hx, hy = field.half_length_m, field.half_width_m
+    out = flying & ~crossed & ~blocked & ((np.abs(bx) > hx) | (np.abs(by) > hy))
+    rolling = flying & ~(crossed | blocked | out)
+    stopped = np.zeros(len(scenes), dtype=bool)
+    for j in rolling.nonzero()[0]:
+        vx, vy = w.state[scenes[j], 8:10].tolist()
+        stopped[j] = math.hypot(vx, vy) < k.ball_stopped_mps
+    timeout = rolling & ~stopped & late
+    why = np.full(len(scenes), "", dtype=object)
+    for j in crossed.nonzero()[0]:
+        y = float(crossing[j])
+        why[j] = "missed" if abs(y) > field.goal_half_width_m else env._goal_reason(y)
+    why[blocked] = "blocked"
+    why[out] = "out_of_field"
+    why[stopped] = "ball_stopped"
+    why[timeout] = "timeout"
+    return crossed | blocked | out | stopped | timeout, why, np.where(crossed, crossing, np.nan)

@@ -13,8 +13,7 @@ from threadpoolctl import threadpool_limits
 
 from benchmark.core.atomic import write_atomic, write_text_atomic
 from benchmark.core.seeds import train_validation_seeds
-from benchmark.skills import skill_class
-from benchmark.skills.rollout import Worlds, run_episodes
+from benchmark.skills.rollout import Worlds, auto_world, run_episodes
 from benchmark.training.runs import ACTOR, VALIDATION
 
 SNAPSHOTS = "snapshots"
@@ -25,16 +24,14 @@ BATCHED_BATCH = 100
 def play_one_threaded(
     skill: str, profile: str, controller, episodes, worlds: Worlds | None = None
 ) -> list[dict]:
-    """``run_episodes`` as the harness plays a cell: a memoryless controller on the skill's
-    ``harness_world`` (the batched world where it is the faster, with the reference's records
-    bit for bit), and BLAS on one thread. A run validates beside other runs, and a second BLAS
-    thread only fights them for the cores (an actor's block is 32 rows). Measured: two TD3
-    attack runs validating side by side, each with OpenBLAS's default of 2 threads, spent as
-    much CPU in the BLAS threads as in their main threads. The records are the same either
-    way (the actor computes in float64: ``baselines/actor_critic/policy``)."""
-    batched = getattr(controller, "batchable", False) and (
-        getattr(skill_class(skill), "harness_world", "reference") == "batched"
-    )
+    """``run_episodes`` as the harness plays a cell: on ``auto_world`` (the batched world where
+    it is the faster, with the reference's records bit for bit), and BLAS on one thread. A run
+    validates beside other runs, and a second BLAS thread only fights them for the cores (an
+    actor's block is 32 rows). Measured: two TD3 attack runs validating side by side, each with
+    OpenBLAS's default of 2 threads, spent as much CPU in the BLAS threads as in their main
+    threads. The records are the same either way (the actor computes in float64:
+    ``baselines/actor_critic/policy``)."""
+    batched = auto_world(skill, controller) == "batched"
     with threadpool_limits(1, user_api="blas"):
         if batched:
             return run_episodes(
