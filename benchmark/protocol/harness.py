@@ -46,9 +46,11 @@ COLUMNS = ["episode", "seed", "success", "time_s", "steps", "return", "crossing_
 RECORD_FIELDS = frozenset(COLUMNS)  # a record's other fields are its controller's notes
 CHUNK = 25  # ours: episodes per work unit handed to a worker
 # ours: on a skill's ``harness_world`` "batched" a worker plays its share as one unit, this
-# many scenes at once (the batched world's fixed cost per step is spread over more scenes;
-# records are the same at any size: benchmark.skills.rollout)
-BATCHED_WORLD_BATCH = 125
+# many scenes at once: a 500-episode cell's half, all at once (the batched world's fixed cost
+# per step is spread over more scenes, and a play's stages fill more of their actors' 32-row
+# blocks; 250 against 125 measured 1.1-1.3x faster on go-to-ball, turn-and-shoot and attack).
+# The records are the same at any size (benchmark.skills.rollout).
+BATCHED_WORLD_BATCH = 250
 
 
 @dataclass(frozen=True)
