@@ -2,9 +2,10 @@
 plays them).
 
 A plan is families × skills × training seeds with config overrides (default: every registered
-learned family × its skills × seeds 1–3, the protocol). A run folder is named from the
-family, skill and seed, plus a short hash of the config fields the plan changes
-(``seed1-3f2a9c1b``), so two plans with different settings never share a folder.
+learned family × its skills × seeds 1–5, fewer where ``PROTOCOL_FEWER_SEEDS`` says: the
+protocol). A run folder is named from the family, skill and seed, plus a short hash of the
+config fields the plan changes (``seed1-3f2a9c1b``), so two plans with different settings
+never share a folder.
 
 Plan files are TOML::
 
