@@ -22,6 +22,17 @@ from threadpoolctl import threadpool_limits  # noqa: E402
 threadpool_limits(1)
 
 
+class OneAtATime:
+    """A controller without lanes: the harness plays it one episode at a time, on the
+    reference worlds."""
+
+    batchable = False
+
+    def __init__(self, controller):
+        self.reset, self.act = controller.reset, controller.act
+        self.episode_notes = getattr(controller, "episode_notes", lambda: {})
+
+
 def rooted(root: Path) -> dict[str, str]:
     """The environment of a command-line run whose results/, runs/ and scratch/ are
     ``root``'s (``benchmark.core.paths`` reads ``SSL_BENCH_ROOT``), so that a test never

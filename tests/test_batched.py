@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import OneAtATime
 
 from benchmark.sim import World, make_params
 from benchmark.sim.batched import SCENES_PER_SPACE, BatchedWorld
@@ -392,16 +393,6 @@ def test_the_joint_order_mirror_is_chipmunks_and_each_dribbler_comes_after_its_s
     assert (batch._space_of != batch._home).any()  # scenes moved out
 
 
-class _OneAtATime:
-    """A controller without lanes: it plays one episode at a time, on the reference worlds."""
-
-    batchable = False
-
-    def __init__(self, controller):
-        self.reset, self.act = controller.reset, controller.act
-        self.episode_notes = getattr(controller, "episode_notes", lambda: {})
-
-
 def alone_and_in_lanes(skill: str, profile: str, controller, n: int):
     """A controller's episodes one at a time on the reference worlds, and in lanes on the
     batched world."""
@@ -410,7 +401,7 @@ def alone_and_in_lanes(skill: str, profile: str, controller, n: int):
 
     assert controller.lanes(3) is not None
     episodes = list(enumerate(eval_seeds(n)))
-    alone = run_episodes(skill, profile, _OneAtATime(controller), episodes)
+    alone = run_episodes(skill, profile, OneAtATime(controller), episodes)
     return alone, run_episodes(skill, profile, controller, episodes, world="batched")
 
 

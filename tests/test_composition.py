@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import OneAtATime
 from gymnasium.utils.env_checker import check_env
 
 from baselines.plays import play_of, read_best_choice
@@ -261,20 +262,11 @@ def test_the_harness_keeps_a_plays_notes_and_plays_it_the_same_whatever_the_work
         assert r["steps"] == r["steps_go_to_ball"] + r["steps_turn"] + r["steps_shoot"]
 
 
-class _OneAtATime:
-    """A play without lanes: the harness plays it one episode at a time."""
-
-    batchable = False
-
-    def __init__(self, play):
-        self.reset, self.act, self.episode_notes = play.reset, play.act, play.episode_notes
-
-
 @pytest.mark.parametrize("name, seed", [("play-handcoded", None), ("play-td3", 1)])
 def test_a_play_on_lanes_gives_the_records_it_gives_one_episode_at_a_time(name, seed):
     lanes = play(make_controller(name, "attack", training_seed=seed), "attack", "default", 6)
     alone = play(
-        _OneAtATime(make_controller(name, "attack", training_seed=seed)), "attack", "default", 6
+        OneAtATime(make_controller(name, "attack", training_seed=seed)), "attack", "default", 6
     )
     assert records_to_csv(lanes) == records_to_csv(alone)
 

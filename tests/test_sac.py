@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import trainer_fixture
+from conftest import OneAtATime, trainer_fixture
 
 import baselines.actor_critic.train as trainer
 from baselines.actor_critic.actor_file import read_actor_file
@@ -174,15 +174,6 @@ def test_a_tensorboard_log_has_sb3s_tags_and_changes_no_weight(tmp_path, small_s
         family("cmaes").train(None, tmp_path / "c", tensorboard=tmp_path / "tb2")
 
 
-class _OneAtATime:
-    """A controller without lanes: the harness plays it one episode at a time."""
-
-    batchable = False
-
-    def __init__(self, controller):
-        self.reset, self.act = controller.reset, controller.act
-
-
 @pytest.mark.parametrize("skill", ["go-to-ball", "turn-and-shoot"])
 def test_sampled_lanes_give_the_records_one_episode_at_a_time_gives(skill):
     from benchmark.protocol.harness import play, records_to_csv
@@ -190,6 +181,6 @@ def test_sampled_lanes_give_the_records_one_episode_at_a_time_gives(skill):
     sampled = make_controller("sac-sampled", skill, training_seed=2)
     assert sampled.lanes(4) is not None
     lanes = play(sampled, skill, "default", 40, workers=1)
-    alone = play(_OneAtATime(make_controller("sac-sampled", skill, training_seed=2)), skill,
+    alone = play(OneAtATime(make_controller("sac-sampled", skill, training_seed=2)), skill,
                  "default", 40, workers=1)  # fmt: skip
     assert records_to_csv(lanes) == records_to_csv(alone)

@@ -151,9 +151,8 @@ class Play:
         """Go-to-ball's velocity commands (rows, float64), capped near the ball."""
         p = self.params
         v = a[:, :2].astype(np.float64)
-        near = (
-            obs[:, AttackObs.BALL_DISTANCE].astype(np.float64) <= p.capture_distance_m
-        ).nonzero()[0]
+        distance = obs[:, AttackObs.BALL_DISTANCE].astype(np.float64)
+        near = (distance <= p.capture_distance_m).nonzero()[0]
         if len(near):
             cap = p.capture_speed_mps / ROBOT.max_speed_mps
             speed = np.array(list(map(math.hypot, v[near, 0].tolist(), v[near, 1].tolist())))
@@ -233,7 +232,7 @@ class PlayLanes:
         self.returns[lanes[lost]] += 1
         stage = np.where(driving, np.where(held & settled, 1, 0), stage)
         stage[lost] = 0
-        aiming = (stage == 1) & ~lost & ~driving
+        aiming = (stage == 1) & ~driving  # a turn that goes on (a lost ball is back at 0)
         stage[aiming & play.aimed(obs)] = 2
         self.stage[lanes] = stage
         self.stage_steps[lanes, stage] += 1

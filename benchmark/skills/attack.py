@@ -233,9 +233,8 @@ class AttackDecisions(OneStepDecisions):
 
         if kicked.any():  # _fly's command(0, 0, 0), in force while the ball flies
             w.command(np.zeros((int(kicked.sum()), 5)), scenes[kicked])
-        self.flying[scenes[flying & ~landed]] = True
+        self.flying[scenes] = flying & ~landed
         decided = (deciding & ~kicked) | landed
-        self.flying[scenes[landed]] = False
         d = decided.nonzero()[0]
         return limit_time(
             env, w, scenes[d], reward[d], terminated[d], success[d], reason[d], crossing_y[d]

@@ -7,8 +7,7 @@ identical whatever the batch size. With ``world="batched"`` a skill that plays o
 ``BatchedWorld`` (``plays_on_batched_world``) plays a memoryless controller's batch, or a
 controller's lanes, as the scenes of one, one scene per space (``BATCHED_SCENES_PER_SPACE``):
 there each scene is its own World's bit for bit (``benchmark.sim.batched``), so the records
-are the reference's. Everything that writes
-results/, and every shipped training, uses the reference worlds (CMA-ES can train on the
+are the reference's. Every shipped training uses the reference worlds (CMA-ES can train on the
 batched one as a declared option, ``--world batched``).
 """
 

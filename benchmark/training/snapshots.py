@@ -17,7 +17,7 @@ from benchmark.skills.rollout import Worlds, auto_world, run_episodes
 from benchmark.training.runs import ACTOR, VALIDATION
 
 SNAPSHOTS = "snapshots"
-# scenes of one BatchedWorld: a validation of 200 episodes plays in two (the harness uses 125)
+# scenes of one BatchedWorld: a validation of 200 episodes plays in two (the harness: 250)
 BATCHED_BATCH = 100
 
 
