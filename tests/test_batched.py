@@ -393,6 +393,15 @@ def test_the_joint_order_mirror_is_chipmunks_and_each_dribbler_comes_after_its_s
     assert (batch._space_of != batch._home).any()  # scenes moved out
 
 
+class Striker(Wobbly):
+    """A wobbly policy whose rare kicks are full-strength shots."""
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        a = super().act(obs)
+        a[:, self.kick] = np.where(a[:, self.kick] > 0.0, 1.0, a[:, self.kick])
+        return a
+
+
 def alone_and_in_lanes(skill: str, profile: str, controller, n: int):
     """A controller's episodes one at a time on the reference worlds, and in lanes on the
     batched world."""
@@ -434,3 +443,42 @@ def test_the_random_controllers_lanes_play_its_episodes_one_at_a_time(skill):
     alone, lanes = alone_and_in_lanes(skill, "default", make_controller("random", skill), 40)
     assert all(same_record(a, b) for a, b in zip(alone, lanes, strict=True))
     assert len({r["return"] for r in lanes}) == len(lanes)  # each lane its own draws
+
+
+@pytest.mark.parametrize(
+    "behaviour, profile",
+    [("reactive", "default"), ("reactive", "reality-gap"), ("placed", "reality-gap")],
+)
+def test_moving_goalies_on_the_batched_world_are_their_environments_goalies(
+    behaviour, profile, monkeypatch
+):
+    # Each scene's goalie, placed after its robot and ball, moved and watching through its
+    # delay line as its environment's: the turns, kicks, blocks and near misses of a wobbly
+    # policy, record for record the reference's (and the goalie where a shot crosses the line)
+    from functools import partial
+
+    from benchmark.bench.world import same_record
+    from benchmark.skills import shoot_moving_goalie
+
+    params = partial(shoot_moving_goalie.MovingGoalieParams, behaviour=behaviour)
+    monkeypatch.setattr(shoot_moving_goalie, "MovingGoalieParams", params)
+    ref, got = both_worlds("shoot-moving-goalie", profile, Striker(16, 2, 1, seed=3), 120)
+    assert all(same_record(a, b) for a, b in zip(ref, got, strict=True))
+    reasons = {r["end_reason"] for r in ref}
+    assert {"blocked", "too_close_to_goalie", "success"} <= reasons
+
+
+def test_a_moving_goalie_needs_one_scene_per_space():
+    params = make_params("default")
+    with pytest.raises(ValueError, match="one scene per space"):
+        BatchedWorld(params, 4, scenes_per_space=4, moving_goalie=True)
+    with pytest.raises(ValueError, match="place_goalie needs"):
+        BatchedWorld(params, 2, scenes_per_space=1).place_goalie(0, 0.0)
+    batch = BatchedWorld(params, 2, scenes_per_space=1, moving_goalie=True)
+    with pytest.raises(ValueError, match="each scene's goalie placed"):
+        batch.move_goalie(np.array([0]), np.array([0.5]))
+    batch.place_goalie(0, 0.2)
+    assert batch.goalie_state(0) == (params.field.half_length_m, 0.2, 0.0)
+    assert all(math.isnan(v) for v in batch.goalie_state(1))
+    with pytest.raises(ValueError, match="finite"):
+        batch.move_goalie(np.array([0]), np.array([math.inf]))

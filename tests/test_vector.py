@@ -26,12 +26,10 @@ def test_batched_equals_single(skill, profile):
     # must keep as they are
     n_envs, n_steps, seed = 4, 150, 100
     actions = scripted_actions(skill, n_envs, n_steps)
-    # every skill whose world can be batched plays on a BatchedWorld (shoot-moving-goalie's
-    # goalie moves, which a BatchedWorld's does not: its vector env steps Worlds)
-    batched = skill_class(skill).plays_on_batched_world
-    venv = SSLVectorEnv(skill, n_envs, profile=profile, batched=batched)
-    assert (venv.world is not None) == batched
-    assert batched == (skill != "shoot-moving-goalie")
+    # every skill plays on a BatchedWorld (shoot-moving-goalie's with a goalie of each scene's)
+    assert skill_class(skill).plays_on_batched_world
+    venv = SSLVectorEnv(skill, n_envs, profile=profile, batched=True)
+    assert venv.world is not None
     assert (SSLVectorEnv(skill, 1).world is not None) == (skill == "go-to-ball")  # the default
     obs, _ = venv.reset(seed=seed)
     batched = [obs]

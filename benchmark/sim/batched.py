@@ -39,6 +39,11 @@ episodes, docs/performance.md, "The batched world").
 Each scene is reset in place with new bodies, shapes and joints (a reused body would carry its
 last solve's bias velocity into its next step; no cached contact or impulse of an earlier
 episode warm-starts the next).
+
+A **moving goalie** (``moving_goalie``, one scene per space only) is a kinematic body of each
+scene's own, placed after the scene's robot and ball as ``World.place_goalie`` places it (so its
+shape takes a ``World``'s hash id and its body comes after theirs) and driven by
+``move_goalie``; whoever decides its velocity is the task's, as with ``World``.
 """
 
 from __future__ import annotations
@@ -75,7 +80,7 @@ def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 class BatchedWorld:
-    """N independent SSL scenes (one robot, a ball, optionally a static goalie each).
+    """N independent SSL scenes (one robot, a ball, optionally a static or a moving goalie each).
 
     Arrays are indexed by scene; positions are metres in the field frame (as ``World``'s),
     headings radians, velocities m/s and rad/s. ``command`` takes robot-frame arrays, ``step``
@@ -89,6 +94,7 @@ class BatchedWorld:
         n_scenes: int,
         goalie: bool = False,
         scenes_per_space: int | None = None,
+        moving_goalie: bool = False,
     ):
         if n_scenes < 1:
             raise ValueError(f"n_scenes must be >= 1, got {n_scenes}")
@@ -96,10 +102,14 @@ class BatchedWorld:
             scenes_per_space = SCENES_PER_SPACE
         if not 1 <= scenes_per_space <= MAX_SCENES_PER_SPACE:
             raise ValueError(f"scenes_per_space must lie in [1, {MAX_SCENES_PER_SPACE}]")
+        if moving_goalie and (goalie or scenes_per_space != 1):
+            # a scene that moved out would have to carry its goalie and its contacts with it
+            raise ValueError("a moving goalie needs one scene per space, and no static goalie")
         self.scenes_per_space = per = scenes_per_space
         self.params = params
         self.n = n = n_scenes
         self.goalie = goalie
+        self.moving_goalie = moving_goalie
         f, t = params.fidelity, params.timing
         self._noisy = (
             max(f.robot_position_sigma_m, f.ball_position_sigma_m, f.heading_sigma_rad) > 0
@@ -119,6 +129,7 @@ class BatchedWorld:
         self.robots: list = [None] * n
         self.controls: list = [None] * n
         self.balls: list = [None] * n
+        self._goalies: list = [None] * n  # each scene's moving goalie (body, shape), once placed
         for first in range(0, n, per):
             for k in range(min(per, n - first)):
                 self._filters.append(
@@ -145,6 +156,7 @@ class BatchedWorld:
         self._robot_row = np.zeros(n, dtype=np.intp)
         self._control_row = np.zeros(n, dtype=np.intp)
         self._ball_row = np.zeros(n, dtype=np.intp)
+        self._goalie_row = np.zeros(n, dtype=np.intp)
         self._state_rows = np.zeros((n, 10), dtype=np.intp)
 
         latency = f.latency_steps
@@ -216,7 +228,8 @@ class BatchedWorld:
         self._space_ptrs = [cp.handle(space) for space in self.spaces]
         self._own_space = np.arange(self.n) + home_spaces
         statics = len(cp.body_ids(self.spaces[-1]))
-        capacity = [len(cp.body_ids(space)) for space in self.spaces[:home_spaces]]
+        goalie = 1 if self.moving_goalie else 0  # placed after the scene is built
+        capacity = [len(cp.body_ids(space)) + goalie for space in self.spaces[:home_spaces]]
         capacity += [statics + 3] * movable  # robot, its control body, ball
         self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
         self._write = np.zeros((int(self._space_start[-1]), self._write_stride))
@@ -249,6 +262,8 @@ class BatchedWorld:
             self._robot_row[i] = row_of[self.robots[i].id]
             self._control_row[i] = row_of[self.controls[i].id]
             self._ball_row[i] = row_of[self.balls[i].id]
+            if self._goalies[i] is not None:
+                self._goalie_row[i] = row_of[self._goalies[i][0].id]
         self._state_rows[scenes, :6] = self._robot_row[scenes, None]
         self._state_rows[scenes, 6:] = self._ball_row[scenes, None]
 
@@ -317,6 +332,7 @@ class BatchedWorld:
             self.spaces[left].remove(*self._scene_bodies(i))
             self._scene_of_shape.pop(self._robot_shapes[i])
             self._scene_of_shape.pop(self._ball_shapes[i])
+            self._remove_goalie(i)
             self._space_of[i] = self._home[i]
         robot, shape = bodies.robot(p)
         control = bodies.control_body()
@@ -384,6 +400,47 @@ class BatchedWorld:
         x, y, heading = self.state[i, :3]
         d = self.params.robot.front_m + self.params.ball.radius_m
         self.place_ball(i, x + d * math.cos(heading), y + d * math.sin(heading))
+
+    def place_goalie(self, i: int, y: float) -> None:
+        """Scene i's moving goalie, at rest at ``y`` m on the +x goal line: a new body, as
+        ``World.place_goalie(y, moving=True)`` makes one (the last one goes)."""
+        if not self.moving_goalie:
+            raise ValueError("place_goalie needs a BatchedWorld built with moving_goalie=True")
+        j = int(self._space_of[i])
+        self._remove_goalie(i)
+        keeper, shape = bodies.goalie(self.params, y, moving=True)
+        self.spaces[j].add(keeper, shape)
+        self._goalies[i] = keeper, shape
+        self._relayout(j)
+
+    def _remove_goalie(self, i: int) -> None:
+        if self._goalies[i] is not None:
+            self.spaces[self._space_of[i]].remove(*self._goalies[i])
+            self._goalies[i] = None
+
+    def move_goalie(self, scenes: np.ndarray, vy_mps: np.ndarray) -> None:
+        """The moving goalies' velocities along their line (m/s) for ``scenes`` (an index
+        array), in force until the next call, as ``World.move_goalie``."""
+        vy_mps = np.asarray(vy_mps, dtype=float)
+        if not np.isfinite(vy_mps).all():
+            raise ValueError("goalie velocities must be finite")
+        if any(self._goalies[i] is None for i in scenes.tolist()):
+            raise ValueError("move_goalie needs each scene's goalie placed")
+        vel = self._cols["vel"]
+        rows = self._goalie_row[scenes]
+        self._bodies[rows, vel] = 0.0
+        self._bodies[rows, vel + 1] = vy_mps
+
+    def goalie_state(self, i: int) -> tuple[float, float, float]:
+        """Scene i's moving goalie's (x, y, vy), true values; NaN without one."""
+        if self._goalies[i] is None:
+            return math.nan, math.nan, math.nan
+        return tuple(self.goalie_states(np.array([i]))[0].tolist())
+
+    def goalie_states(self, scenes: np.ndarray) -> np.ndarray:
+        """The (x, y, vy) rows of the placed moving goalies of ``scenes``, true values."""
+        pos, vel = self._cols["pos"], self._cols["vel"]
+        return self._bodies[self._goalie_row[scenes]][:, [pos, pos + 1, vel + 1]]
 
     # -- commanding and stepping --------------------------------------------------------------
 

@@ -39,9 +39,19 @@ class SceneView:
     def place_ball_on_dribbler(self) -> None:
         self.batch.place_ball_on_dribbler(self.scene)
 
-    def place_goalie(self, y: float = 0.0) -> None:
-        if not self.batch.goalie or y != 0.0:
-            raise ValueError("a BatchedWorld has its goalie (if any) fixed at the goal centre")
+    def place_goalie(self, y: float = 0.0, moving: bool = False) -> None:
+        if moving != self.batch.moving_goalie:
+            raise ValueError("a BatchedWorld's goalies are all moving or all static")
+        if moving:
+            self.batch.place_goalie(self.scene, y)
+        elif not self.batch.goalie or y != 0.0:
+            raise ValueError("a BatchedWorld has its static goalie (if any) at the goal centre")
+
+    def move_goalie(self, vy_mps: float) -> None:
+        self.batch.move_goalie(np.array([self.scene]), np.array([vy_mps]))
+
+    def goalie_state(self) -> tuple[float, float, float]:
+        return self.batch.goalie_state(self.scene)
 
     def state(self) -> tuple[float, ...]:
         return tuple(self.batch.state[self.scene].tolist())

@@ -164,7 +164,7 @@ class AttackEnv(ShootGoalieEnv):
 
     # -- the same decisions for many scenes of a BatchedWorld (benchmark.skills.batch) -------
 
-    def batch_decisions(self, world) -> AttackDecisions:
+    def batch_decisions(self, world, envs: list) -> AttackDecisions:
         return AttackDecisions(self, world)
 
     def batch_commands(self, a: np.ndarray) -> np.ndarray:

@@ -139,8 +139,10 @@ class SSLSkillEnv(gym.Env):
             return None
         return draw_world(self.world)
 
-    def batch_decisions(self, world) -> OneStepDecisions:
-        """This skill's decisions over the scenes of a ``BatchedWorld`` (skills.batch)."""
+    def batch_decisions(self, world, envs: list) -> OneStepDecisions:
+        """This skill's decisions over the scenes of a ``BatchedWorld`` (skills.batch), whose
+        scenes' environments are ``envs`` (scene k's ``envs[k]``: where a skill that keeps
+        state of its own per episode keeps it)."""
         return OneStepDecisions(self, world)
 
     # -- helpers for subclasses ---------------------------------------------------------------

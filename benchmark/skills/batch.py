@@ -6,7 +6,9 @@ every scene of a batch goes through the same world steps in the same order as it
 environment would, but the batch steps all scenes together: a scene whose decision needs more
 world steps is *busy* (it takes no new decision) until its decision ends. The environments'
 own starting-state and observation code runs at resets, on a ``SceneView``; the per-step work
-is the skill's ``batch_commands``, ``batch_observe`` and its ``batch_decisions`` tracker.
+is the skill's ``batch_commands``, ``batch_observe`` and its ``batch_decisions`` tracker, whose
+``before_step`` and ``after_step`` bracket each world step and whose ``observe`` gives the
+observations of the scenes whose decision ended.
 """
 
 from __future__ import annotations
@@ -54,6 +56,13 @@ class OneStepDecisions:
         """Send the clipped actions of the deciding ``scenes`` as their world commands."""
         self.world.command(self.env.batch_commands(actions), scenes)
 
+    def before_step(self, scenes: np.ndarray) -> None:
+        """What the skill does before each world step of ``scenes`` (besides the robot)."""
+
+    def observe(self, scenes: np.ndarray) -> np.ndarray:
+        """The observations of ``scenes`` (float32 rows), as each environment's ``_observe``."""
+        return self.env.batch_observe(self.world.observe(scenes))
+
     def after_step(self, scenes: np.ndarray) -> Decided:
         """The decisions of the stepped ``scenes`` that ended with this step."""
         reward, ended, success = self.env.batch_outcome(self.world, scenes)
@@ -87,7 +96,9 @@ def batched_envs(
     (``scenes_per_space``: the world's; default its own)."""
     cls = skill_class(skill)
     envs = [cls(profile=profile) for _ in range(n)]
-    world = BatchedWorld(envs[0].sim_params, n, getattr(cls, "has_goalie", False), scenes_per_space)
+    moving = getattr(cls, "moving_goalie", False)
+    static = getattr(cls, "has_goalie", False) and not moving
+    world = BatchedWorld(envs[0].sim_params, n, static, scenes_per_space, moving)
     for i, env in enumerate(envs):
         env.world = SceneView(world, i)
     return envs, world

@@ -241,7 +241,7 @@ def play_on_batched_world(
     ``episode_notes`` join the episode's record."""
     n = min(batch, len(episodes))
     envs, world = (Worlds() if worlds is None else worlds).batched(skill, profile, n)
-    decisions = envs[0].batch_decisions(world)
+    decisions = envs[0].batch_decisions(world, envs)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * n
@@ -272,9 +272,11 @@ def play_on_batched_world(
             actions = np.asarray(ask(deciding, obs[deciding]), dtype=np.float64)
             checked_actions(skill, actions, [slots[k] for k in deciding], clipped)
             decisions.decide(deciding, clip_actions(actions))
+        stepping = running.nonzero()[0]
+        decisions.before_step(stepping)
         world.step(running)
-        d = decisions.after_step(running.nonzero()[0])
-        obs[d.scenes] = envs[0].batch_observe(world.observe(d.scenes))
+        d = decisions.after_step(stepping)
+        obs[d.scenes] = decisions.observe(d.scenes)
         ended = d.terminated | d.truncated
         for j, k in enumerate(d.scenes.tolist()):
             slot = slots[k]

@@ -152,13 +152,15 @@ class ShootGoalieEnv(ShootingEnv):
         """``_observe`` for measurement rows: math's atan2, hypot and asin, as there."""
         return float32_columns(self.batch_goal_features(m) + self.batch_goalie_features(m))
 
-    def batch_goalie_features(self, m: np.ndarray) -> list:
-        """``goalie_features``' six columns for measurement rows, the goalie where it is seen."""
+    def batch_goalie_features(self, m: np.ndarray, goalie_y_m: np.ndarray | None = None) -> list:
+        """``goalie_features``' six columns for measurement rows, the goalie where it is seen:
+        at ``goalie_y_m`` (m, one per row; default this environment's ``goalie_y_m``)."""
         heading = m[:, 2]
-        rows = list(zip(m[:, 0].tolist(), m[:, 1].tolist(), strict=True))
-        gx, gy, r = self._goalie_x, self.goalie_y_m, self._goalie_r
-        centre = np.array([math.atan2(gy - v, gx - u) for u, v in rows]) - heading
-        half = np.array([math.asin(min(1.0, r / math.hypot(gx - u, gy - v))) for u, v in rows])
+        gy = [self.goalie_y_m] * len(m) if goalie_y_m is None else np.asarray(goalie_y_m).tolist()
+        rows = list(zip(m[:, 0].tolist(), m[:, 1].tolist(), gy, strict=True))
+        gx, r = self._goalie_x, self._goalie_r
+        centre = np.array([math.atan2(g - v, gx - u) for u, v, g in rows]) - heading
+        half = np.array([math.asin(min(1.0, r / math.hypot(gx - u, g - v))) for u, v, g in rows])
         features = []
         for angle in (centre, centre + half, centre - half):
             angle = wrap_angles(angle)

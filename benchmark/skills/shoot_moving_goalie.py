@@ -8,9 +8,12 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from benchmark.core.config import bounded, check_ranges
-from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs
+from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
+from benchmark.skills.shooting import ShotDecisions
 from benchmark.skills.spec import SkillSpec
 
 BEHAVIOURS = ("placed", "reactive")
@@ -77,8 +80,9 @@ class ShootMovingGoalieEnv(ShootGoalieEnv):
     * v0: the initial version (ours).
     """
 
-    plays_on_batched_world = False  # the BatchedWorld's goalie stands still
-    harness_world = "reference"
+    plays_on_batched_world = True
+    moving_goalie = True  # its BatchedWorld gives each scene a goalie of its own
+    harness_world = "batched"
 
     def __init__(
         self,
@@ -104,7 +108,8 @@ class ShootMovingGoalieEnv(ShootGoalieEnv):
     # -- the goalie's place and view ------------------------------------------------------------
 
     def _goalie_y_now(self) -> float:
-        return self.world.goalie_state()[1] if self.world.goalie is not None else self._start_y
+        y = self.world.goalie_state()[1]  # NaN before the first reset places it
+        return self._start_y if math.isnan(y) else y
 
     def _goalie_y_seen(self) -> float:
         return self._seen_y
@@ -152,9 +157,17 @@ class ShootMovingGoalieEnv(ShootGoalieEnv):
         return max(-self.goalie_params.range_m, min(self.goalie_params.range_m, y))
 
     def _world_step(self) -> None:
+        self._move_goalie()
+        super()._world_step()
+        self._watch()
+
+    def _move_goalie(self) -> None:
+        """Before a world step: the reactive goalie's velocity for it."""
         if self.goalie_params.behaviour == "reactive":
             self.world.move_goalie(self._goalie_velocity())
-        super()._world_step()
+
+    def _watch(self) -> None:
+        """After a world step: the oldest view leaves the delay line, this moment's joins."""
         if len(self._seen) > self._delay_steps:
             self._seen.popleft()
         self._look()
@@ -170,6 +183,103 @@ class ShootMovingGoalieEnv(ShootGoalieEnv):
         stoppable = max(0.0, math.sqrt(2 * r.max_accel_mps2 * abs(error)) - step)
         wanted = math.copysign(min(r.max_speed_mps, stoppable, abs(error) / dt), error)
         return vy + max(-step, min(step, wanted - vy))
+
+    def batch_decisions(self, world, envs: list) -> MovingGoalieDecisions:
+        return MovingGoalieDecisions(envs, world)
+
+
+class MovingGoalieDecisions(ShotDecisions):
+    """``ShotDecisions`` with a goalie of each scene's own: ``ShootMovingGoalieEnv``'s goalie
+    over arrays. Before each world step the reactive goalies take their velocities
+    (``_goalie_velocity``), after it each goalie's view of the moment joins its delay line
+    (``_watch``), its noise drawn from the scene's generator where its environment draws it;
+    the clearance and the observations read each scene's goalie. Each scene starts from its
+    environment's reset (its first view), and the arithmetic is the environment's, operation
+    for operation (math's hypot, cos and tan per element, where NumPy's could round
+    differently)."""
+
+    def __init__(self, envs: list, world):
+        super().__init__(envs[0], world)
+        env = self.env
+        self.envs = envs
+        self._reactive = env.goalie_params.behaviour == "reactive"
+        self._delay = env._delay_steps
+        # each scene's views (the attacker's x, y, heading, the ball's x, y, vx, vy) in a ring:
+        # view t in slot t mod (delay + 1), the goalie acting on the oldest it still holds
+        self.seen = np.zeros((world.n, self._delay + 1, 7))
+        self.views = np.zeros(world.n, dtype=np.int64)  # views taken since the reset
+        self.seen_y = np.zeros(world.n)  # where the attacker sees the goalie (m)
+
+    def start(self, scene: int) -> None:
+        super().start(scene)
+        env = self.envs[scene]
+        self.seen[scene, 0] = env._seen[-1]  # its reset's one view
+        self.views[scene] = 1
+        self.seen_y[scene] = env._seen_y
+
+    def before_step(self, scenes: np.ndarray) -> None:
+        if not self._reactive:
+            return
+        env, w = self.env, self.world
+        r, dt = env.sim_params.robot, env.sim_params.timing.control_dt_s
+        goalie = w.goalie_states(scenes)
+        y, vy = goalie[:, 1], goalie[:, 2]
+        error = self._target_y(scenes) - y
+        step = r.max_accel_mps2 * dt
+        stoppable = np.maximum(0.0, np.sqrt(2 * r.max_accel_mps2 * np.abs(error)) - step)
+        fastest = np.minimum(np.minimum(r.max_speed_mps, stoppable), np.abs(error) / dt)
+        wanted = np.copysign(fastest, error)
+        w.move_goalie(scenes, vy + np.maximum(-step, np.minimum(step, wanted - vy)))
+
+    def _target_y(self, scenes: np.ndarray) -> np.ndarray:
+        """``ShootMovingGoalieEnv._target_y`` of each scene's oldest view."""
+        env = self.env
+        oldest = (np.maximum(self.views[scenes] - 1 - self._delay, 0)) % (self._delay + 1)
+        rx, ry, heading, bx, by, bvx, bvy = self.seen[scenes, oldest].T
+        gx, fast = env.field.half_length_m, env.goalie_params.kicked_speed_mps
+        toward = (bvx > 0.0).nonzero()[0]
+        kicked = np.zeros(len(scenes), dtype=bool)
+        kicked[toward] = [
+            math.hypot(u, v) > fast
+            for u, v in zip(bvx[toward].tolist(), bvy[toward].tolist(), strict=True)
+        ]
+        facing = np.array([math.cos(h) > 0.0 for h in heading.tolist()], dtype=bool) & ~kicked
+        y = np.zeros(len(scenes))
+        k, f = kicked.nonzero()[0], facing.nonzero()[0]
+        y[k] = by[k] + bvy[k] / bvx[k] * (gx - bx[k])
+        tan = np.array([math.tan(h) for h in heading[f].tolist()])
+        y[f] = ry[f] + tan * (gx - rx[f])
+        reach = env.goalie_params.range_m
+        return np.maximum(-reach, np.minimum(reach, y))
+
+    def after_step(self, scenes: np.ndarray):
+        self._watch(scenes)
+        return super().after_step(scenes)
+
+    def _watch(self, scenes: np.ndarray) -> None:
+        """``ShootMovingGoalieEnv._look`` after a world step, for ``scenes``."""
+        w, f = self.world, self.env.sim_params.fidelity
+        rs, hs, bs = f.robot_position_sigma_m, f.heading_sigma_rad, f.ball_position_sigma_m
+        if rs > 0 or hs > 0 or bs > 0:
+            n = np.array([w.rngs[k].standard_normal(6) for k in scenes.tolist()])
+        else:
+            n = np.zeros((len(scenes), 6))
+        s = w.state[scenes]
+        views = np.column_stack(
+            [s[:, 0] + rs * n[:, 0], s[:, 1] + rs * n[:, 1], s[:, 2] + hs * n[:, 2]]
+            + [s[:, 6] + bs * n[:, 3], s[:, 7] + bs * n[:, 4], s[:, 8], s[:, 9]]
+        )
+        self.seen[scenes, self.views[scenes] % (self._delay + 1)] = views
+        self.views[scenes] += 1
+        self.seen_y[scenes] = w.goalie_states(scenes)[:, 1] + rs * n[:, 5]
+
+    def goal_reason(self, scene: int, crossing_y: float) -> str:
+        return self.envs[scene]._goal_reason(crossing_y)
+
+    def observe(self, scenes: np.ndarray) -> np.ndarray:
+        m, env = self.world.observe(scenes), self.env
+        seen = self.seen_y[scenes]
+        return float32_columns(env.batch_goal_features(m) + env.batch_goalie_features(m, seen))
 
 
 SPEC = SkillSpec(

@@ -4,6 +4,7 @@ and simulating the shot to its outcome once the robot has no further say."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -147,7 +148,7 @@ class ShootingEnv(SSLSkillEnv):
     # remainder round as math's and Python's do; its hypot and atan2 do not, so those go
     # through math.
 
-    def batch_decisions(self, world) -> ShotDecisions:
+    def batch_decisions(self, world, envs: list) -> ShotDecisions:
         return ShotDecisions(self, world)
 
     def batch_goal_features(self, m: np.ndarray) -> list:
@@ -203,6 +204,10 @@ class ShotDecisions(OneStepDecisions):
     def start(self, scene: int) -> None:
         self.phase[scene] = DECIDING
 
+    def goal_reason(self, scene: int, crossing_y: float) -> str:
+        """How scene ``scene``'s ball that crossed between the posts ends its episode."""
+        return self.env._goal_reason(crossing_y)
+
     def decide(self, scenes: np.ndarray, actions: np.ndarray) -> None:
         commands = self.env.batch_commands(actions)
         self.world.command(commands, scenes)
@@ -227,7 +232,7 @@ class ShotDecisions(OneStepDecisions):
             self.kick_reward[i] = env.kick_reward(x, y, vx, vy)
 
         flying = (phase == FLYING) | kicked
-        landed, why, crossing_y = shot_landings(env, w, scenes, flying, late)
+        landed, why, crossing_y = shot_landings(env, w, scenes, flying, late, self.goal_reason)
 
         reward = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
@@ -252,10 +257,19 @@ class ShotDecisions(OneStepDecisions):
         )
 
 
-def shot_landings(env: ShootingEnv, w, scenes: np.ndarray, flying: np.ndarray, late: np.ndarray):
+def shot_landings(
+    env: ShootingEnv,
+    w,
+    scenes: np.ndarray,
+    flying: np.ndarray,
+    late: np.ndarray,
+    goal_reason: Callable[[int, float], str] | None = None,
+):
     """How the kicked balls of ``scenes`` (``flying``, a mask over them) stand after a world
     step, checked in ``ShootingEnv._fly``'s order: (landed mask, end reason per scene, "" where
-    none, crossing y m per scene, NaN where the ball crossed no goal line)."""
+    none, crossing y m per scene, NaN where the ball crossed no goal line). ``goal_reason(scene,
+    crossing_y)`` judges a ball that crossed between the posts (default: ``env._goal_reason``,
+    the same for every scene)."""
     k, field = env.skill, env.field
     crossing = w.goal_crossing_y[scenes]
     crossed = flying & ~np.isnan(crossing)
@@ -272,7 +286,10 @@ def shot_landings(env: ShootingEnv, w, scenes: np.ndarray, flying: np.ndarray, l
     why = np.full(len(scenes), "", dtype=object)
     for j in crossed.nonzero()[0]:
         y = float(crossing[j])
-        why[j] = "missed" if abs(y) > field.goal_half_width_m else env._goal_reason(y)
+        if abs(y) > field.goal_half_width_m:
+            why[j] = "missed"
+        else:
+            why[j] = env._goal_reason(y) if goal_reason is None else goal_reason(scenes[j], y)
     why[blocked] = "blocked"
     why[out] = "out_of_field"
     why[stopped] = "ball_stopped"

@@ -62,7 +62,7 @@ class SSLVectorEnv(VectorEnv):
         if batched:
             per = None if one_step else 1  # a lone scene can pause (see above)
             self.envs, self.world = batched_envs(skill, num_envs, profile, per)
-            self._decisions = self.envs[0].batch_decisions(self.world)
+            self._decisions = self.envs[0].batch_decisions(self.world, self.envs)
         else:
             self.envs = [cls(profile=profile) for _ in range(num_envs)]
         self.num_envs = num_envs
@@ -88,6 +88,8 @@ class SSLVectorEnv(VectorEnv):
         infos = self._empty_infos()
         for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
             self._obs[i], info = env.reset(seed=s, options=options)
+            if self.world is not None:
+                self._decisions.start(i)
             infos["time_s"][i] = info["time_s"]
         self._needs_reset[:] = False
         return self._obs.copy(), infos
@@ -144,6 +146,7 @@ class SSLVectorEnv(VectorEnv):
         stepping = np.zeros(n, dtype=bool)
         while len(going):
             stepping[going] = True
+            decisions.before_step(going)
             world.step(stepping)
             stepping[going] = False
             d = decisions.after_step(going)
@@ -153,11 +156,12 @@ class SSLVectorEnv(VectorEnv):
             infos["success"][d.scenes] = d.success
             infos["crossing_y"][d.scenes] = d.crossing_y
             infos["end_reason"][d.scenes] = d.end_reason
-            obs[d.scenes] = self.envs[0].batch_observe(world.observe(d.scenes))
+            obs[d.scenes] = decisions.observe(d.scenes)
             going = going[~decisions.deciding[going]]
         infos["time_s"][:] = world.time_s
         for i in self._needs_reset.nonzero()[0]:
             obs[i], info = self.envs[i].reset()
+            self._decisions.start(i)
             infos["time_s"][i] = info["time_s"]
         self._needs_reset = terminated | truncated
         infos["is_success"][:] = infos["success"] & self._needs_reset
