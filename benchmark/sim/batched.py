@@ -3,8 +3,8 @@
 ``World`` builds one space per episode and touches its bodies one Python call at a time; at this
 scene size Python, not the physics, sets its speed. ``BatchedWorld`` holds N copies of the scene
 and does each control step's work as NumPy arithmetic over the scenes that step: commands,
-latency queues, the drive and carpet forces, the reads (one ``pymunk.batch`` get per space) and
-the writes (one set per space).
+latency queues, the drive and carpet forces and the reads (one ``pymunk.batch`` get per space);
+the commanded velocities are set on each scene's control body, as ``World`` sets its own.
 
 Two layouts (``scenes_per_space``). **One scene per space** is exact: the space holds the walls
 (and goalie) and the scene's bodies, added in ``World``'s order with a ``World``'s shape hash
@@ -145,6 +145,7 @@ class BatchedWorld:
         self._dribblers: list[pymunk.PivotJoint | None] = [None] * n
         self._holding = np.zeros(n, dtype=bool)  # whether scene i's dribbler joint is in its space
         self._robot_ptrs: list = [None] * n
+        self._control_ptrs: list = [None] * n
         self._ball_ptrs: list = [None] * n
         self._drive_ptrs: list = [None] * n
         self._carpet_ptrs: list = [None] * n
@@ -181,7 +182,6 @@ class BatchedWorld:
         self.state = np.zeros((n, 10))
         """(robot x, y, heading, vx, vy, omega, ball x, y, vx, vy) per scene, true values"""
         self.on_dribbler = np.zeros(n, dtype=bool)
-        self._write_stride = cp.write_stride()
         # state[:, k] = bodies[state_rows[:, k], state_cols[k]]: one gather for the state
         c = self._cols
         self._state_cols = np.array(
@@ -232,9 +232,8 @@ class BatchedWorld:
         capacity = [len(cp.body_ids(space)) + goalie for space in self.spaces[:home_spaces]]
         capacity += [statics + 3] * movable  # robot, its control body, ball
         self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
-        self._write = np.zeros((int(self._space_start[-1]), self._write_stride))
         self._io = [
-            cp.BulkIO(space, b - a, self._stride, self._write[a:b])
+            cp.BulkRead(space, b - a, self._stride)
             for space, a, b in zip(
                 self.spaces, self._space_start[:-1], self._space_start[1:], strict=True
             )
@@ -347,6 +346,7 @@ class BatchedWorld:
         space.add(robot, shape, control, ball, ball_shape)
         self.robots[i], self.controls[i], self.balls[i] = robot, control, ball
         self._robot_ptrs[i], self._ball_ptrs[i] = cp.handle(robot), cp.handle(ball)
+        self._control_ptrs[i] = cp.handle(control)
         self._scene_of_shape[shape] = i
         self._scene_of_shape[ball_shape] = i
         self._robot_shapes[i], self._ball_shapes[i] = shape, ball_shape
@@ -430,6 +430,8 @@ class BatchedWorld:
         rows = self._goalie_row[scenes]
         self._bodies[rows, vel] = 0.0
         self._bodies[rows, vel + 1] = vy_mps
+        for i, vy in zip(scenes.tolist(), vy_mps.tolist(), strict=True):
+            cp.set_body_velocity(cp.handle(self._goalies[i][0]), (0.0, vy))
 
     def goalie_state(self, i: int) -> tuple[float, float, float]:
         """Scene i's moving goalie's (x, y, vy), true values; NaN without one."""
@@ -488,6 +490,13 @@ class BatchedWorld:
         bodies[rows, vel] = tvx
         bodies[rows, vel + 1] = tvy
         bodies[rows, om] = omega_cmd
+        # the control bodies take the commanded velocities, as World's does (every other
+        # body's velocity is Chipmunk's own until the step)
+        for i, vx, vy, w in zip(
+            scenes.tolist(), tvx.tolist(), tvy.tolist(), omega_cmd.tolist(), strict=True
+        ):
+            cp.set_body_velocity(self._control_ptrs[i], (vx, vy))
+            cp.set_body_angular_velocity(self._control_ptrs[i], w)
 
         on = self.on_dribbler[scenes]
         self.kicked[scenes] = False
@@ -511,7 +520,6 @@ class BatchedWorld:
         # Only the spaces of active scenes step: the others' scenes are paused (or wait).
         running = np.zeros(len(self.spaces), dtype=bool)
         running[self._space_of[scenes]] = True
-        self._buffer_write(running.nonzero()[0])
 
         base = p.timing.substeps
         fine, moved = {}, False
@@ -596,6 +604,7 @@ class BatchedWorld:
         self._hold(i, False)
         vel = self._cols["vel"]
         self._bodies[self._ball_row[i], vel : vel + 2] = (kvx, kvy)
+        cp.set_body_velocity(self._ball_ptrs[i], (kvx, kvy))
         self._launch(i, math.hypot(kvx, kvy))
         self.kicked[i] = True
         self.kick_velocity[i] = (kvx, kvy)
@@ -634,7 +643,7 @@ class BatchedWorld:
     def _read_state(self, spaces=None, scenes: np.ndarray | slice | None = None) -> None:
         """The body buffer's rows of ``spaces`` (default: every space holding a scene), then
         the state of ``scenes`` (default: all). A copy: a space's array is refilled by its next
-        read, steps write into this one."""
+        read."""
         bodies, start, io = self._bodies, self._space_start, self._io
         for j in self._occupied if spaces is None else spaces.tolist():
             rows = io[j].read()
@@ -662,16 +671,6 @@ class BatchedWorld:
             b[row, vel : vel + 2] = (v.x, v.y)
             b[row, om] = cp.body_angular_velocity(ptr)
         self._fill_state(np.array([i]))
-
-    def _buffer_write(self, spaces: np.ndarray) -> None:
-        """The bodies of ``spaces`` take their velocity and angular velocity from the buffer:
-        the controls' commanded ones, a kicked ball's, and the others exactly as read (so
-        unchanged)."""
-        c = self._cols
-        self._write[:, :2] = self._bodies[:, c["vel"] : c["vel"] + 2]
-        self._write[:, 2] = self._bodies[:, c["omega"]]
-        for j in spaces.tolist():
-            self._io[j].write()
 
     def _on_dribbler(self, s: np.ndarray) -> np.ndarray:
         return rules.balls_on_dribbler(self.params, s)

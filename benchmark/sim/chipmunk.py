@@ -36,8 +36,6 @@ BODY_FIELDS = (
     | pb.BodyFields.ANGULAR_VELOCITY
 )
 """what a bulk read gets of each body"""
-WRITE_FIELDS = pb.BodyFields.VELOCITY | pb.BodyFields.ANGULAR_VELOCITY
-"""what a bulk write sets of each body"""
 
 
 def handle(obj: pymunk.Space | pymunk.Body | pymunk.Constraint | pymunk.Shape):
@@ -65,13 +63,6 @@ def body_columns() -> tuple[int, dict[str, int]]:
     return layout.float_stride, columns
 
 
-def write_stride() -> int:
-    """The float stride of a bulk write's rows: (vx, vy, omega)."""
-    layout = pb.get_body_layout(WRITE_FIELDS)
-    assert layout[pb.BodyFields.VELOCITY] == (0, 2), "pymunk.batch layout changed"
-    return layout.float_stride
-
-
 def body_ids(space: pymunk.Space) -> list[int]:
     """The ids of a space's bodies, in the order a bulk read gives them."""
     ids = pb.Buffer()
@@ -79,28 +70,27 @@ def body_ids(space: pymunk.Space) -> list[int]:
     return np.frombuffer(ids.int_buf(), dtype=np.uintp).tolist()
 
 
-class BulkIO:
-    """``pymunk.batch``'s get and set over one space, with prebuilt C arguments.
+class BulkRead:
+    """``pymunk.batch``'s get over one space, with prebuilt C arguments.
 
     The get fills this space's own array (with room to spare: pymunk grows a full buffer by
-    ``realloc``, which memory NumPy owns must never meet); the set reads the given rows, the
-    first as many as the space has bodies. The C iterators are called directly:
+    ``realloc``, which memory NumPy owns must never meet). The C iterator is called directly:
     ``get_space_bodies``'s Python wrapper costs more than the copy itself at this size.
     """
 
     _SPARE_RECORDS = 4
 
-    def __init__(self, space: pymunk.Space, capacity: int, stride: int, write_rows: np.ndarray):
+    def __init__(self, space: pymunk.Space, capacity: int, stride: int):
         self._ptr = space._space
         self._stride = stride
         self._records = np.zeros((capacity + self._SPARE_RECORDS) * stride)
-        self._read, self._write = pb.Buffer(), pb.Buffer()
+        self._read = pb.Buffer()
         self._read.set_float_buf(self._records)
-        self._write.set_float_buf(write_rows.reshape(-1))
-        self._get = self._data(BODY_FIELDS, self._read)
-        self._set = self._data(WRITE_FIELDS, self._write)
+        self._get = pb.ffi.new("pmBatchedData *")
+        self._get.fields = BODY_FIELDS.value
+        self._get.floatArray = self._read._float_arr
+        self._get.intArray = self._read._int_arr
         self._get_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodyGetIteratorFuncBatched")
-        self._set_fn = pb.ffi.addressof(pb.lib, "pmSpaceBodySetIteratorFuncBatched")
         self.resize(len(body_ids(space)))
 
     def resize(self, n_bodies: int) -> None:
@@ -109,24 +99,12 @@ class BulkIO:
         self._size = n_bodies * self._stride
         self.rows = self._records[: self._size].reshape(n_bodies, self._stride)
 
-    @staticmethod
-    def _data(fields: pb.BodyFields, buf: pb.Buffer):
-        data = pb.ffi.new("pmBatchedData *")
-        data.fields = fields.value
-        data.floatArray = buf._float_arr
-        data.intArray = buf._int_arr
-        return data
-
     def read(self) -> np.ndarray:
         self._read._float_arr.num = 0
         pb.lib.cpSpaceEachBody(self._ptr, self._get_fn, self._get)
         if self._read._float_arr.num != self._size:
             raise RuntimeError("a space's bodies changed under its batch buffer")
         return self.rows
-
-    def write(self) -> None:
-        self._write._float_arr.num = 0  # set_space_bodies reads from the start
-        pb.lib.cpSpaceEachBody(self._ptr, self._set_fn, self._set)
 
 
 def copy_contacts(
