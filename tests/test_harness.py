@@ -390,6 +390,25 @@ print(evaluate(controller, "go-to-ball", episodes=6, workers=2).summary.episodes
 """
 
 
+def _frozen_objects(_) -> int:
+    import gc
+
+    return gc.get_freeze_count()
+
+
+def test_forked_workers_inherit_the_parents_objects_frozen():
+    # so that their collections never walk (and copy) the heap they inherit (fork_pool)
+    import gc
+
+    from benchmark.core.workers import fork_pool
+
+    kept = [[] for _ in range(1000)]  # objects the parent's collector tracks
+    with fork_pool(2) as pool:
+        frozen = pool.map(_frozen_objects, range(2))
+    assert min(frozen) >= len(kept)
+    assert gc.get_freeze_count() == 0  # the parent's are its own again
+
+
 @pytest.mark.parametrize("how", ["command line", "python api"])
 @pytest.mark.spot_check(key=lambda item: 0 if "python" in item.callspec.id else None)
 def test_a_batchable_torch_controller_never_hangs_the_forked_workers(tmp_path, how):

@@ -22,6 +22,7 @@ play with ``workers=1``.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing as mp
 import sys
 from multiprocessing.pool import Pool
@@ -51,8 +52,19 @@ def _start_worker(context: Any) -> None:
 def fork_pool(workers: int, context: Any = None) -> Pool:
     """``workers`` forked processes, each limited to one thread before its first task and
     holding ``context`` (what the parent hands its workers: a controller, its worlds), which
-    the fork inherits without pickling it and a task reads with ``worker_context()``."""
-    return mp.get_context("fork").Pool(workers, initializer=_start_worker, initargs=(context,))
+    the fork inherits without pickling it and a task reads with ``worker_context()``.
+
+    The workers inherit the parent's objects frozen (``gc.freeze``, as Python's docs advise
+    before a fork): their garbage collections skip them, where each full collection would
+    otherwise walk the whole inherited heap and copy every page it touches. Measured: an
+    attack cell played after the default go-to-ball and turn-and-shoot cells in one process
+    (as ``reproduce-tables`` plays them) took 22.3 s, 14.8 s in a fresh process, 14.9 s with
+    the freeze. The parent's own objects are unfrozen again once the workers exist."""
+    gc.freeze()
+    try:
+        return mp.get_context("fork").Pool(workers, initializer=_start_worker, initargs=(context,))
+    finally:
+        gc.unfreeze()
 
 
 def worker_context() -> Any:
