@@ -54,15 +54,8 @@ def test_gif_durations_keep_real_time():
         ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--out", "."],
         # a folder no file can be made in: refused before the episodes, not after them
         ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--out", "/proc/x.csv"],
-        [
-            "evaluate",
-            "--skill",
-            "shoot-moving-goalie",
-            "--controller",
-            "handcoded",
-            "--world",
-            "batched",
-        ],
+        # a controller with memory and no lanes cannot play batched
+        ["evaluate", "--skill", "go-to-ball", "--controller", "scripted", "--world", "batched"],
         ["sweep", "--ship", "--ship-only"],
         ["sweep", "--address", "1.2.3.4:6379"],
         ["sweep", "--ship-only", "--slots", "2"],
