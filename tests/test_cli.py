@@ -171,3 +171,11 @@ def test_every_command_has_help(capsys):
         assert sub.format_help(), name
     for fam in commands["train"]._subparsers._group_actions[0].choices.values():
         assert "valid:" in fam.format_help()
+
+
+def test_bench_world_plays_only_the_skills_and_cells_asked_for(capsys):
+    argv = ["bench-world", "--skill", "shoot-goalie", "--episodes", "2"]
+    assert main([*argv, "--controller", "handcoded", "--controller", "td3-seed1"]) == 0
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:-1]]
+    assert [r[0] for r in rows] == ["shoot-goalie/handcoded", "shoot-goalie/td3-seed1"]
+    assert all(r[-4:-2] == ["2/2", "2/2"] for r in rows)  # outcomes and records agree

@@ -12,6 +12,7 @@ from benchmark.cli.common import (
 from benchmark.core.paths import results_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
+from benchmark.skills import SKILLS
 
 TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
@@ -52,8 +53,9 @@ def _cmd_bench_world(args: argparse.Namespace) -> None:
         for c, why_not in available_cells(results_dir())
         if why_not is None
         and c.skill in skills
+        and (not args.skill or c.skill in args.skill)
         and c.profile == args.profile
-        and (not args.controller or c.controller in args.controller)
+        and (not args.controller or {c.controller, c.name} & set(args.controller))
     ]
     if not cells:
         raise UsageError("no available cell of a skill a BatchedWorld runs matches")
@@ -88,5 +90,13 @@ def add(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
     p.add_argument("--profile", choices=PROFILES, default="default", help="fidelity profile")
-    p.add_argument("--controller", action="append", metavar="NAME", help="only these (repeatable)")
+    p.add_argument(
+        "--controller",
+        action="append",
+        metavar="NAME",
+        help="only these controllers or cells, e.g. td3 or td3-seed1 (repeatable)",
+    )
+    p.add_argument(
+        "--skill", action="append", choices=list(SKILLS), help="only these skills (repeatable)"
+    )
     p.set_defaults(func=_cmd_bench_world)
