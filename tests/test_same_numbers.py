@@ -140,6 +140,9 @@ def test_a_shipped_actor_is_its_reference_bit_for_bit(path):
     np.testing.assert_array_equal(ours[:1000], reference_actor(policy, obs[:1000], einsum))
     # one observation at a time (a play's decisions) is another kernel, the same actions
     np.testing.assert_array_equal(np.stack([policy.act(o) for o in obs[:300]]), ours[:300])
+    # so is a batch's last block, cut short (a play's stage of a few scenes)
+    for rows in (3, 8, 13, 31, 45):
+        np.testing.assert_array_equal(policy.act(obs[:rows]), ours[:rows])
 
 
 def test_float32_arithmetic_would_not_be():

@@ -29,7 +29,13 @@ from benchmark.core.errors import BadInput
 from benchmark.skills import skill_spec
 
 LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
-ROWS = 32  # the fixed block the actor is evaluated in (the harness batch)
+ROWS = 32  # the block the actor is evaluated in (the harness batch)
+# A batch's last, shorter block is padded to a multiple of this, not to ROWS: a play's stage
+# or a batch's tail often holds a few rows, and a 32-row block costs 32 rows' work. With
+# OpenBLAS's Haswell kernel every even block height gives each row the float64 sums of a
+# 32-row block bit for bit (an odd one does not); on any kernel, float64 keeps the float32
+# actions equal (module docstring; tests/test_same_numbers.py).
+LAST_BLOCK_ROWS = 8
 COMPUTE = np.float64  # the forward pass's precision; actions are float32 (module docstring)
 ACTOR_KEYS = (
     "fc1.weight",
@@ -108,11 +114,11 @@ class ActorPolicy:
         single = x.ndim == 1
         rows = x[None] if single else x
         out = np.empty((len(rows), self.w["out.weight"].shape[0]), np.float32)
-        # BLAS picks its kernels by the matrix shape too: a fixed block of ROWS rows
-        # (zero-padded) keeps one kernel for every batch size. One observation (a play, one
-        # decision at a time) goes alone: in float64 another kernel's summation order changes
-        # no float32 action (the module docstring; tests/test_same_numbers.py holds the two
-        # paths to each other), at a 32nd of the work.
+        # BLAS picks its kernels by the matrix shape too: blocks of ROWS rows (the last
+        # zero-padded to LAST_BLOCK_ROWS's multiple) keep few kernels for every batch size.
+        # One observation (one decision at a time) goes alone: in float64 another kernel's
+        # summation order changes no float32 action (the module docstring;
+        # tests/test_same_numbers.py holds the paths to each other), at a 32nd of the work.
         for start, n, block in padded_blocks(rows, 1 if single else ROWS):
             out[start : start + n] = self._forward(block)[:n]
         out = sent_action(out, self._kick_index, self.kick)
@@ -123,11 +129,13 @@ class ActorPolicy:
 
 
 def padded_blocks(rows: np.ndarray, size: int):
-    """``rows`` in blocks of ``size`` (the last zero-padded), in the forward pass's precision:
-    (first row, rows in the block, block)."""
+    """``rows`` in blocks of ``size``, the last zero-padded to a multiple of ``LAST_BLOCK_ROWS``
+    rows (at most ``size``), in the forward pass's precision: (first row, rows in the block,
+    block)."""
     for start in range(0, len(rows), size):
         part = rows[start : start + size]
-        block = np.zeros((size, rows.shape[1]), COMPUTE)
+        height = min(size, -(-len(part) // LAST_BLOCK_ROWS) * LAST_BLOCK_ROWS)
+        block = np.zeros((height, rows.shape[1]), COMPUTE)
         block[: len(part)] = part
         yield start, len(part), block
 

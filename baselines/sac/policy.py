@@ -82,8 +82,8 @@ class SampledPolicy(ActorPolicy):
 class SampledLanes:
     """A sampled SAC actor over ``n`` episodes side by side: each lane's generator is seeded
     by its episode's seed, as ``SampledPolicy.reset`` seeds one, and draws that lane's noise
-    only; the heads run on the lanes' rows in blocks of ``ROWS`` (the deterministic actor's
-    block: in float64 its kernel's summation order changes no float32 action,
+    only; the heads run on the lanes' rows in the deterministic actor's blocks (``padded_blocks``:
+    in float64 a kernel's summation order changes no float32 action,
     ``baselines/actor_critic/policy``), so each lane plays as the policy alone would."""
 
     def __init__(self, policy: SampledPolicy, n: int):

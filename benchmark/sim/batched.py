@@ -130,6 +130,7 @@ class BatchedWorld:
         self.controls: list = [None] * n
         self.balls: list = [None] * n
         self._goalies: list = [None] * n  # each scene's moving goalie (body, shape), once placed
+        self._goalie_ptrs: list = [None] * n  # its body's Chipmunk handle
         for first in range(0, n, per):
             for k in range(min(per, n - first)):
                 self._filters.append(
@@ -411,12 +412,13 @@ class BatchedWorld:
         keeper, shape = bodies.goalie(self.params, y, moving=True)
         self.spaces[j].add(keeper, shape)
         self._goalies[i] = keeper, shape
+        self._goalie_ptrs[i] = cp.handle(keeper)
         self._relayout(j)
 
     def _remove_goalie(self, i: int) -> None:
         if self._goalies[i] is not None:
             self.spaces[self._space_of[i]].remove(*self._goalies[i])
-            self._goalies[i] = None
+            self._goalies[i] = self._goalie_ptrs[i] = None
 
     def move_goalie(self, scenes: np.ndarray, vy_mps: np.ndarray) -> None:
         """The moving goalies' velocities along their line (m/s) for ``scenes`` (an index
@@ -424,14 +426,15 @@ class BatchedWorld:
         vy_mps = np.asarray(vy_mps, dtype=float)
         if not np.isfinite(vy_mps).all():
             raise ValueError("goalie velocities must be finite")
-        if any(self._goalies[i] is None for i in scenes.tolist()):
+        ptrs = [self._goalie_ptrs[i] for i in scenes.tolist()]
+        if any(ptr is None for ptr in ptrs):
             raise ValueError("move_goalie needs each scene's goalie placed")
         vel = self._cols["vel"]
         rows = self._goalie_row[scenes]
         self._bodies[rows, vel] = 0.0
         self._bodies[rows, vel + 1] = vy_mps
-        for i, vy in zip(scenes.tolist(), vy_mps.tolist(), strict=True):
-            cp.set_body_velocity(cp.handle(self._goalies[i][0]), (0.0, vy))
+        for ptr, vy in zip(ptrs, vy_mps.tolist(), strict=True):
+            cp.set_body_velocity(ptr, (0.0, vy))
 
     def goalie_state(self, i: int) -> tuple[float, float, float]:
         """Scene i's moving goalie's (x, y, vy), true values; NaN without one."""
