@@ -76,7 +76,7 @@ _ALL_BITS = (1 << 32) - 1
 
 def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``math.hypot`` element by element: NumPy's rounds differently, and World uses math's."""
-    return np.array([math.hypot(a, b) for a, b in zip(x.tolist(), y.tolist(), strict=True)])
+    return np.array(list(map(math.hypot, x.tolist(), y.tolist())))
 
 
 class BatchedWorld:
@@ -232,7 +232,9 @@ class BatchedWorld:
         goalie = 1 if self.moving_goalie else 0  # placed after the scene is built
         capacity = [len(cp.body_ids(space)) + goalie for space in self.spaces[:home_spaces]]
         capacity += [statics + 3] * movable  # robot, its control body, ball
-        self._space_start = np.concatenate([[0], np.cumsum(capacity)]).astype(np.intp)
+        # Python ints: each step slices the buffer by them once a space, and a NumPy integer
+        # costs ~2 us more a slice (a tenth of a lone scene's step)
+        self._space_start = [0, *np.cumsum(capacity).tolist()]
         self._io = [
             cp.BulkRead(space, b - a, self._stride)
             for space, a, b in zip(

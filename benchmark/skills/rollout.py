@@ -277,11 +277,11 @@ def play_on_batched_world(
         world.step(running)
         d = decisions.after_step(stepping)
         obs[d.scenes] = decisions.observe(d.scenes)
-        ended = d.terminated | d.truncated
-        for j, k in enumerate(d.scenes.tolist()):
+        ended = (d.terminated | d.truncated).tolist()
+        for j, (k, reward) in enumerate(zip(d.scenes.tolist(), d.reward.tolist(), strict=True)):
             slot = slots[k]
             slot["steps"] += 1
-            slot["return"] += float(d.reward[j])
+            slot["return"] += reward
             if ended[j]:
                 records[slot["episode"]] = _close_record(
                     slot, d.success[j], world.time_s[k], d.crossing_y[j], d.end_reason[j]

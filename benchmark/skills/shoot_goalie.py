@@ -156,11 +156,14 @@ class ShootGoalieEnv(ShootingEnv):
         """``goalie_features``' six columns for measurement rows, the goalie where it is seen:
         at ``goalie_y_m`` (m, one per row; default this environment's ``goalie_y_m``)."""
         heading = m[:, 2]
-        gy = [self.goalie_y_m] * len(m) if goalie_y_m is None else np.asarray(goalie_y_m).tolist()
-        rows = list(zip(m[:, 0].tolist(), m[:, 1].tolist(), gy, strict=True))
+        gy = self.goalie_y_m if goalie_y_m is None else np.asarray(goalie_y_m, dtype=float)
         gx, r = self._goalie_x, self._goalie_r
-        centre = np.array([math.atan2(g - v, gx - u) for u, v, g in rows]) - heading
-        half = np.array([math.asin(min(1.0, r / math.hypot(gx - u, g - v))) for u, v, g in rows])
+        # math's atan2, hypot and asin element by element (map: no Python frame per element),
+        # on differences and quotients NumPy rounds as Python does
+        ahead, across = (gx - m[:, 0]).tolist(), (gy - m[:, 1]).tolist()
+        centre = np.array(list(map(math.atan2, across, ahead))) - heading
+        sine = np.minimum(1.0, r / np.array(list(map(math.hypot, ahead, across))))
+        half = np.array(list(map(math.asin, sine.tolist())))
         features = []
         for angle in (centre, centre + half, centre - half):
             angle = wrap_angles(angle)

@@ -243,11 +243,11 @@ class MovingGoalieDecisions(ShotDecisions):
             math.hypot(u, v) > fast
             for u, v in zip(bvx[toward].tolist(), bvy[toward].tolist(), strict=True)
         ]
-        facing = np.array([math.cos(h) > 0.0 for h in heading.tolist()], dtype=bool) & ~kicked
+        facing = (np.array(list(map(math.cos, heading.tolist()))) > 0.0) & ~kicked
         y = np.zeros(len(scenes))
         k, f = kicked.nonzero()[0], facing.nonzero()[0]
         y[k] = by[k] + bvy[k] / bvx[k] * (gx - bx[k])
-        tan = np.array([math.tan(h) for h in heading[f].tolist()])
+        tan = np.array(list(map(math.tan, heading[f].tolist())))
         y[f] = ry[f] + tan * (gx - rx[f])
         reach = env.goalie_params.range_m
         return np.maximum(-reach, np.minimum(reach, y))

@@ -158,16 +158,18 @@ class ShootingEnv(SSLSkillEnv):
         dx, dy = m[:, 6] - x, m[:, 7] - y
         vx, vy = m[:, 8], m[:, 9]
         gx, gh = self.field.half_length_m, self.field.goal_half_width_m
-        rows = list(zip(x.tolist(), y.tolist(), strict=True))
-        left = wrap_angles(np.array([math.atan2(gh - v, gx - u) for u, v in rows]) - heading)
-        right = wrap_angles(np.array([math.atan2(-gh - v, gx - u) for u, v in rows]) - heading)
+        # math's atan2 and hypot element by element (map: no Python frame per element), on
+        # differences NumPy rounds as Python does
+        ahead = (gx - x).tolist()
+        left = wrap_angles(np.array(list(map(math.atan2, (gh - y).tolist(), ahead))) - heading)
+        right = wrap_angles(np.array(list(map(math.atan2, (-gh - y).tolist(), ahead))) - heading)
         return [
             c * dx + s * dy,
             -s * dx + c * dy,
             c * vx + s * vy,
             -s * vx + c * vy,
             m[:, 5],
-            [math.hypot(gx - u, v) for u, v in rows],
+            list(map(math.hypot, ahead, y.tolist())),
             np.sin(left),
             np.cos(left),
             np.sin(right),
