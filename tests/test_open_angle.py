@@ -106,8 +106,10 @@ def test_the_rows_count_what_the_files_hold():
     from benchmark.protocol.store import read_episodes
 
     rows = {(r["skill"], r["controller"]): r for r in open_angle_rows(Record.load(RESULTS))}
-    runs = [rows[("shoot-goalie", f"ddpg-seed{k}")] for k in (1, 2, 3)]
-    for k, row in enumerate(runs, start=1):
+    seeds = [k for k in range(1, 10) if ("shoot-goalie", f"ddpg-seed{k}") in rows]
+    assert seeds[:3] == [1, 2, 3]  # the paper's three, and any more the record holds
+    runs = [rows[("shoot-goalie", f"ddpg-seed{k}")] for k in seeds]
+    for k, row in zip(seeds, runs, strict=True):
         shooter = Shooter("shoot-goalie", f"ddpg-seed{k}")
         goals = shooter.goals_y_m(RESULTS)
         assert (row["goals"], row["left"]) == (len(goals), int((goals > 0).sum()))
@@ -117,7 +119,7 @@ def test_the_rows_count_what_the_files_hold():
         replay = read_episodes(shooter.best_response_path(RESULTS))["success"]
         assert row["best_response_rate"] == replay.mean()
     pooled = rows[("shoot-goalie", "ddpg (pooled)")]
-    assert pooled["runs"] == 3 and pooled["goals"] == sum(r["goals"] for r in runs)
+    assert pooled["runs"] == len(runs) and pooled["goals"] == sum(r["goals"] for r in runs)
     assert pooled["best_response_rate"] == pytest.approx(
         np.mean([r["best_response_rate"] for r in runs])
     )
