@@ -230,7 +230,14 @@ def test_a_play_needs_every_primitive_and_its_cells_their_seed():
         make_controller("play-td3", "attack")
     with pytest.raises(BadInput, match="no controller for go-to-ball"):
         make_controller("play-handcoded", "go-to-ball")
-    assert family("play-ddpg").shipped_seeds("attack", results_dir()) == [1, 2, 3]
+
+    def shipped(skill: str) -> set[int]:
+        runs = (results_dir() / "policies" / "ddpg" / skill).glob("seed*/shipped.json")
+        return {int(p.parent.name.removeprefix("seed")) for p in runs}
+
+    every_primitive = shipped("go-to-ball") & shipped("turn-and-shoot") & shipped("shoot-goalie")
+    seeds = family("play-ddpg").shipped_seeds("attack", results_dir())
+    assert seeds == sorted(every_primitive) and seeds[:3] == [1, 2, 3]
 
 
 def test_play_best_reads_its_choice_and_says_how_to_make_one(tmp_path):

@@ -591,7 +591,8 @@ def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(t
     assert (tmp_path / "mine" / "scorecard.png").is_file()
     assert (tmp_path / "mine" / "episodes" / "reality-gap" / "go-to-ball" / "mine.csv").is_file()
     text = card.read_text()
-    assert "## go-to-ball, default" in text and "| ddpg | 3 |" in text
+    ddpg_runs = len(list((results / "policies" / "ddpg" / "go-to-ball").glob("seed*/shipped.json")))
+    assert "## go-to-ball, default" in text and f"| ddpg | {ddpg_runs} |" in text
     # against itself on the same six episodes: no difference
     assert "| handcoded | 1 | +0.000 [+0.000, +0.000] | 0 / 0 |" in text
     assert {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()} == before
