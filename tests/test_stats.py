@@ -212,3 +212,37 @@ def test_a_memo_gives_each_side_its_numbers_wherever_it_is_compared():
         for b in sides:
             assert two_family_interval(a, b, memo=memo) == two_family_interval(a, b)
     assert len(memo) < 2 * len(sides) ** 2  # sides drawn from the same state were kept
+
+
+def test_the_exact_mcnemar_p_is_scipys_binomial_test_to_the_bit():
+    from scipy.stats import binomtest
+
+    from benchmark.core.stats import _binomial_test_at_half
+
+    cases = [(k, n) for n in range(1, 41) for k in range(n + 1)]
+    cases += [(k, 500) for k in range(0, 501, 23)] + [(k, 1437) for k in (0, 700, 718, 719, 1437)]
+    for k, n in cases:
+        assert _binomial_test_at_half(k, n) == float(binomtest(k, n, 0.5).pvalue), (k, n)
+
+
+@pytest.mark.parametrize("kind", ["successes", "differences", "times", "nan"])
+def test_resampled_means_are_the_gathered_draws_to_the_bit(kind):
+    from benchmark.core.resampling import resampled_means
+    from benchmark.core.stats import BOOTSTRAP_RESAMPLES
+
+    rng = np.random.default_rng(7)
+    values = {
+        "successes": rng.integers(0, 2, 500).astype(float),
+        "differences": rng.integers(-1, 2, 333).astype(float),
+        "times": rng.normal(2.0, 0.7, 61),
+        "nan": np.array([1.0, np.nan, 0.0]),
+    }[kind]
+    for _ in range(2):  # the second draw from the same state comes from the cache
+        mine, theirs = np.random.default_rng(11), np.random.default_rng(11)
+        for _ in range(3):  # and each draw leaves the generator where the gather leaves it
+            got = resampled_means(values, mine, BOOTSTRAP_RESAMPLES)
+            expected = values[theirs.integers(0, values.size, (BOOTSTRAP_RESAMPLES, values.size))]
+            assert got.tobytes() == expected.mean(axis=1).tobytes()
+        assert mine.bit_generator.state == theirs.bit_generator.state
+    with pytest.raises(ValueError, match="empty"):
+        resampled_means(np.array([]), rng, BOOTSTRAP_RESAMPLES)

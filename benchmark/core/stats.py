@@ -7,6 +7,13 @@ import math
 
 import numpy as np
 
+from benchmark.core.resampling import (
+    percentile_interval,
+    resample_counts,
+    resample_indices,
+    resampled_means,
+)
+
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 
 
@@ -55,9 +62,59 @@ def mcnemar_exact(only_a: int, only_b: int) -> float:
 
 @functools.cache  # pure; the tables ask the same run pairs' counts many times over
 def _binomial_test_at_half(k: int, n: int) -> float:
-    from scipy.stats import binomtest  # scipy loads with the reports, not with every layer
+    """``scipy.stats.binomtest(k, n, 0.5).pvalue`` to the bit: its two-sided search, step for
+    step, over Binomial(n, 1/2)'s pmf, cdf and sf computed once per ``n`` as arrays (each
+    element the same SciPy function as a scalar call; the tables ask thousands of tests, and
+    one scalar call costs about as much as a whole array)."""
+    pmf, cdf, sf = _binomial_at_half(n)
 
-    return float(binomtest(k, n, 0.5).pvalue)
+    def pmf_at(x: float) -> np.float64:
+        return pmf[int(x)] if 0 <= x <= n else np.float64(0.0)
+
+    def cdf_at(x: float) -> np.float64:  # x is whole; the search hands it over as a float
+        return np.float64(0.0) if x < 0 else cdf[min(int(x), n)]
+
+    def sf_at(x: float) -> np.float64:
+        return np.float64(1.0) if x < 0 else sf[min(int(x), n)]
+
+    p = 0.5
+    d = pmf_at(k)
+    rerr = 1 + 1e-7
+    if k == p * n:
+        return 1.0
+    if k < p * n:
+        ix = _binary_search_for_binom_tst(lambda x1: -pmf_at(x1), -d * rerr, np.ceil(p * n), n)
+        y = n - ix + int(d * rerr == pmf_at(ix))
+        pval = cdf_at(k) + sf_at(n - y)
+    else:
+        ix = _binary_search_for_binom_tst(pmf_at, d * rerr, 0, np.floor(p * n))
+        y = ix + 1
+        pval = cdf_at(y - 1) + sf_at(k - 1)
+    return float(min(1.0, pval))
+
+
+@functools.lru_cache(maxsize=1024)
+def _binomial_at_half(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from scipy.stats import binom  # scipy loads with the reports, not with every layer
+
+    x = np.arange(n + 1)
+    return binom.pmf(x, n, 0.5), binom.cdf(x, n, 0.5), binom.sf(x, n, 0.5)
+
+
+def _binary_search_for_binom_tst(a, d, lo, hi):
+    """SciPy's search (``scipy.stats._binomtest``): the i in [lo, hi] with a(i) <= d < a(i+1)."""
+    while lo < hi:
+        mid = lo + (hi - lo) // 2
+        midval = a(mid)
+        if midval < d:
+            lo = mid + 1
+        elif midval > d:
+            hi = mid - 1
+        else:
+            return mid
+    if a(lo) <= d:
+        return lo
+    return lo - 1
 
 
 def paired_mean_interval(
@@ -73,52 +130,22 @@ def paired_mean_interval(
     d = np.asarray(differences, dtype=float)
     if d.size < 2:
         return math.nan, math.nan
+    return _paired_mean_interval(d.tobytes(), confidence, seed)
+
+
+@functools.lru_cache(maxsize=2048)  # pure; the tables ask a third of their intervals again
+def _paired_mean_interval(data: bytes, confidence: float, seed: int) -> tuple[float, float]:
+    d = np.frombuffer(data)
     if np.all(d == d[0]):
         return float(d[0]), float(d[0])
     if np.all(d == np.trunc(d)) and np.abs(d).max() * d.size < 2**53:
         # whole numbers (paired successes) sum exactly in any order: each resample's sum is
         # its draw counts times the values, one matrix product instead of a gather
-        sums = _resample_counts(seed, d.size, BOOTSTRAP_RESAMPLES) @ d
+        sums = resample_counts(seed, d.size, BOOTSTRAP_RESAMPLES) @ d
         means = sums / d.size
     else:
-        means = np.mean(d[_resample_indices(seed, d.size, BOOTSTRAP_RESAMPLES)], axis=-1)
-    return _percentile_interval(means, confidence)
-
-
-@functools.lru_cache(maxsize=4)
-def _resample_indices(seed: int, n: int, resamples: int) -> np.ndarray:
-    """The indices ``stats.bootstrap`` draws for one sample of ``n``: ``(resamples, n)``."""
-    draws = np.random.default_rng(seed).integers(0, n, (resamples, n), dtype=np.int64)
-    draws.flags.writeable = False
-    return draws
-
-
-@functools.lru_cache(maxsize=4)
-def _resample_counts(seed: int, n: int, resamples: int) -> np.ndarray:
-    """How often each resample draws each index: ``(resamples, n)``, float64."""
-    draws = _resample_indices(seed, n, resamples)
-    rows = np.arange(resamples, dtype=np.int64)[:, None] * n
-    counts = np.bincount((draws + rows).ravel(), minlength=resamples * n)
-    counts = counts.reshape(resamples, n).astype(np.float64)
-    counts.flags.writeable = False
-    return counts
-
-
-def _percentile_interval(stats: np.ndarray, confidence: float) -> tuple[float, float]:
-    """``stats.bootstrap``'s percentile interval of its resampled statistics: SciPy's
-    ``stats.quantile`` (Hyndman and Fan's type 7, ``method="linear"``), step for step."""
-    y = np.sort(stats)
-    alpha = np.float64((1 - confidence) / 2)
-    p = np.array([alpha, 1 - alpha])
-    n = np.float64(y.size)
-    jg = p * n + (1 - p)
-    jp1 = jg // 1
-    j = jp1 - 1
-    g = jg % 1
-    g[j < 0] = 0
-    j, jp1 = np.clip(j, 0.0, n - 1), np.clip(jp1, 0.0, n - 1)
-    ci = (1 - g) * y[j.astype(np.int64)] + g * y[jp1.astype(np.int64)]
-    return float(ci[0]), float(ci[1])
+        means = np.mean(d[resample_indices(seed, d.size, BOOTSTRAP_RESAMPLES)], axis=-1)
+    return percentile_interval(means, confidence)
 
 
 def stratified_bootstrap_mean(
@@ -173,9 +200,7 @@ def product_difference_interval(
     if any(s.size == 0 for s in samples):
         return math.nan, math.nan
     rng = np.random.default_rng(seed)
-    means = [
-        s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in samples
-    ]
+    means = [resampled_means(s, rng, BOOTSTRAP_RESAMPLES) for s in samples]
     stats = means[0] - np.prod(means[1:], axis=0)
     alpha = (1 - confidence) / 2
     low, high = np.quantile(stats, [alpha, 1 - alpha])
@@ -216,8 +241,7 @@ def run_level_interval(
     picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
     run_means = np.empty((BOOTSTRAP_RESAMPLES, k))
     for j, run in enumerate(scores):  # every run's resampled means, drawn once
-        draws = run[rng.integers(0, run.size, (BOOTSTRAP_RESAMPLES, run.size))].mean(axis=1)
-        run_means[:, j] = draws
+        run_means[:, j] = resampled_means(run, rng, BOOTSTRAP_RESAMPLES)
     resampled = np.take_along_axis(run_means, picked, axis=1)
     if statistic == "mean":
         stats = resampled.mean(axis=1)
@@ -312,9 +336,7 @@ def aggregate_interval(
     for runs in tasks:
         scores = [np.asarray(r, dtype=float) for r in runs]
         k = len(scores)
-        means = np.column_stack(
-            [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
-        )
+        means = np.column_stack([resampled_means(s, rng, BOOTSTRAP_RESAMPLES) for s in scores])
         resampled.append(np.take_along_axis(means, rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k)), 1))
     alpha = (1 - confidence) / 2
     low, high = np.quantile(score(resampled), [alpha, 1 - alpha])
@@ -378,9 +400,7 @@ def _resampled_run_means(runs: list[np.ndarray], rng: np.random.Generator, memo:
         means, rng.bit_generator.state = memo[key]
         return means
     k = len(scores)
-    run_means = np.column_stack(
-        [s[rng.integers(0, s.size, (BOOTSTRAP_RESAMPLES, s.size))].mean(axis=1) for s in scores]
-    )
+    run_means = np.column_stack([resampled_means(s, rng, BOOTSTRAP_RESAMPLES) for s in scores])
     picked = rng.integers(0, k, (BOOTSTRAP_RESAMPLES, k))
     means = np.take_along_axis(run_means, picked, axis=1).mean(axis=1)
     memo[key] = means, rng.bit_generator.state

@@ -37,12 +37,16 @@ class Record:
     paths: tuple[Path, ...]
     """every per-episode file under the root's episode folders, sorted"""
     _listed: frozenset[Path] = field(init=False, repr=False)
+    _by_folder: dict[Path, list[Path]] = field(init=False, repr=False)
     _episodes: dict[Path, pd.DataFrame] = field(init=False, repr=False, default_factory=dict)
     _problems: dict[Path, str | None] = field(init=False, repr=False, default_factory=dict)
     _derived: dict[Callable, Any] = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         self._listed = frozenset(self.paths)
+        self._by_folder = {}
+        for p in self.paths:  # the reports ask for folders thousands of times
+            self._by_folder.setdefault(p.parent, []).append(p)
 
     @classmethod
     def load(cls, root: Path) -> Record:
@@ -87,7 +91,7 @@ class Record:
 
     def files(self, folder: Path) -> list[Path]:
         """The per-episode files directly inside ``folder``, sorted."""
-        return [p for p in self.paths if p.parent == folder]
+        return list(self._by_folder.get(folder, ()))
 
     def cell_files(
         self, skill: str, controller: str, profile: str = "default"
@@ -118,8 +122,9 @@ class Record:
         folder = self.root / "episodes" / profile
         names = {
             controller_name(split_run_name(p.stem)[0])
-            for p in self.paths
-            if p.parent.parent == folder
+            for parent, paths in self._by_folder.items()
+            if parent.parent == folder
+            for p in paths
         }
         return sorted(names)
 
