@@ -1,6 +1,6 @@
 """The bootstrap's draws, each made once: which indices a generator draws for a sample depends
 on the generator's state and the sample's size alone, and the tables ask for the same draws
-thousands of times. Every function here gives NumPy's own draws and means to the bit."""
+thousands of times. Every function here gives the numbers NumPy and SciPy give, to the bit."""
 
 from __future__ import annotations
 
