@@ -81,9 +81,15 @@ def resampled_means(values: np.ndarray, rng: np.random.Generator, resamples: int
         raise ValueError("cannot resample an empty sample")
     draws = _draws_from(_state_key(rng), values.size, resamples)
     rng.bit_generator.state = draws.end_state
-    if np.all(values == np.trunc(values)) and np.abs(values).max() * values.size < 2**53:
+    if sums_exactly(values):
         return (draws.counts @ values) / values.size
     return values[draws.indices].mean(axis=1)
+
+
+def sums_exactly(values: np.ndarray) -> bool:
+    """Whether every sum of draws from ``values`` is exact in any order: whole numbers whose
+    largest possible sum stays within float64's integers."""
+    return bool(np.all(values == np.trunc(values)) and np.abs(values).max() * values.size < 2**53)
 
 
 def percentile_interval(stats: np.ndarray, confidence: float) -> tuple[float, float]:

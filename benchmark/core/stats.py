@@ -12,6 +12,7 @@ from benchmark.core.resampling import (
     resample_counts,
     resample_indices,
     resampled_means,
+    sums_exactly,
 )
 
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
@@ -138,7 +139,7 @@ def _paired_mean_interval(data: bytes, confidence: float, seed: int) -> tuple[fl
     d = np.frombuffer(data)
     if np.all(d == d[0]):
         return float(d[0]), float(d[0])
-    if np.all(d == np.trunc(d)) and np.abs(d).max() * d.size < 2**53:
+    if sums_exactly(d):
         # whole numbers (paired successes) sum exactly in any order: each resample's sum is
         # its draw counts times the values, one matrix product instead of a gather
         sums = resample_counts(seed, d.size, BOOTSTRAP_RESAMPLES) @ d
