@@ -296,7 +296,6 @@ def train(
     finally:
         if pool is not None:
             pool.close()
-            pool.join()
 
 
 def _finish(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> dict[str, Any]:

@@ -80,7 +80,7 @@ def threshold_sweep(
     tasks = [(i, p, config) for i, p in enumerate(cands)]
     results = {}
     with fork_pool(workers, Worlds()) as pool:
-        for index, k, mean_time in pool.imap_unordered(_score, tasks, chunksize=4):
+        for index, k, mean_time in pool.imap_unordered(_score, tasks):
             results[index] = (k, mean_time)
             if progress:
                 progress.advance(1)
