@@ -70,7 +70,7 @@ def test_a_worker_that_dies_mid_task_is_one_error_not_a_hang():
 @pytest.mark.timeout(120)
 def test_two_workers_failing_at_once_never_hang_the_pool():
     # multiprocessing.Pool hung here within 500-2,000 rounds (a worker SIGTERMed while it held
-    # the lock of the answers' pipe); 200 rounds catch that about one time in four
+    # the lock of the answers' pipe); 200 rounds catch that about one time in five
     for _ in range(200):
         with pytest.raises(ValueError), fork_pool(2) as pool:
             list(pool.imap_unordered(_raise, [0, 1]))
