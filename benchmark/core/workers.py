@@ -153,8 +153,7 @@ class ForkPool:
             raise RuntimeError("this pool is closed")
         pending = deque(enumerate(items))
         idle = list(self._workers)
-        busy: dict[Connection, tuple[Any, Connection, int]] = {}
-        finished = False
+        busy: dict[Connection, tuple[Any, int]] = {}  # a busy worker's pipe: (process, index)
         try:
             while pending or busy:
                 while pending and idle:
@@ -164,9 +163,9 @@ class ForkPool:
                         conn.send((fn, item))
                     except BrokenPipeError:
                         raise self._died(process) from None
-                    busy[conn] = (process, conn, index)
+                    busy[conn] = (process, index)
                 for conn in wait(list(busy)):
-                    process, _, index = busy.pop(conn)
+                    process, index = busy.pop(conn)
                     try:
                         ok, value = conn.recv()
                     except EOFError:
@@ -175,10 +174,9 @@ class ForkPool:
                         raise value
                     idle.append((process, conn))
                     yield index, value
-            finished = True
-        finally:
-            if not finished:
-                self.close(kill=True)
+        except BaseException:  # a task's error, a dead worker, or the caller stopping early
+            self.close(kill=True)
+            raise
 
     @staticmethod
     def _died(process) -> WorkerDied:
