@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 .PHONY: install lock test test-slow test-all lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
-	ship-ablation ablation open-angle composition notebook curves table1 tables figures check clean
+	ship-ablation train-budget-study budget-study-report budget-study-tables ablation open-angle composition notebook curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -71,6 +71,20 @@ $(addprefix train-,$(LEARNED)): train-%: $(STAMP)
 
 $(addprefix ship-,$(LEARNED)): ship-%: $(STAMP)
 	$(PY) -m benchmark sweep --family $* --ship-only
+
+# The budget study (issue 51): ddpg, td3 and sac x the three primitives, seed 1, to the study's
+# caps; budget-study-report adds its finished runs to results/budget_study.csv and writes its
+# table and figure (budget-study-tables: from the CSV alone, as a clean clone has it).
+BUDGET_PLAN := benchmark/protocol/plans/budget-study.toml
+
+train-budget-study: $(STAMP)
+	$(PY) -m benchmark sweep --plan $(BUDGET_PLAN)
+
+budget-study-report: $(STAMP)
+	$(PY) -m benchmark budget-study --collect
+
+budget-study-tables: $(STAMP)
+	$(PY) -m benchmark budget-study
 
 # The turn-and-shoot ablation is a sweep plan: ddpg x {continuous, full} and td3 with continuous
 # kicks, 60,000 steps, seeds 1-3, resumed and skipped as any sweep (td3-full is TD3's protocol run).

@@ -377,10 +377,8 @@ def test_one_update_takes_both_gradients_before_either_network_moves():
     (-critic(o, actor(o)).mean()).backward()
     expected_actor = [p.grad.clone() for p in actor.parameters()]
     steps = []
-    for opt in (learner.critic_opt, learner.actor_opt):
-        opt.step = lambda opt=opt: steps.append(
-            [p.grad.clone() for p in opt.param_groups[0]["params"]]
-        )
+    for name in ("critic_step", "actor_step"):  # the optimisers' steps, each handed its grads
+        setattr(learner, name, lambda grads: steps.append([g.clone() for g in grads]))
     learner.update((obs, action, reward, next_obs, discount))
     for got, want in zip(steps, (expected_critic, expected_actor), strict=True):
         for g, w in zip(got, want, strict=True):

@@ -15,7 +15,7 @@ import pytest
 from conftest import rooted
 
 from benchmark.core.errors import BadInput
-from benchmark.protocol.plans import Plan, load_plan, plan_runs
+from benchmark.protocol.plans import BUDGET_STUDY_PLAN, Plan, load_plan, plan_runs
 from benchmark.protocol.sweep import ship_finished, sweep
 
 TINY = {
@@ -80,10 +80,31 @@ def test_a_plan_file_names_its_runs_by_config_and_bad_plans_are_one_line_errors(
         ('skills = ["go-to-ball", "go-to-ball"]', "skills names one twice"),
         ('families = ["cmaes"]\n[overrides.cmaes]\ngenerations = 2.5', "generations must be int"),
         ('families = ["td3"]\n[overrides.td3]\nkick = 1', "kick must be None or str"),
+        ('families = ["td3"]\n[overrides."sac/go-to-ball"]\nseed = 1', "does not train"),
+        ('families = ["td3"]\n[overrides."td3/kick-off"]\ntau = 0.1', "unknown skill"),
+        ('families = ["td3"]\n[overrides."td3/go-to-ball"]\nwings = 1', "no config field"),
     ):
         path.write_text(text)
         with pytest.raises(BadInput, match=why):
             plan_runs(load_plan(path))
+
+
+def test_a_family_skill_override_wins_over_the_familys_for_that_skill_only(tmp_path):
+    path = tmp_path / "plan.toml"
+    path.write_text(
+        'families = ["td3"]\nskills = ["go-to-ball", "turn-and-shoot"]\nseeds = [1]\n'
+        "[overrides.td3]\ntotal_steps = 1000\ntau = 0.01\n"
+        '[overrides."td3/go-to-ball"]\ntotal_steps = 5000\n'
+    )
+    runs = {r.skill: r.overrides for r in plan_runs(load_plan(path))}
+    assert runs == {
+        "go-to-ball": {"total_steps": 5000, "tau": 0.01},
+        "turn-and-shoot": {"total_steps": 1000, "tau": 0.01},
+    }
+    study = plan_runs(load_plan(BUDGET_STUDY_PLAN))
+    caps = {(r.family, r.skill): r.overrides["total_steps"] for r in study}
+    caps_per_skill = {"go-to-ball": 500_000, "turn-and-shoot": 200_000, "shoot-goalie": 300_000}
+    assert caps == {(f, s): n for f in ("ddpg", "td3", "sac") for s, n in caps_per_skill.items()}
 
 
 def test_fewer_seeds_keeps_a_family_or_one_of_its_skills_to_some_seeds(tmp_path):

@@ -105,9 +105,7 @@ def test_the_td3_update_takes_the_textbook_clipped_double_q_losses():
     loss.backward()
     expected = [p.grad.clone() for c in critics for p in c.parameters()]
     got = []
-    learner.critic_opt.step = lambda: got.extend(
-        p.grad.clone() for p in learner.critic_opt.param_groups[0]["params"]
-    )
+    learner.critic_step = lambda grads: got.extend(g.clone() for g in grads)
     learner.update((obs, action, reward, next_obs, discount))
     assert len(got) == len(expected)
     for g, w in zip(got, expected, strict=True):

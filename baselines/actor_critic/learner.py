@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from baselines.actor_critic.adam import AdamStep
 from baselines.actor_critic.config import ActorCriticConfig
 from baselines.actor_critic.networks import Actor, Critic
 
@@ -64,6 +65,7 @@ class Learner(CriticReadout):
         self._critic_params = [p for c in self.critics for p in c.parameters()]
         self.actor_opt = torch.optim.Adam(self._actor_params, config.actor_lr, fused=True)
         self.critic_opt = torch.optim.Adam(self._critic_params, config.critic_lr, fused=True)
+        self.actor_step, self.critic_step = AdamStep(self.actor_opt), AdamStep(self.critic_opt)
         self.tau = config.tau
         self.target_noise, self.target_noise_clip = config.target_noise, config.target_noise_clip
         self.policy_delay, self.updates = config.policy_delay, 0
@@ -110,17 +112,12 @@ class Learner(CriticReadout):
         self.updates += 1
         actor_step = self.updates % self.policy_delay == 0
         critic_grads = torch.autograd.grad(critic_loss, self._critic_params)
-        steps = [(self._critic_params, critic_grads, self.critic_opt)]
         if actor_step:
             actor_loss = -self.critic.head(obs_part.detach(), self.actor(obs)).mean()
             actor_grads = torch.autograd.grad(actor_loss, self._actor_params)
-            steps.append((self._actor_params, actor_grads, self.actor_opt))
-        for params, grads, _ in steps:
-            for p, g in zip(params, grads, strict=True):
-                p.grad = g
-        for _, _, opt in steps:
-            opt.step()
+        self.critic_step(critic_grads)
         if actor_step:
+            self.actor_step(actor_grads)
             with torch.no_grad():
                 torch._foreach_lerp_(self._target, self._online, self.tau)
         losses = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
@@ -144,6 +141,8 @@ class Learner(CriticReadout):
     def load(self, state: dict[str, Any]) -> None:
         for name in ("actor", "actor_target", "actor_opt", "critic_opt"):
             getattr(self, name).load_state_dict(state[name])
+        self.actor_step.forget_state()
+        self.critic_step.forget_state()
         for nets, saved in ((self.critics, "critics"), (self.critic_targets, "critic_targets")):
             for net, value in zip(nets, state[saved], strict=True):
                 net.load_state_dict(value)

@@ -11,6 +11,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from baselines.actor_critic.adam import AdamStep
 from baselines.actor_critic.learner import CriticReadout, td_target
 from baselines.actor_critic.networks import Critic, final_layer
 from baselines.sac.config import SacConfig
@@ -78,6 +79,7 @@ class SacLearner(CriticReadout):
         self.actor_opt = torch.optim.Adam(self._actor_params, config.actor_lr, fused=True)
         self.critic_opt = torch.optim.Adam(self._critic_params, config.critic_lr, fused=True)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], config.alpha_lr, fused=True)
+        self.steps = [AdamStep(o) for o in self._optimisers()]
         self.tau = config.tau
         self.generator = torch.Generator().manual_seed(config.seed)
         self._online = list(self._critic_params)
@@ -122,21 +124,15 @@ class SacLearner(CriticReadout):
             soft_q = self._min_q(self.critic_targets, next_obs, next_action) - alpha * next_logp
             target = td_target(reward, discount, soft_q)
         critic_loss = sum(nn.functional.mse_loss(c(obs, action), target) for c in self.critics)
-        grads = torch.autograd.grad(critic_loss, self._critic_params)
-        for p, g in zip(self._critic_params, grads, strict=True):
-            p.grad = g
-        self.critic_opt.step()
+        actor_step, critic_step, alpha_step = self.steps
+        critic_step(torch.autograd.grad(critic_loss, self._critic_params))
 
         pi_action, logp = self.actor.sample(obs, self.generator)
         actor_loss = (alpha * logp - self._min_q_of_actions(obs, pi_action)).mean()
-        grads = torch.autograd.grad(actor_loss, self._actor_params)
-        for p, g in zip(self._actor_params, grads, strict=True):
-            p.grad = g
-        self.actor_opt.step()
+        actor_step(torch.autograd.grad(actor_loss, self._actor_params))
 
         alpha_loss = -(self.log_alpha * (logp.detach() + self.target_entropy)).mean()
-        (self.log_alpha.grad,) = torch.autograd.grad(alpha_loss, [self.log_alpha])
-        self.alpha_opt.step()
+        alpha_step(torch.autograd.grad(alpha_loss, [self.log_alpha]))
         with torch.no_grad():
             torch._foreach_lerp_(self._target, self._online, self.tau)
         self.updates += 1
@@ -173,6 +169,8 @@ class SacLearner(CriticReadout):
             self.log_alpha.copy_(state["log_alpha"])
         for opt, saved in zip(self._optimisers(), state["optimisers"], strict=True):
             opt.load_state_dict(saved)
+        for step in self.steps:
+            step.forget_state()
         self.generator.set_state(state["generator"])
         self.updates, self.critic_loss_sum, self.critic_loss_count = state["counters"]
 

@@ -141,8 +141,27 @@ def _cmd_thresholds(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+def _cmd_budget_study(args: argparse.Namespace) -> None:
+    from benchmark.core.paths import repository_root
+    from benchmark.reports.budget_study import write_study
+
+    for path in write_study(results_dir(), repository_root() if args.collect else None):
+        print(f"wrote {path}")
+
+
 def add(sub: argparse._SubParsersAction) -> None:
     """The reports commands."""
+    p = sub.add_parser(
+        "budget-study",
+        help="the budget study's table and figure, and the budget it sets per skill",
+        description="Writes results/budget_study.{md,png} from results/budget_study.csv; "
+        "--collect first adds the study's finished runs under runs/ to the CSV (the plan: "
+        "benchmark/protocol/plans/budget-study.toml).",
+    )
+    p.add_argument(
+        "--collect", action="store_true", help="add the finished runs under runs/ to the CSV"
+    )
+    p.set_defaults(func=_cmd_budget_study)
     p = sub.add_parser(
         "thresholds",
         help="the check's floors, from the committed per-episode files under one rule",

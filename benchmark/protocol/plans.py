@@ -48,6 +48,7 @@ PROTOCOL_FEWER_SEEDS = {
     "td3/attack": (1, 2, 3),
 }
 ABLATION_PLAN = Path(__file__).parent / "plans" / "ablation.toml"
+BUDGET_STUDY_PLAN = Path(__file__).parent / "plans" / "budget-study.toml"
 PLAN_KEYS = {
     "name",
     "families",
@@ -91,7 +92,8 @@ class Plan:
     instead of ``seeds``: only those of them that ``seeds`` also lists (a plan file's are its
     own, none by default)"""
     overrides: dict[str, dict[str, Any]] = field(default_factory=dict)
-    """config fields per family, as the family's ``train`` flags take them"""
+    """config fields per family (key ``family``) or per one of its skills (``family/skill``,
+    which wins over the family's), as the family's ``train`` flags take them"""
     tuning: bool = True
     """also run the hand-coded threshold sweep (``tune-handcoded``) into runs/"""
     variants: tuple[Variant, ...] = ()
@@ -128,7 +130,7 @@ PLAN_TYPES = {
     "skills": (list, "a list of skill names"),
     "seeds": (list, "a list of whole numbers"),
     "fewer_seeds": (dict, 'a table of seed lists ("family" or "family/skill" = [1, 2, 3])'),
-    "overrides": (dict, "a table of tables, one per family"),
+    "overrides": (dict, 'a table of tables, one per "family" or "family/skill"'),
     "tuning": (bool, "true or false"),
     "variants": (list, "an array of tables ([[variants]])"),
     "ship_to": (str, "a folder under results/"),
@@ -250,22 +252,28 @@ def _family_runs(plan: Plan) -> list[Run]:
     for name in plan.skills:
         if name not in SKILLS:
             raise BadInput(f"unknown skill {name!r}; choose one of {', '.join(SKILLS)}")
-    for name in plan.overrides:
+    for key in plan.overrides:
+        name, _, skill = key.partition("/")
         if name not in {f.name for f in fams}:
-            raise BadInput(f"overrides for {name}, which the plan does not train")
+            raise BadInput(f"overrides for {key}, which the plan does not train")
+        if skill and skill not in SKILLS:
+            raise BadInput(f"overrides for {key}: unknown skill {skill!r}")
     for key in plan.fewer_seeds:
         name, _, skill = key.partition("/")
         if name not in {f.name for f in learned_families()} or (skill and skill not in SKILLS):
             raise BadInput(f"fewer_seeds.{key}: not a learned family or family/skill")
     runs = []
     for fam in fams:
-        overrides = plan.overrides.get(fam.name, {})
-        _checked_overrides(fam, overrides)
         skills = plan.skills or _default_skills(fam)
         for seed in plan.seeds:
             for skill in skills:
                 if not fam.has_skill(skill):
                     raise BadInput(f"{fam.name} has no controller for {skill}")
+                overrides = {
+                    **plan.overrides.get(fam.name, {}),
+                    **plan.overrides.get(f"{fam.name}/{skill}", {}),
+                }
+                _checked_overrides(fam, overrides)
                 if seed not in seeds_of(plan, fam.name, skill):
                     continue
                 fam.config(skill=skill, seed=seed, **overrides).resolved()  # fails here, not later
