@@ -1,11 +1,16 @@
 """The forked pool the harness, CMA-ES and the hand-coded tuning play on: it answers, keeps the
 items' order in ``map``, and never hangs, whatever its workers do."""
 
+import contextlib
 import os
 import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
+from conftest import rooted
 
 from benchmark.core.workers import RemoteTraceback, WorkerDied, fork_pool, worker_context
 
@@ -81,3 +86,79 @@ def test_an_answer_that_cannot_be_pickled_is_an_error_and_the_pool_closes():
         pool.map(_unpicklable, [1])
     with pytest.raises(RuntimeError, match="closed"):
         pool.map(_square, [1])
+
+
+def _alive(pid: int) -> bool:
+    """Running or sleeping: a zombie (dead, not yet reaped by whoever adopted it) is gone."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+def _children(pid: int) -> list[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(c) for c in path.read_text().split()] if path.exists() else []
+
+
+def _kill_and_count_survivors(cmd: list[str], env: dict, workers: int = 2) -> list[int]:
+    """Start ``cmd``, wait for its ``workers`` forked workers (busy or idle), SIGKILL it, and
+    answer the workers still alive 10 s later."""
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    kids: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while len(kids := _children(proc.pid)) < workers:
+            assert proc.poll() is None, f"{cmd} ended before its workers started"
+            assert time.monotonic() < deadline, f"{cmd}: no {workers} workers in 120 s"
+            time.sleep(0.1)
+        time.sleep(2.0)  # into their tasks
+        proc.kill()
+        proc.wait()
+        deadline = time.monotonic() + 10
+        while any(map(_alive, kids)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        return [k for k in kids if _alive(k)]
+    finally:
+        proc.kill()
+        for kid in kids:  # a failing run leaves no orphan behind it either
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(kid, signal.SIGKILL)
+
+
+POOL_SCRIPT = """
+import sys, time
+from benchmark.core.workers import fork_pool
+pool = fork_pool(2)
+if sys.argv[1] == "busy":
+    pool.map(time.sleep, [600, 600])
+time.sleep(600)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(180)
+@pytest.mark.parametrize("state", ["idle", "busy"])
+def test_a_killed_parents_workers_end_within_seconds_idle_or_busy(state):
+    cmd = [sys.executable, "-c", POOL_SCRIPT, state]
+    assert _kill_and_count_survivors(cmd, dict(os.environ)) == []
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(400)
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["evaluate", "--skill", "attack", "--controller", "play-handcoded", "--episodes", "500"],
+        ["train", "cmaes", "--skill", "go-to-ball", "--generations", "50"],
+        ["tune-handcoded", "--episodes", "50"],
+    ],
+    ids=["evaluate", "cmaes", "tuning"],
+)
+def test_a_sigkilled_command_leaves_no_worker_behind(argv, tmp_path):
+    """The harness's, CMA-ES's and the tuning's pools, each parent SIGKILLed mid-work."""
+    if argv[0] == "train":
+        argv = [*argv, "--out", str(tmp_path / "run")]
+    cmd = [sys.executable, "-m", "benchmark", *argv, "--workers", "2"]
+    assert _kill_and_count_survivors(cmd, rooted(tmp_path)) == []

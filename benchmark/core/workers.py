@@ -34,8 +34,11 @@ from __future__ import annotations
 import contextlib
 import gc
 import multiprocessing as mp
+import os
 import signal
 import sys
+import threading
+import time
 import traceback
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -46,6 +49,8 @@ from threadpoolctl import threadpool_limits
 
 # A worker that was told to stop has this long to exit before it is killed.
 STOP_TIMEOUT_S = 10.0
+# How often a worker looks whether its parent is still alive (busy or idle).
+PARENT_WATCH_S = 0.5
 
 
 def one_thread() -> None:
@@ -95,10 +100,23 @@ class _Raised:
         return _with_cause, (self.error, f'\n"""\n{self.text}"""')
 
 
-def _serve(conn: Connection, context: Any, inherited: list[Connection]) -> None:
+def _watch_parent(parent: int) -> None:
+    """End this worker when its parent is gone. A killed parent's pipes reach an idle worker as
+    EOF, but a worker in the middle of a task reads nothing until it finishes: its parent
+    changes (it is adopted) at once, so a thread that looks every ``PARENT_WATCH_S`` ends it
+    within a second, whatever signal killed the parent (SIGKILL included)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_WATCH_S)
+    os._exit(1)
+
+
+def _serve(conn: Connection, context: Any, parent_ends: list[Connection], parent: int) -> None:
     global _worker_context
-    for other in inherited:  # the parent's ends of earlier workers' pipes: theirs, not ours
-        other.close()
+    # The parent's ends of every pipe so far, this worker's own among them: held open here,
+    # its own end would keep ``recv`` from ever seeing EOF when the parent dies.
+    for end in parent_ends:
+        end.close()
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
     # Ctrl-C reaches the whole process group: the parent handles it and stops the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     one_thread()
@@ -133,9 +151,9 @@ class ForkPool:
         try:
             for _ in range(workers):
                 ours, theirs = fork.Pipe()
-                inherited = [conn for _, conn in self._workers]
+                parent_ends = [conn for _, conn in self._workers] + [ours]
                 process = fork.Process(
-                    target=_serve, args=(theirs, context, inherited), daemon=True
+                    target=_serve, args=(theirs, context, parent_ends, os.getpid()), daemon=True
                 )
                 process.start()
                 theirs.close()
