@@ -184,3 +184,16 @@ def test_every_trained_family_shows_its_seed_1_run_on_the_field():
             assert (card.parent / target).resolve().is_file(), f"{card}: {target}"
             linked.add(Path(target).name)
     assert linked == expected
+
+
+def test_every_committed_csv_names_each_column_once():
+    """pandas reads a repeated name as ``name.1``: a notebook would plot the wrong column."""
+    import csv
+
+    for path in sorted((REPO / "results").rglob("*.csv")):
+        if "episodes" in path.relative_to(REPO / "results").parts:
+            continue  # the per-episode files: one writer, one header (test_harness)
+        with path.open(newline="") as f:
+            header = next(csv.reader(f), [])
+        repeated = sorted({h for h in header if header.count(h) > 1})
+        assert not repeated, f"{path.relative_to(REPO)} repeats {repeated}"

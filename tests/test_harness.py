@@ -1,5 +1,6 @@
 """The evaluation harness, reports and threshold check."""
 
+import json
 import os
 import shutil
 import signal
@@ -294,7 +295,21 @@ def test_the_committed_floors_are_the_rule_applied_to_the_committed_files():
     assert (REPO / "results" / "thresholds.toml").read_text() == thresholds_text(
         Record.load(REPO / "results")
     )
-    assert floor_of(200, 200) == 0.96 and floor_of(190, 200) == 0.89 and floor_of(0, 200) == 0.0
+    assert floor_of(200, 200) == 0.99 and floor_of(190, 200) == 0.94 and floor_of(0, 200) == 0.0
+    assert floor_of(21, 200) == 0.09 and floor_of(1, 200) == 0.0
+
+
+def test_a_floor_catches_a_drop_of_three_points_on_every_eligible_cell_and_passes_it_as_is():
+    """The check replays the same episodes: a cell that plays as it was passes, and one that
+    loses 0.03 of its 200 episodes (6) fails, whatever its rate (>= 0.10, the eligible)."""
+    from benchmark.reports.check import CHECK_EPISODES
+    from benchmark.reports.thresholds import CATCHES_DROP, ELIGIBLE_FROM, floor_of
+
+    n = CHECK_EPISODES
+    drop = round(CATCHES_DROP * n)
+    for k in range(int(ELIGIBLE_FROM * n), n + 1):
+        assert k / n >= floor_of(k, n), k
+        assert (k - drop) / n < floor_of(k, n), k
 
 
 def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
@@ -372,11 +387,22 @@ def test_the_claims_verdicts_follow_the_paired_test(tmp_path):
         write_records(first, folder / "handcoded.csv")
         row = tuning_improves(Record.load(tmp_path))
         assert row["verdict"] == verdict and counts in row["measured"]
-    write_records(solved, folder / "handcoded.csv")
+    write_records(failing, folder / "handcoded.csv")
     write_records(
-        [dict(r, success=r["episode"] != 7) for r in records], folder / "handcoded-tuned.csv"
+        [dict(r, success=i >= 37) for i, r in enumerate(records)],
+        tuned_file := folder / "handcoded-tuned.csv",
     )
-    assert tuning_improves(Record.load(tmp_path))["verdict"] == UNSURE  # 1 discordant episode
+    assert tuning_improves(Record.load(tmp_path))["verdict"] == UNSURE  # 3 / 0: p = 0.25
+    # a first guess that fails one episode leaves no room: even winning it is p = 1
+    write_records(
+        [dict(r, success=i >= 1) for i, r in enumerate(records)], folder / "handcoded.csv"
+    )
+    write_records(solved, tuned_file)
+    row = tuning_improves(Record.load(tmp_path))
+    assert (
+        row["verdict"].startswith("no power: ceiling at 0.99")
+        and "1 / 0 discordant" in row["measured"]
+    )
 
 
 TORCH_IN_THE_PARENT = """
@@ -710,3 +736,37 @@ def test_the_tables_read_each_per_episode_file_once(tmp_path, monkeypatch):
     assert "0.9" in tables[tmp_path / "table2_success.md"]  # the cells were read and shown
     episodes = {p: n for p, n in opened.items() if "episodes" in p.parts}
     assert episodes == {tmp_path / "episodes" / cell: 1 for cell in cells}
+
+
+def test_check_says_when_the_code_that_plays_episodes_changed_since_the_records_commit(tmp_path):
+    from benchmark.reports.check import record_older_than_code
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    git("init", "-q")
+    git("config", "user.email", "t@example.com")
+    git("config", "user.name", "t")
+    (tmp_path / "benchmark" / "sim").mkdir(parents=True)
+    (tmp_path / "benchmark" / "reports").mkdir()
+    (tmp_path / "benchmark" / "sim" / "world.py").write_text("x = 1\n")
+    git("add", "-A")
+    git("commit", "-qm", "the record's code")
+    commit = subprocess.run(
+        ["git", "-C", str(tmp_path), "rev-parse", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "metadata.json").write_text(json.dumps({"git": {"commit": commit}}))
+    assert record_older_than_code(results, tmp_path) is None
+    (tmp_path / "benchmark" / "reports" / "table.py").write_text("y = 2\n")  # reads only
+    git("add", "-A")
+    git("commit", "-qm", "a report")
+    assert record_older_than_code(results, tmp_path) is None
+    (tmp_path / "benchmark" / "sim" / "world.py").write_text("x = 2\n")
+    git("commit", "-qam", "the world")
+    note = record_older_than_code(results, tmp_path)
+    assert note.startswith(f"note: the record is older than the code: it was made by {commit[:7]}")
+    assert "(benchmark/sim/world.py)" in note
+    (results / "metadata.json").write_text("{not json")
+    assert record_older_than_code(results, tmp_path) is None

@@ -72,7 +72,9 @@ def test_a_toy_skill_and_family_go_through_train_ship_evaluate_and_the_tables(tm
     header = next(line for line in table.splitlines() if line.startswith("| skill |"))
     assert header.endswith("| toy |")
     row = next(line for line in table.splitlines() if line.startswith("| toy-reach |"))
-    assert "1.000 [1.000, 1.000] over 1 seeds" in row
+    assert (
+        "500/500 in its one run (95 % Wilson lower bound 0.992)" in row
+    )  # no 1.000 [1.000, 1.000]
     assert "| toy-reach | toy | 1 | 1.000 [" in table
 
 

@@ -60,7 +60,8 @@ def test_paired_mean_interval_is_reproducible_and_narrows_with_more_pairs():
 
 
 def test_stratified_bootstraps_on_known_runs():
-    from benchmark.core.stats import stratified_bootstrap_mean, stratified_mean_of_means
+    from benchmark.core.run_pairs import strata_run_pairs_interval
+    from benchmark.core.stats import stratified_bootstrap_mean
 
     assert stratified_bootstrap_mean([np.ones(50), np.ones(80)]) == (1.0, 1.0)
     runs = [np.zeros(500), np.full(500, 0.5), np.ones(500)]
@@ -69,7 +70,8 @@ def test_stratified_bootstraps_on_known_runs():
     assert stratified_bootstrap_mean(runs) == (lo, hi)  # the same seed, the same interval
     one = [np.ones(500)] * 3
     assert stratified_bootstrap_mean(one) == (1.0, 1.0)
-    assert stratified_mean_of_means([np.full(10, 2.0), np.full(20, 4.0)]) == (3.0, 3.0)
+    strata = [({(0, 0): np.full(10, 2.0)}, 1, 1), ({(0, 0): np.full(20, 4.0)}, 1, 1)]
+    assert strata_run_pairs_interval(strata) == (3.0, 3.0, 3.0)
 
 
 def test_iqm_cuts_a_quarter_from_each_end_as_rliable_does():
@@ -246,3 +248,22 @@ def test_resampled_means_are_the_gathered_draws_to_the_bit(kind):
         assert mine.bit_generator.state == theirs.bit_generator.state
     with pytest.raises(ValueError, match="empty"):
         resampled_means(np.array([]), rng, BOOTSTRAP_RESAMPLES)
+
+
+def test_a_time_gap_at_the_level_of_runs_resamples_runs_where_pooling_episodes_does_not():
+    from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean
+    from benchmark.core.stats import paired_mean_interval
+
+    # two runs of A against B's one run: one run 1 s slower on every episode, the other 3 s
+    pairs = {(0, 0): np.full(50, 1.0), (1, 0): np.full(50, 3.0)}
+    assert run_pairs_mean(pairs) == 2.0
+    # a resample draws the runs (1, 1), (1, 3) or (3, 3): a mean of 1, 2 or 3 s
+    assert run_pairs_interval(pairs, 2, 1) == (1.0, 3.0)
+    pooled = paired_mean_interval(np.concatenate(list(pairs.values())))
+    assert 1.7 < pooled[0] < pooled[1] < 2.3  # the episodes pooled: far narrower
+    # a pair with no episode both solved is left out; none at all has no interval
+    assert run_pairs_mean({(0, 0): np.full(5, 2.0), (1, 0): np.array([])}) == 2.0
+    assert run_pairs_interval({(0, 0): np.full(5, 2.0), (1, 0): np.array([])}, 2, 1) == (2.0, 2.0)
+    assert all(math.isnan(x) for x in run_pairs_interval({(0, 0): np.array([])}, 1, 1))
+    # both sides' runs are drawn: B's two runs 0 and 2 s apart widen it as A's would
+    assert run_pairs_interval({(0, 0): np.zeros(9), (0, 1): np.full(9, 2.0)}, 1, 2) == (0.0, 2.0)

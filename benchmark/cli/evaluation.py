@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 from pathlib import Path
 
 from benchmark.cli.common import (
@@ -277,9 +278,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from benchmark.reports.check import run_check
 
     check_counts(args)
-    ok, lines = run_check(Path(args.thresholds), args.episodes, args.workers, root=results_dir())
-    print("\n".join(lines))
-    print("threshold check passed" if ok else "threshold check FAILED")
+    out = partial(print, flush=True)  # each cell's line as it finishes, then the rest
+    ok, rest = run_check(
+        Path(args.thresholds), args.episodes, args.workers, root=results_dir(), out=out
+    )
+    print("\n".join([*rest, "threshold check passed" if ok else "threshold check FAILED"]))
     return 0 if ok else 1
 
 

@@ -68,6 +68,13 @@ class Progress:
             sys.stderr.write(self.line(status) + "\n")
             sys.stderr.flush()
 
+    def clear(self) -> None:
+        """Wipe the drawn bar, so that a line printed now stands on its own (it is redrawn
+        at the next ``advance``)."""
+        if self.enabled:
+            sys.stderr.write("\r\x1b[K")
+            sys.stderr.flush()
+
     def close(self) -> None:
         if self.enabled:
             sys.stderr.write("\n")

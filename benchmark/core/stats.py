@@ -161,23 +161,6 @@ def stratified_bootstrap_mean(
     return run_level_interval(runs, "mean", confidence, seed)
 
 
-def stratified_mean_of_means(
-    groups: list[np.ndarray], confidence: float = 0.95, seed: int = BOOTSTRAP_SEED
-) -> tuple[float, float]:
-    """Interval of the mean of the groups' means with the groups fixed (strata, e.g. skills)
-    and each group's values resampled with replacement: percentile bootstrap."""
-    values = [np.asarray(g, dtype=float) for g in groups]
-    if not values or any(v.size < 2 for v in values):
-        return math.nan, math.nan
-    rng = np.random.default_rng(seed)
-    means = np.mean(
-        [rng.choice(v, (BOOTSTRAP_RESAMPLES, v.size)).mean(axis=1) for v in values], axis=0
-    )
-    alpha = (1 - confidence) / 2
-    low, high = np.quantile(means, [alpha, 1 - alpha])
-    return float(low), float(high)
-
-
 def binary_entropy_bits(k: int, n: int) -> float:
     """The entropy (bits) of a split of ``n`` into ``k`` and ``n - k``: 1 for an even split, 0
     for one side only; nan when n is 0."""

@@ -44,21 +44,40 @@ METADATA = "metadata.json"
 PACKAGES = ("numpy", "pymunk", "gymnasium", "torch", "cma", "pandas", "matplotlib")
 
 
+# The code an evaluation runs (the reports only read what it wrote): a change here since the
+# record's commit may change what a cell would play.
+EVALUATION_CODE = (
+    "benchmark/core",
+    "benchmark/sim",
+    "benchmark/skills",
+    "benchmark/protocol",
+    "baselines",
+)
+
+
+def _git(repo: Path, *args: str) -> str | None:
+    try:
+        out = subprocess.run(["git", *args], cwd=repo, capture_output=True, text=True)
+    except OSError:
+        return None
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+def code_changed_since(commit: str, repo: Path | None = None) -> list[str] | None:
+    """The files of ``EVALUATION_CODE`` that differ between ``commit`` and the checkout
+    (committed since or not); None where git cannot say (no git, an unknown commit)."""
+    repo = repository_root() if repo is None else repo
+    out = _git(repo, "diff", "--name-only", commit, "--", *EVALUATION_CODE)
+    return None if out is None else sorted(out.splitlines())
+
+
 def git_state(repo: Path | None = None) -> dict[str, Any]:
     """The commit checked out, whether the tracked tree differs from it, and which files do
     (None outside git): a record made from uncommitted code says what was uncommitted.
     ``repo``: the repository (default: the root, ``paths.repository_root``)."""
     repo = repository_root() if repo is None else repo
-
-    def git(*args: str) -> str | None:
-        try:
-            out = subprocess.run(["git", *args], cwd=repo, capture_output=True, text=True)
-        except OSError:
-            return None
-        return out.stdout.strip() if out.returncode == 0 else None
-
-    commit = git("rev-parse", "HEAD")
-    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
+    commit = _git(repo, "rev-parse", "HEAD")
+    status = _git(repo, "status", "--porcelain", "--untracked-files=no") if commit else None
     if status is None:
         return {"commit": commit, "dirty": None}
     # what differed from the commit: the code that made the record, if it was not committed

@@ -29,7 +29,7 @@ from benchmark.protocol.ablation import (  # noqa: E402
     variant_name,
 )
 from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
-from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.training.runs import CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
 
 HEADER = [
@@ -180,8 +180,9 @@ def ablation_tables(root: Path) -> tuple[str, str]:
     ]
     for r in rows:
         success = (
-            f"{float(r['success_rate']):.3f} [{float(r['ci95_low']):.3f}, "
-            f"{float(r['ci95_high']):.3f}]"
+            interval_text(
+                r["successes"] / r["episodes"], *wilson_interval(r["successes"], r["episodes"])
+            )
             if "success_rate" in r
             else "—"
         )

@@ -25,7 +25,7 @@ from benchmark.core.stats import (  # noqa: E402
     performance_profile,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.reports.tables import fmt  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
@@ -111,13 +111,9 @@ def aggregate_tables(record: Record) -> tuple[str, str] | None:
     if not runs:
         return None
     rows, pairs = aggregate_rows(runs), improvement_rows(runs)
-    csv = csv_text(
-        [*AGGREGATE_HEADER, *IMPROVEMENT_HEADER],
-        [
-            *([_csv(r.get(h)) for h in [*AGGREGATE_HEADER, *IMPROVEMENT_HEADER]] for r in rows),
-            *([_csv(r.get(h)) for h in [*AGGREGATE_HEADER, *IMPROVEMENT_HEADER]] for r in pairs),
-        ],
-    )
+    # one column per name: a pair's skills and interval share the aggregate rows' columns
+    header = [*AGGREGATE_HEADER, *(h for h in IMPROVEMENT_HEADER if h not in AGGREGATE_HEADER)]
+    csv = csv_text(header, ([_csv(r.get(h)) for h in header] for r in [*rows, *pairs]))
     md = [
         "# The learned families across skills, at the level of runs",
         "",
@@ -148,13 +144,13 @@ def aggregate_tables(record: Record) -> tuple[str, str] | None:
         *md_header(["X", "Y", "skills", "P(X > Y)"]),
     ]
     for p in pairs:
-        shown = f"{p['p_x_beats_y']:.2f} [{p['ci95_low']:.2f}, {p['ci95_high']:.2f}]"
+        shown = interval_text(p["p_x_beats_y"], p["ci95_low"], p["ci95_high"], digits=2)
         md.append(f"| {p['family_x']} | {p['family_y']} | {p['skills']} | {shown} |")
     return csv, "\n".join(md) + "\n"
 
 
 def _interval(r: dict) -> str:
-    return f"{r['value']:.3f} [{r['ci95_low']:.3f}, {r['ci95_high']:.3f}]"
+    return interval_text(r["value"], r["ci95_low"], r["ci95_high"])
 
 
 def _csv(value) -> str:

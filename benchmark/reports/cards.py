@@ -17,7 +17,7 @@ from benchmark.core.stats import wilson_interval
 from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.record import Record
 from benchmark.protocol.store import shipped_problem
-from benchmark.reports.markdown import md_header
+from benchmark.reports.markdown import interval_text, md_header
 from benchmark.sim.params import TABLE_PROFILES
 from benchmark.skills import SKILLS
 from benchmark.training.runs import CURVE, VALIDATION
@@ -36,7 +36,7 @@ def _rates(record: Record, skill: str, seed: int, modes: list[str]) -> list[str]
             k, n = int(df["success"].sum()), len(df)
             lo, hi = wilson_interval(k, n)
             mark = "" if record.problem(files[0]) is None else " (not the protocol's)"
-            lines.append(f"| {mode} | {profile} | {k / n:.3f} [{lo:.3f}, {hi:.3f}] | {n}{mark} |")
+            lines.append(f"| {mode} | {profile} | {interval_text(k / n, lo, hi)} | {n}{mark} |")
     return lines
 
 

@@ -5,17 +5,25 @@ from __future__ import annotations
 
 import json
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
+from benchmark.core.progress import Progress
 from benchmark.core.seeds import eval_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.harness import Cell, evaluate
-from benchmark.protocol.provenance import METADATA, policy_hash_problems, version_differences
+from benchmark.protocol.provenance import (
+    METADATA,
+    code_changed_since,
+    policy_hash_problems,
+    version_differences,
+)
 from benchmark.protocol.record import Record
 from benchmark.reports.ablation import stale_ablation_tables
+from benchmark.reports.markdown import interval_text
 from benchmark.reports.report import stale_tables
 from benchmark.skills import SKILLS
 
@@ -73,7 +81,7 @@ def threshold_line(
     verdict = "ok  " if passed else "FAIL"
     return passed, (
         f"{verdict} {t.skill}/{t.name}: success {rate:.3f} "
-        f"[{lo:.3f}, {hi:.3f}] over {len(records)} episodes, "
+        f"{interval_text(None, lo, hi)} over {len(records)} episodes, "
         f"threshold {t.min_success:.3f}"
     )
 
@@ -108,23 +116,67 @@ def run_check(
     workers: int = 2,
     *,
     root: Path,
+    out: Callable[[str], None] | None = None,
 ) -> tuple[bool, list[str]]:
-    """(all passed, report lines): every threshold, then the record's own problems."""
-    results = [threshold_line(t, episodes, workers) for t in load_thresholds(thresholds_path)]
+    """(all passed, report lines): every threshold, then the record's own problems. ``out``
+    (the command's print) takes each threshold's line instead, as its cell finishes, under a
+    progress bar over the cells (on stderr), so that a check shows its life as it goes; the
+    lines answered are then the rest."""
+    thresholds = load_thresholds(thresholds_path)
+    progress = Progress(len(thresholds), "check", "cell", piped_lines=True)
+    progress.enabled &= out is not None
+    progress.piped_lines &= out is not None
+    results = []
+    for t in thresholds:
+        results.append(threshold_line(t, episodes, workers))
+        if out is not None:
+            progress.clear()
+            out(results[-1][1])
+        progress.advance(1, t.name)
+    progress.close()
     problems = record_problems(Record.load(root))
-    lines = [line for _, line in results] + problems
+    lines = ([] if out is not None else [line for _, line in results]) + problems
     differ = version_differences(recorded_versions(root))
     if differ:  # said plainly, not failed: a floor still holds or not on these versions
         lines.append("note: installed versions differ from the record's: " + "; ".join(differ))
+    older = record_older_than_code(root)
+    if older:  # said, not failed: most code changes leave every episode as it was
+        lines.append(older)
     return all(ok for ok, _ in results) and not problems, lines
 
 
-def recorded_versions(root: Path) -> dict[str, str | None]:
-    """The package versions ``metadata.json`` says the record was made with."""
+def _metadata(root: Path) -> dict:
     path = root / METADATA
     if not path.is_file():
         return {}
     try:
-        return dict(json.loads(path.read_text()).get("packages", {}))
-    except (ValueError, TypeError, AttributeError):
+        data = json.loads(path.read_text())
+    except ValueError:
         return {}
+    return data if isinstance(data, dict) else {}
+
+
+def recorded_versions(root: Path) -> dict[str, str | None]:
+    """The package versions ``metadata.json`` says the record was made with."""
+    try:
+        return dict(_metadata(root).get("packages", {}))
+    except (TypeError, ValueError):
+        return {}
+
+
+def record_older_than_code(root: Path, repo: Path | None = None) -> str | None:
+    """A note when the code that plays episodes changed since the commit ``metadata.json``
+    names as the record's: the record is older than the code (None: the same, or unknown)."""
+    git = _metadata(root).get("git")
+    commit = git.get("commit") if isinstance(git, dict) else None
+    if not isinstance(commit, str):
+        return None
+    changed = code_changed_since(commit, repo)
+    if not changed:
+        return None
+    shown = ", ".join(changed[:5]) + (f" and {len(changed) - 5} more" if len(changed) > 5 else "")
+    return (
+        f"note: the record is older than the code: it was made by {commit[:7]}, and since then "
+        f"{len(changed)} file(s) of the code that plays episodes changed ({shown}); "
+        "make reproduce-tables makes it anew"
+    )

@@ -17,7 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
-from benchmark.core.stats import run_level_interval, stratified_mean_of_means, wilson_interval
+from benchmark.core.run_pairs import run_pairs_mean, strata_run_pairs_interval
+from benchmark.core.stats import (
+    mcnemar_exact,
+    run_level_interval,
+    wilson_interval,
+)
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import compare
 from benchmark.reports.conjectures import (
@@ -26,7 +31,7 @@ from benchmark.reports.conjectures import (
     primitives_compose,
     stochastic_open_angle,
 )
-from benchmark.reports.markdown import md_header
+from benchmark.reports.markdown import interval_text, md_header, runs_rate_text
 from benchmark.reports.tables import p_text
 from benchmark.reports.verdicts import (
     FAILS,
@@ -44,10 +49,12 @@ from benchmark.reports.verdicts import (
 )
 
 
-def learned_at_least_handcoded(record: Record) -> dict | None:
-    """A claim about the algorithm: decided on its runs (each minus the hand-coded skill on the
-    same episodes), never on their episodes pooled."""
-    parts, negative = [], False
+def learned_overall_better(record: Record) -> dict | None:
+    """The abstract's "an overall better success rate": a claim about the three skills
+    together and about the algorithm, so decided on the mean over the skills of each skill's
+    mean over DDPG's runs (each run minus hand-coded on the same episodes); each skill's own
+    figures stand beside it as findings, not as parts of the verdict."""
+    strata, parts = [], []
     for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
         a, b = (
@@ -57,49 +64,66 @@ def learned_at_least_handcoded(record: Record) -> dict | None:
         if a is None or b is None:
             return None
         diffs = runs_minus(a, b)
+        strata.append(({(i, 0): d.astype(float) for i, d in enumerate(diffs)}, len(diffs), 1))
         mean = float(np.mean([d.mean() for d in diffs]))
         low, high = run_level_interval(diffs, "mean")
-        negative |= high < 0
-        worse, _ = holm_runs(a, b)
-        shown = f" ({', '.join(worse)})" if worse else ""
+        worse, better = holm_runs(a, b)
         parts.append(
-            f"{skill}: {mean:+.3f} {ci_text(low, high)} over {len(diffs)} runs, "
-            f"{len(worse)} of {len(diffs)} runs significantly worse{shown} (paper "
-            f"{row.success[TRAINED]} vs {row.success[HANDCODED]})"
+            f"{skill} {mean:+.3f} {ci_text(low, high)}, {len(worse)} of {len(diffs)} runs "
+            f"significantly worse and {len(better)} better (paper {row.success[TRAINED]} vs "
+            f"{row.success[HANDCODED]})"
         )
+    mean, low, high = strata_run_pairs_interval(strata)
     return {
-        "claim": "DDPG succeeds at least as often as the hand-coded skills, on every skill",
-        "measured": "; ".join(parts),
-        "test": "each DDPG run minus hand-coded on the same 500 episodes, run paired with run; "
-        "the mean over runs with a 95 % stratified bootstrap over runs and episodes: does not "
-        "hold if that interval lies below 0 on any skill. Each run's exact McNemar, "
-        f"Holm-corrected across the runs (p < {SIGNIFICANCE}), counts the runs significantly "
-        "worse; no test pools one run's episodes with several runs'",
-        "verdict": FAILS if negative else HOLDS,
+        "claim": 'the learned skills achieve "an overall better success rate" than the '
+        'hand-coded ones (abstract; §IV-B: "the overall higher success rate of DRL approach '
+        'compared to original hand-coded policy")',
+        "measured": f"mean over the three skills {mean:+.3f} {ci_text(low, high)}. Per skill "
+        f"(findings, not the verdict): {'; '.join(parts)}",
+        "test": "the mean over the three skills of each skill's mean over DDPG's runs of the "
+        "run's rate minus the first-guess hand-coded skill's, on the same 500 episodes; 95 % "
+        "stratified bootstrap drawing each skill's runs, then their episodes: holds if the "
+        "interval lies above 0, does not hold if below. Per skill, each run's exact McNemar, "
+        f"Holm-corrected across the runs (p < {SIGNIFICANCE})",
+        "verdict": HOLDS if low > 0 else FAILS if high < 0 else UNSURE,
     }
 
 
 def tuning_improves(record: Record) -> dict | None:
+    """A paired test can only find an improvement the first guess leaves room for: where even
+    a fine-tuned skill that won every episode the first guess lost would not reach the level,
+    and the test found nothing, it had no power, which is no verdict at all (not a draw)."""
     a = side_named(record, "turn-and-shoot", "default", "handcoded-tuned")
     b = side_named(record, "turn-and-shoot", "default", "handcoded")
     if a is None or b is None:
         return None
     c = compare(a, b)
     rows = PAPER_SKILLS["turn-and-shoot"].rows
-    better = HOLDS if c["difference"] > 0 else FAILS
-    verdict = UNSURE if c["mcnemar_p"] >= SIGNIFICANCE else better
+    room = int((~b.successes[0]).sum())  # the most episodes fine-tuning could win
+    if c["mcnemar_p"] < SIGNIFICANCE:  # a worse fine-tuning is found whatever the ceiling
+        verdict = HOLDS if c["difference"] > 0 else FAILS
+    elif mcnemar_exact(room, 0) >= SIGNIFICANCE:
+        verdict = f"no power: ceiling at {c['b_rate']:.3f}"
+    else:
+        verdict = UNSURE
     return {
-        "claim": "fine-tuning improves the hand-coded turn-and-shoot",
+        "claim": 'fine-tuning improves the hand-coded turn-and-shoot (§IV-B: "Only after '
+        "taking a lot of effort fine-tuning some threshold in the code does the performance "
+        'go up")',
         "measured": f"{c['a_rate']:.3f} vs {c['b_rate']:.3f}: {c['difference']:+.3f} "
         f"{ci_text(c['ci95_low'], c['ci95_high'])}, {c['only_a']} / {c['only_b']} discordant, "
         f"{p_text(c['mcnemar_p'])} (paper {rows[1].success[HANDCODED]} vs "
         f"{rows[0].success[HANDCODED]})",
-        "test": f"fine-tuned minus first guess, paired; exact McNemar at p < {SIGNIFICANCE}",
+        "test": f"fine-tuned minus first guess, paired; exact McNemar at p < {SIGNIFICANCE}. "
+        f"No power when the first guess fails so few episodes ({room} here) that winning "
+        "them all would not reach that level",
         "verdict": verdict,
     }
 
 
 def cmaes_pattern(record: Record) -> dict | None:
+    """Three claims in one sentence: one verdict per skill, and the sentence holds only if
+    every part does (it does not hold if any part does not; otherwise it cannot separate)."""
     expected = {"go-to-ball": "fails", "turn-and-shoot": "fails", "shoot-goalie": "solves"}
     parts, verdicts = [], []
     for skill, want in expected.items():
@@ -108,30 +132,37 @@ def cmaes_pattern(record: Record) -> dict | None:
             return None
         rate, low, high = family_rate(side)
         if want == "fails":
-            verdicts.append(
-                HOLDS if high < FAILS_BELOW else FAILS if low >= FAILS_BELOW else UNSURE
-            )
+            verdict = HOLDS if high < FAILS_BELOW else FAILS if low >= FAILS_BELOW else UNSURE
         else:
-            verdicts.append(
-                HOLDS if low >= SOLVES_FROM else FAILS if high < SOLVES_FROM else UNSURE
-            )
+            verdict = HOLDS if low >= SOLVES_FROM else FAILS if high < SOLVES_FROM else UNSURE
+        verdicts.append(verdict)
         paper = PAPER_SKILLS[skill].rows[0].success[CMAES]
-        parts.append(f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] (paper {paper})")
-    verdict = FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS
+        wins = [int(r["success"].sum()) for r in side.runs]
+        shown = runs_rate_text(wins, [len(r) for r in side.runs], low, high)
+        parts.append(
+            f"{skill} ({want}): {shown} over {len(side.runs)} runs (paper {paper}): {verdict}"
+        )
+    overall = FAILS if FAILS in verdicts else UNSURE if UNSURE in verdicts else HOLDS
+    by_skill = ", ".join(f"{s}: {v}" for s, v in zip(expected, verdicts, strict=True))
     return {
-        "claim": "CMA-ES fails go-to-ball and turn-and-shoot but solves shoot-goalie",
+        "claim": "CMA-ES fails go-to-ball and turn-and-shoot but solves shoot-goalie (§IV-B: "
+        '"CMA-ES only learns the shoot-goalie skill perfectly, but hardly learns reasonable '
+        'policies for the other two skills")',
         "measured": "; ".join(parts),
         "test": "CMA-ES mean over its training seeds, 95 % stratified bootstrap over seeds and "
         f"episodes (Agarwal et al. 2021); fails = interval below {FAILS_BELOW}, solves = "
-        f"interval above {SOLVES_FROM}",
-        "verdict": verdict,
+        f"interval above {SOLVES_FROM}; one verdict per skill, and the sentence holds if every "
+        "skill's does, does not hold if any skill's does not, and cannot separate otherwise",
+        "verdict": f"{overall} ({by_skill})",
     }
 
 
 def _time_gaps(record: Record) -> tuple[list[str], float, float, float, float] | None:
-    """(per-skill texts, the mean of the skills' paired DDPG-minus-hand-coded time gaps, its
-    95 % interval, the paper's mean gap), over the episodes both solved."""
-    groups, parts, paper_gaps = [], [], []
+    """(per-skill texts, the mean over the skills of each skill's DDPG-minus-hand-coded time
+    gap, its 95 % interval, the paper's mean gap). A skill's gap is the mean over DDPG's runs
+    of each run's mean paired gap (the episodes both solved): a claim about the algorithm is
+    decided on its runs, and the interval draws the runs, then their episodes."""
+    strata, parts, paper_gaps = [], [], []
     for skill, paper in PAPER_SKILLS.items():
         row = paper.rows[0]
         a, b = (
@@ -140,22 +171,22 @@ def _time_gaps(record: Record) -> tuple[list[str], float, float, float, float] |
         )
         if a is None or b is None:
             return None
-        diffs = []
-        for x in a.runs:
-            for y in b.runs:
+        pairs = {}
+        for i, x in enumerate(a.runs):
+            for j, y in enumerate(b.runs):
                 both = x["success"].to_numpy(bool) & y["success"].to_numpy(bool)
-                diffs.append(x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both])
-        d = np.concatenate(diffs)
-        groups.append(d)
-        parts.append(f"{skill} {d.mean():+.2f} s")
+                pairs[i, j] = x["time_s"].to_numpy()[both] - y["time_s"].to_numpy()[both]
+        strata.append((pairs, len(a.runs), len(b.runs)))
+        parts.append(f"{skill} {run_pairs_mean(pairs):+.2f} s")
         paper_gaps.append(row.time_s[TRAINED][0] - row.time_s[HANDCODED][0])
-    low, high = stratified_mean_of_means(groups)
-    return parts, float(np.mean([g.mean() for g in groups])), low, high, np.mean(paper_gaps)
+    mean, low, high = strata_run_pairs_interval(strata)
+    return parts, mean, low, high, float(np.mean(paper_gaps))
 
 
 TIME_TEST = (
-    "the mean of the three skills' paired time differences (DDPG minus hand-coded, episodes "
-    "both solved), 95 % bootstrap resampling episodes within each skill; "
+    "the mean over the three skills of each skill's mean over DDPG's runs of the run's paired "
+    "time difference (DDPG minus hand-coded, episodes both solved); 95 % stratified bootstrap "
+    "drawing each skill's runs, then their episodes; "
 )
 
 
@@ -166,7 +197,8 @@ def learned_slower(record: Record) -> dict | None:
         return None
     parts, mean, low, high, _ = gaps
     return {
-        "claim": "the learned skills are slower than the hand-coded ones",
+        "claim": 'the learned skills are slower than the hand-coded ones (abstract: "at the '
+        'expense of taking 0.29 seconds slower on average for all three skills")',
         "measured": f"{', '.join(parts)}; mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}]",
         "test": TIME_TEST + "holds if the interval lies above 0, does not hold if below",
         "verdict": HOLDS if low > 0 else FAILS if high < 0 else UNSURE,
@@ -180,7 +212,8 @@ def learned_slower_by(record: Record) -> dict | None:
         return None
     parts, mean, low, high, paper_gap = gaps
     return {
-        "claim": f"the learned skills are slower by {paper_gap:.2f} s on average",
+        "claim": f"the learned skills are slower by {paper_gap:.2f} s on average (abstract; "
+        '§IV-B: "0.29 seconds on average of all skills")',
         "measured": f"mean {mean:+.2f} s [{low:+.2f}, {high:+.2f}], {mean / paper_gap:.1f}x "
         "the paper's gap",
         "test": TIME_TEST + f"holds if the paper's {paper_gap:.2f} s lies inside the interval",
@@ -199,8 +232,8 @@ def transfer(record: Record) -> dict | None:
         r_low, r_high = wilson_interval(k, n)
         verdicts.append(FAILS if high < r_low else HOLDS if low <= r_high else UNSURE)
         parts.append(
-            f"{skill}: {rate:.3f} [{low:.3f}, {high:.3f}] vs real robots {k}/{n} "
-            f"[{r_low:.2f}, {r_high:.2f}]"
+            f"{skill}: {interval_text(rate, low, high)} vs real robots {k}/{n} "
+            f"{interval_text(None, r_low, r_high, 2)}"
         )
     counts = ", ".join(f"{p.real_robot[0]}/{p.real_robot[1]}" for p in PAPER_SKILLS.values())
     return {
@@ -214,7 +247,7 @@ def transfer(record: Record) -> dict | None:
 
 
 CONCLUSIONS = (
-    learned_at_least_handcoded,
+    learned_overall_better,
     tuning_improves,
     cmaes_pattern,
     learned_slower,
@@ -244,7 +277,12 @@ def claims_table(record: Record) -> str:
         "Our measured figures (95 % intervals in brackets), the test, and the verdict, "
         "computed from `results/episodes/` (`python -m benchmark tables`). A claim about an "
         "algorithm is decided on its runs; a claim about a policy run by run, and its verdict "
-        "says for how many. A claim whose cells are missing is left out.",
+        "says for how many. A claim whose cells are missing is left out. Each claim is its "
+        "own hypothesis, tested as the paper states it, at p < 0.05 (95 % intervals), with "
+        "no correction across the table: each row is one of the paper's statements read on "
+        "its own, not one picked among many, and no verdict leans on another. Within a "
+        "claim, the tests over several runs are Holm-corrected across the runs. A test that "
+        "could not have found the claim, however the episodes had gone, says so (no power).",
     ]
     for title, claims in SECTIONS:
         rows = [row for claim in claims if (row := claim(record)) is not None]

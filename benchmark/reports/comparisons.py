@@ -23,6 +23,7 @@ import pandas as pd
 from baselines.registry import is_learned
 from benchmark.core.atomic import csv_text
 from benchmark.core.paths import controller_name, split_run_name
+from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean
 from benchmark.core.stats import (
     holm_adjusted,
     mcnemar_exact,
@@ -109,7 +110,7 @@ def compare(a: Side, b: Side, matched: bool = False, memo: dict | None = None) -
     ``matched``: the two sides hold the same runs (one controller on two profiles), paired run
     with run rather than every run with every run. ``memo``: ``two_family_interval``'s, kept
     by a caller comparing many pairs."""
-    diffs, times, only_a, only_b = [], [], 0, 0
+    diffs, times, only_a, only_b = [], {}, 0, 0
     runs_a, runs_b = range(len(a.runs)), range(len(b.runs))
     pairs = (
         list(zip(runs_a, runs_b, strict=True))
@@ -122,10 +123,15 @@ def compare(a: Side, b: Side, matched: bool = False, memo: dict | None = None) -
         only_a += int(np.sum(sa & ~sb))
         only_b += int(np.sum(~sa & sb))
         both = sa & sb
-        times.append(a.times_s[i][both] - b.times_s[j][both])
-    d, t = np.concatenate(diffs), np.concatenate(times)
-    t_low, t_high = paired_mean_interval(t)
+        times[i, j] = a.times_s[i][both] - b.times_s[j][both]
+    d, t = np.concatenate(diffs), np.concatenate(list(times.values()))
     pooled = not matched and (a.pooled or b.pooled)
+    if pooled:  # a family's time is its runs': the mean over run pairs, runs resampled
+        time_difference = run_pairs_mean(times)
+        t_low, t_high = run_pairs_interval(times, len(a.runs), len(b.runs))
+    else:
+        time_difference = float(t.mean()) if t.size else math.nan
+        t_low, t_high = paired_mean_interval(t)
     if pooled:
         # a pooled side is runs, not episodes: each run pair's own McNemar, Holm-corrected
         # across the pairs, and an interval that redraws each side's runs on its own; no
@@ -156,7 +162,7 @@ def compare(a: Side, b: Side, matched: bool = False, memo: dict | None = None) -
         "mcnemar_p": p_value,
         "run_pairs_differ": run_pairs,
         "both_solved": t.size,
-        "time_difference_s": float(t.mean()) if t.size else math.nan,
+        "time_difference_s": time_difference,
         "time_ci95_low": t_low,
         "time_ci95_high": t_high,
     }
@@ -218,7 +224,9 @@ def comparisons_tables(record: Record, skills: list[str]) -> tuple[str, str]:
         "minus the other side's, with an interval that redraws each side's runs (and their "
         "episodes) on its own, and in place of one p, how many of its run pairs differ "
         "(each pair's exact McNemar, Holm-corrected across the pairs, p < 0.05); its only A / "
-        "only B count the episodes over all its run pairs.",
+        "only B count the episodes over all its run pairs, and its Δt is the mean over run "
+        "pairs of each pair's mean, its interval drawing each side's runs, then each pair's "
+        "episodes.",
     ]
     for profile in TABLE_PROFILES:
         for skill in skills:

@@ -30,6 +30,7 @@ from benchmark.core.stats import (
 )
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
+from benchmark.reports.markdown import interval_text
 from benchmark.reports.open_angle import open_angle_rows
 from benchmark.reports.presentation import shown
 from benchmark.reports.tables import p_text
@@ -81,8 +82,8 @@ def one_side(record: Record) -> dict | None:
     follows = [q < SIGNIFICANCE for q in holm_adjusted(ps)]
     verdict, others = runs_verdict([r["controller"] for r in runs], follows)
     parts = [
-        f"{r['controller']}: {r['left']} left / {r['right']} right, larger side {share:.3f} "
-        f"[{low:.3f}, {high:.3f}]"
+        f"{r['controller']}: {r['left']} left / {r['right']} right, larger side "
+        f"{interval_text(share, low, high)}"
         for r, (share, low, high) in zip(runs, sides_, strict=True)
     ]
     return {
@@ -99,8 +100,9 @@ def _best_response_part(r: dict) -> str:
     low, high = wilson_interval(r["best_response_successes"], r["episodes"])
     return (
         (
-            f"{r['controller']}: {r['default_rate']:.3f} -> {r['best_response_rate']:.3f} "
-            f"[{low:.3f}, {high:.3f}] against a goalie at its y*, {r['difference']:+.3f} "
+            f"{r['controller']}: {r['default_rate']:.3f} -> "
+            f"{interval_text(r['best_response_rate'], low, high)} against a goalie at its y*, "
+            f"{r['difference']:+.3f} "
             f"{ci_text(r['ci95_low'], r['ci95_high'])}, {p_text(r['mcnemar_p'])}"
         ),
         low,

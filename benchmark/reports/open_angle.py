@@ -47,7 +47,7 @@ from benchmark.protocol.open_angle import (  # noqa: E402
     shooters,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.reports.tables import fmt, fmt_significant, p_text  # noqa: E402
 
 HEADER = [
@@ -210,7 +210,7 @@ def _md_row(r: dict) -> str:
 
     split = f"{r['left']} / {r['right']}"
     share = (
-        f"{r['left_share']:.2f} [{r['left_ci95_low']:.2f}, {r['left_ci95_high']:.2f}]"
+        interval_text(r["left_share"], r["left_ci95_low"], r["left_ci95_high"], digits=2)
         if r["goals"]
         else "—"
     )

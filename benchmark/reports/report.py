@@ -116,9 +116,12 @@ def table3(record: Record, profile: str = PROFILE) -> tuple[str, str]:
         table_columns(time=True),
         "Table III: time to success in s (default profile)",
         [
-            "Mean ± sample standard deviation over the successful episodes of the 500 (a "
-            "learned family: over every seed's successful episodes), the paper's beside. The "
-            "fine-tuned row's learned columns repeat the turn-and-shoot runs.",
+            "Mean ± sample standard deviation over the successful episodes of the 500, the "
+            "paper's beside. A learned family's time is its runs': the mean over its seeds of "
+            "each seed's mean time to success (a seed without a success left out), with a 95 % "
+            "stratified bootstrap interval over those seeds and their successful episodes, "
+            "and each seed's own mean ± std and n. The fine-tuned row's learned columns repeat "
+            "the turn-and-shoot runs.",
             times_note(record, profile),
         ],
     )

@@ -42,7 +42,7 @@ from benchmark.core.stats import (  # noqa: E402
 )
 from benchmark.protocol.harness import Evaluation, evaluate_controller  # noqa: E402
 from benchmark.protocol.record import Record  # noqa: E402
-from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.reports.tables import p_text  # noqa: E402
 from benchmark.sim.params import TABLE_PROFILES  # noqa: E402
 
@@ -125,7 +125,7 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
         s = ev.summary
         md += [
             "",
-            f"## {ev.skill}, {ev.profile}: {s.success_rate:.3f} [{s.ci95[0]:.3f}, {s.ci95[1]:.3f}]"
+            f"## {ev.skill}, {ev.profile}: {interval_text(s.success_rate, *s.ci95)}"
             f" over {s.episodes} episodes",
             "",
             *md_header(["against", "runs", "across runs", "better / worse", "per run"]),

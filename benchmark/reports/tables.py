@@ -31,7 +31,7 @@ from benchmark.core.stats import (
     wilson_interval,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import md_header
+from benchmark.reports.markdown import interval_text, md_header, runs_rate_text
 from benchmark.reports.presentation import shown
 from benchmark.skills import SKILLS
 
@@ -132,10 +132,11 @@ def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
             "ci95_high": fmt(hi),
         }
         success = df["success"].to_numpy(float)
-        return fields, f"{k / n:.3f} [{lo:.3f}, {hi:.3f}], n = {n}", success
+        return fields, f"{interval_text(k / n, lo, hi)}, n = {n}", success
 
     def pooled(runs: list[Any]) -> tuple[dict[str, Any], str]:
         rates, sizes = [float(r.mean()) for r in runs], [r.size for r in runs]
+        wins = [int(r.sum()) for r in runs]
         mean = float(np.mean(rates))
         lo, hi = stratified_bootstrap_mean(runs)
         middle = iqm(rates)  # the interquartile mean over runs (rliable's IQM)
@@ -151,10 +152,12 @@ def success_measure(paper_value: Callable[[Row, Column], str]) -> Measure:
             "iqm_ci95_low": fmt(iqm_lo),
             "iqm_ci95_high": fmt(iqm_hi),
         }
+        if len(set(rates)) == 1 and rates[0] in (0.0, 1.0):  # every run none or all: said so
+            return fields, runs_rate_text(wins, sizes, lo, hi)
         # with fewer than four runs the IQM cuts nothing: it is the mean, and not repeated
-        shown_iqm = f", IQM {middle:.3f} [{iqm_lo:.3f}, {iqm_hi:.3f}]" if len(rates) >= 4 else ""
+        shown_iqm = f", IQM {interval_text(middle, iqm_lo, iqm_hi)}" if len(rates) >= 4 else ""
         text = (
-            f"{mean:.3f} [{lo:.3f}, {hi:.3f}] over {len(rates)} seeds{shown_iqm} (range "
+            f"{interval_text(mean, lo, hi)} over {len(rates)} seeds{shown_iqm} (range "
             f"{min(rates):.3f}–{max(rates):.3f}; n = {min(sizes)} each)"
         )
         return fields, text
@@ -193,21 +196,29 @@ def time_measure(paper_time: Callable[[Row, Column], tuple[float, float] | None]
         return fields, f"{mean:.2f} ± {_std(std)}, n = {len(times)}{_few(len(times))}", times
 
     def pooled(runs: list[np.ndarray]) -> tuple[dict[str, Any], str]:
-        """Mean ± std over every successful episode of every seed."""
-        times = np.concatenate(runs)
-        mean, std = mean_std(times)
-        with_success = sum(1 for t in runs if len(t))
-        fields = {"successes": len(times), "time_mean_s": fmt(mean, 3), "time_std_s": fmt(std, 3)}
-        if not len(times):
-            text = f"no success over {len(runs)} seeds"
-        else:
-            per_seed = " / ".join("—" if not len(t) else f"{t.mean():.2f}" for t in runs)
-            text = (
-                f"{mean:.2f} ± {_std(std)} over {len(runs)} seeds' {len(times)} successes"
-                f"{_few(len(times))} (each seed's mean: {per_seed})"
-            )
-            if with_success < len(runs):
-                text += f" ({with_success} of {len(runs)} seeds succeeded)"
+        """The mean over the seeds of each seed's mean time to success (a seed without a
+        success has none, and is left out), with a stratified bootstrap interval over those
+        seeds and their successful episodes: a family's time is its runs', as its rate is."""
+        timed = [t for t in runs if len(t)]
+        successes = sum(len(t) for t in runs)
+        fields = {"successes": successes, "time_mean_s": "", "time_std_s": ""}
+        if not timed:
+            return fields, f"no success over {len(runs)} seeds"
+        mean = float(np.mean([t.mean() for t in timed]))
+        lo, hi = run_level_interval(timed, "mean")
+        fields.update(
+            time_mean_s=fmt(mean, 3), time_ci95_low_s=fmt(lo, 3), time_ci95_high_s=fmt(hi, 3)
+        )
+        per_seed = " / ".join(
+            "—, n = 0" if not len(t) else f"{t.mean():.2f} ± {_std(mean_std(t)[1])}, n = {len(t)}"
+            for t in runs
+        )
+        text = (
+            f"{interval_text(mean, lo, hi, 2)}, the mean of {len(timed)} seeds' means"
+            f"{_few(successes)} (each seed: {per_seed})"
+        )
+        if len(timed) < len(runs):
+            text += f" ({len(timed)} of {len(runs)} seeds succeeded)"
         return fields, text
 
     return Measure(TIME_HEADER, paper, of_file, pooled, per_seed=False)
@@ -241,6 +252,8 @@ TIME_HEADER = [
     "successes",
     "time_mean_s",
     "time_std_s",
+    "time_ci95_low_s",
+    "time_ci95_high_s",
     "paper_mean_s",
     "paper_std_s",
     "status",

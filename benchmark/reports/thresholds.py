@@ -1,31 +1,33 @@
 """``results/thresholds.toml``, the CI check's floors, computed from the committed per-episode
 files under one rule (``python -m benchmark thresholds``), never typed: every default cell
 whose first ``CHECK_EPISODES`` evaluation episodes (what ``check`` plays again) succeed at
-least ``ELIGIBLE_FROM`` of the time gets a floor at the lower end of the 99 % Wilson interval of
-that rate, rounded down to 0.01. A fresh check replays those episodes bit for bit, so the
-floor trips on a regression and leaves room for a changed-but-equivalent model; a cell below
+least ``ELIGIBLE_FROM`` of the time gets a floor at its measured count less ``MARGIN_EPISODES``,
+as a rate rounded down to 0.01. A fresh check replays those episodes bit for bit, so a floor
+can sit this close: the margin leaves room for an evaluation change that moves an episode or
+two of a chaotic trajectory, and a drop of ``CATCHES_DROP`` (6 of 200 episodes) always fails
+(at most 2 + 2 episodes of margin and rounding lie under the measured count). A cell below
 ``ELIGIBLE_FROM`` gets none (a floor near 0 could hardly fail). The random controller, the
-floor of every table, and cells that are not the protocol's are left out."""
+floor of every table, and cells that are not the protocol's are left out. (Before: the 99 %
+Wilson interval's lower end, 0.04-0.10 under the measured rates: 8-20 episodes of 200 could
+be lost before ``check`` failed.)"""
 
 from __future__ import annotations
 
-import math
-
 from benchmark.core.paths import split_run_name
-from benchmark.core.stats import wilson_interval
 from benchmark.protocol.record import Record
 from benchmark.reports.check import CHECK_EPISODES
 from benchmark.skills import SKILLS
 
 ELIGIBLE_FROM = 0.10
-Z99 = 2.5758293035489004  # two-sided 99 % normal quantile
+MARGIN_EPISODES = 2
+CATCHES_DROP = 0.03  # the verdicts issue's: a drop this large on any checked cell fails
 NOT_CHECKED = ("random",)
 
 
 def floor_of(successes: int, n: int) -> float:
-    """The rule: the 99 % Wilson interval's lower end, rounded down to 0.01."""
-    low, _ = wilson_interval(successes, n, z=Z99)
-    return math.floor(low * 100 + 1e-9) / 100
+    """The rule: the measured count less ``MARGIN_EPISODES``, as a rate rounded down to 0.01
+    (exact in integers: no rate's binary rounding moves a floor)."""
+    return max(0, (successes - MARGIN_EPISODES) * 100 // n) / 100
 
 
 def floors(record: Record) -> dict[str, list[tuple[str, float, int, int]]]:
@@ -52,8 +54,10 @@ def thresholds_text(record: Record) -> str:
         "# (and so by the tests and CI) on fresh runs of the first 200 evaluation episodes,",
         "# default profile. Written by `python -m benchmark thresholds` from the committed",
         "# per-episode files, under one rule: every cell whose first 200 episodes succeed at",
-        f"# least {ELIGIBLE_FROM:.2f} of the time has a floor at the lower end of the 99 % Wilson",
-        "# interval of that rate, rounded down to 0.01; the others have none (a floor near 0",
+        f"# least {ELIGIBLE_FROM:.2f} of the time has a floor at its measured count less "
+        f"{MARGIN_EPISODES} episodes,",
+        "# as a rate rounded down to 0.01 (the check replays the same episodes bit for bit, so",
+        f"# a drop of {CATCHES_DROP:.2f} always fails); the others have none (a floor near 0",
         "# could hardly fail); the random controller is the tables' floor and is not checked.",
         "# A learned family's run is named <family>-seed<K>.",
     ]

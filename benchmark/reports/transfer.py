@@ -23,7 +23,7 @@ from benchmark.core.paths import split_run_name  # noqa: E402
 from benchmark.core.stats import wilson_interval  # noqa: E402
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
-from benchmark.reports.markdown import md_header  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.reports.presentation import shown
 from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
 from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
@@ -155,7 +155,7 @@ def transfer_tables(record: Record) -> tuple[str, str]:
         if spec.real_robot:
             k, n = spec.real_robot
             lo, hi = wilson_interval(k, n)
-            md.append(f"| {spec.name} | {k}/{n} = {k / n:.3f} | [{lo:.2f}, {hi:.2f}] |")
+            md.append(f"| {spec.name} | {k}/{n} = {k / n:.3f} | {interval_text(None, lo, hi, 2)} |")
     return _csv(rows), "\n".join(md) + "\n"
 
 

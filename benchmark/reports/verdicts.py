@@ -11,6 +11,7 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.stats import holm_adjusted, mcnemar_exact, stratified_bootstrap_mean
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
+from benchmark.reports.markdown import interval_text
 from benchmark.reports.presentation import shown
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "cannot separate"
@@ -38,7 +39,8 @@ def family_side(record: Record, skill: str, profile: str, paper_column: str) -> 
 
 
 def ci_text(low: float, high: float, digits: int = 3) -> str:
-    return f"[{low:+.{digits}f}, {high:+.{digits}f}]"
+    """A difference's interval, signed."""
+    return interval_text(None, low, high, digits, signed=True)
 
 
 def family_rate(side: Side) -> tuple[float, float, float]:
