@@ -83,6 +83,9 @@ class Family:
     """the files a finished run folder holds and ``ship`` copies"""
     shipped_folders: tuple[str, ...] = ()
     """the folders ``ship`` copies"""
+    optional_files: tuple[str, ...] = ()
+    """files ``ship`` copies (and hashes) where a finished run has them (``best.npz``, the
+    best-validation actor beside a final one that differs)"""
     policy_file: str | None = None
     """the shipped file its controller loads (``make(skill, policy=run / policy_file)``)"""
     describe_run: Callable[[Path], RunRecord] | None = None
@@ -97,6 +100,12 @@ class Family:
     runs' training seeds"""
     composition: Composition | None = None
     """what a play (``baselines.plays``) is made of; None for any other family"""
+    profiles: tuple[str, ...] | None = None
+    """the profiles its cells play on (None: every one): a run's best-validation actor plays
+    Table II's ``default`` only, as the fair-race issue has it"""
+    needs_file: str | None = None
+    """a file of the shipped run its cell plays, without which the run has no cell of this
+    family (``best.npz``: shipped only where the best is not the final snapshot)"""
 
     @property
     def trains(self) -> bool:
@@ -120,7 +129,14 @@ class Family:
                 *(set(shipped_seeds(self.runs_family, s, root)) for s in self.composition.skills)
             )
             return sorted(common)
-        return shipped_seeds(self.runs_family, skill, root)
+        seeds = shipped_seeds(self.runs_family, skill, root)
+        if self.needs_file is None:
+            return seeds
+        folder = root / "policies" / self.runs_family / skill
+        return [k for k in seeds if (folder / f"seed{k}" / self.needs_file).is_file()]
+
+    def plays_on(self, profile: str) -> bool:
+        return self.profiles is None or profile in self.profiles
 
     def has_skill(self, skill: str) -> bool:
         return self.skills is None or skill in self.skills

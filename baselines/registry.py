@@ -22,8 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from baselines import cmaes, ddpg, handcoded, plays, sac, td3
+from baselines.actor_critic import best_mode
 from baselines.base import Controller, RandomController, ScriptedController, check_controller
 from baselines.family import Family
+from baselines.sac.policy import load_sac_actor
 from benchmark.core.errors import BadInput
 from benchmark.skills import SKILLS
 
@@ -226,6 +228,8 @@ for _family in (
     _demonstrated(td3.DR_FAMILY),
     _demonstrated(sac.FAMILY),
     sac.SAMPLED_FAMILY,
+    *(best_mode(f) for f in (ddpg.FAMILY, td3.FAMILY, td3.DR_FAMILY)),
+    best_mode(sac.FAMILY, load_sac_actor),
     *plays.families(make_controller),
     Family(
         "random",

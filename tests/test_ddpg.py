@@ -196,8 +196,23 @@ def test_same_seed_same_weights_and_another_seed_differs(tmp_path, small_run):
     ]
 
 
+def test_a_runs_actor_is_its_final_snapshot_and_a_final_far_below_its_best_is_unstable():
+    old = {
+        "episodes": 200,
+        "successes": {"step1.npz": 150, "step2.npz": 120},
+        "chosen": "step1.npz",
+    }
+    assert snapshots.actor_snapshot(old) == "step1.npz"  # before issue 51: the best shipped
+    new = {**old, "final": "step2.npz", "actor": "final"}
+    assert snapshots.actor_snapshot(new) == "step2.npz"
+    assert snapshots.is_unstable(new)  # 0.150 below its best
+    assert not snapshots.is_unstable(new, drop=0.15)  # exactly 0.15: the flag is for more
+    level = {**new, "successes": {"step1.npz": 150, "step2.npz": 131}}
+    assert not snapshots.is_unstable(level)
+
+
 @pytest.mark.slow
-def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
+def test_the_run_ships_its_final_snapshot_and_the_best_on_validation_seeds_beside_it(
     tmp_path, monkeypatch, small_run
 ):
     played = []
@@ -220,9 +235,23 @@ def test_the_run_ships_the_snapshot_that_succeeds_most_on_validation_seeds(
     )
     validation = json.loads((tmp_path / "run" / "validation.json").read_text())
     assert validation["successes"] == {"step00000200.npz": 3, "step00000400.npz": 1}
-    assert validation["chosen"] == "step00000200.npz"
-    shipped = (tmp_path / "run" / "actor.npz").read_bytes()
-    assert shipped == (tmp_path / "run" / "snapshots" / "step00000200.npz").read_bytes()
+    assert validation["chosen"] == "step00000200.npz"  # the best
+    assert validation["final"] == "step00000400.npz" and validation["actor"] == "final"
+    assert snapshots.actor_snapshot(validation) == "step00000400.npz"
+    snapshot = tmp_path / "run" / "snapshots"
+    assert (run / "actor.npz").read_bytes() == (snapshot / "step00000400.npz").read_bytes()
+    assert (run / "best.npz").read_bytes() == (snapshot / "step00000200.npz").read_bytes()
+    assert not snapshots.is_unstable(validation)  # 3 then 1 of 20: 0.10 below, not more
+    from baselines.registry import family
+    from benchmark.protocol.shipping import ship_run
+
+    dest = tmp_path / "results" / "policies" / "ddpg" / config.skill / "seed3"
+    ship_run(family("ddpg"), run, dest, config.skill, 3, allow_short=True)
+    assert (dest / "best.npz").read_bytes() == (run / "best.npz").read_bytes()
+    assert set(json.loads((dest / "shipped.json").read_text())["sha256"]) >= {
+        "actor.npz",
+        "best.npz",
+    }
     assert played[0] == played[1] == list(train_validation_seeds(SMALL.validation_episodes))
     assert min(played[0]) >= TRAIN_VALIDATION_BASE  # never an evaluation or training seed
 

@@ -14,6 +14,7 @@ from conftest import benchmark_cli, rooted
 
 from baselines.family import Family
 from baselines.registry import make_controller, register
+from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
 from benchmark.core.seeds import EVAL_SEED_BASE, eval_seeds
 from benchmark.protocol.harness import Cell, evaluate, records_to_csv, write_records
@@ -770,3 +771,29 @@ def test_check_says_when_the_code_that_plays_episodes_changed_since_the_records_
     assert "(benchmark/sim/world.py)" in note
     (results / "metadata.json").write_text("{not json")
     assert record_older_than_code(results, tmp_path) is None
+
+
+def test_a_runs_best_actor_is_a_default_only_cell_of_its_best_mode_where_it_shipped_one(
+    tmp_path,
+):
+    """The final actor is the family's cell on every profile; a best.npz beside it makes a
+    ``<family>-best`` cell on Table II's default profile, and nowhere else (issue 51)."""
+    from benchmark.protocol.harness import make_cell_controller
+    from benchmark.protocol.reproduce import available_cells, perturbation_cells
+    from benchmark.protocol.run_cells import run_cells
+
+    run = tmp_path / "policies" / "ddpg" / "go-to-ball" / "seed1"
+    shutil.copytree(REPO / "results" / "policies" / "ddpg" / "go-to-ball" / "seed1", run)
+
+    def best_cells(cells):
+        return [(c.profile, c.training_seed) for c, why in cells if c.controller == "ddpg-best"]
+
+    assert best_cells(available_cells(tmp_path)) == []  # no best.npz: no cell, no complaint
+    (run / "best.npz").write_bytes((run / "actor.npz").read_bytes())
+    assert best_cells(available_cells(tmp_path)) == [("default", 1)]
+    assert best_cells(perturbation_cells(tmp_path)) == []
+    cells = run_cells("ddpg", "go-to-ball", 1, tmp_path).cells
+    assert [c.profile for c in cells if c.controller == "ddpg-best"] == ["default"]
+    assert {c.profile for c in cells if c.controller == "ddpg"} > {"default", "reality-gap"}
+    with pytest.raises(BadInput, match="plays the default profile only, not reality-gap"):
+        make_cell_controller(Cell("go-to-ball", "ddpg-best", "reality-gap", 1))

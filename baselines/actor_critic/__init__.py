@@ -12,13 +12,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 from baselines.actor_critic.policy import load_actor
-from baselines.family import RunRecord
+from baselines.family import Family, RunRecord
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import learned_policy_file
-from benchmark.training.runs import ACTOR, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
+from benchmark.training.runs import ACTOR, BEST, CONFIG, CURVE, DIAGNOSTICS, LOG, VALIDATION
 from benchmark.training.snapshots import snapshot_step
 
 SHIPPED_FILES = (ACTOR, CONFIG, LOG, VALIDATION, DIAGNOSTICS, CURVE)
+OPTIONAL_FILES = (BEST,)  # the best-validation actor, where it is not the final one
 
 
 def describe_run(run: Path) -> RunRecord:
@@ -37,15 +38,31 @@ def describe_run(run: Path) -> RunRecord:
         ) from None
 
 
-def shipped_actor(family: str, load: Callable = load_actor) -> Callable:
-    """A family's controller factory: ``load`` of a shipped run's actor by training seed, or
-    of an actor file."""
+def shipped_actor(family: str, load: Callable = load_actor, file: str = ACTOR) -> Callable:
+    """A family's controller factory: ``load`` of a shipped run's actor by training seed (its
+    ``file``: the final ``actor.npz``, or ``best.npz``), or of an actor file."""
 
     def make(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-        return load(learned_policy_file(family, skill, ACTOR, policy, training_seed), skill)
+        return load(learned_policy_file(family, skill, file, policy, training_seed), skill)
 
     make.__doc__ = f"A shipped {family} actor by training seed, or an actor file."
     return make
 
 
-__all__ = ["SHIPPED_FILES", "describe_run", "shipped_actor"]
+def best_mode(base: Family, load: Callable = load_actor) -> Family:
+    """``<family>-best``: a family's runs played by their best-validation actor (``best.npz``)
+    where it is not their final one, on Table II's ``default`` profile only; the final actor is
+    the family's own cell, the paper's (issue 51)."""
+    return Family(
+        name=f"{base.name}-best",
+        make=shipped_actor(base.name, load, BEST),
+        about=f"{base.name}'s runs by their best-validation snapshot, where not the final",
+        learned=True,
+        takes_policy=True,
+        runs_of=base.name,
+        profiles=("default",),
+        needs_file=BEST,
+    )
+
+
+__all__ = ["OPTIONAL_FILES", "SHIPPED_FILES", "best_mode", "describe_run", "shipped_actor"]

@@ -5,11 +5,12 @@ to bottom. DDPG, TD3 and td3-dr are configs of this one trainer (``baselines/td3
 Act (uniformly at random for the first ``random_steps``, then the actor plus Ornstein-Uhlenbeck
 noise), update once per step (``learner``), store each episode whole when it ends (n-step
 returns, ``replay``), snapshot the actor every ``snapshot_every`` steps, checkpoint at the first
-episode end after every ``checkpoint_every`` steps; at the end, the snapshot that succeeds most
-on training-side validation episodes becomes the run's actor (``benchmark.training.snapshots``)
-and every snapshot is measured for the learning curve. A checkpoint holds everything (networks,
-targets, optimisers, noise and generator states, the buffer, the counters, the log), and it is
-taken between episodes, so a resumed run continues exactly where an uninterrupted one would.
+episode end after every ``checkpoint_every`` steps; at the end, the final snapshot is the run's
+actor and the one that succeeds most on training-side validation episodes ships beside it
+(``benchmark.training.snapshots``), and every snapshot is measured for the learning curve. A
+checkpoint holds everything (networks, targets, optimisers, noise and generator states, the
+buffer, the counters, the log), and it is taken between episodes, so a resumed run continues
+exactly where an uninterrupted one would.
 
 Targets bootstrap through time-limit truncations (only ``terminated`` zeroes a discount), and
 each episode's first observation comes from ``reset``, never from a previous episode's step.
@@ -317,13 +318,14 @@ def train(
     for name, successes in result["successes"].items():
         if name not in validated:  # validated after training (a run resumed from before)
             tracker.validated(snapshot_step(name), successes / config.validation_episodes)
-    chosen = result["chosen"]
+    chosen, final = result["chosen"], result["final"]
     tracker.close()
     write_curve(run, config.skill, config.profile, load_snapshot, config.curve_episodes, show)
     return {
         "steps": counters["step"],
         "episodes": counters["episode"],
         "chosen": chosen,
+        "final": final,
         "wall_s": wall_s,
         "cpu_s": cpu_s,
     }
@@ -351,8 +353,9 @@ def train_run(
     )
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "
-        f"{result['episodes']} episodes -> {run}; its actor: {result['chosen']} (the "
-        f"most successful snapshot on {config.validation_episodes} training-seed episodes); "
+        f"{result['episodes']} episodes -> {run}; its actor: the final snapshot "
+        f"{result['final']}, and the most successful on {config.validation_episodes} "
+        f"training-seed episodes {result['chosen']} (best.npz, where it is another); "
         f"trained in {result['wall_s']:.0f} s ({result['steps'] / max(result['wall_s'], 1e-9):.1f}"
         f" steps/s, {result['cpu_s']:.0f} CPU s, validation and curve not counted)"
     )

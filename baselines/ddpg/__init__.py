@@ -4,7 +4,7 @@ controller is that package's NumPy actor (``baselines.actor_critic.policy``)."""
 
 from __future__ import annotations
 
-from baselines.actor_critic import SHIPPED_FILES, describe_run, shipped_actor
+from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.actor_critic.policy import ActorPolicy, load_actor
 from baselines.ddpg.config import DdpgConfig
 from baselines.family import Family
@@ -23,6 +23,7 @@ FAMILY = Family(
     trainer="baselines.actor_critic.train:train_run",
     tracks=True,
     shipped_files=SHIPPED_FILES,
+    optional_files=OPTIONAL_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",

@@ -6,7 +6,7 @@ episode (``policy``)."""
 
 from __future__ import annotations
 
-from baselines.actor_critic import SHIPPED_FILES, describe_run, shipped_actor
+from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.family import Family
 from baselines.sac.config import SacConfig
 from baselines.sac.policy import load_sac_actor
@@ -33,6 +33,7 @@ FAMILY = Family(
     trainer="baselines.sac.train:train_run",
     tracks=True,
     shipped_files=SHIPPED_FILES,
+    optional_files=OPTIONAL_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",

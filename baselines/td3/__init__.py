@@ -3,7 +3,7 @@ worlds: configs (``config``) of the actor-critic trainer (``baselines/actor_crit
 
 from __future__ import annotations
 
-from baselines.actor_critic import SHIPPED_FILES, describe_run, shipped_actor
+from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.family import Family, robust_variant
 from baselines.td3.config import Td3Config, Td3DrConfig
 from benchmark.training.runs import ACTOR
@@ -21,6 +21,7 @@ FAMILY = Family(
     trainer="baselines.actor_critic.train:train_run",
     tracks=True,
     shipped_files=SHIPPED_FILES,
+    optional_files=OPTIONAL_FILES,
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",

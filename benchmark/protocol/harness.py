@@ -21,7 +21,7 @@ from pathlib import Path
 from threadpoolctl import threadpool_limits
 
 from baselines.base import Controller, check_controller
-from baselines.registry import declared_name, is_outside, make_controller
+from baselines.registry import declared_name, families, is_outside, make_controller
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import file_name
@@ -78,7 +78,14 @@ class Cell:
 
 
 def make_cell_controller(cell: Cell) -> Controller:
-    """The cell's controller; BadInput if an outside one declares another row than the cell's."""
+    """The cell's controller; BadInput if an outside one declares another row than the cell's,
+    or the cell's family does not play its profile (``Family.profiles``)."""
+    fam = next((f for f in families() if f.name == cell.controller), None)
+    if fam is not None and not fam.plays_on(cell.profile):
+        raise BadInput(
+            f"{cell.controller} plays the {', '.join(fam.profiles)} profile only, not "
+            f"{cell.profile}"
+        )
     controller = make_controller(
         cell.controller, cell.skill, policy=cell.policy, training_seed=cell.training_seed
     )

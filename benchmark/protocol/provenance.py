@@ -171,6 +171,13 @@ def shipped_policies(results: Path) -> list[dict[str, Any]]:
                     entry["config_sha256"] = hashlib.sha256(text).hexdigest()[:12]
                     entry[said.unit] = said.done
                 out.append(entry)
+                out += [  # the best-validation actor beside a final one, hashed as it
+                    {**{k: entry[k] for k in ("family", "skill", "training_seed")},
+                     "path": str((folder / name).relative_to(results)),
+                     "sha256": sha256(folder / name)}
+                    for name in fam.optional_files
+                    if (folder / name).is_file()
+                ]  # fmt: skip
     for family, path in (
         ("handcoded-tuned", TUNED_PARAMS),
         ("handcoded-robust", ROBUST_PARAMS),

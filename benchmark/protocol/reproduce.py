@@ -19,7 +19,10 @@ from benchmark.skills import SKILLS
 def available_cells(root: Path) -> list[tuple[Cell, str | None]]:
     """(cell, None) for each runnable cell, (cell, reason) for each that cannot run yet."""
     return [
-        (replace(c, profile=profile), why) for profile in TABLE_PROFILES for c, why in _cells(root)
+        (replace(c, profile=profile), why)
+        for profile in TABLE_PROFILES
+        for c, why in _cells(root)
+        if _plays_on(c, profile)
     ]
 
 
@@ -29,7 +32,14 @@ def perturbation_cells(root: Path) -> list[tuple[Cell, str | None]]:
         (replace(c, profile=profile), why)
         for profile in PERTURBATION_PROFILES
         for c, why in _cells(root)
+        if _plays_on(c, profile)
     ]
+
+
+def _plays_on(cell: Cell, profile: str) -> bool:
+    """Whether the cell's family plays ``profile`` (a run's best actor: default only)."""
+    fam = next((f for f in families() if f.name == cell.controller), None)
+    return fam is None or fam.plays_on(profile)
 
 
 def _runnable(cell: Cell) -> str | None:
@@ -57,7 +67,7 @@ def _cells(root: Path) -> list[tuple[Cell, str | None]]:
             if fam.composition and not fam.has_skill(skill):
                 continue  # a play is made of other skills' runs; it plays its own skill only
             seeds = fam.shipped_seeds(skill, root)
-            if not seeds:
+            if not seeds and fam.needs_file is None:  # a best mode without one: nothing to say
                 cells.append((Cell(skill, fam.name), "no shipped policy"))
             cells += [(Cell(skill, fam.name, training_seed=seed), None) for seed in seeds]
     return cells

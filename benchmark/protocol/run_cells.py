@@ -56,7 +56,12 @@ def run_cells(name: str, skill: str, seed: int, root: Path) -> RunCells:
     fam = family(name)
     if seed not in fam.shipped_seeds(skill, root):
         raise BadInput(f"{name} {skill} seed {seed} is not shipped under {root}")
-    modes = [f for f in families() if f.learned and not f.composition and f.runs_family == name]
+    modes = [
+        f
+        for f in families()
+        if f.learned and not f.composition and f.runs_family == name and f.has_skill(skill)
+        and seed in f.shipped_seeds(skill, root)  # a best mode: where the run shipped one
+    ]  # fmt: skip
     # the plays made of this family's runs: a play of seed K is there once seed K of every
     # primitive it composes is shipped, and this run may be the last of them
     plays = [
@@ -66,14 +71,15 @@ def run_cells(name: str, skill: str, seed: int, root: Path) -> RunCells:
     ]
     cells: list[Cell] = []
     for profile in SHIP_PROFILES:
-        cells += [Cell(skill, f.name, profile, seed) for f in modes if f.has_skill(skill)]
+        cells += [Cell(skill, f.name, profile, seed) for f in modes if f.plays_on(profile)]
         for play in plays:
             (played,) = play.skills
             if seed in play.shipped_seeds(played, root):
                 cells.append(Cell(played, play.name, profile, seed))
     shooters = ()
     if skill in SHOOTING_SKILLS:
-        shooters = tuple(Shooter(skill, f.run_name(seed)) for f in modes if f.has_skill(skill))
+        # the studies built on a run play its final actor: a best mode has no replays
+        shooters = tuple(Shooter(skill, f.run_name(seed)) for f in modes if f.profiles is None)
     # play-best takes, per primitive, the best on validation of every shipped run of the
     # families the plays are made of: this run is one of its candidates
     return RunCells(tuple(cells), shooters, rechoose=bool(plays))

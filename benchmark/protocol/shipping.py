@@ -94,8 +94,13 @@ def verify_run(
             fam.make(skill, policy=str(run / fam.policy_file))
         except BadInput as err:
             raise RunError(f"{run}: its policy does not load ({err})") from None
-    record["sha256"] = {name: sha256(run / name) for name in fam.shipped_files}
+    record["sha256"] = {name: sha256(run / name) for name in shipped_files(fam, run)}
     return record
+
+
+def shipped_files(fam: Family, run: Path) -> tuple[str, ...]:
+    """The files a run ships: the family's, and those of its optional ones the run holds."""
+    return (*fam.shipped_files, *(n for n in fam.optional_files if (run / n).is_file()))
 
 
 def backfilled_record(fam: Family, folder: Path, skill: str, seed: int, source: str) -> dict:
@@ -133,7 +138,7 @@ def ship_run(
 ) -> list[Path]:
     """Verify, copy, and record: the shipped folder's files and its ``shipped.json``."""
     record = verify_run(fam, run, skill, seed, allow_short)
-    written = copy_run(run, dest, fam.shipped_files, fam.shipped_folders, force=force)
+    written = copy_run(run, dest, shipped_files(fam, run), fam.shipped_folders, force=force)
     path = dest / SHIPPED
     write_text_atomic(path, json.dumps(record, indent=1, sort_keys=True) + "\n")
     return [*written, path]

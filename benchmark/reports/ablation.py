@@ -31,6 +31,7 @@ from benchmark.protocol.ablation import (  # noqa: E402
 from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
 from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
 from benchmark.training.runs import CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
+from benchmark.training.snapshots import actor_snapshot, snapshot_step  # noqa: E402
 
 HEADER = [
     "family",
@@ -73,7 +74,7 @@ def _run_row(family: str, kick: str, seed: int, run: Path, root: Path) -> dict:
     validation = json.loads((run / VALIDATION).read_text())
     if config.get("kick") != kick or config.get("skill") != ablation_design().skill:
         raise RunError(f"{run}: a {config.get('kick')}-kick {config.get('skill')} run, not {kick}")
-    chosen = validation["chosen"]
+    chosen = actor_snapshot(validation)  # the snapshot its actor.npz holds
     row = {
         "family": family,
         "kick": kick,
@@ -143,7 +144,7 @@ def _curves_md(runs: list[tuple[str, str, int, Path]]) -> list[str]:
     for family, kick, seed, run in runs:
         validation = json.loads((run / VALIDATION).read_text())
         cells = [str(validation["successes"].get(s, "")) for s in steps]
-        chosen = int(validation["chosen"].removeprefix("step").removesuffix(".npz"))
+        chosen = snapshot_step(actor_snapshot(validation))
         md.append(
             f"| {variant_name(family, kick)} | {seed} | " + " | ".join(cells) + f" | {chosen:,} |"
         )
@@ -252,7 +253,7 @@ def plot_validation_curves(root: Path, path: Path) -> None:
             ]
             counts = np.array(list(validation["successes"].values())) / validation["episodes"]
             (line,) = ax.plot(steps, counts, marker=".", lw=1, label=f"seed {seed}")
-            chosen = list(validation["successes"]).index(validation["chosen"])
+            chosen = list(validation["successes"]).index(actor_snapshot(validation))
             ax.plot(steps[chosen], counts[chosen], "o", mfc="none", ms=9, color=line.get_color())
         ax.set_title(variant_name(family, kick), fontsize=9)
         ax.set_xlabel("training steps")

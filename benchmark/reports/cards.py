@@ -21,6 +21,7 @@ from benchmark.reports.markdown import interval_text, md_header
 from benchmark.sim.params import TABLE_PROFILES
 from benchmark.skills import SKILLS
 from benchmark.training.runs import CURVE, VALIDATION
+from benchmark.training.snapshots import is_unstable, snapshot_step
 
 CARD = "README.md"
 
@@ -82,11 +83,7 @@ def card_text(record: Record, name: str, skill: str, seed: int) -> str:
     )
     if (folder / VALIDATION).is_file():
         validation = json.loads((folder / VALIDATION).read_text())
-        best = validation["successes"][validation["chosen"]]
-        md.append(
-            f"- its actor: `{validation['chosen']}`, the snapshot that succeeded most on "
-            f"{validation['episodes']} validation episodes ({best} of them)"
-        )
+        md += _actor_lines(validation)
     md += [
         "",
         "## Success on the 500 evaluation episodes",
@@ -111,6 +108,36 @@ def card_text(record: Record, name: str, skill: str, seed: int) -> str:
             *(f"| {int(r.step):,} | {r.success_rate:.2f} |" for r in curve.itertuples()),
         ]
     return "\n".join(md) + "\n"
+
+
+def _actor_lines(validation: dict) -> list[str]:
+    """Which snapshot the run's actor is, and its best-validation snapshot beside it."""
+    counts, n = validation["successes"], validation["episodes"]
+    best = validation["chosen"]
+    final = max(counts, key=snapshot_step)
+    if validation.get("actor") != "final":  # a run from before final policies shipped
+        line = (
+            f"- its actor: `{best}`, the snapshot that succeeded most on {n} validation "
+            f"episodes ({counts[best]} of them)"
+        )
+        if best != final:
+            line += (
+                f"; its final snapshot, `{final}` ({counts[final]} of {n}), was not shipped "
+                "(the protocol before issue 51)"
+            )
+        return [line]
+    lines = [f"- its actor: `{final}`, the final snapshot ({counts[final]} of {n} validation "
+             "episodes), as the paper evaluates final policies (§IV-B)"]  # fmt: skip
+    if best != final:
+        lines.append(
+            f"- its best on validation: `{best}` ({counts[best]} of {n}), shipped as `best.npz`"
+        )
+    if is_unstable(validation):
+        lines.append(
+            "- **unstable**: its final snapshot's validation rate is more than 0.10 below its "
+            "best's (training did not hold what it reached)"
+        )
+    return lines
 
 
 def cards(record: Record) -> dict[Path, str]:

@@ -1,6 +1,11 @@
-"""Which snapshot a run ships: every actor snapshot it saved plays the training-side validation
-episodes (seeds from 900,000 on, never evaluation seeds), and the one with the most successes
-(the later of equals) becomes the run's actor. Any family that saves snapshots uses it."""
+"""Which snapshots a run ships: every actor snapshot it saved plays the training-side validation
+episodes (seeds from 900,000 on, never evaluation seeds). The **final** snapshot becomes the
+run's actor (``actor.npz``), as the paper evaluates final policies (§IV-B); the one with the
+most successes (the later of equals) ships beside it as ``best.npz`` when it is another
+snapshot. Runs before issue 51 shipped their best as ``actor.npz`` and no final one
+(``validation.json`` without ``"actor"``: ``actor_snapshot``). Any family that saves
+snapshots uses it.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +19,7 @@ from threadpoolctl import threadpool_limits
 from benchmark.core.atomic import write_atomic, write_text_atomic
 from benchmark.core.seeds import train_validation_seeds
 from benchmark.skills.rollout import Worlds, auto_world, run_episodes
-from benchmark.training.runs import ACTOR, VALIDATION
+from benchmark.training.runs import ACTOR, BEST, VALIDATION
 
 SNAPSHOTS = "snapshots"
 # scenes of one BatchedWorld: a validation of 200 episodes plays in two (the harness: 250)
@@ -43,6 +48,20 @@ def play_one_threaded(
 def snapshot_step(name: str) -> int:
     """The training step of a snapshot's file name (``step00010000.npz``: 10,000)."""
     return int(name.removeprefix("step").split(".")[0])
+
+
+def actor_snapshot(validation: dict[str, Any]) -> str:
+    """The snapshot a run's ``actor.npz`` holds, from its ``validation.json``: the final one,
+    or, in a run from before final policies shipped, the best (``chosen``)."""
+    return validation["final"] if validation.get("actor") == "final" else validation["chosen"]
+
+
+def is_unstable(validation: dict[str, Any], drop: float = 0.10) -> bool:
+    """Whether the final snapshot's validation rate lies more than ``drop`` below the best's
+    (the fair-race issue's flag): a run whose training did not hold what it reached."""
+    counts, n = validation["successes"], validation["episodes"]
+    final = max(counts, key=snapshot_step)
+    return (counts[validation["chosen"]] - counts[final]) / n > drop
 
 
 def snapshot_files(run: Path) -> list[Path]:
@@ -78,9 +97,10 @@ def choose_snapshot(
     measured: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     """Play every snapshot (``load(path)`` is its controller) on the validation episodes; the
-    most successful becomes ``actor.npz``. ``measured``: the successes of snapshots already
-    validated (a training validates each as it saves it), which are not played again. What
-    was measured is written to ``validation.json`` and returned."""
+    final one becomes ``actor.npz``, and the most successful (``chosen``) ``best.npz`` when it
+    is another. ``measured``: the successes of snapshots already validated (a training
+    validates each as it saves it), which are not played again. What was measured is written
+    to ``validation.json`` and returned."""
     successes = {}
     worlds = Worlds()  # every snapshot plays on the same environments
     for path in snapshot_files(run):
@@ -91,8 +111,19 @@ def choose_snapshot(
             path, skill, profile, load, validation_episodes, worlds, show
         )
     chosen = max(successes, key=lambda name: (successes[name], name))
-    data = (run / SNAPSHOTS / chosen).read_bytes()
-    write_atomic(run / ACTOR, lambda p: Path(p).write_bytes(data))
-    result = {"episodes": validation_episodes, "successes": successes, "chosen": chosen}
+    final = max(successes, key=snapshot_step)
+    shipped = {ACTOR: final} if chosen == final else {ACTOR: final, BEST: chosen}
+    for target, name in shipped.items():
+        data = (run / SNAPSHOTS / name).read_bytes()
+        write_atomic(run / target, lambda p, data=data: Path(p).write_bytes(data))
+    if chosen == final:  # actor.npz is the best too (and a stale best.npz goes)
+        (run / BEST).unlink(missing_ok=True)
+    result = {
+        "episodes": validation_episodes,
+        "successes": successes,
+        "chosen": chosen,
+        "final": final,
+        "actor": "final",
+    }
     write_text_atomic(run / VALIDATION, json.dumps(result, indent=1) + "\n")
     return result
