@@ -21,7 +21,7 @@ install: $(STAMP)
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install --quiet --upgrade pip
-	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook,tensorboard]'
+	.venv-lock/bin/python -m pip install --quiet -e '.[train,dev,ray,notebook,tensorboard,tune]'
 	(head -2 requirements.lock; .venv-lock/bin/python -m pip freeze --all --exclude-editable | \
 		grep -v '^-e\|ssl-skills-benchmark\|^#\|^pip==' | LC_ALL=C sort -f) > requirements.lock.new
 	sed 's/ --hash.*//' requirements.lock > requirements.lock.old

@@ -100,6 +100,9 @@ class Family:
     runs' training seeds"""
     composition: Composition | None = None
     """what a play (``baselines.plays``) is made of; None for any other family"""
+    search_space: Mapping[str, Any] | None = None
+    """its tuning search, ``{config field: benchmark.core.config.Searched}`` (``python -m
+    benchmark tune``); None: it is not tuned (td3-dr takes TD3's values)"""
     profiles: tuple[str, ...] | None = None
     """the profiles its cells play on (None: every one): a run's best-validation actor plays
     Table II's ``default`` only, as the fair-race issue has it"""

@@ -119,11 +119,13 @@ def train(
     algorithm: Algorithm = TD3,
     demonstrator: Callable[[str], Any] | None = None,
     tensorboard: Path | None = None,
+    on_validation: Callable[[int, float], None] | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) a training into the folder ``run``; ``demonstrator(skill)`` is the
     controller whose episodes are the demonstrations of ``demo_source = handcoded`` (the
     registry's hand-coded one, ``Family.trainer_options``); ``tensorboard``: a folder for its
-    TensorBoard log (``tracking``)."""
+    TensorBoard log (``tracking``); ``on_validation(step, rate)``: told each snapshot's
+    validation rate as it is measured (tuning prunes a trial there by raising)."""
     torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
     config = config.resolved()
     # first: a missing tensorboard package fails before anything is trained
@@ -249,6 +251,8 @@ def train(
             validating[0] += time.perf_counter() - wall
             validating[1] += time.process_time() - cpu
             tracker.validated(step, validated[snapshot.name] / config.validation_episodes)
+            if on_validation is not None:
+                on_validation(step, validated[snapshot.name] / config.validation_episodes)
         if step % config.diagnostics_every == 0:
             diagnostics += critic_diagnostics(learner, probes, kick_index, step)
         if terminated or truncated:
@@ -339,6 +343,7 @@ def train_run(
     algorithm: Algorithm = TD3,
     demonstrator: Callable[[str], Any] | None = None,
     tensorboard: Path | None = None,
+    on_validation: Callable[[int, float], None] | None = None,
 ) -> str:
     """The DDPG and TD3 families' trainer (``baselines.family.Family.trainer``): one run on one
     thread (``workers`` is unused), its summary line."""
@@ -350,6 +355,7 @@ def train_run(
         algorithm=algorithm,
         demonstrator=demonstrator,
         tensorboard=tensorboard,
+        on_validation=on_validation,
     )
     return (
         f"{config.family} {config.skill} seed {config.seed}: {result['steps']} steps, "

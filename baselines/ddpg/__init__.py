@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.actor_critic.policy import ActorPolicy, load_actor
-from baselines.ddpg.config import DdpgConfig
+from baselines.ddpg.config import DDPG_SEARCH, DdpgConfig
 from baselines.family import Family
 from benchmark.training.runs import ACTOR
 
@@ -27,6 +27,7 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
+    search_space=DDPG_SEARCH,
 )
 
 __all__ = [

@@ -17,7 +17,7 @@ from baselines.actor_critic.config import (
     SHOTS_IN_FLIGHT,
     ActorCriticConfig,
 )
-from benchmark.core.config import bounded
+from benchmark.core.config import Searched, bounded
 
 
 @dataclass(frozen=True)
@@ -59,3 +59,14 @@ class DdpgConfig(ActorCriticConfig):
     """the target of a step that kicked and was then cut by the time limit while the ball still
     rolled: bootstrap (as any truncation; what the shipped DDPG runs did) or terminal (the
     kick's reward is already the whole outcome: the robot has no decision left)"""
+
+
+# What the paper leaves open, and so what tuning may search (issue 51): Table I's learning
+# rates, replay sizes and OU noise and §III-C's demonstrations stay as the paper fixes them.
+DDPG_SEARCH = {
+    "n_step": Searched(choices=(1, 3, 5, 10)),
+    "demo_fraction": Searched(choices=(None, 0.1, 0.25, 0.5)),
+    "tau": Searched(low=5e-4, high=1e-2, log=True),
+    "batch_size": Searched(choices=(64, 128, 256)),
+    "learning_starts": Searched(choices=(0, 1_000, 5_000)),
+}

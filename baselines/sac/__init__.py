@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.family import Family
-from baselines.sac.config import SacConfig
+from baselines.sac.config import SAC_SEARCH, SacConfig
 from baselines.sac.policy import load_sac_actor
 from benchmark.training.runs import ACTOR
 
@@ -37,6 +37,7 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
+    search_space=SAC_SEARCH,
 )
 
 SAMPLED_FAMILY = Family(

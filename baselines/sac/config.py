@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from baselines.actor_critic.config import KICKS, PAPER, SHOTS_IN_FLIGHT, ActorCriticConfig
-from baselines.td3.config import TD3_OURS
-from benchmark.core.config import bounded
+from baselines.td3.config import TD3_OURS, TD3_SEARCH
+from benchmark.core.config import Searched, bounded
 
 # Ours per skill: TD3's values; the shooting skills kick full, as TD3's ablation chose.
 SAC_OURS = {skill: dict(values) for skill, values in TD3_OURS.items()}
@@ -55,3 +55,10 @@ class SacConfig(ActorCriticConfig):
     values of Haarnoja et al.'s and Stable-Baselines3's implementations)"""
     log_std_max: float = bounded(2.0)
     """see log_std_min"""
+
+
+# TD3's search (ours), with the temperature's start for the exploration noise SAC has none of.
+SAC_SEARCH = {
+    **{k: v for k, v in TD3_SEARCH.items() if k != "ou_sigma"},
+    "initial_alpha": Searched(low=0.01, high=0.5, log=True),
+}

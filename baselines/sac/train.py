@@ -22,6 +22,7 @@ def train_run(
     workers: int = 1,
     demonstrator=None,
     tensorboard: Path | None = None,
+    on_validation=None,
 ) -> str:
     """One SAC run on one thread (``Family.trainer``), its summary line."""
     return td3_train_run(
@@ -32,4 +33,5 @@ def train_run(
         algorithm=SAC,
         demonstrator=demonstrator,
         tensorboard=tensorboard,
+        on_validation=on_validation,
     )

@@ -3,9 +3,11 @@ worlds: configs (``config``) of the actor-critic trainer (``baselines/actor_crit
 
 from __future__ import annotations
 
+import dataclasses
+
 from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
 from baselines.family import Family, robust_variant
-from baselines.td3.config import Td3Config, Td3DrConfig
+from baselines.td3.config import TD3_SEARCH, Td3Config, Td3DrConfig
 from benchmark.training.runs import ACTOR
 
 make_td3 = shipped_actor("td3")
@@ -25,6 +27,7 @@ FAMILY = Family(
     policy_file=ACTOR,
     describe_run=describe_run,
     budget_field="total_steps",
+    search_space=TD3_SEARCH,
 )
 
 
@@ -39,5 +42,6 @@ DR_FAMILY = robust_variant(
     "TD3 over randomised worlds (ours: domain randomisation, not in the paper)",
     Td3DrConfig,
 )
+DR_FAMILY = dataclasses.replace(DR_FAMILY, search_space=None)  # it takes TD3's tuned values
 
 __all__ = ["DR_FAMILY", "FAMILY", "make_td3", "make_td3_dr"]

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from baselines.actor_critic.config import OURS, PAPER, ActorCriticConfig
-from benchmark.core.config import bounded
+from benchmark.core.config import Searched, bounded
 
 # Ours per skill: DDPG's per-skill values, with TD3's step budgets and kick.
 TD3_OURS = {
@@ -70,3 +70,20 @@ class Td3DrConfig(Td3Config):
     randomise: bool = bounded(True, choices=(True, False))
     """train over randomised worlds (``benchmark.sim.randomisation.Randomisation``): the robust
     variant's one change from TD3"""
+
+
+# Ours, so every value the paper's DDPG keeps fixed is open too (issue 51): the learning rates,
+# τ, batch, the exploration noise, n-step, the demonstrations' share and source, and the kick
+# (on the shooting skills), decided on every trial instead of one seed's validation sums.
+# td3-dr takes TD3's tuned values: it is TD3 on randomised worlds.
+TD3_SEARCH = {
+    "critic_lr": Searched(low=1e-4, high=3e-3, log=True),
+    "actor_lr": Searched(low=3e-5, high=1e-3, log=True),
+    "tau": Searched(low=5e-4, high=2e-2, log=True),
+    "batch_size": Searched(choices=(64, 128, 256)),
+    "ou_sigma": Searched(choices=(0.05, 0.1, 0.2, 0.3)),
+    "n_step": Searched(choices=(1, 3, 5, 10)),
+    "demo_fraction": Searched(choices=(None, 0.1, 0.25, 0.5)),
+    "demo_source": Searched(choices=("paper", "handcoded")),
+    "kick": Searched(choices=("continuous", "full")),
+}

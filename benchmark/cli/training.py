@@ -205,8 +205,35 @@ def _cmd_families(args: argparse.Namespace) -> None:
             print(fam.name)
 
 
+def _cmd_tune_family(args: argparse.Namespace) -> None:
+    from benchmark.core.paths import repository_root
+    from benchmark.protocol.tuning import tune
+    from benchmark.reports.tuning import write_tuning_table
+
+    if args.trials < 1 or (args.steps is not None and args.steps < 1):
+        raise UsageError("--trials and --steps must be >= 1")
+    (csv_path,) = tune(args.family, args.skill, repository_root(), args.trials, args.steps)
+    print(f"wrote {csv_path}\nwrote {write_tuning_table(csv_path)}")
+
+
 def add(sub: argparse._SubParsersAction) -> None:
     """The training commands."""
+    p = sub.add_parser(
+        "tune",
+        help="tune a learned family's open values on a skill (Optuna; equal effort per family)",
+        description="Trials of the family's declared search space (TPE, median pruning on the "
+        "validation curve), stored in SQLite under runs/tuning/ (resumed after a kill, "
+        "shareable by two processes), then results/tuning/FAMILY/SKILL.{csv,md}; other "
+        "trials or steps than the protocol's (12, a quarter of the budget) write to scratch/.",
+    )
+    p.add_argument("family", help="a learned family with a search space (ddpg, td3, sac)")
+    add_skill(p)
+    p.add_argument("--trials", type=int, default=12, help="finished trials (default 12)")
+    p.add_argument(
+        "--steps", type=int, default=None, help="steps a trial (default: a quarter of the budget)"
+    )
+    p.set_defaults(func=_cmd_tune_family)
+
     p = sub.add_parser("tune-handcoded", help="the threshold sweep behind handcoded-tuned")
     p.add_argument(
         "--episodes",

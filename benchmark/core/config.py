@@ -174,3 +174,19 @@ def config_overrides(args: argparse.Namespace, cls: type) -> dict[str, Any]:
         for f in dataclasses.fields(cls)
         if getattr(args, f.name, None) is not None
     }
+
+
+@dataclass(frozen=True)
+class Searched:
+    """One config field's search range for tuning (``benchmark.protocol.tuning``): a set of
+    ``choices``, or a ``low``-``high`` interval, on a log scale if ``log``. A family declares
+    its search space beside its config, as a ``{field: Searched}`` mapping."""
+
+    choices: tuple[Any, ...] | None = None
+    low: float | None = None
+    high: float | None = None
+    log: bool = False
+
+    def __post_init__(self) -> None:
+        if (self.choices is None) == (self.low is None or self.high is None):
+            raise ValueError("a searched field has choices, or low and high")

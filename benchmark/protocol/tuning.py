@@ -1,0 +1,218 @@
+"""Equal tuning effort for the learned families (issue 51): Optuna's TPE sampler over the search
+space a family declares beside its config (``Family.search_space``), the same number of trials
+of the same steps for every family, each trial pruned on its validation curve by the median
+rule.
+
+A trial is one training run of the family on the skill, at training seed ``TUNING_SEED`` (the
+protocol trains seeds 1-5), with the sampled values over the family's protocol config; it
+validates every snapshot on the 200 validation episodes (seeds from 900,000: a trial never
+sees an evaluation episode) and reports each rate to the pruner. Its value is the mean of its
+last ``SCORED_SNAPSHOTS`` validation rates: the paper reports final policies, and a mean of
+the last three rewards training that holds over one lucky snapshot.
+
+A study lives in SQLite under ``runs/tuning/`` with a heartbeat, so that it resumes after a
+kill (a trial whose process died is failed and tried again once) and several processes can
+share it (``tune`` twice side by side). ``results/tuning/<family>/<skill>.{csv,md}`` holds
+every trial (its values, pruned or not, its rate) and the chosen values, written only by the
+protocol's tuning (``TUNING_TRIALS`` trials of a quarter of the protocol budget); any other
+goes to ``scratch/``. With one process a study is reproducible from its seed; trials that run
+side by side see each other's results in the order they finish.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+import warnings
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from baselines.family import Family
+from baselines.registry import family
+from benchmark.core.atomic import csv_text, write_text_atomic
+from benchmark.core.config import Searched
+from benchmark.core.errors import BadInput
+from benchmark.skills import skill_class, skill_spec
+from benchmark.training.runs import CHECKPOINT, LOG, VALIDATION
+from benchmark.training.snapshots import SNAPSHOTS, snapshot_step
+
+TUNING_TRIALS = 12  # the issue's: the same for every family and skill
+BUDGET_SHARE = 4  # a trial trains a quarter of the protocol budget
+TUNING_SEED = 0  # a training seed the protocol does not train
+SCORED_SNAPSHOTS = 3
+SAMPLER_SEED = 0
+TRIAL_HEADER = ["trial", "state", "value", "last_step", "steps", "cpu_s"]
+STARTUP_TRIALS = 4  # trials the sampler draws at random and the pruner never prunes before
+
+
+def protocol_steps(fam: Family, skill: str) -> int:
+    """A trial's steps in the protocol's tuning: a quarter of the family's budget."""
+    return fam.config(skill=skill).resolved().total_steps // BUDGET_SHARE
+
+
+def open_fields(fam: Family, skill: str) -> dict[str, Searched]:
+    """The family's search space on ``skill``: its declared fields, less those the skill
+    makes moot (the kick where the skill has none; the demonstrations' share and source where
+    the protocol trains without demonstrations)."""
+    if fam.search_space is None:
+        raise BadInput(f"{fam.name} declares no search space (td3-dr takes TD3's tuned values)")
+    config = fam.config(skill=skill).resolved()
+    moot = set()
+    if skill_class(skill).kick_index is None:
+        moot.add("kick")
+    if not config.demonstrations:
+        moot |= {"demo_fraction", "demo_source"}
+    if skill_spec(skill).demo_action is None:
+        moot.add("demo_source")  # no hand-coded demonstrator's episodes to use either
+    return {k: v for k, v in fam.search_space.items() if k not in moot}
+
+
+def sampled(trial, space: Mapping[str, Searched]) -> dict[str, Any]:
+    """The trial's values of ``space`` (Optuna's ``suggest_*``)."""
+    out = {}
+    for name, s in space.items():
+        if s.choices is not None:
+            out[name] = trial.suggest_categorical(name, list(s.choices))
+        else:
+            out[name] = trial.suggest_float(name, s.low, s.high, log=s.log)
+    return out
+
+
+def trial_score(validation: dict[str, Any]) -> float:
+    """The mean of the last ``SCORED_SNAPSHOTS`` snapshots' validation rates."""
+    counts = sorted(validation["successes"].items(), key=lambda kv: snapshot_step(kv[0]))
+    last = [k for _, k in counts[-SCORED_SNAPSHOTS:]]
+    return sum(last) / len(last) / validation["episodes"]
+
+
+def tune(
+    name: str,
+    skill: str,
+    root: Path,
+    trials: int = TUNING_TRIALS,
+    steps: int | None = None,
+    out=print,
+) -> list[Path]:
+    """Run the study of ``name`` on ``skill`` under ``root`` until it holds ``trials``
+    finished trials (completed or pruned), then write its record; the paths written."""
+    try:
+        import optuna
+        from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+    except ImportError:
+        raise BadInput("tune needs Optuna: pip install -e '.[tune]' (or make install)") from None
+    fam = family(name)
+    if not fam.trains or fam.config is None:
+        raise BadInput(f"{name} is not a learned family that trains")
+    space = open_fields(fam, skill)
+    steps = protocol_steps(fam, skill) if steps is None else steps
+    protocol = trials == TUNING_TRIALS and steps == protocol_steps(fam, skill)
+    folder = root / "runs" / "tuning" / name / skill / f"steps{steps}"
+    folder.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():  # the heartbeat and its retry are "experimental"
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        storage = RDBStorage(
+            f"sqlite:///{folder / 'study.db'}",
+            heartbeat_interval=60,
+            grace_period=180,
+            heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1),
+        )
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        study_name=f"{name}-{skill}-{steps}",
+        storage=storage,
+        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
+        direction="maximize",
+        load_if_exists=True,
+    )
+
+    def objective(trial) -> float:
+        values = sampled(trial, space)
+        config = fam.config(
+            skill=skill,
+            seed=TUNING_SEED,
+            total_steps=steps,
+            snapshot_every=min(10_000, steps),
+            validation_episodes=200,
+            curve_episodes=0,
+            **values,
+        ).resolved()
+        run = folder / f"trial{trial.number:03d}"
+        shutil.rmtree(run, ignore_errors=True)  # a retried trial starts over
+
+        def report(step: int, rate: float) -> None:
+            trial.report(rate, step)
+            if trial.should_prune():
+                raise optuna.TrialPruned(f"pruned at {step} steps ({rate:.3f})")
+
+        trainer = dataclasses.replace(
+            fam, trainer_options={**fam.trainer_options, "on_validation": report}
+        )
+        try:
+            trainer.train(config, run)
+        finally:
+            # a trial keeps its record (config, log, validation), not its bulk
+            (run / CHECKPOINT).unlink(missing_ok=True)
+            shutil.rmtree(run / SNAPSHOTS, ignore_errors=True)
+        score = trial_score(json.loads((run / VALIDATION).read_text()))
+        out(f"{name} {skill} trial {trial.number}: {score:.3f} {values}")
+        return score
+
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    study.optimize(
+        objective,
+        callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
+    )
+    where = root / "results" if protocol else root / "scratch"
+    return write_tuning(study, fam, skill, steps, folder, where / "tuning" / name)
+
+
+def tuning_description(fam_name: str) -> str:
+    """How a family's trials were drawn and scored, for its table."""
+    return (
+        f"Optuna's TPE sampler (seed {SAMPLER_SEED}, {STARTUP_TRIALS} random trials first) and "
+        f"median pruner over `{fam_name}`'s declared search space (its config's "
+        f"`{fam_name.upper().replace('-', '_')}_SEARCH`), at training seed {TUNING_SEED}, every "
+        "snapshot on the 200 validation episodes; a trial's value is the mean of its last "
+        f"{SCORED_SNAPSHOTS} snapshots' rates."
+    )
+
+
+def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest: Path):
+    """``<skill>.csv``: every trial, its state, value, last reported step, steps, training CPU
+    seconds and values (``benchmark.reports.tuning`` writes the table and the choice)."""
+    space = list(open_fields(fam, skill))
+    rows = []
+    for t in sorted(study.trials, key=lambda t: t.number):
+        reported = t.intermediate_values
+        value = "" if t.value is None else f"{t.value:.4f}"
+        cpu_s = f"{_trial_cpu_s(folder / f'trial{t.number:03d}'):.1f}"
+        shown = [_shown(t.params[k]) if k in t.params else "" for k in space]
+        last = max(reported) if reported else ""
+        rows.append([t.number, t.state.name.lower(), value, last, steps, cpu_s, *shown])
+    header = [*TRIAL_HEADER, *space]
+    csv_path = dest / f"{skill}.csv"
+    write_text_atomic(csv_path, csv_text(header, rows))
+    return [csv_path]
+
+
+def _shown(value: Any) -> str:
+    """A trial's value as the record shows it: a sampled float to four significant digits."""
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _trial_cpu_s(run: Path) -> float:
+    """The CPU seconds a trial's log reached (its last episode's ``cpu_s``), 0 if none."""
+    path = run / LOG
+    if not path.is_file():
+        return 0.0
+    lines = path.read_text().splitlines()
+    if len(lines) < 2:
+        return 0.0
+    last = dict(zip(lines[0].split(","), lines[-1].split(","), strict=False))
+    try:
+        return float(last.get("cpu_s") or 0.0)
+    except ValueError:
+        return 0.0

@@ -1,0 +1,50 @@
+"""The table of a family's tuning (``results/tuning/<family>/<skill>.md``), from its CSV alone:
+every trial, the values chosen (the best completed trial's; the earlier of equals) and the
+effort (trials × steps, CPU seconds)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+from benchmark.core.atomic import write_text_atomic
+from benchmark.protocol.tuning import TRIAL_HEADER, tuning_description
+from benchmark.reports.markdown import md_header, md_row
+
+
+def tuning_markdown(csv_path: Path) -> str:
+    fam, skill = csv_path.parent.name, csv_path.stem
+    with csv_path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        space = [h for h in reader.fieldnames or [] if h not in TRIAL_HEADER]
+        rows = list(reader)
+    steps = max((int(r["steps"]) for r in rows), default=0)
+    cpu_s = sum(float(r["cpu_s"] or 0) for r in rows)
+    md = [
+        f"# Tuning: {fam} on {skill}",
+        "",
+        f"{tuning_description(fam)} {len(rows)} trials of at most {steps:,} steps; effort "
+        f"{len(rows)} × {steps:,} steps at most, {cpu_s:,.0f} CPU s of training. Written by "
+        "`python -m benchmark tune`.",
+        "",
+        *md_header(["trial", "state", "value", "last step", *space]),
+        *(
+            md_row([r["trial"], r["state"], r["value"], r["last_step"], *(r[k] for k in space)])
+            for r in rows
+        ),
+        "",
+    ]
+    complete = [r for r in rows if r["state"] == "complete"]
+    if complete:
+        best = max(complete, key=lambda r: (float(r["value"]), -int(r["trial"])))
+        chosen = ", ".join(f"`{k} = {best[k]}`" for k in space if best[k] != "")
+        md.append(f"Chosen (trial {best['trial']}, {float(best['value']):.3f}): {chosen}.")
+    else:
+        md.append("Chosen: none yet (no trial completed).")
+    return "\n".join(md) + "\n"
+
+
+def write_tuning_table(csv_path: Path) -> Path:
+    path = csv_path.with_suffix(".md")
+    write_text_atomic(path, tuning_markdown(csv_path))
+    return path
