@@ -8,8 +8,9 @@ that solves the skill), then evaluate it like any built-in family::
 
 ``make`` is the factory the benchmark calls with the skill name; the model file is
 ``scratch/sb3_ppo_<skill>.zip`` under the benchmark's root, or ``$SB3_MODEL``. 500 episodes of
-a named controller are the protocol, so that evaluation lands in results/episodes/ and the
-tables list it among the other controllers; pass ``--episodes 50`` for a look.
+a named controller are the protocol: they land in your record, ``scratch/record/episodes/``
+(what ``compare`` reads; ``--into-results`` contributes them to ``results/``, where the tables
+list them among the other controllers); pass ``--episodes 50`` for a look.
 """
 
 from __future__ import annotations

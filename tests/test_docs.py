@@ -162,6 +162,8 @@ def test_the_env_table_lists_every_registered_id():
     ids = {k for k in gym.registry if k.startswith("SSL/")}
     assert ids and all(f"| `{i}`" in table for i in ids), sorted(ids)
     assert all(i in benchmark.__doc__ for i in ids)
+    design = (REPO / "docs" / "design.md").read_text()
+    assert all(f"`{i}`" in design for i in ids), "docs/design.md §4 misses an env id"
 
 
 def test_every_trained_family_shows_its_seed_1_run_on_the_field():

@@ -120,8 +120,9 @@ def aggregate_tables(record: Record) -> tuple[str, str] | None:
         "A run's score is its success rate on the 500 default evaluation episodes. Mean: the "
         "mean over skills of each skill's mean run score; IQM: the interquartile mean of every "
         "run score of those skills pooled (Agarwal et al., NeurIPS 2021); 95 % stratified "
-        "bootstrap intervals that redraw each skill's runs and their episodes. With three runs "
-        "a skill, a family's interval is wide: it resamples three runs.",
+        "bootstrap intervals that redraw each skill's runs and their episodes. With a handful "
+        "of runs a skill (each row says how many), a family's interval is wide: it resamples "
+        "those runs.",
         "",
         *md_header(["family", "skills", "runs", "mean", "IQM"]),
     ]

@@ -24,7 +24,7 @@ from benchmark.core.stats import (
     wilson_interval,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.comparisons import compare
+from benchmark.reports.comparisons import Side, compare
 from benchmark.reports.conjectures import (
     fails_when_blocked,
     one_side,
@@ -46,6 +46,14 @@ from benchmark.reports.verdicts import (
     holm_runs,
     runs_minus,
     side_named,
+)
+from benchmark.sim.params import (
+    PERTURBATION_PROFILES,
+    REALITY_GAP_BALL_DECEL_FACTOR,
+    REALITY_GAP_COMMAND_LOSS,
+    REALITY_GAP_LATENCY_STEPS,
+    REALITY_GAP_NOISE_FACTOR,
+    REALITY_GAP_ROBOT_ACCEL_FACTOR,
 )
 
 
@@ -221,28 +229,84 @@ def learned_slower_by(record: Record) -> dict | None:
     }
 
 
+STAND_IN = (
+    "reality-gap is our stand-in for the robots, not the paper's robots: default with "
+    f"{REALITY_GAP_NOISE_FACTOR:g}x the vision noise, {REALITY_GAP_LATENCY_STEPS} steps of "
+    f"latency, {REALITY_GAP_BALL_DECEL_FACTOR:g}x the ball's deceleration, "
+    f"{REALITY_GAP_ROBOT_ACCEL_FACTOR:g}x the robot's acceleration, a weaker dribbler, kick "
+    f"noise and {REALITY_GAP_COMMAND_LOSS:.0%} lost commands"
+)
+
+
+def _paired_runs(a: Side, b: Side) -> list[np.ndarray]:
+    """Each of ``a``'s runs minus ``b``'s run of the same training seed, episode by episode."""
+    by_seed = dict(zip(b.seeds, b.runs, strict=True))
+    return [
+        r["success"].to_numpy(float) - by_seed[k]["success"].to_numpy(float)
+        for k, r in zip(a.seeds, a.runs, strict=True)
+        if k in by_seed
+    ]
+
+
+def _largest_perturbation(record: Record, skill: str, default_rate: float) -> str:
+    """The single perturbation on which the family loses most (``perturbations.md``)."""
+    drops = {}
+    for profile in PERTURBATION_PROFILES:
+        side = family_side(record, skill, profile, TRAINED)
+        if side is not None:
+            drops[profile] = default_rate - float(np.mean([s.mean() for s in side.successes]))
+    if not drops:
+        return ""
+    worst = max(drops, key=lambda p: (drops[p], p))
+    return f", most of it {worst} alone ({drops[worst]:+.3f})"
+
+
 def transfer(record: Record) -> dict | None:
-    parts, verdicts = [], []
+    """The paper's transfer is a drop, from simulation to its robots; ours is the drop from
+    default to reality-gap, paired by episode and decided on the runs. A skill the family
+    fails in simulation says so: it has nothing to transfer, which is not failing to."""
+    parts, verdicts, by_skill = [], [], []
     for skill, paper in PAPER_SKILLS.items():
-        side = family_side(record, skill, "reality-gap", TRAINED)
-        if side is None or paper.real_robot is None:
+        base = family_side(record, skill, "default", TRAINED)
+        gap = family_side(record, skill, "reality-gap", TRAINED)
+        if base is None or gap is None or paper.real_robot is None:
             return None
-        rate, low, high = family_rate(side)
+        rate, low, high = family_rate(base)
+        diffs = _paired_runs(base, gap)
+        drop = float(np.mean([d.mean() for d in diffs]))
+        d_low, d_high = run_level_interval(diffs, "mean")
         k, n = paper.real_robot
-        r_low, r_high = wilson_interval(k, n)
-        verdicts.append(FAILS if high < r_low else HOLDS if low <= r_high else UNSURE)
+        sim = float(paper.rows[0].success[TRAINED])
+        r_low, r_high = wilson_interval(k, n)  # the robots' rate: the paper's drop's bounds
+        paper_drop, paper_low, paper_high = sim - k / n, sim - r_high, sim - r_low
+        if high < FAILS_BELOW:
+            verdict = "fails in simulation"
+        else:
+            verdict = FAILS if d_low > paper_high else HOLDS  # overlapping drops: it holds
+            verdicts.append(verdict)
+        by_skill.append((skill, verdict))
         parts.append(
-            f"{skill}: {interval_text(rate, low, high)} vs real robots {k}/{n} "
-            f"{interval_text(None, r_low, r_high, 2)}"
+            f"{skill}: {interval_text(rate, low, high)} on default, a drop of "
+            f"{interval_text(drop, d_low, d_high, signed=True)} on reality-gap"
+            f"{_largest_perturbation(record, skill, rate)}; the paper's drop to its robots "
+            f"{sim:g} -> {k}/{n}: {interval_text(paper_drop, paper_low, paper_high, 2, True)}: "
+            f"{verdict}"
         )
+    overall = FAILS if FAILS in verdicts else HOLDS if verdicts else "no verdict"
     counts = ", ".join(f"{p.real_robot[0]}/{p.real_robot[1]}" for p in PAPER_SKILLS.values())
     return {
-        "claim": f"the policies trained in simulation transfer (real robots {counts})",
-        "measured": "DDPG on the reality-gap profile: " + "; ".join(parts),
-        "test": "our stand-in for the robots, stratified bootstrap over seeds and episodes, "
-        "against the paper's counts with 95 % Wilson intervals; does not hold where ours lies "
-        "entirely below theirs",
-        "verdict": FAILS if FAILS in verdicts else HOLDS,
+        "claim": 'the policies trained in simulation transfer to the robots (abstract: "our '
+        "policies trained in simulation have good performance on real robots by directly "
+        f'transferring the policy"; §IV-C: {counts})',
+        "measured": "DDPG, each skill's drop from default to reality-gap: " + "; ".join(parts),
+        "test": "each DDPG run's default minus reality-gap success on the same 500 episodes, "
+        "the mean over runs with a 95 % stratified bootstrap over runs and episodes, against "
+        "the paper's drop from its Table II to its robots (the robots' 95 % Wilson interval); "
+        "a skill does not transfer where our drop's interval lies wholly above the paper's, "
+        f"and fails in simulation where its default interval lies below {FAILS_BELOW} (no "
+        "transfer to judge); the claim holds if every skill that does not fail in simulation "
+        "transfers. " + STAND_IN,
+        "verdict": f"{overall} ({', '.join(f'{k}: {v}' for k, v in by_skill)})",
     }
 
 

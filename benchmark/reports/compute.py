@@ -24,10 +24,10 @@ MD_COLUMNS = [
     "family",
     "skill",
     "runs",
-    "episodes",
-    "env steps",
-    "compute (s)",
-    "CPU (s)",
+    "episodes per run",
+    "env steps per run",
+    "compute per run (s)",
+    "CPU per run (s)",
     "steps/s",
 ]
 HEADER = [

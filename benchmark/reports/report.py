@@ -77,8 +77,8 @@ def table2(record: Record, profile: str = PROFILE) -> tuple[str, str]:
             "Our rate with its 95 % Wilson interval [low, high] over n evaluation episodes, the "
             "paper's value in parentheses. A learned family's entry is its mean over training "
             "seeds with a 95 % stratified bootstrap interval over seeds and episodes (Agarwal "
-            "et al., NeurIPS 2021), then the seeds' range; with 3 seeds that interval is wide "
-            "(it resamples three runs), and more seeds are one sweep plan away. Paired tests "
+            "et al., NeurIPS 2021), then the seeds' range; with a handful of seeds that interval "
+            "is wide (it resamples the runs), and more seeds are one sweep plan away. Paired tests "
             "between controllers: `comparisons.md`; the paper's claims: `claims.md`. The "
             "fine-tuned row's learned columns repeat the turn-and-shoot runs, as the paper's "
             "table does.",
