@@ -78,7 +78,9 @@ def table2(record: Record, profile: str = PROFILE) -> tuple[str, str]:
             "paper's value in parentheses. A learned family's entry is its mean over training "
             "seeds with a 95 % stratified bootstrap interval over seeds and episodes (Agarwal "
             "et al., NeurIPS 2021), then the seeds' range; with a handful of seeds that interval "
-            "is wide (it resamples the runs), and more seeds are one sweep plan away. Paired tests "
+            "is wide (it resamples the runs), and more seeds are one sweep plan away; its "
+            "bounds carry a Monte Carlo error of up to about 0.015 where the runs disagree "
+            "(1,000 resamples: docs/protocol.md). Paired tests "
             "between controllers: `comparisons.md`; the paper's claims: `claims.md`. The "
             "fine-tuned row's learned columns repeat the turn-and-shoot runs, as the paper's "
             "table does.",
