@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import inspect
 import re
 import sys
 from collections.abc import Mapping
@@ -152,6 +153,25 @@ def declared_name(controller: object, reference: str) -> str | None:
     return name
 
 
+def _signature(fn) -> str:
+    try:
+        return str(inspect.signature(fn))
+    except (TypeError, ValueError):  # a builtin or C callable: no signature to read
+        return "unknown"
+
+
+def _takes_one_argument(fn) -> bool:
+    """Whether ``fn(skill)`` binds (a callable whose signature cannot be read is given the
+    benefit of the doubt)."""
+    try:
+        inspect.signature(fn).bind("go-to-ball")
+    except TypeError:
+        return False
+    except ValueError:
+        return True
+    return True
+
+
 def _outside_factory(name: str):
     if ":" in name:
         module, _, attr = name.partition(":")
@@ -188,6 +208,11 @@ def make_controller(
             raise BadInput(f"--policy and --training-seed do not apply to {name}")
         if not callable(factory):
             raise BadInput(f"--controller {name}: {factory!r} is not callable")
+        if not _takes_one_argument(factory):
+            raise BadInput(
+                f"{name} must take the skill name: def {getattr(factory, '__name__', 'make')}"
+                f"(skill: str) -> Controller (its signature is {_signature(factory)})"
+            )
         controller = factory(skill)
         check_controller(controller, skill, name)
         declared_name(controller, name)  # a bad row name fails before any episode

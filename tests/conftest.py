@@ -146,6 +146,36 @@ def trainer_fixture(func):
     return pytest.fixture(scope="module")(func)
 
 
+REPO = Path(__file__).resolve().parents[1]
+# What the suite may leave in the working tree: the environment, caches and the trainings'
+# folders a developer keeps (runs/ is theirs); anything else a test writes is a test's leak.
+LEFT_ALONE = {".venv", ".git", "runs", "logs", ".ruff_cache", ".pytest_cache", "__pycache__"}
+
+
+def _tree(root: Path) -> set[str]:
+    out = set()
+    for path in root.rglob("*"):
+        parts = path.relative_to(root).parts
+        if not LEFT_ALONE & set(parts) and not parts[0].endswith(".egg-info") and path.is_file():
+            out.add(path.relative_to(root).as_posix())
+    return out
+
+
+def pytest_sessionstart(session):
+    if not hasattr(session.config, "workerinput"):  # the controller, not an xdist worker
+        session.config._tree_before = _tree(REPO)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    before = getattr(session.config, "_tree_before", None)
+    if before is None:
+        return
+    left = sorted(_tree(REPO) - before)
+    if left:
+        print(f"\nthe tests left files in the working tree: {', '.join(left[:10])}")
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: the slow tier (make test-slow; CI runs both)")
     config.addinivalue_line(

@@ -543,12 +543,30 @@ def test_the_python_api_says_what_is_wrong_with_its_seeds_in_one_line():
     for kwargs, why in (
         ({"seeds": []}, "seeds is empty"),
         ({"episodes": 10, "seeds": [5, 6]}, "10 episodes asked for, but 2 seeds given"),
-        ({"episodes": 0}, "^episodes must be >= 1"),
+        ({"episodes": 0}, "^episodes must be a whole number >= 1, got 0$"),
+        ({"episodes": 2.5}, "^episodes must be a whole number >= 1, got 2.5$"),
+        ({"episodes": True}, "^episodes must be a whole number >= 1, got True$"),
+        ({"training_seed": -1}, "^training_seed must be a whole number >= 0, got -1$"),
     ):
         with pytest.raises(BadInput, match=why):
             evaluate("handcoded", "go-to-ball", workers=1, **kwargs)
+    with pytest.raises(BadInput, match="^workers must be a whole number >= 1, got '2'$"):
+        evaluate("handcoded", "go-to-ball", workers="2")
     result = evaluate("handcoded", "go-to-ball", workers=1, seeds=[5, 6, 7])
     assert [r["seed"] for r in result.records] == [5, 6, 7]
+
+
+def test_errors_name_the_keyword_or_signature_the_caller_wrote(tmp_path, monkeypatch):
+    import gymnasium as gym
+
+    from benchmark import BadInput, evaluate
+
+    with pytest.raises(BadInput, match="^goalie must be one of placed, reactive, got 'teleport'$"):
+        gym.make("SSL/ShootMovingGoalie-v0", goalie="teleport")
+    (tmp_path / "mine_ctl.py").write_text("def make():\n    return None\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(BadInput, match=r"^mine_ctl:make must take the skill name: def make\("):
+        evaluate("mine_ctl:make", "go-to-ball", episodes=2, workers=1)
 
 
 def test_a_shipped_policy_loads_in_one_line_and_a_missing_seed_names_the_shipped_ones():
@@ -797,3 +815,29 @@ def test_a_runs_best_actor_is_a_default_only_cell_of_its_best_mode_where_it_ship
     assert {c.profile for c in cells if c.controller == "ddpg"} > {"default", "reality-gap"}
     with pytest.raises(BadInput, match="plays the default profile only, not reality-gap"):
         make_cell_controller(Cell("go-to-ball", "ddpg-best", "reality-gap", 1))
+
+
+class _RaisesAtStepThree:
+    """A memoryless controller that fails on its third decision of an episode."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def reset(self, seed=None):
+        self.calls = 0
+
+    def act(self, obs):
+        self.calls += 1
+        if self.calls == 3:
+            raise ZeroDivisionError("my controller's own bug")
+        return np.zeros(3)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_controller_that_raises_keeps_its_traceback_and_names_the_episode(workers):
+    from benchmark import evaluate
+
+    with pytest.raises(ZeroDivisionError, match="my controller's own bug") as caught:
+        evaluate(_RaisesAtStepThree(), "go-to-ball", episodes=2, workers=workers)
+    notes = " ".join(getattr(caught.value, "__notes__", []))
+    assert f"go-to-ball: raised by the controller at episode seed {EVAL_SEED_BASE}, step 3" in notes

@@ -108,8 +108,11 @@ def test_a_placed_goalie_stands_where_it_was_drawn_and_each_seed_draws_its_own()
 def test_an_unknown_behaviour_is_a_one_line_error():
     from benchmark.core.errors import BadInput
 
-    with pytest.raises(BadInput, match="behaviour"):
+    with pytest.raises(BadInput, match="^goalie must be one of placed, reactive"):
         gym.make("SSL/ShootMovingGoalie-v0", goalie="teleport")
+    params = MovingGoalieParams(behaviour="teleport")  # the keyword it came in by
+    with pytest.raises(BadInput, match="^goalie_params.behaviour must be one of placed"):
+        gym.make("SSL/ShootMovingGoalie-v0", goalie_params=params)
 
 
 def test_the_same_seed_gives_the_same_episode():

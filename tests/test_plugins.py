@@ -121,10 +121,18 @@ def test_a_module_factory_controller_evaluates_from_the_command_line(tmp_path):
 def test_the_command_line_from_another_folder_reads_the_repositorys_policies(tmp_path):
     env = {k: v for k, v in rooted(tmp_path).items() if k != "SSL_BENCH_ROOT"}
     argv = ["evaluate", "--skill", "go-to-ball", "--controller", "ddpg", "--training-seed", "1"]
-    proc = benchmark_cli([*argv, "--episodes", "4"], cwd=tmp_path, env=env)
-    assert proc.returncode == 0, proc.stderr
-    assert str(REPO / "scratch") in proc.stdout and not (tmp_path / "results").exists()
-    assert not (tmp_path / "scratch").exists()
+    written = REPO / "scratch" / "episodes" / "default" / "go-to-ball" / "ddpg-seed1.csv"
+    before = written.read_bytes() if written.is_file() else None  # a user's own, kept
+    try:
+        proc = benchmark_cli([*argv, "--episodes", "4"], cwd=tmp_path, env=env)
+        assert proc.returncode == 0, proc.stderr
+        assert str(REPO / "scratch") in proc.stdout and not (tmp_path / "results").exists()
+        assert not (tmp_path / "scratch").exists()
+    finally:  # the test leaves the repository's scratch/ as it found it
+        if before is None:
+            written.unlink(missing_ok=True)
+        else:
+            written.write_bytes(before)
 
 
 def test_evaluate_any_controller_object_returns_records_and_a_summary():

@@ -90,7 +90,7 @@ class Play:
         if missing:
             raise ValueError(f"a play needs a controller for {', '.join(missing)}")
         params = params or PlayParams()
-        check_ranges(params)
+        check_ranges(params, "params")
         self.primitives = dict(primitives)
         self.params = params
         self._views = {s: np.asarray(ATTACK_VIEWS[s]) for s in PRIMITIVES.values()}

@@ -80,14 +80,17 @@ def field_range(f: dataclasses.Field) -> Range | None:
     return f.metadata.get("range")
 
 
-def check_ranges(config: Any) -> None:
-    """BadInput naming the first field of a config outside its declared range."""
+def check_ranges(config: Any, keyword: str | None = None) -> None:
+    """BadInput naming the first field of a config outside its declared range: as its
+    command-line flag (``--field-name``), or, for a config handed in Python as the argument
+    ``keyword``, as ``keyword.field_name`` (what the caller wrote)."""
     for f in dataclasses.fields(config):
         valid, value = field_range(f), getattr(config, f.name)
         if valid is not None and value is not None:
             problem = valid.problem(value)
             if problem:
-                raise BadInput(f"--{f.name.replace('_', '-')} {problem}")
+                name = f"--{f.name.replace('_', '-')}" if keyword is None else f"{keyword}.{f.name}"
+                raise BadInput(f"{name} {problem}")
 
 
 def field_docs(cls: type) -> dict[str, str]:

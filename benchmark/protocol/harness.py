@@ -14,6 +14,7 @@ Two entry points: ``evaluate(cell, ...)`` for a named cell (a registered family,
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -267,6 +268,11 @@ def evaluate_controller(
     play); ``workers`` forked processes. Bad input raises ``benchmark.BadInput`` with a
     one-line message. ``from benchmark import evaluate`` is this function.
     """
+    for name, value, least in (("episodes", episodes, 1), ("workers", workers, 1)):
+        if value is not None and (not _whole(value) or value < least):
+            raise BadInput(f"{name} must be a whole number >= {least}, got {value!r}")
+    if training_seed is not None and (not _whole(training_seed) or training_seed < 0):
+        raise BadInput(f"training_seed must be a whole number >= 0, got {training_seed!r}")
     if seeds is not None:
         seeds = list(seeds)
         if not seeds:
@@ -284,6 +290,10 @@ def evaluate_controller(
         raise BadInput(f"unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
     records = play(controller, skill, profile, episodes, workers, seeds)
     return Evaluation(skill, profile, records, summarise(records))
+
+
+def _whole(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def load_controller(

@@ -124,7 +124,7 @@ class AttackEnv(ShootGoalieEnv):
         skill_params: SkillParams | None = None,
     ):
         params = attack_params or AttackParams()
-        check_ranges(params)
+        check_ranges(params, "attack_params")
         skill = dataclasses.replace(skill_params or SkillParams(), time_limit_s=params.time_limit_s)
         super().__init__(profile, render_mode, skill_params=skill)
         self.attack_params = params

@@ -125,6 +125,17 @@ def checked_actions(skill: str, actions, slots: list[dict], clipped: list[bool])
     return rows
 
 
+def note_episode(err: BaseException, skill: str, slots: list[dict]) -> None:
+    """Add to an exception the controller raised where it raised: the skill, the episode seed
+    and the step (its own traceback stays as it is, as the NaN error names them)."""
+    first = slots[0]
+    more = f" (one call for {len(slots)} episodes)" if len(slots) > 1 else ""
+    err.add_note(
+        f"{skill}: raised by the controller at episode seed {first['seed']}, step "
+        f"{first['steps'] + 1}{more}"
+    )
+
+
 def run_episodes(
     skill: str,
     profile: str,
@@ -195,12 +206,16 @@ def run_episodes(
     clipped = [False]
     while any(s is not None for s in slots):
         active = [k for k, s in enumerate(slots) if s is not None]
-        if batchable:
-            actions = controller.act(obs[active])
-        elif lanes is not None:
-            actions = lanes.act(active, obs[active])
-        else:
-            actions = [controller.act(obs[active[0]])]
+        try:
+            if batchable:
+                actions = controller.act(obs[active])
+            elif lanes is not None:
+                actions = lanes.act(active, obs[active])
+            else:
+                actions = [controller.act(obs[active[0]])]
+        except Exception as err:
+            note_episode(err, skill, [slots[k] for k in active])
+            raise
         checked_actions(skill, actions, [slots[k] for k in active], clipped)
         for a, k in zip(actions, active, strict=True):
             obs[k], reward, terminated, truncated, info = envs[k].step(a)
@@ -269,7 +284,11 @@ def play_on_batched_world(
     while running.any():
         deciding = (running & decisions.deciding).nonzero()[0]
         if len(deciding):
-            actions = np.asarray(ask(deciding, obs[deciding]), dtype=np.float64)
+            try:
+                actions = np.asarray(ask(deciding, obs[deciding]), dtype=np.float64)
+            except Exception as err:
+                note_episode(err, skill, [slots[k] for k in deciding])
+                raise
             checked_actions(skill, actions, [slots[k] for k in deciding], clipped)
             decisions.decide(deciding, clip_actions(actions))
         stepping = running.nonzero()[0]

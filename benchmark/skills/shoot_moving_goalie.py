@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from benchmark.core.config import bounded, check_ranges
+from benchmark.core.errors import BadInput
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
 from benchmark.skills.shooting import ShotDecisions
@@ -94,9 +95,11 @@ class ShootMovingGoalieEnv(ShootGoalieEnv):
     ):
         super().__init__(profile, render_mode, **kwargs)
         params = goalie_params or MovingGoalieParams()
+        check_ranges(params, "goalie_params")
         if goalie is not None:
+            if goalie not in BEHAVIOURS:  # named as the caller wrote it, not as a flag
+                raise BadInput(f"goalie must be one of {', '.join(BEHAVIOURS)}, got {goalie!r}")
             params = MovingGoalieParams(**{**params.__dict__, "behaviour": goalie})
-        check_ranges(params)
         self.goalie_params = params
         dt = self.sim_params.timing.control_dt_s
         self._delay_steps = round(params.reaction_delay_s / dt)
