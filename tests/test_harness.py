@@ -841,3 +841,15 @@ def test_a_controller_that_raises_keeps_its_traceback_and_names_the_episode(work
         evaluate(_RaisesAtStepThree(), "go-to-ball", episodes=2, workers=workers)
     notes = " ".join(getattr(caught.value, "__notes__", []))
     assert f"go-to-ball: raised by the controller at episode seed {EVAL_SEED_BASE}, step 3" in notes
+
+
+def test_reproduce_refuses_a_file_it_would_not_rebuild_before_anything_plays(tmp_path):
+    from benchmark.protocol.reproduce import planned_cells
+
+    cells, skipped = planned_cells(REPO / "results", tmp_path)
+    assert cells and all(c.episodes_path(tmp_path).parent.is_relative_to(tmp_path) for c in cells)
+    stray = tmp_path / "episodes" / "default" / "go-to-ball" / "newcomer-p.csv"
+    stray.parent.mkdir(parents=True)
+    stray.write_text("episode\n")
+    with pytest.raises(BadInput, match="^nothing played: .*newcomer-p.csv would not be rebuilt"):
+        planned_cells(REPO / "results", tmp_path)

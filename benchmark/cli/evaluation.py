@@ -6,6 +6,7 @@ Each command's handler imports what it needs when it runs, so that ``--help`` st
 from __future__ import annotations
 
 import argparse
+import shutil
 import time
 from functools import partial
 from pathlib import Path
@@ -96,7 +97,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from benchmark.protocol.provenance import git_state, write_metadata
     from benchmark.protocol.record import Record
-    from benchmark.protocol.reproduce import available_cells, stale_episode_files
+    from benchmark.protocol.reproduce import planned_cells
     from benchmark.reports.notebook import run_notebook
     from benchmark.skills.rollout import Worlds
 
@@ -104,23 +105,17 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     git = git_state()  # before this run rewrites anything
     protocol = args.episodes == PROTOCOL_EPISODES
     root = output_root(protocol, plural(args.episodes, "episode"))
+    if not protocol:  # a folder of its own, made anew: a user's other scratch files stay out
+        root = root / f"reproduce-{plural(args.episodes, 'episode').replace(' ', '-')}"
+        shutil.rmtree(root / "episodes", ignore_errors=True)
+    cells, skipped = planned_cells(results_dir(), root)  # refused before anything plays
+    for line in skipped:
+        print(line)
     start = time.perf_counter()
-    written = []
     worlds = Worlds()  # one for every cell: a batched world is built once
-    for cell, why_not in available_cells(results_dir()):
-        if why_not:
-            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-            continue
+    for cell in cells:
         out = cell.episodes_path(root)
         print(run_cell(cell, args.episodes, args.workers, out, args.world, worlds=worlds))
-        written.append(out)
-    stale = stale_episode_files(root, written)
-    if stale:
-        raise UsageError(
-            f"tables not written: {', '.join(map(str, stale))} "
-            "were not rebuilt by this run (their controller or policy is gone); "
-            "delete them or restore what they came from"
-        )
     record = Record.load(root)
     write_tables(record)
     write_figures(record, renders=not args.no_renders)

@@ -91,6 +91,25 @@ def _outside_cells(root: Path) -> list[Cell]:
     return out
 
 
+def planned_cells(results: Path, root: Path) -> tuple[list[Cell], list[str]]:
+    """The cells ``reproduce-tables`` plays into ``root`` (and a line for each it skips), or
+    BadInput before anything plays when a per-episode file the tables would read is not one
+    of them (its controller or policy is gone)."""
+    cells, skipped = [], []
+    for cell, why_not in available_cells(results):
+        if why_not:
+            skipped.append(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+        else:
+            cells.append(cell)
+    stale = stale_episode_files(root, [cell.episodes_path(root) for cell in cells])
+    if stale:
+        raise BadInput(
+            f"nothing played: {', '.join(map(str, stale))} would not be rebuilt by this run "
+            "(their controller or policy is gone); delete them or restore what they came from"
+        )
+    return cells, skipped
+
+
 def stale_episode_files(root: Path, written: list[Path]) -> list[Path]:
     """Per-episode files the tables would read that this run did not write."""
     fresh = {p.resolve() for p in written}
