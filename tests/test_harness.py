@@ -638,8 +638,8 @@ def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(t
     text = card.read_text()
     ddpg_runs = len(list((results / "policies" / "ddpg" / "go-to-ball").glob("seed*/shipped.json")))
     assert "## go-to-ball, default" in text and f"| ddpg | {ddpg_runs} |" in text
-    # against itself on the same six episodes: no difference
-    assert "| handcoded | 1 | +0.000 [+0.000, +0.000] | 0 / 0 |" in text
+    # against itself on the same six episodes: no difference, in success or in time
+    assert "| handcoded | 1 | +0.000 [+0.000, +0.000] | 0 / 0 | +0.00 [+0.00, +0.00] |" in text
     assert {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()} == before
     with pytest.raises(benchmark.BadInput, match="inside the committed record"):
         benchmark.compare("handcoded", ["go-to-ball"], results / "mine", episodes=2)

@@ -91,6 +91,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
         workers=args.workers,
         root=results_dir(),
     )
+    print(path.read_text(), end="")  # the scorecard itself, then where it is
     print(f"wrote {path} and {path.with_suffix('.png')} (results/ was only read)")
 
 

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
 from benchmark.core.paper import PAPER_SKILLS  # noqa: E402
+from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     aggregate_interval,
     mean_probability_of_improvement,
@@ -140,7 +141,10 @@ def aggregate_tables(record: Record) -> tuple[str, str] | None:
         "",
         "P(X > Y): the chance that a run of X scores above a run of Y on the same skill (a tie "
         "counts half), averaged over the primitives both have runs of, with a 95 % bootstrap "
-        "interval over each side's runs. 0.5 is no difference.",
+        "interval over each side's runs. 0.5 is no difference. "
+        + budgets_note(
+            record, sorted({p["family_x"] for p in pairs} | {p["family_y"] for p in pairs})
+        ),
         "",
         *md_header(["X", "Y", "skills", "P(X > Y)"]),
     ]
@@ -148,6 +152,29 @@ def aggregate_tables(record: Record) -> tuple[str, str] | None:
         shown = interval_text(p["p_x_beats_y"], p["ci95_low"], p["ci95_high"], digits=2)
         md.append(f"| {p['family_x']} | {p['family_y']} | {p['skills']} | {shown} |")
     return csv, "\n".join(md) + "\n"
+
+
+def budgets_note(record: Record, names: list[str]) -> str:
+    """What each family's shipped runs trained for on the primitives, from their own records:
+    a comparison across families is one of budgets too, and says so."""
+    parts = []
+    for fam in families():
+        if fam.name not in names or fam.describe_run is None or not fam.trains:
+            continue
+        per_skill = []
+        for skill in PRIMITIVES:
+            done = sorted({fam.describe_run(policy_dir(fam.name, skill, k, record.root)).done
+                           for k in shipped_seeds(fam.name, skill, record.root)})  # fmt: skip
+            if done:
+                per_skill.append(" or ".join(f"{d:,}" for d in done))
+        unit = fam.budget_field.replace("total_steps", "steps") if fam.budget_field else ""
+        parts.append(f"{fam.name} {' / '.join(per_skill)} {unit}".rstrip())
+    if not parts:
+        return ""
+    return (
+        f"The families' runs trained for unequal budgets ({', '.join(PRIMITIVES)}): "
+        f"{'; '.join(parts)}; a probability of improvement compares them as trained."
+    )
 
 
 def _interval(r: dict) -> str:

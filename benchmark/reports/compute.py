@@ -29,6 +29,7 @@ MD_COLUMNS = [
     "compute per run (s)",
     "CPU per run (s)",
     "steps/s",
+    "steps/CPU-s",
 ]
 HEADER = [
     "family",
@@ -39,6 +40,7 @@ HEADER = [
     "wall_s_per_run",
     "cpu_s_per_run",
     "steps_per_s",
+    "steps_per_cpu_s",
     "runs_with_cpu_s",
 ]
 
@@ -72,6 +74,8 @@ def compute_rows(record: Record) -> list[dict]:
             steps = _mean([r["steps"] for r in runs])
             wall = _mean([r["training_wall_s"] for r in runs])
             with_cpu = [r["training_cpu_s"] for r in runs if r["training_cpu_s"] is not None]
+            per_cpu = [r["steps"] / r["training_cpu_s"] for r in runs
+                       if r["steps"] is not None and r["training_cpu_s"]]  # fmt: skip
             rows.append(
                 {
                     "family": fam.name,
@@ -83,6 +87,8 @@ def compute_rows(record: Record) -> list[dict]:
                     # the mean over the runs whose logs kept it
                     "cpu_s_per_run": float(np.mean(with_cpu)) if with_cpu else None,
                     "steps_per_s": steps / wall if steps is not None and wall else None,
+                    # each run's env steps per CPU second, over the runs that logged CPU time
+                    "steps_per_cpu_s": float(np.mean(per_cpu)) if per_cpu else None,
                     "runs_with_cpu_s": len(with_cpu),
                 }
             )
@@ -102,8 +108,8 @@ def compute_tables(record: Record) -> tuple[str, str]:
         "Per run, the mean over a cell's shipped runs, from their logs: compute is the time "
         "the run's processes spent training, summed over a resumed run's processes (validation "
         "and the curve not counted); CPU seconds only where the log kept them (runs trained "
-        "from issue 38 on), their mean over those runs. CMA-ES counts episodes; its log keeps "
-        "no steps.",
+        "from issue 38 on), their mean over those runs, and steps/CPU-s each such run's env "
+        "steps per CPU second, averaged. CMA-ES counts episodes; its log keeps no steps.",
         "",
         *md_header(MD_COLUMNS),
     ]
@@ -114,7 +120,7 @@ def compute_tables(record: Record) -> tuple[str, str]:
         md.append(
             f"| {r['family']} | {r['skill']} | {r['runs']} | {_shown(r['episodes_per_run'])} | "
             f"{_shown(r['env_steps_per_run'])} | {_shown(r['wall_s_per_run'])} | {cpu} | "
-            f"{_shown(r['steps_per_s'], 1)} |"
+            f"{_shown(r['steps_per_s'], 1)} | {_shown(r['steps_per_cpu_s'], 1)} |"
         )
     return csv, "\n".join(md) + "\n"
 

@@ -30,8 +30,13 @@ def interval_text(
     already rounded text rounds twice: 0.120539 read 0.121 in Table II and, from the 0.1205
     of a CSV, 0.120 in the ablation table."""
     form = f"{{:{'+' if signed else ''}.{digits}f}}"
-    bounds = f"[{form.format(low)}, {form.format(high)}]"
-    return bounds if point is None else f"{form.format(point)} {bounds}"
+
+    def shown(x: float) -> str:  # what rounds to zero is zero, not -0.000
+        text = form.format(x)
+        return form.format(0.0) if float(text) == 0 else text
+
+    bounds = f"[{shown(low)}, {shown(high)}]"
+    return bounds if point is None else f"{shown(point)} {bounds}"
 
 
 def runs_rate_text(

@@ -33,6 +33,7 @@ from baselines.registry import (  # noqa: E402
 from benchmark.core.atomic import write_atomic, write_text_atomic  # noqa: E402
 from benchmark.core.errors import BadInput  # noqa: E402
 from benchmark.core.paths import file_name, results_dir  # noqa: E402
+from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean  # noqa: E402
 from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     holm_adjusted,
@@ -54,8 +55,8 @@ class Opponent:
     """A shipped family's protocol runs (or a controller's one run) on one profile and skill."""
 
     name: str
-    runs: tuple[tuple[str, np.ndarray], ...]
-    """(cell name, per-episode successes) per run"""
+    runs: tuple[tuple[str, np.ndarray, np.ndarray], ...]
+    """(cell name, per-episode successes, per-episode times in s) per run"""
 
 
 def opponents(committed: Record, skill: str, profile: str) -> list[Opponent]:
@@ -68,18 +69,34 @@ def opponents(committed: Record, skill: str, profile: str) -> list[Opponent]:
             if committed.problem(path) is None:
                 runs.append((path.stem if seed is not None else fam.name, df))
         if runs:
-            out.append(Opponent(fam.name, tuple((n, d["success"].to_numpy(bool)) for n, d in runs)))
+            out.append(
+                Opponent(
+                    fam.name,
+                    tuple(
+                        (n, d["success"].to_numpy(bool), d["time_s"].to_numpy()) for n, d in runs
+                    ),
+                )
+            )
     return out
 
 
-def score_rows(mine: np.ndarray, skill: str, profile: str, committed: Record) -> list[dict]:
-    """One row per opponent: its per-run comparisons and the run-level summary."""
+def score_rows(
+    mine: np.ndarray, skill: str, profile: str, committed: Record, mine_s: np.ndarray | None = None
+) -> list[dict]:
+    """One row per opponent: its per-run comparisons and the run-level summary, and, with
+    ``mine_s`` (your per-episode times), the time difference over the episodes both solved,
+    the mean over its runs with runs and episodes resampled."""
     rows = []
     for opp in opponents(committed, skill, profile):
         # the evaluation seeds are one sequence: n episodes pair with a file's first n
-        if any(len(s) < len(mine) for _, s in opp.runs):
+        if any(len(s) < len(mine) for _, s, _ in opp.runs):
             continue
-        theirs_runs = [(n, s[: len(mine)]) for n, s in opp.runs]
+        theirs_runs = [(n, s[: len(mine)]) for n, s, _ in opp.runs]
+        times = {}
+        if mine_s is not None:
+            for j, (_, s, t) in enumerate(opp.runs):
+                both = mine & s[: len(mine)]
+                times[0, j] = mine_s[both] - t[: len(mine)][both]
         diffs = [mine.astype(float) - s.astype(float) for _, s in theirs_runs]
         ps = [mcnemar_exact(int((d > 0).sum()), int((d < 0).sum())) for d in diffs]
         adjusted = holm_adjusted(ps)
@@ -106,6 +123,8 @@ def score_rows(mine: np.ndarray, skill: str, profile: str, committed: Record) ->
                 "better": better,
                 "worse": worse,
                 "per_run": per_run,
+                "time_difference_s": run_pairs_mean(times) if times else float("nan"),
+                "time_ci95": run_pairs_interval(times, 1, len(opp.runs)) if times else None,
             }
         )
     return rows
@@ -119,7 +138,9 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
         "(the committed `results/`, read-only). Difference: yours minus theirs, in success "
         "rate. Across runs: the mean of the per-run differences with a 95 % stratified "
         "bootstrap interval over runs and episodes, and how many runs yours beats or loses to "
-        f"(exact McNemar, Holm-corrected across the runs, p < {SIGNIFICANCE}).",
+        f"(exact McNemar, Holm-corrected across the runs, p < {SIGNIFICANCE}). Δt: your time "
+        "to success minus theirs over the episodes both solved (s), the mean over their runs "
+        "with a 95 % bootstrap over runs and episodes.",
     ]
     for ev in evaluations:
         s = ev.summary
@@ -128,17 +149,20 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
             f"## {ev.skill}, {ev.profile}: {interval_text(s.success_rate, *s.ci95)}"
             f" over {s.episodes} episodes",
             "",
-            *md_header(["against", "runs", "across runs", "better / worse", "per run"]),
+            *md_header(["against", "runs", "across runs", "better / worse", "Δt s", "per run"]),
         ]
         for r in (r for r in rows if (r["skill"], r["profile"]) == (ev.skill, ev.profile)):
             per_run = "; ".join(
-                f"{n} {rate:.3f}: {d:+.3f} [{lo:+.3f}, {hi:+.3f}], {p_text(p)}"
+                f"{n} {rate:.3f}: {interval_text(d, lo, hi, signed=True)}, {p_text(p)}"
                 for n, rate, d, lo, hi, p in r["per_run"]
             )
+            across = interval_text(r["difference"], r["ci95_low"], r["ci95_high"], signed=True)
+            dt = "—"
+            if r.get("time_ci95") is not None and not np.isnan(r["time_difference_s"]):
+                dt = interval_text(r["time_difference_s"], *r["time_ci95"], digits=2, signed=True)
             md.append(
-                f"| {r['opponent']} | {r['runs']} | {r['difference']:+.3f} "
-                f"[{r['ci95_low']:+.3f}, {r['ci95_high']:+.3f}] | {r['better']} / {r['worse']} "
-                f"| {per_run} |"
+                f"| {r['opponent']} | {r['runs']} | {across} | {r['better']} / {r['worse']} "
+                f"| {dt} | {per_run} |"
             )
     return "\n".join(md) + "\n"
 
@@ -203,8 +227,9 @@ def compare(
     rows = []
     committed = Record.load(root)
     for ev in evaluations:
-        mine = pd.DataFrame(ev.records)["success"].to_numpy(bool)
-        rows += score_rows(mine, ev.skill, ev.profile, committed)
+        df = pd.DataFrame(ev.records)
+        mine, mine_s = df["success"].to_numpy(bool), df["time_s"].to_numpy()
+        rows += score_rows(mine, ev.skill, ev.profile, committed, mine_s)
     path = record / "scorecard.md"
     write_text_atomic(path, scorecard_text(str(name), evaluations, rows))
     scorecard_figure(str(name), rows, record / "scorecard.png")
