@@ -362,7 +362,13 @@ def test_a_run_measures_its_curve_and_fig4_gathers_the_shipped_ones(tmp_path, sm
     csv_path, png_path = write_curves(Record.load(tmp_path / "results"))
     lines = csv_path.read_text().splitlines()
     assert lines[0] == "family,skill,training_seed,step,episodes,successes,success_rate"
-    assert [line.split(",")[3:] for line in lines[1:]] == [line.split(",") for line in curve[1:]]
+    # Fig. 4 plots the validation counts (the evaluation episodes stay the evaluation's)
+    validation = json.loads((small_run / "validation.json").read_text())
+    n = SMALL.validation_episodes
+    assert [line.split(",")[3:] for line in lines[1:]] == [
+        [str(snapshots.snapshot_step(name)), str(n), str(k), f"{k / n:.4f}"]
+        for name, k in sorted(validation["successes"].items())
+    ]
     assert png_path.stat().st_size > 1000
 
 

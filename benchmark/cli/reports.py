@@ -183,9 +183,9 @@ def add(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser(
         "curves",
-        help="Fig. 4 from the shipped runs' curves (each snapshot on 100 evaluation episodes)",
-        description="Writes results/fig4_training_curves.{csv,png} from each shipped DDPG and "
-        "TD3 run's curve.csv (measured when the run finished).",
+        help="Fig. 4 from the shipped runs' validation curves (each snapshot, 200 episodes)",
+        description="Writes results/fig4_training_curves.{csv,png} from each shipped run's "
+        "validation.json (every snapshot on the 200 validation episodes, as it trained).",
     )
     p.set_defaults(func=_cmd_curves)
 

@@ -9,8 +9,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pandas as pd
-
 from baselines.registry import families, learned_families
 from benchmark.core.paths import learned_render, policy_dir, shipped_seeds
 from benchmark.core.stats import wilson_interval
@@ -20,7 +18,7 @@ from benchmark.protocol.store import shipped_problem
 from benchmark.reports.markdown import interval_text, md_header
 from benchmark.sim.params import TABLE_PROFILES
 from benchmark.skills import SKILLS
-from benchmark.training.runs import CURVE, VALIDATION
+from benchmark.training.runs import VALIDATION
 from benchmark.training.snapshots import is_unstable, snapshot_step
 
 CARD = "README.md"
@@ -98,14 +96,16 @@ def card_text(record: Record, name: str, skill: str, seed: int) -> str:
             "",
             f"![{name} {skill} seed 1](../../../../{learned_render(name, skill)})",
         ]
-    if (folder / CURVE).is_file():
-        curve = pd.read_csv(folder / CURVE)
+    if (folder / VALIDATION).is_file():  # Fig. 4's points: the evaluation episodes stay out
+        validation = json.loads((folder / VALIDATION).read_text())
+        counts = sorted(validation["successes"].items(), key=lambda c: snapshot_step(c[0]))
+        n = validation["episodes"]
         md += [
             "",
-            "## Learning curve (each snapshot on the first 100 evaluation episodes)",
+            f"## Learning curve (each snapshot on the {n} validation episodes)",
             "",
             *md_header(["step", "success"]),
-            *(f"| {int(r.step):,} | {r.success_rate:.2f} |" for r in curve.itertuples()),
+            *(f"| {snapshot_step(name):,} | {k / n:.2f} |" for name, k in counts),
         ]
     return "\n".join(md) + "\n"
 

@@ -1,12 +1,14 @@
 """Fig. 4: the training curve of every shipped run of each family with a ``curve_label`` (DDPG,
-the paper's figure; TD3, ours): each actor snapshot tested on 100 evaluation episodes as the
-paper does, plotted as success against training steps (3 runs per skill, their mean and range),
-one row of panels per family. A run measures its curve when it finishes and ships it as
-``curve.csv``, so that its snapshots (about 4 MB a run) stay out of git; this module only
-gathers and plots them. The curve only shows the training; no policy is chosen from it."""
+the paper's figure; TD3, ours): each actor snapshot's success on the 200 validation episodes
+(seeds from 900,000; ``validation.json``, measured as the run trained), plotted against
+training steps (each seed, their mean and range), one row of panels per family. The paper
+tested its snapshots on 100 evaluation episodes; ours keeps the evaluation episodes for the
+evaluation alone (issue 51), and the runs' ``curve.csv`` (evaluation-seed curves of the runs
+shipped before) is not plotted."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -18,12 +20,12 @@ import pandas as pd  # noqa: E402
 
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.paper import CURVE_EPISODES  # noqa: E402
 from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.protocol.record import Record
 from benchmark.reports.presentation import shown
 from benchmark.skills import SKILLS  # noqa: E402
-from benchmark.training.runs import CURVE  # noqa: E402
+from benchmark.training.runs import VALIDATION  # noqa: E402
+from benchmark.training.snapshots import snapshot_step  # noqa: E402
 
 HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
 
@@ -34,16 +36,25 @@ def curve_families() -> dict[str, str]:
 
 
 def shipped_curves(record: Record) -> list[dict]:
-    """Every shipped run's curve rows, by family, skill and training seed."""
+    """Every shipped run's validation curve rows, by family, skill and training seed."""
     rows = []
     for family in curve_families():
         for skill in SKILLS:
             for seed in shipped_seeds(family, skill, record.root):
-                path = policy_dir(family, skill, seed, record.root) / CURVE
+                path = policy_dir(family, skill, seed, record.root) / VALIDATION
                 if not path.is_file():
                     continue
-                for r in pd.read_csv(path, dtype={"success_rate": str}).to_dict("records"):
-                    rows.append({"family": family, "skill": skill, "training_seed": seed, **r})
+                validation = json.loads(path.read_text())
+                n = validation["episodes"]
+                counts = sorted(
+                    validation["successes"].items(), key=lambda kv: snapshot_step(kv[0])
+                )
+                rows += [
+                    {"family": family, "skill": skill, "training_seed": seed,
+                     "step": snapshot_step(name), "episodes": n, "successes": k,
+                     "success_rate": f"{k / n:.4f}"}
+                    for name, k in counts
+                ]  # fmt: skip
     return rows
 
 
@@ -74,12 +85,12 @@ def plot_curves(rows: list[dict], path: Path) -> None:
             ax.legend(fontsize=6, loc="best")
             ax.set_title(f"{labels[family]}\n{skill}", fontsize=8)
             ax.set_xlabel("training steps (thousands)", fontsize=8)
-            ax.set_ylabel(f"success over {CURVE_EPISODES} episodes", fontsize=8)
+            ax.set_ylabel("success on the validation episodes", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_ylim(-0.02, 1.02)
         for ax in line[len(skills) :]:
             ax.axis("off")
-    fig.suptitle("Fig. 4: training curves (every snapshot on 100 evaluation episodes)")
+    fig.suptitle("Fig. 4: training curves (every snapshot on the 200 validation episodes)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
     plt.close(fig)
