@@ -52,9 +52,9 @@ def test_the_readme_is_a_five_minute_read():
 
 def test_the_readme_results_block_is_the_committed_table_ii():
     readme = (REPO / "README.md").read_text()
-    block = re.search(r"<!-- results: table2_success.md -->\n(.*?)<!-- /results -->", readme, re.S)
+    block = re.search(r"<!-- results: table2_summary.md -->\n(.*?)<!-- /results -->", readme, re.S)
     assert block, "the README has no results block"
-    table = (REPO / "results/table2_success.md").read_text().split("\n\n")[1]
+    table = (REPO / "results/table2_summary.md").read_text().split("\n\n")[1]
     assert block.group(1).strip() == table.strip()
 
 

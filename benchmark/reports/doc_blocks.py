@@ -11,7 +11,7 @@ from benchmark.core.atomic import write_text_atomic
 
 # (page, marker, results file, the file's part quoted: its paragraphs from this index on)
 BLOCKS = (
-    ("README.md", "results", "table2_success.md", 1, 2),
+    ("README.md", "results", "table2_summary.md", 1, 2),
     ("docs/protocol.md", "compute", "compute.md", 2, None),
 )
 

@@ -34,6 +34,7 @@ from benchmark.reports.notes import (
 )
 from benchmark.reports.open_angle import open_angle_tables
 from benchmark.reports.presentation import shown
+from benchmark.reports.summary import summary_table
 from benchmark.reports.tables import (
     Column,
     Row,
@@ -163,6 +164,7 @@ def build_tables(record: Record) -> dict[Path, str]:
         root / "claims.md": claims_table(record),
         root / "table2_success.csv": t2_csv,
         root / "table2_success.md": t2_md,
+        root / "table2_summary.md": summary_table(record),
         root / "table3_time.csv": t3_csv,
         root / "table3_time.md": t3_md,
         root / "table_reality_gap.csv": rg_csv,
