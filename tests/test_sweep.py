@@ -4,6 +4,7 @@ byte-identical policies, and the same plan on a local Ray."""
 import dataclasses
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -12,7 +13,7 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from conftest import rooted
+from conftest import REPO, rooted
 
 from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import BUDGET_STUDY_PLAN, Plan, load_plan, plan_runs
@@ -269,6 +270,15 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 15, proc.stdout  # 3 x 5
     assert list(tmp_path.iterdir()) == []
+    # with a shipped run of the family and skill, each run to go gets a time from its record
+    from benchmark.protocol.sweep import estimated_s
+
+    shipped = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed1"
+    shutil.copytree(REPO / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed1", shipped)
+    (run,) = [r for r in plan_runs(TINY_PLAN) if r.seed == 2]
+    lines = dry_run(TINY_PLAN, tmp_path, slots=2)
+    assert lines[1].endswith(f"(~{estimated_s(run, tmp_path) / 60:.0f} min)"), lines
+    assert 0 < estimated_s(run, tmp_path) < 60  # 200 steps at the shipped runs' pace
 
 
 def test_a_plans_tensorboard_folder_gives_each_tracking_run_its_own(tmp_path):

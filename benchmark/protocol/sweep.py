@@ -26,6 +26,7 @@ from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import TUNED_PARAMS, TUNING_SWEEP, policy_dir
 from benchmark.protocol.plans import Plan, Run, non_default, plan_runs
+from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.shipping import ship_run
 from benchmark.training.runs import CHECKPOINT
 
@@ -177,16 +178,47 @@ def dry_run(plan: Plan, root: Path, slots: int | None = None) -> list[str]:
         else:
             todo.append(run)
             state = "resumes" if (folder / CHECKPOINT).is_file() else "trains"
-        lines.append(f"{state:8s} {run.label} -> {run.folder}")
+        estimate = "" if is_done(run, root) else f" ({_shown(estimated_s(run, root))})"
+        lines.append(f"{state:8s} {run.label} -> {run.folder}{estimate}")
     if slots is None:
         cores = os.cpu_count() or 1
         slots = max(1, cores // max(family(r.family).cores_per_run for r in todo)) if todo else 1
     tuning = f"; then the hand-coded tuning ({TUNING_FOLDER})" if plan.tuning else ""
+    known = [e for e in (estimated_s(r, root) for r in todo) if e is not None]
+    total = f", about {_shown(sum(known) / slots)} of {slots} slots" if known else ""
+    if known and len(known) < len(todo):
+        total += f" for the {len(known)} runs with a compute record"
     lines.append(
-        f"sweep {plan.name}: {len(runs)} runs, {len(todo)} to go, {slots} at once{tuning} "
+        f"sweep {plan.name}: {len(runs)} runs, {len(todo)} to go, {slots} at once{tuning}{total} "
         "(dry run: nothing trained)"
     )
     return lines
+
+
+def estimated_s(run: Run, root: Path) -> float | None:
+    """A run's training time, from the compute records of its family's shipped runs of the
+    skill (wall seconds per step or generation, their mean, times this run's budget), or None
+    where none is shipped or its family keeps no budget. Validation is not counted."""
+    fam = family(run.family)
+    if fam.describe_run is None or fam.budget_field is None or fam.config is None:
+        return None
+    rates = []
+    for seed in fam.shipped_seeds(run.skill, root / "results"):
+        folder = policy_dir(fam.name, run.skill, seed, root / "results")
+        wall = training_compute(folder)["training_wall_s"]
+        done = fam.describe_run(folder).done
+        if wall and done:
+            rates.append(wall / done)
+    if not rates:
+        return None
+    config = fam.config(skill=run.skill, seed=run.seed, **run.overrides).resolved()
+    return sum(rates) / len(rates) * getattr(config, fam.budget_field)
+
+
+def _shown(seconds: float | None) -> str:
+    if seconds is None:
+        return "no compute record to estimate from"
+    return f"~{seconds / 3600:.1f} h" if seconds >= 3600 else f"~{seconds / 60:.0f} min"
 
 
 TUNING_FOLDER = "runs/handcoded-tuned"
