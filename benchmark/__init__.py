@@ -1,4 +1,5 @@
-"""SSL primitive-skills benchmark: a pymunk SSL field, three skills, and their evaluation.
+"""SSL primitive-skills benchmark: a pymunk SSL field, the paper's three skills and two of
+ours, and their evaluation.
 
 Importing the package registers ``SSL/GoToBall-v0``, ``SSL/TurnAndShoot-v0``,
 ``SSL/ShootGoalie-v0``, ``SSL/ShootMovingGoalie-v0`` and ``SSL/Attack-v0`` with Gymnasium,
@@ -17,7 +18,9 @@ The folders are the architecture. Layers, from the bottom up: core, sim, skills,
 baselines, protocol, reports, bench, cli. Each imports only from layers below it
 (``tests/test_layout.py``): the simulator knows no task, the skills no controller, the
 families (``baselines/``) see observations only and plug in through ``baselines.registry``,
-the protocol plays episodes, the reports read ``results/`` only and the command line dispatches.
+the protocol plays episodes, the reports compute from ``results/`` (three of them play episodes
+too: ``check`` replays the floors' cells, ``scorecard`` plays an outside controller into its
+own record, ``render_episode`` draws one episode) and the command line dispatches.
 """
 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)

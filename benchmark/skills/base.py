@@ -1,4 +1,4 @@
-"""What the three skill environments share: parameters, angle helpers, action checks, time limit."""
+"""What the skill environments share: parameters, angle helpers, action checks, time limit."""
 
 from __future__ import annotations
 
