@@ -853,3 +853,22 @@ def test_reproduce_refuses_a_file_it_would_not_rebuild_before_anything_plays(tmp
     stray.write_text("episode\n")
     with pytest.raises(BadInput, match="^nothing played: .*newcomer-p.csv would not be rebuilt"):
         planned_cells(REPO / "results", tmp_path)
+
+
+def test_render_names_an_outside_controller_as_its_files_do(tmp_path, monkeypatch):
+    from benchmark.reports.render_episode import render_episode
+
+    (tmp_path / "pctl.py").write_text(
+        "import numpy as np\n"
+        "class Still:\n"
+        "    name = 'newcomer-p'\n"
+        "    def reset(self, seed=None):\n"
+        "        pass\n"
+        "    def act(self, obs):\n"
+        "        return np.zeros(3, np.float32)\n"
+        "def make(skill):\n"
+        "    return Still()\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    said = render_episode("go-to-ball", "pctl:make", "default", 0, png=str(tmp_path / "e.png"))
+    assert said.startswith("go-to-ball / newcomer-p / default / seed 0:"), said

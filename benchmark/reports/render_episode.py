@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from baselines.registry import make_controller
+from baselines.registry import declared_name, is_outside, make_controller
 from benchmark.core.errors import BadInput
 from benchmark.sim.render import (
     RenderParams,
@@ -61,7 +61,8 @@ def render_episode(
         if terminated or truncated:
             break
     outcome = "success" if info["success"] else f"failed ({info['end_reason']})"
-    name = controller if training_seed is None else f"{controller} seed {training_seed}"
+    shown = (declared_name(ctrl, controller) if is_outside(controller) else None) or controller
+    name = shown if training_seed is None else f"{shown} seed {training_seed}"  # as its files
     title = f"{skill} | {name} | {profile} | seed {seed}: {outcome} at {info['time_s']:.2f} s"
     view = zoomed_view(scenes, env.sim_params, params, goal=env.shoots)
     if png is not None:
