@@ -108,7 +108,7 @@ def test_a_family_skill_override_wins_over_the_familys_for_that_skill_only(tmp_p
     assert caps == {(f, s): n for f in ("ddpg", "td3", "sac") for s, n in caps_per_skill.items()}
     # the plan of what was left to train: the same runs, folders and overrides as the study's
     rest = plan_runs(load_plan(BUDGET_STUDY_PLAN.with_name("budget-study-sac.toml")))
-    assert rest == [r for r in study if r.family == "sac" and r.skill != "turn-and-shoot"]
+    assert rest == [r for r in study if (r.family, r.skill) == ("sac", "go-to-ball")]
 
 
 def test_fewer_seeds_keeps_a_family_or_one_of_its_skills_to_some_seeds(tmp_path):

@@ -234,15 +234,15 @@ def test_a_kick_option_the_skill_cannot_take_is_a_one_line_error(tmp_path):
 
 
 def test_the_ablation_is_a_sweep_plan_whose_runs_the_record_holds():
-    """Its variants plan trains 9 runs of its own and names TD3's 3 protocol runs as its
-    td3-full arm; every one of the 12 is shipped in the committed results/."""
+    """Its variants plan trains 12 runs of its own (td3-full's are TD3's protocol runs of when
+    it ran, at 60,000 steps, copied beside the others); every one is in the committed
+    results/."""
     plan = load_plan(ABLATION_PLAN)
     runs = plan_runs(plan)
     own = sorted({r.ship_to.rsplit("/", 1)[0] for r in runs if r.ship_to})
-    assert own == [
-        f"ablation/turn-and-shoot/{v}" for v in ("ddpg-continuous", "ddpg-full", "td3-continuous")
-    ]
-    assert [r.seed for r in runs if r.ship_to is None] == [1, 2, 3]  # td3-full: TD3's own
+    variants = ("ddpg-continuous", "ddpg-full", "td3-continuous", "td3-full")
+    assert own == [f"ablation/turn-and-shoot/{v}" for v in variants]
+    assert all(r.ship_to for r in runs)
     assert all(r.folder.startswith("runs/ablation/turn-and-shoot/") for r in runs)
     assert all(is_done(r, REPO) for r in runs)
 

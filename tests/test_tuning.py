@@ -21,7 +21,7 @@ def test_the_papers_ddpg_searches_only_what_the_paper_leaves_open():
     # go-to-ball has no kick; shoot-goalie trains without demonstrations
     assert "kick" not in open_fields(family("td3"), "go-to-ball")
     assert not {"demo_fraction", "demo_source"} & set(open_fields(family("sac"), "shoot-goalie"))
-    assert protocol_steps(family("ddpg"), "turn-and-shoot") * 4 == 100_000
+    assert protocol_steps(family("ddpg"), "turn-and-shoot") * 4 == 200_000
 
 
 def test_a_trial_scores_the_mean_of_its_last_three_snapshots():

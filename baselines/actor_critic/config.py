@@ -31,6 +31,13 @@ PAPER = {
     skill: {name: table1_number(name, skill) for name in PER_SKILL_TABLE1}
     for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie")
 }
+# The protocol's budget per skill, the same for every actor-critic family (issue 51): the
+# budget study's rule (results/budget_study.md), the first step from which every family's
+# validation rate stays within 0.01 of its best, or the study's cap where one still climbs
+# (TD3's turn-and-shoot at 200,000; shoot-goalie's last family to settle is TD3, at 250,000).
+# Go-to-ball keeps each family's earlier budget until the study's SAC run is in.
+BUDGETS = {"turn-and-shoot": 200_000, "shoot-goalie": 250_000}
+
 # Ours per skill, where the paper is silent (the reasons are in the field docstrings and the
 # docs/modelling.md).
 OURS = {
@@ -42,14 +49,14 @@ OURS = {
         "learning_starts": 1_000,
     },
     "turn-and-shoot": {
-        "total_steps": 100_000,
+        "total_steps": BUDGETS["turn-and-shoot"],
         "n_step": 10,
         "demo_fraction": 0.5,
         "random_steps": 0,
         "learning_starts": 1_000,
     },
     "shoot-goalie": {
-        "total_steps": 150_000,
+        "total_steps": BUDGETS["shoot-goalie"],
         "n_step": 10,
         "demo_fraction": 0.0,
         "random_steps": 5_000,
@@ -80,11 +87,11 @@ class ActorCriticConfig:
     seed: int = bounded(0, ge=0)
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
     total_steps: int | None = bounded(None, ge=1)
-    """environment steps to train for; None takes ours per skill: 60,000 for turn-and-shoot (the
-    diagnosis runs still climbed at 40,000), 150,000 for go-to-ball (DDPG's curve still climbs
-    there) and 100,000 for shoot-goalie (DDPG's curve is flat from about 70,000): what the 9
-    TD3 runs and the 12 ablation runs allow in about two hours of two cores (measured: 125-200
-    steps/s per one-thread run, two side by side)"""
+    """environment steps to train for; None takes the protocol's budget per skill (``BUDGETS``,
+    set by the budget study: 200,000 for turn-and-shoot, 250,000 for shoot-goalie, the same
+    for every family) and, for go-to-ball until the study's last run is in, the family's
+    earlier one (150,000 for TD3 and SAC, 200,000 for DDPG). Runs shipped before the study
+    record their own budget in ``shipped.json``"""
     critic_lr: float = bounded(1e-3, gt=0)
     """critic Adam learning rate (paper Table I)"""
     actor_lr: float = bounded(1e-4, gt=0)

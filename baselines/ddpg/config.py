@@ -30,11 +30,6 @@ class DdpgConfig(ActorCriticConfig):
         skill: {**PAPER[skill], **OURS[skill]} for skill in PAPER
     }
 
-    total_steps: int | None = bounded(None, ge=1)
-    """environment steps to train for; None takes ours per skill (what 9 runs on two cores
-    allow in about an hour: go-to-ball's curve still climbs at 150,000; turn-and-shoot peaks
-    near 30,000 and holds the ball to the time limit from about 70,000 on)"""
-
     kick: str = bounded("continuous", choices=KICKS)
     """how the actor's kick output becomes the action sent (shooting skills): continuous sends
     it as it is (the paper: a kick of a x 6.5 m/s when a > 0); full sends any a > 0 as +1, a

@@ -15,20 +15,22 @@ from typing import Any, ClassVar
 from baselines.actor_critic.config import OURS, PAPER, ActorCriticConfig
 from benchmark.core.config import Searched, bounded
 
-# Ours per skill: DDPG's per-skill values, with TD3's step budgets and kick.
+# Ours per skill: DDPG's per-skill values and the protocol's budgets (go-to-ball's own until
+# the budget study's last run is in), with TD3's kick.
 TD3_OURS = {
     "go-to-ball": {**OURS["go-to-ball"], "total_steps": 150_000, "kick": "continuous"},
-    "turn-and-shoot": {**OURS["turn-and-shoot"], "total_steps": 60_000, "kick": "full"},
-    "shoot-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
-    "shoot-moving-goalie": {**OURS["shoot-goalie"], "total_steps": 100_000, "kick": "full"},
+    "turn-and-shoot": {**OURS["turn-and-shoot"], "kick": "full"},
+    "shoot-goalie": {**OURS["shoot-goalie"], "kick": "full"},
+    "shoot-moving-goalie": {**OURS["shoot-goalie"], "kick": "full"},
 }
 
 # attack (ours, not in the paper): the three primitives in one task, so one TD3 run of it has
-# the sum of the primitives' TD3 budgets (150,000 + 60,000 + 100,000 steps, issue 30) and the
-# demonstrations of its hand-coded controller, the hand-coded play (10,000 transitions: the
-# paper's count); its reward is shoot-goalie's, so shoot-goalie's n-step returns; most of an
-# episode is driving, so go-to-ball's buffer and noise; turn-and-shoot's share of each batch
-# from the demonstrations (the one primitive trained with them kept in play) and its start.
+# the sum of the primitives' TD3 budgets (issue 30; 310,000 steps when it shipped, before the
+# budget study) and the demonstrations of its hand-coded controller, the hand-coded play
+# (10,000 transitions: the paper's count); its reward is shoot-goalie's, so shoot-goalie's
+# n-step returns; most of an episode is driving, so go-to-ball's buffer and noise;
+# turn-and-shoot's share of each batch from the demonstrations (the one primitive trained with
+# them kept in play) and its start.
 TD3_ATTACK = {
     "buffer_size": PAPER["go-to-ball"]["buffer_size"],
     "ou_sigma": PAPER["go-to-ball"]["ou_sigma"],

@@ -19,7 +19,6 @@ import numpy as np  # noqa: E402
 from baselines.registry import families  # noqa: E402
 from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
 from benchmark.core.paper import PAPER_SKILLS  # noqa: E402
-from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
 from benchmark.core.stats import (  # noqa: E402
     aggregate_interval,
     mean_probability_of_improvement,
@@ -27,6 +26,7 @@ from benchmark.core.stats import (  # noqa: E402
 )
 from benchmark.protocol.record import Record
 from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
+from benchmark.reports.notes import budgets_text  # noqa: E402
 from benchmark.reports.tables import fmt  # noqa: E402
 from benchmark.skills import SKILLS  # noqa: E402
 
@@ -161,14 +161,8 @@ def budgets_note(record: Record, names: list[str]) -> str:
     for fam in families():
         if fam.name not in names or fam.describe_run is None or not fam.trains:
             continue
-        per_skill = []
-        for skill in PRIMITIVES:
-            done = sorted({fam.describe_run(policy_dir(fam.name, skill, k, record.root)).done
-                           for k in shipped_seeds(fam.name, skill, record.root)})  # fmt: skip
-            if done:
-                per_skill.append(" or ".join(f"{d:,}" for d in done))
         unit = fam.budget_field.replace("total_steps", "steps") if fam.budget_field else ""
-        parts.append(f"{fam.name} {' / '.join(per_skill)} {unit}".rstrip())
+        parts.append(f"{fam.name} {budgets_text(record, fam, PRIMITIVES)} {unit}".rstrip())
     if not parts:
         return ""
     return (

@@ -10,7 +10,7 @@ import math
 from baselines.family import Family
 from baselines.registry import families, make_controller
 from benchmark.core.paper import PAPER_SKILLS
-from benchmark.core.paths import TUNED_PARAMS
+from benchmark.core.paths import TUNED_PARAMS, policy_dir, shipped_seeds
 from benchmark.core.stats import mcnemar_exact
 from benchmark.protocol.record import Record
 from benchmark.reports.presentation import shown
@@ -99,6 +99,25 @@ def explained_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     )
 
 
+def trained_budgets(record: Record, fam: Family, skill: str) -> list[int]:
+    """What a family's shipped runs of a skill trained for, from their own records (not its
+    config, whose budgets may have changed since they shipped), in increasing order."""
+    if fam.describe_run is None or not fam.trains:
+        return []
+    folders = [
+        policy_dir(fam.name, skill, k, record.root)
+        for k in shipped_seeds(fam.name, skill, record.root)
+    ]
+    return sorted({fam.describe_run(folder).done for folder in folders})
+
+
+def budgets_text(record: Record, fam: Family, skills) -> str:
+    """``200,000 / 100,000 / 150,000``: the shipped runs' budget per skill, ``a or b`` where
+    the runs of a skill differ."""
+    per_skill = [trained_budgets(record, fam, s) for s in skills]
+    return " / ".join(" or ".join(f"{d:,}" for d in done) for done in per_skill if done)
+
+
 def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
     """Where a learned family's runs stand against their targets, from the episode files."""
     parts, met, missed = [], [], []
@@ -123,9 +142,7 @@ def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
         (met if min(rates) >= target else missed).append(f"{skill} (>= {target})")
     if not parts:
         return ""
-    steps = [
-        f"{fam.config(skill=s).resolved().total_steps:,}" for s in SKILLS if s in shown(fam).targets
-    ]
+    steps = budgets_text(record, fam, [s for s in SKILLS if s in shown(fam).targets])
     verdict = []
     if met:
         verdict.append(f"every seed reaches its target for {', '.join(met)}")
@@ -133,7 +150,7 @@ def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
         verdict.append(f"not every seed does for {', '.join(missed)}")
     label = shown(fam).note_label.format(paper=_paper_values(fam))
     return (
-        f"{label} after {' / '.join(steps)} training steps per run: "
+        f"{label} after {steps} training steps per run: "
         + " ".join(parts)
         + " "
         + "; ".join(verdict).capitalize()
