@@ -49,4 +49,7 @@ def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_p
         assert [r["state"] for r in rows] == ["complete", "complete"]
         tables.append([{k: v for k, v in r.items() if k != "cpu_s"} for r in rows])
         assert not list((root / "runs" / "tuning").rglob("checkpoint.pkl"))  # no bulk kept
+        # a finished study asked again writes its record again and trains no trial more
+        again = tune("ddpg", "turn-and-shoot", root, trials=2, steps=200, out=print)
+        assert again == paths and len(list(csv.DictReader(paths[0].open()))) == 2
     assert tables[0] == tables[1]  # the same seed, the same trials and scores (not CPU s)

@@ -161,10 +161,13 @@ def tune(
         return score
 
     finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
-    study.optimize(
-        objective,
-        callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
-    )
+    # the callback stops the study only after a trial ends, so a study already complete (a
+    # second tune, or a process that joined late) would train one trial more without this
+    if len(study.get_trials(deepcopy=False, states=finished)) < trials:
+        study.optimize(
+            objective,
+            callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
+        )
     where = root / "results" if protocol else root / "scratch"
     return write_tuning(study, fam, skill, steps, folder, where / "tuning" / name)
 
