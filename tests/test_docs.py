@@ -199,3 +199,40 @@ def test_every_committed_csv_names_each_column_once():
             header = next(csv.reader(f), [])
         repeated = sorted({h for h in header if header.count(h) > 1})
         assert not repeated, f"{path.relative_to(REPO)} repeats {repeated}"
+
+
+def test_every_count_of_the_record_in_the_docs_is_a_fact_that_holds():
+    """README.md, docs/ and examples/ give a number of seeds, runs or env ids only in a fact
+    block that holds what the code and the record say (``python -m benchmark tables`` fills
+    them), or in a dated measured block."""
+    from benchmark.reports.facts import fact_values, pages, stale_facts, undated, unmarked_counts
+
+    values = fact_values(REPO / "results")
+    for page in pages(REPO):
+        text = page.read_text()
+        assert not stale_facts(text, values), f"{page.name}: run python -m benchmark tables"
+        assert not unmarked_counts(text), f"{page.name}: a count outside a fact block"
+        assert not undated(text), f"{page.name}: a measured block without its date"
+    readme = (REPO / "README.md").read_text()
+    assert "<!-- fact: seeds -->" in readme
+
+
+def test_a_count_outside_a_block_is_found_and_a_fact_block_is_filled():
+    from benchmark.reports.facts import filled, seed_range, stale_facts, unmarked_counts, word
+
+    text = (
+        "The protocol trains seeds 1–5 and three training seeds of X; 9 runs ship. "
+        "`--seed 4 runs` is code. <!-- fact: seeds -->1–3<!-- /fact --> is a fact, and "
+        "<!-- measured: 2026-12-17 -->4 DDPG runs took 77 s<!-- /measured --> a measurement."
+    )
+    assert unmarked_counts(text) == ["seeds 1–5", "three training seeds", "9 runs"]
+    values = {"seeds": lambda key: seed_range((1, 2, 3, 4, 5))}
+    assert stale_facts(text, values) == [("seeds", "1–3", "1–5")]
+    assert "<!-- fact: seeds -->1–5<!-- /fact -->" in filled(text, values)
+    assert stale_facts(filled(text, values), values) == []
+    assert (seed_range((1, 2, 3)), seed_range((1, 3)), word(5), word(20)) == (
+        "1–3",
+        "1, 3",
+        "five",
+        "20",
+    )

@@ -318,10 +318,12 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
 
 
-# The budget, decided in the five-seeds issue (38), replacing issue 14's 15 MB: about 78 MLP
-# actors (DDPG, TD3, td3-dr and SAC on their skills x 5 seeds, and TD3's three attack runs) at
-# about 0.45 MB each as byte planes is about 35 MB, plus CMA-ES and the JSON, CSV and xz files.
-POLICIES_BUDGET_BYTES = 40_000_000
+# The budget, decided in the fair-race issue (51), replacing issue 38's 40 MB: about 78 MLP
+# actors (DDPG, TD3, td3-dr and SAC on their skills x 5 seeds, and TD3's attack runs) at about
+# 0.44 MB each as byte planes is about 34 MB for the final actors, and a best actor beside
+# about half of them (where it is not the final one) about 17 MB more, plus CMA-ES and the
+# JSON, CSV and xz files.
+POLICIES_BUDGET_BYTES = 64_000_000
 ACTOR_FILE_BUDGET_BYTES = 600_000  # one MLP actor as byte planes is 0.43-0.44 MB
 
 

@@ -1,6 +1,7 @@
-"""The tables the docs quote (README's Table II, docs/protocol.md's compute table), kept equal
-to the committed files: ``tables`` writes them again whenever it writes the record's own
-``results/`` (``tests/test_docs.py`` fails when a copy and its file disagree)."""
+"""The tables the docs quote (README's Table II, docs/protocol.md's compute table) and the
+counts they give (``benchmark.reports.facts``), kept equal to the committed files and the
+code: ``tables`` writes them again whenever it writes the record's own ``results/``
+(``tests/test_docs.py`` fails when a copy or a count and what it quotes disagree)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import re
 from pathlib import Path
 
 from benchmark.core.atomic import write_text_atomic
+from benchmark.reports.facts import write_facts
 
 # (page, marker, results file, the file's part quoted: its paragraphs from this index on)
 BLOCKS = (
@@ -23,7 +25,8 @@ def quoted(results: Path, name: str, start: int, stop: int | None) -> str:
 
 
 def sync_doc_blocks(repo: Path) -> list[Path]:
-    """Rewrite each page's quoted block from its results file; the pages changed."""
+    """Rewrite each page's quoted block from its results file, and its fact blocks; the pages
+    changed."""
     changed = []
     for page, marker, name, start, stop in BLOCKS:
         path = repo / page
@@ -41,4 +44,5 @@ def sync_doc_blocks(repo: Path) -> list[Path]:
         if new != text:
             write_text_atomic(path, new)
             changed.append(path)
-    return changed
+    facts = write_facts(repo, repo / "results")
+    return changed + [p for p in facts if p not in changed]
