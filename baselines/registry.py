@@ -227,6 +227,17 @@ def make_controller(
     return entry.make(skill, policy=policy, training_seed=training_seed)
 
 
+def play_stages() -> dict[str, str]:
+    """The attack play's stages in order, each with the primitive skill that plays it."""
+    return dict(plays.STAGE_SKILLS)
+
+
+def recording_handoffs(controller: Controller) -> Controller:
+    """The same play, also giving in each episode's notes the state each stage was first
+    handed (``benchmark.skills.observations.HANDOFF_FIELDS``); BadInput if it is no play."""
+    return plays.recording_handoffs(controller)
+
+
 def composed_play(chosen: Mapping[str, str]) -> Controller:
     """The attack play of these cells (skill -> ``handcoded``, ``td3-seed2``): what a play
     family builds, for a choice of primitives that is not one yet (``protocol.composition``)."""

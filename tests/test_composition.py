@@ -13,12 +13,15 @@ from gymnasium.utils.env_checker import check_env
 
 from baselines.plays import play_of, read_best_choice
 from baselines.plays.play import PlayParams
-from baselines.registry import family, make_controller
+from baselines.registry import family, make_controller, recording_handoffs
 from benchmark.core.errors import BadInput
 from benchmark.core.stats import product_difference_interval
+from benchmark.protocol.handoffs import HANDOFFS, STARTS, STARTS_HEADER
+from benchmark.protocol.handoffs import HEADER as HANDOFF_HEADER
 from benchmark.protocol.harness import play, records_to_csv
 from benchmark.protocol.record import Record
 from benchmark.reports.composition import composition_tables, play_rows
+from benchmark.reports.handoffs import handoff_table
 from benchmark.skills import AttackEnv, skill_class
 from benchmark.skills.observations import ATTACK_VIEWS, AttackObs
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
@@ -402,9 +405,61 @@ def test_the_composition_claim_takes_the_play_chosen_better_on_validation(tmp_pa
     cell.write_text("episode,seed,success,time_s\n0,0,True,1.0\n")
     name, why = better_chosen_play(Record.load(tmp_path))
     assert name == "play-best-on-play" and "play-best-on-play 180, play-best 44" in why
+    assert "chosen before" not in why  # it saw every candidate there is: the hand-coded ones
+    (tmp_path / "policies" / "ddpg" / "go-to-ball" / "seed1").mkdir(parents=True)
+    _, why = better_chosen_play(Record.load(tmp_path))
+    assert "chosen before 1 of today's 4 candidates were shipped" in why
     on_play(44, 44, best)
     assert better_chosen_play(Record.load(tmp_path))[0] == "play-best"  # a tie: play-best
     on_play(180, 44, {**best, "shoot-goalie": "td3-seed1"})  # scored another play-best
     name, why = better_chosen_play(Record.load(tmp_path))
     assert name == "play-best" and "changed since" in why
     assert HEADER == ["skill", "controller", "validation_episodes", "successes", "chosen"]
+
+
+def test_a_play_recording_its_handoffs_plays_the_same_episodes_and_says_what_each_was_handed():
+    plain = play(make_controller("play-handcoded", "attack"), "attack", "default", 4, workers=1)
+    recording = recording_handoffs(make_controller("play-handcoded", "attack"))
+    handed = play(recording, "attack", "default", 4, workers=1)
+    assert all(r.items() <= h.items() for r, h in zip(plain, handed, strict=True))
+    assert "go_to_ball_speed_mps" not in plain[0]  # the protocol's files are unchanged
+    for h in handed:
+        assert h["go_to_ball_ball_distance_m"] > PlayParams().held_distance_m  # a resting ball
+        assert math.isnan(h["turn_speed_mps"]) == (h["steps_turn"] == 0)
+        assert math.isnan(h["shoot_speed_mps"]) == (h["steps_shoot"] == 0)
+        if h["steps_turn"]:  # the turn is handed the ball on the dribbler
+            assert h["turn_ball_distance_m"] <= PlayParams().held_distance_m
+    with pytest.raises(BadInput, match="is not a play"):
+        recording_handoffs(make_controller("handcoded", "go-to-ball"))
+
+
+def test_the_handoff_table_counts_what_each_stage_was_handed_and_passed_on(tmp_path):
+    """Made-up replays of the hand-coded play: 10 episodes, the turn handed 8 and passing 6 to
+    the shot, which scores 3; beside its primitives' own rates."""
+    folder = tmp_path / "episodes" / "default"
+    for skill, k in {"go-to-ball": 500, "turn-and-shoot": 450, "shoot-goalie": 400}.items():
+        (folder / skill).mkdir(parents=True)
+        _episodes([True] * k + [False] * (500 - k)).to_csv(
+            folder / skill / "handcoded.csv", index=False
+        )
+    nan = float("nan")
+    rows = []
+    for i in range(10):
+        turn = [0.1, 4.0, 0.5, 0.2] if i < 8 else [nan] * 4
+        shoot = [0.1, 4.0, -0.1, 0.0] if i < 6 else [nan] * 4
+        rows.append(["play-handcoded", i, 1_000_000 + i, i < 3, "shoot", 0, 2.0, 6.0, 1.0, 0.0,
+                     *turn, *shoot])  # fmt: skip
+    (tmp_path / "composition").mkdir()
+    pd.DataFrame(rows, columns=HANDOFF_HEADER).to_csv(tmp_path / HANDOFFS, index=False)
+    starts = [[s, 0, 1_000_000, nan, 3.0, 0.2, nan] for s in ("turn-and-shoot", "shoot-goalie")]
+    pd.DataFrame(starts, columns=STARTS_HEADER).to_csv(tmp_path / STARTS, index=False)
+    table = handoff_table(Record.load(tmp_path))
+    lines = {line.split(" | ")[1]: line for line in table.splitlines() if "play-handcoded" in line}
+    assert "| 10 | 0.800 [" in lines["go-to-ball (handcoded)"]
+    assert "| 8 | 0.750 [" in lines["turn (handcoded)"]
+    assert (
+        "| 6 | 0.500 [" in lines["shoot (handcoded)"] and "| 0.800 |" in lines["shoot (handcoded)"]
+    )
+    assert (
+        "0.10 / 4.00 m, 28.65°, 0.20 m/s | — / 3.00 m, 11.46°, — m/s |" in lines["turn (handcoded)"]
+    )

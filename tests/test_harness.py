@@ -642,9 +642,25 @@ def test_compare_writes_a_scorecard_into_its_own_record_and_only_reads_results(t
     assert "## go-to-ball, default" in text and f"| ddpg | {ddpg_runs} |" in text
     # against itself on the same six episodes: no difference, in success or in time
     assert "| handcoded | 1 | +0.000 [+0.000, +0.000] | 0 / 0 | +0.00 [+0.00, +0.00] |" in text
+    assert "over 6 episodes, rank 1 of " in text  # all six solved: no family is above it
     assert {p: p.stat().st_mtime_ns for p in results.rglob("*") if p.is_file()} == before
     with pytest.raises(benchmark.BadInput, match="inside the committed record"):
         benchmark.compare("handcoded", ["go-to-ball"], results / "mine", episodes=2)
+
+
+def test_compare_plays_the_profiles_asked_for_and_prints_its_scorecard(tmp_path):
+    proc = benchmark_cli(
+        ["compare", "--controller", "handcoded", "--skill", "go-to-ball", "--episodes", "2",
+         "--workers", "1", "--profile", "reality-gap", "--record", str(tmp_path / "mine")],
+        cwd=tmp_path,
+        env=rooted(REPO),
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert (
+        "## go-to-ball, reality-gap: " in proc.stdout
+        and "## go-to-ball, default" not in proc.stdout
+    )
+    assert not (tmp_path / "mine" / "episodes" / "default").exists()
 
 
 def test_compare_names_a_factorys_controller_by_the_name_it_declares(tmp_path, monkeypatch):

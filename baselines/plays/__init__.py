@@ -34,6 +34,8 @@ from benchmark.core.paths import (
 
 PRIMITIVE_SKILLS = tuple(PRIMITIVES.values())
 """The skills a play composes, in stage order."""
+STAGE_SKILLS = dict(PRIMITIVES)
+"""The play's stages in order, each with the skill whose controller plays it."""
 PLAYED_FAMILIES = ("ddpg", "td3", "cmaes")
 """The learned families whose shipped runs make a play each."""
 
@@ -44,6 +46,13 @@ def play_of(primitives: Mapping[str, Controller], params: PlayParams | None = No
     if missing:
         raise BadInput(f"a play needs a controller for {', '.join(missing)}")
     return Play({s: primitives[s] for s in PRIMITIVE_SKILLS}, params or PlayParams())
+
+
+def recording_handoffs(play: Controller) -> Play:
+    """The same play (its primitives and rules), recording each stage's hand-off."""
+    if not isinstance(play, Play):
+        raise BadInput(f"{type(play).__name__} is not a play: it has no stages to hand over")
+    return Play(play.primitives, play.params, handoffs=True)
 
 
 def read_best_choice(path: Path) -> dict[str, str]:

@@ -27,7 +27,7 @@ import numpy as np
 from baselines.base import Controller
 from baselines.handcoded.common import ROBOT  # the robot's speed limit: attack's velocity scale
 from benchmark.core.config import bounded, check_ranges
-from benchmark.skills.observations import ATTACK_VIEWS, AttackObs
+from benchmark.skills.observations import ATTACK_VIEWS, HANDOFF_FIELDS, AttackObs, handoff_state
 
 STAGES = ("go-to-ball", "turn", "shoot")
 """The attack play's stages, in order."""
@@ -85,7 +85,12 @@ class Play:
     batchable = False  # a state machine: it has memory
     skill = "attack"
 
-    def __init__(self, primitives: Mapping[str, Controller], params: PlayParams | None = None):
+    def __init__(
+        self,
+        primitives: Mapping[str, Controller],
+        params: PlayParams | None = None,
+        handoffs: bool = False,
+    ):
         missing = sorted(set(PRIMITIVES.values()) - set(primitives))
         if missing:
             raise ValueError(f"a play needs a controller for {', '.join(missing)}")
@@ -93,6 +98,9 @@ class Play:
         check_ranges(params, "params")
         self.primitives = dict(primitives)
         self.params = params
+        self.handoffs = handoffs
+        """also give, in each episode's notes, the state each stage was first handed
+        (``handoff_notes``: the hand-off table's, never the protocol's episode files)"""
         self._views = {s: np.asarray(ATTACK_VIEWS[s]) for s in PRIMITIVES.values()}
         self.reset()
 
@@ -212,10 +220,13 @@ class PlayLanes:
         self.returns = np.zeros(n, np.int64)
         self.stage_steps = np.zeros((n, len(STAGES)), np.int64)
         self.run = np.zeros(n, np.int64)
+        # the state each stage was first handed (NaN: never), when the play records hand-offs
+        self.entry = np.full((n, len(STAGES), len(HANDOFF_FIELDS)), np.nan)
 
     def reset(self, lane: int, seed: int | None = None) -> None:
         self.stage[lane] = self.returns[lane] = self.run[lane] = 0
         self.stage_steps[lane] = 0
+        self.entry[lane] = np.nan
 
     def next_stages(self, lanes: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """The stage (index into ``STAGES``) that acts on each lane's attack observation (rows,
@@ -235,6 +246,10 @@ class PlayLanes:
         aiming = (stage == 1) & ~driving  # a turn that goes on (a lost ball is back at 0)
         stage[aiming & play.aimed(obs)] = 2
         self.stage[lanes] = stage
+        if play.handoffs:
+            first = np.isnan(self.entry[lanes, stage, 0]).nonzero()[0]
+            if len(first):
+                self.entry[lanes[first], stage[first]] = handoff_state(obs[first])
         self.stage_steps[lanes, stage] += 1
         return stage
 
@@ -256,8 +271,17 @@ class PlayLanes:
         return {s: int(n) for s, n in zip(STAGES, self.stage_steps[lane], strict=True)}
 
     def episode_notes(self, lane: int) -> dict[str, object]:
-        return {
+        notes = {
             "stage": STAGES[self.stage[lane]],
             "returns": int(self.returns[lane]),
             **{f"steps_{s.replace('-', '_')}": n for s, n in self.stage_steps_of(lane).items()},
+        }
+        return {**notes, **self.handoff_notes(lane)} if self.play.handoffs else notes
+
+    def handoff_notes(self, lane: int) -> dict[str, float]:
+        """``<stage>_<field>`` of the state each stage was first handed (NaN if never)."""
+        return {
+            f"{stage.replace('-', '_')}_{name}": float(self.entry[lane, k, j])
+            for k, stage in enumerate(STAGES)
+            for j, name in enumerate(HANDOFF_FIELDS)
         }

@@ -14,12 +14,12 @@ from collections.abc import Sequence
 
 # Each group's commands import their heavy modules (the harness, matplotlib, torch in a trainer)
 # when they run, so that `--help` and quick commands start fast.
-from benchmark.cli import benchmarks, evaluation, reports, training
+from benchmark.cli import benchmarks, evaluation, reports, studies, training
 from benchmark.cli.common import Parser
 from benchmark.core.errors import BadInput
 
 # The command groups, in the order --help lists them: each adds its commands to the parser.
-GROUPS = (evaluation, reports, training, benchmarks)
+GROUPS = (evaluation, studies, reports, training, benchmarks)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -94,7 +94,7 @@ def play_rows(record: Record, profile: str) -> list[dict]:
     return rows
 
 
-def _part_files(
+def part_files(
     record: Record, profile: str, fam: Family, seed: int | None
 ) -> tuple[dict[str, str], list[pd.DataFrame]]:
     """Its primitives (skill -> cell) and their per-episode files (none if one is missing)."""
@@ -139,7 +139,7 @@ def _play_row(
         "difference_ci95_low": math.nan,
         "difference_ci95_high": math.nan,
     }
-    parts, files = _part_files(record, profile, fam, seed)
+    parts, files = part_files(record, profile, fam, seed)
     if files:
         rates = [float(f["success"].mean()) for f in files]
         product = float(np.prod(rates))

@@ -26,8 +26,10 @@ from benchmark.core.stats import (
     holm_adjusted,
     mcnemar_exact,
     run_level_interval,
+    two_family_interval,
     wilson_interval,
 )
+from benchmark.protocol.composition import candidates, composed_skills
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, sides
 from benchmark.reports.markdown import interval_text
@@ -250,13 +252,56 @@ def better_chosen_play(record: Record) -> tuple[str, str]:
         final["validation_episodes"],
     )
     why = f"on attack's {n} validation episodes play-best-on-play {mine}, play-best {theirs}"
-    return ("play-best-on-play" if mine > theirs else "play-best"), why
+    return ("play-best-on-play" if mine > theirs else "play-best"), why + _unseen(record, rows)
+
+
+def _unseen(record: Record, rows: list[dict]) -> str:
+    """What a choice did not see: the candidates shipped since it was made, or nothing."""
+    seen = {(r["skill"], r["controller"]) for r in rows if r["skill"] != "attack"}
+    now = {(s, c.name) for s in composed_skills() for c in candidates(s, record.root)}
+    if now <= seen:
+        return ""
+    return (
+        f"; chosen before {len(now - seen)} of today's {len(now)} candidates were shipped "
+        "(python -m benchmark composition chooses again)"
+    )
+
+
+def _primitives_kind(record: Record, play: str) -> str:
+    """``hand-coded``, ``learned`` or ``mixed`` (naming them): what a chosen play is made of."""
+    choice = record.root / (PLAY_BEST_CHOICE if play == "play-best" else PLAY_BEST_ON_PLAY_CHOICE)
+    parts = _chosen_choice(choice)
+    if all(cell == "handcoded" for cell in parts.values()):
+        return "hand-coded"
+    if all(cell != "handcoded" for cell in parts.values()):
+        return "learned"
+    return "mixed (" + ", ".join(f"{s}: {c}" for s, c in parts.items()) + ")"
+
+
+def _learned_plays(record: Record, learner: list[Side], family_of) -> list[tuple[str, str]]:
+    """(measured, verdict) of each learned play family (its runs' mean) against the end-to-end
+    learner's runs: two families of runs, each resampled on its own (``two_family_interval``)."""
+    e2e = [s.runs[0]["success"].to_numpy(float) for s in learner]
+    out = []
+    for fam in (f for f in families() if f.runs_of and is_play(f.name)):
+        runs = [s for s in sides(record, "attack", "default")
+                if family_of(s) == fam.name and not s.pooled]  # fmt: skip
+        if not runs:
+            continue
+        mine = [s.runs[0]["success"].to_numpy(float) for s in runs]
+        gain = float(np.mean([m.mean() for m in mine]) - np.mean([e.mean() for e in e2e]))
+        low, high = two_family_interval(mine, e2e)
+        verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
+        out.append((f"{fam.name} ({len(runs)} runs) {gain:+.3f} {ci_text(low, high)}", verdict))
+    return out
 
 
 def primitives_compose(record: Record) -> dict | None:
     """The paper's case for primitives (§I, §V): the better chosen play (``better_chosen_play``)
     against the end-to-end learner on attack, a claim about the learner decided on its runs
-    (each paired with the play's run); left out until both have files."""
+    (each paired with the play's run), its verdict saying what the chosen play is made of;
+    beside it, each play of one learned family's runs against the learner, so that the claim
+    says whether it holds for learned primitives too; left out until both have files."""
     name, why = better_chosen_play(record)
     play = side_named(record, "attack", "default", name)
     family_of = lambda s: split_run_name(s.name.removesuffix(" (pooled)"))[0]  # noqa: E731
@@ -278,6 +323,10 @@ def primitives_compose(record: Record) -> dict | None:
               if q < SIGNIFICANCE and d.mean() < 0]  # fmt: skip
     learned = _learned(record, runs)
     verdict = HOLDS if low > 0 else FAILS if high < 0 else UNSURE
+    kind = _primitives_kind(record, name)
+    of_learned = _learned_plays(record, runs, family_of)
+    shown_learned = "; ".join(m for m, _ in of_learned)
+    learned_verdict = ", ".join(f"{m.split(' ')[0]}: {v}" for m, v in of_learned)
     return {
         "claim": "primitive skills compose into a more complex skill (better than learning it "
         "end to end)",
@@ -285,10 +334,13 @@ def primitives_compose(record: Record) -> dict | None:
         f"the better chosen of the two plays: {why}) minus each {e2e} run: {gain:+.3f} "
         f"{ci_text(low, high)} over {len(runs)} runs; {name} beats {len(beaten)} of {len(runs)} "
         f"runs (Holm). The end-to-end learner, with the budget of its primitives together: "
-        f"{learned}",
+        f"{learned}. Each play of one learned family's runs minus the {e2e} runs: "
+        f"{shown_learned or 'none has files'}",
         "test": f"{name} minus each {e2e} run on the same 500 episodes, run paired with run; "
         "the mean over runs with a 95 % stratified bootstrap over runs and episodes: holds if "
         "it lies above 0, does not hold if below; each run's exact McNemar, Holm-corrected "
-        f"(p < {SIGNIFICANCE})",
-        "verdict": verdict,
+        f"(p < {SIGNIFICANCE}); each learned family's play: the mean over its runs minus the "
+        "learner's, with a 95 % bootstrap of each family's runs and their episodes on its own",
+        "verdict": f"{verdict} for {kind} primitives"
+        + (f"; with learned primitives: {learned_verdict}" if of_learned else ""),
     }

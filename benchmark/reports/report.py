@@ -23,6 +23,8 @@ from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
 from benchmark.reports.composition import composition_tables
 from benchmark.reports.compute import compute_tables
+from benchmark.reports.handoffs import OUT as HANDOFF_TABLE
+from benchmark.reports.handoffs import handoff_table
 from benchmark.reports.markdown import md_header
 from benchmark.reports.notes import (
     PROFILE,
@@ -148,6 +150,9 @@ def build_tables(record: Record) -> dict[Path, str]:
     composed = composition_tables(record)
     if composed is not None:
         extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
+    handed = handoff_table(record)
+    if handed is not None:
+        extra[root / HANDOFF_TABLE] = handed
     compute_csv, compute_md = compute_tables(record)
     aggregated = aggregate_tables(record)
     if aggregated is not None:

@@ -9,8 +9,9 @@ on the same episodes, read from the committed ``results/`` (read-only):
   bootstrap interval over runs and episodes (issue 40's run-level statistics), and for how
   many runs yours is significantly better or worse (Holm-corrected across the runs);
 
-on the default and reality-gap profiles. Written as ``scorecard.md`` and ``scorecard.png``
-beside your per-episode files."""
+and your rank among the families by success rate (each family at the mean of its runs), on the
+default and reality-gap profiles, or the profiles asked for. Written as ``scorecard.md`` and
+``scorecard.png`` (success and time) beside your per-episode files."""
 
 from __future__ import annotations
 
@@ -123,11 +124,18 @@ def score_rows(
                 "better": better,
                 "worse": worse,
                 "per_run": per_run,
+                "their_rate": float(np.mean([s.mean() for _, s in theirs_runs])),
                 "time_difference_s": run_pairs_mean(times) if times else float("nan"),
                 "time_ci95": run_pairs_interval(times, 1, len(opp.runs)) if times else None,
             }
         )
     return rows
+
+
+def rank_text(rate: float, rows: list[dict]) -> str:
+    """``rank 3 of 9``: one plus the families whose runs' mean success is above yours."""
+    above = sum(1 for r in rows if r["their_rate"] > rate)
+    return f"rank {above + 1} of {len(rows) + 1}"
 
 
 def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -> str:
@@ -140,18 +148,20 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
         "bootstrap interval over runs and episodes, and how many runs yours beats or loses to "
         f"(exact McNemar, Holm-corrected across the runs, p < {SIGNIFICANCE}). Δt: your time "
         "to success minus theirs over the episodes both solved (s), the mean over their runs "
-        "with a 95 % bootstrap over runs and episodes.",
+        "with a 95 % bootstrap over runs and episodes. Rank: among the families by success "
+        "rate, each at the mean of its runs (a tie ranks you first).",
     ]
     for ev in evaluations:
         s = ev.summary
+        mine = [r for r in rows if (r["skill"], r["profile"]) == (ev.skill, ev.profile)]
         md += [
             "",
             f"## {ev.skill}, {ev.profile}: {interval_text(s.success_rate, *s.ci95)}"
-            f" over {s.episodes} episodes",
+            f" over {s.episodes} episodes, {rank_text(s.success_rate, mine)}",
             "",
             *md_header(["against", "runs", "across runs", "better / worse", "Δt s", "per run"]),
         ]
-        for r in (r for r in rows if (r["skill"], r["profile"]) == (ev.skill, ev.profile)):
+        for r in mine:
             per_run = "; ".join(
                 f"{n} {rate:.3f}: {interval_text(d, lo, hi, signed=True)}, {p_text(p)}"
                 for n, rate, d, lo, hi, p in r["per_run"]
@@ -167,24 +177,33 @@ def scorecard_text(name: str, evaluations: list[Evaluation], rows: list[dict]) -
     return "\n".join(md) + "\n"
 
 
+def _differences(ax, mine: list[dict], key: str, bounds) -> None:
+    """One panel: each family's across-runs difference ``key`` with its interval."""
+    shown = [r for r in mine if bounds(r) is not None and not np.isnan(r[key])]
+    y = np.arange(len(shown))
+    centre = np.array([r[key] for r in shown])
+    err = np.array([[c - bounds(r)[0], bounds(r)[1] - c]
+                    for c, r in zip(centre, shown, strict=True)]).T.reshape(2, -1)  # fmt: skip
+    ax.errorbar(centre, y, xerr=err, fmt="o", capsize=3)
+    ax.axvline(0, color="grey", lw=0.8)
+    ax.set_yticks(y, [f"{r['opponent']} ({r['runs']})" for r in shown], fontsize=8)
+
+
 def scorecard_figure(name: str, rows: list[dict], path: Path) -> Path:
-    """Per skill and profile, the across-runs difference against each family, with its interval."""
+    """Per skill and profile, the across-runs difference against each family with its interval:
+    in success (top) and in time to success on the episodes both solved (bottom)."""
     panels = list(dict.fromkeys((r["skill"], r["profile"]) for r in rows))
-    fig, axes = plt.subplots(1, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)), 4.2),
+    fig, axes = plt.subplots(2, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)), 7.6),
                              squeeze=False)  # fmt: skip
-    for ax, (skill, profile) in zip(axes[0], panels, strict=False):
+    for k, (skill, profile) in enumerate(panels):
         mine = [r for r in rows if (r["skill"], r["profile"]) == (skill, profile)]
-        y = np.arange(len(mine))
-        centre = np.array([r["difference"] for r in mine])
-        err = np.array(
-            [[c - r["ci95_low"], r["ci95_high"] - c] for c, r in zip(centre, mine, strict=True)]
-        ).T
-        ax.errorbar(centre, y, xerr=err, fmt="o", capsize=3)
-        ax.axvline(0, color="grey", lw=0.8)
-        ax.set_yticks(y, [f"{r['opponent']} ({r['runs']})" for r in mine], fontsize=8)
-        ax.set_xlim(-1.05, 1.05)
-        ax.set_title(f"{skill}, {profile}", fontsize=10)
-        ax.set_xlabel(f"{name} minus theirs (success)", fontsize=9)
+        top, bottom = axes[0][k], axes[1][k]
+        _differences(top, mine, "difference", lambda r: (r["ci95_low"], r["ci95_high"]))
+        top.set_xlim(-1.05, 1.05)
+        top.set_title(f"{skill}, {profile}", fontsize=10)
+        top.set_xlabel(f"{name} minus theirs (success)", fontsize=9)
+        _differences(bottom, mine, "time_difference_s", lambda r: r.get("time_ci95"))
+        bottom.set_xlabel(f"{name} minus theirs (time to success, s)", fontsize=9)
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
     plt.close(fig)

@@ -4,6 +4,7 @@ scale (a skill's ``SkillSpec`` holds both)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from enum import IntEnum
 
@@ -196,3 +197,26 @@ def float32_columns(columns: Sequence) -> np.ndarray:
     for k, column in enumerate(columns):
         out[:, k] = column
     return out
+
+
+HANDOFF_FIELDS = ("ball_distance_m", "goal_distance_m", "goal_bearing_rad", "speed_mps")
+"""What a play records of the state each of its stages is handed (``handoff_state``)."""
+
+
+def handoff_state(obs: np.ndarray) -> np.ndarray:
+    """``HANDOFF_FIELDS`` of attack observations (rows, as the play sees them): the ball's and
+    the goal centre's distance, the goal centre's bearing off the heading (the bisector of the
+    posts) and the robot's speed."""
+    obs = np.asarray(obs, np.float64)
+    sin_aim = (obs[:, AttackObs.LEFT_POST_SIN] + obs[:, AttackObs.RIGHT_POST_SIN]).tolist()
+    cos_aim = (obs[:, AttackObs.LEFT_POST_COS] + obs[:, AttackObs.RIGHT_POST_COS]).tolist()
+    vx, vy = obs[:, AttackObs.VEL_X].tolist(), obs[:, AttackObs.VEL_Y].tolist()
+    return np.stack(
+        [
+            obs[:, AttackObs.BALL_DISTANCE],
+            obs[:, AttackObs.GOAL_DISTANCE],
+            np.array(list(map(math.atan2, sin_aim, cos_aim))),
+            np.array(list(map(math.hypot, vx, vy))),
+        ],
+        axis=1,
+    )
