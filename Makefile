@@ -4,8 +4,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install lock test test-slow test-all lint format bench demo reproduce-tables tune-handcoded train ship train-ablation \
-	ship-ablation train-budget-study budget-study-report budget-study-tables ablation open-angle composition notebook curves table1 tables figures check clean
+.PHONY: install lock test test-slow test-all lint format bench demo reproduce-tables reproduce-quick tune-handcoded train ship train-ablation \
+	ship-ablation train-budget-study budget-study-report budget-study-tables ablation open-angle composition notebook notebook-open curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +49,11 @@ test-all: test test-slow
 # The README's first command: every available cell (500 episodes each), then the reports.
 reproduce-tables: $(STAMP)
 	$(PY) -m benchmark reproduce-tables
+
+# The smoke test of it: 5 episodes a cell into scratch/reproduce-5-episodes/ (its own folder,
+# whatever else scratch/ holds), no renderings; it prints its time.
+reproduce-quick: $(STAMP)
+	$(PY) -m benchmark reproduce-tables --episodes 5 --no-renders
 
 tune-handcoded: $(STAMP)
 	$(PY) -m benchmark tune-handcoded
@@ -114,6 +119,12 @@ composition: $(STAMP)
 notebook: $(STAMP)
 	$(PY) -c "from pathlib import Path; from benchmark.reports.notebook import run_notebook; \
 	print('wrote', run_notebook(Path('.').resolve()))"
+
+# The notebook in JupyterLab (the lab extra, installed on first use: not in the lock, since
+# nothing of the record depends on it).
+notebook-open: $(STAMP)
+	$(PY) -c "import jupyterlab" 2>/dev/null || $(PY) -m pip install --quiet -e '.[lab]'
+	$(PY) -m jupyterlab notebooks/results.ipynb
 
 curves: $(STAMP)
 	$(PY) -m benchmark curves

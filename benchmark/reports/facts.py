@@ -14,11 +14,13 @@ The facts: ``seeds`` (the protocol's training seeds), ``seeds:KEY`` (those of a
 (the runs ``make train`` trains), ``runs:ablation`` (the ablation plan's), ``runs:shipped``
 (the runs under ``results/policies/``), ``runs:backfilled`` (those whose ``shipped.json`` was
 written after they shipped), ``actors:protocol`` (the protocol's runs that train a neural
-actor) and ``env-ids`` (the registered ``SSL/`` gym ids, as a word).
+actor), ``env-ids`` (the registered ``SSL/`` gym ids, as a word) and ``train-hours`` (the
+shipped runs' training compute in core-hours, from ``results/compute.csv``).
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import re
 from collections.abc import Callable
@@ -104,7 +106,17 @@ def fact_values(results: Path) -> dict[str, Callable[[str | None], str]]:
         "runs": lambda key: _runs(key, results),
         "actors": lambda key: _actors(key),
         "env-ids": lambda key: word(sum(1 for k in gym.registry if k.startswith("SSL/"))),
+        "train-hours": lambda key: _train_hours(results),
     }
+
+
+def _train_hours(results: Path) -> str:
+    """The shipped runs' training compute in core-hours (``compute.csv``: runs x compute per
+    run, each a one-thread process), to one decimal."""
+    with (results / "compute.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    total_s = sum(int(r["runs"]) * float(r["wall_s_per_run"]) for r in rows)
+    return f"{total_s / 3600:.1f}"
 
 
 def _runs(key: str | None, results: Path) -> str:

@@ -8,7 +8,9 @@ A stage *passes* when the play goes on from it at least once: go-to-ball when th
 first handed the ball, the turn when the shot is, the shot when the episode scores. The states
 are the first each stage is handed (as the play sees them, vision noise included); the
 table gives their medians: the ball's distance (go-to-ball), the goal centre's distance and
-bearing off the heading, and the robot's speed.
+bearing off the heading, and the robot's speed. A primitive's own success asks more or less of
+it than its stage does: go-to-ball's skill ends at a touch where the play needs the ball held,
+and turn-and-shoot's at a goal where the play's turn needs only the aim.
 """
 
 from __future__ import annotations
@@ -33,8 +35,8 @@ COLUMNS = [
     "handed",
     "passes [95 %]",
     "primitive on its own skill",
-    "handed: ball / goal m, |bearing| °, speed m/s",
-    "own starts: ball / goal m, |bearing| °, speed m/s",
+    "handed: ball / goal m, bearing (abs) °, speed m/s",
+    "own starts: ball / goal m, bearing (abs) °, speed m/s",
 ]
 
 
@@ -107,6 +109,7 @@ def handoff_table(record: Record) -> str | None:
         "# Hand-offs: what each stage of a play is handed",
         "",
         (__doc__ or "").split("\n\n", 1)[1].replace("\n", " ").strip(),
+        "",
         f"Profile `{PROFILE}`, the plays' 500 evaluation episodes (replayed; each outcome "
         "equal to its per-episode file's). *Handed*: the episodes in which the stage got the "
         "ball; *passes*: the share of them it went on from, with a 95 % Wilson interval; "
