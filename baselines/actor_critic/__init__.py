@@ -49,6 +49,34 @@ def shipped_actor(family: str, load: Callable = load_actor, file: str = ACTOR) -
     return make
 
 
+def actor_critic_family(
+    name: str,
+    about: str,
+    config: type,
+    search_space: dict | None,
+    load: Callable = load_actor,
+    trainer: str = "baselines.actor_critic.train:train_run",
+) -> Family:
+    """A family trained by this package's loop (or ``trainer``) whose shipped runs play their
+    final actor: what DDPG, TD3 and SAC declare alike (their runs' files, record and budget)."""
+    return Family(
+        name=name,
+        make=shipped_actor(name, load),
+        about=about,
+        learned=True,
+        takes_policy=True,
+        config=config,
+        trainer=trainer,
+        tracks=True,
+        shipped_files=SHIPPED_FILES,
+        optional_files=OPTIONAL_FILES,
+        policy_file=ACTOR,
+        describe_run=describe_run,
+        budget_field="total_steps",
+        search_space=search_space,
+    )
+
+
 def best_mode(base: Family, load: Callable = load_actor) -> Family:
     """``<family>-best``: a family's runs played by their best-validation actor (``best.npz``)
     where it is not their final one, on Table II's ``default`` profile only; the final actor is
@@ -65,4 +93,11 @@ def best_mode(base: Family, load: Callable = load_actor) -> Family:
     )
 
 
-__all__ = ["OPTIONAL_FILES", "SHIPPED_FILES", "best_mode", "describe_run", "shipped_actor"]
+__all__ = [
+    "OPTIONAL_FILES",
+    "SHIPPED_FILES",
+    "actor_critic_family",
+    "best_mode",
+    "describe_run",
+    "shipped_actor",
+]

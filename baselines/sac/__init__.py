@@ -6,13 +6,20 @@ episode (``policy``)."""
 
 from __future__ import annotations
 
-from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
+from baselines.actor_critic import actor_critic_family, shipped_actor
 from baselines.family import Family
 from baselines.sac.config import SAC_SEARCH, SacConfig
 from baselines.sac.policy import load_sac_actor
-from benchmark.training.runs import ACTOR
 
-make_sac = shipped_actor("sac", load_sac_actor)  # its mean action
+FAMILY = actor_critic_family(
+    "sac",
+    "SAC from demonstrations, its mean action (ours, not in the paper)",
+    SacConfig,
+    SAC_SEARCH,
+    load=load_sac_actor,  # its mean action
+    trainer="baselines.sac.train:train_run",
+)
+make_sac = FAMILY.make
 
 
 def _load_sampled(path, skill: str):
@@ -22,23 +29,6 @@ def _load_sampled(path, skill: str):
 
 make_sac_sampled = shipped_actor("sac", _load_sampled)  # the same runs, sampling
 
-
-FAMILY = Family(
-    name="sac",
-    make=make_sac,
-    about="SAC from demonstrations, its mean action (ours, not in the paper)",
-    learned=True,
-    takes_policy=True,
-    config=SacConfig,
-    trainer="baselines.sac.train:train_run",
-    tracks=True,
-    shipped_files=SHIPPED_FILES,
-    optional_files=OPTIONAL_FILES,
-    policy_file=ACTOR,
-    describe_run=describe_run,
-    budget_field="total_steps",
-    search_space=SAC_SEARCH,
-)
 
 SAMPLED_FAMILY = Family(
     name="sac-sampled",

@@ -5,30 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 
-from baselines.actor_critic import OPTIONAL_FILES, SHIPPED_FILES, describe_run, shipped_actor
-from baselines.family import Family, robust_variant
+from baselines.actor_critic import actor_critic_family, shipped_actor
+from baselines.family import robust_variant
 from baselines.td3.config import TD3_SEARCH, Td3Config, Td3DrConfig
-from benchmark.training.runs import ACTOR
 
-make_td3 = shipped_actor("td3")
-
-
-FAMILY = Family(
-    name="td3",
-    make=make_td3,
-    about="TD3 from demonstrations (ours, not in the paper)",
-    learned=True,
-    takes_policy=True,
-    config=Td3Config,
-    trainer="baselines.actor_critic.train:train_run",
-    tracks=True,
-    shipped_files=SHIPPED_FILES,
-    optional_files=OPTIONAL_FILES,
-    policy_file=ACTOR,
-    describe_run=describe_run,
-    budget_field="total_steps",
-    search_space=TD3_SEARCH,
+FAMILY = actor_critic_family(
+    "td3", "TD3 from demonstrations (ours, not in the paper)", Td3Config, TD3_SEARCH
 )
+make_td3 = FAMILY.make
 
 
 make_td3_dr = shipped_actor("td3-dr")

@@ -12,26 +12,23 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
-from benchmark.core.stats import wilson_interval  # noqa: E402
-from benchmark.protocol.ablation import (  # noqa: E402
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.seeds import PROTOCOL_EPISODES
+from benchmark.core.stats import wilson_interval
+from benchmark.protocol.ablation import (
     ablation_design,
     episodes_path,
     shipped_runs,
     variant_name,
 )
-from benchmark.protocol.store import protocol_problem, read_episodes  # noqa: E402
-from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
-from benchmark.training.runs import CONFIG, DIAGNOSTICS, VALIDATION, RunError  # noqa: E402
-from benchmark.training.snapshots import actor_snapshot, snapshot_step  # noqa: E402
+from benchmark.protocol.store import protocol_problem, read_episodes
+from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.plotting import subplots
+from benchmark.training.runs import CONFIG, DIAGNOSTICS, VALIDATION, RunError
+from benchmark.training.snapshots import actor_snapshot, snapshot_step
 
 HEADER = [
     "family",
@@ -242,7 +239,7 @@ def plot_validation_curves(root: Path, path: Path) -> None:
     """Each ablation run's validation curve, one panel per variant (the chosen snapshot
     ringed)."""
     runs = shipped_runs(root)
-    fig, axes = plt.subplots(1, len(ablation_design().variants), figsize=(13, 3.2), sharey=True)
+    fig, axes = subplots(1, len(ablation_design().variants), figsize=(13, 3.2), sharey=True)
     for ax, (family, kick) in zip(axes, ablation_design().variants, strict=True):
         for fam, kk, seed, run in runs:
             if (fam, kk) != (family, kick):
@@ -267,7 +264,6 @@ def plot_validation_curves(root: Path, path: Path) -> None:
     fig.suptitle("Turn-and-shoot ablation: validation curves (ringed: the shipped snapshot)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
-    plt.close(fig)
 
 
 def write_ablation_tables(root: Path) -> list[Path]:

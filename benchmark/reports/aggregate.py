@@ -10,25 +10,22 @@ from __future__ import annotations
 from itertools import combinations
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from baselines.registry import families  # noqa: E402
-from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
-from benchmark.core.paper import PAPER_SKILLS  # noqa: E402
-from benchmark.core.stats import (  # noqa: E402
+from baselines.registry import families
+from benchmark.core.atomic import csv_text, write_atomic
+from benchmark.core.paper import PAPER_SKILLS
+from benchmark.core.stats import (
     aggregate_interval,
     mean_probability_of_improvement,
     performance_profile,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
-from benchmark.reports.notes import budgets_text  # noqa: E402
-from benchmark.reports.tables import fmt  # noqa: E402
-from benchmark.skills import SKILLS  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.notes import budgets_text
+from benchmark.reports.plotting import subplots
+from benchmark.reports.tables import fmt
+from benchmark.skills import SKILLS
 
 PRIMITIVES = tuple(PAPER_SKILLS)
 """the paper's three skills, which every learned family of the paper trains"""
@@ -190,7 +187,7 @@ def profiles_figure(record: Record) -> Path | None:
         return None
     cols = min(3, len(skills))
     rows = -(-len(skills) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.6 * rows), squeeze=False)
+    fig, axes = subplots(rows, cols, figsize=(5.2 * cols, 3.6 * rows), squeeze=False)
     colours = {name: f"C{i % 10}" for i, name in enumerate(runs)}
     for ax, skill in zip(axes.flat, skills, strict=False):
         for name, by_skill in runs.items():
@@ -213,5 +210,4 @@ def profiles_figure(record: Record) -> Path | None:
     fig.tight_layout()
     path = record.root / "fig_profiles.png"
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
-    plt.close(fig)
     return path

@@ -23,19 +23,16 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from baselines.registry import family  # noqa: E402
-from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.errors import BadInput  # noqa: E402
-from benchmark.protocol.plans import BUDGET_STUDY_PLAN, load_plan, plan_runs  # noqa: E402
-from benchmark.protocol.sweep import finished  # noqa: E402
-from benchmark.training.runs import VALIDATION  # noqa: E402
-from benchmark.training.snapshots import snapshot_step  # noqa: E402
+from baselines.registry import family
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.protocol.plans import BUDGET_STUDY_PLAN, load_plan, plan_runs
+from benchmark.protocol.sweep import finished
+from benchmark.reports.plotting import subplots
+from benchmark.training.runs import VALIDATION
+from benchmark.training.snapshots import snapshot_step
 
 TOLERANCE = 0.01
 """how far below its study-wide best a family's best so far may be and count as converged"""
@@ -198,7 +195,7 @@ def study_markdown(curves: list[Curve]) -> str:
 
 def study_figure(curves: list[Curve], path: Path) -> Path:
     plan = load_plan(BUDGET_STUDY_PLAN)
-    fig, axes = plt.subplots(1, len(plan.skills), figsize=(4.2 * len(plan.skills), 3.4))
+    fig, axes = subplots(1, len(plan.skills), figsize=(4.2 * len(plan.skills), 3.4))
     for ax, skill in zip(np.atleast_1d(axes), plan.skills, strict=True):
         for i, fam in enumerate(plan.families):
             for c in curves:
@@ -218,7 +215,6 @@ def study_figure(curves: list[Curve], path: Path) -> Path:
     fig.suptitle("Budget study: each snapshot (thin), the best so far (thick), converged (dotted)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
-    plt.close(fig)
     return path
 
 

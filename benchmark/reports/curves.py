@@ -11,21 +11,18 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from baselines.registry import families  # noqa: E402
-from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.paths import policy_dir, shipped_seeds  # noqa: E402
+from baselines.registry import families
+from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.paths import policy_dir, shipped_seeds
 from benchmark.protocol.record import Record
+from benchmark.reports.plotting import subplots
 from benchmark.reports.presentation import shown
-from benchmark.skills import SKILLS  # noqa: E402
-from benchmark.training.runs import VALIDATION  # noqa: E402
-from benchmark.training.snapshots import snapshot_step  # noqa: E402
+from benchmark.skills import SKILLS
+from benchmark.training.runs import VALIDATION
+from benchmark.training.snapshots import snapshot_step
 
 HEADER = ["family", "skill", "training_seed", "step", "episodes", "successes", "success_rate"]
 
@@ -67,7 +64,7 @@ def plot_curves(rows: list[dict], path: Path) -> None:
              for f in labels}  # fmt: skip
     shown = {f: skills for f, skills in shown.items() if skills}
     cols = max((len(s) for s in shown.values()), default=1)
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         max(1, len(shown)), cols, figsize=(2.6 * cols + 1.2, 3.0 * max(1, len(shown))),
         squeeze=False,
     )  # fmt: skip
@@ -93,7 +90,6 @@ def plot_curves(rows: list[dict], path: Path) -> None:
     fig.suptitle("Fig. 4: training curves (every snapshot on the 200 validation episodes)")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
-    plt.close(fig)
 
 
 def write_curves(record: Record) -> list[Path]:

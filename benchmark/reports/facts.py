@@ -188,7 +188,7 @@ def write_facts(repo: Path, results: Path) -> list[Path]:
     """Fill every page's fact blocks; the pages rewritten."""
     values = fact_values(results)
     written = []
-    for page in pages(repo):
+    for page in (p for p in pages(repo) if p.is_file()):  # a root of one's own may have none
         text = page.read_text()
         new = filled(text, values)
         if new != text:

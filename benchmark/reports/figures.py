@@ -5,25 +5,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from baselines.registry import controller_names, families, never_plays  # noqa: E402
-from benchmark.core.atomic import write_atomic  # noqa: E402
-from benchmark.core.paths import learned_render, policy_dir, shipped_seeds  # noqa: E402
-from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y  # noqa: E402
+from baselines.registry import controller_names, families, never_plays
+from benchmark.core.atomic import write_atomic
+from benchmark.core.paths import learned_render, policy_dir, shipped_seeds
+from benchmark.protocol.open_angle import SHOOTING_SKILLS, best_response_y
 from benchmark.protocol.record import Record
-from benchmark.reports.notes import PROFILE  # noqa: E402
+from benchmark.reports.notes import PROFILE
+from benchmark.reports.plotting import subplots
 from benchmark.reports.presentation import shown
-from benchmark.reports.render_episode import render_episode  # noqa: E402
-from benchmark.sim.params import BallParams, FieldParams, RobotParams  # noqa: E402
-from benchmark.skills import SKILLS  # noqa: E402
-from benchmark.skills.base import SkillParams  # noqa: E402
-from benchmark.training.runs import log_path  # noqa: E402
+from benchmark.reports.render_episode import render_episode
+from benchmark.sim.params import BallParams, FieldParams, RobotParams
+from benchmark.skills import SKILLS
+from benchmark.skills.base import SkillParams
+from benchmark.training.runs import log_path
 
 BIN_MM = 20  # ours: histogram bin width
 
@@ -68,7 +65,7 @@ def fig5_goal_line(record: Record, path: Path | None = None) -> Path:
     columns = columns or [[("", [])]]
     rows = max(len(c) for c in columns)
     # a column per skill, so that the figure fits a screen as controllers are added
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         rows,
         len(columns),
         # panels shrink past 9 rows, so that the figure stays within a 1200 px screen
@@ -94,7 +91,6 @@ def fig5_goal_line(record: Record, path: Path | None = None) -> Path:
     )
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
-    plt.close(fig)
     return path
 
 
@@ -156,7 +152,7 @@ def training_figures(record: Record) -> list[Path]:
 
 def _training_figure(record: Record, family: str, title: str, path: Path) -> Path:
     skills = [s for s in SKILLS if never_plays(family, s) is None]  # the skills it can train
-    fig, axes = plt.subplots(2, len(skills), figsize=(11, 5), sharex="col", squeeze=False)
+    fig, axes = subplots(2, len(skills), figsize=(11, 5), sharex="col", squeeze=False)
     for col, skill in enumerate(skills):
         top, bottom = axes[0, col], axes[1, col]
         seeds = shipped_seeds(family, skill, record.root)
@@ -176,7 +172,6 @@ def _training_figure(record: Record, family: str, title: str, path: Path) -> Pat
     fig.suptitle(title)
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
-    plt.close(fig)
     return path
 
 

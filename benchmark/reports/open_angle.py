@@ -23,21 +23,17 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
-from benchmark.core.paths import split_run_name  # noqa: E402
-from benchmark.core.stats import (  # noqa: E402
+from benchmark.core.atomic import csv_text, write_atomic
+from benchmark.core.paths import split_run_name
+from benchmark.core.stats import (
     binary_entropy_bits,
     mcnemar_exact,
     paired_mean_interval,
     wilson_interval,
 )
-from benchmark.protocol.open_angle import (  # noqa: E402
+from benchmark.protocol.open_angle import (
     REACTIVE_SKILL,
     SHOOTING_SKILLS,
     Shooter,
@@ -47,8 +43,9 @@ from benchmark.protocol.open_angle import (  # noqa: E402
     shooters,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
-from benchmark.reports.tables import fmt, fmt_significant, p_text  # noqa: E402
+from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.plotting import subplots
+from benchmark.reports.tables import fmt, fmt_significant, p_text
 
 HEADER = [
     "skill",
@@ -298,7 +295,7 @@ def open_angle_figure(record: Record, path: Path | None = None) -> Path | None:
     # rows (and their labels) shrink to fit it
     height = min(0.28 * len(rows) + 1.6, MAX_HEIGHT_IN)
     label_size = min(7.0, 7.0 * (MAX_HEIGHT_IN - 1.6) / (0.28 * max(len(rows), 1)))
-    fig, (share_ax, rate_ax) = plt.subplots(1, 2, figsize=(10, height), sharey=True)
+    fig, (share_ax, rate_ax) = subplots(1, 2, figsize=(10, height), sharey=True)
     labels = [f"{r['skill'].replace('shoot-', '')}: {r['controller']}" for r in rows]
     ys = np.arange(len(rows))[::-1]
     for y, r in zip(ys, rows, strict=True):
@@ -332,5 +329,4 @@ def open_angle_figure(record: Record, path: Path | None = None) -> Path | None:
     fig.suptitle("The open angle: one-sidedness and success against a goalie that watched")
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
-    plt.close(fig)
     return path

@@ -18,35 +18,32 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from baselines.registry import (  # noqa: E402
+from baselines.registry import (
     declared_name,
     families,
     is_outside,
     make_controller,
 )
-from benchmark.core.atomic import write_atomic, write_text_atomic  # noqa: E402
-from benchmark.core.errors import BadInput  # noqa: E402
-from benchmark.core.paths import file_name, results_dir  # noqa: E402
-from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean  # noqa: E402
-from benchmark.core.seeds import PROTOCOL_EPISODES  # noqa: E402
-from benchmark.core.stats import (  # noqa: E402
+from benchmark.core.atomic import write_atomic, write_text_atomic
+from benchmark.core.errors import BadInput
+from benchmark.core.paths import file_name, results_dir
+from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean
+from benchmark.core.seeds import PROTOCOL_EPISODES
+from benchmark.core.stats import (
     holm_adjusted,
     mcnemar_exact,
     paired_mean_interval,
     run_level_interval,
 )
-from benchmark.protocol.harness import Evaluation, evaluate_controller  # noqa: E402
-from benchmark.protocol.record import Record  # noqa: E402
-from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
-from benchmark.reports.tables import p_text  # noqa: E402
-from benchmark.sim.params import TABLE_PROFILES  # noqa: E402
+from benchmark.protocol.harness import Evaluation, evaluate_controller
+from benchmark.protocol.record import Record
+from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.plotting import subplots
+from benchmark.reports.tables import p_text
+from benchmark.sim.params import TABLE_PROFILES
 
 SIGNIFICANCE = 0.05
 
@@ -193,7 +190,7 @@ def scorecard_figure(name: str, rows: list[dict], path: Path) -> Path:
     """Per skill and profile, the across-runs difference against each family with its interval:
     in success (top) and in time to success on the episodes both solved (bottom)."""
     panels = list(dict.fromkeys((r["skill"], r["profile"]) for r in rows))
-    fig, axes = plt.subplots(2, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)), 7.6),
+    fig, axes = subplots(2, max(1, len(panels)), figsize=(4.6 * max(1, len(panels)), 7.6),
                              squeeze=False)  # fmt: skip
     for k, (skill, profile) in enumerate(panels):
         mine = [r for r in rows if (r["skill"], r["profile"]) == (skill, profile)]
@@ -206,7 +203,6 @@ def scorecard_figure(name: str, rows: list[dict], path: Path) -> Path:
         bottom.set_xlabel(f"{name} minus theirs (time to success, s)", fontsize=9)
     fig.tight_layout()
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100))
-    plt.close(fig)
     return path
 
 

@@ -11,23 +11,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from baselines.registry import families  # noqa: E402
-from benchmark.core.atomic import csv_text, write_atomic  # noqa: E402
-from benchmark.core.paths import split_run_name  # noqa: E402
-from benchmark.core.stats import wilson_interval  # noqa: E402
+from baselines.registry import families
+from benchmark.core.atomic import csv_text, write_atomic
+from benchmark.core.paths import split_run_name
+from benchmark.core.stats import wilson_interval
 from benchmark.protocol.record import Record
-from benchmark.reports.comparisons import Side, compare, sides  # noqa: E402
-from benchmark.reports.markdown import interval_text, md_header  # noqa: E402
+from benchmark.reports.comparisons import Side, compare, sides
+from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.plotting import subplots
 from benchmark.reports.presentation import shown
-from benchmark.reports.tables import fmt, fmt_significant  # noqa: E402
-from benchmark.sim.params import PERTURBATION_PROFILES  # noqa: E402
-from benchmark.skills import SKILLS  # noqa: E402
+from benchmark.reports.tables import fmt, fmt_significant
+from benchmark.sim.params import PERTURBATION_PROFILES
+from benchmark.skills import SKILLS
 
 # The transfer issue's targets (its text): a robust learned family no worse than its original
 # by more than 0.02 on `default` (one-sided, ``_robust_verdict``) and with at most half the
@@ -289,7 +286,7 @@ def perturbation_figure(record: Record, path: Path) -> Path | None:
     most = max(len({r["controller"] for r in rows if r["skill"] == s}) for s in skills)
     cols = min(2, len(skills))
     lines = -(-len(skills) // cols)
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         lines, cols, figsize=(7.2 * cols, (0.42 * most + 1.9) * lines), squeeze=False
     )
     fig.subplots_adjust(wspace=0.45, hspace=0.4)
@@ -320,5 +317,4 @@ def perturbation_figure(record: Record, path: Path) -> Path | None:
     )
     fig.suptitle("What breaks each controller: one reality-gap perturbation at a time")
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=100, bbox_inches="tight"))
-    plt.close(fig)
     return path
