@@ -202,3 +202,29 @@ def pytest_collection_modifyitems(config, items):
         )
     rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.originalname, len(rank)))
+
+
+def killed_and_resumed(train, config, family: str, run: Path, monkeypatch, **options) -> Path:
+    """Train ``config`` into ``run``, killed right after its first checkpoint (between 200 and
+    400 of its 400 steps), then resumed to the end: the actor-critic families' kill-and-resume
+    test (as Stable-Baselines3 runs one test over its algorithms). The run, for the caller to
+    compare with the same config's uninterrupted run."""
+    import dataclasses  # here: the trainer imports torch, which most tests never need
+
+    import baselines.actor_critic.train as trainer
+    from benchmark.training.runs import load_checkpoint
+
+    save = trainer.save_checkpoint
+
+    def save_then_die(folder, name, resolved, state):
+        save(folder, name, resolved, state)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(trainer, "save_checkpoint", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train(config, run, show=False, **options)
+    monkeypatch.setattr(trainer, "save_checkpoint", save)
+    state = load_checkpoint(run, family, dataclasses.asdict(config.resolved()))
+    assert 200 <= state["counters"]["step"] < 400
+    train(config, run, resume=True, show=False, **options)
+    return run

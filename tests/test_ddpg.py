@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, rooted, trainer_fixture
+from conftest import benchmark_cli, killed_and_resumed, rooted, trainer_fixture
 
 import baselines.actor_critic.train as ddpg_train
 import benchmark.training.snapshots as snapshots
@@ -258,20 +258,8 @@ def test_the_run_ships_its_final_snapshot_and_the_best_on_validation_seeds_besid
 
 @pytest.mark.slow
 def test_kill_and_resume_ends_with_the_same_weights(tmp_path, monkeypatch, small_run):
-    save = ddpg_train.save_checkpoint
-
-    def save_then_die(run, family, config, state):
-        save(run, family, config, state)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(ddpg_train, "save_checkpoint", save_then_die)
-    with pytest.raises(KeyboardInterrupt):
-        train(SMALL, tmp_path / "killed", show=False)
-    monkeypatch.setattr(ddpg_train, "save_checkpoint", save)
-    state = load_checkpoint(tmp_path / "killed", "ddpg", asdict(SMALL.resolved()))
-    assert 200 <= state["counters"]["step"] < 400
-    train(SMALL, tmp_path / "killed", resume=True, show=False)
-    whole, resumed = weights(small_run), weights(tmp_path / "killed")
+    killed = killed_and_resumed(train, SMALL, "ddpg", tmp_path / "killed", monkeypatch)
+    whole, resumed = weights(small_run), weights(killed)
     assert all((whole[k] == resumed[k]).all() for k in whole)
 
 

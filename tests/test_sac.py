@@ -3,15 +3,13 @@ same run; killed and resumed, the same run), and its two controllers (the mean a
 draws seeded per episode)."""
 
 import json
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from conftest import OneAtATime, trainer_fixture
+from conftest import OneAtATime, killed_and_resumed, trainer_fixture
 
-import baselines.actor_critic.train as trainer
 from baselines.actor_critic.actor_file import read_actor_file
 from baselines.actor_critic.policy import ActorPolicy
 from baselines.actor_critic.train import train
@@ -22,7 +20,6 @@ from baselines.sac.policy import SampledPolicy, load_sac_actor
 from baselines.sac.train import SAC
 from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import Plan, plan_runs
-from benchmark.training.runs import load_checkpoint
 
 # one worker runs the module (make test: --dist loadgroup), so that its module fixture (a
 # short training) is trained once, not once per worker and again after each interleaving
@@ -97,20 +94,10 @@ def test_sac_same_seed_same_weights_and_kill_resume_ends_the_same(
     again = snapshot(tmp_path / "again")
     assert all(np.array_equal(a[k], again[k]) for k in a)
 
-    save = trainer.save_checkpoint
-
-    def save_then_die(run, family, config, state):
-        save(run, family, config, state)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(trainer, "save_checkpoint", save_then_die)
-    with pytest.raises(KeyboardInterrupt):
-        train(SMALL_SAC, tmp_path / "killed", show=False, algorithm=SAC)
-    monkeypatch.setattr(trainer, "save_checkpoint", save)
-    state = load_checkpoint(tmp_path / "killed", "sac", asdict(SMALL_SAC.resolved()))
-    assert 200 <= state["counters"]["step"] < 400
-    train(SMALL_SAC, tmp_path / "killed", resume=True, show=False, algorithm=SAC)
-    resumed = snapshot(tmp_path / "killed")
+    killed = killed_and_resumed(
+        train, SMALL_SAC, "sac", tmp_path / "killed", monkeypatch, algorithm=SAC
+    )
+    resumed = snapshot(killed)
     assert all(np.array_equal(a[k], resumed[k]) for k in a)
 
 

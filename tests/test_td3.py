@@ -5,15 +5,14 @@ import csv
 import dataclasses
 import io
 import json
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, rooted, trainer_fixture
+from conftest import benchmark_cli, killed_and_resumed, rooted, trainer_fixture
 
-import baselines.actor_critic.train as trainer
 from baselines.actor_critic.actor_file import read_actor_file
 from baselines.actor_critic.learner import Learner
 from baselines.actor_critic.networks import Critic
@@ -31,7 +30,6 @@ from benchmark.protocol.harness import records_to_csv
 from benchmark.protocol.plans import ABLATION_PLAN, load_plan, plan_runs
 from benchmark.protocol.record import Record
 from benchmark.protocol.sweep import is_done
-from benchmark.training.runs import load_checkpoint
 
 # one worker runs the module (make test: --dist loadgroup), so that its module fixture (a
 # short training) is trained once, not once per worker and again after each interleaving
@@ -182,20 +180,7 @@ def test_td3_same_seed_same_weights_and_kill_resume_ends_the_same(
 ):
     # (the same seed's second run is the diagnostics test's, below)
     a = weights(small_td3_run)
-    save = trainer.save_checkpoint
-
-    def save_then_die(run, family, config, state):
-        save(run, family, config, state)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(trainer, "save_checkpoint", save_then_die)
-    with pytest.raises(KeyboardInterrupt):
-        train(SMALL_TD3, tmp_path / "killed", show=False)
-    monkeypatch.setattr(trainer, "save_checkpoint", save)
-    state = load_checkpoint(tmp_path / "killed", "td3", asdict(SMALL_TD3.resolved()))
-    assert 200 <= state["counters"]["step"] < 400
-    train(SMALL_TD3, tmp_path / "killed", resume=True, show=False)
-    resumed = weights(tmp_path / "killed")
+    resumed = weights(killed_and_resumed(train, SMALL_TD3, "td3", tmp_path / "killed", monkeypatch))
     assert all((a[k] == resumed[k]).all() for k in a)
     diagnostics = (small_td3_run / "diagnostics.csv").read_text()
     assert (tmp_path / "killed" / "diagnostics.csv").read_text() == diagnostics
