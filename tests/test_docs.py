@@ -236,3 +236,19 @@ def test_a_count_outside_a_block_is_found_and_a_fact_block_is_filled():
         "five",
         "20",
     )
+
+
+def test_the_package_and_the_readme_count_the_skills_the_registry_has():
+    """benchmark/__init__.py's and the README's opening sentences name the paper's skills and
+    ours by number: the numbers are the registries'."""
+    import benchmark
+    from benchmark.core.paper import PAPER_SKILLS
+    from benchmark.reports.facts import word
+    from benchmark.skills import SKILLS
+
+    paper, ours = word(len(PAPER_SKILLS)), word(len(SKILLS) - len(PAPER_SKILLS))
+    readme = " ".join((REPO / "README.md").read_text().split())
+    package = " ".join(benchmark.__doc__.split())
+    assert f"the paper's {paper} skills and {ours} of ours" in package
+    assert f"the paper's {paper} skills" in readme and f"with {ours} of ours beside them" in readme
+    assert f"{ours.capitalize()} skills of ours" in readme

@@ -21,9 +21,10 @@ TWO_PI = 2.0 * math.pi
 
 @dataclass(frozen=True)
 class SkillParams:
-    """Episode settings of ours (design §4 leaves them to us), shared by the three skills."""
+    """Episode settings of ours (design §4 leaves them to us), shared by the skills (attack
+    sets its own time limit)."""
 
-    time_limit_s: float = 10.0  # design §4: all three skills
+    time_limit_s: float = 10.0  # design §4: the paper's three skills and the moving goalie
     spawn_margin_m: float = 0.3  # design §4: go-to-ball robot at least this far inside the lines
     ball_distance_min_m: float = 0.5  # design §4: go-to-ball
     ball_distance_max_m: float = 2.5  # design §4: go-to-ball
