@@ -27,6 +27,12 @@ two workers that both raised at one step, and a loop of such pools hangs within 
 rounds here). Here each worker answers on its own pipe and no lock is shared, so a worker can
 be killed at any moment; a worker that dies mid-task is one error naming its exit code, where
 ``multiprocessing.Pool`` waits for it forever (gh-66587).
+
+Nor is it ``concurrent.futures.ProcessPoolExecutor`` (fork context, an initializer): it fails
+``test_a_failure_beside_a_busy_worker_ends_the_pool_at_once``. Measured on Python 3.11: a task
+raising beside one that sleeps 60 s left the executor's ``with`` block after 60.3 s, since its
+shutdown waits for the running task and 3.11 has no way to kill its workers (3.14 adds
+``terminate_workers``); ours kills the busy worker and raises at once.
 """
 
 from __future__ import annotations
