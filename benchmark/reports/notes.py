@@ -126,10 +126,14 @@ def targets_note(fam: Family, record: Record, profile: str = PROFILE) -> str:
         if not files or files[0][0] is None or skill not in shown(fam).targets:
             continue
         runs, rates = [], []
+        mixed = len(trained_budgets(record, fam, skill)) > 1  # mid-retraining: say whose is whose
         for seed, path in files:
             df = record.episodes(path)
             failures = df.loc[~df["success"].astype(bool), "end_reason"]
             why = f" (failures mostly {failures.mode().iloc[0]})" if len(failures) else ""
+            if mixed:
+                done = fam.describe_run(policy_dir(fam.name, skill, seed, record.root)).done
+                why += f" at {done:,} steps"
             if record.problem(path):  # shown, but no target is met or missed by it
                 why += ", not the protocol"
             else:

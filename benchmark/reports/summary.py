@@ -7,13 +7,16 @@ figures are Table II's, each rounded once; the full entries (IQM, range, n, each
 
 from __future__ import annotations
 
-from benchmark.core.paper import CMAES, HANDCODED, TRAINED
+from baselines.registry import family
+from benchmark.core.paper import CMAES, HANDCODED, PAPER_SKILLS, TRAINED
 from benchmark.core.stats import stratified_bootstrap_mean, wilson_interval
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import sides
 from benchmark.reports.markdown import interval_text, md_header, runs_rate_text
+from benchmark.reports.notes import budgets_text
 from benchmark.reports.tables import table_rows
 
+PRIMITIVES = tuple(PAPER_SKILLS)
 # the families shown, in this order, and their column names
 COLUMNS = {
     "ddpg": "DDPG (the paper's)",
@@ -40,12 +43,17 @@ def summary_table(record: Record, profile: str = "default") -> str:
             cells.append("—" if side is None else _family(side.successes))
         paper = [str(row.paper.success.get(k, "—")) for k in (HANDCODED, TRAINED, CMAES)]
         md.append(f"| {row.label} | {' | '.join(cells)} | {' / '.join(paper)} |")
+    trained = [family(family(n).runs_of or n) for n in COLUMNS]  # sac-sampled: sac's runs
+    budgets = [budgets_text(record, f, PRIMITIVES) or "—" for f in trained]
+    md.append(f"| trained for (per run: {' / '.join(PRIMITIVES)}) | — | {' | '.join(budgets)} | |")
     md += [
         "",
         "A learned cell is the mean over the family's training seeds with a 95 % stratified "
         "bootstrap interval over seeds and episodes (its bounds carry a Monte Carlo error of up "
         "to about 0.015: docs/protocol.md); a hand-coded cell its rate with a 95 % Wilson "
-        "interval; — where there is nothing to show. Every entry in full, each seed's too: "
+        "interval; — where there is nothing to show. The last row gives what each family's shipped "
+        "runs trained for, from their own records (steps, or CMA-ES's generations; `a or b` "
+        "while a skill's runs are being retrained). Every entry in full, each seed's too: "
         "`table2_success.md`.",
     ]
     return "\n".join(md) + "\n"
