@@ -2,6 +2,7 @@
 byte-identical policies, and the same plan on a local Ray."""
 
 import dataclasses
+import json
 import os
 import re
 import shutil
@@ -15,6 +16,7 @@ from pathlib import Path
 import pytest
 from conftest import REPO, rooted
 
+from baselines.registry import family
 from benchmark.core.errors import BadInput
 from benchmark.protocol.plans import BUDGET_STUDY_PLAN, Plan, load_plan, plan_runs
 from benchmark.protocol.sweep import ship_finished, sweep
@@ -145,14 +147,16 @@ def test_a_sweep_trains_each_run_once_then_skips_it(tmp_path):
     assert sum(line.startswith("not shipped: ddpg turn-and-shoot seed") for line in lines) == 2
     assert "--allow-short" in lines[0] and "total_steps = 200" in lines[0]
     assert (
-        lines[-1] == "ship tiny: 0 shipped, 0 already shipped, 0 not finished, 2 not the protocol"
+        lines[-1] == "ship tiny: 0 shipped, 0 replaced, 0 already shipped, 0 not finished, "
+        "2 not the protocol"
     )
     assert not (tmp_path / "results" / "policies").exists()
 
 
 def test_an_override_equal_to_the_default_is_the_protocol_run():
     plan = Plan(families=("td3",), skills=("turn-and-shoot",), seeds=(1,), tuning=False)
-    same = dataclasses.replace(plan, overrides={"td3": {"total_steps": 60_000}})
+    budget = family("td3").config(skill="turn-and-shoot").resolved().total_steps
+    same = dataclasses.replace(plan, overrides={"td3": {"total_steps": budget}})
     assert plan_runs(same)[0].folder == plan_runs(plan)[0].folder == "runs/td3/turn-and-shoot/seed1"
 
 
@@ -238,14 +242,23 @@ def test_the_hand_coded_tuning_ships_from_its_run_folder(tmp_path):
 
 
 def test_a_shipped_protocol_run_is_not_trained_again(tmp_path):
-    from benchmark.protocol.sweep import is_done
+    from benchmark.protocol.sweep import is_done, stale_shipped
 
     run = plan_runs(Plan(families=("ddpg",), skills=("turn-and-shoot",), seeds=(1,)))[0]
     assert not is_done(run, tmp_path)
-    (tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed1").mkdir(parents=True)
+    shipped = tmp_path / "results" / "policies" / "ddpg" / "turn-and-shoot" / "seed1"
+    shipped.mkdir(parents=True)
     assert is_done(run, tmp_path)
     (changed,) = plan_runs(TINY_PLAN)[:1]
     assert not is_done(changed, tmp_path)  # a plan's own settings never count as shipped
+    # shipped at an older protocol (a budget raised since): trained again, and replaced
+    config = dataclasses.asdict(family("ddpg").config(skill="turn-and-shoot", seed=1).resolved())
+    record = {"config": {**config, "total_steps": 100_000}}
+    (shipped / "shipped.json").write_text(json.dumps(record))
+    assert stale_shipped(run, shipped) == {"total_steps": (100_000, config["total_steps"])}
+    assert not is_done(run, tmp_path)
+    (shipped / "shipped.json").write_text(json.dumps({"config": config}))
+    assert stale_shipped(run, shipped) == {} and is_done(run, tmp_path)
 
 
 def test_the_protocol_plans_with_an_outside_skill_registered(monkeypatch):

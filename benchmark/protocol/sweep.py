@@ -27,8 +27,8 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import TUNED_PARAMS, TUNING_SWEEP, policy_dir
 from benchmark.protocol.plans import Plan, Run, non_default, plan_runs
 from benchmark.protocol.provenance import training_compute
-from benchmark.protocol.shipping import ship_run
-from benchmark.training.runs import CHECKPOINT
+from benchmark.protocol.shipping import protocol_differences, ship_run
+from benchmark.training.runs import CHECKPOINT, SHIPPED
 
 RUN_RECORD = "sweep.json"
 BACKENDS = ("local", "ray")
@@ -57,10 +57,26 @@ def shipped_dir(run: Run, root: Path) -> Path | None:
     return policy_dir(fam.name, run.skill, run.seed, root / "results")
 
 
+def stale_shipped(run: Run, dest: Path) -> dict:
+    """The fields in which a protocol run's shipped folder (``shipped.json``'s config) differs
+    from today's protocol config, such as a budget raised since it shipped: {} if none, or if
+    the folder records no config (nothing says it is stale) or the run is a variant's."""
+    path = dest / SHIPPED
+    if run.ship_to is not None or not path.is_file():
+        return {}
+    config = json.loads(path.read_text()).get("config")
+    if config is None:
+        return {}
+    return protocol_differences(family(run.family), run.skill, run.seed, config)
+
+
 def is_done(run: Run, root: Path) -> bool:
-    """Finished in its folder, or already shipped into results/."""
+    """Finished in its folder, or shipped into results/ at today's protocol config (a run
+    shipped at an older one is to be trained again, and replaces it when it ships)."""
     shipped = shipped_dir(run, root)
-    return finished(family(run.family), root / run.folder) or bool(shipped and shipped.is_dir())
+    if finished(family(run.family), root / run.folder):
+        return True
+    return bool(shipped and shipped.is_dir() and not stale_shipped(run, shipped))
 
 
 def run_one(run: Run, root: str) -> dict[str, Any]:
@@ -263,7 +279,13 @@ def ship_finished(
     ships it by hand, marked, instead. The runs that could not ship, with why; each run
     shipped into results/policies/ is appended to ``shipped`` (family, skill, seed)."""
     refused = ship_tuning(root, out) if plan.tuning else []
-    counts = {"shipped": 0, "already shipped": 0, "not finished": 0, "not the protocol": 0}
+    counts = {
+        "shipped": 0,
+        "replaced": 0,
+        "already shipped": 0,
+        "not finished": 0,
+        "not the protocol": 0,
+    }
     for run in plan_runs(plan):
         fam = family(run.family)
         dest = shipped_dir(run, root)
@@ -280,17 +302,21 @@ def ship_finished(
                 f"{run.skill} --seed {run.seed} --run {run.folder} --allow-short"
             )
             continue
-        if dest is None or dest.is_dir():
+        stale = dest is not None and dest.is_dir() and stale_shipped(run, dest)
+        if dest is None or (dest.is_dir() and not stale):
             counts["already shipped"] += 1
             continue
+        if stale:  # an older protocol's run leaves the record as its replacement ships
+            shown = ", ".join(f"{k} {v[0]} (now {v[1]})" for k, v in sorted(stale.items()))
+            out(f"replacing {dest}: shipped at an older protocol ({shown})")
         # a variant ships at its plan's own budget, verified as any run and marked so
         allow_short = run.ship_to is not None
         try:
             for path in ship_run(
-                fam, root / run.folder, dest, run.skill, run.seed, False, allow_short
+                fam, root / run.folder, dest, run.skill, run.seed, bool(stale), allow_short
             ):
                 out(f"wrote {path}")
-            counts["shipped"] += 1
+            counts["replaced" if stale else "shipped"] += 1
             if shipped is not None and run.ship_to is None:
                 shipped.append((fam.name, run.skill, run.seed))
         except BadInput as err:
