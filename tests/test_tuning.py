@@ -53,3 +53,43 @@ def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_p
         again = tune("ddpg", "turn-and-shoot", root, trials=2, steps=200, out=print)
         assert again == paths and len(list(csv.DictReader(paths[0].open()))) == 2
     assert tables[0] == tables[1]  # the same seed, the same trials and scores (not CPU s)
+
+
+@pytest.mark.parametrize("name", ["ddpg", "td3", "sac"])
+def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
+    """Where results/tuning/<family>/<skill>.csv holds a finished study, the family's config
+    takes its chosen values on that skill; where none does, the config claims none."""
+    from pathlib import Path
+
+    from benchmark.protocol.tuning import chosen_values
+
+    fam = family(name)
+    records = Path(__file__).resolve().parents[1] / "results" / "tuning" / name
+    for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie"):
+        path = records / f"{skill}.csv"
+        if path.is_file():
+            chosen = chosen_values(path, open_fields(fam, skill))
+            assert fam.config.tuned[skill] == chosen, (name, skill)
+            resolved = fam.config(skill=skill).resolved()
+            assert all(getattr(resolved, k) == v for k, v in chosen.items())
+        else:
+            assert skill not in fam.config.tuned, f"{name} {skill}: tuned with no record"
+
+
+def test_the_chosen_values_are_the_best_completed_trials_as_its_fields_take_them(tmp_path):
+    from benchmark.core.config import Searched
+    from benchmark.protocol.tuning import TRIAL_HEADER, chosen_values
+
+    space = {"tau": Searched(low=1e-3, high=1e-2, log=True), "n_step": Searched(choices=(1, 3))}
+    rows = [
+        ["0", "complete", "0.5000", "50000", "50000", "1.0", "0.002", "1"],
+        ["1", "pruned", "0.9000", "20000", "50000", "1.0", "0.005", "3"],
+        ["2", "complete", "0.6000", "50000", "50000", "1.0", "0.004213", "3"],
+        ["3", "complete", "0.6000", "50000", "50000", "1.0", "0.009", "1"],
+    ]
+    path = tmp_path / "turn-and-shoot.csv"
+    path.write_text(
+        "\n".join(",".join(r) for r in [[*TRIAL_HEADER, "tau", "n_step"], *rows]) + "\n"
+    )
+    # the pruned trial's 0.9 is not a finished score; of the two 0.6, the earlier
+    assert chosen_values(path, space) == {"tau": 0.004213, "n_step": 3}

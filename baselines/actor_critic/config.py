@@ -81,6 +81,9 @@ class ActorCriticConfig:
 
     family: ClassVar[str]
     per_skill: ClassVar[dict[str, dict[str, Any]]]
+    tuned: ClassVar[dict[str, dict[str, Any]]] = {}
+    """the values the family's tuning chose per skill (``results/tuning/<family>/<skill>.md``),
+    part of ``per_skill``; ``tests/test_tuning.py`` holds them to the tuning's record"""
 
     skill: str = "go-to-ball"
     """the skill to learn"""

@@ -19,6 +19,10 @@ from baselines.actor_critic.config import (
 )
 from benchmark.core.config import Searched, bounded
 
+# What its tuning chose where the paper is silent (issue 51), per skill; a skill without a
+# tuning record keeps ours.
+DDPG_TUNED: dict[str, dict[str, Any]] = {}
+
 
 @dataclass(frozen=True)
 class DdpgConfig(ActorCriticConfig):
@@ -27,8 +31,9 @@ class DdpgConfig(ActorCriticConfig):
 
     family: ClassVar[str] = "ddpg"
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
-        skill: {**PAPER[skill], **OURS[skill]} for skill in PAPER
+        skill: {**PAPER[skill], **OURS[skill], **DDPG_TUNED.get(skill, {})} for skill in PAPER
     }
+    tuned: ClassVar[dict[str, dict[str, Any]]] = DDPG_TUNED
 
     kick: str = bounded("continuous", choices=KICKS)
     """how the actor's kick output becomes the action sent (shooting skills): continuous sends

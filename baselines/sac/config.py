@@ -19,6 +19,10 @@ from benchmark.core.config import Searched, bounded
 SAC_OURS = {skill: dict(values) for skill, values in TD3_OURS.items()}
 
 
+# What its tuning chose (issue 51), per skill; a skill without a tuning record keeps ours.
+SAC_TUNED: dict[str, dict[str, Any]] = {}
+
+
 @dataclass(frozen=True)
 class SacConfig(ActorCriticConfig):
     """SAC from demonstrations; every field is also a ``train sac`` flag. The fields below are
@@ -27,8 +31,9 @@ class SacConfig(ActorCriticConfig):
 
     family: ClassVar[str] = "sac"
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
-        skill: {**PAPER[skill], **SAC_OURS[skill]} for skill in PAPER
+        skill: {**PAPER[skill], **SAC_OURS[skill], **SAC_TUNED.get(skill, {})} for skill in PAPER
     }
+    tuned: ClassVar[dict[str, dict[str, Any]]] = SAC_TUNED
 
     kick: str | None = bounded(None, choices=KICKS)
     """continuous or full (any kick output > 0 sent as a full-speed kick); None takes TD3's per

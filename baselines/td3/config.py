@@ -45,15 +45,24 @@ TD3_ATTACK = {
 }
 
 
+# What its tuning chose (issue 51), per skill; a skill without a tuning record keeps ours.
+# td3-dr takes them too: it is TD3 on randomised worlds.
+TD3_TUNED: dict[str, dict[str, Any]] = {}
+
+
 @dataclass(frozen=True)
 class Td3Config(ActorCriticConfig):
     """TD3 from demonstrations; every field is also a ``train td3`` flag."""
 
     family: ClassVar[str] = "td3"
     per_skill: ClassVar[dict[str, dict[str, Any]]] = {
-        **{skill: {**PAPER[skill], **TD3_OURS[skill]} for skill in PAPER},
+        **{
+            skill: {**PAPER[skill], **TD3_OURS[skill], **TD3_TUNED.get(skill, {})}
+            for skill in PAPER
+        },
         "attack": TD3_ATTACK,
     }
+    tuned: ClassVar[dict[str, dict[str, Any]]] = TD3_TUNED
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ side by side see each other's results in the order they finish.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import json
 import shutil
@@ -199,6 +200,33 @@ def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest:
     csv_path = dest / f"{skill}.csv"
     write_text_atomic(csv_path, csv_text(header, rows))
     return [csv_path]
+
+
+def best_trial(rows: list[dict[str, str]]) -> dict[str, str] | None:
+    """A study record's chosen trial: the best completed one, the earlier of equals."""
+    complete = [r for r in rows if r["state"] == "complete"]
+    if not complete:
+        return None
+    return max(complete, key=lambda r: (float(r["value"]), -int(r["trial"])))
+
+
+def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, Any]:
+    """The values a study's record chooses: its best completed trial's (the earlier of equals,
+    as its table says), each as its field takes it (a choice as the declared choice, an
+    interval's value as the record shows it, four significant digits)."""
+    with csv_path.open(newline="") as f:
+        best = best_trial(list(csv.DictReader(f)))
+    if best is None:
+        raise BadInput(f"{csv_path}: no completed trial to choose from")
+    out = {}
+    for name, s in space.items():
+        if best.get(name, "") == "":
+            continue
+        if s.choices is None:
+            out[name] = float(best[name])
+        else:
+            out[name] = next(c for c in s.choices if str(c) == best[name])
+    return out
 
 
 def _shown(value: Any) -> str:

@@ -8,7 +8,7 @@ import csv
 from pathlib import Path
 
 from benchmark.core.atomic import write_text_atomic
-from benchmark.protocol.tuning import TRIAL_HEADER, tuning_description
+from benchmark.protocol.tuning import TRIAL_HEADER, best_trial, tuning_description
 from benchmark.reports.markdown import md_header, md_row
 
 
@@ -34,9 +34,8 @@ def tuning_markdown(csv_path: Path) -> str:
         ),
         "",
     ]
-    complete = [r for r in rows if r["state"] == "complete"]
-    if complete:
-        best = max(complete, key=lambda r: (float(r["value"]), -int(r["trial"])))
+    best = best_trial(rows)
+    if best is not None:
         chosen = ", ".join(f"`{k} = {best[k]}`" for k in space if best[k] != "")
         md.append(f"Chosen (trial {best['trial']}, {float(best['value']):.3f}): {chosen}.")
     else:
