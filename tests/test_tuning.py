@@ -93,3 +93,17 @@ def test_the_chosen_values_are_the_best_completed_trials_as_its_fields_take_them
     )
     # the pruned trial's 0.9 is not a finished score; of the two 0.6, the earlier
     assert chosen_values(path, space) == {"tau": 0.004213, "n_step": 3}
+
+
+def test_compute_md_gives_each_committed_studys_effort(tmp_path):
+    from benchmark.protocol.tuning import TRIAL_HEADER
+    from benchmark.reports.compute import tuning_effort
+
+    assert tuning_effort(tmp_path)[-1].startswith("No family's tuning is committed yet")
+    folder = tmp_path / "tuning" / "td3"
+    folder.mkdir(parents=True)
+    rows = [["0", "complete", "0.5", "50000", "50000", "400.0"],
+            ["1", "pruned", "", "20000", "50000", "150.5"]]  # fmt: skip
+    text = "\n".join(",".join(r) for r in [TRIAL_HEADER, *rows]) + "\n"
+    (folder / "turn-and-shoot.csv").write_text(text)
+    assert tuning_effort(tmp_path)[-1] == "| td3 | turn-and-shoot | 2 (1) | 50,000 | 70,000 | 550 |"

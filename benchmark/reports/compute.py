@@ -122,7 +122,28 @@ def compute_tables(record: Record) -> tuple[str, str]:
             f"{_shown(r['env_steps_per_run'])} | {_shown(r['wall_s_per_run'])} | {cpu} | "
             f"{_shown(r['steps_per_s'], 1)} | {_shown(r['steps_per_cpu_s'], 1)} |"
         )
-    return csv, "\n".join(md) + "\n"
+    return csv, "\n".join([*md, "", *tuning_effort(record.root)]) + "\n"
+
+
+def tuning_effort(results: Path) -> list[str]:
+    """The tuning's effort per (family, skill), from each committed study's record
+    (``results/tuning/<family>/<skill>.csv``): its trials, the steps a trial may train, the
+    steps its trials did train (to where each ended or was pruned) and their CPU seconds."""
+    lines = ["## What the tuning cost", ""]
+    found = sorted(p for p in (results / "tuning").glob("*/*.csv"))
+    if not found:
+        return [*lines, "No family's tuning is committed yet (`python -m benchmark tune`)."]
+    lines += md_header(["family", "skill", "trials (pruned)", "steps a trial", "steps trained",
+                        "CPU s"])  # fmt: skip
+    for path in found:
+        df = pd.read_csv(path)
+        pruned = int((df["state"] == "pruned").sum())
+        trained = int(df["last_step"].fillna(0).sum())
+        lines.append(
+            f"| {path.parent.name} | {path.stem} | {len(df)} ({pruned}) | "
+            f"{int(df['steps'].max()):,} | {trained:,} | {df['cpu_s'].sum():,.0f} |"
+        )
+    return lines
 
 
 def _csv(value) -> str:
