@@ -41,6 +41,18 @@ def _cmd_bench_sweep(args: argparse.Namespace) -> None:
     print(run_bench_sweep(args.runs, args.steps))
 
 
+def _cmd_bench_cluster(args: argparse.Namespace) -> int:
+    from benchmark.bench.cluster import run_bench_cluster
+    from benchmark.protocol.reproduce import available_cells
+
+    if args.cells < 1 or args.episodes < 1:
+        raise UsageError("--cells and --episodes must be >= 1")
+    cells = [c for c, why_not in available_cells(results_dir()) if why_not is None]
+    line = run_bench_cluster(cells[: args.cells], args.episodes)
+    print(line)
+    return 1 if "DIFFERENT" in line else 0
+
+
 def _cmd_bench_world(args: argparse.Namespace) -> None:
     from benchmark.bench.world import batchable_skills, run_bench_world
     from benchmark.protocol.reproduce import available_cells
@@ -81,6 +93,14 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--runs", type=int, default=4, help="runs in the plan")
     p.add_argument("--steps", type=int, default=3000, help="training steps per run")
     p.set_defaults(func=_cmd_bench_sweep)
+
+    p = sub.add_parser(
+        "bench-cluster",
+        help="the record's first cells on the fork pool vs a local Ray cluster, same records",
+    )
+    p.add_argument("--cells", type=int, default=8, help="cells (the record's first)")
+    p.add_argument("--episodes", type=int, default=PROTOCOL_EPISODES, help="episodes per cell")
+    p.set_defaults(func=_cmd_bench_cluster)
 
     p = sub.add_parser(
         "bench-world",

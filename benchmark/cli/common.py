@@ -151,6 +151,15 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_address(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--address",
+        default=None,
+        help="play each cell as a task on a Ray cluster (local: one started on this machine; "
+        "auto or ray://HOST:PORT: a running one; see docs/cli.md) instead of --workers forks",
+    )
+
+
 def run_cell(
     cell,
     episodes: int,
@@ -163,17 +172,44 @@ def run_cell(
     """Evaluate one cell (with its controller, if made already; on ``worlds``, ``play``'s),
     write its per-episode file, and say how it went."""
     from benchmark.protocol.harness import evaluate, write_records
-    from benchmark.skills.rollout import summarise
 
     start = time.perf_counter()
     records = evaluate(cell, episodes, workers, world=world, controller=controller, worlds=worlds)
     wall = time.perf_counter() - start
     write_records(records, out)
+    return cell_line(cell, records, wall, plural(workers, "worker"), out)
+
+
+def run_cells(
+    cells: list, episodes: int, workers: int, root: Path, world: str, address: str | None
+) -> None:
+    """Evaluate the cells into their per-episode files under ``root``, one line each: on
+    ``workers`` forks, one cell after another (on one ``Worlds``: a batched world is built
+    once), or with ``address`` as tasks of a Ray cluster, printed as they finish."""
+    from benchmark.core.cluster import run_on_ray
+    from benchmark.protocol.harness import play_cell, write_records
+    from benchmark.skills.rollout import Worlds
+
+    if address is None:
+        worlds = Worlds()
+        for cell in cells:
+            print(run_cell(cell, episodes, workers, cell.episodes_path(root), world, worlds=worlds))
+        return
+    calls = [(cell, episodes, None, world) for cell in cells]
+    for i, (records, wall) in run_on_ray(play_cell, calls, address):
+        out = cells[i].episodes_path(root)
+        write_records(records, out)
+        print(cell_line(cells[i], records, wall, "a Ray task", out), flush=True)
+
+
+def cell_line(cell, records: list[dict], wall: float, where: str, out: Path) -> str:
+    """What a cell scored, how fast, on what, and where its file went."""
+    from benchmark.skills.rollout import summarise
+
     s = summarise(records)
     n, k, mean_time = s.episodes, s.successes, s.mean_time_s
     timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
     return (
         f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
-        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, "
-        f"{plural(workers, 'worker')}) -> {out}"
+        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, {where}) -> {out}"
     )

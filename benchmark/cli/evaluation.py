@@ -14,6 +14,7 @@ from pathlib import Path
 from benchmark.cli.common import (
     CONTROLLER_HELP,
     UsageError,
+    add_address,
     add_policy_args,
     add_profile,
     add_protocol_episodes,
@@ -25,6 +26,7 @@ from benchmark.cli.common import (
     output_root,
     plural,
     run_cell,
+    run_cells,
 )
 from benchmark.cli.reports import write_figures, write_tables
 from benchmark.core.paths import THRESHOLDS, results_dir, scratch_dir
@@ -92,6 +94,7 @@ def _cmd_compare(args: argparse.Namespace) -> None:
         workers=args.workers,
         profiles=tuple(dict.fromkeys(args.profile)),
         root=results_dir(),
+        address=args.address,
     )
     print(path.read_text(), end="")  # the scorecard itself, then where it is
     print(f"wrote {path} and {path.with_suffix('.png')} (results/ was only read)")
@@ -102,7 +105,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import planned_cells
     from benchmark.reports.notebook import run_notebook
-    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     git = git_state()  # before this run rewrites anything
@@ -115,10 +117,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     for line in skipped:
         print(line)
     start = time.perf_counter()
-    worlds = Worlds()  # one for every cell: a batched world is built once
-    for cell in cells:
-        out = cell.episodes_path(root)
-        print(run_cell(cell, args.episodes, args.workers, out, args.world, worlds=worlds))
+    run_cells(cells, args.episodes, args.workers, root, args.world, args.address)
     record = Record.load(root)
     write_tables(record)
     write_figures(record, renders=not args.no_renders)
@@ -133,7 +132,6 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import perturbation_cells
     from benchmark.reports.transfer import perturbation_figure
-    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     protocol = args.episodes == PROTOCOL_EPISODES
@@ -148,13 +146,11 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
         cells = [(c, why) for c, why in cells if c.controller in args.family]
     if args.missing:
         cells = [(c, why) for c, why in cells if not c.episodes_path(root).is_file()]
-    worlds = Worlds()  # one for every cell: a batched world is built once
     for cell, why_not in cells:
         if why_not:
             print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-            continue
-        out = cell.episodes_path(root)
-        print(run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
+    playable = [cell for cell, why_not in cells if not why_not]
+    run_cells(playable, args.episodes, args.workers, root, "auto", args.address)
     if protocol:
         record = Record.load(root)
         write_tables(record)
@@ -168,7 +164,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     check_counts(args)
     out = partial(print, flush=True)  # each cell's line as it finishes, then the rest
     ok, rest = run_check(
-        Path(args.thresholds), args.episodes, args.workers, root=results_dir(), out=out
+        Path(args.thresholds),
+        args.episodes,
+        args.workers,
+        root=results_dir(),
+        out=out,
+        address=args.address,
     )
     print("\n".join([*rest, "threshold check passed" if ok else "threshold check FAILED"]))
     return 0 if ok else 1
@@ -226,6 +227,7 @@ def add(sub: argparse._SubParsersAction) -> None:
         "its files)",
     )
     add_workers(p)
+    add_address(p)
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser(
@@ -235,6 +237,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     add_protocol_episodes(p, "episodes per cell", "")
     add_workers(p)
     add_world(p)
+    add_address(p)
     p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
     p.set_defaults(func=_cmd_reproduce)
 
@@ -247,6 +250,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     )
     add_protocol_episodes(p, "episodes per cell", " and no table")
     add_workers(p)
+    add_address(p)
     p.add_argument(
         "--family",
         action="append",
@@ -266,4 +270,5 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--thresholds", default=str(results_dir() / THRESHOLDS), help="thresholds file")
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per cell")
     add_workers(p)
+    add_address(p)
     p.set_defaults(func=_cmd_check)

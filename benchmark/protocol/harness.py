@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -233,6 +234,16 @@ def evaluate(
         for record in records:
             record[REFERENCE_COLUMN] = cell.controller
     return records
+
+
+def play_cell(
+    cell: Cell, n_episodes: int, seeds: Sequence[int] | None = None, world: str = "auto"
+) -> tuple[list[dict], float]:
+    """A cell as one task of a cluster (``benchmark.core.cluster``): ``evaluate`` in this one
+    process, on batched worlds of its own; its records and the seconds they took."""
+    start = time.perf_counter()
+    records = evaluate(cell, n_episodes, 1, seeds, world=world, worlds=Worlds())
+    return records, time.perf_counter() - start
 
 
 @dataclass(frozen=True)

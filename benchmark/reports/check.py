@@ -5,16 +5,17 @@ from __future__ import annotations
 
 import json
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+from benchmark.core.cluster import run_on_ray
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import eval_seeds
 from benchmark.core.stats import wilson_interval
-from benchmark.protocol.harness import Cell, evaluate
+from benchmark.protocol.harness import Cell, evaluate, play_cell
 from benchmark.protocol.provenance import (
     METADATA,
     code_changed_since,
@@ -72,8 +73,17 @@ def threshold_line(
     t: Threshold, episodes: int = CHECK_EPISODES, workers: int = 2
 ) -> tuple[bool, str]:
     """(passed, report line) of one threshold on a fresh run of its cell."""
-    cell = Cell(t.skill, t.controller, training_seed=t.training_seed)
-    records = evaluate(cell, episodes, workers, eval_seeds(episodes))
+    return threshold_verdict(
+        t, evaluate(threshold_cell(t), episodes, workers, eval_seeds(episodes))
+    )
+
+
+def threshold_cell(t: Threshold) -> Cell:
+    return Cell(t.skill, t.controller, training_seed=t.training_seed)
+
+
+def threshold_verdict(t: Threshold, records: list[dict]) -> tuple[bool, str]:
+    """(passed, report line) of one threshold on its cell's fresh records."""
     k = sum(r["success"] for r in records)
     rate = k / len(records)
     lo, hi = wilson_interval(k, len(records))
@@ -84,6 +94,20 @@ def threshold_line(
         f"{interval_text(None, lo, hi)} over {len(records)} episodes, "
         f"threshold {t.min_success:.3f}"
     )
+
+
+def _threshold_lines(
+    thresholds: list[Threshold], episodes: int, workers: int, address: str | None
+) -> Iterator[tuple[int, tuple[bool, str]]]:
+    """(index, verdict) of each threshold as its cell finishes: one after another on
+    ``workers`` forks, or as tasks of the Ray cluster at ``address``."""
+    if address is None:
+        for i, t in enumerate(thresholds):
+            yield i, threshold_line(t, episodes, workers)
+        return
+    calls = [(threshold_cell(t), episodes, eval_seeds(episodes)) for t in thresholds]
+    for i, (records, _) in run_on_ray(play_cell, calls, address):
+        yield i, threshold_verdict(thresholds[i], records)
 
 
 def record_problems(record: Record) -> list[str]:
@@ -117,22 +141,23 @@ def run_check(
     *,
     root: Path,
     out: Callable[[str], None] | None = None,
+    address: str | None = None,
 ) -> tuple[bool, list[str]]:
     """(all passed, report lines): every threshold, then the record's own problems. ``out``
     (the command's print) takes each threshold's line instead, as its cell finishes, under a
     progress bar over the cells (on stderr), so that a check shows its life as it goes; the
-    lines answered are then the rest."""
+    lines answered are then the rest. ``address``: the cells as tasks of that Ray cluster."""
     thresholds = load_thresholds(thresholds_path)
     progress = Progress(len(thresholds), "check", "cell", piped_lines=True)
     progress.enabled &= out is not None
     progress.piped_lines &= out is not None
-    results = []
-    for t in thresholds:
-        results.append(threshold_line(t, episodes, workers))
+    results: list[tuple[bool, str]] = [(False, "")] * len(thresholds)
+    for i, verdict in _threshold_lines(thresholds, episodes, workers, address):
+        results[i] = verdict
         if out is not None:
             progress.clear()
-            out(results[-1][1])
-        progress.advance(1, t.name)
+            out(verdict[1])
+        progress.advance(1, thresholds[i].name)
     progress.close()
     problems = record_problems(Record.load(root))
     lines = ([] if out is not None else [line for _, line in results]) + problems

@@ -28,6 +28,7 @@ from baselines.registry import (
     make_controller,
 )
 from benchmark.core.atomic import write_atomic, write_text_atomic
+from benchmark.core.cluster import run_on_ray
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import file_name, results_dir
 from benchmark.core.run_pairs import run_pairs_interval, run_pairs_mean
@@ -215,10 +216,13 @@ def compare(
     workers: int = 2,
     profiles: tuple[str, ...] = TABLE_PROFILES,
     root: Path | None = None,
+    address: str | None = None,
 ) -> Path:
-    """Play ``controller`` (an object, a name, or finished ``Evaluation``s) on each skill and
+    """Play ``controller`` (an object or a name) on each skill and
     profile into ``record``, write its scorecard there, and return the scorecard's path.
-    ``root`` (the committed record, by default the repository's results/) is only read."""
+    ``root`` (the committed record, by default the repository's results/) is only read.
+    ``address``: each (skill, profile) a task of that Ray cluster (``benchmark.core.cluster``;
+    the controller is pickled to it), instead of ``workers`` forks."""
     root = results_dir() if root is None else root
     record = Path(record)
     if record.resolve() == root.resolve() or root.resolve() in record.resolve().parents:
@@ -233,12 +237,15 @@ def compare(
         or getattr(controller, "name", None)
         or (controller if isinstance(controller, str) else type(controller).__name__)
     )
-    evaluations = []
-    for skill in skills:
-        for profile in profiles:
-            ev = evaluate_controller(controller, skill, episodes, profile, workers)
-            ev.to_csv(record / "episodes" / profile / skill / f"{file_name(str(name))}.csv")
-            evaluations.append(ev)
+    calls = [(controller, skill, episodes, profile) for skill in skills for profile in profiles]
+    if address is None:
+        evaluations = [evaluate_controller(*call, workers) for call in calls]
+    else:
+        evaluations = [None] * len(calls)
+        for i, ev in run_on_ray(evaluate_controller, calls, address):
+            evaluations[i] = ev
+    for ev in evaluations:
+        ev.to_csv(record / "episodes" / ev.profile / ev.skill / f"{file_name(str(name))}.csv")
     rows = []
     committed = Record.load(root)
     for ev in evaluations:
