@@ -100,8 +100,9 @@ def test_controller_families_see_no_simulator_internals(path):
     """A family sees observations and emits actions: it may name a profile or a randomisation
     of worlds to train on, but never touches a world or pymunk."""
     found = imports(path)
-    internals = {"benchmark.sim.world", "benchmark.sim.batched", "benchmark.sim.chipmunk"}
-    assert not found & internals and not {m for m in found if m.startswith("pymunk")}
+    internals = ("benchmark.sim.world", "benchmark.sim.batched", "benchmark.sim.chipmunk")
+    internals += ("benchmark.sim.goal_zone_spaces",)
+    assert not {m for m in found if m.startswith(internals) or m.startswith("pymunk")}
 
 
 @pytest.mark.parametrize(
@@ -141,12 +142,7 @@ def test_torch_stays_in_the_trainers():
 
 
 # A module that must be longer, and why.
-LONG_MODULES = {
-    "benchmark.sim.batched": "BatchedWorld is one state machine over per-scene arrays: which "
-    "rows of the body buffer hold which scene's bodies in which space is one invariant that its "
-    "step, its resets and its moves between spaces all keep; the physics rules, pymunk's "
-    "private API, the bodies, the messages and SceneView are already modules of their own",
-}
+LONG_MODULES: dict[str, str] = {}
 
 
 def test_no_module_is_longer_than_one_person_holds():
