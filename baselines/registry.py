@@ -63,10 +63,20 @@ def _registered() -> dict[str, Family]:
     global _ENTRY_POINTS_LOADED
     if not _ENTRY_POINTS_LOADED:
         _ENTRY_POINTS_LOADED = True
+        register(_scripted())  # built-in, but it reads the skills, an installed package's too
         for entry in entry_points(group=FAMILY_ENTRY_POINTS):
             loaded = entry.load()  # a Family, or a (Family, Shown) pair
             register(*loaded) if isinstance(loaded, tuple) else register(loaded)
     return _FAMILIES
+
+
+def _scripted() -> Family:
+    return Family(
+        "scripted",
+        lambda skill, **_: ScriptedController(skill),
+        about="the paper's demonstration action, always (skills with demonstrations)",
+        skills=tuple(name for name, spec in SKILLS.items() if spec.demo_action is not None),
+    )
 
 
 def families() -> list[Family]:
@@ -272,12 +282,6 @@ for _family in (
         lambda skill, **_: RandomController(skill),
         about="uniform random actions: the floor",
         protocol=True,
-    ),
-    Family(
-        "scripted",
-        lambda skill, **_: ScriptedController(skill),
-        about="the paper's demonstration action, always (skills with demonstrations)",
-        skills=tuple(name for name, spec in SKILLS.items() if spec.demo_action is not None),
     ),
 ):
     register(_family)

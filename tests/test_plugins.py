@@ -349,3 +349,19 @@ def test_an_outside_controllers_protocol_run_goes_to_its_own_record(tmp_path):
     argv = ["evaluate", "--skill", "shoot-goalie", "--controller", "handcoded", "--into-results"]
     proc = bench(tmp_path, None, *argv)
     assert proc.returncode == 2 and "--into-results contributes" in proc.stderr, proc.stderr
+
+
+def test_installed_skills_load_when_first_asked_not_at_import(tmp_path):
+    info = tmp_path / "broken_plugin-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-plugin\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[ssl_benchmark.skills]\nbroken = no_such_module:SPEC\n")
+    env = {**rooted(tmp_path), "PYTHONPATH": f"{tmp_path}:{REPO}"}
+
+    def run(code: str) -> subprocess.CompletedProcess:
+        argv = [sys.executable, "-c", code]
+        return subprocess.run(argv, env=env, cwd=tmp_path, capture_output=True, text=True)
+
+    assert run("import benchmark, baselines.registry, benchmark.protocol.harness").returncode == 0
+    asked = run("from benchmark.skills import SKILLS; print(len(SKILLS))")
+    assert asked.returncode != 0 and "no_such_module" in asked.stderr

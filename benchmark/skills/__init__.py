@@ -1,9 +1,10 @@
 """The paper's three skills and ours (shoot-moving-goalie, attack) as Gymnasium environments,
 their specs, demonstrations and batched stepping. ``register_skill`` is the one line a new
 skill needs; an installed package can also offer skills through the entry-point group
-``ssl_benchmark.skills`` (each a ``SkillSpec``). ``rollout`` plays a controller's episodes on
-them, single or batched. The skills know no controller: they see actions in and give
-observations out.
+``ssl_benchmark.skills`` (each a ``SkillSpec``), loaded when ``SKILLS`` is first read (its
+Gymnasium id is registered then too), not when ``benchmark`` is imported. ``rollout`` plays a
+controller's episodes on them, single or batched. The skills know no controller: they see
+actions in and give observations out.
 
 May import: ``benchmark.core`` and ``benchmark.sim``.
 """
@@ -45,10 +46,15 @@ def unregister_skill(name: str) -> None:
 
 SKILL_ENTRY_POINTS = "ssl_benchmark.skills"
 
+
+def _register_installed() -> None:
+    for entry in entry_points(group=SKILL_ENTRY_POINTS):
+        register_skill(entry.load())
+
+
 for _module in (go_to_ball, turn_and_shoot, shoot_goalie, shoot_moving_goalie, attack):
     register_skill(_module.SPEC)
-for _entry in entry_points(group=SKILL_ENTRY_POINTS):
-    register_skill(_entry.load())
+SKILLS.load_later(_register_installed)  # an installed package's skills: on first read
 
 __all__ = [
     "SKILLS",
