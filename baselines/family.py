@@ -43,10 +43,10 @@ class Composition:
     skills: tuple[str, ...]
     """the skills whose shipped runs (of ``Family.runs_of``, one training seed) each of its
     cells plays together: a seed is there when all of them are shipped"""
-    parts: Callable[[int | None], Mapping[str, str]]
+    parts: Callable[[int | None, Path], Mapping[str, str]]
     """its primitives as cells (skill -> ``handcoded``, ``td3-seed2``) for one of its cells
-    (the training seed, None for a play without seeds): the composition report reads their
-    per-episode files beside the play's"""
+    (the training seed, None for a play without seeds) in the record at the path given: the
+    composition report reads their per-episode files beside the play's"""
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,9 @@ class Family:
     name: str
     """the command line's name (``ddpg``); a learned run's cell is ``<name>-seed<K>``"""
     make: Callable[..., Controller]
-    """``make(skill, policy=None, training_seed=None)``: the controller for a skill"""
+    """``make(skill, policy=None, training_seed=None, root=RECORD)``: the controller for a
+    skill, its shipped files read from the record folder ``root`` (``results/``; a family that
+    reads none takes ``**_``)"""
     about: str = ""
     """one line for ``--help``"""
     learned: bool = False

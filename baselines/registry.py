@@ -28,6 +28,7 @@ from baselines.base import Controller, RandomController, ScriptedController, che
 from baselines.family import Family
 from baselines.sac.policy import load_sac_actor
 from benchmark.core.errors import BadInput
+from benchmark.core.paths import results_dir
 from benchmark.skills import SKILLS
 
 ENTRY_POINT_GROUP = "ssl_benchmark.controllers"
@@ -205,9 +206,15 @@ def _outside_factory(name: str):
 
 
 def make_controller(
-    name: str, skill: str, policy: str | None = None, training_seed: int | None = None
+    name: str,
+    skill: str,
+    policy: str | None = None,
+    training_seed: int | None = None,
+    root: Path | None = None,
 ) -> Controller:
-    """A controller by name for a skill; learned families take a policy file or training seed."""
+    """A controller by name for a skill; learned families take a policy file or training seed,
+    their shipped runs read from the record ``root`` (by default the repository's results/:
+    the one place a family's files are looked up, so that no family reads a global)."""
     if skill not in SKILLS:
         raise BadInput(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
     if training_seed is not None and training_seed < 0:
@@ -234,7 +241,8 @@ def make_controller(
         raise BadInput(f"--policy does not apply to {name}: it reads no policy file")
     if training_seed is not None and not entry.learned:
         raise BadInput(f"--training-seed does not apply to {name}: it is not a learned family")
-    return entry.make(skill, policy=policy, training_seed=training_seed)
+    root = results_dir() if root is None else root
+    return entry.make(skill, policy=policy, training_seed=training_seed, root=root)
 
 
 def play_stages() -> dict[str, str]:
@@ -248,10 +256,11 @@ def recording_handoffs(controller: Controller) -> Controller:
     return plays.recording_handoffs(controller)
 
 
-def composed_play(chosen: Mapping[str, str]) -> Controller:
-    """The attack play of these cells (skill -> ``handcoded``, ``td3-seed2``): what a play
-    family builds, for a choice of primitives that is not one yet (``protocol.composition``)."""
-    return plays.composed(make_controller, chosen)
+def composed_play(chosen: Mapping[str, str], root: Path | None = None) -> Controller:
+    """The attack play of these cells (skill -> ``handcoded``, ``td3-seed2``) shipped under the
+    record ``root`` (results/): what a play family builds, for a choice of primitives that is
+    not one yet (``protocol.composition``)."""
+    return plays.composed(make_controller, chosen, results_dir() if root is None else root)
 
 
 def demonstrator(skill: str) -> Controller:

@@ -188,3 +188,14 @@ def test_the_folders_inside_baselines_import_downward_only(module):
         if (there := _baselines_part(m)) and there != here and BASELINES_ORDER.index(there) > rank
     }
     assert not above, f"{module} imports a folder above its own: {above}"
+
+
+def test_no_family_looks_up_the_results_folder_itself():
+    """A family reads its shipped files from the ``root`` ``make_controller`` hands it: the
+    registry is the one place in baselines/ that resolves the default record."""
+    readers = [
+        p.relative_to(REPO)
+        for p in modules("baselines")
+        if p != REPO / "baselines/registry.py" and "results_dir" in p.read_text()
+    ]
+    assert not readers, readers

@@ -42,8 +42,15 @@ def shipped_actor(family: str, load: Callable = load_actor, file: str = ACTOR) -
     """A family's controller factory: ``load`` of a shipped run's actor by training seed (its
     ``file``: the final ``actor.npz``, or ``best.npz``), or of an actor file."""
 
-    def make(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-        return load(learned_policy_file(family, skill, file, policy, training_seed), skill)
+    def make(
+        skill: str,
+        policy: str | None = None,
+        training_seed: int | None = None,
+        *,
+        root: Path,
+        **_,
+    ):
+        return load(learned_policy_file(family, skill, file, policy, training_seed, root), skill)
 
     make.__doc__ = f"A shipped {family} actor by training seed, or an actor file."
     return make

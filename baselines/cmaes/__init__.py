@@ -16,9 +16,12 @@ from benchmark.core.paths import learned_policy_file
 from benchmark.training.runs import LOG, POLICY, read_log_text
 
 
-def make_cmaes(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-    """A shipped policy by training seed, or a policy file."""
-    return load_policy(learned_policy_file("cmaes", skill, POLICY, policy, training_seed), skill)
+def make_cmaes(
+    skill: str, policy: str | None = None, training_seed: int | None = None, *, root: Path, **_
+):
+    """A shipped policy by training seed (under ``root``), or a policy file."""
+    path = learned_policy_file("cmaes", skill, POLICY, policy, training_seed, root)
+    return load_policy(path, skill)
 
 
 def describe_run(run: Path) -> RunRecord:
@@ -51,9 +54,11 @@ FAMILY = Family(
 )
 
 
-def make_cmaes_dr(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-    """A shipped robust policy by training seed, or a policy file."""
-    path = learned_policy_file("cmaes-dr", skill, POLICY, policy, training_seed)
+def make_cmaes_dr(
+    skill: str, policy: str | None = None, training_seed: int | None = None, *, root: Path, **_
+):
+    """A shipped robust policy by training seed (under ``root``), or a policy file."""
+    path = learned_policy_file("cmaes-dr", skill, POLICY, policy, training_seed, root)
     return load_policy(path, skill)
 
 

@@ -1,5 +1,7 @@
 """Hand-coded STP skills, as a strong SSL team would write them. They read observations only."""
 
+from pathlib import Path
+
 from baselines.family import Family
 from baselines.handcoded.go_to_ball import GoToBallHandcoded, GoToBallParams
 from baselines.handcoded.shoot_goalie import (
@@ -14,7 +16,7 @@ from baselines.handcoded.turn_and_shoot import (
     load_params,
 )
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import ROBUST_PARAMS, TUNED_PARAMS, results_dir
+from benchmark.core.paths import ROBUST_PARAMS, TUNED_PARAMS
 
 _FIRST_GUESSES = {
     "go-to-ball": GoToBallHandcoded,
@@ -30,18 +32,20 @@ def make_handcoded(skill: str, **_):
     return _FIRST_GUESSES[skill]()
 
 
-def make_handcoded_robust(skill: str, policy: str | None = None, **_):
-    """The thresholds tuned over randomised worlds (turn-and-shoot, like the fine-tuned one)."""
+def make_handcoded_robust(skill: str, policy: str | None = None, *, root: Path, **_):
+    """The thresholds tuned over randomised worlds (turn-and-shoot, like the fine-tuned one),
+    shipped under the record ``root``."""
     if skill != "turn-and-shoot":
         raise BadInput(f"handcoded-robust exists for turn-and-shoot only, not {skill}")
-    return TurnAndShootHandcoded(load_params(policy or results_dir() / ROBUST_PARAMS))
+    return TurnAndShootHandcoded(load_params(policy or root / ROBUST_PARAMS))
 
 
-def make_handcoded_tuned(skill: str, policy: str | None = None, **_):
-    """The fine-tuned variant exists for turn-and-shoot only (paper Table II)."""
+def make_handcoded_tuned(skill: str, policy: str | None = None, *, root: Path, **_):
+    """The fine-tuned variant exists for turn-and-shoot only (paper Table II), shipped under
+    the record ``root``."""
     if skill != "turn-and-shoot":
         raise BadInput(f"handcoded-tuned exists for turn-and-shoot only, not {skill}")
-    return TurnAndShootHandcoded(load_params(policy or results_dir() / TUNED_PARAMS))
+    return TurnAndShootHandcoded(load_params(policy or root / TUNED_PARAMS))
 
 
 FAMILIES = (

@@ -28,7 +28,6 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import (
     PLAY_BEST_CHOICE,
     PLAY_BEST_ON_PLAY_CHOICE,
-    results_dir,
     split_run_name,
 )
 
@@ -69,13 +68,15 @@ def read_best_choice(path: Path) -> dict[str, str]:
     return chosen
 
 
-def composed(make_controller: Callable[..., Controller], chosen: Mapping[str, str]) -> Play:
+def composed(
+    make_controller: Callable[..., Controller], chosen: Mapping[str, str], root: Path
+) -> Play:
     """The play of these cells (skill -> ``handcoded``, ``td3-seed2``), each made by
-    ``make_controller(name, skill, training_seed=...)`` (the registry's)."""
+    ``make_controller(name, skill, training_seed=..., root=root)`` (the registry's)."""
     primitives = {}
     for skill, cell in chosen.items():
         name, seed = split_run_name(cell)
-        primitives[skill] = make_controller(name, skill, training_seed=seed)
+        primitives[skill] = make_controller(name, skill, training_seed=seed, root=root)
     return play_of(primitives)
 
 
@@ -84,33 +85,37 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
     (the registry's) builds: a play is made of registered controllers, and the registry
     registers the plays, so it hands its factory in rather than being imported here."""
 
-    def cells(chosen: Mapping[str, str]) -> Play:
-        return composed(make_controller, chosen)
-
-    def handcoded(skill: str, **_) -> Play:
-        return cells(dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"))
+    def handcoded(skill: str, *, root: Path, **_) -> Play:
+        return composed(make_controller, dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"), root)
 
     def of_family(family: str):
-        def make(skill: str, policy: str | None = None, training_seed: int | None = None):
+        def make(
+            skill: str,
+            policy: str | None = None,
+            training_seed: int | None = None,
+            *,
+            root: Path,
+            **_,
+        ):
             if policy is not None:
                 raise BadInput(f"play-{family} takes a training seed, not a policy file")
             if training_seed is None:
                 raise BadInput(
                     f"play-{family} needs a training seed (its cells: play-{family}-seedK)"
                 )
-            return cells(_parts_of(family)(training_seed))
+            return composed(make_controller, _parts_of(family)(training_seed, root), root)
 
         return make
 
     def chosen_play(name: str, about: str, choice: Path) -> Family:
         """A play whose primitives a choice file under results/ names (its chosen rows)."""
 
-        def parts(_seed: int | None = None) -> dict[str, str]:
-            return read_best_choice(results_dir() / choice)
+        def parts(_seed: int | None, root: Path) -> dict[str, str]:
+            return read_best_choice(root / choice)
 
         return Family(
             name=name,
-            make=lambda skill, **_: cells(parts()),
+            make=lambda skill, *, root, **_: composed(make_controller, parts(None, root), root),
             about=about,
             skills=("attack",),
             protocol=True,
@@ -125,7 +130,8 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
             skills=("attack",),
             protocol=True,
             composition=Composition(
-                PRIMITIVE_SKILLS, lambda _seed: dict.fromkeys(PRIMITIVE_SKILLS, "handcoded")
+                PRIMITIVE_SKILLS,
+                lambda _seed, _root: dict.fromkeys(PRIMITIVE_SKILLS, "handcoded"),
             ),
         ),
         *(
@@ -155,7 +161,7 @@ def families(make_controller: Callable[..., Controller]) -> tuple[Family, ...]:
 
 
 def _parts_of(family: str):
-    def parts(training_seed: int | None) -> dict[str, str]:
+    def parts(training_seed: int | None, _root: Path) -> dict[str, str]:
         return {s: f"{family}-seed{training_seed}" for s in PRIMITIVE_SKILLS}
 
     return parts

@@ -99,12 +99,17 @@ def split_run_name(name: str) -> tuple[str, int | None]:
 
 
 def learned_policy_file(
-    family: str, skill: str, filename: str, policy: str | None, training_seed: int | None
+    family: str,
+    skill: str,
+    filename: str,
+    policy: str | None,
+    training_seed: int | None,
+    results: Path,
 ) -> Path:
-    """A learned family's policy: the given file, or the shipped run of a training seed."""
+    """A learned family's policy: the given file, or the shipped run of a training seed under
+    the record ``results``."""
     if policy is not None:
         return Path(policy)
-    results = results_dir()
     seeds = ", ".join(map(str, shipped_seeds(family, skill, results))) or "none yet"
     if training_seed is None:
         raise BadInput(

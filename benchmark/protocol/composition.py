@@ -94,7 +94,7 @@ def choose_on_play(
         key = tuple(choice[s] for s in skills)
         if key not in scores:
             label = f"{ATTACK}/" + " + ".join(key)
-            play = composed_play(choice)
+            play = composed_play(choice, root)
             cell = Cell(ATTACK, PLAY_BEST_ON_PLAY)
             records = evaluate(cell, episodes, workers, seeds=seeds, label=label, controller=play)
             scores[key] = sum(r["success"] for r in records)

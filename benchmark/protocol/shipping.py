@@ -91,7 +91,7 @@ def verify_run(
         record.update(_run_fields(said, differs))
     if fam.policy_file is not None:
         try:
-            fam.make(skill, policy=str(run / fam.policy_file))
+            fam.make(skill, policy=str(run / fam.policy_file), root=run)  # a file: no record read
         except BadInput as err:
             raise RunError(f"{run}: its policy does not load ({err})") from None
     record["sha256"] = {name: sha256(run / name) for name in shipped_files(fam, run)}

@@ -27,7 +27,7 @@ from baselines.family import Family
 from baselines.registry import families
 from benchmark.core.atomic import csv_text
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import split_run_name
+from benchmark.core.paths import results_dir, split_run_name
 from benchmark.core.stats import product_difference_interval, wilson_interval
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import compare, sides
@@ -99,7 +99,8 @@ def part_files(
 ) -> tuple[dict[str, str], list[pd.DataFrame]]:
     """Its primitives (skill -> cell) and their per-episode files (none if one is missing)."""
     try:
-        parts = dict(fam.composition.parts(seed))
+        # the committed record's choice: a short run's play-best plays it too (make_controller)
+        parts = dict(fam.composition.parts(seed, results_dir()))
     except BadInput:
         return {}, []
     found = []

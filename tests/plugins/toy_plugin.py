@@ -109,8 +109,8 @@ def train_run(config: ToyConfig, run: Path, resume: bool = False, workers: int =
     return f"toy {config.skill} seed {config.seed}: gain {best} -> {run}"
 
 
-def make_toy(skill: str, policy: str | None = None, training_seed: int | None = None, **_):
-    path = learned_policy_file("toy", skill, POLICY, policy, training_seed)
+def make_toy(skill: str, policy=None, training_seed: int | None = None, *, root: Path, **_):
+    path = learned_policy_file("toy", skill, POLICY, policy, training_seed, root)
     if not path.is_file():
         raise BadInput(f"no toy policy at {path}")
     return GainController(json.loads(path.read_text())["gain"])
