@@ -17,7 +17,7 @@ from baselines.cmaes.train import CmaesConfig, play_candidates, train
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
-from benchmark.training.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError
+from benchmark.training.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError, load_checkpoint
 
 # Small but real: the trainer's code paths, a few seconds in all.
 SMALL = CmaesConfig(
@@ -94,7 +94,7 @@ def test_resume_after_a_kill_equals_the_uninterrupted_run(tmp_path, monkeypatch)
     with pytest.raises(KeyboardInterrupt):
         run(tmp_path, "killed", workers=1)
     monkeypatch.setattr(cmaes_train, "save_checkpoint", save)
-    saved = cmaes_train.load_checkpoint(tmp_path / "killed", "cmaes", asdict(SMALL.resolved()))
+    saved = load_checkpoint(tmp_path / "killed", "cmaes", asdict(SMALL.resolved()))
     assert saved["generation"] == 2
     train(SMALL, tmp_path / "killed", resume=True, show=False, workers=1)
     for name in (POLICY, "policy_best.json"):
@@ -336,7 +336,7 @@ def test_a_corrupt_policy_or_a_missing_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(ValueError, match="corrupt"):
         load_policy(bad)
     with pytest.raises(RunError):
-        cmaes_train.load_checkpoint(tmp_path, "cmaes", {})
+        load_checkpoint(tmp_path, "cmaes", {})
 
 
 def test_a_randomised_run_is_reproducible_and_trains_on_other_worlds(tmp_path):

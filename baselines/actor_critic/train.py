@@ -44,7 +44,6 @@ from baselines.actor_critic.replay import (
 from baselines.actor_critic.tracking import Tracker
 from benchmark.core.atomic import write_atomic, write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.progress import Progress
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.sim.randomisation import Randomisation
 from benchmark.skills import skill_class, skill_spec
@@ -53,9 +52,8 @@ from benchmark.skills.rollout import Worlds
 from benchmark.training.learning_curve import write_curve
 from benchmark.training.runs import (
     CONFIG,
-    has_checkpoint,
-    load_checkpoint,
-    prepare_new_run,
+    open_run,
+    run_progress,
     save_checkpoint,
     write_log,
 )
@@ -111,6 +109,63 @@ def save_actor(path: Path, learner: Learner, config: ActorCriticConfig, step: in
     write_atomic(path, lambda p: write_actor_file(p, {"step": np.array(step), **meta, **arrays}))
 
 
+def demonstrations(config: ActorCriticConfig, demonstrator: Callable[[str], Any] | None):
+    """The run's demonstration episodes: the paper's scripted ones, or the hand-coded skill's
+    whole episodes (``demo_source``)."""
+    if config.demo_source == "paper":
+        return generate_demonstrations(config.skill, config.demonstrations, config.profile)
+    if demonstrator is None:
+        raise BadInput(
+            f"demo_source = handcoded needs a demonstrator: train it as a family "
+            f"(python -m benchmark train {config.family} --skill {config.skill})"
+        )
+    return record_controller(
+        config.skill, demonstrator(config.skill), config.demonstrations, config.profile
+    )
+
+
+def episode_row(
+    counters: dict, step: int, ep_return: float, length: int, info: dict, clock: tuple
+) -> dict[str, Any]:
+    """The log's row of an episode that just ended; ``clock``: the run's (wall, CPU) seconds
+    of training so far."""
+    return {
+        "episode": counters["episode"],
+        "step": step,
+        "return": f"{ep_return:.4f}",
+        "success": bool(info["success"]),
+        "length": length,
+        "end_reason": info["end_reason"],
+        "wall_s": f"{clock[0]:.1f}",
+        "cpu_s": f"{clock[1]:.1f}",
+    }
+
+
+def checkpoint_state(learner, buffer, rng, counters, rows, diagnostics) -> dict[str, Any]:
+    """What a checkpoint holds besides the snapshots' validation counts."""
+    return {
+        "learner": learner.state(),
+        "buffer": buffer.state(),
+        "rng": rng.bit_generator.state,
+        "counters": dict(counters),
+        "rows": rows,
+        "diagnostics": diagnostics,
+    }
+
+
+def restore(state: dict, learner, buffer, rng) -> tuple:
+    """A checkpoint's ``state`` into ``learner``, ``buffer`` and ``rng``; its counters, log
+    rows, diagnostics and validation counts."""
+    learner.load(state["learner"])
+    buffer.load(state["buffer"])
+    rng.bit_generator.state = state["rng"]
+    rows = state["rows"]
+    for row in rows:  # a checkpoint from before cpu_s was logged
+        row.setdefault("cpu_s", "")
+    validated = dict(state.get("validated", {}))  # a checkpoint from before: at the end
+    return state["counters"], rows, state["diagnostics"], validated
+
+
 def train(
     config: ActorCriticConfig,
     run: Path,
@@ -125,7 +180,11 @@ def train(
     controller whose episodes are the demonstrations of ``demo_source = handcoded`` (the
     registry's hand-coded one, ``Family.trainer_options``); ``tensorboard``: a folder for its
     TensorBoard log (``tracking``); ``on_validation(step, rate)``: told each snapshot's
-    validation rate as it is measured (tuning prunes a trial there by raising)."""
+    validation rate as it is measured (tuning prunes a trial there by raising).
+
+    One function on purpose, as CleanRL writes an algorithm: the loop reads top to bottom in
+    the order a step happens, and its parts that need none of its state are the functions
+    above."""
     torch.set_num_threads(1)  # two one-thread runs side by side use the cores best
     config = config.resolved()
     # first: a missing tensorboard package fails before anything is trained
@@ -157,37 +216,15 @@ def train(
     def load_snapshot(path: Path):
         return algorithm.load_actor(path, config.skill)
 
-    resume = has_checkpoint(run, resume)
-    if resume:
-        state = load_checkpoint(run, family, key)
-        learner.load(state["learner"])
-        buffer.load(state["buffer"])
-        rng.bit_generator.state = state["rng"]
-        counters, rows = state["counters"], state["rows"]
-        for row in rows:  # a checkpoint from before cpu_s was logged
-            row.setdefault("cpu_s", "")
-        diagnostics = state["diagnostics"]
-        validated = dict(state.get("validated", {}))  # a checkpoint from before: at the end
+    state = open_run(run, family, key, resume)
+    if state is not None:
+        counters, rows, diagnostics, validated = restore(state, learner, buffer, rng)
         write_log(run, LOG_HEADER, rows)
         write_diagnostics(run, diagnostics)
     else:
-        prepare_new_run(run)
         write_text_atomic(run / CONFIG, json.dumps({**key, "family": family}, indent=1) + "\n")
         if config.demonstrations:
-            if config.demo_source == "paper":
-                demos = generate_demonstrations(config.skill, config.demonstrations, config.profile)
-            else:
-                if demonstrator is None:
-                    raise BadInput(
-                        f"demo_source = handcoded needs a demonstrator: train it as a family "
-                        f"(python -m benchmark train {config.family} --skill {config.skill})"
-                    )
-                demos = record_controller(
-                    config.skill,
-                    demonstrator(config.skill),
-                    config.demonstrations,
-                    config.profile,
-                )
+            demos = demonstrations(config, demonstrator)
             demos = dataclasses.replace(demos, obs=seen(demos.obs), next_obs=seen(demos.next_obs))
             buffer.add_demonstrations(
                 *demonstration_transitions(demos, config.n_step, config.gamma)
@@ -197,14 +234,9 @@ def train(
     def episode_seed() -> int:
         return int(rng.integers(0, TRAIN_VALIDATION_BASE))
 
-    progress = Progress(
-        config.total_steps,
-        f"{family} {config.skill} seed {config.seed}",
-        "step",
-        done=counters["step"],
-        piped_lines=show,
+    progress = run_progress(
+        family, config.skill, config.seed, config.total_steps, "step", counters["step"], show
     )
-    progress.enabled &= show
     # wall_s and cpu_s count the run's training so far over every process that trained it
     # (a resumed run adds its own to what the checkpoint's log reached), so that a run's
     # compute is what its processes spent, not the calendar time between them; a killed
@@ -267,32 +299,17 @@ def train(
                 *n_step_transitions(ep_reward, ep_next, ends, config.n_step, config.gamma),
             )
             counters["episode"] += 1
-            rows.append(
-                {
-                    "episode": counters["episode"],
-                    "step": step,
-                    "return": f"{ep_return:.4f}",
-                    "success": bool(info["success"]),
-                    "length": len(episode),
-                    "end_reason": info["end_reason"],
-                    "wall_s": f"{wall_before + time.perf_counter() - start - validating[0]:.1f}",
-                    "cpu_s": f"{cpu_before + time.process_time() - cpu_start - validating[1]:.1f}",
-                }
+            clock = (
+                wall_before + time.perf_counter() - start - validating[0],
+                cpu_before + time.process_time() - cpu_start - validating[1],
             )
+            rows.append(episode_row(counters, step, ep_return, len(episode), info, clock))
             tracker.episode(step, ep_return, len(episode), bool(info["success"]))
             episode, ep_return = [], 0.0
             if step >= next_checkpoint or step >= config.total_steps:
                 # Between episodes: a resumed run starts the next episode exactly as this one.
-                state = {
-                    "learner": learner.state(),
-                    "buffer": buffer.state(),
-                    "rng": rng.bit_generator.state,
-                    "counters": dict(counters),
-                    "rows": rows,
-                    "diagnostics": diagnostics,
-                    "validated": dict(validated),
-                }
-                save_checkpoint(run, family, key, state)
+                state = checkpoint_state(learner, buffer, rng, counters, rows, diagnostics)
+                save_checkpoint(run, family, key, {**state, "validated": dict(validated)})
                 write_log(run, LOG_HEADER, rows)
                 write_diagnostics(run, diagnostics)
                 next_checkpoint = step + config.checkpoint_every

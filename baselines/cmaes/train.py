@@ -23,16 +23,14 @@ from baselines.cmaes.config import CmaesConfig
 from baselines.cmaes.policy import LinearPolicy, linear_actions, n_params, unflatten
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.progress import Progress
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE, train_validation_seeds
 from benchmark.core.workers import fork_pool, worker_context
 from benchmark.skills import skill_spec
 from benchmark.skills.rollout import Worlds, play_on_batched_world
 from benchmark.training.runs import (
     POLICY,
-    has_checkpoint,
-    load_checkpoint,
-    prepare_new_run,
+    open_run,
+    run_progress,
     save_checkpoint,
     write_log,
 )
@@ -220,22 +218,16 @@ def train(
     """Run (or resume) a training into the folder ``run``; returns the shipped policy's summary."""
     config = config.resolved()
     key = asdict(config)
-    resume = has_checkpoint(run, resume)
-    if resume:
-        state = load_checkpoint(run, config.family, key)
+    state = open_run(run, config.family, key, resume)
+    if state is not None:
         write_log(run, LOG_HEADER, state["rows"])  # drop rows logged after the checkpoint
     else:
-        prepare_new_run(run)
         state = {"es": new_strategy(config), "generation": 0, "best": None, "rows": []}
     es, rows = state["es"], state["rows"]
-    progress = Progress(
-        config.generations,
-        f"{config.family} {config.skill} seed {config.seed}",
-        "gen",
-        done=state["generation"],
-        piped_lines=show,
-    )
-    progress.enabled &= show
+    progress = run_progress(
+        config.family, config.skill, config.seed, config.generations, "gen",
+        state["generation"], show,
+    )  # fmt: skip
     worlds = Worlds()  # the training's environments, reused across its generations
     pool = fork_pool(workers, worlds) if workers > 1 else None
     try:

@@ -176,7 +176,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def add(sub: argparse._SubParsersAction) -> None:
-    """The evaluation commands."""
+    """The evaluation commands (long as a list is: one parser and its flags after another)."""
     p = sub.add_parser(
         "evaluate",
         help="run a (skill, controller) cell on the evaluation seeds",

@@ -67,7 +67,11 @@ class Stepping:
         and its commands in flight, and sets no space's substeps. If no scene of its space is
         active its space is not stepped and it is paused exactly (with one scene per space,
         always); otherwise its bodies drift with the space's step, uncommanded, and it waits
-        to be reset. The work is over the active scenes only, so a step of a few costs less."""
+        to be reset. The work is over the active scenes only, so a step of a few costs less.
+
+        One function on purpose: it is ``World.step``'s sequence (deliver, drive, kick and
+        hold, carpet, substeps, read, goal line) over arrays, and reads against it line by
+        line."""
         p = self.params
         robot_p = p.robot
         if active is None:

@@ -21,6 +21,7 @@ from typing import Any
 
 from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
 from benchmark.core.errors import BadInput
+from benchmark.core.progress import Progress
 
 CHECKPOINT = "checkpoint.pkl"
 LOG = "log.csv"
@@ -113,6 +114,23 @@ def prepare_new_run(run: Path) -> None:
         if (run / name).exists():
             raise RunError(f"{run} already holds a run ({name}); pass --resume or another --out")
     run.mkdir(parents=True, exist_ok=True)
+
+
+def open_run(run: Path, family: str, config: dict[str, Any], resume: bool) -> dict | None:
+    """Every trainer's start: the checkpoint's state of a run that resumes (``has_checkpoint``),
+    or None once the folder is ready for a new one (``prepare_new_run``)."""
+    if has_checkpoint(run, resume):
+        return load_checkpoint(run, family, config)
+    prepare_new_run(run)
+    return None
+
+
+def run_progress(family: str, skill: str, seed: int, total: int, unit: str, done: int, show: bool):
+    """Every trainer's progress bar, ``FAMILY SKILL seed K``, ``done`` of ``total`` ``unit``s
+    (a resumed run starts where its checkpoint was); silent unless ``show``."""
+    progress = Progress(total, f"{family} {skill} seed {seed}", unit, done=done, piped_lines=show)
+    progress.enabled &= show
+    return progress
 
 
 def copy_run(
