@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from benchmark.core.config import bounded, check_ranges
 from benchmark.core.errors import BadInput
-from benchmark.core.paper import CURVE_EPISODES, table1_number
+from benchmark.core.paper import table1_number
 from benchmark.sim import PROFILES
 from benchmark.skills import skill_class, skill_spec
 
@@ -141,12 +141,11 @@ class ActorCriticConfig:
     snapshot plays as it is saved: the run's curve (Fig. 4) and the choice of its best
     snapshot (``best.npz``, beside the final ``actor.npz``; the curves swing by tens of points
     between snapshots)"""
-    curve_episodes: int = bounded(CURVE_EPISODES, ge=0)
-    """evaluation episodes each snapshot plays when the run ends, for ``curve.csv`` (the
-    paper tested its snapshots on 100); Fig. 4 plots the validation counts instead (issue 51),
-    and 0 plays none. Still 100 while the budget study runs: a new default would rename its
-    run folders (a plan's folder hash holds its non-default overrides). Never used to choose
-    an actor"""
+    curve_episodes: int = bounded(0, ge=0)
+    """evaluation episodes each snapshot plays when the run ends, for ``curve.csv``; 0, none:
+    Fig. 4 plots the validation counts (issue 51), and the evaluation episodes are kept for
+    the evaluation alone (the paper tested its snapshots on 100 of them, §IV-A; the runs
+    shipped before the fair race played them too). Never used to choose an actor"""
     checkpoint_every: int = bounded(10_000, ge=1)
     """steps between checkpoints, each taken at the next episode end (ours: a kill loses about a
     minute)"""

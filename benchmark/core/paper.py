@@ -99,9 +99,8 @@ TABLE1: dict[str, str | dict[str, str]] = {
     "demonstrations": {"go-to-ball": "10,000", "turn-and-shoot": "10,000", "shoot-goalie": "0"},
 }
 
-# §IV-A: CMA-ES's initial step size per skill, and the episodes behind each Fig. 4 point.
+# §IV-A: CMA-ES's initial step size per skill.
 CMAES_SIGMA0 = {"go-to-ball": 1.0, "turn-and-shoot": 0.1, "shoot-goalie": 0.1}
-CURVE_EPISODES = 100
 
 
 def table1_number(name: str, skill: str) -> float | int:
