@@ -9,7 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import benchmark  # noqa: F401  (registers the environments)
-from benchmark.skills import GoToBallEnv, ShootGoalieEnv, TurnAndShootEnv
+from benchmark.skills import SKILLS, GoToBallEnv, ShootGoalieEnv, TurnAndShootEnv
 from benchmark.skills.demonstrations import (
     generate_demonstrations,
     load_demonstrations,
@@ -339,3 +339,31 @@ def test_observations_stay_inside_their_declared_bounds(env_id, profile):
             obs, _, terminated, truncated, _ = env.step(a)
             done = terminated or truncated
         assert env.observation_space.contains(obs)
+
+
+def test_each_observation_is_declared_once_and_the_env_follows_it():
+    from benchmark.skills import observations as obs
+
+    declared = {
+        "go-to-ball": obs.GO_TO_BALL_FIELDS,
+        "turn-and-shoot": obs.TURN_AND_SHOOT_FIELDS,
+        "shoot-goalie": obs.SHOOT_GOALIE_FIELDS,
+        "attack": obs.ATTACK_FIELDS,
+    }
+    for skill, fields in declared.items():
+        spec = SKILLS[skill]
+        space = spec.env().observation_space
+        np.testing.assert_array_equal(space.low, [f.low for f in fields])
+        np.testing.assert_array_equal(space.high, [f.high for f in fields])
+        assert tuple(spec.obs_scales) == tuple(f.scale for f in fields)
+        assert obs.observation_table(fields) in "\n".join(
+            line.strip() for line in spec.env.__doc__.splitlines()
+        )
+    # the composed observations name what they extend: the same fields, by name
+    names = lambda fields: [f.name for f in fields]
+    assert names(obs.SHOOT_GOALIE_FIELDS)[:10] == names(obs.TURN_AND_SHOOT_FIELDS)
+    assert set(names(obs.ATTACK_FIELDS)) == set(names(obs.GO_TO_BALL_FIELDS)) | set(
+        names(obs.SHOOT_GOALIE_FIELDS)
+    )
+    for skill, view in obs.ATTACK_VIEWS.items():
+        assert [obs.AttackObs(i).name for i in view] == names(declared[skill])

@@ -21,10 +21,12 @@ from benchmark.skills.go_to_ball import (
 )
 from benchmark.skills.observations import (
     ATTACK_BOUNDS,
+    ATTACK_FIELDS,
     ATTACK_SCALES,
     ATTACK_SHOOTING_EXTRA,
     AttackObs,
     float32_columns,
+    with_observation_table,
 )
 from benchmark.skills.shoot_goalie import ShootGoalieEnv, goalie_features
 from benchmark.skills.shooting import goal_features, shot_landings
@@ -46,6 +48,7 @@ class AttackParams:
     of go-to-ball can put the ball inside the goalie, near the goal line)"""
 
 
+@with_observation_table(ATTACK_FIELDS)
 class AttackEnv(ShootGoalieEnv):
     """Attack: go to a resting ball, take it, turn and score past a static goalie (ours).
 
@@ -70,17 +73,7 @@ class AttackEnv(ShootGoalieEnv):
     same code as in that primitive's environment (``go_to_ball_features``,
     ``goal_features``, ``goalie_features``).
 
-    | Num   | Observation                                        | Min   | Max  | Unit  |
-    |-------|----------------------------------------------------|-------|------|-------|
-    | 0-13  | go-to-ball's 0-13 (ball, own velocity, turn rate, ball distance, the lines) | | | |
-    | 14    | ball velocity x                                    | -10   | 10   | m/s   |
-    | 15    | ball velocity y                                    | -10   | 10   | m/s   |
-    | 16    | robot distance to the goal-line centre (6, 0)      | 0     | 16   | m     |
-    | 17-18 | sin, cos of the left post's angle from the heading | -1    | 1    |       |
-    | 19-20 | sin, cos of the right post's angle                 | -1    | 1    |       |
-    | 21-22 | sin, cos of the goalie centre's angle              | -1    | 1    |       |
-    | 23-24 | sin, cos of the goalie's left edge angle           | -1    | 1    |       |
-    | 25-26 | sin, cos of the goalie's right edge angle          | -1    | 1    |       |
+    {observation table}
 
     ## Rewards
     Shoot-goalie's: +1 on success, -1 on failure (out of the field, blocked, missed, stopped,

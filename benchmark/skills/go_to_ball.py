@@ -14,9 +14,11 @@ from benchmark.sim.params import FieldParams
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
 from benchmark.skills.observations import (
     GO_TO_BALL_BOUNDS,
+    GO_TO_BALL_FIELDS,
     GO_TO_BALL_SCALES,
     GoToBallObs,
     float32_columns,
+    with_observation_table,
 )
 from benchmark.skills.spec import SkillSpec
 
@@ -116,6 +118,7 @@ def place_robot_and_ball(
     world.place_ball(bx, by)
 
 
+@with_observation_table(GO_TO_BALL_FIELDS)
 class GoToBallEnv(SSLSkillEnv):
     """Go to the ball (paper §III-C-1).
 
@@ -132,18 +135,7 @@ class GoToBallEnv(SSLSkillEnv):
     ``Box(low, high, (14,))``, in the robot frame (x ahead, y to the left), from the profile's
     noisy vision; indices are named in ``benchmark.skills.observations.GoToBallObs``.
 
-    | Num | Observation                                   | Min   | Max  | Unit  |
-    |-----|-----------------------------------------------|-------|------|-------|
-    | 0   | ball x                                        | -16   | 16   | m     |
-    | 1   | ball y                                        | -16   | 16   | m     |
-    | 2   | robot velocity x                              | -3    | 3    | m/s   |
-    | 3   | robot velocity y                              | -3    | 3    | m/s   |
-    | 4   | robot angular velocity                        | -15   | 15   | rad/s |
-    | 5   | robot-ball distance (centre to centre)        | 0     | 16   | m     |
-    | 6-7 | closest point of the top line (+y), x and y   | -9.5  | 9.5  | m     |
-    | 8-9 | closest point of the bottom line (-y)         | -9.5  | 9.5  | m     |
-    | 10-11 | closest point of the left line (-x)         | -12.5 | 12.5 | m     |
-    | 12-13 | closest point of the right line (+x)        | -12.5 | 12.5 | m     |
+    {observation table}
 
     ## Rewards
     ``r_distance = 5/sqrt(2 pi) exp(-(d^2 + theta^2)/2) - 2`` every step (d: robot-ball distance,

@@ -14,9 +14,11 @@ from benchmark.sim.messages import Measurement
 from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import (
     SHOOT_GOALIE_BOUNDS,
+    SHOOT_GOALIE_FIELDS,
     SHOOT_GOALIE_SCALES,
     ShootGoalieObs,
     float32_columns,
+    with_observation_table,
 )
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
@@ -38,6 +40,7 @@ def goalie_features(
     return features
 
 
+@with_observation_table(SHOOT_GOALIE_FIELDS)
 class ShootGoalieEnv(ShootingEnv):
     """Shoot past a static goalie (paper §III-C-3).
 
@@ -55,24 +58,7 @@ class ShootGoalieEnv(ShootingEnv):
     in ``benchmark.skills.observations.ShootGoalieObs``. The edges are the tangent points of
     the goalie's silhouette seen from the robot.
 
-    | Num | Observation                                          | Min   | Max  | Unit  |
-    |-----|------------------------------------------------------|-------|------|-------|
-    | 0   | ball x (0.0945 on the dribbler)                      | -16   | 16   | m     |
-    | 1   | ball y                                               | -16   | 16   | m     |
-    | 2   | ball velocity x                                      | -10   | 10   | m/s   |
-    | 3   | ball velocity y                                      | -10   | 10   | m/s   |
-    | 4   | robot angular velocity                               | -15   | 15   | rad/s |
-    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 16   | m     |
-    | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
-    | 7   | cos of the left post's angle                         | -1    | 1    |       |
-    | 8   | sin of the right post's angle                        | -1    | 1    |       |
-    | 9   | cos of the right post's angle                        | -1    | 1    |       |
-    | 10  | sin of the goalie centre's angle from the heading    | -1    | 1    |       |
-    | 11  | cos of the goalie centre's angle                     | -1    | 1    |       |
-    | 12  | sin of the goalie's left edge angle                  | -1    | 1    |       |
-    | 13  | cos of the goalie's left edge angle                  | -1    | 1    |       |
-    | 14  | sin of the goalie's right edge angle                 | -1    | 1    |       |
-    | 15  | cos of the goalie's right edge angle                 | -1    | 1    |       |
+    {observation table}
 
     ## Rewards
     +1 on success, -1 on failure (lost ball, blocked, missed, stopped, out of time), 0 otherwise.

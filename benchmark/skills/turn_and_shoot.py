@@ -11,13 +11,16 @@ from gymnasium import spaces
 from benchmark.core import paper
 from benchmark.skills.observations import (
     TURN_AND_SHOOT_BOUNDS,
+    TURN_AND_SHOOT_FIELDS,
     TURN_AND_SHOOT_SCALES,
     TurnAndShootObs,
+    with_observation_table,
 )
 from benchmark.skills.shooting import ShootingEnv
 from benchmark.skills.spec import SkillSpec
 
 
+@with_observation_table(TURN_AND_SHOOT_FIELDS)
 class TurnAndShootEnv(ShootingEnv):
     """Turn and shoot (paper §III-C-2).
 
@@ -34,18 +37,7 @@ class TurnAndShootEnv(ShootingEnv):
     ``Box(low, high, (10,))``, robot frame, from the profile's noisy vision; indices are named
     in ``benchmark.skills.observations.TurnAndShootObs``.
 
-    | Num | Observation                                          | Min   | Max  | Unit  |
-    |-----|------------------------------------------------------|-------|------|-------|
-    | 0   | ball x (0.0945 on the dribbler)                      | -16   | 16   | m     |
-    | 1   | ball y                                               | -16   | 16   | m     |
-    | 2   | ball velocity x                                      | -10   | 10   | m/s   |
-    | 3   | ball velocity y                                      | -10   | 10   | m/s   |
-    | 4   | robot angular velocity                               | -15   | 15   | rad/s |
-    | 5   | robot distance to the goal-line centre (6, 0)        | 0     | 16   | m     |
-    | 6   | sin of the left post's angle from the heading        | -1    | 1    |       |
-    | 7   | cos of the left post's angle                         | -1    | 1    |       |
-    | 8   | sin of the right post's angle                        | -1    | 1    |       |
-    | 9   | cos of the right post's angle                        | -1    | 1    |       |
+    {observation table}
 
     ## Rewards
     On the kick: ``exp((alpha - beta - 0.05) |V_B| / 5) - 1`` (alpha: angle between the posts,
