@@ -3,6 +3,7 @@ vision measurement in the world frame."""
 
 from __future__ import annotations
 
+from enum import IntEnum
 from typing import NamedTuple
 
 NOISE_BLOCK = 256  # vision noise is drawn this many frames at a time
@@ -34,3 +35,16 @@ class Measurement(NamedTuple):
     ball_y: float
     ball_vx: float
     ball_vy: float
+
+
+def _columns(name: str, fields: tuple[str, ...]) -> type[IntEnum]:
+    columns = IntEnum(name, [(f.upper(), i) for i, f in enumerate(fields)], module=__name__)
+    columns.__doc__ = f"The columns of a batch of rows of {', '.join(fields)}, by field."
+    return columns
+
+
+CommandCol = _columns("CommandCol", Command._fields)
+"""A batch of commands' columns (``BatchedWorld.command``'s rows): ``CommandCol.KICK_SPEED_MPS``."""
+MeasurementCol = _columns("MeasurementCol", Measurement._fields)
+"""A batch of measurements' or true states' columns (``BatchedWorld.observe``'s and ``state``'s
+rows): ``MeasurementCol.BALL_X``."""

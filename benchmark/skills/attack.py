@@ -12,6 +12,7 @@ from gymnasium import spaces
 
 from benchmark.core.config import bounded, check_ranges
 from benchmark.core.paper import PaperRow
+from benchmark.sim.messages import CommandCol as C
 from benchmark.skills.base import SkillParams
 from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
 from benchmark.skills.go_to_ball import (
@@ -164,11 +165,11 @@ class AttackEnv(ShootGoalieEnv):
         """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
         sx, sy, sw = self._scale
         out = np.empty((len(a), 5))
-        out[:, 0] = a[:, 0] * sx
-        out[:, 1] = a[:, 1] * sy
-        out[:, 2] = a[:, 2] * sw
-        out[:, 3] = self.attack_params.dribble
-        out[:, 4] = np.where(a[:, 3] > 0.0, a[:, 3] * self._max_kick, 0.0)
+        out[:, C.VX_MPS] = a[:, 0] * sx
+        out[:, C.VY_MPS] = a[:, 1] * sy
+        out[:, C.OMEGA_RADPS] = a[:, 2] * sw
+        out[:, C.DRIBBLE] = self.attack_params.dribble
+        out[:, C.KICK_SPEED_MPS] = np.where(a[:, 3] > 0.0, a[:, 3] * self._max_kick, 0.0)
         return out
 
     def batch_observe(self, m: np.ndarray) -> np.ndarray:

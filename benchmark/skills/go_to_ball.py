@@ -9,7 +9,9 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.core import paper
+from benchmark.sim.messages import CommandCol as C
 from benchmark.sim.messages import Measurement
+from benchmark.sim.messages import MeasurementCol as M
 from benchmark.sim.params import FieldParams
 from benchmark.skills.base import TWO_PI, SSLSkillEnv
 from benchmark.skills.observations import (
@@ -62,19 +64,19 @@ def go_to_ball_features(m: Measurement, field: FieldParams) -> list[float]:
 def batch_go_to_ball_features(m: np.ndarray, field: FieldParams) -> list:
     """``go_to_ball_features``' 14 columns for measurement rows (``Measurement``'s fields), bit
     for bit: NumPy's cos and sin round as math's do, its hypot does not (so math's)."""
-    heading = m[:, 2]
+    heading = m[:, M.HEADING]
     c, s = np.cos(heading), np.sin(heading)
     hx, hy = field.half_length_m, field.half_width_m
-    dx, dy = m[:, 6] - m[:, 0], m[:, 7] - m[:, 1]
-    top, bottom = hy - m[:, 1], -hy - m[:, 1]
-    left, right = -hx - m[:, 0], hx - m[:, 0]
-    vx, vy = m[:, 3], m[:, 4]
+    dx, dy = m[:, M.BALL_X] - m[:, M.ROBOT_X], m[:, M.BALL_Y] - m[:, M.ROBOT_Y]
+    top, bottom = hy - m[:, M.ROBOT_Y], -hy - m[:, M.ROBOT_Y]
+    left, right = -hx - m[:, M.ROBOT_X], hx - m[:, M.ROBOT_X]
+    vx, vy = m[:, M.ROBOT_VX], m[:, M.ROBOT_VY]
     return [
         c * dx + s * dy,
         -s * dx + c * dy,
         c * vx + s * vy,
         -s * vx + c * vy,
-        m[:, 5],
+        m[:, M.ROBOT_OMEGA],
         list(map(math.hypot, dx.tolist(), dy.tolist())),
         s * top,
         c * top,
@@ -202,15 +204,16 @@ class GoToBallEnv(SSLSkillEnv):
         """World commands (vx, vy, omega, dribble, kick) for clipped actions, one row each."""
         sx, sy, sw = self._scale
         out = np.zeros((len(a), 5))
-        out[:, 0] = a[:, 0] * sx
-        out[:, 1] = a[:, 1] * sy
-        out[:, 2] = a[:, 2] * sw
+        out[:, C.VX_MPS] = a[:, 0] * sx
+        out[:, C.VY_MPS] = a[:, 1] * sy
+        out[:, C.OMEGA_RADPS] = a[:, 2] * sw
         return out
 
     def batch_outcome(self, world, scenes: np.ndarray):
         """(reward, terminated, success) of the scenes just stepped."""
         s = world.state[scenes]
-        x, y, heading, bx, by = s[:, 0], s[:, 1], s[:, 2], s[:, 6], s[:, 7]
+        x, y, heading = s[:, M.ROBOT_X], s[:, M.ROBOT_Y], s[:, M.HEADING]
+        bx, by = s[:, M.BALL_X], s[:, M.BALL_Y]
         dx, dy = bx - x, by - y
         c, sn = np.cos(heading), np.sin(heading)
         fwd, side = c * dx + sn * dy, -sn * dx + c * dy

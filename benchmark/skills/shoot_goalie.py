@@ -10,7 +10,9 @@ from gymnasium import spaces
 
 from benchmark.core import paper
 from benchmark.core.errors import BadInput
+from benchmark.sim.messages import CommandCol as C
 from benchmark.sim.messages import Measurement
+from benchmark.sim.messages import MeasurementCol as M
 from benchmark.skills.base import wrap_angle, wrap_angles
 from benchmark.skills.observations import (
     SHOOT_GOALIE_BOUNDS,
@@ -129,9 +131,9 @@ class ShootGoalieEnv(ShootingEnv):
     def batch_commands(self, a: np.ndarray) -> np.ndarray:
         """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
         out = np.zeros((len(a), 5))
-        out[:, 2] = a[:, 0] * self._max_omega
-        out[:, 3] = 1.0
-        out[:, 4] = np.where(a[:, 1] > 0.0, a[:, 1] * self._max_kick, 0.0)
+        out[:, C.OMEGA_RADPS] = a[:, 0] * self._max_omega
+        out[:, C.DRIBBLE] = 1.0
+        out[:, C.KICK_SPEED_MPS] = np.where(a[:, 1] > 0.0, a[:, 1] * self._max_kick, 0.0)
         return out
 
     def batch_observe(self, m: np.ndarray) -> np.ndarray:
@@ -141,12 +143,12 @@ class ShootGoalieEnv(ShootingEnv):
     def batch_goalie_features(self, m: np.ndarray, goalie_y_m: np.ndarray | None = None) -> list:
         """``goalie_features``' six columns for measurement rows, the goalie where it is seen:
         at ``goalie_y_m`` (m, one per row; default this environment's ``goalie_y_m``)."""
-        heading = m[:, 2]
+        heading = m[:, M.HEADING]
         gy = self.goalie_y_m if goalie_y_m is None else np.asarray(goalie_y_m, dtype=float)
         gx, r = self._goalie_x, self._goalie_r
         # math's atan2, hypot and asin element by element (map: no Python frame per element),
         # on differences and quotients NumPy rounds as Python does
-        ahead, across = (gx - m[:, 0]).tolist(), (gy - m[:, 1]).tolist()
+        ahead, across = (gx - m[:, M.ROBOT_X]).tolist(), (gy - m[:, M.ROBOT_Y]).tolist()
         centre = np.array(list(map(math.atan2, across, ahead))) - heading
         sine = np.minimum(1.0, r / np.array(list(map(math.hypot, ahead, across))))
         half = np.array(list(map(math.asin, sine.tolist())))

@@ -12,6 +12,7 @@ import numpy as np
 
 from benchmark.core.config import bounded, check_ranges
 from benchmark.core.errors import BadInput
+from benchmark.sim.messages import MeasurementCol as M
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
 from benchmark.skills.shooting import ShotDecisions
@@ -269,8 +270,15 @@ class MovingGoalieDecisions(ShotDecisions):
             n = np.zeros((len(scenes), 6))
         s = w.state[scenes]
         views = np.column_stack(
-            [s[:, 0] + rs * n[:, 0], s[:, 1] + rs * n[:, 1], s[:, 2] + hs * n[:, 2]]
-            + [s[:, 6] + bs * n[:, 3], s[:, 7] + bs * n[:, 4], s[:, 8], s[:, 9]]
+            [
+                s[:, M.ROBOT_X] + rs * n[:, 0],
+                s[:, M.ROBOT_Y] + rs * n[:, 1],
+                s[:, M.HEADING] + hs * n[:, 2],
+                s[:, M.BALL_X] + bs * n[:, 3],
+                s[:, M.BALL_Y] + bs * n[:, 4],
+                s[:, M.BALL_VX],
+                s[:, M.BALL_VY],
+            ]
         )
         self.seen[scenes, self.views[scenes] % (self._delay + 1)] = views
         self.views[scenes] += 1

@@ -9,7 +9,9 @@ from typing import Any
 
 import numpy as np
 
+from benchmark.sim.messages import CommandCol as C
 from benchmark.sim.messages import Measurement
+from benchmark.sim.messages import MeasurementCol as M
 from benchmark.sim.params import FieldParams
 from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle, wrap_angles
 from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
@@ -153,10 +155,10 @@ class ShootingEnv(SSLSkillEnv):
 
     def batch_goal_features(self, m: np.ndarray) -> list:
         """``_goal_features``' ten columns for measurement rows (``Measurement``'s fields)."""
-        x, y, heading = m[:, 0], m[:, 1], m[:, 2]
+        x, y, heading = m[:, M.ROBOT_X], m[:, M.ROBOT_Y], m[:, M.HEADING]
         c, s = np.cos(heading), np.sin(heading)
-        dx, dy = m[:, 6] - x, m[:, 7] - y
-        vx, vy = m[:, 8], m[:, 9]
+        dx, dy = m[:, M.BALL_X] - x, m[:, M.BALL_Y] - y
+        vx, vy = m[:, M.BALL_VX], m[:, M.BALL_VY]
         gx, gh = self.field.half_length_m, self.field.goal_half_width_m
         # math's atan2 and hypot element by element (map: no Python frame per element), on
         # differences NumPy rounds as Python does
@@ -168,7 +170,7 @@ class ShootingEnv(SSLSkillEnv):
             -s * dx + c * dy,
             c * vx + s * vy,
             -s * vx + c * vy,
-            m[:, 5],
+            m[:, M.ROBOT_OMEGA],
             list(map(math.hypot, ahead, y.tolist())),
             np.sin(left),
             np.cos(left),
@@ -213,7 +215,7 @@ class ShotDecisions(OneStepDecisions):
     def decide(self, scenes: np.ndarray, actions: np.ndarray) -> None:
         commands = self.env.batch_commands(actions)
         self.world.command(commands, scenes)
-        kicks = scenes[commands[:, 4] > 0.0]
+        kicks = scenes[commands[:, C.KICK_SPEED_MPS] > 0.0]
         self.phase[kicks] = WAITING
         self.wait[kicks] = self._latency + 1
 

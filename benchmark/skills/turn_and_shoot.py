@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from benchmark.core import paper
+from benchmark.sim.messages import CommandCol as C
 from benchmark.skills.observations import (
     TURN_AND_SHOOT_BOUNDS,
     TURN_AND_SHOOT_FIELDS,
@@ -89,9 +90,9 @@ class TurnAndShootEnv(ShootingEnv):
     def batch_commands(self, a: np.ndarray) -> np.ndarray:
         """``_act``'s world commands (vx, vy, omega, dribble, kick) for clipped actions."""
         out = np.zeros((len(a), 5))
-        out[:, 2] = a[:, 0] * self._max_omega
-        out[:, 3] = 0.5 * (a[:, 1] + 1.0)
-        out[:, 4] = np.where(a[:, 2] > 0.0, a[:, 2] * self._max_kick, 0.0)
+        out[:, C.OMEGA_RADPS] = a[:, 0] * self._max_omega
+        out[:, C.DRIBBLE] = 0.5 * (a[:, 1] + 1.0)
+        out[:, C.KICK_SPEED_MPS] = np.where(a[:, 2] > 0.0, a[:, 2] * self._max_kick, 0.0)
         return out
 
     def _outcome(self, kick_reward, reason, crossing_y):
