@@ -202,6 +202,27 @@ def run_cells(
         print(cell_line(cells[i], records, wall, "a Ray task", out), flush=True)
 
 
+def run_available(
+    cells: list[tuple],
+    episodes: int,
+    workers: int,
+    root: Path,
+    address: str | None,
+    missing: bool = False,
+) -> None:
+    """``run_cells`` over ``(cell, why not)`` pairs (``available_cells``'s): a cell that cannot
+    run is said and skipped, and with ``missing`` one whose file is there already is left."""
+    for cell, why_not in cells:
+        if why_not:
+            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
+    playable = [
+        cell
+        for cell, why_not in cells
+        if not why_not and not (missing and cell.episodes_path(root).is_file())
+    ]
+    run_cells(playable, episodes, workers, root, "auto", address)
+
+
 def cell_line(cell, records: list[dict], wall: float, where: str, out: Path) -> str:
     """What a cell scored, how fast, on what, and where its file went."""
     from benchmark.skills.rollout import summarise

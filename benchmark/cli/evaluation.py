@@ -25,6 +25,7 @@ from benchmark.cli.common import (
     check_writable_file,
     output_root,
     plural,
+    run_available,
     run_cell,
     run_cells,
 )
@@ -144,13 +145,7 @@ def _cmd_perturbations(args: argparse.Namespace) -> None:
         if unknown:
             raise UsageError(f"--family {', '.join(unknown)}: no such controller has cells")
         cells = [(c, why) for c, why in cells if c.controller in args.family]
-    if args.missing:
-        cells = [(c, why) for c, why in cells if not c.episodes_path(root).is_file()]
-    for cell, why_not in cells:
-        if why_not:
-            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-    playable = [cell for cell, why_not in cells if not why_not]
-    run_cells(playable, args.episodes, args.workers, root, "auto", args.address)
+    run_available(cells, args.episodes, args.workers, root, args.address, args.missing)
     if protocol:
         record = Record.load(root)
         write_tables(record)

@@ -12,12 +12,13 @@ from functools import partial
 
 from benchmark.cli.common import (
     UsageError,
+    add_address,
     add_protocol_episodes,
     add_workers,
     check_counts,
     output_root,
     plural,
-    run_cell,
+    run_available,
 )
 from benchmark.cli.reports import write_tables
 from benchmark.core.atomic import write_text_atomic
@@ -96,7 +97,6 @@ def _cmd_composition(args: argparse.Namespace) -> None:
     )
     from benchmark.protocol.record import Record
     from benchmark.protocol.reproduce import available_cells
-    from benchmark.skills.rollout import Worlds
 
     check_counts(args)
     if args.handoffs:  # the record's own play cells, as they are: no choice is made again
@@ -125,15 +125,7 @@ def _cmd_composition(args: argparse.Namespace) -> None:
             )
         print(f"wrote {write_choice(rows, on_play)}")
     cells = [(c, why) for c, why in available_cells(results_dir()) if is_play(c.controller)]
-    worlds = Worlds()  # one for every cell: a batched world is built once
-    for cell, why_not in cells:
-        if why_not:
-            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-            continue
-        out = cell.episodes_path(root)
-        if args.missing and out.is_file():
-            continue
-        print(run_cell(cell, args.episodes, args.workers, out, worlds=worlds))
+    run_available(cells, args.episodes, args.workers, root, args.address, args.missing)
     if protocol:
         write_tables(Record.load(root))
     print(f"composition took {time.perf_counter() - start:.1f} s")
@@ -193,6 +185,7 @@ def add(sub: argparse._SubParsersAction) -> None:
     )
     add_protocol_episodes(p, "episodes per cell", " and no table")
     add_workers(p)
+    add_address(p)
     p.add_argument(
         "--missing",
         action="store_true",
