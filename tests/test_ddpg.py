@@ -379,7 +379,7 @@ def test_an_actors_answer_for_a_row_does_not_depend_on_the_rest_of_the_batch():
 
 def test_one_update_takes_both_gradients_before_either_network_moves():
     torch.manual_seed(0)
-    config = DdpgConfig(skill="turn-and-shoot", seed=5)
+    config = DdpgConfig(skill="turn-and-shoot", seed=5).resolved()
     learner = ddpg_train.Learner(config, 10, 3)
     rng = np.random.default_rng(0)
     obs, next_obs = (rng.standard_normal((64, 10)).astype(np.float32) for _ in range(2))

@@ -85,7 +85,7 @@ def test_every_td3_field_has_a_docstring_and_the_kick_is_per_skill():
 
 
 def test_the_td3_update_takes_the_textbook_clipped_double_q_losses():
-    config = Td3Config(skill="turn-and-shoot", seed=5, critic_lr=1e-3)
+    config = Td3Config(skill="turn-and-shoot", seed=5, critic_lr=1e-3).resolved()
     learner = Learner(config, 10, 3)
     obs, action, reward, next_obs, discount = batch()
     o, a, s2 = torch.from_numpy(obs), torch.from_numpy(action), torch.from_numpy(next_obs)

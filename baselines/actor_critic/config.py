@@ -38,6 +38,10 @@ PAPER = {
 # Go-to-ball keeps each family's earlier budget until the study's SAC run is in.
 BUDGETS = {"turn-and-shoot": 200_000, "shoot-goalie": 250_000}
 
+# The DDPG paper's soft target rate and minibatch (Lillicrap et al. 2016), which the SSL paper
+# does not restate: ours for every skill, where a family's tuning may choose others.
+_TARGET_AND_BATCH = {"tau": 0.001, "batch_size": 64}
+
 # Ours per skill, where the paper is silent (the reasons are in the field docstrings and the
 # docs/modelling.md).
 OURS = {
@@ -47,6 +51,7 @@ OURS = {
         "demo_fraction": None,
         "random_steps": 0,
         "learning_starts": 1_000,
+        **_TARGET_AND_BATCH,
     },
     "turn-and-shoot": {
         "total_steps": BUDGETS["turn-and-shoot"],
@@ -54,6 +59,7 @@ OURS = {
         "demo_fraction": 0.5,
         "random_steps": 0,
         "learning_starts": 1_000,
+        **_TARGET_AND_BATCH,
     },
     "shoot-goalie": {
         "total_steps": BUDGETS["shoot-goalie"],
@@ -61,6 +67,7 @@ OURS = {
         "demo_fraction": 0.0,
         "random_steps": 5_000,
         "learning_starts": 5_000,
+        **_TARGET_AND_BATCH,
     },
 }
 # shoot-moving-goalie (ours, not in the paper) is shoot-goalie's task against a goalie that
@@ -101,10 +108,12 @@ class ActorCriticConfig:
     """actor Adam learning rate (paper Table I)"""
     gamma: float = bounded(0.99, ge=0, le=1)
     """discount (DDPG paper; ours)"""
-    tau: float = bounded(0.001, gt=0, le=1)
-    """soft target update rate (DDPG paper; ours)"""
-    batch_size: int = bounded(64, ge=1)
-    """minibatch size, one update per environment step (DDPG paper; ours)"""
+    tau: float | None = bounded(None, gt=0, le=1)
+    """soft target update rate; None takes ours per skill (0.001, the DDPG paper's), or what
+    the family's tuning chose there"""
+    batch_size: int | None = bounded(None, ge=1)
+    """minibatch size, one update per environment step; None takes ours per skill (64, the
+    DDPG paper's), or what the family's tuning chose there"""
     buffer_size: int | None = bounded(None, ge=1)
     """replay memory, demonstrations included; None takes Table I's per skill"""
     ou_theta: float = bounded(0.15, ge=0)

@@ -20,8 +20,18 @@ from baselines.actor_critic.config import (
 from benchmark.core.config import Searched, bounded
 
 # What its tuning chose where the paper is silent (issue 51), per skill; a skill without a
-# tuning record keeps ours.
-DDPG_TUNED: dict[str, dict[str, Any]] = {}
+# tuning record keeps ours. Turn-and-shoot: trial 4 of 12 (0.632 on validation at 50,000
+# steps; results/tuning/ddpg/turn-and-shoot.md): 3-step returns, a tenth of each batch from
+# the demonstrations, a slower target and learning from the first step.
+DDPG_TUNED: dict[str, dict[str, Any]] = {
+    "turn-and-shoot": {
+        "n_step": 3,
+        "demo_fraction": 0.1,
+        "tau": 0.001426,
+        "batch_size": 64,
+        "learning_starts": 0,
+    },
+}
 
 
 @dataclass(frozen=True)

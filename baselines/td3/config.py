@@ -41,6 +41,8 @@ TD3_ATTACK = {
     "demo_fraction": OURS["turn-and-shoot"]["demo_fraction"],
     "random_steps": 0,
     "learning_starts": OURS["turn-and-shoot"]["learning_starts"],
+    "tau": OURS["turn-and-shoot"]["tau"],
+    "batch_size": OURS["turn-and-shoot"]["batch_size"],
     "kick": "full",
 }
 
