@@ -34,9 +34,9 @@ PAPER = {
 # The protocol's budget per skill, the same for every actor-critic family (issue 51): the
 # budget study's rule (results/budget_study.md), the first step from which every family's
 # validation rate stays within 0.01 of its best, or the study's cap where one still climbs
-# (TD3's turn-and-shoot at 200,000; shoot-goalie's last family to settle is TD3, at 250,000).
-# Go-to-ball keeps each family's earlier budget until the study's SAC run is in.
-BUDGETS = {"turn-and-shoot": 200_000, "shoot-goalie": 250_000}
+# (go-to-ball's last family to settle is SAC, at 390,000; TD3's turn-and-shoot still climbs at
+# the 200,000 cap; shoot-goalie's last family to settle is TD3, at 250,000).
+BUDGETS = {"go-to-ball": 390_000, "turn-and-shoot": 200_000, "shoot-goalie": 250_000}
 
 # The DDPG paper's soft target rate and minibatch (Lillicrap et al. 2016), which the SSL paper
 # does not restate: ours for every skill, where a family's tuning may choose others.
@@ -46,7 +46,7 @@ _TARGET_AND_BATCH = {"tau": 0.001, "batch_size": 64}
 # docs/modelling.md).
 OURS = {
     "go-to-ball": {
-        "total_steps": 200_000,
+        "total_steps": BUDGETS["go-to-ball"],
         "n_step": 1,
         "demo_fraction": None,
         "random_steps": 0,
@@ -98,10 +98,9 @@ class ActorCriticConfig:
     """training seed: network initialisation, noise, sampling and episode seeds derive from it"""
     total_steps: int | None = bounded(None, ge=1)
     """environment steps to train for; None takes the protocol's budget per skill (``BUDGETS``,
-    set by the budget study: 200,000 for turn-and-shoot, 250,000 for shoot-goalie, the same
-    for every family) and, for go-to-ball until the study's last run is in, the family's
-    earlier one (150,000 for TD3 and SAC, 200,000 for DDPG). Runs shipped before the study
-    record their own budget in ``shipped.json``"""
+    set by the budget study: 390,000 for go-to-ball, 200,000 for turn-and-shoot, 250,000 for
+    shoot-goalie, the same for every family). Runs shipped before the study record their own
+    budget in ``shipped.json``"""
     critic_lr: float = bounded(1e-3, gt=0)
     """critic Adam learning rate (paper Table I)"""
     actor_lr: float = bounded(1e-4, gt=0)

@@ -15,10 +15,9 @@ from typing import Any, ClassVar
 from baselines.actor_critic.config import OURS, PAPER, ActorCriticConfig
 from benchmark.core.config import Searched, bounded
 
-# Ours per skill: DDPG's per-skill values and the protocol's budgets (go-to-ball's own until
-# the budget study's last run is in), with TD3's kick.
+# Ours per skill: DDPG's per-skill values and the protocol's budgets, with TD3's kick.
 TD3_OURS = {
-    "go-to-ball": {**OURS["go-to-ball"], "total_steps": 150_000, "kick": "continuous"},
+    "go-to-ball": {**OURS["go-to-ball"], "kick": "continuous"},
     "turn-and-shoot": {**OURS["turn-and-shoot"], "kick": "full"},
     "shoot-goalie": {**OURS["shoot-goalie"], "kick": "full"},
     "shoot-moving-goalie": {**OURS["shoot-goalie"], "kick": "full"},
