@@ -297,6 +297,15 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     assert 0 < estimated_s(run, tmp_path) < 60  # 200 steps at the shipped runs' pace
 
 
+def test_a_plans_wall_time_shares_the_slots_but_splits_no_run():
+    from benchmark.protocol.sweep import plan_wall_s
+
+    assert plan_wall_s([600.0], 2) == 600.0  # one run does not share itself over two slots
+    assert plan_wall_s([600.0, 600.0, 600.0, 600.0], 2) == 1200.0
+    assert plan_wall_s([3000.0, 100.0, 100.0], 2) == 3000.0  # the longest bounds it
+    assert plan_wall_s([], 2) == 0.0
+
+
 def test_a_plans_tensorboard_folder_gives_each_tracking_run_its_own(tmp_path):
     path = tmp_path / "tb.toml"
     path.write_text(

@@ -201,7 +201,7 @@ def dry_run(plan: Plan, root: Path, slots: int | None = None) -> list[str]:
         slots = max(1, cores // max(family(r.family).cores_per_run for r in todo)) if todo else 1
     tuning = f"; then the hand-coded tuning ({TUNING_FOLDER})" if plan.tuning else ""
     known = [e for e in (estimated_s(r, root) for r in todo) if e is not None]
-    total = f", about {_shown(sum(known) / slots)} of {slots} slots" if known else ""
+    total = f", about {_shown(plan_wall_s(known, slots))} of {slots} slots" if known else ""
     if known and len(known) < len(todo):
         total += f" for the {len(known)} runs with a compute record"
     lines.append(
@@ -229,6 +229,14 @@ def estimated_s(run: Run, root: Path) -> float | None:
         return None
     config = fam.config(skill=run.skill, seed=run.seed, **run.overrides).resolved()
     return sum(rates) / len(rates) * getattr(config, fam.budget_field)
+
+
+def plan_wall_s(estimates: list[float], slots: int) -> float:
+    """About how long runs of these estimated times take on ``slots`` slots: they share the
+    slots, but no run is split, so the longest one bounds it from below."""
+    if not estimates:
+        return 0.0
+    return max(sum(estimates) / min(slots, len(estimates)), max(estimates))
 
 
 def _shown(seconds: float | None) -> str:
