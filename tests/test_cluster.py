@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from benchmark.cli.common import run_cells
-from benchmark.core.cluster import run_on_ray
+from benchmark.core.cluster import LOCAL, init_options, run_on_ray
 from benchmark.core.errors import BadInput
 from benchmark.protocol.harness import Cell, play_cell
 
@@ -23,10 +23,19 @@ CELLS = [
 ]
 
 
+@pytest.fixture(scope="module")
+def local_ray():
+    """One local Ray instance for the module's tests, started as ``--address local`` starts
+    it (``run_on_ray`` leaves an instance it did not start running)."""
+    ray = pytest.importorskip("ray")
+    ray.init(**init_options(LOCAL))
+    yield
+    ray.shutdown()
+
+
 @pytest.mark.slow
-def test_cells_on_a_local_ray_write_the_committed_bytes(tmp_path, capsys):
-    pytest.importorskip("ray")
-    run_cells(CELLS, EPISODES, 1, tmp_path, "auto", "local")
+def test_cells_on_a_local_ray_write_the_committed_bytes(tmp_path, capsys, local_ray):
+    run_cells(CELLS, EPISODES, 1, tmp_path, "auto", LOCAL)
     lines = capsys.readouterr().out.splitlines()
     assert len([line for line in lines if "a Ray task" in line]) == len(CELLS)
     for cell in CELLS:
@@ -35,9 +44,8 @@ def test_cells_on_a_local_ray_write_the_committed_bytes(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_a_task_given_bad_input_raises_it_in_one_line():
-    pytest.importorskip("ray")
+def test_a_task_given_bad_input_raises_it_in_one_line(local_ray):
     calls = [(Cell("go-to-ball", "no-such-family"), 2)]
     with pytest.raises(BadInput) as err:
-        list(run_on_ray(play_cell, calls, "local"))
+        list(run_on_ray(play_cell, calls, LOCAL))
     assert "\n" not in str(err.value) and "no-such-family" in str(err.value)
