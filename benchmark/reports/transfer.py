@@ -284,7 +284,7 @@ def perturbation_figure(record: Record, path: Path) -> Path | None:
         return None
     skills = [s for s in SKILLS if any(r["skill"] == s for r in rows)]
     most = max(len({r["controller"] for r in rows if r["skill"] == s}) for s in skills)
-    cols = min(2, len(skills))
+    cols = min(len(skills), 2 if len(skills) <= 4 else 3)  # a screen's 1920 x 1200 holds it
     lines = -(-len(skills) // cols)
     fig, axes = subplots(
         lines, cols, figsize=(7.2 * cols, (0.42 * most + 1.9) * lines), squeeze=False
