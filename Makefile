@@ -4,8 +4,15 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install lock test test-slow test-all lint format bench demo reproduce-tables reproduce-quick tune-handcoded train ship train-ablation \
-	ship-ablation train-budget-study budget-study-report budget-study-tables ablation open-angle composition notebook notebook-open curves table1 tables figures check clean
+# The studies (benchmark/studies/: what each plays into the record, then every table from it):
+# reproduce-tables is the README's first command, every available cell (500 episodes each)
+# and the paper's tables and figures; perturbations, the turn-and-shoot ablation, the open
+# angle and composition go beyond it. tests/test_cli.py holds this list to the registry.
+STUDIES := reproduce-tables perturbations ablation open-angle composition
+
+.PHONY: install lock test test-slow test-all lint format bench demo $(STUDIES) reproduce-quick \
+	tune-handcoded train ship train-ablation ship-ablation train-budget-study budget-study-report \
+	budget-study-tables notebook notebook-open curves table1 tables figures check clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -46,9 +53,9 @@ test-slow: $(STAMP)
 
 test-all: test test-slow
 
-# The README's first command: every available cell (500 episodes each), then the reports.
-reproduce-tables: $(STAMP)
-	$(PY) -m benchmark reproduce-tables
+# Every study, one rule (STUDIES is set at the top, where .PHONY reads it).
+$(STUDIES): %: $(STAMP)
+	$(PY) -m benchmark $*
 
 # The smoke test of it: 5 episodes a cell into scratch/reproduce-5-episodes/ (its own folder,
 # whatever else scratch/ holds), no renderings; it prints its time.
@@ -100,19 +107,6 @@ train-ablation: $(STAMP)
 
 ship-ablation: $(STAMP)
 	$(PY) -m benchmark sweep --plan $(ABLATION_PLAN) --ship-only
-
-# Every shipped ablation run on the 500 evaluation episodes, then its table.
-ablation: $(STAMP)
-	$(PY) -m benchmark ablation
-
-# Every shoot-goalie and shoot-moving-goalie shooter against the goalie that would have blocked
-# most of its goals, and against the reactive goalie; then results/open_angle.{csv,md}.
-open-angle: $(STAMP)
-	$(PY) -m benchmark open-angle
-
-# attack: play-best's choice on validation seeds, every play's cells, the composition table.
-composition: $(STAMP)
-	$(PY) -m benchmark composition
 
 # The plotting notebook, run top to bottom with its outputs saved into it (its kernel and
 # runner, nbclient and ipykernel, are the notebook extra that install installs).

@@ -263,6 +263,11 @@ def composed_play(chosen: Mapping[str, str], root: Path | None = None) -> Contro
     return plays.composed(make_controller, chosen, results_dir() if root is None else root)
 
 
+def best_choice(path: Path) -> dict[str, str]:
+    """play-best's chosen cell for each primitive, as ``composition.choose_best`` wrote it."""
+    return plays.read_best_choice(path)
+
+
 def demonstrator(skill: str) -> Controller:
     """The skill's hand-coded controller (its first table row's: the hand-coded play for
     attack), whose episodes are an actor-critic run's demonstrations under ``demo_source =

@@ -15,12 +15,13 @@ family's shipped run), ``from benchmark import load_controller`` a shipped polic
 raise it too, for a skill it does not play: the command line then prints it as one line).
 
 The folders are the architecture. Layers, from the bottom up: core, sim, skills, training,
-baselines, protocol, reports, bench, cli. Each imports only from layers below it
+baselines, protocol, reports, studies, bench, cli. Each imports only from layers below it
 (``tests/test_layout.py``): the simulator knows no task, the skills no controller, the
 families (``baselines/``) see observations only and plug in through ``baselines.registry``,
-the protocol plays episodes, the reports compute from ``results/`` (three of them play episodes
-too: ``check`` replays the floors' cells, ``scorecard`` plays an outside controller into its
-own record, ``render_episode`` draws one episode) and the command line dispatches.
+the protocol plays episodes, the reports compute from ``results/`` (two of them play episodes
+too: ``scorecard`` plays an outside controller into its own record, ``render_episode`` draws
+one episode), the studies play the record and write every table from it (and ``check``
+replays the floors' cells against it), and the command line dispatches.
 """
 
 import benchmark.skills  # noqa: F401  (registers the skills with Gymnasium)

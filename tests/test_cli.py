@@ -179,3 +179,22 @@ def test_bench_world_plays_only_the_skills_and_cells_asked_for(capsys):
     rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:-1]]
     assert [r[0] for r in rows] == ["shoot-goalie/handcoded", "shoot-goalie/td3-seed1"]
     assert all(r[-4:-2] == ["2/2", "2/2"] for r in rows)  # outcomes and records agree
+
+
+def test_every_study_is_a_command_and_a_make_target_of_one_rule():
+    """One declaration per study: its command comes from the registry, and the Makefile's one
+    pattern rule lists exactly the registry's studies."""
+    import re
+    from pathlib import Path
+
+    from benchmark.studies import STUDIES
+
+    names = [s.name for s in STUDIES]
+    commands = build_parser()._subparsers._group_actions[0].choices
+    assert set(names) <= set(commands)
+    makefile = (Path(__file__).resolve().parents[1] / "Makefile").read_text()
+    (listed,) = re.findall(r"^STUDIES := (.*)$", makefile, re.M)
+    assert listed.split() == names
+    assert "$(STUDIES): %: $(STAMP)\n\t$(PY) -m benchmark $*" in makefile
+    for name in names:  # no study has a rule of its own beside the pattern
+        assert not re.search(rf"^{re.escape(name)}:", makefile, re.M), name

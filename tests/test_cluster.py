@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from benchmark.cli.common import run_cells
 from benchmark.core.cluster import LOCAL, init_options, run_on_ray
 from benchmark.core.errors import BadInput
 from benchmark.protocol.harness import Cell, play_cell
+from benchmark.studies.cells import play_cells
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 EPISODES = 100  # the committed files' first rows: an episode depends on its seed alone
@@ -35,7 +35,7 @@ def local_ray():
 
 @pytest.mark.slow
 def test_cells_on_a_local_ray_write_the_committed_bytes(tmp_path, capsys, local_ray):
-    run_cells(CELLS, EPISODES, 1, tmp_path, "auto", LOCAL)
+    play_cells(CELLS, EPISODES, 1, tmp_path, "auto", LOCAL)
     lines = capsys.readouterr().out.splitlines()
     assert len([line for line in lines if "a Ray task" in line]) == len(CELLS)
     for cell in CELLS:

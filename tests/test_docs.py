@@ -109,6 +109,7 @@ def test_every_make_target_the_docs_name_exists():
     targets = set(re.findall(r"^([a-z][a-z0-9-]*):", makefile, re.M))
     learned = re.search(r"echo ([a-z0-9 -]+)\)", makefile).group(1).split()
     targets |= {f"{verb}-{f}" for verb in ("train", "ship") for f in learned}
+    targets |= set(re.search(r"^STUDIES := (.*)$", makefile, re.M).group(1).split())
     for page, span in SPANS:
         for target in re.findall(r"^make ([a-zA-Z][\w-]*)", span):
             assert target in targets or target.endswith("FAMILY"), f"{page.name}: make {target}"

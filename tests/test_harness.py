@@ -20,10 +20,10 @@ from benchmark.core.seeds import EVAL_SEED_BASE, eval_seeds
 from benchmark.protocol.harness import Cell, evaluate, records_to_csv, write_records
 from benchmark.protocol.record import Record
 from benchmark.protocol.store import read_episodes
-from benchmark.reports.check import load_thresholds, record_problems, run_check, threshold_line
-from benchmark.reports.report import build_tables, stale_tables, write_tables
 from benchmark.skills import rollout
 from benchmark.skills.rollout import run_episodes
+from benchmark.studies.check import load_thresholds, record_problems, run_check, threshold_line
+from benchmark.studies.steps import every_table, stale_tables, write_tables
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -90,7 +90,7 @@ def test_cell_twice_gives_identical_csv_whatever_the_workers(skill):
 def test_tables_from_episode_files(tmp_path):
     records = evaluate(Cell("shoot-goalie", "handcoded"), 40, workers=1)
     write_records(records, Cell("shoot-goalie", "handcoded").episodes_path(tmp_path))
-    tables = build_tables(Record.load(tmp_path))
+    tables = every_table(Record.load(tmp_path))
     t2 = tables[tmp_path / "table2_success.csv"].splitlines()
     successes = sum(r["success"] for r in records)
     row = next(line for line in t2 if line.startswith("shoot-goalie,shoot-goalie,hand-coded"))
@@ -303,7 +303,7 @@ def test_the_committed_floors_are_the_rule_applied_to_the_committed_files():
 def test_a_floor_catches_a_drop_of_three_points_on_every_eligible_cell_and_passes_it_as_is():
     """The check replays the same episodes: a cell that plays as it was passes, and one that
     loses 0.03 of its 200 episodes (6) fails, whatever its rate (>= 0.10, the eligible)."""
-    from benchmark.reports.check import CHECK_EPISODES
+    from benchmark.core.seeds import CHECK_EPISODES
     from benchmark.reports.thresholds import CATCHES_DROP, ELIGIBLE_FROM, floor_of
 
     n = CHECK_EPISODES
@@ -717,7 +717,7 @@ def test_the_installed_versions_are_the_locks_and_the_records():
     from importlib.metadata import PackageNotFoundError, version
 
     from benchmark.protocol.provenance import version_differences
-    from benchmark.reports.check import recorded_versions
+    from benchmark.studies.check import recorded_versions
 
     lines = [
         line.split()
@@ -769,14 +769,14 @@ def test_the_tables_read_each_per_episode_file_once(tmp_path, monkeypatch):
         return read_csv(path, *args, **kwargs)
 
     monkeypatch.setattr(pd, "read_csv", counted)
-    tables = build_tables(Record.load(tmp_path))
+    tables = every_table(Record.load(tmp_path))
     assert "0.9" in tables[tmp_path / "table2_success.md"]  # the cells were read and shown
     episodes = {p: n for p, n in opened.items() if "episodes" in p.parts}
     assert episodes == {tmp_path / "episodes" / cell: 1 for cell in cells}
 
 
 def test_check_says_when_the_code_that_plays_episodes_changed_since_the_records_commit(tmp_path):
-    from benchmark.reports.check import record_older_than_code
+    from benchmark.studies.check import record_older_than_code
 
     def git(*args):
         subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)

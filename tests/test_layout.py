@@ -106,9 +106,14 @@ def test_controller_families_see_no_simulator_internals(path):
 
 
 @pytest.mark.parametrize(
-    "module", sorted(m for m in OURS if layer_of(m) in ("benchmark.protocol", "benchmark.reports"))
+    "module",
+    sorted(
+        m
+        for m in OURS
+        if layer_of(m) in ("benchmark.protocol", "benchmark.reports", "benchmark.studies")
+    ),
 )
-def test_protocol_and_reports_reach_the_families_through_the_registry(module):
+def test_protocol_reports_and_studies_reach_the_families_through_the_registry(module):
     families = {m for m in GRAPH[module] if m.startswith("baselines")} - FAMILY_INTERFACE
     assert not families, f"{module} imports {families}: read them through baselines.registry"
 

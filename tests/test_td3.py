@@ -279,7 +279,12 @@ def fake_episodes(path, successes, n=500):
 
 def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validation(tmp_path):
     from benchmark.protocol.ablation import episodes_path
-    from benchmark.reports.ablation import ablation_tables, chosen_kick, write_ablation_tables
+    from benchmark.reports.ablation import (
+        ablation_files,
+        ablation_tables,
+        chosen_kick,
+        write_ablation_figure,
+    )
 
     root = tmp_path / "results"
     counts = {("td3", "full"): (150, 400), ("td3", "continuous"): (160, 100)}
@@ -300,13 +305,10 @@ def test_the_ablation_table_comes_from_the_runs_and_chooses_the_kick_on_validati
     assert all(r["success_rate"] == "0.8000" and r["status"] == "measured" for r in full)
     assert all("policies/td3" in r["run"] for r in full)
     assert "| td3-full | 3 | 0.800 | 0.800–0.800 | 450/600 |" in md
-    written = write_ablation_tables(root)
-    assert [p.name for p in written] == [
-        "ablation_turn_and_shoot.csv",
-        "ablation_turn_and_shoot.md",
-        "ablation_turn_and_shoot.png",
-    ]
-    assert written[1].read_text() == md and written[2].stat().st_size > 1000
+    files = ablation_files(root)
+    assert [p.name for p in files] == ["ablation_turn_and_shoot.csv", "ablation_turn_and_shoot.md"]
+    assert list(files.values()) == [csv_text, md]
+    assert write_ablation_figure(root).stat().st_size > 1000
 
 
 def test_an_ablation_run_off_the_budget_or_unevaluated_is_marked(tmp_path):

@@ -5,7 +5,6 @@ rule for where a run's files go (``output_root``: results/ for the protocol, scr
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 from benchmark.core.errors import BadInput
@@ -13,7 +12,7 @@ from benchmark.core.paths import results_dir, scratch_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.skills import SKILLS
-from benchmark.skills.rollout import WORLD_CHOICES
+from benchmark.studies import WORLD_FLAG
 
 UsageError = BadInput  # the command line's own input checks
 
@@ -132,13 +131,8 @@ def add_workers(p: argparse.ArgumentParser) -> None:
 
 
 def add_world(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--world",
-        choices=WORLD_CHOICES,
-        default="auto",
-        help="the worlds a controller that plays batched (memoryless, or in lanes) plays on; the "
-        "records are the same on each (auto: each skill's harness_world)",
-    )
+    flag, keywords = WORLD_FLAG
+    p.add_argument(flag, **keywords)
 
 
 def add_policy_args(p: argparse.ArgumentParser) -> None:
@@ -157,80 +151,4 @@ def add_address(p: argparse.ArgumentParser) -> None:
         default=None,
         help="play each cell as a task on a Ray cluster (local: one started on this machine; "
         "auto or ray://HOST:PORT: a running one; see docs/cli.md) instead of --workers forks",
-    )
-
-
-def run_cell(
-    cell,
-    episodes: int,
-    workers: int,
-    out: Path,
-    world: str = "auto",
-    controller=None,
-    worlds=None,
-) -> str:
-    """Evaluate one cell (with its controller, if made already; on ``worlds``, ``play``'s),
-    write its per-episode file, and say how it went."""
-    from benchmark.protocol.harness import evaluate, write_records
-
-    start = time.perf_counter()
-    records = evaluate(cell, episodes, workers, world=world, controller=controller, worlds=worlds)
-    wall = time.perf_counter() - start
-    write_records(records, out)
-    return cell_line(cell, records, wall, plural(workers, "worker"), out)
-
-
-def run_cells(
-    cells: list, episodes: int, workers: int, root: Path, world: str, address: str | None
-) -> None:
-    """Evaluate the cells into their per-episode files under ``root``, one line each: on
-    ``workers`` forks, one cell after another (on one ``Worlds``: a batched world is built
-    once), or with ``address`` as tasks of a Ray cluster, printed as they finish."""
-    from benchmark.core.cluster import run_on_ray
-    from benchmark.protocol.harness import play_cell, write_records
-    from benchmark.skills.rollout import Worlds
-
-    if address is None:
-        worlds = Worlds()
-        for cell in cells:
-            print(run_cell(cell, episodes, workers, cell.episodes_path(root), world, worlds=worlds))
-        return
-    calls = [(cell, episodes, None, world) for cell in cells]
-    for i, (records, wall) in run_on_ray(play_cell, calls, address):
-        out = cells[i].episodes_path(root)
-        write_records(records, out)
-        print(cell_line(cells[i], records, wall, "a Ray task", out), flush=True)
-
-
-def run_available(
-    cells: list[tuple],
-    episodes: int,
-    workers: int,
-    root: Path,
-    address: str | None,
-    missing: bool = False,
-) -> None:
-    """``run_cells`` over ``(cell, why not)`` pairs (``available_cells``'s): a cell that cannot
-    run is said and skipped, and with ``missing`` one whose file is there already is left."""
-    for cell, why_not in cells:
-        if why_not:
-            print(f"skip {cell.profile}/{cell.skill}/{cell.name}: {why_not}")
-    playable = [
-        cell
-        for cell, why_not in cells
-        if not why_not and not (missing and cell.episodes_path(root).is_file())
-    ]
-    run_cells(playable, episodes, workers, root, "auto", address)
-
-
-def cell_line(cell, records: list[dict], wall: float, where: str, out: Path) -> str:
-    """What a cell scored, how fast, on what, and where its file went."""
-    from benchmark.skills.rollout import summarise
-
-    s = summarise(records)
-    n, k, mean_time = s.episodes, s.successes, s.mean_time_s
-    timing = "no success" if k == 0 else f"mean time to success {mean_time:.2f} s"
-    return (
-        f"{cell.profile}/{cell.skill}/{cell.name}: success {k}/{n} = {k / n:.3f}, {timing}; "
-        f"{plural(n, 'episode')} in {wall:.1f} s ({n / wall:.0f} episodes/s, {where}) -> {out}"
     )

@@ -1,13 +1,11 @@
-"""The commands that play episodes: one cell, every cell, the perturbations, the ablation's runs
-and the CI threshold check.
+"""The commands that play episodes outside the studies: one cell, an outside controller's
+scorecard and the CI threshold check (the studies: ``benchmark/cli/studies.py``).
 
 Each command's handler imports what it needs when it runs, so that ``--help`` stays light."""
 
 from __future__ import annotations
 
 import argparse
-import shutil
-import time
 from functools import partial
 from pathlib import Path
 
@@ -17,7 +15,6 @@ from benchmark.cli.common import (
     add_address,
     add_policy_args,
     add_profile,
-    add_protocol_episodes,
     add_skill,
     add_workers,
     add_world,
@@ -25,11 +22,7 @@ from benchmark.cli.common import (
     check_writable_file,
     output_root,
     plural,
-    run_available,
-    run_cell,
-    run_cells,
 )
-from benchmark.cli.reports import write_figures, write_tables
 from benchmark.core.paths import THRESHOLDS, results_dir, scratch_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
@@ -42,6 +35,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     from benchmark.protocol.harness import Cell, named_cell
     from benchmark.skills import skill_class
     from benchmark.skills.rollout import plays_batched
+    from benchmark.studies.cells import play_into
 
     check_counts(args)
     check_writable_file(args.out, "--out")
@@ -68,7 +62,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     else:
         root = output_root(protocol)
     out = Path(args.out) if args.out else cell.episodes_path(root)
-    print(run_cell(cell, args.episodes, args.workers, out, args.world, controller))
+    print(play_into(cell, args.episodes, args.workers, out, args.world, controller))
     if not args.out and protocol and outside and not args.into_results:
         print(
             f"(an outside controller: written to your record, {root}/, which compare reads; "
@@ -101,60 +95,8 @@ def _cmd_compare(args: argparse.Namespace) -> None:
     print(f"wrote {path} and {path.with_suffix('.png')} (results/ was only read)")
 
 
-def _cmd_reproduce(args: argparse.Namespace) -> None:
-    from benchmark.protocol.provenance import git_state, write_metadata
-    from benchmark.protocol.record import Record
-    from benchmark.protocol.reproduce import planned_cells
-    from benchmark.reports.notebook import run_notebook
-
-    check_counts(args)
-    git = git_state()  # before this run rewrites anything
-    protocol = args.episodes == PROTOCOL_EPISODES
-    root = output_root(protocol, plural(args.episodes, "episode"))
-    if not protocol:  # a folder of its own, made anew: a user's other scratch files stay out
-        root = root / f"reproduce-{plural(args.episodes, 'episode').replace(' ', '-')}"
-        shutil.rmtree(root / "episodes", ignore_errors=True)
-    cells, skipped = planned_cells(results_dir(), root)  # refused before anything plays
-    for line in skipped:
-        print(line)
-    start = time.perf_counter()
-    run_cells(cells, args.episodes, args.workers, root, args.world, args.address)
-    record = Record.load(root)
-    write_tables(record)
-    write_figures(record, renders=not args.no_renders)
-    if root == results_dir() and (notebook := run_notebook(results_dir().parent)) is not None:
-        print(f"wrote {notebook}")  # what the notebook shows is the record's
-    wall = time.perf_counter() - start
-    print(f"wrote {write_metadata(root, {'reproduce-tables': wall}, git)}")
-    print(f"reproduce-tables took {wall:.1f} s")
-
-
-def _cmd_perturbations(args: argparse.Namespace) -> None:
-    from benchmark.protocol.record import Record
-    from benchmark.protocol.reproduce import perturbation_cells
-    from benchmark.reports.transfer import perturbation_figure
-
-    check_counts(args)
-    protocol = args.episodes == PROTOCOL_EPISODES
-    root = output_root(protocol, plural(args.episodes, "episode"))
-    start = time.perf_counter()
-    cells = perturbation_cells(results_dir())
-    if args.family:
-        known = {c.controller for c, _ in cells}
-        unknown = sorted(set(args.family) - known)
-        if unknown:
-            raise UsageError(f"--family {', '.join(unknown)}: no such controller has cells")
-        cells = [(c, why) for c, why in cells if c.controller in args.family]
-    run_available(cells, args.episodes, args.workers, root, args.address, args.missing)
-    if protocol:
-        record = Record.load(root)
-        write_tables(record)
-        print(f"wrote {perturbation_figure(record, root / 'fig_perturbations.png')}")
-    print(f"perturbations took {time.perf_counter() - start:.1f} s")
-
-
 def _cmd_check(args: argparse.Namespace) -> int:
-    from benchmark.reports.check import run_check
+    from benchmark.studies.check import run_check
 
     check_counts(args)
     out = partial(print, flush=True)  # each cell's line as it finishes, then the rest
@@ -224,42 +166,6 @@ def add(sub: argparse._SubParsersAction) -> None:
     add_workers(p)
     add_address(p)
     p.set_defaults(func=_cmd_compare)
-
-    p = sub.add_parser(
-        "reproduce-tables",
-        help="evaluate every available cell, then write the tables and figures",
-    )
-    add_protocol_episodes(p, "episodes per cell", "")
-    add_workers(p)
-    add_world(p)
-    add_address(p)
-    p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
-    p.set_defaults(func=_cmd_reproduce)
-
-    p = sub.add_parser(
-        "perturbations",
-        help="every cell with one reality-gap perturbation at a time (what breaks each one)",
-        description="Evaluates every available cell on gap-vision, gap-latency, gap-ball, "
-        "gap-accel, gap-dribbler, gap-kick and gap-loss (each `default` with one reality-gap "
-        "change), then writes results/perturbations.{csv,md} and fig_perturbations.png.",
-    )
-    add_protocol_episodes(p, "episodes per cell", " and no table")
-    add_workers(p)
-    add_address(p)
-    p.add_argument(
-        "--family",
-        action="append",
-        metavar="NAME",
-        help="only this controller's cells (repeatable; e.g. a newly shipped family); the "
-        "tables are still written from every cell's file",
-    )
-    p.add_argument(
-        "--missing",
-        action="store_true",
-        help="only the cells without a per-episode file yet (newly shipped runs; a cell's "
-        "file depends on its policy and seeds alone, so the others would come out the same)",
-    )
-    p.set_defaults(func=_cmd_perturbations)
 
     p = sub.add_parser("check", help="fresh evaluations against results/thresholds.toml")
     p.add_argument("--thresholds", default=str(results_dir() / THRESHOLDS), help="thresholds file")

@@ -27,38 +27,19 @@ TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
 
 def write_tables(record: Record) -> None:
-    from benchmark.reports.doc_blocks import sync_doc_blocks
-    from benchmark.reports.report import write_tables
+    """Every study's tables from the record (and, for the record's own, the docs' quotes)."""
+    from benchmark.studies.steps import write_tables
 
-    for path in write_tables(record):
+    own = record.root.resolve() == results_dir().resolve()
+    for path in write_tables(record, results_dir().parent if own else None):
         print(f"wrote {path}")
-    if record.root.resolve() == results_dir().resolve():  # the record's own: the docs quote it
-        for path in sync_doc_blocks(results_dir().parent):
-            print(f"wrote {path}")
 
 
 def write_figures(record: Record, renders: bool) -> None:
-    from benchmark.reports.aggregate import profiles_figure
-    from benchmark.reports.figures import (
-        fig5_goal_line,
-        learned_renderings,
-        renderings,
-        training_figures,
-    )
-    from benchmark.reports.open_angle import open_angle_figure
+    from benchmark.studies.steps import paper_figures
 
-    print(f"wrote {fig5_goal_line(record)}")
-    profiles = profiles_figure(record)
-    if profiles is not None:
-        print(f"wrote {profiles}")
-    angle = open_angle_figure(record)
-    if angle is not None:
-        print(f"wrote {angle}")
-    for path in training_figures(record):
+    for path in paper_figures(record, renders):
         print(f"wrote {path}")
-    if renders:
-        for path in renderings(record.root) + learned_renderings(record.root):
-            print(f"wrote {path}")
 
 
 def _cmd_tables(args: argparse.Namespace) -> None:
@@ -171,9 +152,10 @@ def add(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_thresholds)
     p = sub.add_parser(
         "tables",
-        help="Tables II and III and the reality-gap table from the per-episode files",
-        description="Writes results/table2_success.{csv,md}, results/table3_time.{csv,md} and "
-        "results/table_reality_gap.{csv,md} from results/episodes/ only.",
+        help="every table (Tables II and III, the reality gap, every study's) from the record",
+        description="Writes every study's tables (results/table2_success.{csv,md}, "
+        "results/table3_time.{csv,md}, results/table_reality_gap.{csv,md} and the rest) from "
+        "the committed per-episode files and shipped runs only, then the docs' quoted blocks.",
     )
     p.set_defaults(func=_cmd_tables)
 

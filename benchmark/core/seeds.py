@@ -8,6 +8,8 @@ EVAL_SEED_BASE = 1_000_000  # evaluation episodes
 TUNE_SEED_BASE = 2_000_000  # hand-coded threshold sweeps
 DEMO_SEED_BASE = 3_000_000  # demonstration transitions
 PROTOCOL_EPISODES = 500  # design §6: episodes per evaluated cell
+# ours: the check replays the first 200 evaluation episodes of a cell, a few seconds each
+CHECK_EPISODES = 200
 
 
 def eval_seeds(n: int) -> list[int]:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from benchmark.core.atomic import csv_text, write_atomic, write_text_atomic
+from benchmark.core.atomic import csv_text, write_atomic
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.ablation import (
@@ -266,19 +266,8 @@ def plot_validation_curves(root: Path, path: Path) -> None:
     write_atomic(path, lambda p: fig.savefig(p, format="png", dpi=110))
 
 
-def write_ablation_tables(root: Path) -> list[Path]:
-    files = ablation_files(root)
-    for path, text in files.items():
-        write_text_atomic(path, text)
+def write_ablation_figure(root: Path) -> Path:
+    """The validation curves' figure beside the ablation's tables."""
     png = root / f"ablation_{ablation_design().skill.replace('-', '_')}.png"
     plot_validation_curves(root, png)
-    return [*files, png]
-
-
-def stale_ablation_tables(root: Path) -> list[Path]:
-    """Committed ablation tables that differ from what the shipped runs and files give."""
-    if not shipped_runs(root):
-        return []
-    return [
-        p for p, text in ablation_files(root).items() if not p.is_file() or p.read_text() != text
-    ]
+    return png

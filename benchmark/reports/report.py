@@ -21,10 +21,7 @@ from benchmark.reports.aggregate import aggregate_tables
 from benchmark.reports.cards import cards
 from benchmark.reports.claims import claims_table
 from benchmark.reports.comparisons import comparisons_tables
-from benchmark.reports.composition import composition_tables
 from benchmark.reports.compute import compute_tables
-from benchmark.reports.handoffs import OUT as HANDOFF_TABLE
-from benchmark.reports.handoffs import handoff_table
 from benchmark.reports.markdown import md_header
 from benchmark.reports.notes import (
     PROFILE,
@@ -34,7 +31,6 @@ from benchmark.reports.notes import (
     times_note,
     tuning_gain,
 )
-from benchmark.reports.open_angle import open_angle_tables
 from benchmark.reports.presentation import shown
 from benchmark.reports.summary import summary_table
 from benchmark.reports.tables import (
@@ -45,10 +41,10 @@ from benchmark.reports.tables import (
     table_columns,
     time_measure,
 )
-from benchmark.reports.transfer import perturbation_tables, transfer_tables
+from benchmark.reports.transfer import transfer_tables
 from benchmark.skills import SKILLS
 
-__all__ = ["PROFILE", "build_tables", "stale_tables", "table1", "write_table1", "write_tables"]
+__all__ = ["PROFILE", "paper_tables", "table1", "write_table1"]
 
 
 def _paper_success(row: Row, col: Column) -> str:
@@ -132,31 +128,21 @@ def table3(record: Record, profile: str = PROFILE) -> tuple[str, str]:
     )
 
 
-def build_tables(record: Record) -> dict[Path, str]:
-    """Every table file's path and content."""
+def paper_tables(record: Record) -> dict[Path, str]:
+    """The paper's tables and what the record adds to them (comparisons, transfer, claims,
+    compute, the aggregate, the model cards): each file's path and content. The studies
+    beyond them write their own (``benchmark.studies.steps``)."""
     root = record.root
     t2_csv, t2_md = table2(record)
     t3_csv, t3_md = table3(record)
     rg_csv, rg_md = table_reality_gap(record)
     cmp_csv, cmp_md = comparisons_tables(record, list(SKILLS))
     tr_csv, tr_md = transfer_tables(record)
-    perturbed = perturbation_tables(record)
-    extra = {}
-    if perturbed is not None:
-        extra = {root / "perturbations.csv": perturbed[0], root / "perturbations.md": perturbed[1]}
-    angle = open_angle_tables(record)
-    if angle is not None:
-        extra |= {root / "open_angle.csv": angle[0], root / "open_angle.md": angle[1]}
-    composed = composition_tables(record)
-    if composed is not None:
-        extra |= {root / "composition.csv": composed[0], root / "composition.md": composed[1]}
-    handed = handoff_table(record)
-    if handed is not None:
-        extra[root / HANDOFF_TABLE] = handed
     compute_csv, compute_md = compute_tables(record)
     aggregated = aggregate_tables(record)
+    extra = {}
     if aggregated is not None:
-        extra |= {root / "aggregate.csv": aggregated[0], root / "aggregate.md": aggregated[1]}
+        extra = {root / "aggregate.csv": aggregated[0], root / "aggregate.md": aggregated[1]}
     return {
         **extra,
         **cards(record),
@@ -175,20 +161,6 @@ def build_tables(record: Record) -> dict[Path, str]:
         root / "table_reality_gap.csv": rg_csv,
         root / "table_reality_gap.md": rg_md,
     }
-
-
-def write_tables(record: Record) -> list[Path]:
-    tables = build_tables(record)
-    for path, text in tables.items():
-        write_text_atomic(path, text)
-    return list(tables)
-
-
-def stale_tables(record: Record) -> list[Path]:
-    """The committed table files that differ from what the per-episode files give."""
-    return [
-        p for p, text in build_tables(record).items() if not p.is_file() or p.read_text() != text
-    ]
 
 
 # -- Table I: each learned family that declares one -------------------------------------------

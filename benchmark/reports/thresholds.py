@@ -14,8 +14,8 @@ be lost before ``check`` failed.)"""
 from __future__ import annotations
 
 from benchmark.core.paths import split_run_name
+from benchmark.core.seeds import CHECK_EPISODES
 from benchmark.protocol.record import Record
-from benchmark.reports.check import CHECK_EPISODES
 from benchmark.skills import SKILLS
 
 ELIGIBLE_FROM = 0.10

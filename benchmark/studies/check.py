@@ -13,7 +13,7 @@ from benchmark.core.cluster import run_on_ray
 from benchmark.core.errors import BadInput
 from benchmark.core.paths import split_run_name
 from benchmark.core.progress import Progress
-from benchmark.core.seeds import eval_seeds
+from benchmark.core.seeds import CHECK_EPISODES, eval_seeds
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.harness import Cell, evaluate, play_cell
 from benchmark.protocol.provenance import (
@@ -23,12 +23,9 @@ from benchmark.protocol.provenance import (
     version_differences,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.ablation import stale_ablation_tables
 from benchmark.reports.markdown import interval_text
-from benchmark.reports.report import stale_tables
 from benchmark.skills import SKILLS
-
-CHECK_EPISODES = 200  # ours: the first 200 evaluation episodes, a few seconds per cell
+from benchmark.studies.steps import stale_tables
 
 
 @dataclass(frozen=True)
@@ -121,10 +118,6 @@ def record_problems(record: Record) -> list[str]:
     lines += [
         f"FAIL {problem} (a shipped policy changed since reproduce-tables)"
         for problem in policy_hash_problems(record.root)
-    ]
-    lines += [
-        f"FAIL {path} does not match the shipped ablation runs; run: python -m benchmark ablation"
-        for path in stale_ablation_tables(record.root)
     ]
     lines += [
         f"FAIL {path} does not match the per-episode files; run: python -m benchmark tables "
