@@ -130,6 +130,19 @@ LONGEST_FIRST = (
 )
 
 
+# The short turn-and-shoot run every actor-critic trainer's tests start from (a few seconds):
+# each family's module adds its seed and its own fields.
+SMALL_RUN = {
+    "skill": "turn-and-shoot",
+    "total_steps": 400,
+    "buffer_size": 2_000,
+    "demonstrations": 200,
+    "learning_starts": 50,
+    "snapshot_every": 200,
+    "checkpoint_every": 200,
+}
+
+
 # Two tiers (``make test`` runs the fast one within 3 minutes on 2 cores; ``make test-slow``
 # the rest; CI runs both), declared where each test is: ``@pytest.mark.slow`` for the trainings
 # run end to end, the Ray and sweep runs and the whole record rebuilt; and

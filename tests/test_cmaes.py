@@ -290,42 +290,22 @@ def test_a_short_shipped_run_stays_out_of_every_aggregate(tmp_path, finished_run
     assert "cmaes-seed5" not in comparisons and "cmaes-seed3" in comparisons
 
 
+def evaluate_policy(tmp_path, skill: str, policy: Path, out: Path):
+    """``evaluate`` of a CMA-ES policy file on ``skill``, three episodes into ``out``."""
+    argv = ["evaluate", "--skill", skill, "--controller", "cmaes", "--policy", str(policy)]
+    return cli(tmp_path, *argv, "--episodes", "3", "--out", str(out))
+
+
 def test_evaluate_rejects_a_policy_of_another_skill(tmp_path, finished_run):
     out = tmp_path / "e.csv"
-    proc = cli(
-        tmp_path,
-        "evaluate",
-        "--skill",
-        "turn-and-shoot",
-        "--controller",
-        "cmaes",
-        "--policy",
-        str(finished_run / POLICY),
-        "--episodes",
-        "3",
-        "--out",
-        str(out),
-    )
+    proc = evaluate_policy(tmp_path, "turn-and-shoot", finished_run / POLICY, out)
     assert_one_line_error(proc)
     assert "shoot-goalie policy" in proc.stderr and not out.exists()
 
 
 def test_evaluate_a_policy_file(tmp_path, finished_run):
     out = tmp_path / "e.csv"
-    proc = cli(
-        tmp_path,
-        "evaluate",
-        "--skill",
-        "shoot-goalie",
-        "--controller",
-        "cmaes",
-        "--policy",
-        str(finished_run / POLICY),
-        "--episodes",
-        "3",
-        "--out",
-        str(out),
-    )
+    proc = evaluate_policy(tmp_path, "shoot-goalie", finished_run / POLICY, out)
     assert proc.returncode == 0, proc.stderr
     assert len(out.read_text().splitlines()) == 4
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, killed_and_resumed, rooted, trainer_fixture
+from conftest import SMALL_RUN, benchmark_cli, killed_and_resumed, rooted, trainer_fixture
 
 import baselines.actor_critic.train as ddpg_train
 import benchmark.training.snapshots as snapshots
@@ -38,18 +38,7 @@ from benchmark.training.runs import CHECKPOINT, RunError, load_checkpoint
 # short training) is trained once, not once per worker and again after each interleaving
 pytestmark = pytest.mark.xdist_group("ddpg")
 
-SMALL = DdpgConfig(
-    skill="turn-and-shoot",
-    seed=3,
-    total_steps=400,
-    buffer_size=2_000,
-    demonstrations=200,
-    learning_starts=50,
-    snapshot_every=200,
-    checkpoint_every=200,
-    validation_episodes=20,
-    curve_episodes=10,
-)
+SMALL = DdpgConfig(**SMALL_RUN, seed=3, validation_episodes=20, curve_episodes=10)
 
 
 @trainer_fixture

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import OneAtATime, killed_and_resumed, trainer_fixture
+from conftest import SMALL_RUN, OneAtATime, killed_and_resumed, trainer_fixture
 
 from baselines.actor_critic.actor_file import read_actor_file
 from baselines.actor_critic.policy import ActorPolicy
@@ -26,17 +26,7 @@ from benchmark.protocol.plans import Plan, plan_runs
 pytestmark = pytest.mark.xdist_group("sac")
 
 SMALL_SAC = SacConfig(
-    skill="turn-and-shoot",
-    seed=2,
-    total_steps=400,
-    buffer_size=2_000,
-    demonstrations=200,
-    learning_starts=50,
-    snapshot_every=200,
-    checkpoint_every=200,
-    validation_episodes=10,
-    diagnostics_every=200,
-    curve_episodes=0,
+    **SMALL_RUN, seed=2, validation_episodes=10, diagnostics_every=200, curve_episodes=0
 )
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import benchmark_cli, killed_and_resumed, rooted, trainer_fixture
+from conftest import SMALL_RUN, benchmark_cli, killed_and_resumed, rooted, trainer_fixture
 
 from baselines.actor_critic.actor_file import read_actor_file
 from baselines.actor_critic.learner import Learner
@@ -37,14 +37,8 @@ pytestmark = pytest.mark.xdist_group("td3")
 
 REPO = Path(__file__).resolve().parents[1]
 SMALL_TD3 = Td3Config(
-    skill="turn-and-shoot",
+    **SMALL_RUN,
     seed=3,
-    total_steps=400,
-    buffer_size=2_000,
-    demonstrations=200,
-    learning_starts=50,
-    snapshot_every=200,
-    checkpoint_every=200,
     validation_episodes=20,
     diagnostics_every=100,
     policy_delay=2,

@@ -130,6 +130,39 @@ def _cmd_budget_study(args: argparse.Namespace) -> None:
         print(f"wrote {path}")
 
 
+# The commands that take no flag of their own: (command, help, description, handler).
+_PLAIN = (
+    (
+        "thresholds",
+        "the check's floors, from the committed per-episode files under one rule",
+        "Writes results/thresholds.toml: a floor for every default cell whose first 200 "
+        "episodes succeed at least 0.10 of the time (reports/thresholds.py states the rule).",
+        _cmd_thresholds,
+    ),
+    (
+        "tables",
+        "every table (Tables II and III, the reality gap, every study's) from the record",
+        "Writes every study's tables (results/table2_success.{csv,md}, "
+        "results/table3_time.{csv,md}, results/table_reality_gap.{csv,md} and the rest) from "
+        "the committed per-episode files and shipped runs only, then the docs' quoted blocks.",
+        _cmd_tables,
+    ),
+    (
+        "curves",
+        "Fig. 4 from the shipped runs' validation curves (each snapshot, 200 episodes)",
+        "Writes results/fig4_training_curves.{csv,png} from each shipped run's "
+        "validation.json (every snapshot on the 200 validation episodes, as it trained).",
+        _cmd_curves,
+    ),
+    (
+        "table1",
+        "the DDPG hyperparameters as the paper's Table I",
+        "Prints the per-skill DDPG configs and writes results/table1_hyperparameters.{csv,md}.",
+        _cmd_table1,
+    ),
+)
+
+
 def add(sub: argparse._SubParsersAction) -> None:
     """The reports commands."""
     p = sub.add_parser(
@@ -143,41 +176,12 @@ def add(sub: argparse._SubParsersAction) -> None:
         "--collect", action="store_true", help="add the finished runs under runs/ to the CSV"
     )
     p.set_defaults(func=_cmd_budget_study)
-    p = sub.add_parser(
-        "thresholds",
-        help="the check's floors, from the committed per-episode files under one rule",
-        description="Writes results/thresholds.toml: a floor for every default cell whose first "
-        "200 episodes succeed at least 0.10 of the time (reports/thresholds.py states the rule).",
-    )
-    p.set_defaults(func=_cmd_thresholds)
-    p = sub.add_parser(
-        "tables",
-        help="every table (Tables II and III, the reality gap, every study's) from the record",
-        description="Writes every study's tables (results/table2_success.{csv,md}, "
-        "results/table3_time.{csv,md}, results/table_reality_gap.{csv,md} and the rest) from "
-        "the committed per-episode files and shipped runs only, then the docs' quoted blocks.",
-    )
-    p.set_defaults(func=_cmd_tables)
+    for name, help_text, description, handler in _PLAIN:
+        sub.add_parser(name, help=help_text, description=description).set_defaults(func=handler)
 
     p = sub.add_parser("figures", help="Fig. 5, the CMA-ES training curves and the renderings")
     p.add_argument("--no-renders", action="store_true", help="skip the episode renderings")
     p.set_defaults(func=_cmd_figures)
-
-    p = sub.add_parser(
-        "curves",
-        help="Fig. 4 from the shipped runs' validation curves (each snapshot, 200 episodes)",
-        description="Writes results/fig4_training_curves.{csv,png} from each shipped run's "
-        "validation.json (every snapshot on the 200 validation episodes, as it trained).",
-    )
-    p.set_defaults(func=_cmd_curves)
-
-    p = sub.add_parser(
-        "table1",
-        help="the DDPG hyperparameters as the paper's Table I",
-        description="Prints the per-skill DDPG configs and writes "
-        "results/table1_hyperparameters.{csv,md}.",
-    )
-    p.set_defaults(func=_cmd_table1)
 
     p = sub.add_parser("render", help="images and an animation of one episode")
     add_skill(p)

@@ -57,20 +57,30 @@ from benchmark.sim.params import (
 )
 
 
+def trained_and_handcoded(record: Record) -> list[tuple[str, Side, Side]] | None:
+    """(skill, DDPG's runs, the hand-coded skill) on default for each of the paper's skills;
+    None while one of them has no file."""
+    out = []
+    for skill, paper in PAPER_SKILLS.items():
+        a = family_side(record, skill, "default", TRAINED)
+        b = side_named(record, skill, "default", paper.rows[0].handcoded)
+        if a is None or b is None:
+            return None
+        out.append((skill, a, b))
+    return out
+
+
 def learned_overall_better(record: Record) -> dict | None:
     """The abstract's "an overall better success rate": a claim about the three skills
     together and about the algorithm, so decided on the mean over the skills of each skill's
     mean over DDPG's runs (each run minus hand-coded on the same episodes); each skill's own
     figures stand beside it as findings, not as parts of the verdict."""
     strata, parts = [], []
-    for skill, paper in PAPER_SKILLS.items():
-        row = paper.rows[0]
-        a, b = (
-            family_side(record, skill, "default", TRAINED),
-            side_named(record, skill, "default", row.handcoded),
-        )
-        if a is None or b is None:
-            return None
+    sides = trained_and_handcoded(record)
+    if sides is None:
+        return None
+    for skill, a, b in sides:
+        row = PAPER_SKILLS[skill].rows[0]
         diffs = runs_minus(a, b)
         strata.append(({(i, 0): d.astype(float) for i, d in enumerate(diffs)}, len(diffs), 1))
         mean = float(np.mean([d.mean() for d in diffs]))
@@ -171,14 +181,11 @@ def _time_gaps(record: Record) -> tuple[list[str], float, float, float, float] |
     of each run's mean paired gap (the episodes both solved): a claim about the algorithm is
     decided on its runs, and the interval draws the runs, then their episodes."""
     strata, parts, paper_gaps = [], [], []
-    for skill, paper in PAPER_SKILLS.items():
-        row = paper.rows[0]
-        a, b = (
-            family_side(record, skill, "default", TRAINED),
-            side_named(record, skill, "default", row.handcoded),
-        )
-        if a is None or b is None:
-            return None
+    sides = trained_and_handcoded(record)
+    if sides is None:
+        return None
+    for skill, a, b in sides:
+        row = PAPER_SKILLS[skill].rows[0]
         pairs = {}
         for i, x in enumerate(a.runs):
             for j, y in enumerate(b.runs):
