@@ -160,6 +160,18 @@ def test_no_module_is_longer_than_one_person_holds():
     assert set(long) <= set(LONG_MODULES), long
 
 
+def test_no_function_is_longer_than_one_screen_unless_it_says_why():
+    """80 lines, unless its docstring says it is one function "on purpose" and why."""
+    long = []
+    for path in modules("benchmark") + modules("baselines"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > 80 and "on purpose" not in (ast.get_docstring(node) or ""):
+                    long.append(f"{module_name(path)}:{node.name} ({lines} lines)")
+    assert not long, long
+
+
 # Inside baselines/, the interface first, then each family's folder after what it builds on: the
 # shared actor-critic trainer below DDPG, TD3 and SAC, the plays above the hand-coded skills,
 # and the registry, which gathers them all, last.

@@ -124,7 +124,10 @@ def ours_timed(
     (building the learner, the first step, the validation choice and the curve after it), and
     inside it each part of a step: the bench wraps the learner's, environment's and buffer's
     methods (``unittest.mock``), which adds a few microseconds a call to both the loop and its
-    parts. ``reference``: the optimisers step by ``optimiser.step`` (``OptimiserStep``)."""
+    parts. ``reference``: the optimisers step by ``optimiser.step`` (``OptimiserStep``).
+
+    One function on purpose: its wrappers share one clock (a closure over it), which starts at
+    the loop's first step and stops at its validation."""
     config = bench_config(name, skill, steps)
     learner_cls = SacLearner if name == "sac" else Learner
     times = LoopTimes(parts=dict.fromkeys(("update", "acting", "environment", "buffer"), 0.0))

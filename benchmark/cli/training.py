@@ -217,7 +217,8 @@ def _cmd_tune_family(args: argparse.Namespace) -> None:
 
 
 def add(sub: argparse._SubParsersAction) -> None:
-    """The training commands (long as a list is: one parser and its flags after another)."""
+    """The training commands: one function on purpose, long as a list is (one parser and its
+    flags after another)."""
     p = sub.add_parser(
         "tune",
         help="tune a learned family's open values on a skill (Optuna; equal effort per family)",

@@ -88,6 +88,31 @@ def trial_score(validation: dict[str, Any]) -> float:
     return sum(last) / len(last) / validation["episodes"]
 
 
+def _open_study(folder: Path, study_name: str):
+    """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed, median
+    pruning, each trial's heartbeat watched (a killed trial is tried once more)."""
+    import optuna  # the tune extra: ``tune`` said so in one line where it is missing
+    from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+
+    with warnings.catch_warnings():  # the heartbeat and its retry are "experimental"
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        storage = RDBStorage(
+            f"sqlite:///{folder / 'study.db'}",
+            heartbeat_interval=60,
+            grace_period=180,
+            heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1),
+        )
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    return optuna.create_study(
+        study_name=study_name,
+        storage=storage,
+        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
+        direction="maximize",
+        load_if_exists=True,
+    )
+
+
 def tune(
     name: str,
     skill: str,
@@ -100,7 +125,6 @@ def tune(
     finished trials (completed or pruned), then write its record; the paths written."""
     try:
         import optuna
-        from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
     except ImportError:
         raise BadInput("tune needs Optuna: pip install -e '.[tune]' (or make install)") from None
     fam = family(name)
@@ -111,23 +135,7 @@ def tune(
     protocol = trials == TUNING_TRIALS and steps == protocol_steps(fam, skill)
     folder = root / "runs" / "tuning" / name / skill / f"steps{steps}"
     folder.mkdir(parents=True, exist_ok=True)
-    with warnings.catch_warnings():  # the heartbeat and its retry are "experimental"
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        storage = RDBStorage(
-            f"sqlite:///{folder / 'study.db'}",
-            heartbeat_interval=60,
-            grace_period=180,
-            heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1),
-        )
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(
-        study_name=f"{name}-{skill}-{steps}",
-        storage=storage,
-        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
-        pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
-        direction="maximize",
-        load_if_exists=True,
-    )
+    study = _open_study(folder, f"{name}-{skill}-{steps}")
 
     def objective(trial) -> float:
         values = sampled(trial, space)
@@ -146,6 +154,7 @@ def tune(
         def report(step: int, rate: float) -> None:
             trial.report(rate, step)
             if trial.should_prune():
+                out(f"{name} {skill} trial {trial.number}: pruned at {step} steps ({rate:.3f})")
                 raise optuna.TrialPruned(f"pruned at {step} steps ({rate:.3f})")
 
         trainer = dataclasses.replace(

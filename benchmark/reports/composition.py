@@ -223,85 +223,87 @@ def composition_tables(record: Record) -> tuple[str, str] | None:
     ]
     for profile in TABLE_PROFILES:
         shown = [r for r in rows if r["profile"] == profile]
-        if not shown:
-            continue
-        md += [
-            "",
-            f"## {profile}",
-            "",
-            *md_header(
-                [
-                    "play",
-                    "success [95 %]",
-                    "time s",
-                    "failed in go-to-ball / turn / shoot",
-                    "back (mean)",
-                    "primitives' rates",
-                    "product",
-                    "difference [95 %]",
-                ]
-            ),
-        ]
-        for r in shown:
-            rates = (
-                "—"
-                if math.isnan(r["product"])
-                else " · ".join(f"{r[f'part_rate_{i}']:.3f}" for i in (1, 2, 3))
-            )
-            diff = (
-                "—"
-                if math.isnan(r["product"])
-                else f"{r['difference']:+.3f} [{r['difference_ci95_low']:+.3f}, "
-                f"{r['difference_ci95_high']:+.3f}]"
-            )
-            product = "—" if math.isnan(r["product"]) else f"{r['product']:.3f}"
-            time = "—" if math.isnan(r["mean_time_s"]) else f"{r['mean_time_s']:.2f}"
-            md.append(
-                f"| {r['play']} | {r['success_rate']:.3f} [{r['ci95_low']:.3f}, "
-                f"{r['ci95_high']:.3f}] | {time} | {r['failed_in_go_to_ball']} / "
-                f"{r['failed_in_turn']} / {r['failed_in_shoot']} | {r['returned_episodes']} "
-                f"({r['mean_returns']:.2f}) | {rates} | {product} | {diff} |"
-            )
-        chosen = sorted({r["parts"] for r in shown if r["play"] == "play-best" and r["parts"]})
-        md += [
-            "",
-            "play-FAMILY-seedK's primitives are FAMILY-seedK's, play-handcoded's the hand-coded "
-            "ones"
-            + (f"; play-best's (chosen on validation seeds): {chosen[0]}." if chosen else "."),
-        ]
-    md += ["", "## End to end against the plays", ""]
+        if shown:
+            md += _profile_section(profile, shown)
+    md += ["", "## End to end against the plays", "", *_end_to_end_section(e2e)]
+    return out, "\n".join(md) + "\n"
+
+
+PLAY_COLUMNS = [
+    "play",
+    "success [95 %]",
+    "time s",
+    "failed in go-to-ball / turn / shoot",
+    "back (mean)",
+    "primitives' rates",
+    "product",
+    "difference [95 %]",
+]
+
+
+def _profile_section(profile: str, shown: list[dict]) -> list[str]:
+    """One profile's plays: a row each, then what their primitives are."""
+    md = ["", f"## {profile}", "", *md_header(PLAY_COLUMNS), *map(_play_md, shown)]
+    chosen = sorted({r["parts"] for r in shown if r["play"] == "play-best" and r["parts"]})
+    return md + [
+        "",
+        "play-FAMILY-seedK's primitives are FAMILY-seedK's, play-handcoded's the hand-coded "
+        "ones" + (f"; play-best's (chosen on validation seeds): {chosen[0]}." if chosen else "."),
+    ]
+
+
+def _play_md(r: dict) -> str:
+    unknown = math.isnan(r["product"])  # a primitive without a file: no product to compare
+    rates = "—" if unknown else " · ".join(f"{r[f'part_rate_{i}']:.3f}" for i in (1, 2, 3))
+    diff = (
+        "—"
+        if unknown
+        else f"{r['difference']:+.3f} [{r['difference_ci95_low']:+.3f}, "
+        f"{r['difference_ci95_high']:+.3f}]"
+    )
+    product = "—" if unknown else f"{r['product']:.3f}"
+    time = "—" if math.isnan(r["mean_time_s"]) else f"{r['mean_time_s']:.2f}"
+    return (
+        f"| {r['play']} | {r['success_rate']:.3f} [{r['ci95_low']:.3f}, "
+        f"{r['ci95_high']:.3f}] | {time} | {r['failed_in_go_to_ball']} / "
+        f"{r['failed_in_turn']} / {r['failed_in_shoot']} | {r['returned_episodes']} "
+        f"({r['mean_returns']:.2f}) | {rates} | {product} | {diff} |"
+    )
+
+
+E2E_COLUMNS = [
+    "profile",
+    "end to end",
+    "play",
+    "E2E rate",
+    "play rate",
+    "difference [95 %]",
+    "only E2E / only play",
+    "McNemar p",
+]
+
+
+def _end_to_end_section(e2e: list[dict]) -> list[str]:
     if not e2e:
-        md.append(
+        return [
             "No end-to-end learner has per-episode files of `attack` yet (issue 30, item 3: "
             "TD3 trained on `attack` from `play-handcoded`'s demonstrations)."
-        )
-    else:
-        md += [
-            "Each run (and the family pooled) paired with each play on the same episodes; exact "
-            "McNemar.",
-            "",
-            *md_header(
-                [
-                    "profile",
-                    "end to end",
-                    "play",
-                    "E2E rate",
-                    "play rate",
-                    "difference [95 %]",
-                    "only E2E / only play",
-                    "McNemar p",
-                ]
-            ),
         ]
-        for r in e2e:
-            md.append(
-                f"| {r['profile']} | {r['end_to_end']} | {r['play']} | {r['end_to_end_rate']:.3f}"
-                f" | {r['play_rate']:.3f} | {r['difference']:+.3f} [{r['ci95_low']:+.3f}, "
-                f"{r['ci95_high']:+.3f}] | {r['only_end_to_end']} / {r['only_play']} | "
-                + (
-                    f"{r['run_pairs_differ']} run pairs differ |"
-                    if r["run_pairs_differ"]
-                    else f"{fmt_significant(r['mcnemar_p'])} |"
-                )
+    md = [
+        "Each run (and the family pooled) paired with each play on the same episodes; exact "
+        "McNemar.",
+        "",
+        *md_header(E2E_COLUMNS),
+    ]
+    for r in e2e:
+        md.append(
+            f"| {r['profile']} | {r['end_to_end']} | {r['play']} | {r['end_to_end_rate']:.3f}"
+            f" | {r['play_rate']:.3f} | {r['difference']:+.3f} [{r['ci95_low']:+.3f}, "
+            f"{r['ci95_high']:+.3f}] | {r['only_end_to_end']} / {r['only_play']} | "
+            + (
+                f"{r['run_pairs_differ']} run pairs differ |"
+                if r["run_pairs_differ"]
+                else f"{fmt_significant(r['mcnemar_p'])} |"
             )
-    return out, "\n".join(md) + "\n"
+        )
+    return md

@@ -122,7 +122,9 @@ def draw_scenes(
     ``ghosts`` are earlier robot poses drawn as outlines (a strobe), each in its colour of
     ``ghost_rgbs`` if given (a play's stage), ``trail`` the ball's path; ``legend`` names
     colours in the bottom-left corner.
-    """
+
+    One function on purpose: the layers are painted in the order they stack (field, goals,
+    trail, ghosts, robots, ball, title, legend), and read in that order."""
     f, s = sim.field, view.pixels_per_m
     width, height = view.size_px()
     top = params.title_px if title else 0

@@ -180,10 +180,20 @@ def run_episodes(
         return play_on_batched_world(
             skill, profile, lambda _episodes, obs: controller.act(obs), episodes, batch, worlds
         )
+    envs = worlds.envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
+    return _play_on_envs(envs, skill, controller, episodes, lanes, reset_each=batch == 1)
+
+
+def _play_on_envs(
+    envs: list, skill: str, controller, episodes, lanes, reset_each: bool
+) -> list[dict]:
+    """``run_episodes`` on reference environments, one episode a slot: each slot takes the
+    next pending episode when its own ends; one record per episode, in the order given.
+    ``reset_each``: the controller is reset with each episode's seed (one at a time)."""
+    batchable = getattr(controller, "batchable", False)
     # a controller with memory may note what it did in each episode (a play: the stage that
     # ended it), the records' extra fields
     notes = None if batchable or lanes else getattr(controller, "episode_notes", None)
-    envs = worlds.envs(skill, profile, min(batch, len(episodes)), randomise_seed, env_options)
     records: dict[int, dict] = {}
     pending = list(reversed(episodes))
     slots: list[dict | None] = [None] * len(envs)
@@ -197,7 +207,7 @@ def run_episodes(
         obs[k], _ = envs[k].reset(seed=seed)
         if lanes is not None:
             lanes.reset(k, seed)
-        elif batch == 1:
+        elif reset_each:
             controller.reset(seed)
         slots[k] = _open_record(index, seed)
 
