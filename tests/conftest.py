@@ -9,15 +9,15 @@ import traceback
 import warnings
 from pathlib import Path
 
+import pytest
+from threadpoolctl import threadpool_limits  # imports no BLAS: the pools start on first use
+
 # pytest-xdist runs one test process per core: a thread pool of two inside each (torch's,
 # the BLAS's) only fights the other process for the cores, and a small network's training
 # steps run several times slower so. Set before torch or a BLAS starts its pool; the command
 # lines the tests run inherit it.
 for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
-
-import pytest  # noqa: E402
-from threadpoolctl import threadpool_limits  # noqa: E402
 
 threadpool_limits(1)
 

@@ -319,7 +319,7 @@ class Scenes:
         return tuple(self.goalie_states(np.array([i]))[0].tolist())
 
     def goalie_states(self, scenes: np.ndarray) -> np.ndarray:
-        """The (x, y, vy) rows of the placed moving goalies of ``scenes``, true values."""
+        """The rows of the placed moving goalies of ``scenes`` (``GoalieCol``), true values."""
         pos, vel = self._cols["pos"], self._cols["vel"]
         return self._bodies[self._goalie_row[scenes]][:, [pos, pos + 1, vel + 1]]
 

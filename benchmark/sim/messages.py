@@ -48,3 +48,5 @@ CommandCol = _columns("CommandCol", Command._fields)
 MeasurementCol = _columns("MeasurementCol", Measurement._fields)
 """A batch of measurements' or true states' columns (``BatchedWorld.observe``'s and ``state``'s
 rows): ``MeasurementCol.BALL_X``."""
+GoalieCol = _columns("GoalieCol", ("x_m", "y_m", "vy_mps"))
+"""A batch of moving goalies' columns (``BatchedWorld.goalie_states``' rows): ``GoalieCol.Y_M``."""

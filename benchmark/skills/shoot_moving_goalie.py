@@ -12,6 +12,7 @@ import numpy as np
 
 from benchmark.core.config import bounded, check_ranges
 from benchmark.core.errors import BadInput
+from benchmark.sim.messages import GoalieCol as G
 from benchmark.sim.messages import MeasurementCol as M
 from benchmark.skills.observations import SHOOT_GOALIE_SCALES, ShootGoalieObs, float32_columns
 from benchmark.skills.shoot_goalie import ShootGoalieEnv
@@ -227,7 +228,7 @@ class MovingGoalieDecisions(ShotDecisions):
         env, w = self.env, self.world
         r, dt = env.sim_params.robot, env.sim_params.timing.control_dt_s
         goalie = w.goalie_states(scenes)
-        y, vy = goalie[:, 1], goalie[:, 2]
+        y, vy = goalie[:, G.Y_M], goalie[:, G.VY_MPS]
         error = self._target_y(scenes) - y
         step = r.max_accel_mps2 * dt
         stoppable = np.maximum(0.0, np.sqrt(2 * r.max_accel_mps2 * np.abs(error)) - step)
@@ -264,7 +265,8 @@ class MovingGoalieDecisions(ShotDecisions):
         """``ShootMovingGoalieEnv._look`` after a world step, for ``scenes``."""
         w, f = self.world, self.env.sim_params.fidelity
         rs, hs, bs = f.robot_position_sigma_m, f.heading_sigma_rad, f.ball_position_sigma_m
-        if rs > 0 or hs > 0 or bs > 0:
+        if rs > 0 or hs > 0 or bs > 0:  # six normals in _look's order: robot x, y, heading,
+            # ball x, y, then the goalie's y
             n = np.array([w.rngs[k].standard_normal(6) for k in scenes.tolist()])
         else:
             n = np.zeros((len(scenes), 6))
@@ -282,7 +284,7 @@ class MovingGoalieDecisions(ShotDecisions):
         )
         self.seen[scenes, self.views[scenes] % (self._delay + 1)] = views
         self.views[scenes] += 1
-        self.seen_y[scenes] = w.goalie_states(scenes)[:, 1] + rs * n[:, 5]
+        self.seen_y[scenes] = w.goalie_states(scenes)[:, G.Y_M] + rs * n[:, 5]
 
     def goal_reason(self, scene: int, crossing_y: float) -> str:
         return self.envs[scene]._goal_reason(crossing_y)
