@@ -148,7 +148,3 @@ STUDIES = (
         ),
     ),
 )
-
-
-def study_named(name: str) -> Study:
-    return next(s for s in STUDIES if s.name == name)

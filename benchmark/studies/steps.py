@@ -44,7 +44,7 @@ from benchmark.reports.notebook import run_notebook
 from benchmark.reports.report import paper_tables
 from benchmark.reports.transfer import perturbation_figure, perturbation_tables
 from benchmark.studies import MISSING, STUDIES, Study
-from benchmark.studies.cells import play_available, play_cells, plural
+from benchmark.studies.cells import play_available, play_cells
 
 
 @dataclass(frozen=True)
@@ -303,6 +303,3 @@ def run_study(study: Study, run: StudyRun) -> None:
     if steps.finish is not None:
         steps.finish(run, started)
     print(f"{study.name} took {time.perf_counter() - started:.1f} s")
-
-
-__all__ = ["STEPS", "StudyRun", "every_table", "plural", "run_study", "stale_tables"]
