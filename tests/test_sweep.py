@@ -318,3 +318,17 @@ def test_a_plans_tensorboard_folder_gives_each_tracking_run_its_own(tmp_path):
     path.write_text('name = "tb"\ntensorboard = 3\n')
     with pytest.raises(BadInput, match="tensorboard must be a folder"):
         load_plan(path)
+
+
+def test_a_second_ship_waits_for_the_first_and_gives_up_in_one_line(tmp_path):
+    from benchmark.core.errors import BadInput
+    from benchmark.core.locks import record_lock
+
+    lock, said = tmp_path / "runs" / ".ship.lock", []
+    busy = pytest.raises(BadInput, match="another ship has held the record")
+    with record_lock(lock), busy, record_lock(lock, timeout_s=0.3, out=said.append):
+        pass
+    assert len(said) == 1 and "waiting for it" in said[0]
+    with record_lock(lock, timeout_s=0.3, out=said.append):  # released: taken at once
+        pass
+    assert len(said) == 1

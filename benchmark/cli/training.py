@@ -21,7 +21,8 @@ from benchmark.cli.common import (
     output_root,
     plural,
 )
-from benchmark.core.paths import results_dir
+from benchmark.core.locks import SHIP_LOCK, record_lock
+from benchmark.core.paths import results_dir, runs_dir
 
 TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 
@@ -60,7 +61,7 @@ def _cmd_tune(args: argparse.Namespace) -> None:
 def _cmd_train(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.core.config import config_overrides
-    from benchmark.core.paths import run_dir, runs_dir
+    from benchmark.core.paths import run_dir
 
     fam = family(args.family)
     config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
@@ -93,7 +94,7 @@ def _differs_from_protocol(fam, config) -> bool:
 
 def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
-    from benchmark.core.paths import policy_dir, run_dir, runs_dir
+    from benchmark.core.paths import policy_dir, run_dir
     from benchmark.protocol.shipping import ship_run
     from benchmark.training.runs import SHIPPED
 
@@ -103,15 +104,16 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     run = Path(args.run) if args.run else run_dir(fam.name, args.skill, args.seed, runs_dir())
     dest = policy_dir(fam.name, args.skill, args.seed, results_dir())
     allow_short = args.allow_short
-    written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
-    for path in written:
-        print(f"wrote {path}")
-    if args.no_cells:
-        return
-    if not json.loads((dest / SHIPPED).read_text()).get("protocol", True):
-        print("not played: a run that is not the protocol's has no cells of the record")
-        return
-    publish_shipped([(fam.name, args.skill, args.seed)], args.workers)
+    with record_lock(runs_dir() / SHIP_LOCK):  # one ship of the record at a time
+        written = ship_run(fam, run, dest, args.skill, args.seed, args.force, allow_short)
+        for path in written:
+            print(f"wrote {path}")
+        if args.no_cells:
+            return
+        if not json.loads((dest / SHIPPED).read_text()).get("protocol", True):
+            print("not played: a run that is not the protocol's has no cells of the record")
+            return
+        publish_shipped([(fam.name, args.skill, args.seed)], args.workers)
 
 
 def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
@@ -190,8 +192,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print(f"sweep {plan.name} took {time.perf_counter() - start:.0f} s")
     if args.ship or args.ship_only:
         shipped: list[tuple[str, str, int]] = []
-        failed += ship_finished(plan, repository_root(), shipped=shipped)
-        publish_shipped(shipped, workers=2)
+        with record_lock(runs_dir() / SHIP_LOCK):  # one ship of the record at a time
+            failed += ship_finished(plan, repository_root(), shipped=shipped)
+            publish_shipped(shipped, workers=2)
     for line in failed:
         print(f"error: {line}", file=sys.stderr)
     return 1 if failed else 0
