@@ -19,7 +19,7 @@ from benchmark.cli.common import (
 )
 from benchmark.core.paths import results_dir
 from benchmark.core.seeds import PROTOCOL_EPISODES
-from benchmark.studies import STUDIES, Study
+from benchmark.studies import STUDIES, Study, dest
 
 
 def _cmd_study(study: Study, args: argparse.Namespace) -> None:
@@ -33,7 +33,7 @@ def _cmd_study(study: Study, args: argparse.Namespace) -> None:
     if not protocol and study.scratch_tables:  # its tables too: in a folder of its own
         episodes = plural(args.episodes, "episode").replace(" ", "-")
         root = root / f"{study.name.removesuffix('-tables')}-{episodes}"
-    flags = {dest: getattr(args, dest) for dest in map(_dest, study.flags)}
+    flags = {dest(flag): getattr(args, dest(flag)) for flag, _ in study.flags}
     run = StudyRun(
         results=results_dir(),
         root=root,
@@ -46,10 +46,6 @@ def _cmd_study(study: Study, args: argparse.Namespace) -> None:
         repo=results_dir().parent,
     )
     run_study(study, run)
-
-
-def _dest(flag: tuple[str, dict]) -> str:
-    return flag[0].removeprefix("--").replace("-", "_")
 
 
 def add(sub: argparse._SubParsersAction) -> None:

@@ -24,6 +24,13 @@ from benchmark.skills.rollout import WORLD_CHOICES
 Flag = tuple[str, dict[str, Any]]  # an option's name and its argparse keywords
 
 MISSING = "--missing"
+
+
+def dest(flag: str) -> str:
+    """A flag's name in the parsed arguments: ``--no-renders`` -> ``no_renders``."""
+    return flag.removeprefix("--").replace("-", "_")
+
+
 WORLD_FLAG: Flag = (
     "--world",
     {

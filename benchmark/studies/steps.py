@@ -43,7 +43,7 @@ from benchmark.reports.handoffs import handoff_table
 from benchmark.reports.notebook import run_notebook
 from benchmark.reports.report import paper_tables
 from benchmark.reports.transfer import perturbation_figure, perturbation_tables
-from benchmark.studies import MISSING, STUDIES, Study
+from benchmark.studies import MISSING, STUDIES, Study, dest
 from benchmark.studies.cells import play_available, play_cells
 
 
@@ -68,7 +68,7 @@ class StudyRun:
     """the repository whose docs quote the record, when ``root`` is the record"""
 
     def flag(self, name: str) -> Any:
-        return self.options.get(name.removeprefix("--").replace("-", "_"))
+        return self.options.get(dest(name))
 
 
 Files = dict[Path, str]
