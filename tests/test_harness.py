@@ -110,17 +110,30 @@ def write_toml(path, text):
     return path
 
 
+def _mixed_shipped_run(episodes: int) -> tuple[str, int]:
+    """A shipped DDPG run (skill, seed) that fails some but not most of its first
+    ``episodes``, read from its committed default file (whichever runs are shipped now)."""
+    record = Record.load(REPO / "results")
+    for skill in ("go-to-ball", "turn-and-shoot", "shoot-goalie"):
+        for seed, path in record.cell_files(skill, "ddpg", "default"):
+            rate = record.episodes(path)["success"].to_numpy(bool)[:episodes].mean()
+            if 0.1 <= rate <= 0.9:
+                return skill, seed
+    raise AssertionError("no shipped DDPG run both fails and succeeds early")
+
+
 def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
     # A shipped run that fails some of its first 20 episodes: both thresholds can bite.
-    records = evaluate(Cell("go-to-ball", "ddpg", training_seed=1), 20, workers=1)
+    skill, seed = _mixed_shipped_run(20)
+    records = evaluate(Cell(skill, "ddpg", training_seed=seed), 20, workers=1)
     rate = sum(r["success"] for r in records) / 20
     above, below = rate + 0.05, rate - 0.05
     assert 0.0 < below < rate < above <= 1.0
     write_tables(Record.load(tmp_path))
-    high = write_toml(tmp_path / "high.toml", f"[go-to-ball]\nddpg-seed1 = {above}\n")
-    low = write_toml(tmp_path / "low.toml", f"[go-to-ball]\nddpg-seed1 = {below}\n")
+    high = write_toml(tmp_path / "high.toml", f"[{skill}]\nddpg-seed{seed} = {above}\n")
+    low = write_toml(tmp_path / "low.toml", f"[{skill}]\nddpg-seed{seed} = {below}\n")
     ok, lines = run_check(high, episodes=20, workers=1, root=tmp_path)
-    assert not ok and lines[0].startswith("FAIL go-to-ball/ddpg-seed1")
+    assert not ok and lines[0].startswith(f"FAIL {skill}/ddpg-seed{seed}")
     ok, lines = run_check(low, episodes=20, workers=1, root=tmp_path)
     assert ok and lines[0].startswith("ok")
 
@@ -820,6 +833,7 @@ def test_a_runs_best_actor_is_a_default_only_cell_of_its_best_mode_where_it_ship
 
     run = tmp_path / "policies" / "ddpg" / "go-to-ball" / "seed1"
     shutil.copytree(REPO / "results" / "policies" / "ddpg" / "go-to-ball" / "seed1", run)
+    (run / "best.npz").unlink(missing_ok=True)  # the run as one whose best is its final actor
 
     def best_cells(cells):
         return [(c.profile, c.training_seed) for c, why in cells if c.controller == "ddpg-best"]
