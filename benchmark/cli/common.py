@@ -27,10 +27,6 @@ def output_root(protocol: bool, what: str | None = None) -> Path:
     return scratch_dir()
 
 
-def plural(n: int, word: str) -> str:
-    return f"{n} {word}" if n == 1 else f"{n} {word}s"
-
-
 def check_writable_file(path: str | None, flag: str) -> None:
     """A file the command will write: not a folder, and its parent not a file."""
     if path is None:

@@ -21,9 +21,9 @@ from benchmark.cli.common import (
     check_counts,
     check_writable_file,
     output_root,
-    plural,
 )
 from benchmark.core.paths import THRESHOLDS, results_dir, scratch_dir
+from benchmark.core.progress import plural
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.sim import PROFILES
 from benchmark.sim.params import TABLE_PROFILES

@@ -16,9 +16,9 @@ from benchmark.cli.common import (
     add_profile,
     add_skill,
     check_writable_file,
-    plural,
 )
 from benchmark.core.paths import results_dir
+from benchmark.core.progress import plural
 
 if TYPE_CHECKING:
     from benchmark.protocol.record import Record

@@ -15,9 +15,9 @@ from benchmark.cli.common import (
     add_workers,
     check_counts,
     output_root,
-    plural,
 )
 from benchmark.core.paths import results_dir
+from benchmark.core.progress import plural
 from benchmark.core.seeds import PROTOCOL_EPISODES
 from benchmark.studies import STUDIES, Study, dest
 
@@ -43,7 +43,7 @@ def _cmd_study(study: Study, args: argparse.Namespace) -> None:
         address=getattr(args, "address", None),
         options=flags,
         git=git,
-        repo=results_dir().parent,
+        repo=results_dir().parent if root == results_dir() else None,
     )
     run_study(study, run)
 

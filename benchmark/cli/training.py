@@ -19,10 +19,10 @@ from benchmark.cli.common import (
     check_counts,
     check_writable_folder,
     output_root,
-    plural,
 )
 from benchmark.core.locks import SHIP_LOCK, record_lock
 from benchmark.core.paths import results_dir, runs_dir
+from benchmark.core.progress import plural
 
 TABLE_FILES = ("table2_success.md", "table3_time.md", "table_reality_gap.md")
 

@@ -21,7 +21,7 @@ from benchmark.core.errors import BadInput
 
 SHIP_LOCK = ".ship.lock"  # under runs/, beside what ships
 SHIP_TIMEOUT_S = 3600.0  # ours: a ship takes minutes; an hour's wait is another ship stuck
-POLL_S = 1.0
+POLL_S = 1.0  # ours: how often a waiting ship tries the lock again
 
 
 @contextmanager

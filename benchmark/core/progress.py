@@ -11,6 +11,11 @@ WARMUP_S = 5.0  # ours: no ETA before this much of the session (imports, demonst
 WINDOW_S = 60.0  # ours: the rate is that of the last minute, so a phase change shows soon
 
 
+def plural(n: int, word: str) -> str:
+    """``1 episode``, ``5 episodes``: a count as a command says it."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def _clock(seconds: float) -> str:
     m, s = divmod(int(seconds + 0.5), 60)
     h, m = divmod(m, 60)

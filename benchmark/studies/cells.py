@@ -7,12 +7,9 @@ import time
 from pathlib import Path
 
 from benchmark.core.cluster import run_on_ray
+from benchmark.core.progress import plural
 from benchmark.protocol.harness import Cell, evaluate, play_cell, write_records
 from benchmark.skills.rollout import Worlds, summarise
-
-
-def plural(n: int, word: str) -> str:
-    return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
 def play_into(

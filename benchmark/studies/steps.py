@@ -65,7 +65,7 @@ class StudyRun:
     git: dict | None = None
     """the checkout's state as the run began (the record names it)"""
     repo: Path | None = None
-    """the repository whose docs quote the record, when ``root`` is the record"""
+    """the repository whose docs quote the record: given only when ``root`` is the record"""
 
     def flag(self, name: str) -> Any:
         return self.options.get(dest(name))
@@ -114,7 +114,7 @@ def paper_figures(record: Record, renders: bool) -> list[Path]:
 
 
 def _reproduce_finish(run: StudyRun, started: float) -> None:
-    if run.root == run.results and run.repo is not None:
+    if run.repo is not None:
         notebook = run_notebook(run.repo)
         if notebook is not None:
             print(f"wrote {notebook}")  # what the notebook shows is the record's
@@ -296,7 +296,7 @@ def run_study(study: Study, run: StudyRun) -> None:
     steps.play(run)
     if run.protocol or study.scratch_tables:
         record = Record.load(run.root)
-        for path in write_tables(record, run.repo if run.root == run.results else None):
+        for path in write_tables(record, run.repo):
             print(f"wrote {path}")
         for path in steps.figures(record, run):
             print(f"wrote {path}")
