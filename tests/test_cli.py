@@ -68,21 +68,22 @@ def test_gif_durations_keep_real_time():
         ["reproduce-tables", "--workers", "0"],
         ["tune-handcoded", "--episodes", "0"],
         ["ship", "cmaes", "--skill", "go-to-ball", "--seed", "-1"],
-        [
-            "evaluate",
-            "--skill",
-            "turn-and-shoot",
-            "--controller",
-            "handcoded-tuned",
-            "--policy",
-            "bogus.json",
-        ],
+        ["evaluate", "--skill", "dribble", "--controller", "handcoded"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "nobody"],
+        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "0"],
+        *(
+            ["evaluate", "--skill", "turn-and-shoot", "--controller", "handcoded-tuned", *policy]
+            for policy in (["--policy", "bogus.json"], ["--policy", "missing.json"])
+        ),
+        ["check", "--thresholds", "broken.toml"],
+        ["check", "--thresholds", "absent.toml"],
     ],
 )
-@pytest.mark.spot_check(key=lambda item: int(item.callspec.id.removeprefix("argv")) % 3)
+@pytest.mark.spot_check(key=lambda item: int(item.callspec.id.removeprefix("argv")) % 5)
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(argv, tmp_path):
     (tmp_path / "c.json").write_text("{corrupt")
     (tmp_path / "bogus.json").write_text('{"params": {"bogus": 1}}')
+    (tmp_path / "broken.toml").write_text("[go-to-ball\nhandcoded = ")
     before = sorted(tmp_path.rglob("*"))
     proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
     assert proc.returncode == 2, proc.stderr

@@ -170,35 +170,6 @@ def test_committed_thresholds_parse():
     }
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["evaluate", "--skill", "dribble", "--controller", "handcoded"],
-        ["evaluate", "--skill", "go-to-ball", "--controller", "nobody"],
-        ["evaluate", "--skill", "go-to-ball", "--controller", "handcoded", "--episodes", "0"],
-        [
-            "evaluate",
-            "--skill",
-            "turn-and-shoot",
-            "--controller",
-            "handcoded-tuned",
-            "--policy",
-            "missing.json",
-        ],
-        ["check", "--thresholds", "broken.toml"],
-        ["check", "--thresholds", "absent.toml"],
-    ],
-)
-def test_bad_input_one_line_nonzero_no_file(argv, tmp_path):
-    (tmp_path / "broken.toml").write_text("[go-to-ball\nhandcoded = ")
-    before = sorted(tmp_path.rglob("*"))
-    proc = benchmark_cli([*argv], cwd=tmp_path, env=rooted(tmp_path))
-    assert proc.returncode != 0
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error:"), proc.stderr
-    assert sorted(tmp_path.rglob("*")) == before
-
-
 def test_evaluate_cli_writes_csv(tmp_path):
     out = tmp_path / "gtb.csv"
     proc = subprocess.run(

@@ -144,21 +144,20 @@ def _play_job(args: tuple) -> dict:
 def play_all(
     pool,
     workers: int,
-    skill: str,
-    profile: str,
+    config: CmaesConfig,
     thetas: np.ndarray,
     seeds: np.ndarray,
     randomise_seed: int | None = None,
-    world: str = "reference",
     worlds: Worlds | None = None,
 ) -> dict:
-    """``play`` split by candidates over the pool's workers (same numbers for any split); the
-    pool's workers play on their own copies of the worlds it was made with, and without a pool
-    ``worlds`` plays."""
+    """``play_candidates`` on ``config``'s skill, profile and world, split by candidates over
+    the pool's workers (same numbers for any split); the pool's workers play on their own
+    copies of the worlds it was made with, and without a pool ``worlds`` plays."""
+    setting = (config.skill, config.profile)
     if pool is None:
-        return play_candidates(skill, profile, thetas, seeds, randomise_seed, world, worlds)
+        return play_candidates(*setting, thetas, seeds, randomise_seed, config.world, worlds)
     parts = np.array_split(np.arange(len(thetas)), workers)
-    jobs = [(skill, profile, thetas[p], seeds, randomise_seed, world) for p in parts if p.size]
+    jobs = [(*setting, thetas[p], seeds, randomise_seed, config.world) for p in parts if p.size]
     results = pool.map(_play_job, jobs)
     return {
         "returns": np.concatenate([r["returns"] for r in results]),
@@ -209,7 +208,7 @@ def _policy(config: CmaesConfig, theta: np.ndarray, **metadata: Any) -> LinearPo
 
 def _validate(pool, workers: int, config: CmaesConfig, thetas: np.ndarray) -> dict:
     seeds = np.asarray(train_validation_seeds(config.validation_episodes))
-    return play_all(pool, workers, config.skill, config.profile, thetas, seeds, world=config.world)
+    return play_all(pool, workers, config, thetas, seeds)
 
 
 def train(
@@ -238,17 +237,7 @@ def train(
             cma_s = time.perf_counter() - start
             seeds = generation_seeds(config, g)
             randomised = config.seed if config.randomise else None  # validation never does
-            played = play_all(
-                pool,
-                workers,
-                config.skill,
-                config.profile,
-                thetas,
-                seeds,
-                randomised,
-                config.world,
-                worlds,
-            )
+            played = play_all(pool, workers, config, thetas, seeds, randomised, worlds)
             fitness = played["returns"].mean(axis=1)
             t = time.perf_counter()
             es.tell(list(thetas), (-fitness).tolist())  # pycma minimises

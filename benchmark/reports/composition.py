@@ -31,7 +31,7 @@ from benchmark.core.paths import results_dir, split_run_name
 from benchmark.core.stats import product_difference_interval, wilson_interval
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import compare, sides
-from benchmark.reports.markdown import md_header
+from benchmark.reports.markdown import md_header, sections
 from benchmark.reports.tables import fmt, fmt_significant
 from benchmark.sim.params import TABLE_PROFILES
 
@@ -221,10 +221,8 @@ def composition_tables(record: Record) -> tuple[str, str] | None:
         "hand-overs would give; *difference* = the play's rate minus it, with a 95 % bootstrap "
         "interval (the play's and each primitive's episodes resampled each on its own).",
     ]
-    for profile in TABLE_PROFILES:
-        shown = [r for r in rows if r["profile"] == profile]
-        if shown:
-            md += _profile_section(profile, shown)
+    for profile, shown in sections(rows, "profile", TABLE_PROFILES):
+        md += _profile_section(profile, shown)
     md += ["", "## End to end against the plays", "", *_end_to_end_section(e2e)]
     return out, "\n".join(md) + "\n"
 

@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from typing import Any
 
 from benchmark.core.stats import wilson_interval
+
+
+def sections(rows: list[dict], key: str, order: Iterable) -> Iterator[tuple[Any, list[dict]]]:
+    """``(value, its rows)`` for each value of ``order`` that some row has as ``row[key]``, in
+    that order: a report's sections, with no empty one."""
+    for value in order:
+        part = [r for r in rows if r[key] == value]
+        if part:
+            yield value, part
 
 
 def md_header(columns: Sequence[str]) -> list[str]:

@@ -43,7 +43,7 @@ from benchmark.protocol.open_angle import (
     shooters,
 )
 from benchmark.protocol.record import Record
-from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.markdown import interval_text, md_header, sections
 from benchmark.reports.plotting import subplots
 from benchmark.reports.tables import fmt, fmt_significant, p_text
 
@@ -254,10 +254,7 @@ def open_angle_tables(record: Record) -> tuple[str, str] | None:
         "(a shoot-moving-goalie shooter's default cell). Pooled rows stack a family's runs, "
         "each against its own y\\*.",
     ]
-    for skill in SHOOTING_SKILLS:
-        mine = [r for r in rows if r["skill"] == skill]
-        if not mine:
-            continue
+    for skill, mine in sections(rows, "skill", SHOOTING_SKILLS):
         default = "static goalie at 0" if skill != REACTIVE_SKILL else "reactive goalie"
         md += [
             "",

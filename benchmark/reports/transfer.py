@@ -19,7 +19,7 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.record import Record
 from benchmark.reports.comparisons import Side, compare, sides
-from benchmark.reports.markdown import interval_text, md_header
+from benchmark.reports.markdown import interval_text, md_header, sections
 from benchmark.reports.plotting import subplots
 from benchmark.reports.presentation import shown
 from benchmark.reports.tables import fmt, fmt_significant
@@ -250,10 +250,7 @@ def perturbation_tables(record: Record) -> tuple[str, str] | None:
         "Success drop from `default` (positive: worse) with each perturbation alone, 95 % "
         "paired bootstrap interval; the largest drop of each row in bold.",
     ]
-    for skill in SKILLS:
-        part = [r for r in rows if r["skill"] == skill]
-        if not part:
-            continue
+    for skill, part in sections(rows, "skill", SKILLS):
         names = list(dict.fromkeys(r["controller"] for r in part))
         md += [
             "",

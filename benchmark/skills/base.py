@@ -48,6 +48,12 @@ def wrap_angles(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % TWO_PI - math.pi
 
 
+def to_robot_frame(c, s, x, y) -> tuple:
+    """The field-frame vector (x, y) in the frame of a robot whose heading has cosine ``c`` and
+    sine ``s`` (x ahead, y to the left): floats or arrays alike, rounded the same either way."""
+    return c * x + s * y, -s * x + c * y
+
+
 def angle_between(a: float, b: float) -> float:
     """The inferior (unsigned, <= pi) angle between two directions."""
     return abs(wrap_angle(a - b))

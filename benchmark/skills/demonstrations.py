@@ -7,9 +7,11 @@ shoot-goalie has none.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from benchmark.core.atomic import write_atomic
@@ -65,22 +67,33 @@ def generate_demonstrations(
         raise BadInput(f"n_transitions must be >= 1, got {n_transitions}")
     env = skill_class(skill)(profile=profile)
     action = np.asarray(demo_action, dtype=np.float32)
+
+    def start(episode: int) -> np.ndarray:  # one seed, then the episode stream it starts
+        return env.reset(seed=seed if episode == 0 else None, options={"demo": True})[0]
+
+    return _record(env, n_transitions, start, lambda obs: action)
+
+
+def _record(
+    env: gym.Env,
+    n_transitions: int,
+    start: Callable[[int], np.ndarray],
+    act: Callable[[np.ndarray], np.ndarray],
+) -> Demonstrations:
+    """Steps ``env`` with ``act`` until ``n_transitions`` transitions are recorded, starting
+    episode ``i`` (from 0) with ``start(i)``."""
     rows: list[tuple] = []
     episodes = successes = 0
-    obs, _ = env.reset(seed=seed, options={"demo": True})
+    obs = start(0)
     while len(rows) < n_transitions:
+        action = act(obs)
         next_obs, reward, terminated, truncated, info = env.step(action)
         rows.append((obs, action, reward, next_obs, terminated, truncated))
         obs = next_obs
         if terminated or truncated:
             episodes += 1
             successes += bool(info["success"])
-            obs, _ = env.reset(options={"demo": True})
-    return _from_rows(rows, episodes, successes)
-
-
-def _from_rows(rows: list[tuple], episodes: int, successes: int) -> Demonstrations:
-    """Recorded (obs, action, reward, next_obs, terminated, truncated) rows as arrays."""
+            obs = start(episodes)
     o, a, r, n, te, tr = zip(*rows, strict=True)
     return Demonstrations(
         obs=np.stack(o),
@@ -108,24 +121,15 @@ def record_controller(
     if n_transitions < 1:
         raise BadInput(f"n_transitions must be >= 1, got {n_transitions}")
     env = skill_class(skill)(profile=profile)
-    rows: list[tuple] = []
-    episodes = successes = 0
 
-    def start() -> np.ndarray:
-        controller.reset(seed + episodes)
-        return env.reset(seed=seed + episodes)[0]
+    def start(episode: int) -> np.ndarray:
+        controller.reset(seed + episode)
+        return env.reset(seed=seed + episode)[0]
 
-    obs = start()
-    while len(rows) < n_transitions:
-        action = np.asarray(controller.act(obs), dtype=np.float32)
-        next_obs, reward, terminated, truncated, info = env.step(action)
-        rows.append((obs, action, reward, next_obs, terminated, truncated))
-        obs = next_obs
-        if terminated or truncated:
-            episodes += 1
-            successes += bool(info["success"])
-            obs = start()
-    return _from_rows(rows, episodes, successes)
+    def act(obs: np.ndarray) -> np.ndarray:
+        return np.asarray(controller.act(obs), dtype=np.float32)
+
+    return _record(env, n_transitions, start, act)
 
 
 def save_demonstrations(demos: Demonstrations, path: str | Path) -> None:

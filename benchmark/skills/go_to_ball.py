@@ -13,7 +13,7 @@ from benchmark.sim.messages import CommandCol as C
 from benchmark.sim.messages import Measurement
 from benchmark.sim.messages import MeasurementCol as M
 from benchmark.sim.params import FieldParams
-from benchmark.skills.base import TWO_PI, SSLSkillEnv
+from benchmark.skills.base import TWO_PI, SSLSkillEnv, to_robot_frame
 from benchmark.skills.observations import (
     GO_TO_BALL_BOUNDS,
     GO_TO_BALL_FIELDS,
@@ -44,21 +44,18 @@ def go_to_ball_features(m: Measurement, field: FieldParams) -> list[float]:
     top, bottom = hy - m.robot_y, -hy - m.robot_y
     left, right = -hx - m.robot_x, hx - m.robot_x
     return [
-        c * dx + s * dy,
-        -s * dx + c * dy,
-        c * m.robot_vx + s * m.robot_vy,
-        -s * m.robot_vx + c * m.robot_vy,
+        *to_robot_frame(c, s, dx, dy),
+        *to_robot_frame(c, s, m.robot_vx, m.robot_vy),
         m.robot_omega,
         math.hypot(dx, dy),
-        s * top,
-        c * top,
-        s * bottom,
-        c * bottom,
-        c * left,
-        -s * left,
-        c * right,
-        -s * right,
+        *_line_features(c, s, top, bottom, left, right),
     ]
+
+
+def _line_features(c, s, top, bottom, left, right) -> list:
+    """The closest points of the four lines, (0, top), (0, bottom), (left, 0) and (right, 0)
+    from the robot, in its frame: ``to_robot_frame`` without its zero terms (floats or arrays)."""
+    return [s * top, c * top, s * bottom, c * bottom, c * left, -s * left, c * right, -s * right]
 
 
 def batch_go_to_ball_features(m: np.ndarray, field: FieldParams) -> list:
@@ -72,20 +69,11 @@ def batch_go_to_ball_features(m: np.ndarray, field: FieldParams) -> list:
     left, right = -hx - m[:, M.ROBOT_X], hx - m[:, M.ROBOT_X]
     vx, vy = m[:, M.ROBOT_VX], m[:, M.ROBOT_VY]
     return [
-        c * dx + s * dy,
-        -s * dx + c * dy,
-        c * vx + s * vy,
-        -s * vx + c * vy,
+        *to_robot_frame(c, s, dx, dy),
+        *to_robot_frame(c, s, vx, vy),
         m[:, M.ROBOT_OMEGA],
         list(map(math.hypot, dx.tolist(), dy.tolist())),
-        s * top,
-        c * top,
-        s * bottom,
-        c * bottom,
-        c * left,
-        -s * left,
-        c * right,
-        -s * right,
+        *_line_features(c, s, top, bottom, left, right),
     ]
 
 

@@ -13,7 +13,13 @@ from benchmark.sim.messages import CommandCol as C
 from benchmark.sim.messages import Measurement
 from benchmark.sim.messages import MeasurementCol as M
 from benchmark.sim.params import FieldParams
-from benchmark.skills.base import SSLSkillEnv, angle_between, wrap_angle, wrap_angles
+from benchmark.skills.base import (
+    SSLSkillEnv,
+    angle_between,
+    to_robot_frame,
+    wrap_angle,
+    wrap_angles,
+)
 from benchmark.skills.batch import Decided, OneStepDecisions, limit_time
 from benchmark.skills.observations import float32_columns
 
@@ -27,10 +33,8 @@ def goal_features(m: Measurement, field: FieldParams) -> list[float]:
     left = wrap_angle(math.atan2(gh - m.robot_y, gx - m.robot_x) - m.heading)
     right = wrap_angle(math.atan2(-gh - m.robot_y, gx - m.robot_x) - m.heading)
     return [
-        c * dx + s * dy,
-        -s * dx + c * dy,
-        c * m.ball_vx + s * m.ball_vy,
-        -s * m.ball_vx + c * m.ball_vy,
+        *to_robot_frame(c, s, dx, dy),
+        *to_robot_frame(c, s, m.ball_vx, m.ball_vy),
         m.robot_omega,
         math.hypot(gx - m.robot_x, m.robot_y),
         math.sin(left),
@@ -166,10 +170,8 @@ class ShootingEnv(SSLSkillEnv):
         left = wrap_angles(np.array(list(map(math.atan2, (gh - y).tolist(), ahead))) - heading)
         right = wrap_angles(np.array(list(map(math.atan2, (-gh - y).tolist(), ahead))) - heading)
         return [
-            c * dx + s * dy,
-            -s * dx + c * dy,
-            c * vx + s * vy,
-            -s * vx + c * vy,
+            *to_robot_frame(c, s, dx, dy),
+            *to_robot_frame(c, s, vx, vy),
             m[:, M.ROBOT_OMEGA],
             list(map(math.hypot, ahead, y.tolist())),
             np.sin(left),
