@@ -17,7 +17,15 @@ from baselines.cmaes.train import CmaesConfig, play_candidates, train
 from benchmark.core.errors import BadInput
 from benchmark.core.seeds import TRAIN_VALIDATION_BASE
 from benchmark.skills import skill_spec
-from benchmark.training.runs import CHECKPOINT, LOG, POLICY, SHIPPED_LOG, RunError, load_checkpoint
+from benchmark.training.runs import (
+    CHECKPOINT,
+    LOG,
+    POLICY,
+    SHIPPED_LOG,
+    VALIDATION,
+    RunError,
+    load_checkpoint,
+)
 
 # Small but real: the trainer's code paths, a few seconds in all.
 SMALL = CmaesConfig(
@@ -81,8 +89,13 @@ def test_numpy_global_generator_untouched(tmp_path):
     np.testing.assert_array_equal(before[1], after[1])
 
 
-def test_resume_after_a_kill_equals_the_uninterrupted_run(tmp_path, monkeypatch):
-    whole = run(tmp_path, "whole", workers=1)
+@pytest.mark.parametrize("validate_every", [None, 1])
+def test_resume_after_a_kill_equals_the_uninterrupted_run(validate_every, tmp_path, monkeypatch):
+    """With ``validate_every`` (tuning's curve) the curve resumes too, and each validation is
+    told as it is measured."""
+    config = replace(SMALL, validate_every=validate_every)
+    told = []
+    whole = run(tmp_path, "whole", config, workers=1, on_validation=lambda *a: told.append(a))
     save = cmaes_train.save_checkpoint
 
     def save_then_die(run_dir, family, config, state):
@@ -92,13 +105,20 @@ def test_resume_after_a_kill_equals_the_uninterrupted_run(tmp_path, monkeypatch)
 
     monkeypatch.setattr(cmaes_train, "save_checkpoint", save_then_die)
     with pytest.raises(KeyboardInterrupt):
-        run(tmp_path, "killed", workers=1)
+        run(tmp_path, "killed", config, workers=1)
     monkeypatch.setattr(cmaes_train, "save_checkpoint", save)
-    saved = load_checkpoint(tmp_path / "killed", "cmaes", asdict(SMALL.resolved()))
+    saved = load_checkpoint(tmp_path / "killed", "cmaes", asdict(config.resolved()))
     assert saved["generation"] == 2
-    train(SMALL, tmp_path / "killed", resume=True, show=False, workers=1)
+    train(config, tmp_path / "killed", resume=True, show=False, workers=1)
     for name in (POLICY, "policy_best.json"):
         assert (whole / name).read_text() == (tmp_path / "killed" / name).read_text()
+    if validate_every is None:
+        assert not told and not (whole / VALIDATION).exists()
+    else:
+        curve = json.loads((whole / VALIDATION).read_text())
+        assert (tmp_path / "killed" / VALIDATION).read_text() == (whole / VALIDATION).read_text()
+        assert list(curve["successes"]) == [f"generation{g:06d}" for g in (1, 2, 3, 4)]
+        assert told == [(int(name[-6:]), k / 4) for name, k in curve["successes"].items()]
     strip = lambda p: [line.split(",")[:8] for line in (p / LOG).read_text().splitlines()]
     assert strip(whole) == strip(tmp_path / "killed")
 

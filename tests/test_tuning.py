@@ -2,13 +2,22 @@
 trial's score, and a tiny study that runs, records and repeats itself from its seed."""
 
 import csv
+import json
 
 import pytest
 from conftest import rooted
 
 from baselines.registry import family
 from benchmark.core.errors import BadInput
-from benchmark.protocol.tuning import open_fields, protocol_steps, trial_score, tune
+from benchmark.protocol.tuning import (
+    grid,
+    open_fields,
+    protocol_steps,
+    trial_fields,
+    trial_score,
+    tune,
+    tuning_description,
+)
 from benchmark.reports.tuning import write_tuning_table
 
 
@@ -28,6 +37,31 @@ def test_a_trial_scores_the_mean_of_its_last_three_snapshots():
     counts = {"step00030000.npz": 10, "step00010000.npz": 200, "step00020000.npz": 40}
     validation = {"episodes": 200, "successes": {**counts, "step00040000.npz": 70}}
     assert trial_score(validation) == pytest.approx((40 + 10 + 70) / 3 / 200)
+    # CMA-ES's curve is of its mean by generation, ordered as numbers, not as names
+    means = {"generation000100": 30, "generation000050": 200, "generation000200": 6}
+    assert trial_score({"episodes": 100, "successes": {**means, "generation000150": 9}}) == (
+        pytest.approx((30 + 9 + 6) / 3 / 100)
+    )
+
+
+def test_cmaes_searches_what_the_paper_leaves_open_as_a_grid_of_quarter_runs():
+    fixed = {"sigma0", "population", "generations"}  # paper §IV-A
+    space = open_fields(family("cmaes"), "turn-and-shoot")
+    assert set(space) == {"episodes_per_candidate"} and not fixed & set(space)
+    assert grid(space, 12) == {"episodes_per_candidate": [1, 2, 4, 8]}
+    assert grid(space, 3) is None  # more points than trials: TPE draws them
+    assert grid(open_fields(family("td3"), "turn-and-shoot"), 12) is None  # intervals
+    assert protocol_steps(family("cmaes"), "go-to-ball") == 250  # of the paper's 1,000
+    fields = trial_fields(family("cmaes"), 250)
+    assert fields == {"generations": 250, "validate_every": 50, "validation_episodes": 200}
+    assert trial_fields(family("ddpg"), 50_000)["snapshot_every"] == 10_000
+    assert "(its config's `CMAES_SEARCH`) once, a grid of 4" in tuning_description("cmaes")
+    with pytest.raises(BadInput, match="cmaes-dr declares no search space"):
+        open_fields(family("cmaes-dr"), "turn-and-shoot")
+    # the tuned value, once chosen, fills in where a config leaves it open; ours is 4
+    assert family("cmaes").config(skill="go-to-ball").resolved().episodes_per_candidate == 4
+    config = family("cmaes").config(skill="go-to-ball", episodes_per_candidate=2)
+    assert config.resolved().episodes_per_candidate == 2
 
 
 @pytest.mark.slow
@@ -55,7 +89,7 @@ def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_p
     assert tables[0] == tables[1]  # the same seed, the same trials and scores (not CPU s)
 
 
-@pytest.mark.parametrize("name", ["ddpg", "td3", "sac"])
+@pytest.mark.parametrize("name", ["ddpg", "td3", "sac", "cmaes"])
 def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
     """Where results/tuning/<family>/<skill>.csv holds a finished study, the family's config
     takes its chosen values on that skill; where none does, the config claims none."""
@@ -74,6 +108,29 @@ def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
             assert all(getattr(resolved, k) == v for k, v in chosen.items())
         else:
             assert skill not in fam.config.tuned, f"{name} {skill}: tuned with no record"
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(600)
+def test_a_tiny_cmaes_grid_plays_each_point_once_and_repeats_itself(tmp_path, monkeypatch):
+    tables = []
+    for k in (1, 2):
+        root = tmp_path / f"root{k}"
+        monkeypatch.setenv("SSL_BENCH_ROOT", rooted(root)["SSL_BENCH_ROOT"])
+        (path,) = tune("cmaes", "shoot-goalie", root, steps=5, out=lambda _: None)
+        assert path.relative_to(root).as_posix() == "scratch/tuning/cmaes/shoot-goalie.csv"
+        with path.open() as f:
+            rows = list(csv.DictReader(f))
+        assert sorted(int(r["episodes_per_candidate"]) for r in rows) == [1, 2, 4, 8]
+        assert {(r["state"], r["last_step"]) for r in rows} == {("complete", "5")}
+        curve = root / "runs/tuning/cmaes/shoot-goalie/generations5/trial000/validation.json"
+        assert len(json.loads(curve.read_text())["successes"]) == 5  # one a generation
+        table = write_tuning_table(path).read_text()
+        assert "of at most 5 generations" in table and "| last generation |" in table
+        again = tune("cmaes", "shoot-goalie", root, steps=5, out=print)  # a grid played out
+        assert again == [path] and len(list(csv.DictReader(path.open()))) == 4
+        tables.append([{k: v for k, v in r.items() if k != "cpu_s"} for r in rows])
+    assert tables[0] == tables[1]
 
 
 def test_the_chosen_values_are_the_best_completed_trials_as_its_fields_take_them(tmp_path):

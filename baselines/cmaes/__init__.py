@@ -4,11 +4,12 @@ trainer (``train``)."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 from pathlib import Path
 
-from baselines.cmaes.config import CmaesConfig, CmaesDrConfig
+from baselines.cmaes.config import CMAES_SEARCH, CmaesConfig, CmaesDrConfig
 from baselines.cmaes.policy import LinearPolicy, load_policy
 from baselines.family import Family, RunRecord, robust_variant
 from benchmark.core.errors import BadInput
@@ -51,6 +52,7 @@ FAMILY = Family(
     policy_file=POLICY,
     describe_run=describe_run,
     budget_field="generations",
+    search_space=CMAES_SEARCH,
 )
 
 
@@ -69,5 +71,6 @@ DR_FAMILY = robust_variant(
     "CMA-ES over randomised worlds (ours: domain randomisation, not in the paper)",
     CmaesDrConfig,
 )
+DR_FAMILY = dataclasses.replace(DR_FAMILY, search_space=None)  # it takes CMA-ES's tuned values
 
 __all__ = ["DR_FAMILY", "FAMILY", "LinearPolicy", "load_policy", "make_cmaes", "make_cmaes_dr"]

@@ -11,7 +11,9 @@ A run is exactly ``generations`` generations: pycma's termination tests are neve
 
 from __future__ import annotations
 
+import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -29,6 +31,7 @@ from benchmark.skills import skill_spec
 from benchmark.skills.rollout import Worlds, play_on_batched_world
 from benchmark.training.runs import (
     POLICY,
+    VALIDATION,
     open_run,
     run_progress,
     save_checkpoint,
@@ -212,9 +215,16 @@ def _validate(pool, workers: int, config: CmaesConfig, thetas: np.ndarray) -> di
 
 
 def train(
-    config: CmaesConfig, run: Path, resume: bool = False, workers: int = 2, show: bool = True
+    config: CmaesConfig,
+    run: Path,
+    resume: bool = False,
+    workers: int = 2,
+    show: bool = True,
+    on_validation: Callable[[int, float], None] | None = None,
 ) -> dict[str, Any]:
-    """Run (or resume) a training into the folder ``run``; returns the shipped policy's summary."""
+    """Run (or resume) a training into the folder ``run``; returns the shipped policy's summary.
+    With ``config.validate_every``, ``on_validation(generation, rate)`` is told each of the
+    mean's validation rates as it is measured (tuning's pruner)."""
     config = config.resolved()
     key = asdict(config)
     state = open_run(run, config.family, key, resume)
@@ -266,6 +276,10 @@ def train(
                 }
             )
             state["generation"] = g + 1
+            if config.validate_every and state["generation"] % config.validate_every == 0:
+                rate = _validate_mean(pool, workers, config, run, state)
+                if on_validation is not None:
+                    on_validation(state["generation"], rate)
             if state["generation"] % config.checkpoint_every == 0 or g + 1 == config.generations:
                 save_checkpoint(run, config.family, key, state)
                 write_log(run, LOG_HEADER, rows)
@@ -277,6 +291,19 @@ def train(
     finally:
         if pool is not None:
             pool.close()
+
+
+def _validate_mean(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> float:
+    """The strategy's mean on the validation episodes, added to the run's curve (its state, so
+    that a resumed run keeps it, and ``validation.json``, as an actor-critic run's snapshots
+    are); its success rate."""
+    played = _validate(pool, workers, config, np.asarray(state["es"].mean)[None])
+    successes = int(played["success"][0].sum())
+    curve = state.setdefault("curve", {})
+    curve[f"generation{state['generation']:06d}"] = successes
+    validation = {"episodes": config.validation_episodes, "policy": "mean", "successes": curve}
+    write_text_atomic(run / VALIDATION, json.dumps(validation, indent=1) + "\n")
+    return successes / config.validation_episodes
 
 
 def _finish(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> dict[str, Any]:
@@ -314,12 +341,18 @@ def _finish(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> 
     return {"chosen": chosen, **validation[chosen], "validation": validation}
 
 
-def train_run(config: CmaesConfig, run: Path, resume: bool = False, workers: int = 2) -> str:
+def train_run(
+    config: CmaesConfig,
+    run: Path,
+    resume: bool = False,
+    workers: int = 2,
+    on_validation: Callable[[int, float], None] | None = None,
+) -> str:
     """The family's trainer (``baselines.family.Family.trainer``): one run, its summary line."""
     if workers < 1:
         raise BadInput(f"--workers must be >= 1, got {workers}")
     config = config.resolved()
-    result = train(config, run, resume=resume, workers=workers)
+    result = train(config, run, resume=resume, workers=workers, on_validation=on_validation)
     val = result["validation"]
     return (
         f"{config.family} {config.skill} seed {config.seed}: {config.generations} generations -> "

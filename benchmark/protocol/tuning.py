@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import math
 import shutil
 import warnings
 from collections.abc import Mapping
@@ -48,9 +49,33 @@ TRIAL_HEADER = ["trial", "state", "value", "last_step", "steps", "cpu_s"]
 STARTUP_TRIALS = 4  # trials the sampler draws at random and the pruner never prunes before
 
 
+VALIDATIONS = 5  # a trial's validation curve: five points, as 10,000 of 50,000 steps give
+
+
 def protocol_steps(fam: Family, skill: str) -> int:
-    """A trial's steps in the protocol's tuning: a quarter of the family's budget."""
-    return fam.config(skill=skill).resolved().total_steps // BUDGET_SHARE
+    """A trial's budget in the protocol's tuning, in the family's unit (steps, or CMA-ES's
+    generations): a quarter of the family's budget."""
+    return getattr(fam.config(skill=skill).resolved(), fam.budget_field) // BUDGET_SHARE
+
+
+def budget_unit(fam: Family) -> str:
+    """What a trial's budget counts: CMA-ES's generations, or an actor-critic's steps."""
+    return "generations" if fam.budget_field == "generations" else "steps"
+
+
+def trial_fields(fam: Family, budget: int) -> dict[str, Any]:
+    """What a trial of ``budget`` sets in the family's config besides the sampled values: the
+    budget and a curve on the 200 validation episodes: an actor-critic's snapshot every 10,000
+    steps (no curve of evaluation-style episodes), CMA-ES's mean every fifth of the trial."""
+    if budget_unit(fam) == "generations":
+        every = max(1, budget // VALIDATIONS)
+        return {"generations": budget, "validate_every": every, "validation_episodes": 200}
+    return {
+        "total_steps": budget,
+        "snapshot_every": min(10_000, budget),
+        "validation_episodes": 200,
+        "curve_episodes": 0,
+    }
 
 
 def open_fields(fam: Family, skill: str) -> dict[str, Searched]:
@@ -58,12 +83,14 @@ def open_fields(fam: Family, skill: str) -> dict[str, Searched]:
     makes moot (the kick where the skill has none; the demonstrations' share and source where
     the protocol trains without demonstrations)."""
     if fam.search_space is None:
-        raise BadInput(f"{fam.name} declares no search space (td3-dr takes TD3's tuned values)")
+        raise BadInput(
+            f"{fam.name} declares no search space (a robust twin takes its base's tuned values)"
+        )
     config = fam.config(skill=skill).resolved()
     moot = set()
     if skill_class(skill).kick_index is None:
         moot.add("kick")
-    if not config.demonstrations:
+    if not getattr(config, "demonstrations", 0):
         moot |= {"demo_fraction", "demo_source"}
     if skill_spec(skill).demo_action is None:
         moot.add("demo_source")  # no hand-coded demonstrator's episodes to use either
@@ -82,15 +109,28 @@ def sampled(trial, space: Mapping[str, Searched]) -> dict[str, Any]:
 
 
 def trial_score(validation: dict[str, Any]) -> float:
-    """The mean of the last ``SCORED_SNAPSHOTS`` snapshots' validation rates."""
-    counts = sorted(validation["successes"].items(), key=lambda kv: snapshot_step(kv[0]))
+    """The mean of the last ``SCORED_SNAPSHOTS`` validation rates of a run's curve (an
+    actor-critic's snapshots, ``step00010000.npz``; CMA-ES's means, ``generation000050``)."""
+    counts = sorted(validation["successes"].items(), key=lambda kv: _curve_point(kv[0]))
     last = [k for _, k in counts[-SCORED_SNAPSHOTS:]]
     return sum(last) / len(last) / validation["episodes"]
 
 
-def _open_study(folder: Path, study_name: str):
-    """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed, median
-    pruning, each trial's heartbeat watched (a killed trial is tried once more)."""
+def grid(space: Mapping[str, Searched], trials: int) -> dict[str, list] | None:
+    """``space`` as a grid of every combination, where it is one of choices only with no more
+    combinations than ``trials`` (CMA-ES's): TPE would draw some twice, and a trial at the
+    tuning seed is deterministic, so each is played once instead; None otherwise."""
+    if any(s.choices is None for s in space.values()):
+        return None
+    if math.prod(len(s.choices) for s in space.values()) > trials:
+        return None
+    return {name: list(s.choices) for name, s in space.items()}
+
+
+def _open_study(folder: Path, study_name: str, grid_space: dict[str, list] | None = None):
+    """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed (or every point
+    of ``grid_space``, in an order drawn from that seed), median pruning, each trial's
+    heartbeat watched (a killed trial is tried once more)."""
     import optuna  # the tune extra: ``tune`` said so in one line where it is missing
     from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
 
@@ -106,7 +146,11 @@ def _open_study(folder: Path, study_name: str):
     return optuna.create_study(
         study_name=study_name,
         storage=storage,
-        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
+        sampler=(
+            optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS)
+            if grid_space is None
+            else optuna.samplers.GridSampler(grid_space, seed=SAMPLER_SEED)
+        ),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
         direction="maximize",
         load_if_exists=True,
@@ -133,20 +177,18 @@ def tune(
     space = open_fields(fam, skill)
     steps = protocol_steps(fam, skill) if steps is None else steps
     protocol = trials == TUNING_TRIALS and steps == protocol_steps(fam, skill)
-    folder = root / "runs" / "tuning" / name / skill / f"steps{steps}"
+    unit = budget_unit(fam)
+    folder = root / "runs" / "tuning" / name / skill / f"{unit}{steps}"
     folder.mkdir(parents=True, exist_ok=True)
-    study = _open_study(folder, f"{name}-{skill}-{steps}")
+    grid_space = grid(space, trials)
+    study = _open_study(folder, f"{name}-{skill}-{steps}", grid_space)
+    if grid_space is not None:  # a grid ends when each point is played
+        trials = math.prod(len(v) for v in grid_space.values())
 
     def objective(trial) -> float:
         values = sampled(trial, space)
         config = fam.config(
-            skill=skill,
-            seed=TUNING_SEED,
-            total_steps=steps,
-            snapshot_every=min(10_000, steps),
-            validation_episodes=200,
-            curve_episodes=0,
-            **values,
+            skill=skill, seed=TUNING_SEED, **trial_fields(fam, steps), **values
         ).resolved()
         run = folder / f"trial{trial.number:03d}"
         shutil.rmtree(run, ignore_errors=True)  # a retried trial starts over
@@ -154,8 +196,9 @@ def tune(
         def report(step: int, rate: float) -> None:
             trial.report(rate, step)
             if trial.should_prune():
-                out(f"{name} {skill} trial {trial.number}: pruned at {step} steps ({rate:.3f})")
-                raise optuna.TrialPruned(f"pruned at {step} steps ({rate:.3f})")
+                said = f"pruned at {step} {unit} ({rate:.3f})"
+                out(f"{name} {skill} trial {trial.number}: {said}")
+                raise optuna.TrialPruned(said)
 
         trainer = dataclasses.replace(
             fam, trainer_options={**fam.trainer_options, "on_validation": report}
@@ -184,13 +227,35 @@ def tune(
 
 def tuning_description(fam_name: str) -> str:
     """How a family's trials were drawn and scored, for its table."""
-    return (
-        f"Optuna's TPE sampler (seed {SAMPLER_SEED}, {STARTUP_TRIALS} random trials first) and "
-        f"median pruner over `{fam_name}`'s declared search space (its config's "
-        f"`{fam_name.upper().replace('-', '_')}_SEARCH`), at training seed {TUNING_SEED}, every "
-        "snapshot on the 200 validation episodes; a trial's value is the mean of its last "
-        f"{SCORED_SNAPSHOTS} snapshots' rates."
-    )
+    fam = family(fam_name)
+    declared = f"`{fam_name}`'s declared search space (its config's `{_search_name(fam_name)}`)"
+    points = grid(fam.search_space or {}, TUNING_TRIALS)
+    if points is None:
+        drawn = (
+            f"Optuna's TPE sampler (seed {SAMPLER_SEED}, {STARTUP_TRIALS} random trials first) "
+            f"and median pruner over {declared}"
+        )
+    else:
+        drawn = (
+            f"Every point of {declared} once, a grid of {math.prod(map(len, points.values()))} "
+            f"where TPE's {TUNING_TRIALS} trials would repeat points (Optuna's grid sampler, "
+            f"seed {SAMPLER_SEED}; median pruner)"
+        )
+    if budget_unit(fam) == "generations":
+        curve = (
+            "its strategy's mean on the 200 validation episodes every fifth of the trial; a "
+            f"trial's value is the mean of its last {SCORED_SNAPSHOTS} validations' rates."
+        )
+    else:
+        curve = (
+            "every snapshot on the 200 validation episodes; a trial's value is the mean of its "
+            f"last {SCORED_SNAPSHOTS} snapshots' rates."
+        )
+    return f"{drawn}, at training seed {TUNING_SEED}, {curve}"
+
+
+def _search_name(fam_name: str) -> str:
+    return f"{fam_name.upper().replace('-', '_')}_SEARCH"
 
 
 def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest: Path):
@@ -236,6 +301,13 @@ def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, An
         else:
             out[name] = next(c for c in s.choices if str(c) == best[name])
     return out
+
+
+def _curve_point(name: str) -> int:
+    """The step or generation a curve's entry is of."""
+    if name.startswith("generation"):
+        return int(name.removeprefix("generation"))
+    return snapshot_step(name)
 
 
 def _shown(value: Any) -> str:

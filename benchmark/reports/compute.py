@@ -11,11 +11,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from baselines.registry import learned_families
+from baselines.registry import family, learned_families
 from benchmark.core.atomic import csv_text
 from benchmark.core.paths import policy_dir, shipped_seeds
 from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.record import Record
+from benchmark.protocol.tuning import budget_unit
 from benchmark.reports.markdown import md_header
 from benchmark.skills import SKILLS
 from benchmark.training.runs import log_path
@@ -139,9 +140,11 @@ def tuning_effort(results: Path) -> list[str]:
         df = pd.read_csv(path)
         pruned = int((df["state"] == "pruned").sum())
         trained = int(df["last_step"].fillna(0).sum())
+        unit = budget_unit(family(path.parent.name))
+        shown = "" if unit == "steps" else f" {unit}"  # the columns count steps unless said
         lines.append(
             f"| {path.parent.name} | {path.stem} | {len(df)} ({pruned}) | "
-            f"{int(df['steps'].max()):,} | {trained:,} | {df['cpu_s'].sum():,.0f} |"
+            f"{int(df['steps'].max()):,}{shown} | {trained:,}{shown} | {df['cpu_s'].sum():,.0f} |"
         )
     return lines
 

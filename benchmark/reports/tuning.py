@@ -7,8 +7,9 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from baselines.registry import family
 from benchmark.core.atomic import write_text_atomic
-from benchmark.protocol.tuning import TRIAL_HEADER, best_trial, tuning_description
+from benchmark.protocol.tuning import TRIAL_HEADER, best_trial, budget_unit, tuning_description
 from benchmark.reports.markdown import md_header, md_row
 
 
@@ -20,14 +21,15 @@ def tuning_markdown(csv_path: Path) -> str:
         rows = list(reader)
     steps = max((int(r["steps"]) for r in rows), default=0)
     cpu_s = sum(float(r["cpu_s"] or 0) for r in rows)
+    unit = budget_unit(family(fam))
     md = [
         f"# Tuning: {fam} on {skill}",
         "",
-        f"{tuning_description(fam)} {len(rows)} trials of at most {steps:,} steps; effort "
-        f"{len(rows)} × {steps:,} steps at most, {cpu_s:,.0f} CPU s of training. Written by "
+        f"{tuning_description(fam)} {len(rows)} trials of at most {steps:,} {unit}; effort "
+        f"{len(rows)} × {steps:,} {unit} at most, {cpu_s:,.0f} CPU s of training. Written by "
         "`python -m benchmark tune`.",
         "",
-        *md_header(["trial", "state", "value", "last step", *space]),
+        *md_header(["trial", "state", "value", f"last {unit.removesuffix('s')}", *space]),
         *(
             md_row([r["trial"], r["state"], r["value"], r["last_step"], *(r[k] for k in space)])
             for r in rows
