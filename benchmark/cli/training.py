@@ -226,15 +226,19 @@ def add(sub: argparse._SubParsersAction) -> None:
         "tune",
         help="tune a learned family's open values on a skill (Optuna; equal effort per family)",
         description="Trials of the family's declared search space (TPE, median pruning on the "
-        "validation curve), stored in SQLite under runs/tuning/ (resumed after a kill, "
-        "shareable by two processes), then results/tuning/FAMILY/SKILL.{csv,md}; other "
-        "trials or steps than the protocol's (12, a quarter of the budget) write to scratch/.",
+        "validation curve; a space of a few choices, CMA-ES's, as a grid), stored in SQLite "
+        "under runs/tuning/ (resumed after a kill, shareable by two processes), then "
+        "results/tuning/FAMILY/SKILL.{csv,md}; other trials or steps than the protocol's (12, "
+        "a quarter of the budget) write to scratch/.",
     )
-    p.add_argument("family", help="a learned family with a search space (ddpg, td3, sac)")
+    p.add_argument("family", help="a learned family with a search space (ddpg, td3, sac, cmaes)")
     add_skill(p)
     p.add_argument("--trials", type=int, default=12, help="finished trials (default 12)")
     p.add_argument(
-        "--steps", type=int, default=None, help="steps a trial (default: a quarter of the budget)"
+        "--steps",
+        type=int,
+        default=None,
+        help="a trial's budget, in steps (CMA-ES: generations; default: a quarter of the budget)",
     )
     p.set_defaults(func=_cmd_tune_family)
 
