@@ -164,3 +164,25 @@ def test_compute_md_gives_each_committed_studys_effort(tmp_path):
     text = "\n".join(",".join(r) for r in [TRIAL_HEADER, *rows]) + "\n"
     (folder / "turn-and-shoot.csv").write_text(text)
     assert tuning_effort(tmp_path)[-1] == "| td3 | turn-and-shoot | 2 (1) | 50,000 | 70,000 | 550 |"
+
+
+def test_a_killed_trial_counts_in_the_effort_not_in_the_trials(tmp_path):
+    """A trial killed with its process (Optuna's "fail") is tried again as a trial of its own:
+    the record keeps it, its steps and CPU seconds count in the effort, and the trial count
+    is of finished trials."""
+    from benchmark.protocol.tuning import TRIAL_HEADER
+    from benchmark.reports.compute import tuning_effort
+    from benchmark.reports.tuning import tuning_markdown
+
+    folder = tmp_path / "tuning" / "td3"
+    folder.mkdir(parents=True)
+    rows = [["0", "fail", "", "20000", "50000", "100.0"],
+            ["1", "complete", "0.5", "50000", "50000", "400.0"],
+            ["2", "complete", "0.5", "50000", "50000", "400.0"]]  # fmt: skip
+    path = folder / "turn-and-shoot.csv"
+    path.write_text("\n".join(",".join(r) for r in [TRIAL_HEADER, *rows]) + "\n")
+    line = "| td3 | turn-and-shoot | 2 (0; 1 killed, tried again) | 50,000 | 120,000 | 900 |"
+    assert tuning_effort(tmp_path)[-1] == line
+    md = tuning_markdown(path)
+    assert "2 trials of at most 50,000 steps (trials 0 were killed" not in md
+    assert "2 trials of at most 50,000 steps (trial 0 was killed with its process" in md

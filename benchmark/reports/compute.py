@@ -18,6 +18,7 @@ from benchmark.protocol.provenance import training_compute
 from benchmark.protocol.record import Record
 from benchmark.protocol.tuning import budget_unit
 from benchmark.reports.markdown import md_header
+from benchmark.reports.tuning import FINISHED
 from benchmark.skills import SKILLS
 from benchmark.training.runs import log_path
 
@@ -139,11 +140,14 @@ def tuning_effort(results: Path) -> list[str]:
     for path in found:
         df = pd.read_csv(path)
         pruned = int((df["state"] == "pruned").sum())
+        finished = int(df["state"].isin(FINISHED).sum())
+        killed = int((df["state"] == "fail").sum())
+        shown_killed = f"; {killed} killed, tried again" if killed else ""
         trained = int(df["last_step"].fillna(0).sum())
         unit = budget_unit(family(path.parent.name))
         shown = "" if unit == "steps" else f" {unit}"  # the columns count steps unless said
         lines.append(
-            f"| {path.parent.name} | {path.stem} | {len(df)} ({pruned}) | "
+            f"| {path.parent.name} | {path.stem} | {finished} ({pruned}{shown_killed}) | "
             f"{int(df['steps'].max()):,}{shown} | {trained:,}{shown} | {df['cpu_s'].sum():,.0f} |"
         )
     return lines

@@ -22,12 +22,13 @@ def tuning_markdown(csv_path: Path) -> str:
     steps = max((int(r["steps"]) for r in rows), default=0)
     cpu_s = sum(float(r["cpu_s"] or 0) for r in rows)
     unit = budget_unit(family(fam))
+    finished = sum(r["state"] in FINISHED for r in rows)
     md = [
         f"# Tuning: {fam} on {skill}",
         "",
-        f"{tuning_description(fam)} {len(rows)} trials of at most {steps:,} {unit}; effort "
-        f"{len(rows)} × {steps:,} {unit} at most, {cpu_s:,.0f} CPU s of training. Written by "
-        "`python -m benchmark tune`.",
+        f"{tuning_description(fam)} {finished} trials of at most {steps:,} {unit}"
+        f"{killed_text(rows)}; effort {finished} × {steps:,} {unit} at most, {cpu_s:,.0f} CPU s "
+        "of training. Written by `python -m benchmark tune`.",
         "",
         *md_header(["trial", "state", "value", f"last {unit.removesuffix('s')}", *space]),
         *(
@@ -43,6 +44,21 @@ def tuning_markdown(csv_path: Path) -> str:
     else:
         md.append("Chosen: none yet (no trial completed).")
     return "\n".join(md) + "\n"
+
+
+FINISHED = ("complete", "pruned")  # a "fail" is a trial killed with its process
+
+
+def killed_text(rows: list[dict[str, str]]) -> str:
+    """What a study's killed trials were, where it has any: each is tried again once, with
+    the same values, as a trial of its own (``benchmark.protocol.tuning``), and the CPU
+    seconds it spent count in the effort."""
+    killed = [r["trial"] for r in rows if r["state"] == "fail"]
+    if not killed:
+        return ""
+    if len(killed) == 1:
+        return f" (trial {killed[0]} was killed with its process and tried again)"
+    return f" (trials {', '.join(killed)} were killed with their processes and tried again)"
 
 
 def write_tuning_table(csv_path: Path) -> Path:
