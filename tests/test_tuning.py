@@ -103,7 +103,7 @@ def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
         path = records / f"{skill}.csv"
         if path.is_file():
             chosen = chosen_values(path, open_fields(fam, skill))
-            assert fam.config.tuned[skill] == chosen, (name, skill)
+            assert fam.config.tuned.get(skill, {}) == chosen, (name, skill)
             resolved = fam.config(skill=skill).resolved()
             assert all(getattr(resolved, k) == v for k, v in chosen.items())
         else:
@@ -136,6 +136,7 @@ def test_a_tiny_cmaes_grid_plays_each_point_once_and_repeats_itself(tmp_path, mo
 def test_the_chosen_values_are_the_best_completed_trials_as_its_fields_take_them(tmp_path):
     from benchmark.core.config import Searched
     from benchmark.protocol.tuning import TRIAL_HEADER, chosen_values
+    from benchmark.reports.tuning import tuning_markdown
 
     space = {"tau": Searched(low=1e-3, high=1e-2, log=True), "n_step": Searched(choices=(1, 3))}
     rows = [
@@ -144,12 +145,22 @@ def test_the_chosen_values_are_the_best_completed_trials_as_its_fields_take_them
         ["2", "complete", "0.6000", "50000", "50000", "1.0", "0.004213", "3"],
         ["3", "complete", "0.6000", "50000", "50000", "1.0", "0.009", "1"],
     ]
-    path = tmp_path / "turn-and-shoot.csv"
+    path = tmp_path / "td3" / "turn-and-shoot.csv"  # a family's folder: the table names it
+    path.parent.mkdir()
     path.write_text(
         "\n".join(",".join(r) for r in [[*TRIAL_HEADER, "tau", "n_step"], *rows]) + "\n"
     )
     # the pruned trial's 0.9 is not a finished score; of the two 0.6, the earlier
     assert chosen_values(path, space) == {"tau": 0.004213, "n_step": 3}
+    # a study whose every completed trial scored nothing chooses nothing
+    nothing = [[*r[:2], "0.0000", *r[3:]] if r[1] == "complete" else r for r in rows]
+    path.write_text(
+        "\n".join(",".join(r) for r in [[*TRIAL_HEADER, "tau", "n_step"], *nothing]) + "\n"
+    )
+    assert chosen_values(path, space) == {}
+    assert "Chosen: none. No completed trial's last validations succeeded" in (
+        tuning_markdown(path)
+    )
 
 
 def test_compute_md_gives_each_committed_studys_effort(tmp_path):

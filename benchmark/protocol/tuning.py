@@ -277,11 +277,14 @@ def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest:
 
 
 def best_trial(rows: list[dict[str, str]]) -> dict[str, str] | None:
-    """A study record's chosen trial: the best completed one, the earlier of equals."""
+    """A study record's chosen trial: the best completed one, the earlier of equals; None
+    where none completed, or where the best value is nothing (no validation episode of the
+    last snapshots succeeded in any trial: the data choose no values, the family keeps its)."""
     complete = [r for r in rows if r["state"] == "complete"]
     if not complete:
         return None
-    return max(complete, key=lambda r: (float(r["value"]), -int(r["trial"])))
+    best = max(complete, key=lambda r: (float(r["value"]), -int(r["trial"])))
+    return best if float(best["value"]) > 0 else None
 
 
 def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, Any]:
@@ -289,7 +292,10 @@ def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, An
     as its table says), each as its field takes it (a choice as the declared choice, an
     interval's value as the record shows it, four significant digits)."""
     with csv_path.open(newline="") as f:
-        best = best_trial(list(csv.DictReader(f)))
+        rows = list(csv.DictReader(f))
+    best = best_trial(rows)
+    if best is None and any(r["state"] == "complete" for r in rows):
+        return {}  # every completed trial scored nothing: nothing to choose
     if best is None:
         raise BadInput(f"{csv_path}: no completed trial to choose from")
     out = {}

@@ -41,6 +41,11 @@ def tuning_markdown(csv_path: Path) -> str:
     if best is not None:
         chosen = ", ".join(f"`{k} = {best[k]}`" for k in space if best[k] != "")
         md.append(f"Chosen (trial {best['trial']}, {float(best['value']):.3f}): {chosen}.")
+    elif any(r["state"] == "complete" for r in rows):
+        md.append(
+            "Chosen: none. No completed trial's last validations succeeded in any episode, so "
+            "the data choose no values and the family keeps its own."
+        )
     else:
         md.append("Chosen: none yet (no trial completed).")
     return "\n".join(md) + "\n"
