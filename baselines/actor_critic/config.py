@@ -25,6 +25,7 @@ OBS_SCALINGS = ("raw", "physical")
 DEMO_SOURCES = ("paper", "handcoded")
 SHOTS_IN_FLIGHT = ("bootstrap", "terminal")
 PER_SKILL_TABLE1 = ("buffer_size", "ou_sigma", "demonstrations")
+TABLE1_RATES = {name: table1_number(name, "go-to-ball") for name in ("critic_lr", "actor_lr")}
 
 # Table I of the paper (``benchmark.core.paper``); demonstrations from §III-C / §IV-A.
 PAPER = {
@@ -101,10 +102,12 @@ class ActorCriticConfig:
     set by the budget study: 390,000 for go-to-ball, 200,000 for turn-and-shoot, 250,000 for
     shoot-goalie, the same for every family). Runs shipped before the study record their own
     budget in ``shipped.json``"""
-    critic_lr: float = bounded(1e-3, gt=0)
-    """critic Adam learning rate (paper Table I)"""
-    actor_lr: float = bounded(1e-4, gt=0)
-    """actor Adam learning rate (paper Table I)"""
+    critic_lr: float | None = bounded(None, gt=0)
+    """critic Adam learning rate; None takes a family's tuned value on the skill, else the
+    paper's (Table I: 1e-3)"""
+    actor_lr: float | None = bounded(None, gt=0)
+    """actor Adam learning rate; None takes a family's tuned value on the skill, else the
+    paper's (Table I: 1e-4)"""
     gamma: float = bounded(0.99, ge=0, le=1)
     """discount (DDPG paper; ours)"""
     tau: float | None = bounded(None, gt=0, le=1)
@@ -204,11 +207,14 @@ class ActorCriticConfig:
             raise BadInput(
                 f"unknown skill {self.skill!r}; choose one of {', '.join(self.per_skill)}"
             )
+        # Table I's rates are every skill's, so they fill in last: a per-skill table (a
+        # tuning's choice) sets them for its skill, as it sets anything else
+        values = {**TABLE1_RATES, **self.per_skill[self.skill]}
         filled = dataclasses.replace(
             self,
             **{
                 name: value if getattr(self, name) is None else getattr(self, name)
-                for name, value in self.per_skill[self.skill].items()
+                for name, value in values.items()
             },
         )
         if filled.demo_source is None:

@@ -47,8 +47,23 @@ TD3_ATTACK = {
 
 
 # What its tuning chose (issue 51), per skill; a skill without a tuning record keeps ours.
-# td3-dr takes them too: it is TD3 on randomised worlds.
-TD3_TUNED: dict[str, dict[str, Any]] = {}
+# td3-dr takes them too: it is TD3 on randomised worlds. Turn-and-shoot: trial 8 of 12
+# (0.875 on validation at 50,000 steps; results/tuning/td3/turn-and-shoot.md): one-step
+# returns, a tenth of each batch from the demonstrations, a faster target (tau 0.0139) and a
+# slow actor (3.9e-5, near the space's floor), the full kick.
+TD3_TUNED: dict[str, dict[str, Any]] = {
+    "turn-and-shoot": {
+        "critic_lr": 0.001682,
+        "actor_lr": 3.945e-05,
+        "tau": 0.01386,
+        "batch_size": 64,
+        "ou_sigma": 0.2,
+        "n_step": 1,
+        "demo_fraction": 0.1,
+        "demo_source": "paper",
+        "kick": "full",
+    },
+}
 
 
 @dataclass(frozen=True)
