@@ -64,14 +64,21 @@ def test_cmaes_searches_what_the_paper_leaves_open_as_a_grid_of_quarter_runs():
     assert config.resolved().episodes_per_candidate == 2
 
 
+def studied_twice(tmp_path, monkeypatch, name: str, skill: str, **options):
+    """The same tiny study in two fresh roots, one after the other: each root and its paths."""
+    for k in (1, 2):
+        root = tmp_path / f"root{k}"
+        monkeypatch.setenv("SSL_BENCH_ROOT", rooted(root)["SSL_BENCH_ROOT"])
+        yield root, tune(name, skill, root, out=lambda _: None, **options)
+
+
 @pytest.mark.slow
 @pytest.mark.timeout(600)
 def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_path, monkeypatch):
     tables = []
-    for k in (1, 2):
-        root = tmp_path / f"root{k}"
-        monkeypatch.setenv("SSL_BENCH_ROOT", rooted(root)["SSL_BENCH_ROOT"])
-        paths = tune("ddpg", "turn-and-shoot", root, trials=2, steps=200, out=lambda _: None)
+    for root, paths in studied_twice(
+        tmp_path, monkeypatch, "ddpg", "turn-and-shoot", trials=2, steps=200
+    ):
         # not the protocol's tuning (12 trials of a quarter of the budget): scratch/
         assert [p.relative_to(root).as_posix() for p in paths] == [
             "scratch/tuning/ddpg/turn-and-shoot.csv"
@@ -114,10 +121,7 @@ def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
 @pytest.mark.timeout(600)
 def test_a_tiny_cmaes_grid_plays_each_point_once_and_repeats_itself(tmp_path, monkeypatch):
     tables = []
-    for k in (1, 2):
-        root = tmp_path / f"root{k}"
-        monkeypatch.setenv("SSL_BENCH_ROOT", rooted(root)["SSL_BENCH_ROOT"])
-        (path,) = tune("cmaes", "shoot-goalie", root, steps=5, out=lambda _: None)
+    for root, (path,) in studied_twice(tmp_path, monkeypatch, "cmaes", "shoot-goalie", steps=5):
         assert path.relative_to(root).as_posix() == "scratch/tuning/cmaes/shoot-goalie.csv"
         with path.open() as f:
             rows = list(csv.DictReader(f))

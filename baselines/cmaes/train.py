@@ -219,6 +219,7 @@ def train(
     run: Path,
     resume: bool = False,
     workers: int = 2,
+    *,
     show: bool = True,
     on_validation: Callable[[int, float], None] | None = None,
 ) -> dict[str, Any]:
