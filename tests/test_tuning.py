@@ -84,7 +84,8 @@ def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_p
             "scratch/tuning/ddpg/turn-and-shoot.csv"
         ]
         table = write_tuning_table(paths[0]).read_text()
-        assert table.startswith("# Tuning: ddpg on turn-and-shoot") and "Chosen (trial " in table
+        assert table.startswith("# Tuning: ddpg on turn-and-shoot")
+        assert "Chosen: none. No completed trial" in table  # 200 steps: every trial scores 0
         with paths[0].open() as f:
             rows = list(csv.DictReader(f))
         assert [r["state"] for r in rows] == ["complete", "complete"]
