@@ -1,5 +1,6 @@
 """CMA-ES linear policies: reproducible and resumable training, policy files, bad input."""
 
+import csv
 import hashlib
 import json
 import lzma
@@ -78,6 +79,16 @@ def test_same_seed_same_strategy_trajectory_whatever_the_workers(tmp_path):
     assert fitness_columns == [line.split(",")[:8] for line in (b / LOG).read_text().splitlines()]
     assert (a / POLICY).read_text() == (b / POLICY).read_text()
     assert (a / "policy_mean.json").read_text() != (c / "policy_mean.json").read_text()
+
+
+def test_the_log_keeps_the_runs_cpu_seconds_its_workers_included(tmp_path):
+    from benchmark.protocol.provenance import training_compute
+
+    for workers in (1, 2):
+        folder = run(tmp_path, f"w{workers}", workers=workers)
+        cpu = [float(r["cpu_s"]) for r in csv.DictReader((folder / LOG).open())]
+        assert len(cpu) == SMALL.generations and cpu[0] > 0 and cpu == sorted(cpu)
+        assert training_compute(folder)["training_cpu_s"] == cpu[-1]
 
 
 def test_numpy_global_generator_untouched(tmp_path):

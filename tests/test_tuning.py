@@ -200,5 +200,11 @@ def test_a_killed_trial_counts_in_the_effort_not_in_the_trials(tmp_path):
     line = "| td3 | turn-and-shoot | 2 (0; 1 killed, tried again) | 50,000 | 120,000 | 900 |"
     assert tuning_effort(tmp_path)[-1] == line
     md = tuning_markdown(path)
-    assert "2 trials of at most 50,000 steps (trials 0 were killed" not in md
     assert "2 trials of at most 50,000 steps (trial 0 was killed with its process" in md
+    # a trial whose log kept no CPU seconds (CMA-ES's before issue 51) leaves them unknown
+    rows[0][-1] = ""
+    path.write_text("\n".join(",".join(r) for r in [TRIAL_HEADER, *rows]) + "\n")
+    assert tuning_effort(tmp_path)[-1].endswith("| 800 (2 of 3 trials) |")
+    assert "800 CPU s for 2 of its 3 trials (the rest unknown) of training" in (
+        tuning_markdown(path)
+    )

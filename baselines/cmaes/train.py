@@ -51,6 +51,7 @@ LOG_HEADER = [
     "sim_s",
     "policy_s",
     "cma_s",
+    "cpu_s",  # the run's training CPU seconds so far, its pool's workers' included
 ]
 
 
@@ -141,7 +142,9 @@ def _play_on_batched_world(skill, profile, w, b, scales, seeds, worlds: Worlds) 
 
 
 def _play_job(args: tuple) -> dict:
-    return play_candidates(*args, worlds=worker_context())
+    cpu = time.process_time()
+    played = play_candidates(*args, worlds=worker_context())
+    return {**played, "cpu_s": time.process_time() - cpu}  # a worker's CPU, for the log
 
 
 def play_all(
@@ -167,6 +170,7 @@ def play_all(
         "success": np.concatenate([r["success"] for r in results]),
         "sim_s": sum(r["sim_s"] for r in results),
         "policy_s": sum(r["policy_s"] for r in results),
+        "workers_cpu_s": sum(r["cpu_s"] for r in results),
     }
 
 
@@ -241,8 +245,10 @@ def train(
     worlds = Worlds()  # the training's environments, reused across its generations
     pool = fork_pool(workers, worlds) if workers > 1 else None
     try:
+        cpu_s = _logged_cpu_s(rows)
         while state["generation"] < config.generations:
             g = state["generation"]
+            cpu = time.process_time()
             start = time.perf_counter()
             thetas = np.asarray(es.ask())
             cma_s = time.perf_counter() - start
@@ -253,13 +259,9 @@ def train(
             t = time.perf_counter()
             es.tell(list(thetas), (-fitness).tolist())  # pycma minimises
             cma_s += time.perf_counter() - t
-            top = int(np.argmax(fitness))
-            if state["best"] is None or fitness[top] > state["best"]["fitness"]:
-                state["best"] = {
-                    "theta": thetas[top].copy(),
-                    "fitness": float(fitness[top]),
-                    "generation": g,
-                }
+            if cpu_s is not None:  # this process's and its workers', validation not counted
+                cpu_s += time.process_time() - cpu + played.get("workers_cpu_s", 0.0)
+            _keep_best(state, thetas, fitness, g)
             rows.append(
                 {
                     "generation": g,
@@ -274,6 +276,7 @@ def train(
                     "sim_s": f"{played['sim_s']:.4f}",
                     "policy_s": f"{played['policy_s']:.4f}",
                     "cma_s": f"{cma_s:.5f}",
+                    "cpu_s": "" if cpu_s is None else f"{cpu_s:.2f}",
                 }
             )
             state["generation"] = g + 1
@@ -292,6 +295,27 @@ def train(
     finally:
         if pool is not None:
             pool.close()
+
+
+def _keep_best(state: dict, thetas: np.ndarray, fitness: np.ndarray, generation: int) -> None:
+    """The best candidate so far, updated with this generation's."""
+    top = int(np.argmax(fitness))
+    if state["best"] is None or fitness[top] > state["best"]["fitness"]:
+        state["best"] = {
+            "theta": thetas[top].copy(),
+            "fitness": float(fitness[top]),
+            "generation": generation,
+        }
+
+
+def _logged_cpu_s(rows: list[dict]) -> float | None:
+    """The CPU seconds a resumed run's log reached (0 for a new run); None where a row from
+    before ``cpu_s`` was logged leaves it unknown, and it stays unknown."""
+    for row in rows:
+        row.setdefault("cpu_s", "")
+    if not rows:
+        return 0.0
+    return float(rows[-1]["cpu_s"]) if rows[-1]["cpu_s"] != "" else None
 
 
 def _validate_mean(pool, workers: int, config: CmaesConfig, run: Path, state: dict) -> float:

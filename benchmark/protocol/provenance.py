@@ -127,9 +127,10 @@ def sha256(path: Path) -> str:
 def training_compute(folder: Path) -> dict[str, float | None]:
     """What a run's processes spent training, from its log: ``training_wall_s`` (the sum of
     its processes' segments) and ``training_cpu_s`` (None where the log did not keep it: an
-    unknown, never a guess). CMA-ES logs each generation's own time; an actor-critic log its
-    run's elapsed time, which before ``cpu_s`` was logged restarted with every resumed process
-    (so each segment's last value counts once, instead of every row's)."""
+    unknown, never a guess). CMA-ES logs each generation's own time (and, from issue 51 on,
+    the run's CPU seconds so far); an actor-critic log its run's elapsed time, which before
+    ``cpu_s`` was logged restarted with every resumed process (so each segment's last value
+    counts once, instead of every row's)."""
     log = log_path(folder)
     unknown: dict[str, float | None] = {"training_wall_s": None, "training_cpu_s": None}
     if not log.is_file():
@@ -138,11 +139,11 @@ def training_compute(folder: Path) -> dict[str, float | None]:
     if "wall_s" not in df or not len(df):
         return unknown
     wall = df["wall_s"].to_numpy(dtype=float)
+    cpu_s = float(df["cpu_s"].iloc[-1]) if "cpu_s" in df and df["cpu_s"].notna().all() else None
     if "generation" in df:
-        return {"training_wall_s": round(float(wall.sum()), 1), "training_cpu_s": None}
-    if "cpu_s" in df and df["cpu_s"].notna().all():
-        cpu = df["cpu_s"].to_numpy(dtype=float)
-        return {"training_wall_s": round(float(wall[-1]), 1), "training_cpu_s": float(cpu[-1])}
+        return {"training_wall_s": round(float(wall.sum()), 1), "training_cpu_s": cpu_s}
+    if cpu_s is not None:
+        return {"training_wall_s": round(float(wall[-1]), 1), "training_cpu_s": cpu_s}
     restarts = np.flatnonzero(wall[1:] < wall[:-1])
     return {
         "training_wall_s": round(float(wall[restarts].sum() + wall[-1]), 1),

@@ -266,7 +266,8 @@ def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest:
     for t in sorted(study.trials, key=lambda t: t.number):
         reported = t.intermediate_values
         value = "" if t.value is None else f"{t.value:.4f}"
-        cpu_s = f"{_trial_cpu_s(folder / f'trial{t.number:03d}'):.1f}"
+        cpu = _trial_cpu_s(folder / f"trial{t.number:03d}")
+        cpu_s = "" if cpu is None else f"{cpu:.1f}"
         shown = [_shown(t.params[k]) if k in t.params else "" for k in space]
         last = max(reported) if reported else ""
         rows.append([t.number, t.state.name.lower(), value, last, steps, cpu_s, *shown])
@@ -321,8 +322,9 @@ def _shown(value: Any) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def _trial_cpu_s(run: Path) -> float:
-    """The CPU seconds a trial's log reached (its last episode's ``cpu_s``), 0 if none."""
+def _trial_cpu_s(run: Path) -> float | None:
+    """The CPU seconds a trial's log reached (its last row's ``cpu_s``): 0 where it logged no
+    row, None (unknown) where its log keeps no CPU seconds."""
     path = run / LOG
     if not path.is_file():
         return 0.0
@@ -331,6 +333,6 @@ def _trial_cpu_s(run: Path) -> float:
         return 0.0
     last = dict(zip(lines[0].split(","), lines[-1].split(","), strict=False))
     try:
-        return float(last.get("cpu_s") or 0.0)
-    except ValueError:
-        return 0.0
+        return float(last["cpu_s"])
+    except (KeyError, ValueError):
+        return None

@@ -148,9 +148,17 @@ def tuning_effort(results: Path) -> list[str]:
         shown = "" if unit == "steps" else f" {unit}"  # the columns count steps unless said
         lines.append(
             f"| {path.parent.name} | {path.stem} | {finished} ({pruned}{shown_killed}) | "
-            f"{int(df['steps'].max()):,}{shown} | {trained:,}{shown} | {df['cpu_s'].sum():,.0f} |"
+            f"{int(df['steps'].max()):,}{shown} | {trained:,}{shown} | {_cpu_cell(df['cpu_s'])} |"
         )
     return lines
+
+
+def _cpu_cell(cpu_s: pd.Series) -> str:
+    """A study's CPU seconds; "unknown" for the trials whose logs kept none."""
+    if cpu_s.notna().all():
+        return f"{cpu_s.sum():,.0f}"
+    known = int(cpu_s.notna().sum())
+    return "unknown" if not known else f"{cpu_s.sum():,.0f} ({known} of {len(cpu_s)} trials)"
 
 
 def _csv(value) -> str:

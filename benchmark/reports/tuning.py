@@ -20,15 +20,15 @@ def tuning_markdown(csv_path: Path) -> str:
         space = [h for h in reader.fieldnames or [] if h not in TRIAL_HEADER]
         rows = list(reader)
     steps = max((int(r["steps"]) for r in rows), default=0)
-    cpu_s = sum(float(r["cpu_s"] or 0) for r in rows)
+    cpu_s = cpu_text(rows)
     unit = budget_unit(family(fam))
     finished = sum(r["state"] in FINISHED for r in rows)
     md = [
         f"# Tuning: {fam} on {skill}",
         "",
         f"{tuning_description(fam)} {finished} trials of at most {steps:,} {unit}"
-        f"{killed_text(rows)}; effort {finished} × {steps:,} {unit} at most, {cpu_s:,.0f} CPU s "
-        "of training. Written by `python -m benchmark tune`.",
+        f"{killed_text(rows)}; effort {finished} × {steps:,} {unit} at most, {cpu_s} of "
+        "training. Written by `python -m benchmark tune`.",
         "",
         *md_header(["trial", "state", "value", f"last {unit.removesuffix('s')}", *space]),
         *(
@@ -52,6 +52,16 @@ def tuning_markdown(csv_path: Path) -> str:
 
 
 FINISHED = ("complete", "pruned")  # a "fail" is a trial killed with its process
+
+
+def cpu_text(rows: list[dict[str, str]]) -> str:
+    """The trials' CPU seconds, or what of them is unknown (a trial whose log kept none)."""
+    known = [float(r["cpu_s"]) for r in rows if r["cpu_s"] != ""]
+    if len(known) == len(rows):
+        return f"{sum(known):,.0f} CPU s"
+    if not known:
+        return "CPU s unknown (its trials' logs kept none)"
+    return f"{sum(known):,.0f} CPU s for {len(known)} of its {len(rows)} trials (the rest unknown)"
 
 
 def killed_text(rows: list[dict[str, str]]) -> str:
