@@ -205,6 +205,6 @@ def test_a_killed_trial_counts_in_the_effort_not_in_the_trials(tmp_path):
     rows[0][-1] = ""
     path.write_text("\n".join(",".join(r) for r in [TRIAL_HEADER, *rows]) + "\n")
     assert tuning_effort(tmp_path)[-1].endswith("| 800 (2 of 3 trials) |")
-    assert "800 CPU s for 2 of its 3 trials (the rest unknown) of training" in (
+    assert "800 CPU s of training for 2 of its 3 trials (the rest unknown)." in (
         tuning_markdown(path)
     )

@@ -27,8 +27,8 @@ def tuning_markdown(csv_path: Path) -> str:
         f"# Tuning: {fam} on {skill}",
         "",
         f"{tuning_description(fam)} {finished} trials of at most {steps:,} {unit}"
-        f"{killed_text(rows)}; effort {finished} × {steps:,} {unit} at most, {cpu_s} of "
-        "training. Written by `python -m benchmark tune`.",
+        f"{killed_text(rows)}; effort {finished} × {steps:,} {unit} at most, {cpu_s}. Written "
+        "by `python -m benchmark tune`.",
         "",
         *md_header(["trial", "state", "value", f"last {unit.removesuffix('s')}", *space]),
         *(
@@ -58,10 +58,13 @@ def cpu_text(rows: list[dict[str, str]]) -> str:
     """The trials' CPU seconds, or what of them is unknown (a trial whose log kept none)."""
     known = [float(r["cpu_s"]) for r in rows if r["cpu_s"] != ""]
     if len(known) == len(rows):
-        return f"{sum(known):,.0f} CPU s"
+        return f"{sum(known):,.0f} CPU s of training"
     if not known:
-        return "CPU s unknown (its trials' logs kept none)"
-    return f"{sum(known):,.0f} CPU s for {len(known)} of its {len(rows)} trials (the rest unknown)"
+        return "its CPU seconds unknown (its trials' logs kept none)"
+    return (
+        f"{sum(known):,.0f} CPU s of training for {len(known)} of its {len(rows)} trials (the "
+        "rest unknown)"
+    )
 
 
 def killed_text(rows: list[dict[str, str]]) -> str:
