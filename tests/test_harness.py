@@ -875,3 +875,17 @@ def test_render_names_an_outside_controller_as_its_files_do(tmp_path, monkeypatc
     monkeypatch.syspath_prepend(str(tmp_path))
     said = render_episode("go-to-ball", "pctl:make", "default", 0, png=str(tmp_path / "e.png"))
     assert said.startswith("go-to-ball / newcomer-p / default / seed 0:"), said
+
+
+def test_a_seed_1_runs_rendering_is_drawn_where_its_card_shows_it(tmp_path, monkeypatch):
+    """ship draws a family's seed 1 GIF again when that run ships (``publish_shipped``), so
+    the record's rendering is of the policy shipped, not of the run it replaced."""
+    import benchmark.reports.figures as figures
+    from benchmark.core.paths import learned_render
+
+    drawn = []
+    monkeypatch.setattr(figures, "render_episode", lambda *a, **k: drawn.append((a, k)))
+    gif = figures.learned_rendering(tmp_path, "ddpg", "go-to-ball")
+    assert gif == tmp_path / learned_render("ddpg", "go-to-ball")
+    assert drawn == [(("go-to-ball", "ddpg", "default", 0), {"gif": gif, "frame_every": 4,
+                                                              "training_seed": 1})]  # fmt: skip

@@ -125,6 +125,7 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     from benchmark.protocol.record import Record
     from benchmark.protocol.run_cells import play_run_cells, record_shipped_run
     from benchmark.reports.curves import write_curves
+    from benchmark.reports.figures import learned_rendering
     from benchmark.reports.notebook import run_notebook
     from benchmark.reports.thresholds import thresholds_text
     from benchmark.reports.transfer import perturbation_figure
@@ -142,6 +143,8 @@ def publish_shipped(runs: list[tuple[str, str, int]], workers: int) -> None:
     for name, skill, seed in runs:
         play_run_cells(name, skill, seed, results_dir(), workers)
         print(f"wrote {record_shipped_run(name, skill, seed, results_dir())}")
+        if seed == 1:  # the record's rendering of this family and skill is its seed 1 run's
+            print(f"wrote {learned_rendering(results_dir(), name, skill)}")
         played += 1
     if played:
         record = Record.load(results_dir())  # after the cells it plays: the record they make

@@ -184,13 +184,18 @@ def learned_renderings(root: Path, seed: int = 0) -> list[Path]:
     written = []
     for fam in learned_families():
         for skill in SKILLS:
-            if not fam.has_skill(skill) or 1 not in fam.shipped_seeds(skill, root):
-                continue
-            gif = root / learned_render(fam.name, skill)
-            # every 4th frame (15 per second): a learned episode may run its whole time limit
-            render_episode(skill, fam.name, PROFILE, seed, gif=gif, frame_every=4, training_seed=1)
-            written.append(gif)
+            if fam.has_skill(skill) and 1 in fam.shipped_seeds(skill, root):
+                written.append(learned_rendering(root, fam.name, skill, seed))
     return written
+
+
+def learned_rendering(root: Path, family: str, skill: str, seed: int = 0) -> Path:
+    """The GIF of one episode (seed ``seed``) of ``family``'s shipped training seed 1 run on
+    ``skill``: drawn again whenever that run is shipped, so that it shows the policy shipped."""
+    gif = root / learned_render(family, skill)
+    # every 4th frame (15 per second): a learned episode may run its whole time limit
+    render_episode(skill, family, PROFILE, seed, gif=gif, frame_every=4, training_seed=1)
+    return gif
 
 
 def renderings(root: Path, controller: str = "handcoded", seed: int = 0) -> list[Path]:
