@@ -208,3 +208,34 @@ def test_a_killed_trial_counts_in_the_effort_not_in_the_trials(tmp_path):
     assert "800 CPU s of training for 2 of its 3 trials (the rest unknown)." in (
         tuning_markdown(path)
     )
+
+
+def test_a_grid_plays_each_unfinished_point_once_a_killed_ones_included():
+    """CMA-ES's go-to-ball grid lost its point 8 to two kills (a trial and its retry), and
+    Optuna's GridSampler then played point 1 again: each unfinished point is queued instead."""
+    import optuna
+    from optuna.distributions import CategoricalDistribution
+    from optuna.trial import TrialState, create_trial
+
+    from benchmark.protocol.tuning import _play_grid
+
+    grid_space = {"episodes_per_candidate": [1, 2, 4, 8]}
+    study = optuna.create_study(direction="maximize")
+    dist = {"episodes_per_candidate": CategoricalDistribution([1, 2, 4, 8])}
+    for value, state in [(4, TrialState.COMPLETE), (8, TrialState.FAIL), (2, TrialState.COMPLETE),
+                         (1, TrialState.COMPLETE), (8, TrialState.FAIL)]:  # fmt: skip
+        params = {"episodes_per_candidate": value}
+        done = state == TrialState.COMPLETE
+        study.add_trial(create_trial(state=state, params=params, distributions=dist,
+                                     value=0.1 if done else None))  # fmt: skip
+    played = []
+
+    def objective(trial):
+        played.append(trial.suggest_categorical("episodes_per_candidate", [1, 2, 4, 8]))
+        return 0.2
+
+    finished = (TrialState.COMPLETE, TrialState.PRUNED)
+    _play_grid(study, objective, grid_space, finished)
+    assert played == [8]
+    _play_grid(study, objective, grid_space, finished)  # a grid played out plays nothing
+    assert played == [8]

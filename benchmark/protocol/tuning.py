@@ -28,6 +28,7 @@ import math
 import shutil
 import warnings
 from collections.abc import Mapping
+from itertools import product
 from pathlib import Path
 from typing import Any
 
@@ -127,10 +128,9 @@ def grid(space: Mapping[str, Searched], trials: int) -> dict[str, list] | None:
     return {name: list(s.choices) for name, s in space.items()}
 
 
-def _open_study(folder: Path, study_name: str, grid_space: dict[str, list] | None = None):
-    """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed (or every point
-    of ``grid_space``, in an order drawn from that seed), median pruning, each trial's
-    heartbeat watched (a killed trial is tried once more)."""
+def _open_study(folder: Path, study_name: str):
+    """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed, median
+    pruning, each trial's heartbeat watched (a killed trial is tried once more)."""
     import optuna  # the tune extra: ``tune`` said so in one line where it is missing
     from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
 
@@ -146,11 +146,7 @@ def _open_study(folder: Path, study_name: str, grid_space: dict[str, list] | Non
     return optuna.create_study(
         study_name=study_name,
         storage=storage,
-        sampler=(
-            optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS)
-            if grid_space is None
-            else optuna.samplers.GridSampler(grid_space, seed=SAMPLER_SEED)
-        ),
+        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
         direction="maximize",
         load_if_exists=True,
@@ -181,9 +177,7 @@ def tune(
     folder = root / "runs" / "tuning" / name / skill / f"{unit}{steps}"
     folder.mkdir(parents=True, exist_ok=True)
     grid_space = grid(space, trials)
-    study = _open_study(folder, f"{name}-{skill}-{steps}", grid_space)
-    if grid_space is not None:  # a grid ends when each point is played
-        trials = math.prod(len(v) for v in grid_space.values())
+    study = _open_study(folder, f"{name}-{skill}-{steps}")
 
     def objective(trial) -> float:
         values = sampled(trial, space)
@@ -214,15 +208,38 @@ def tune(
         return score
 
     finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    if grid_space is not None:
+        _play_grid(study, objective, grid_space, finished)
     # the callback stops the study only after a trial ends, so a study already complete (a
     # second tune, or a process that joined late) would train one trial more without this
-    if len(study.get_trials(deepcopy=False, states=finished)) < trials:
+    elif len(study.get_trials(deepcopy=False, states=finished)) < trials:
         study.optimize(
             objective,
             callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
         )
     where = root / "results" if protocol else root / "scratch"
     return write_tuning(study, fam, skill, steps, folder, where / "tuning" / name)
+
+
+def _play_grid(study, objective, grid_space: dict[str, list], finished: tuple) -> None:
+    """Each point of the grid not yet finished, queued in the grid's declared order and played
+    once: a point whose trial was killed (and its one retry too) is queued again, and no point
+    is played twice. (Optuna's GridSampler counts a killed trial's point as visited, and
+    ``enqueue_trial(skip_if_exists=True)`` any trial's, so neither is used.)"""
+    from optuna.trial import TrialState
+
+    done = [t.params for t in study.get_trials(deepcopy=False, states=finished)]
+    queued = [
+        t.system_attrs.get("fixed_params", t.params)
+        for t in study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
+    ]
+    values = product(*grid_space.values())
+    todo = [p for p in (dict(zip(grid_space, v, strict=True)) for v in values) if p not in done]
+    for point in todo:
+        if point not in queued:  # a killed trial's retry may be queued already
+            study.enqueue_trial(point)
+    if todo:
+        study.optimize(objective, n_trials=len(todo))
 
 
 def tuning_description(fam_name: str) -> str:
@@ -238,8 +255,8 @@ def tuning_description(fam_name: str) -> str:
     else:
         drawn = (
             f"Every point of {declared} once, a grid of {math.prod(map(len, points.values()))} "
-            f"where TPE's {TUNING_TRIALS} trials would repeat points (Optuna's grid sampler, "
-            f"seed {SAMPLER_SEED}; median pruner)"
+            f"where TPE's {TUNING_TRIALS} trials would repeat points (each queued in the "
+            "space's order; median pruner)"
         )
     if budget_unit(fam) == "generations":
         curve = (
