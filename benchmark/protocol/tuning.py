@@ -3,10 +3,15 @@ space a family declares beside its config (``Family.search_space``), the same nu
 of the same steps for every family, each trial pruned on its validation curve by the median
 rule.
 
+A space of choices with no more points than trials (CMA-ES's: the episodes that score a
+candidate) is played as a grid instead, each point once, in the space's order: a trial at the
+tuning seed is deterministic, so TPE's repeats would teach nothing.
+
 A trial is one training run of the family on the skill, at training seed ``TUNING_SEED`` (the
 protocol trains seeds 1-5), with the sampled values over the family's protocol config; it
-validates every snapshot on the 200 validation episodes (seeds from 900,000: a trial never
-sees an evaluation episode) and reports each rate to the pruner. Its value is the mean of its
+validates every snapshot (CMA-ES: its strategy's mean every fifth of the trial) on the 200
+validation episodes (seeds from 900,000: a trial never sees an evaluation episode) and
+reports each rate to the pruner. Its value is the mean of its
 last ``SCORED_SNAPSHOTS`` validation rates: the paper reports final policies, and a mean of
 the last three rewards training that holds over one lucky snapshot.
 
