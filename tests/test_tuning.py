@@ -210,7 +210,7 @@ def test_a_killed_trial_counts_in_the_effort_not_in_the_trials(tmp_path):
     )
 
 
-def test_a_grid_plays_each_unfinished_point_once_a_killed_ones_included():
+def test_a_grid_plays_each_unfinished_point_once_a_killed_ones_included(tmp_path):
     """CMA-ES's go-to-ball grid lost its point 8 to two kills (a trial and its retry), and
     Optuna's GridSampler then played point 1 again: each unfinished point is queued instead."""
     import optuna
@@ -239,3 +239,10 @@ def test_a_grid_plays_each_unfinished_point_once_a_killed_ones_included():
     assert played == [8]
     _play_grid(study, objective, grid_space, finished)  # a grid played out plays nothing
     assert played == [8]
+    # the record keeps the killed trials, and no queued trial that has not run
+    from benchmark.protocol.tuning import write_tuning
+
+    study.enqueue_trial({"episodes_per_candidate": 8})
+    (path,) = write_tuning(study, family("cmaes"), "go-to-ball", 250, tmp_path, tmp_path)
+    states = [r["state"] for r in csv.DictReader(path.open())]
+    assert states == ["complete", "fail", "complete", "complete", "fail", "complete"]

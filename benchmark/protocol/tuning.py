@@ -222,6 +222,9 @@ def tune(
             objective,
             callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
         )
+    # a trial whose process was killed stays "running" until its heartbeat is seen stale:
+    # the record says it failed (its retry, queued, has not run and is no trial of it)
+    optuna.storages.fail_stale_trials(study)
     where = root / "results" if protocol else root / "scratch"
     return write_tuning(study, fam, skill, steps, folder, where / "tuning" / name)
 
@@ -282,10 +285,14 @@ def _search_name(fam_name: str) -> str:
 
 def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest: Path):
     """``<skill>.csv``: every trial, its state, value, last reported step, steps, training CPU
-    seconds and values (``benchmark.reports.tuning`` writes the table and the choice)."""
+    seconds and values (``benchmark.reports.tuning`` writes the table and the choice); a
+    queued trial that has not run is not one of them."""
+    from optuna.trial import TrialState
+
     space = list(open_fields(fam, skill))
     rows = []
-    for t in sorted(study.trials, key=lambda t: t.number):
+    ran = (t for t in study.trials if t.state != TrialState.WAITING)
+    for t in sorted(ran, key=lambda t: t.number):
         reported = t.intermediate_values
         value = "" if t.value is None else f"{t.value:.4f}"
         cpu = _trial_cpu_s(folder / f"trial{t.number:03d}")
