@@ -58,8 +58,8 @@ def test_cmaes_searches_what_the_paper_leaves_open_as_a_grid_of_quarter_runs():
     assert "(its config's `CMAES_SEARCH`) once, a grid of 4" in tuning_description("cmaes")
     with pytest.raises(BadInput, match="cmaes-dr declares no search space"):
         open_fields(family("cmaes-dr"), "turn-and-shoot")
-    # the tuned value, once chosen, fills in where a config leaves it open; ours is 4
-    assert family("cmaes").config(skill="go-to-ball").resolved().episodes_per_candidate == 4
+    # the tuned value, once chosen, fills in where a config leaves it open; else ours, 4
+    assert family("cmaes").config(skill="turn-and-shoot").resolved().episodes_per_candidate == 4
     config = family("cmaes").config(skill="go-to-ball", episodes_per_candidate=2)
     assert config.resolved().episodes_per_candidate == 2
 

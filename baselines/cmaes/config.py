@@ -26,8 +26,11 @@ CMAES_SEARCH = {"episodes_per_candidate": Searched(choices=(1, 2, 4, 8))}
 EPISODES = 4  # episodes per candidate per generation (ours) where no tuning chose one
 
 # What its tuning chose (issue 51), per skill; a skill without a tuning record keeps ours.
-# cmaes-dr takes them too: it is CMA-ES on randomised worlds.
-CMAES_TUNED: dict[str, dict[str, Any]] = {}
+# cmaes-dr takes them too: it is CMA-ES on randomised worlds. Go-to-ball: 8 episodes a
+# candidate (0.410 on validation at 250 generations, against 0.005 for ours, 4, and 0.150
+# for 1 and 2; results/tuning/cmaes/go-to-ball.md). Turn-and-shoot: every point scored 0,
+# so the study chose nothing.
+CMAES_TUNED: dict[str, dict[str, Any]] = {"go-to-ball": {"episodes_per_candidate": 8}}
 
 
 @dataclass(frozen=True)
