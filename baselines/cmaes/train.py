@@ -37,6 +37,7 @@ from benchmark.training.runs import (
     save_checkpoint,
     write_log,
 )
+from benchmark.training.snapshots import generation_name
 
 LOG_HEADER = [
     "generation",
@@ -325,7 +326,7 @@ def _validate_mean(pool, workers: int, config: CmaesConfig, run: Path, state: di
     played = _validate(pool, workers, config, np.asarray(state["es"].mean)[None])
     successes = int(played["success"][0].sum())
     curve = state.setdefault("curve", {})
-    curve[f"generation{state['generation']:06d}"] = successes
+    curve[generation_name(state["generation"])] = successes
     validation = {"episodes": config.validation_episodes, "policy": "mean", "successes": curve}
     write_text_atomic(run / VALIDATION, json.dumps(validation, indent=1) + "\n")
     return successes / config.validation_episodes

@@ -44,7 +44,7 @@ from benchmark.core.config import Searched
 from benchmark.core.errors import BadInput
 from benchmark.skills import skill_class, skill_spec
 from benchmark.training.runs import CHECKPOINT, LOG, VALIDATION
-from benchmark.training.snapshots import SNAPSHOTS, snapshot_step
+from benchmark.training.snapshots import SNAPSHOTS, curve_point
 
 TUNING_TRIALS = 12  # the issue's: the same for every family and skill
 BUDGET_SHARE = 4  # a trial trains a quarter of the protocol budget
@@ -117,7 +117,7 @@ def sampled(trial, space: Mapping[str, Searched]) -> dict[str, Any]:
 def trial_score(validation: dict[str, Any]) -> float:
     """The mean of the last ``SCORED_SNAPSHOTS`` validation rates of a run's curve (an
     actor-critic's snapshots, ``step00010000.npz``; CMA-ES's means, ``generation000050``)."""
-    counts = sorted(validation["successes"].items(), key=lambda kv: _curve_point(kv[0]))
+    counts = sorted(validation["successes"].items(), key=lambda kv: curve_point(kv[0]))
     last = [k for _, k in counts[-SCORED_SNAPSHOTS:]]
     return sum(last) / len(last) / validation["episodes"]
 
@@ -337,13 +337,6 @@ def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, An
         else:
             out[name] = next(c for c in s.choices if str(c) == best[name])
     return out
-
-
-def _curve_point(name: str) -> int:
-    """The step or generation a curve's entry is of."""
-    if name.startswith("generation"):
-        return int(name.removeprefix("generation"))
-    return snapshot_step(name)
 
 
 def _shown(value: Any) -> str:

@@ -50,6 +50,19 @@ def snapshot_step(name: str) -> int:
     return int(name.removeprefix("step").split(".")[0])
 
 
+def generation_name(generation: int) -> str:
+    """A CMA-ES validation curve's entry for its mean after ``generation`` generations."""
+    return f"generation{generation:06d}"
+
+
+def curve_point(name: str) -> int:
+    """The step or generation a validation curve's entry is of: an actor-critic's snapshot
+    (``step00010000.npz``) or CMA-ES's mean (``generation000050``)."""
+    if name.startswith("generation"):
+        return int(name.removeprefix("generation"))
+    return snapshot_step(name)
+
+
 def actor_snapshot(validation: dict[str, Any]) -> str:
     """The snapshot a run's ``actor.npz`` holds, from its ``validation.json``: the final one,
     or, in a run from before final policies shipped, the best (``chosen``)."""
