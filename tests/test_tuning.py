@@ -246,3 +246,34 @@ def test_a_grid_plays_each_unfinished_point_once_a_killed_ones_included(tmp_path
     (path,) = write_tuning(study, family("cmaes"), "go-to-ball", 250, tmp_path, tmp_path)
     states = [r["state"] for r in csv.DictReader(path.open())]
     assert states == ["complete", "fail", "complete", "complete", "fail", "complete"]
+
+
+def test_a_resumed_study_draws_on_instead_of_drawing_its_first_trials_again(tmp_path):
+    """A process that opens a study part-way through its random trials goes on with new
+    draws (SAC's turn-and-shoot study, resumed after a kill, would have drawn trial 0's values
+    a second time from the bare seed), and a new study still starts from the seed itself."""
+    import optuna
+
+    from benchmark.protocol.tuning import SAMPLER_SEED, STARTUP_TRIALS, _open_study
+
+    def draws(study, n: int) -> list[float]:
+        def objective(trial):
+            return trial.suggest_float("x", 0.0, 1.0)
+
+        study.optimize(objective, n_trials=n)
+        return [t.params["x"] for t in study.trials]
+
+    one = tmp_path / "one"
+    one.mkdir()
+    first = draws(_open_study(one, "s"), 2)
+    # a second opening, as a new process makes; all three trials are random draws
+    resumed = draws(_open_study(one, "s"), 1)
+    assert resumed[:2] == first
+    assert resumed[2] not in first
+    # a study made in one go draws from the seed itself, as before the fix
+    fresh = optuna.create_study(
+        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS)
+    )
+    two = tmp_path / "two"
+    two.mkdir()
+    assert draws(_open_study(two, "s"), 2) == draws(fresh, 2)

@@ -135,7 +135,12 @@ def grid(space: Mapping[str, Searched], trials: int) -> dict[str, list] | None:
 
 def _open_study(folder: Path, study_name: str):
     """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed, median
-    pruning, each trial's heartbeat watched (a killed trial is tried once more)."""
+    pruning, each trial's heartbeat watched (a killed trial is tried once more).
+
+    TPE's random stream starts at ``SAMPLER_SEED`` plus the trials the study already holds:
+    a new study starts at the seed itself, and a resumed one goes on from a seed its history
+    fixes. (From the bare seed, a process resuming a study before its ``STARTUP_TRIALS``
+    random draws are done would draw the first trials' values again.)"""
     import optuna  # the tune extra: ``tune`` said so in one line where it is missing
     from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
 
@@ -148,14 +153,18 @@ def _open_study(folder: Path, study_name: str):
             heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1),
         )
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    return optuna.create_study(
+    study = optuna.create_study(
         study_name=study_name,
         storage=storage,
-        sampler=optuna.samplers.TPESampler(seed=SAMPLER_SEED, n_startup_trials=STARTUP_TRIALS),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS),
         direction="maximize",
         load_if_exists=True,
     )
+    held = len(study.get_trials(deepcopy=False))
+    study.sampler = optuna.samplers.TPESampler(
+        seed=SAMPLER_SEED + held, n_startup_trials=STARTUP_TRIALS
+    )
+    return study
 
 
 def tune(
