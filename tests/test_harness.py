@@ -516,6 +516,20 @@ def test_the_ci_threshold_check_holds_for_a_shipped_cell(threshold):
     assert ok, line
 
 
+def test_the_checks_cells_on_one_worlds_play_as_each_alone():
+    """``check`` plays its cells on one ``Worlds``, as reproduce-tables does: a learned run
+    after another's batched scenes and the hand-coded skill's kept environments plays the
+    episodes it plays alone."""
+    cells = [Cell("go-to-ball", "ddpg", training_seed=1), Cell("go-to-ball", "handcoded"),
+             Cell("go-to-ball", "ddpg", training_seed=2)]  # fmt: skip
+    worlds = rollout.Worlds()
+    seeds = eval_seeds(16)
+    shared = [records_to_csv(evaluate(c, 16, 1, seeds, worlds=worlds)) for c in cells]
+    alone = [records_to_csv(evaluate(c, 16, 1, seeds)) for c in cells]
+    assert shared == alone
+    assert len(worlds._batched) == 1
+
+
 @pytest.mark.slow
 def test_the_ci_check_finds_the_committed_record_whole():
     """The rest of ``check``: every per-episode file of the protocol, every shipped policy its

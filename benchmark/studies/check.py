@@ -25,6 +25,7 @@ from benchmark.protocol.provenance import (
 from benchmark.protocol.record import Record
 from benchmark.reports.markdown import interval_text
 from benchmark.skills import SKILLS
+from benchmark.skills.rollout import Worlds
 from benchmark.studies.steps import stale_tables
 
 
@@ -67,12 +68,12 @@ def load_thresholds(path: Path) -> list[Threshold]:
 
 
 def threshold_line(
-    t: Threshold, episodes: int = CHECK_EPISODES, workers: int = 2
+    t: Threshold, episodes: int = CHECK_EPISODES, workers: int = 2, worlds: Worlds | None = None
 ) -> tuple[bool, str]:
-    """(passed, report line) of one threshold on a fresh run of its cell."""
-    return threshold_verdict(
-        t, evaluate(threshold_cell(t), episodes, workers, eval_seeds(episodes))
-    )
+    """(passed, report line) of one threshold on a fresh run of its cell (on ``worlds``, the
+    environments a check's cells share, if given)."""
+    records = evaluate(threshold_cell(t), episodes, workers, eval_seeds(episodes), worlds=worlds)
+    return threshold_verdict(t, records)
 
 
 def threshold_cell(t: Threshold) -> Cell:
@@ -99,8 +100,9 @@ def _threshold_lines(
     """(index, verdict) of each threshold as its cell finishes: one after another on
     ``workers`` forks, or as tasks of the Ray cluster at ``address``."""
     if address is None:
+        worlds = Worlds()  # one for every cell, as reproduce-tables plays them
         for i, t in enumerate(thresholds):
-            yield i, threshold_line(t, episodes, workers)
+            yield i, threshold_line(t, episodes, workers, worlds)
         return
     calls = [(threshold_cell(t), episodes, eval_seeds(episodes)) for t in thresholds]
     for i, (records, _) in run_on_ray(play_cell, calls, address):
