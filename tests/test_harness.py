@@ -138,6 +138,23 @@ def test_check_fails_above_and_passes_below_the_measured_rate(tmp_path):
     assert ok and lines[0].startswith("ok")
 
 
+def test_check_on_two_workers_says_what_it_says_on_one(tmp_path):
+    """Two workers play whole cells and find the record's problems beside them: the same
+    verdicts, in the thresholds' order, and the same problems as one process finds."""
+    write_tables(Record.load(tmp_path))
+    table = tmp_path / "table2_success.md"
+    table.write_text(table.read_text().replace("paper 1.0", "paper 1.1"))
+    thresholds = write_toml(
+        tmp_path / "t.toml",
+        "[go-to-ball]\nhandcoded = 0.99\nddpg-seed1 = 0.5\n[turn-and-shoot]\nhandcoded = 0.5\n",
+    )
+    one = run_check(thresholds, episodes=8, workers=1, root=tmp_path)
+    two = run_check(thresholds, episodes=8, workers=2, root=tmp_path)
+    assert one == two
+    assert not one[0] and [line[:4] for line in one[1][:3]] == ["ok  ", "ok  ", "ok  "]
+    assert any("table2_success.md does not match" in line for line in one[1])
+
+
 def test_check_fails_when_a_table_disagrees_with_its_episodes(tmp_path):
     write_tables(Record.load(tmp_path))
     thresholds = write_toml(tmp_path / "t.toml", "[go-to-ball]\nrandom = 0.0\n")

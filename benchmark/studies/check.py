@@ -8,6 +8,7 @@ import tomllib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from benchmark.core.cluster import run_on_ray
 from benchmark.core.errors import BadInput
@@ -15,6 +16,7 @@ from benchmark.core.paths import split_run_name
 from benchmark.core.progress import Progress
 from benchmark.core.seeds import CHECK_EPISODES, eval_seeds
 from benchmark.core.stats import wilson_interval
+from benchmark.core.workers import fork_pool, worker_context
 from benchmark.protocol.harness import Cell, evaluate, play_cell
 from benchmark.protocol.provenance import (
     METADATA,
@@ -94,19 +96,42 @@ def threshold_verdict(t: Threshold, records: list[dict]) -> tuple[bool, str]:
     )
 
 
-def _threshold_lines(
-    thresholds: list[Threshold], episodes: int, workers: int, address: str | None
-) -> Iterator[tuple[int, tuple[bool, str]]]:
-    """(index, verdict) of each threshold as its cell finishes: one after another on
-    ``workers`` forks, or as tasks of the Ray cluster at ``address``."""
+def _answers(
+    thresholds: list[Threshold], episodes: int, workers: int, address: str | None, root: Path
+) -> Iterator[tuple[int | None, Any]]:
+    """(index, verdict) of each threshold as its cell finishes, and (None, the record's
+    problems): on ``workers`` forks, each playing whole cells on the ``Worlds`` it keeps while
+    one of them finds the record's problems beside the cells (where the cells' own workers
+    left a core idle as the parent recomputed every table); one after another in this process
+    for one worker; or the cells as tasks of the Ray cluster at ``address``."""
+    if address is None and workers > 1:
+        tasks = [(None, _record_problems_at, (root,))]
+        tasks += [(i, _threshold_in_worker, (t, episodes)) for i, t in enumerate(thresholds)]
+        with fork_pool(workers, Worlds()) as pool:
+            yield from pool.imap_unordered(_indexed, tasks)
+        return
     if address is None:
         worlds = Worlds()  # one for every cell, as reproduce-tables plays them
         for i, t in enumerate(thresholds):
-            yield i, threshold_line(t, episodes, workers, worlds)
-        return
-    calls = [(threshold_cell(t), episodes, eval_seeds(episodes)) for t in thresholds]
-    for i, (records, _) in run_on_ray(play_cell, calls, address):
-        yield i, threshold_verdict(thresholds[i], records)
+            yield i, threshold_line(t, episodes, 1, worlds)
+    else:
+        calls = [(threshold_cell(t), episodes, eval_seeds(episodes)) for t in thresholds]
+        for i, (records, _) in run_on_ray(play_cell, calls, address):
+            yield i, threshold_verdict(thresholds[i], records)
+    yield None, _record_problems_at(root)
+
+
+def _indexed(task: tuple) -> tuple[int | None, Any]:
+    index, fn, args = task
+    return index, fn(*args)
+
+
+def _threshold_in_worker(t: Threshold, episodes: int) -> tuple[bool, str]:
+    return threshold_line(t, episodes, 1, worker_context())
+
+
+def _record_problems_at(root: Path) -> list[str]:
+    return record_problems(Record.load(root))
 
 
 def record_problems(record: Record) -> list[str]:
@@ -147,14 +172,17 @@ def run_check(
     progress.enabled &= out is not None
     progress.piped_lines &= out is not None
     results: list[tuple[bool, str]] = [(False, "")] * len(thresholds)
-    for i, verdict in _threshold_lines(thresholds, episodes, workers, address):
-        results[i] = verdict
+    problems: list[str] = []
+    for i, answer in _answers(thresholds, episodes, workers, address, root):
+        if i is None:
+            problems = answer
+            continue
+        results[i] = answer
         if out is not None:
             progress.clear()
-            out(verdict[1])
+            out(answer[1])
         progress.advance(1, thresholds[i].name)
     progress.close()
-    problems = record_problems(Record.load(root))
     lines = ([] if out is not None else [line for _, line in results]) + problems
     differ = version_differences(recorded_versions(root))
     if differ:  # said plainly, not failed: a floor still holds or not on these versions
