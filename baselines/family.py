@@ -94,6 +94,10 @@ class Family:
     """reads a finished run folder's own record of itself (BadInput if it cannot)"""
     budget_field: str | None = None
     """the config field that sets a run's length (``total_steps``, ``generations``)"""
+    unit_cost: Callable[[Mapping[str, Any]], float] | None = None
+    """what one unit of the budget costs under a resolved config (as a dict), relative to
+    another config's: CMA-ES's generation plays population × episodes a candidate; None: every
+    unit costs the same (an actor-critic's step). ``sweep --dry-run``'s estimates scale by it"""
     protocol: bool = False
     """a non-learned controller ``reproduce-tables`` evaluates on every skill it has"""
     runs_of: str | None = None

@@ -332,3 +332,20 @@ def test_a_second_ship_waits_for_the_first_and_gives_up_in_one_line(tmp_path):
     with record_lock(lock, timeout_s=0.3, out=said.append):  # released: taken at once
         pass
     assert len(said) == 1
+
+
+def test_a_cmaes_estimate_scales_with_the_episodes_a_generation_plays(tmp_path):
+    """CMA-ES's go-to-ball retrains at its tuned 8 episodes a candidate (it shipped at 4): a
+    generation of 8 costs twice one of 4, whatever the shipped run played, and the estimate
+    says so."""
+    from benchmark.protocol.sweep import estimated_s
+
+    skill = "go-to-ball"
+    src = REPO / "results" / "policies" / "cmaes" / skill / "seed1"
+    shutil.copytree(src, tmp_path / "results" / "policies" / "cmaes" / skill / "seed1")
+    plan = Plan(families=("cmaes",), skills=(skill,), seeds=(2,))
+    (run,) = plan_runs(plan)
+    (four,) = plan_runs(
+        dataclasses.replace(plan, overrides={"cmaes": {"episodes_per_candidate": 4}})
+    )
+    assert estimated_s(run, tmp_path) == pytest.approx(2 * estimated_s(four, tmp_path))

@@ -39,6 +39,11 @@ def describe_run(run: Path) -> RunRecord:
         raise BadInput(f"{run}: not a finished CMA-ES run ({type(err).__name__}: {err})") from None
 
 
+def generation_cost(config) -> float:
+    """The episodes one generation plays: its candidates, each on its episodes."""
+    return float(config["population"] * config["episodes_per_candidate"])
+
+
 FAMILY = Family(
     name="cmaes",
     make=make_cmaes,
@@ -52,6 +57,7 @@ FAMILY = Family(
     policy_file=POLICY,
     describe_run=describe_run,
     budget_field="generations",
+    unit_cost=generation_cost,
     search_space=CMAES_SEARCH,
 )
 

@@ -213,22 +213,25 @@ def dry_run(plan: Plan, root: Path, slots: int | None = None) -> list[str]:
 
 def estimated_s(run: Run, root: Path) -> float | None:
     """A run's training time, from the compute records of its family's shipped runs of the
-    skill (wall seconds per step or generation, their mean, times this run's budget), or None
-    where none is shipped or its family keeps no budget. Validation is not counted."""
+    skill (wall seconds per step or generation, their mean, times this run's budget; scaled
+    by the family's ``unit_cost`` where a config changes what a unit costs), or None where none
+    is shipped or its family keeps no budget. Validation is not counted."""
     fam = family(run.family)
     if fam.describe_run is None or fam.budget_field is None or fam.config is None:
         return None
+    cost = fam.unit_cost or (lambda _: 1.0)
     rates = []
     for seed in fam.shipped_seeds(run.skill, root / "results"):
         folder = policy_dir(fam.name, run.skill, seed, root / "results")
         wall = training_compute(folder)["training_wall_s"]
-        done = fam.describe_run(folder).done
-        if wall and done:
-            rates.append(wall / done)
+        shipped = fam.describe_run(folder)
+        if wall and shipped.done:
+            rates.append(wall / shipped.done / cost(shipped.config))
     if not rates:
         return None
     config = fam.config(skill=run.skill, seed=run.seed, **run.overrides).resolved()
-    return sum(rates) / len(rates) * getattr(config, fam.budget_field)
+    per_unit = sum(rates) / len(rates) * cost(dataclasses.asdict(config))
+    return per_unit * getattr(config, fam.budget_field)
 
 
 def plan_wall_s(estimates: list[float], slots: int) -> float:
