@@ -97,6 +97,43 @@ def test_a_tiny_study_records_every_trial_and_repeats_itself_from_its_seed(tmp_p
     assert tables[0] == tables[1]  # the same seed, the same trials and scores (not CPU s)
 
 
+@pytest.mark.slow
+@pytest.mark.timeout(600)
+def test_a_study_goes_on_from_its_ledger_where_its_runs_are_gone(tmp_path, monkeypatch):
+    """A study stopped after two trials goes on to its third on another machine (``runs/``
+    gone, its ledger beside the record kept) as it would have on the machine that ran the two:
+    the same trials, states, values and draws."""
+    import shutil
+
+    from benchmark.protocol.tuning import LEDGER, TRIAL_HEADER
+
+    records = []
+    for k, moved in ((1, False), (2, True)):
+        root = tmp_path / f"root{k}"
+        monkeypatch.setenv("SSL_BENCH_ROOT", rooted(root)["SSL_BENCH_ROOT"])
+        tune("ddpg", "turn-and-shoot", root, trials=2, steps=200, out=lambda _: None)
+        ledger = root / "scratch" / "tuning" / "ddpg" / f"turn-and-shoot{LEDGER}"
+        assert [t["state"] for t in json.loads(ledger.read_text())] == ["complete"] * 2
+        if moved:
+            shutil.rmtree(root / "runs")
+        (path,) = tune("ddpg", "turn-and-shoot", root, trials=3, steps=200, out=lambda _: None)
+        rows = list(csv.DictReader(path.open()))
+        assert len(rows) == 3 and all(r["cpu_s"] != "" for r in rows)  # carried by the ledger
+        records.append([{k: v for k, v in r.items() if k != "cpu_s"} for r in rows])
+    assert records[0] == records[1]
+    drawn = [{k: v for k, v in r.items() if k not in TRIAL_HEADER} for r in records[0]]
+    assert drawn[2] not in drawn[:2]  # the third trial drew on
+
+
+def test_a_ledger_that_is_not_one_is_said_in_one_line(tmp_path):
+    from benchmark.protocol.tuning import read_ledger
+
+    path = tmp_path / "go-to-ball.trials.json"
+    path.write_text('[{"number": 0}]')
+    with pytest.raises(BadInput, match="not a tuning ledger"):
+        read_ledger(path)
+
+
 @pytest.mark.parametrize("name", ["ddpg", "td3", "sac", "cmaes"])
 def test_a_familys_tuned_values_are_its_tuning_records_choice(name):
     """Where results/tuning/<family>/<skill>.csv holds a finished study, the family's config

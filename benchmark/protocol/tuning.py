@@ -133,9 +133,10 @@ def grid(space: Mapping[str, Searched], trials: int) -> dict[str, list] | None:
     return {name: list(s.choices) for name, s in space.items()}
 
 
-def _open_study(folder: Path, study_name: str):
+def _open_study(folder: Path, study_name: str, ledger: Path | None = None):
     """The study in ``folder``'s SQLite, made or resumed: TPE from a fixed seed, median
-    pruning, each trial's heartbeat watched (a killed trial is tried once more).
+    pruning, each trial's heartbeat watched (a killed trial is tried once more). A new study
+    (no SQLite: another machine) starts from ``ledger``'s trials, where that file exists.
 
     TPE's random stream starts at ``SAMPLER_SEED`` plus the trials the study already holds:
     a new study starts at the seed itself, and a resumed one goes on from a seed its history
@@ -160,6 +161,9 @@ def _open_study(folder: Path, study_name: str):
         direction="maximize",
         load_if_exists=True,
     )
+    if ledger is not None and ledger.is_file() and not study.get_trials(deepcopy=False):
+        for trial in read_ledger(ledger):
+            study.add_trial(trial)
     held = len(study.get_trials(deepcopy=False))
     study.sampler = optuna.samplers.TPESampler(
         seed=SAMPLER_SEED + held, n_startup_trials=STARTUP_TRIALS
@@ -176,7 +180,9 @@ def tune(
     out=print,
 ) -> list[Path]:
     """Run the study of ``name`` on ``skill`` under ``root`` until it holds ``trials``
-    finished trials (completed or pruned), then write its record; the paths written."""
+    finished trials (completed or pruned), then write its record; the record's paths. Each
+    trial that ends is written to the ledger beside the record (``<skill>.trials.json``), which
+    a study started where ``runs/`` is gone (another machine) takes up."""
     try:
         import optuna
     except ImportError:
@@ -191,7 +197,9 @@ def tune(
     folder = root / "runs" / "tuning" / name / skill / f"{unit}{steps}"
     folder.mkdir(parents=True, exist_ok=True)
     grid_space = grid(space, trials)
-    study = _open_study(folder, f"{name}-{skill}-{steps}")
+    dest = (root / "results" if protocol else root / "scratch") / "tuning" / name
+    ledger = dest / f"{skill}{LEDGER}"
+    study = _open_study(folder, f"{name}-{skill}-{steps}", ledger)
 
     def objective(trial) -> float:
         values = sampled(trial, space)
@@ -221,24 +229,29 @@ def tune(
         out(f"{name} {skill} trial {trial.number}: {score:.3f} {values}")
         return score
 
+    def keep(study, _trial) -> None:  # each trial that ends lands in the ledger
+        write_ledger(study, folder, ledger)
+
     finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
     if grid_space is not None:
-        _play_grid(study, objective, grid_space, finished)
+        _play_grid(study, objective, grid_space, finished, [keep])
     # the callback stops the study only after a trial ends, so a study already complete (a
     # second tune, or a process that joined late) would train one trial more without this
     elif len(study.get_trials(deepcopy=False, states=finished)) < trials:
         study.optimize(
             objective,
-            callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished)],
+            callbacks=[optuna.study.MaxTrialsCallback(trials, states=finished), keep],
         )
     # a trial whose process was killed stays "running" until its heartbeat is seen stale:
     # the record says it failed (its retry, queued, has not run and is no trial of it)
     optuna.storages.fail_stale_trials(study)
-    where = root / "results" if protocol else root / "scratch"
-    return write_tuning(study, fam, skill, steps, folder, where / "tuning" / name)
+    write_ledger(study, folder, ledger)
+    return write_tuning(study, fam, skill, steps, folder, dest)
 
 
-def _play_grid(study, objective, grid_space: dict[str, list], finished: tuple) -> None:
+def _play_grid(
+    study, objective, grid_space: dict[str, list], finished: tuple, callbacks: list = ()
+) -> None:
     """Each point of the grid not yet finished, queued in the grid's declared order and played
     once: a point whose trial was killed (and its one retry too) is queued again, and no point
     is played twice. (Optuna's GridSampler counts a killed trial's point as visited, and
@@ -256,7 +269,7 @@ def _play_grid(study, objective, grid_space: dict[str, list], finished: tuple) -
         if point not in queued:  # a killed trial's retry may be queued already
             study.enqueue_trial(point)
     if todo:
-        study.optimize(objective, n_trials=len(todo))
+        study.optimize(objective, n_trials=len(todo), callbacks=list(callbacks))
 
 
 def tuning_description(fam_name: str) -> str:
@@ -304,7 +317,7 @@ def write_tuning(study, fam: Family, skill: str, steps: int, folder: Path, dest:
     for t in sorted(ran, key=lambda t: t.number):
         reported = t.intermediate_values
         value = "" if t.value is None else f"{t.value:.4f}"
-        cpu = _trial_cpu_s(folder / f"trial{t.number:03d}")
+        cpu = trial_cpu_s(t, folder)
         cpu_s = "" if cpu is None else f"{cpu:.1f}"
         shown = [_shown(t.params[k]) if k in t.params else "" for k in space]
         last = max(reported) if reported else ""
@@ -351,6 +364,70 @@ def chosen_values(csv_path: Path, space: Mapping[str, Searched]) -> dict[str, An
 def _shown(value: Any) -> str:
     """A trial's value as the record shows it: a sampled float to four significant digits."""
     return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+LEDGER = ".trials.json"  # a study's ended trials, beside its record: ``write_ledger``
+
+
+def write_ledger(study, folder: Path, path: Path) -> Path:
+    """Every trial of ``study`` that ended (completed, pruned or failed: killed) as Optuna
+    holds it, with its training CPU seconds: what a study on another machine starts from
+    (``_open_study``), so that a study outlives the machine that ran part of it as a shipped
+    run does. A queued or running trial is not in it."""
+    from optuna.distributions import distribution_to_json
+    from optuna.trial import TrialState
+
+    ended = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+    entries = [
+        {
+            "number": t.number,
+            "state": t.state.name.lower(),
+            "value": t.value,
+            "params": t.params,
+            "distributions": {k: distribution_to_json(d) for k, d in t.distributions.items()},
+            "intermediate_values": {str(k): v for k, v in sorted(t.intermediate_values.items())},
+            "cpu_s": trial_cpu_s(t, folder),
+        }
+        for t in sorted(study.get_trials(deepcopy=False, states=ended), key=lambda t: t.number)
+    ]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps(entries, indent=1) + "\n")
+    return path
+
+
+def read_ledger(path: Path) -> list:
+    """A ledger's trials (``write_ledger``), in their order, to add to a new study; BadInput
+    (one line) for a file that is not one."""
+    from optuna.distributions import json_to_distribution
+    from optuna.trial import TrialState, create_trial
+
+    try:
+        entries = json.loads(path.read_text())
+        trials = [
+            create_trial(
+                state=TrialState[e["state"].upper()],
+                value=e["value"],
+                params=e["params"],
+                distributions={k: json_to_distribution(d) for k, d in e["distributions"].items()},
+                intermediate_values={int(k): v for k, v in e["intermediate_values"].items()},
+                user_attrs={"cpu_s": e["cpu_s"]},
+            )
+            for e in entries
+        ]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise BadInput(f"{path}: not a tuning ledger ({type(err).__name__}: {err})") from None
+    if [e["number"] for e in entries] != list(range(len(entries))):
+        raise BadInput(f"{path}: its trials are not numbered 0, 1, 2, ... in order")
+    return trials
+
+
+def trial_cpu_s(trial, folder: Path) -> float | None:
+    """A trial's training CPU seconds: its run folder's log where the folder is here, else
+    what a ledger carried (None: unknown)."""
+    run = folder / f"trial{trial.number:03d}"
+    if run.is_dir():
+        return _trial_cpu_s(run)
+    return trial.user_attrs.get("cpu_s")
 
 
 def _trial_cpu_s(run: Path) -> float | None:
