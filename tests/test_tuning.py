@@ -105,7 +105,8 @@ def test_a_study_goes_on_from_its_ledger_where_its_runs_are_gone(tmp_path, monke
     the same trials, states, values and draws."""
     import shutil
 
-    from benchmark.protocol.tuning import LEDGER, TRIAL_HEADER
+    from benchmark.protocol.tuning import TRIAL_HEADER
+    from benchmark.protocol.tuning_ledger import LEDGER
 
     records = []
     for k, moved in ((1, False), (2, True)):
@@ -126,7 +127,7 @@ def test_a_study_goes_on_from_its_ledger_where_its_runs_are_gone(tmp_path, monke
 
 
 def test_a_ledger_that_is_not_one_is_said_in_one_line(tmp_path):
-    from benchmark.protocol.tuning import read_ledger
+    from benchmark.protocol.tuning_ledger import read_ledger
 
     path = tmp_path / "go-to-ball.trials.json"
     path.write_text('[{"number": 0}]')

@@ -213,7 +213,8 @@ def _cmd_families(args: argparse.Namespace) -> None:
 
 def _cmd_tune_family(args: argparse.Namespace) -> None:
     from benchmark.core.paths import repository_root
-    from benchmark.protocol.tuning import LEDGER, tune
+    from benchmark.protocol.tuning import tune
+    from benchmark.protocol.tuning_ledger import LEDGER
     from benchmark.reports.tuning import write_tuning_table
 
     if args.trials < 1 or (args.steps is not None and args.steps < 1):
