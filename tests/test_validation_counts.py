@@ -8,20 +8,19 @@ import json
 import pytest
 from conftest import REPO
 
-from baselines.registry import make_controller
+from baselines.registry import learned_families, make_controller
 from benchmark.skills.rollout import Worlds
 from benchmark.training.snapshots import snapshot_successes
 
 POLICIES = REPO / "results" / "policies"
-ACTOR_CRITIC = ("ddpg", "td3", "td3-dr", "sac")
 
 
 def _retrained_runs() -> list:
-    """The shipped actor-critic runs whose validation.json names its final snapshot (the runs
-    trained since the fair race; older ones shipped their chosen snapshot only, validated with
-    float32 actors)."""
+    """The shipped runs whose validation.json names its final snapshot: the actor-critic runs
+    trained since the fair race (older ones shipped their chosen snapshot only, validated with
+    float32 actors; CMA-ES validates its mean, not snapshots)."""
     runs = []
-    for name in ACTOR_CRITIC:
+    for name in (f.name for f in learned_families() if f.trains):
         for path in sorted((POLICIES / name).glob("*/seed*/validation.json")):
             if "final" in json.loads(path.read_text()):
                 runs.append(

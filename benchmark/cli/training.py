@@ -214,14 +214,13 @@ def _cmd_families(args: argparse.Namespace) -> None:
 def _cmd_tune_family(args: argparse.Namespace) -> None:
     from benchmark.core.paths import repository_root
     from benchmark.protocol.tuning import tune
-    from benchmark.protocol.tuning_ledger import LEDGER
+    from benchmark.protocol.tuning_ledger import ledger_path
     from benchmark.reports.tuning import write_tuning_table
 
     if args.trials < 1 or (args.steps is not None and args.steps < 1):
         raise UsageError("--trials and --steps must be >= 1")
     (csv_path,) = tune(args.family, args.skill, repository_root(), args.trials, args.steps)
-    ledger = csv_path.with_name(f"{args.skill}{LEDGER}")
-    print(f"wrote {ledger}\nwrote {csv_path}\nwrote {write_tuning_table(csv_path)}")
+    print(f"wrote {ledger_path(csv_path)}\nwrote {csv_path}\nwrote {write_tuning_table(csv_path)}")
 
 
 def add(sub: argparse._SubParsersAction) -> None:

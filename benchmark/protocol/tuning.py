@@ -42,7 +42,7 @@ from baselines.registry import family
 from benchmark.core.atomic import csv_text, write_text_atomic
 from benchmark.core.config import Searched
 from benchmark.core.errors import BadInput
-from benchmark.protocol.tuning_ledger import LEDGER, read_ledger, trial_cpu_s, write_ledger
+from benchmark.protocol.tuning_ledger import ledger_path, read_ledger, trial_cpu_s, write_ledger
 from benchmark.skills import skill_class, skill_spec
 from benchmark.training.runs import CHECKPOINT, VALIDATION
 from benchmark.training.snapshots import SNAPSHOTS, curve_point
@@ -199,7 +199,7 @@ def tune(
     folder.mkdir(parents=True, exist_ok=True)
     grid_space = grid(space, trials)
     dest = (root / "results" if protocol else root / "scratch") / "tuning" / name
-    ledger = dest / f"{skill}{LEDGER}"
+    ledger = ledger_path(dest / f"{skill}.csv")
     study = _open_study(folder, f"{name}-{skill}-{steps}", ledger)
 
     def objective(trial) -> float:

@@ -14,6 +14,11 @@ from benchmark.training.runs import LOG
 LEDGER = ".trials.json"  # a study's ended trials, beside its record: ``write_ledger``
 
 
+def ledger_path(record: Path) -> Path:
+    """The ledger beside a study's record: ``turn-and-shoot.trials.json`` beside ``.csv``."""
+    return record.with_suffix(LEDGER)
+
+
 def write_ledger(study, folder: Path, path: Path) -> Path:
     """Every trial of ``study`` that ended (completed, pruned or failed: killed) as Optuna
     holds it, with its training CPU seconds: what a study on another machine starts from
