@@ -146,7 +146,7 @@ def test_a_tensorboard_log_has_sb3s_tags_and_changes_no_weight(tmp_path, small_s
         [n / validation["episodes"] for _, n in sorted(validation["successes"].items())]
     )
     alpha = [e.value for e in events.Scalars("train/ent_coef")]
-    assert 0 < alpha[-1] < SMALL_SAC.initial_alpha  # the temperature falls (above)
+    assert 0 < alpha[-1] < SMALL_SAC.resolved().initial_alpha  # the temperature falls (above)
     with pytest.raises(BadInput, match="keeps no TensorBoard log"):
         family("cmaes").train(None, tmp_path / "c", tensorboard=tmp_path / "tb2")
 

@@ -15,12 +15,31 @@ from baselines.actor_critic.config import KICKS, PAPER, SHOTS_IN_FLIGHT, ActorCr
 from baselines.td3.config import TD3_OURS, TD3_SEARCH
 from benchmark.core.config import Searched, bounded
 
-# Ours per skill: TD3's values; the shooting skills kick full, as TD3's ablation chose.
-SAC_OURS = {skill: dict(values) for skill, values in TD3_OURS.items()}
+# Ours per skill: TD3's values (the shooting skills kick full, as TD3's ablation chose), and
+# the entropy temperature's start: Stable-Baselines3 starts at 1.0 for rewards of order 1 per
+# step; ours come once per episode, of size 1, so 0.1 keeps the entropy bonus below a goal's
+# reward from the first updates.
+SAC_OURS = {skill: {**values, "initial_alpha": 0.1} for skill, values in TD3_OURS.items()}
 
 
 # What its tuning chose (issue 51), per skill; a skill without a tuning record keeps ours.
-SAC_TUNED: dict[str, dict[str, Any]] = {}
+# Turn-and-shoot: trial 13 of 12 finished (0.970 on validation at 50,000 steps;
+# results/tuning/sac/turn-and-shoot.md). Every trial above 0.8 shared batch 256, 5-step returns
+# and the full kick; this one learned from the paper's aimed-kick demonstrations, half of each
+# batch, with a slow critic (1.3e-4), a fast actor (9.5e-4) and a slow target (tau 0.001).
+SAC_TUNED: dict[str, dict[str, Any]] = {
+    "turn-and-shoot": {
+        "critic_lr": 0.0001313,
+        "actor_lr": 0.0009537,
+        "tau": 0.0009939,
+        "batch_size": 256,
+        "n_step": 5,
+        "demo_fraction": 0.5,
+        "demo_source": "paper",
+        "kick": "full",
+        "initial_alpha": 0.1455,
+    },
+}
 
 
 @dataclass(frozen=True)
@@ -46,10 +65,9 @@ class SacConfig(ActorCriticConfig):
     """unused by SAC: the actor and the temperature step with every critic update"""
     shot_in_flight: str = bounded("terminal", choices=SHOTS_IN_FLIGHT)
     """a kick cut by the time limit with the ball still rolling ends the return (as TD3)"""
-    initial_alpha: float = bounded(0.1, gt=0)
-    """the entropy temperature's start (ours: Stable-Baselines3 starts at 1.0 for rewards of
-    order 1 per step; ours come once per episode, of size 1, so 0.1 keeps the entropy bonus
-    below a goal's reward from the first updates)"""
+    initial_alpha: float | None = bounded(None, gt=0)
+    """the entropy temperature's start; None takes the skill's (ours: 0.1, see ``SAC_OURS``;
+    its tuning's choice where it has one)"""
     alpha_lr: float = bounded(1e-4, gt=0)
     """the temperature's Adam learning rate (ours: the actor's, so that the two move together)"""
     target_entropy: float | None = bounded(None, le=0)
