@@ -369,9 +369,57 @@ def test_play_best_on_play_climbs_one_primitive_at_a_time(monkeypatch, tmp_path)
         "validation_episodes": 6,
         "successes": all_handcoded,
         "chosen": False,
+        "policies": "handcoded handcoded handcoded",
     }
     path = composition.write_choice(rows, tmp_path / "play_best_on_play.csv")
     assert read_best_choice(path) == handcoded  # the play family reads what was chosen
+    assert rows[1]["policies"] == "random handcoded handcoded"
+
+
+def test_a_choice_made_again_plays_only_the_plays_whose_policies_changed(monkeypatch, tmp_path):
+    """The last choice's scores stand for the plays of the same policies on the same
+    episodes: made again with nothing changed it plays nothing and writes the same file; a
+    retrained run's plays are played again, and only they."""
+    from benchmark.core.paths import policy_dir
+    from benchmark.protocol import composition
+    from benchmark.protocol.harness import Cell
+
+    skills = composition.composed_skills()
+    handcoded = dict.fromkeys(skills, "handcoded")
+    for skill in skills:  # a shipped-looking td3 seed 1 on every primitive
+        folder = policy_dir("td3", skill, 1, tmp_path)
+        folder.mkdir(parents=True)
+        (folder / family("td3").policy_file).write_bytes(skill.encode())
+    monkeypatch.setattr(
+        composition,
+        "candidates",
+        lambda skill, root: [Cell(skill, "handcoded"), Cell(skill, "td3", training_seed=1)],
+    )
+    played = []
+
+    def evaluate(cell, episodes, workers, seeds, label, controller):
+        played.append(label)
+        return [{"success": label.count("td3") == 0}] * episodes  # the hand-coded play wins
+
+    monkeypatch.setattr(composition, "evaluate", evaluate)
+    monkeypatch.setattr(composition, "composed_play", lambda choice, root: None)
+    first = composition.write_choice(
+        composition.choose_on_play(tmp_path, handcoded, episodes=6, workers=1, out=str),
+        tmp_path / "first.csv",
+    )
+    assert len(played) == 1 + len(skills)  # one all-hand-coded play, one with each td3 primitive
+    text = first.read_bytes()
+
+    played.clear()
+    known = composition.known_scores(first, 6)
+    again = composition.choose_on_play(tmp_path, handcoded, episodes=6, workers=1, known=known)
+    assert played == [] and composition.write_choice(again, first).read_bytes() == text
+    assert composition.known_scores(first, 200) == {}  # other episodes: nothing stands
+
+    retrained = policy_dir("td3", "turn-and-shoot", 1, tmp_path) / family("td3").policy_file
+    retrained.write_bytes(b"retrained")
+    composition.choose_on_play(tmp_path, handcoded, episodes=6, workers=1, known=known, out=str)
+    assert played == ["attack/handcoded + td3-seed1 + handcoded"]
 
 
 def test_the_composition_claim_takes_the_play_chosen_better_on_validation(tmp_path):

@@ -10,22 +10,34 @@ hand-coded one, then the families in registration order, seeds ascending).
 coordinate ascent from the hand-coded play, a primitive at a time in stage order, each
 candidate scored by the play's successes on attack's own validation episodes (the same
 held-out seed block on the attack skill, never evaluation seeds). A full search is out of
-reach (10 candidates per primitive give 1,000 plays of 200 episodes); one pass plays 30, and
-says which combination each score is of. Its last row scores play-best's play on the same
+reach (every candidate of each primitive with every other's: with five seeds of three
+families, 16 candidates give 4,096 plays of 200 episodes); one pass plays 48, and says which
+combination each score is of. Its last row scores play-best's play on the same
 episodes, so that the composition claim can take the better chosen of the two on validation.
+
+Each row names the policies of the play it scored (``policies``: ``handcoded`` or the first
+12 hex digits of a shipped actor's sha256, per primitive). A play's score is a function of its
+primitives and the seeds, so a choice made again takes the score of a play already scored with
+the same policies on the same episodes from the last choice (``known``), and plays only the
+rest: a retrained run changes the plays it is in, not the other 40-odd.
 """
 
 from __future__ import annotations
 
+import csv
+import hashlib
+from collections.abc import Mapping
 from pathlib import Path
 
-from baselines.registry import composed_play, families
+from baselines.registry import composed_play, families, family
 from benchmark.core.atomic import csv_text, write_text_atomic
+from benchmark.core.paths import policy_dir, split_run_name
 from benchmark.core.seeds import train_validation_seeds
 from benchmark.protocol.harness import Cell, evaluate
 
 VALIDATION_EPISODES = 200  # the trainers' validation count (docs/protocol.md)
 HEADER = ["skill", "controller", "validation_episodes", "successes", "chosen"]
+POLICIES = "policies"  # play-best-on-play's rows: the scored play's policies (``fingerprint``)
 
 
 def composed_skills() -> tuple[str, ...]:
@@ -80,33 +92,80 @@ ATTACK = "attack"  # the skill the plays play
 PLAY_BEST_ON_PLAY = "play-best-on-play"
 
 
+def fingerprint(skill: str, cell: str, root: Path) -> str:
+    """The policy a candidate plays on ``skill``: a controller without a shipped run by its
+    name (``handcoded``), a shipped run by the first 12 hex digits of its policy file's
+    sha256 under ``root``."""
+    name, seed = split_run_name(cell)
+    if seed is None:
+        return cell
+    path = policy_dir(name, skill, seed, root) / family(name).policy_file
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+
+
+def known_scores(path: Path, episodes: int) -> dict[str, int]:
+    """The scores of a committed on-play choice, by the ``policies`` of each play scored on
+    ``episodes`` validation episodes: what a choice made again need not play again. Nothing
+    where there is no such file, or it predates the column."""
+    if not path.is_file():
+        return {}
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {
+        r[POLICIES]: int(r["successes"])
+        for r in rows
+        if r.get(POLICIES) and int(r["validation_episodes"]) == episodes
+    }
+
+
 def choose_on_play(
-    root: Path, play_best: dict[str, str], episodes: int = VALIDATION_EPISODES, workers: int = 2
+    root: Path,
+    play_best: dict[str, str],
+    episodes: int = VALIDATION_EPISODES,
+    workers: int = 2,
+    known: Mapping[str, int] | None = None,
+    out=print,
 ) -> list[dict]:
     """play-best-on-play's choice (this module's docstring): a row per (primitive, candidate)
     with the play's successes on attack's validation episodes, the chosen one marked, then a
-    row (skill ``attack``) of ``play_best``'s play (its cells per primitive) on them."""
+    row (skill ``attack``) of ``play_best``'s play (its cells per primitive) on them. A play
+    whose ``policies`` are in ``known`` takes that score instead of being played."""
     seeds = train_validation_seeds(episodes)
     skills = composed_skills()
-    scores: dict[tuple[str, ...], int] = {}
+    scores = dict(known or {})
+    reused, played = set(), set()
+
+    def policies(choice: dict[str, str]) -> str:
+        return " ".join(fingerprint(s, choice[s], root) for s in skills)
 
     def score(choice: dict[str, str]) -> int:
-        key = tuple(choice[s] for s in skills)
-        if key not in scores:
-            label = f"{ATTACK}/" + " + ".join(key)
+        key = policies(choice)
+        if key in scores:
+            if key not in played:
+                reused.add(key)
+        else:
+            label = f"{ATTACK}/" + " + ".join(choice[s] for s in skills)
             play = composed_play(choice, root)
             cell = Cell(ATTACK, PLAY_BEST_ON_PLAY)
             records = evaluate(cell, episodes, workers, seeds=seeds, label=label, controller=play)
             scores[key] = sum(r["success"] for r in records)
+            played.add(key)
         return scores[key]
 
     chosen = dict.fromkeys(skills, "handcoded")
     rows = []
     for skill in skills:
-        tried = [(c.name, score({**chosen, skill: c.name})) for c in candidates(skill, root)]
-        stage = _scored_rows(skill, tried, episodes)
-        chosen[skill] = next(r["controller"] for r in stage if r["chosen"])
-        rows += stage
+        stage = []
+        tried = []
+        for c in candidates(skill, root):
+            choice = {**chosen, skill: c.name}
+            tried.append((c.name, score(choice)))
+            stage.append(policies(choice))
+        scored = _scored_rows(skill, tried, episodes)
+        for row, key in zip(scored, stage, strict=True):
+            row[POLICIES] = key
+        chosen[skill] = next(r["controller"] for r in scored if r["chosen"])
+        rows += scored
     rows.append(
         {
             "skill": ATTACK,
@@ -114,11 +173,16 @@ def choose_on_play(
             "validation_episodes": episodes,
             "successes": score(play_best),
             "chosen": False,
+            POLICIES: policies(play_best),
         }
     )
+    kept = f"{len(reused)} scores kept from the last choice"
+    out(f"play-best-on-play: {len(played)} plays played, {kept}")
     return rows
 
 
 def write_choice(rows: list[dict], path: Path) -> Path:
-    write_text_atomic(path, csv_text(HEADER, ([r[h] for h in HEADER] for r in rows)))
+    """A choice's rows as CSV (``HEADER``, and ``policies`` where the rows carry it)."""
+    header = HEADER + [POLICIES] * all(POLICIES in r for r in rows)
+    write_text_atomic(path, csv_text(header, ([r[h] for h in header] for r in rows)))
     return path

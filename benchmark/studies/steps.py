@@ -218,9 +218,9 @@ def _composition(run: StudyRun) -> None:
     on_play = run.results / PLAY_BEST_ON_PLAY_CHOICE
     if run.protocol and not (missing and on_play.is_file()):
         best = best_choice(run.results / PLAY_BEST_CHOICE)
-        rows = composition.choose_on_play(
-            run.results, best, composition.VALIDATION_EPISODES, run.workers
-        )
+        episodes = composition.VALIDATION_EPISODES
+        known = composition.known_scores(on_play, episodes)
+        rows = composition.choose_on_play(run.results, best, episodes, run.workers, known)
         for r in (r for r in rows if r["chosen"]):
             print(
                 f"play-best-on-play takes {r['skill']} from {r['controller']} "
