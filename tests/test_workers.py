@@ -98,13 +98,23 @@ def _alive(pid: int) -> bool:
 
 
 def _children(pid: int) -> list[int]:
-    path = Path(f"/proc/{pid}/task/{pid}/children")
-    return [int(c) for c in path.read_text().split()] if path.exists() else []
+    """The children of every thread of ``pid`` (a sweep starts its runs from a thread pool)."""
+    try:
+        tasks = list(Path(f"/proc/{pid}/task").iterdir())
+    except FileNotFoundError:
+        return []
+    kids = []
+    for task in tasks:
+        with contextlib.suppress(FileNotFoundError):  # a thread that ended meanwhile
+            kids += [int(c) for c in (task / "children").read_text().split()]
+    return kids
 
 
-def _kill_and_count_survivors(cmd: list[str], env: dict, workers: int = 2) -> list[int]:
-    """Start ``cmd``, wait for its ``workers`` forked workers (busy or idle), SIGKILL it, and
-    answer the workers still alive 10 s later."""
+def _kill_and_count_survivors(
+    cmd: list[str], env: dict, workers: int = 2, settle_s: float = 2.0
+) -> list[int]:
+    """Start ``cmd``, wait for its ``workers`` child processes (busy or idle), ``settle_s``
+    more, SIGKILL it, and answer the children still alive 10 s later."""
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     kids: list[int] = []
     try:
@@ -113,7 +123,7 @@ def _kill_and_count_survivors(cmd: list[str], env: dict, workers: int = 2) -> li
             assert proc.poll() is None, f"{cmd} ended before its workers started"
             assert time.monotonic() < deadline, f"{cmd}: no {workers} workers in 120 s"
             time.sleep(0.1)
-        time.sleep(2.0)  # into their tasks
+        time.sleep(settle_s)  # into their tasks
         proc.kill()
         proc.wait()
         deadline = time.monotonic() + 10
@@ -162,3 +172,16 @@ def test_a_sigkilled_command_leaves_no_worker_behind(argv, tmp_path):
         argv = [*argv, "--out", str(tmp_path / "run")]
     cmd = [sys.executable, "-m", "benchmark", *argv, "--workers", "2"]
     assert _kill_and_count_survivors(cmd, rooted(tmp_path)) == []
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_a_sigkilled_sweep_leaves_no_training_run_behind(tmp_path):
+    """A sweep's runs are commands of their own, not forked workers: killed, it takes them
+    along (settled into their training, past torch's import)."""
+    plan = tmp_path / "plan.toml"
+    plan.write_text(
+        'families = ["ddpg"]\nskills = ["turn-and-shoot"]\nseeds = [1, 2]\ntuning = false\n'
+    )
+    cmd = [sys.executable, "-m", "benchmark", "sweep", "--plan", str(plan), "--slots", "2"]
+    assert _kill_and_count_survivors(cmd, rooted(tmp_path), settle_s=10.0) == []

@@ -62,7 +62,10 @@ def _cmd_train(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.core.config import config_overrides
     from benchmark.core.paths import run_dir
+    from benchmark.core.workers import exit_with_parent
 
+    if args.parent is not None:  # a sweep's run: killing the sweep must not leave it training
+        exit_with_parent(args.parent)
     fam = family(args.family)
     config = fam.config(**config_overrides(args, fam.config)).resolved()  # bad flags fail fast
     run = Path(args.out) if args.out else run_dir(fam.name, config.skill, config.seed, runs_dir())
@@ -276,6 +279,13 @@ def add(sub: argparse._SubParsersAction) -> None:
         add_skill(q)
         add_config_args(q, fam.config, skip=("skill",))
         q.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+        q.add_argument(
+            "--parent",
+            type=int,
+            default=None,
+            metavar="PID",
+            help="end the run within a second of process PID's end (a sweep passes its own)",
+        )
         q.add_argument(
             "--out", default=None, help=f"run folder (default: runs/{fam.name}/SKILL/seedK)"
         )

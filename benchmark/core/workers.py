@@ -107,13 +107,19 @@ class _Raised:
 
 
 def _watch_parent(parent: int) -> None:
-    """End this worker when its parent is gone. A killed parent's pipes reach an idle worker as
-    EOF, but a worker in the middle of a task reads nothing until it finishes: its parent
-    changes (it is adopted) at once, so a thread that looks every ``PARENT_WATCH_S`` ends it
-    within a second, whatever signal killed the parent (SIGKILL included)."""
     while os.getppid() == parent:
         time.sleep(PARENT_WATCH_S)
     os._exit(1)
+
+
+def exit_with_parent(parent: int) -> None:
+    """End this process when ``parent`` is no longer its parent. A killed parent's pipes reach
+    an idle worker as EOF, but a worker in the middle of a task (or a sweep's training run,
+    which reads no pipe at all) notices nothing until it finishes: its parent changes (it is
+    adopted) at once, so a daemon thread that looks every ``PARENT_WATCH_S`` ends it within a
+    second, whatever signal killed the parent (SIGKILL included), and at once if the parent
+    was already gone when the process started."""
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
 def _serve(conn: Connection, context: Any, parent_ends: list[Connection], parent: int) -> None:
@@ -122,7 +128,7 @@ def _serve(conn: Connection, context: Any, parent_ends: list[Connection], parent
     # its own end would keep ``recv`` from ever seeing EOF when the parent dies.
     for end in parent_ends:
         end.close()
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+    exit_with_parent(parent)
     # Ctrl-C reaches the whole process group: the parent handles it and stops the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     one_thread()

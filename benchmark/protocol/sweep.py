@@ -96,6 +96,7 @@ def run_one(run: Run, root: str) -> dict[str, Any]:
     write_text_atomic(folder / RUN_RECORD, json.dumps(record, indent=1, sort_keys=True) + "\n")
     cmd = [sys.executable, "-m", "benchmark", "train", fam.name, "--skill", run.skill]
     cmd += ["--seed", str(run.seed), "--out", str(folder), *_flags(run.overrides)]
+    cmd += ["--parent", str(os.getpid())]  # a killed sweep (or Ray worker) ends its runs
     cmd += ["--resume"] if resume else []
     cmd += ["--tensorboard", run.tensorboard] if run.tensorboard else []
     env = {**os.environ, "SSL_BENCH_ROOT": root}
