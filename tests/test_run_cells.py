@@ -11,7 +11,7 @@ import pytest
 from benchmark.core.errors import BadInput
 from benchmark.protocol.provenance import training_compute, write_metadata
 from benchmark.protocol.record import Record
-from benchmark.protocol.run_cells import play_best_cells, record_shipped_run, run_cells
+from benchmark.protocol.run_cells import chosen_cells, record_shipped_run, run_cells
 from benchmark.reports.compute import compute_rows
 from benchmark.sim.params import PERTURBATION_PROFILES, TABLE_PROFILES
 
@@ -42,14 +42,35 @@ def test_a_primitive_of_the_plays_owns_the_play_it_completes_and_weighs_on_play_
     ]
     assert not run_cells("sac", "shoot-goalie", 1, RESULTS).rechoose
     # the committed choice again: no play-best cell; another: every profile's
-    committed = pd.read_csv(RESULTS / "composition" / "play_best.csv").to_dict("records")
-    assert play_best_cells(committed, RESULTS / "composition" / "play_best.csv") == []
+    path = RESULTS / "composition" / "play_best.csv"
+    committed = pd.read_csv(path).to_dict("records")
+    assert chosen_cells("play-best", committed, path) == []
     moved = [dict(r, chosen=not r["chosen"]) if r["skill"] == "shoot-goalie" and
              r["controller"] in ("ddpg-seed2", "ddpg-seed1") else r for r in committed]  # fmt: skip
-    cells = play_best_cells(moved, RESULTS / "composition" / "play_best.csv")
+    cells = chosen_cells("play-best", moved, path)
     assert {(c.skill, c.name) for c in cells} == {("attack", "play-best")} and len(cells) == 9
     with pytest.raises(BadInput, match="not shipped"):
         run_cells("td3", "turn-and-shoot", 99, RESULTS)
+
+
+def test_a_chosen_play_is_played_again_when_its_choice_moves_or_takes_the_shipped_run(tmp_path):
+    rows = [
+        {"skill": "go-to-ball", "controller": "handcoded", "chosen": False},
+        {"skill": "go-to-ball", "controller": "td3-seed1", "chosen": True},
+        {"skill": "go-to-ball", "controller": "td3-seed2", "chosen": False},
+        {"skill": "attack", "controller": "play-best: handcoded", "chosen": False},
+    ]
+    path = tmp_path / "play_best_on_play.csv"
+    pd.DataFrame(rows).to_csv(path, index=False)
+    play = "play-best-on-play"
+    assert chosen_cells(play, rows, path) == []
+    assert chosen_cells(play, rows, path, shipped=("go-to-ball", "td3-seed2")) == []
+    # the same names, but the chosen run shipped again (retrained): its play is played again
+    again = chosen_cells(play, rows, path, shipped=("go-to-ball", "td3-seed1"))
+    assert {(c.skill, c.name) for c in again} == {("attack", play)} and len(again) == 9
+    moved = [dict(r, chosen=r["controller"] == "td3-seed2") for r in rows]
+    assert chosen_cells(play, moved, path) == again
+    assert chosen_cells(play, rows, tmp_path / "none.csv") == again  # no choice committed yet
 
 
 def write_log(folder: Path, header: str, rows: list[str]) -> None:

@@ -8,8 +8,10 @@ A run of family F, skill S, training seed K owns:
 - for a shooting skill, its open-angle replays (``benchmark.protocol.open_angle``);
 - for a primitive the plays are made of (DDPG, TD3 and CMA-ES on the paper's three skills):
   ``play-F-seedK`` on every profile once seed K of all three primitives is shipped, and
-  play-best's choice made again over every candidate (``composition.choose_best``, on
-  validation seeds), with play-best's cells played again when the choice moves.
+  play-best's and play-best-on-play's choices made again over every candidate
+  (``composition.choose_best`` and ``choose_on_play``, on validation seeds; the latter plays
+  only the plays this run is in, the others' scores kept), with a chosen play's cells played
+  again when its choice moves or takes this run.
 
 Each of these cells depends on its own controller and seeds only (play-best on its choice),
 so playing them alone writes the bytes a full regeneration writes (``make reproduce-tables``
@@ -28,9 +30,15 @@ import pandas as pd
 from baselines.registry import families, family
 from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
-from benchmark.core.paths import PLAY_BEST_CHOICE
+from benchmark.core.paths import PLAY_BEST_CHOICE, PLAY_BEST_ON_PLAY_CHOICE
 from benchmark.core.seeds import PROTOCOL_EPISODES
-from benchmark.protocol.composition import VALIDATION_EPISODES, choose_best, write_choice
+from benchmark.protocol.composition import (
+    VALIDATION_EPISODES,
+    choose_best,
+    choose_on_play,
+    known_scores,
+    write_choice,
+)
 from benchmark.protocol.harness import Cell, evaluate, write_records
 from benchmark.protocol.open_angle import SHOOTING_SKILLS, Shooter, play_replays, write_replays
 from benchmark.protocol.provenance import METADATA, machine, shipped_policies
@@ -39,6 +47,7 @@ from benchmark.skills.rollout import Worlds
 
 SHIP_PROFILES = (*TABLE_PROFILES, *PERTURBATION_PROFILES)
 PLAY_BEST = "play-best"  # the play whose primitives are chosen on validation (``composition``)
+PLAY_BEST_ON_PLAY = "play-best-on-play"  # the play whose primitives are chosen on the play
 
 
 @dataclass(frozen=True)
@@ -85,19 +94,22 @@ def run_cells(name: str, skill: str, seed: int, root: Path) -> RunCells:
     return RunCells(tuple(cells), shooters, rechoose=bool(plays))
 
 
-def play_best_cells(choice: list[dict], path: Path) -> list[Cell]:
-    """play-best's cells on every profile when ``choice`` (``choose_best``'s rows) takes
-    another primitive than the committed one; none when it takes the same ones."""
+def chosen_cells(
+    play: str, choice: list[dict], path: Path, shipped: tuple[str, str] | None = None
+) -> list[Cell]:
+    """A chosen play's cells (play-best, play-best-on-play) on every profile when ``choice``
+    (its rows: skill, controller, chosen) takes another primitive than the committed file at
+    ``path``, or takes ``shipped`` (the skill and cell of the run just shipped: its policy
+    changed under the same name); none otherwise."""
     chosen = {(r["skill"], r["controller"]) for r in choice if r["chosen"]}
     before = set()
     if path.is_file():
         df = pd.read_csv(path)
         before = {(r.skill, r.controller) for r in df.itertuples() if bool(r.chosen)}
-    if chosen == before:
+    if chosen == before and shipped not in chosen:
         return []
-    best = family(PLAY_BEST)
-    (played,) = best.skills
-    return [Cell(played, best.name, profile) for profile in SHIP_PROFILES]
+    (played,) = family(play).skills
+    return [Cell(played, play, profile) for profile in SHIP_PROFILES]
 
 
 def play_run_cells(
@@ -113,10 +125,18 @@ def play_run_cells(
     todo = run_cells(name, skill, seed, root)
     cells = list(todo.cells)
     if todo.rechoose:
+        shipped = (skill, family(name).run_name(seed))
         choice = choose_best(root, VALIDATION_EPISODES, workers)
-        cells += play_best_cells(choice, root / PLAY_BEST_CHOICE)
+        cells += chosen_cells(PLAY_BEST, choice, root / PLAY_BEST_CHOICE, shipped)
         path = write_choice(choice, root / PLAY_BEST_CHOICE)
         out(f"play-best's choice made again over {len(choice)} candidates -> {path}")
+        # play-best-on-play's too: only the plays this run is in are played (``known``)
+        on_play = root / PLAY_BEST_ON_PLAY_CHOICE
+        best = {r["skill"]: r["controller"] for r in choice if r["chosen"]}
+        known = known_scores(on_play, VALIDATION_EPISODES)
+        rows = choose_on_play(root, best, VALIDATION_EPISODES, workers, known, out)
+        cells += chosen_cells(PLAY_BEST_ON_PLAY, rows, on_play, shipped)
+        out(f"play-best-on-play's choice made again -> {write_choice(rows, on_play)}")
     written = []
     worlds = Worlds()  # one for every cell: a batched world is built once
     for cell in cells:
