@@ -245,6 +245,32 @@ def test_ship_copies_small_files_and_never_replaces_silently(tmp_path, finished_
     assert_one_line_error(cli(tmp_path, "ship", "cmaes", "--skill", "go-to-ball", "--seed", "9"))
 
 
+def test_a_ship_past_the_policies_budget_is_refused_whole(tmp_path, finished_run):
+    """A ship that would take results/policies past its budget is refused in one line before
+    the shipped folder changes: no ship can land a record its budget test rejects. At the
+    budget to the byte it ships."""
+    from benchmark.protocol.shipping import POLICIES_BUDGET_BYTES
+    from benchmark.training.runs import tree_bytes
+
+    argv = ["ship", "cmaes", "--skill", "shoot-goalie", "--seed", "5", "--run", str(finished_run)]
+    argv += ["--allow-short", "--no-cells"]
+    assert cli(tmp_path, *argv).returncode == 0
+    policies = tmp_path / "results" / "policies"
+    dest = policies / "cmaes" / "shoot-goalie" / "seed5"
+    shipped = {p.name: p.read_bytes() for p in dest.iterdir()}
+    filler = policies / "filler.bin"
+    with filler.open("wb") as f:  # sparse: its size counts, its bytes take no disk
+        f.truncate(POLICIES_BUDGET_BYTES - tree_bytes(policies))
+    assert cli(tmp_path, *argv, "--force").returncode == 0  # the same run again: at the budget
+    with filler.open("ab") as f:
+        f.truncate(filler.stat().st_size + 1)
+    proc = cli(tmp_path, *argv, "--force")
+    assert_one_line_error(proc)
+    assert "over its budget of 64.00 MB" in proc.stderr
+    assert {p.name: p.read_bytes() for p in dest.iterdir()} == shipped
+    assert sorted(p.name for p in dest.parent.iterdir()) == ["seed5"]  # no staging left
+
+
 def copy_run(finished_run, where):
     shutil.copytree(finished_run, where)
     return where

@@ -319,20 +319,15 @@ def test_thresholds_name_learned_runs_by_training_seed(tmp_path):
     assert [(t.controller, t.training_seed, t.name) for t in cells] == [("cmaes", 2, "cmaes-seed2")]
 
 
-# The budget, decided in the fair-race issue (51), replacing issue 38's 40 MB: about 78 MLP
-# actors (DDPG, TD3, td3-dr and SAC on their skills x 5 seeds, and TD3's attack runs) at about
-# 0.44 MB each as byte planes is about 34 MB for the final actors, and a best actor beside
-# about half of them (where it is not the final one) about 17 MB more, plus CMA-ES and the
-# JSON, CSV and xz files.
-POLICIES_BUDGET_BYTES = 64_000_000
 ACTOR_FILE_BUDGET_BYTES = 600_000  # one MLP actor as byte planes is 0.43-0.44 MB
 
 
 def test_the_shipped_policies_fit_the_repository_budget():
-    """Everything shipped under results/policies together within the budget above: every
+    """Everything shipped under results/policies together within POLICIES_BUDGET_BYTES: every
     family's policies (actors zip-compressed), configs, curves and logs (xz). Snapshots do
     not ship: each run's Fig. 4 curve ships as curve.csv."""
     from baselines.registry import learned_families
+    from benchmark.protocol.shipping import POLICIES_BUDGET_BYTES  # its reasons are there
 
     shipped = REPO / "results" / "policies"
     policies = [

@@ -282,6 +282,10 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     lines = dry_run(TINY_PLAN, tmp_path, slots=2)
     assert lines[0].startswith("trains   ddpg turn-and-shoot seed 1 -> runs/ddpg/turn-and-shoot/")
     assert lines[-1] == "sweep tiny: 2 runs, 2 to go, 2 at once (dry run: nothing trained)"
+    assert lines[-2] == (
+        "results/policies: 0.0 MB of its 64 MB budget; the runs to go add up to 0.0 MB "
+        "(a best actor beside each final one)"
+    )
     argv = [sys.executable, "-m", "benchmark", "sweep", "--family", "cmaes", "--dry-run"]
     proc = subprocess.run(argv, env=rooted(tmp_path), capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.count("cmaes ") == 15, proc.stdout  # 3 x 5
@@ -295,6 +299,13 @@ def test_a_dry_run_lists_the_runs_and_slots_and_writes_nothing(tmp_path):
     lines = dry_run(TINY_PLAN, tmp_path, slots=2)
     assert lines[1].endswith(f"(~{estimated_s(run, tmp_path) / 60:.0f} min)"), lines
     assert 0 < estimated_s(run, tmp_path) < 60  # 200 steps at the shipped runs' pace
+    assert "the runs to go add up to 0.0 MB" in lines[-2]  # TINY's runs are not the protocol's
+    # a protocol run to go may add a best actor the size of the family's shipped ones
+    protocol = Plan(families=("ddpg",), skills=("turn-and-shoot",), seeds=(1, 2))
+    lines = dry_run(protocol, tmp_path, slots=2)
+    assert [line.split()[0] for line in lines[:2]] == ["shipped", "trains"]
+    best = (shipped / "best.npz").stat().st_size
+    assert f"the runs to go add up to {best / 1e6:.1f} MB" in lines[-2], lines
 
 
 def test_a_plans_wall_time_shares_the_slots_but_splits_no_run():

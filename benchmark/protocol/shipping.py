@@ -19,6 +19,14 @@ from benchmark.core.atomic import write_text_atomic
 from benchmark.core.errors import BadInput
 from benchmark.training.runs import LOG, SHIPPED, SHIPPED_LOG, RunError, copy_run
 
+# The budget of everything under results/policies, decided in the fair-race issue (51),
+# replacing issue 38's 40 MB: about 78 MLP actors (DDPG, TD3, td3-dr and SAC on their skills x
+# 5 seeds, and TD3's attack runs) at about 0.44 MB each as byte planes is about 34 MB for the
+# final actors, and a best actor beside about half of them (where it is not the final one)
+# about 17 MB more, plus CMA-ES and the JSON, CSV and xz files. A ship that would pass it is
+# refused (``ship_run``), so that no ship can land a record its own test rejects.
+POLICIES_BUDGET_BYTES = 64_000_000
+
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
@@ -135,10 +143,16 @@ def ship_run(
     seed: int,
     force: bool = False,
     allow_short: bool = False,
+    budget: tuple[Path, int] | None = None,
 ) -> list[Path]:
-    """Verify, copy, and record: the shipped folder's files and its ``shipped.json``."""
+    """Verify, copy, and record: the shipped folder's files and its ``shipped.json``. With
+    ``budget`` (``copy_run``'s), a run that would take its folder past it is refused."""
     record = verify_run(fam, run, skill, seed, allow_short)
-    written = copy_run(run, dest, shipped_files(fam, run), fam.shipped_folders, force=force)
+    text = json.dumps(record, indent=1, sort_keys=True) + "\n"
+    if budget is not None:  # shipped.json is written beside the copy: it counts too
+        budget = (budget[0], budget[1] - len(text.encode()))
+    files = shipped_files(fam, run)
+    written = copy_run(run, dest, files, fam.shipped_folders, force=force, budget=budget)
     path = dest / SHIPPED
-    write_text_atomic(path, json.dumps(record, indent=1, sort_keys=True) + "\n")
+    write_text_atomic(path, text)
     return [*written, path]

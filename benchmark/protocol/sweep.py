@@ -27,8 +27,8 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import TUNED_PARAMS, TUNING_SWEEP, policy_dir
 from benchmark.protocol.plans import Plan, Run, non_default, plan_runs
 from benchmark.protocol.provenance import training_compute
-from benchmark.protocol.shipping import protocol_differences, ship_run
-from benchmark.training.runs import CHECKPOINT, SHIPPED
+from benchmark.protocol.shipping import POLICIES_BUDGET_BYTES, protocol_differences, ship_run
+from benchmark.training.runs import CHECKPOINT, SHIPPED, tree_bytes
 
 RUN_RECORD = "sweep.json"
 BACKENDS = ("local", "ray")
@@ -205,11 +205,39 @@ def dry_run(plan: Plan, root: Path, slots: int | None = None) -> list[str]:
     total = f", about {_shown(plan_wall_s(known, slots))} of {slots} slots" if known else ""
     if known and len(known) < len(todo):
         total += f" for the {len(known)} runs with a compute record"
+    lines.append(policies_outlook(todo, root))
     lines.append(
         f"sweep {plan.name}: {len(runs)} runs, {len(todo)} to go, {slots} at once{tuning}{total} "
         "(dry run: nothing trained)"
     )
     return lines
+
+
+def policies_outlook(todo: list[Run], root: Path) -> str:
+    """results/policies now against its budget, and what the runs to go may add: each protocol
+    run may ship its family's optional files (a best actor beside the final one, of the median
+    size its family ships), which is most of what a retrained run adds."""
+    policies = root / "results" / "policies"
+    now = tree_bytes(policies)
+    added = 0
+    for run in todo:
+        if run.ship_to is not None or shipped_dir(run, root) is None:
+            continue  # a variant's, or not the protocol's: it ships elsewhere or not at all
+        fam = family(run.family)
+        for name in fam.optional_files:
+            shipped = list((policies / fam.name).rglob(name))
+            if not shipped and fam.policy_file:  # none shipped yet: as large as its actors
+                shipped = list((policies / fam.name).rglob(fam.policy_file))
+            sizes = sorted(p.stat().st_size for p in shipped)
+            added += sizes[len(sizes) // 2] if sizes else 0
+    mb = 1e6
+    line = (
+        f"results/policies: {now / mb:.1f} MB of its {POLICIES_BUDGET_BYTES / mb:.0f} MB budget; "
+        f"the runs to go add up to {added / mb:.1f} MB (a best actor beside each final one)"
+    )
+    if now + added > POLICIES_BUDGET_BYTES:
+        line += f": {(now + added) / mb:.1f} MB, over it (a ship past it is refused)"
+    return line
 
 
 def estimated_s(run: Run, root: Path) -> float | None:
@@ -323,9 +351,10 @@ def ship_finished(
             out(f"replacing {dest}: shipped at an older protocol ({shown})")
         # a variant ships at its plan's own budget, verified as any run and marked so
         allow_short = run.ship_to is not None
+        budget = None if run.ship_to else (root / "results" / "policies", POLICIES_BUDGET_BYTES)
         try:
             for path in ship_run(
-                fam, root / run.folder, dest, run.skill, run.seed, bool(stale), allow_short
+                fam, root / run.folder, dest, run.skill, run.seed, bool(stale), allow_short, budget
             ):
                 out(f"wrote {path}")
             counts["replaced" if stale else "shipped"] += 1

@@ -133,15 +133,23 @@ def run_progress(family: str, skill: str, seed: int, total: int, unit: str, done
     return progress
 
 
+def tree_bytes(folder: Path) -> int:
+    """The size of every file under ``folder`` (0 for a folder that is not there)."""
+    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) if folder.is_dir() else 0
+
+
 def copy_run(
     run: Path,
     dest: Path,
     files: Sequence[str],
     folders: Sequence[str] = (),
     force: bool = False,
+    budget: tuple[Path, int] | None = None,
 ) -> list[Path]:
     """Copy a finished run's small artefacts into ``results/``; never checkpoints. Its log
-    ships xz-compressed (``log.csv.xz``: a DDPG shoot-goalie log is 1.5 MB of text, 0.1 MB so)."""
+    ships xz-compressed (``log.csv.xz``: a DDPG shoot-goalie log is 1.5 MB of text, 0.1 MB so).
+    ``budget`` (a folder holding ``dest``, and its bytes): a copy that would take the folder
+    past it is refused whole, before ``dest`` changes."""
     missing = [name for name in files if not (run / name).is_file()]
     missing += [name for name in folders if not (run / name).is_dir()]
     if missing:
@@ -158,6 +166,15 @@ def copy_run(
             shutil.copy2(run / name, staging / name)
     for name in folders:
         shutil.copytree(run / name, staging / name)
+    if budget is not None:
+        tree, limit = budget
+        total = tree_bytes(tree) - tree_bytes(dest)  # the staged copy is already inside it
+        if total > limit:
+            shutil.rmtree(staging)
+            raise RunError(
+                f"shipping {run} would put {tree} at {total / 1e6:.2f} MB, over its budget of "
+                f"{limit / 1e6:.2f} MB (POLICIES_BUDGET_BYTES): nothing shipped"
+            )
     if dest.exists():
         shutil.rmtree(dest)
     staging.rename(dest)
