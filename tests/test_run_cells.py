@@ -96,7 +96,14 @@ def test_the_committed_compute_table_mends_the_resumed_runs():
     rows = {(r["family"], r["skill"]): r for r in compute_rows(Record.load(RESULTS))}
     attack = rows[("td3", "attack")]
     assert attack["runs"] == 3 and attack["wall_s_per_run"] < 3_000  # was 170,000 s a run
-    assert rows[("cmaes", "go-to-ball")]["episodes_per_run"] == 64_000
+    # episodes counted from each log's evaluations: a generation plays population x
+    # episodes_per_candidate (4 before CMA-ES's tuning, 8 after), as each run's config says
+    configs = [
+        json.loads(p.read_text())["config"]
+        for p in (RESULTS / "policies" / "cmaes" / "go-to-ball").glob("seed*/shipped.json")
+    ]
+    played = [c["generations"] * c["population"] * c["episodes_per_candidate"] for c in configs]
+    assert rows[("cmaes", "go-to-ball")]["episodes_per_run"] == sum(played) / len(played)
     assert rows[("cmaes", "go-to-ball")]["env_steps_per_run"] is None  # its log keeps none
 
 
