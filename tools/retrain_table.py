@@ -18,11 +18,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from baselines.registry import family, learned_families
+from baselines.registry import learned_families
 from benchmark.core.paper import PAPER_SKILLS, TRAINED
 from benchmark.core.stats import wilson_interval
 from benchmark.protocol.shipping import protocol_differences
 from benchmark.reports.markdown import interval_text, md_table
+from benchmark.training.snapshots import snapshot_step
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -56,7 +57,7 @@ def retrained() -> list[tuple[str, str, int, dict]]:
             if config is None or not shipped.get("protocol", True):
                 continue
             skill, seed = shipped["skill"], shipped["training_seed"]
-            if protocol_differences(family(fam.name), skill, seed, config):
+            if protocol_differences(fam, skill, seed, config):
                 continue  # shipped at an older protocol: not retrained yet
             validation = record.parent / "validation.json"
             said = json.loads(validation.read_text()) if validation.is_file() else {}
@@ -73,9 +74,9 @@ def main(argv: list[str]) -> None:
         if "successes" not in said:
             continue  # not an actor-critic run: no snapshots, no best
         base = f"results/episodes/default/{skill}"
-        best_step = said.get("chosen", "").removeprefix("step").removesuffix(".npz").lstrip("0")
         best = cell(f"{base}/{name}-best-seed{seed}.csv", None)
-        paper = next(iter(PAPER_SKILLS[skill].rows)).success.get(TRAINED)
+        paper_skill = PAPER_SKILLS.get(skill)  # the moving goalie is ours: no paper figure
+        paper = paper_skill.rows[0].success.get(TRAINED, "-") if paper_skill else "-"
         rows.append(
             [
                 name,
@@ -83,7 +84,9 @@ def main(argv: list[str]) -> None:
                 seed,
                 rate(cell(f"{base}/{name}-seed{seed}.csv", args.before)),
                 rate(cell(f"{base}/{name}-seed{seed}.csv", None)),
-                f"{rate(best)} at {best_step}" if best is not None else "the final",
+                f"{rate(best)} at {snapshot_step(said['chosen'])}"
+                if best is not None
+                else "the final",
                 paper,
             ]
         )

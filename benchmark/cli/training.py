@@ -98,7 +98,7 @@ def _differs_from_protocol(fam, config) -> bool:
 def _cmd_ship(args: argparse.Namespace) -> None:
     from baselines.registry import family
     from benchmark.core.paths import policy_dir, run_dir
-    from benchmark.protocol.shipping import POLICIES_BUDGET_BYTES, ship_run
+    from benchmark.protocol.shipping import policies_budget, ship_run
     from benchmark.training.runs import SHIPPED
 
     fam = family(args.family)
@@ -108,7 +108,7 @@ def _cmd_ship(args: argparse.Namespace) -> None:
     dest = policy_dir(fam.name, args.skill, args.seed, results_dir())
     allow_short = args.allow_short
     with record_lock(runs_dir() / SHIP_LOCK):  # one ship of the record at a time
-        budget = (results_dir() / "policies", POLICIES_BUDGET_BYTES)
+        budget = policies_budget(results_dir())
         written = ship_run(
             fam, run, dest, args.skill, args.seed, args.force, allow_short, budget=budget
         )

@@ -28,6 +28,11 @@ from benchmark.training.runs import LOG, SHIPPED, SHIPPED_LOG, RunError, copy_ru
 POLICIES_BUDGET_BYTES = 64_000_000
 
 
+def policies_budget(results: Path) -> tuple[Path, int]:
+    """``ship_run``'s ``budget`` for a protocol run shipped into ``results``' policies/."""
+    return results / "policies", POLICIES_BUDGET_BYTES
+
+
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 

@@ -27,7 +27,12 @@ from benchmark.core.errors import BadInput
 from benchmark.core.paths import TUNED_PARAMS, TUNING_SWEEP, policy_dir
 from benchmark.protocol.plans import Plan, Run, non_default, plan_runs
 from benchmark.protocol.provenance import training_compute
-from benchmark.protocol.shipping import POLICIES_BUDGET_BYTES, protocol_differences, ship_run
+from benchmark.protocol.shipping import (
+    POLICIES_BUDGET_BYTES,
+    policies_budget,
+    protocol_differences,
+    ship_run,
+)
 from benchmark.training.runs import CHECKPOINT, SHIPPED, tree_bytes
 
 RUN_RECORD = "sweep.json"
@@ -219,17 +224,25 @@ def policies_outlook(todo: list[Run], root: Path) -> str:
     size its family ships), which is most of what a retrained run adds."""
     policies = root / "results" / "policies"
     now = tree_bytes(policies)
-    added = 0
-    for run in todo:
-        if run.ship_to is not None or shipped_dir(run, root) is None:
-            continue  # a variant's, or not the protocol's: it ships elsewhere or not at all
-        fam = family(run.family)
+    per_run: dict[str, int] = {}  # a family's optional files, as large as it ships them
+
+    def optional_bytes(fam: Family) -> int:
+        total = 0
         for name in fam.optional_files:
             shipped = list((policies / fam.name).rglob(name))
             if not shipped and fam.policy_file:  # none shipped yet: as large as its actors
                 shipped = list((policies / fam.name).rglob(fam.policy_file))
             sizes = sorted(p.stat().st_size for p in shipped)
-            added += sizes[len(sizes) // 2] if sizes else 0
+            total += sizes[len(sizes) // 2] if sizes else 0
+        return total
+
+    added = 0
+    for run in todo:
+        if run.ship_to is not None or shipped_dir(run, root) is None:
+            continue  # a variant's, or not the protocol's: it ships elsewhere or not at all
+        if run.family not in per_run:
+            per_run[run.family] = optional_bytes(family(run.family))
+        added += per_run[run.family]
     mb = 1e6
     line = (
         f"results/policies: {now / mb:.1f} MB of its {POLICIES_BUDGET_BYTES / mb:.0f} MB budget; "
@@ -351,7 +364,7 @@ def ship_finished(
             out(f"replacing {dest}: shipped at an older protocol ({shown})")
         # a variant ships at its plan's own budget, verified as any run and marked so
         allow_short = run.ship_to is not None
-        budget = None if run.ship_to else (root / "results" / "policies", POLICIES_BUDGET_BYTES)
+        budget = None if run.ship_to else policies_budget(root / "results")
         try:
             for path in ship_run(
                 fam, root / run.folder, dest, run.skill, run.seed, bool(stale), allow_short, budget
