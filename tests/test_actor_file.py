@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from baselines.actor_critic.actor_file import (
+    average_weights,
     is_packed,
     read_actor_file,
     repack_actor_file,
@@ -75,3 +76,21 @@ def test_an_older_file_reads_as_it_is_and_repacks_losslessly(tmp_path):
 def test_the_format_entry_is_not_an_array_name(tmp_path):
     with pytest.raises(ValueError, match="byte_planes"):
         write_actor_file(tmp_path / "a.npz", {"byte_planes": np.zeros(2, np.float32)})
+
+
+def test_averaged_weights_are_the_float32_mean_and_the_rest_the_last_snapshot():
+    first = {"w": np.array([1.0, 2.0], np.float32), "step": np.array(10000)}
+    second = {"w": np.array([2.0, 2.5], np.float32), "step": np.array(20000)}
+    third = {"w": np.array([4.0, 1.0], np.float32), "step": np.array(30000)}
+    avg = average_weights([first, second, third])
+    assert avg["w"].dtype == np.float32
+    np.testing.assert_array_equal(avg["w"], np.array([7 / 3, 5.5 / 3], np.float32))
+    assert int(avg["step"]) == 30000
+    assert average_weights([first])["w"].tobytes() == first["w"].tobytes()
+
+
+def test_snapshots_of_other_shapes_are_not_averaged():
+    with pytest.raises(ValueError, match="differ"):
+        average_weights([{"w": np.zeros(2, np.float32)}, {"w": np.zeros(3, np.float32)}])
+    with pytest.raises(ValueError, match="no snapshots"):
+        average_weights([])

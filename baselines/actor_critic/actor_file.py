@@ -56,6 +56,25 @@ def read_actor_file(path: str | Path) -> dict[str, np.ndarray]:
     return arrays
 
 
+def average_weights(arrays: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The element-wise mean of several snapshots' float32 weights (summed in float64, stored
+    as float32), every other entry taken from the last snapshot: one run's weights averaged
+    along its path, as stochastic weight averaging does (Izmailov et al. 2018; Nikishin et
+    al. 2018 for RL). ValueError where the snapshots' arrays differ in name or shape."""
+    if not arrays:
+        raise ValueError("no snapshots to average")
+    last = arrays[-1]
+    for other in arrays:
+        if other.keys() != last.keys() or any(other[k].shape != last[k].shape for k in last):
+            raise ValueError("the snapshots to average differ in their arrays")
+    return {
+        name: np.mean([a[name].astype(np.float64) for a in arrays], axis=0).astype(np.float32)
+        if value.dtype == np.float32
+        else value
+        for name, value in last.items()
+    }
+
+
 def is_packed(path: str | Path) -> bool:
     """Whether an actor file stores its weights as byte planes (this module's format)."""
     with np.load(path, allow_pickle=False) as data:
