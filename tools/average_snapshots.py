@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from baselines.actor_critic.actor_file import average_weights, read_actor_file, write_actor_file
-from baselines.actor_critic.policy import load_actor
-from baselines.sac.policy import load_sac_actor
+from baselines.registry import family
+from benchmark.core.paths import repository_root
 from benchmark.skills.rollout import Worlds
 from benchmark.training.runs import VALIDATION
 from benchmark.training.snapshots import snapshot_files, snapshot_step, snapshot_successes
@@ -34,17 +34,24 @@ def study(run: Path, window: int) -> list[tuple[int, int, int, float]]:
     validation = json.loads((run / VALIDATION).read_text())
     counts, episodes = validation["successes"], validation["episodes"]
     skill, profile = config["skill"], config["profile"]
-    load = load_sac_actor if config["family"] == "sac" else load_actor
+    fam = family(config["family"])  # its controller for an actor file, as the harness loads it
+    results = repository_root() / "results"
     snapshots = snapshot_files(run)
+    weights = [read_actor_file(p) for p in snapshots]  # each read once, averaged in many windows
     worlds = Worlds()  # every average plays the environments its snapshots were validated on
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         averaged = Path(tmp) / "averaged.npz"
         for end in range(window - 1, len(snapshots)):
             span = snapshots[end - window + 1 : end + 1]
-            write_actor_file(averaged, average_weights([read_actor_file(p) for p in span]))
+            write_actor_file(averaged, average_weights(weights[end - window + 1 : end + 1]))
             wins = snapshot_successes(
-                averaged, skill, profile, lambda p: load(p, skill), episodes, worlds
+                averaged,
+                skill,
+                profile,
+                lambda p: fam.make(skill, policy=str(p), root=results),
+                episodes,
+                worlds,
             )
             own = counts[span[-1].name]
             rows.append(
